@@ -1,0 +1,427 @@
+//! The kinematic chain: a base point and segments with relative angles, and its forward
+//! kinematics. Pure math in `f64`; nothing here knows about pixels on a screen.
+//!
+//! Coordinates are canvas pixels: origin top-left, x right, y down (what a mouse reports).
+//! Forward kinematics adds `length * (cos acc, sin acc)` per segment, where `acc` is the sum of
+//! the relative angles so far, so a positive angle turns clockwise on screen.
+
+use glam::DVec2;
+
+use crate::error::Error;
+
+/// The allowed range `[min, max]` of a joint's relative angle, in radians.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Smallest allowed relative angle, radians.
+    pub min: f64,
+    /// Largest allowed relative angle, radians.
+    pub max: f64,
+}
+
+impl Limits {
+    /// Limits from degrees. `min > max` or a non-finite bound is an error.
+    pub fn from_degrees(min: f64, max: f64) -> Result<Self, Error> {
+        Self::new(min.to_radians(), max.to_radians())
+    }
+
+    /// Limits from radians. `min > max` or a non-finite bound is an error.
+    pub fn new(min: f64, max: f64) -> Result<Self, Error> {
+        if !min.is_finite() || !max.is_finite() || min > max {
+            return Err(Error::BadLimits {
+                index: None,
+                min: min.to_degrees(),
+                max: max.to_degrees(),
+            });
+        }
+        Ok(Self { min, max })
+    }
+
+    /// `angle` projected into the range.
+    pub fn clamp(&self, angle: f64) -> f64 {
+        angle.clamp(self.min, self.max)
+    }
+
+    /// How far `angle` lies outside the range (0 inside).
+    pub fn excess(&self, angle: f64) -> f64 {
+        if angle < self.min {
+            self.min - angle
+        } else if angle > self.max {
+            angle - self.max
+        } else {
+            0.0
+        }
+    }
+}
+
+/// One segment of the chain and the joint at its start.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Joint {
+    /// Segment length in pixels; finite and > 0.
+    pub length: f64,
+    /// Angle relative to the parent segment (the first: relative to +x), radians.
+    pub angle: f64,
+    /// Optional allowed range of `angle`.
+    pub limits: Option<Limits>,
+    /// Stiffness >= 0: how much the joint resists rotating within one solve. 0 is free.
+    pub stiffness: f64,
+}
+
+impl Joint {
+    /// A free joint (no limits, no stiffness) with the given length and angle in radians.
+    pub fn new(length: f64, angle: f64) -> Self {
+        Self {
+            length,
+            angle,
+            limits: None,
+            stiffness: 0.0,
+        }
+    }
+}
+
+/// A base point followed by one or more segments.
+///
+/// Built through [`Chain::new`], which validates every field; the fields are public to read, and
+/// the mutators keep the invariants (length > 0, angle within limits, finite numbers).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chain {
+    base: DVec2,
+    joints: Vec<Joint>,
+}
+
+impl Chain {
+    /// Builds a chain, validating every joint.
+    ///
+    /// Zero segments, a length that is not finite and > 0, limits with `min > max`, a negative
+    /// or non-finite stiffness, a non-finite angle or base are errors. A start angle outside its
+    /// limits is not an error: it is projected into them.
+    pub fn new(base: DVec2, joints: Vec<Joint>) -> Result<Self, Error> {
+        if !base.is_finite() {
+            return Err(Error::NonFinite {
+                what: "base".into(),
+            });
+        }
+        if joints.is_empty() {
+            return Err(Error::NoSegments);
+        }
+        let mut joints = joints;
+        for (i, j) in joints.iter_mut().enumerate() {
+            if !(j.length.is_finite() && j.length > 0.0) {
+                return Err(Error::BadLength {
+                    index: i,
+                    value: j.length,
+                });
+            }
+            if !j.angle.is_finite() {
+                return Err(Error::NonFinite {
+                    what: format!("angle of joint {i}"),
+                });
+            }
+            if !(j.stiffness.is_finite() && j.stiffness >= 0.0) {
+                return Err(Error::BadStiffness {
+                    index: i,
+                    value: j.stiffness,
+                });
+            }
+            if let Some(l) = j.limits {
+                if !l.min.is_finite() || !l.max.is_finite() || l.min > l.max {
+                    return Err(Error::BadLimits {
+                        index: Some(i),
+                        min: l.min.to_degrees(),
+                        max: l.max.to_degrees(),
+                    });
+                }
+                j.angle = l.clamp(j.angle);
+            }
+        }
+        Ok(Self { base, joints })
+    }
+
+    /// `n` straight segments of `length` pixels from `base`, along +x.
+    pub fn straight(base: DVec2, n: usize, length: f64) -> Result<Self, Error> {
+        Self::new(base, vec![Joint::new(length, 0.0); n])
+    }
+
+    /// The base point.
+    pub fn base(&self) -> DVec2 {
+        self.base
+    }
+
+    /// Moves the base. A non-finite point is an error and leaves the chain unchanged.
+    pub fn set_base(&mut self, base: DVec2) -> Result<(), Error> {
+        if !base.is_finite() {
+            return Err(Error::NonFinite {
+                what: "base".into(),
+            });
+        }
+        self.base = base;
+        Ok(())
+    }
+
+    /// The joints, base to effector.
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+
+    /// Number of segments (always >= 1).
+    pub fn len(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// Always false: a chain has at least one segment. Present for clippy's `len_without_is_empty`.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// Sum of the segment lengths: how far the effector can get from the base.
+    pub fn reach(&self) -> f64 {
+        self.joints.iter().map(|j| j.length).sum()
+    }
+
+    /// Sets relative angles (radians) of all joints at once, projecting each into its limits.
+    /// Used by solvers; non-finite values are an error and leave the chain unchanged.
+    pub fn set_angles(&mut self, angles: &[f64]) -> Result<(), Error> {
+        if angles.len() != self.joints.len() {
+            return Err(Error::CountMismatch {
+                what: "angles".into(),
+                expected: self.joints.len(),
+                got: angles.len(),
+            });
+        }
+        if let Some(i) = angles.iter().position(|a| !a.is_finite()) {
+            return Err(Error::NonFinite {
+                what: format!("angle of joint {i}"),
+            });
+        }
+        for (j, &a) in self.joints.iter_mut().zip(angles) {
+            j.angle = match j.limits {
+                Some(l) => l.clamp(a),
+                None => a,
+            };
+        }
+        Ok(())
+    }
+
+    /// Writes angles a solver produced, without projecting them into the limits (soft limits
+    /// may pass them). The solver guarantees they are finite and as many as the joints.
+    pub(crate) fn write_angles(&mut self, angles: &[f64]) {
+        debug_assert_eq!(angles.len(), self.joints.len());
+        for (j, &a) in self.joints.iter_mut().zip(angles) {
+            debug_assert!(a.is_finite());
+            j.angle = a;
+        }
+    }
+
+    /// Writes the relative angles into `out` (cleared first).
+    pub fn angles_into(&self, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend(self.joints.iter().map(|j| j.angle));
+    }
+
+    /// The relative angles, radians.
+    pub fn angles(&self) -> Vec<f64> {
+        self.joints.iter().map(|j| j.angle).collect()
+    }
+
+    /// Replaces one joint after validating it (index out of range is an error).
+    pub fn set_joint(&mut self, index: usize, joint: Joint) -> Result<(), Error> {
+        if index >= self.joints.len() {
+            return Err(Error::CountMismatch {
+                what: "joint index".into(),
+                expected: self.joints.len(),
+                got: index,
+            });
+        }
+        let mut joints = self.joints.clone();
+        joints[index] = joint;
+        *self = Self::new(self.base, joints)?;
+        Ok(())
+    }
+
+    /// Appends a segment (validated; on error the chain is unchanged).
+    pub fn push(&mut self, joint: Joint) -> Result<(), Error> {
+        let checked = Self::new(self.base, vec![joint]).map_err(|e| e.at_index(self.len()))?;
+        self.joints.push(checked.joints[0]);
+        Ok(())
+    }
+
+    /// Removes the last segment; the last remaining one cannot be removed.
+    pub fn pop(&mut self) -> Option<Joint> {
+        if self.joints.len() > 1 {
+            self.joints.pop()
+        } else {
+            None
+        }
+    }
+
+    /// Position of the effector (end of the last segment).
+    pub fn effector(&self) -> DVec2 {
+        let mut acc = 0.0;
+        let mut p = self.base;
+        for j in &self.joints {
+            acc += j.angle;
+            p += j.length * DVec2::new(acc.cos(), acc.sin());
+        }
+        p
+    }
+
+    /// Writes the joint positions into `out`: the base, then the end of each segment
+    /// (`len() + 1` points, the last is the effector).
+    pub fn positions_into(&self, out: &mut Vec<DVec2>) {
+        out.clear();
+        out.reserve(self.joints.len() + 1);
+        let mut acc = 0.0;
+        let mut p = self.base;
+        out.push(p);
+        for j in &self.joints {
+            acc += j.angle;
+            p += j.length * DVec2::new(acc.cos(), acc.sin());
+            out.push(p);
+        }
+    }
+
+    /// The joint positions (see [`Chain::positions_into`]).
+    pub fn positions(&self) -> Vec<DVec2> {
+        let mut v = Vec::new();
+        self.positions_into(&mut v);
+        v
+    }
+
+    /// Absolute direction (radians, from +x) of each segment: the running sum of the angles.
+    pub fn absolute_angles(&self) -> Vec<f64> {
+        let mut acc = 0.0;
+        self.joints
+            .iter()
+            .map(|j| {
+                acc += j.angle;
+                acc
+            })
+            .collect()
+    }
+}
+
+/// Forward kinematics of arbitrary angles over the lengths of `chain`: the effector position.
+/// The reference form used by tests and the naive solver; O(n).
+pub fn effector_of(base: DVec2, lengths: impl IntoIterator<Item = f64>, angles: &[f64]) -> DVec2 {
+    let mut acc = 0.0;
+    let mut p = base;
+    for (l, &a) in lengths.into_iter().zip(angles) {
+        acc += a;
+        p += l * DVec2::new(acc.cos(), acc.sin());
+    }
+    p
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn straight_chain_effector_is_base_plus_reach() {
+        let c = Chain::straight(DVec2::new(10.0, 20.0), 5, 100.0).unwrap();
+        assert_eq!(c.effector(), DVec2::new(510.0, 20.0));
+        assert_eq!(c.reach(), 500.0);
+    }
+
+    #[test]
+    fn positive_angle_turns_clockwise_on_screen() {
+        // y grows downward; +90 degrees points the segment down the screen.
+        let c = Chain::new(
+            DVec2::ZERO,
+            vec![Joint::new(10.0, std::f64::consts::FRAC_PI_2)],
+        )
+        .unwrap();
+        let e = c.effector();
+        assert!(e.x.abs() < 1e-12 && (e.y - 10.0).abs() < 1e-12, "{e}");
+    }
+
+    #[test]
+    fn angles_are_relative_to_parent() {
+        let q = std::f64::consts::FRAC_PI_2;
+        let c = Chain::new(
+            DVec2::ZERO,
+            vec![Joint::new(1.0, q), Joint::new(1.0, q), Joint::new(1.0, q)],
+        )
+        .unwrap();
+        let p = c.positions();
+        // down, then left, then up: ends at (-1, 1).
+        assert!((p[3] - DVec2::new(-1.0, 1.0)).length() < 1e-12, "{:?}", p);
+    }
+
+    #[test]
+    fn zero_segments_is_an_error() {
+        assert!(matches!(
+            Chain::new(DVec2::ZERO, vec![]),
+            Err(Error::NoSegments)
+        ));
+    }
+
+    #[test]
+    fn bad_lengths_are_errors() {
+        for l in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let e = Chain::new(DVec2::ZERO, vec![Joint::new(1.0, 0.0), Joint::new(l, 0.0)]);
+            assert!(
+                matches!(e, Err(Error::BadLength { index: 1, .. })),
+                "{l}: {e:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn nan_angle_and_base_are_errors() {
+        assert!(Chain::new(DVec2::ZERO, vec![Joint::new(1.0, f64::NAN)]).is_err());
+        assert!(Chain::new(DVec2::new(f64::NAN, 0.0), vec![Joint::new(1.0, 0.0)]).is_err());
+        let mut c = Chain::straight(DVec2::ZERO, 2, 1.0).unwrap();
+        assert!(c.set_angles(&[0.0, f64::NAN]).is_err());
+        assert_eq!(c.angles(), vec![0.0, 0.0]);
+    }
+
+    #[test]
+    fn min_above_max_is_an_error() {
+        assert!(Limits::from_degrees(10.0, -10.0).is_err());
+        let j = Joint {
+            limits: Some(Limits { min: 1.0, max: 0.0 }),
+            ..Joint::new(1.0, 0.0)
+        };
+        assert!(matches!(
+            Chain::new(DVec2::ZERO, vec![j]),
+            Err(Error::BadLimits { index: Some(0), .. })
+        ));
+    }
+
+    #[test]
+    fn start_angle_outside_limits_is_projected() {
+        let j = Joint {
+            limits: Some(Limits::from_degrees(-30.0, 30.0).unwrap()),
+            ..Joint::new(1.0, 80f64.to_radians())
+        };
+        let c = Chain::new(DVec2::ZERO, vec![j]).unwrap();
+        assert!((c.joints()[0].angle - 30f64.to_radians()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn negative_stiffness_is_an_error() {
+        let j = Joint {
+            stiffness: -1.0,
+            ..Joint::new(1.0, 0.0)
+        };
+        assert!(matches!(
+            Chain::new(DVec2::ZERO, vec![j]),
+            Err(Error::BadStiffness { index: 0, .. })
+        ));
+    }
+
+    #[test]
+    fn ten_thousand_segments() {
+        let c = Chain::straight(DVec2::ZERO, 10_000, 0.1).unwrap();
+        assert_eq!(c.len(), 10_000);
+        assert!((c.effector().x - 1000.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn pop_keeps_one_segment() {
+        let mut c = Chain::straight(DVec2::ZERO, 2, 1.0).unwrap();
+        assert!(c.pop().is_some());
+        assert!(c.pop().is_none());
+        assert_eq!(c.len(), 1);
+    }
+}

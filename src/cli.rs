@@ -1,0 +1,170 @@
+//! Raw command-line flags (clap) and their translation into validated settings. Flags are
+//! parsed here into user units; `ikchain::config` validates them and names the flag at fault.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+use ikchain::config::{ChainSettings, LimitList, SolverSettings, Val};
+use ikchain::{DVec2, GradientMode, LimitMode, SolverKind};
+
+/// A 2D inverse-kinematics chain: solve, render and (soon) follow the mouse.
+#[derive(Debug, Parser)]
+#[command(name = "ikchain", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Solve the chain toward one target or a list of targets; one JSON object per target.
+    Solve(SolveArgs),
+}
+
+/// Chain flags shared by every command.
+#[derive(Debug, Args, Clone)]
+pub struct ChainArgs {
+    /// Number of segments (default 5).
+    #[arg(long, value_name = "N")]
+    pub segments: Option<usize>,
+    /// One length for every segment, pixels (default 100).
+    #[arg(long, value_name = "L", conflicts_with = "lengths", allow_hyphen_values = true, value_parser = parse_f64)]
+    pub length: Option<f64>,
+    /// A length per segment, pixels: L1,L2,...
+    #[arg(long, value_name = "L1,L2,...", allow_hyphen_values = true, value_parser = parse_list)]
+    pub lengths: Option<::std::vec::Vec<f64>>,
+    /// Base point, pixels (default 0,0).
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = parse_point)]
+    pub base: Option<DVec2>,
+    /// Start angles, degrees, each relative to its parent: A1,A2,...
+    #[arg(long, value_name = "A1,A2,...", allow_hyphen_values = true, value_parser = parse_list)]
+    pub angles: Option<::std::vec::Vec<f64>>,
+    /// Joint limits, degrees: MIN:MAX for all joints, or MIN1:MAX1,none,... per joint.
+    #[arg(long, value_name = "MIN:MAX[,...]", allow_hyphen_values = true, value_parser = parse_limits)]
+    pub limits: Option<LimitList>,
+    /// Stiffness >= 0: one for all joints, or S1,S2,... per joint.
+    #[arg(long, value_name = "S[,...]", allow_hyphen_values = true, value_parser = parse_list)]
+    pub stiffness: Option<::std::vec::Vec<f64>>,
+    /// Read chain and solver fields from a TOML file ([chain], [solver]); flags override it.
+    #[arg(long, value_name = "FILE.toml")]
+    pub chain: Option<PathBuf>,
+}
+
+/// Solver flags shared by every command.
+#[derive(Debug, Args, Clone)]
+pub struct SolverArgs {
+    /// Solver.
+    #[arg(long, value_name = "NAME")]
+    pub solver: Option<SolverKind>,
+    /// Step rule of the gradient solver: classic (the brief's listing) or default.
+    #[arg(long, value_name = "classic|default")]
+    pub mode: Option<GradientMode>,
+    /// `d`: stop within this many pixels of the target (default 0.1).
+    #[arg(long, value_name = "D", allow_hyphen_values = true, value_parser = parse_f64)]
+    pub tolerance: Option<f64>,
+    /// `g`: the finite-difference probe, degrees (default 0.5).
+    #[arg(long, value_name = "G", allow_hyphen_values = true, value_parser = parse_f64)]
+    pub probe: Option<f64>,
+    /// Most iterations per solve (default 200).
+    #[arg(long, value_name = "K")]
+    pub max_iterations: Option<usize>,
+    /// Limits only through the penalty, not enforced after every step.
+    #[arg(long)]
+    pub soft_limits: bool,
+}
+
+/// `ikchain solve`.
+#[derive(Debug, Args)]
+pub struct SolveArgs {
+    #[command(flatten)]
+    pub chain: ChainArgs,
+    #[command(flatten)]
+    pub solver: SolverArgs,
+    /// One target, pixels.
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = parse_point,
+          conflicts_with = "targets", required_unless_present = "targets")]
+    pub target: Option<DVec2>,
+    /// A CSV file of `x,y` lines, solved in order, each from the previous result.
+    #[arg(long, value_name = "FILE.csv")]
+    pub targets: Option<PathBuf>,
+}
+
+fn parse_f64(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?} is not a number"))?;
+    if !v.is_finite() {
+        return Err(format!("{s:?} is not a finite number"));
+    }
+    Ok(v)
+}
+
+fn parse_list(s: &str) -> Result<Vec<f64>, String> {
+    s.split(',')
+        .enumerate()
+        .map(|(i, p)| parse_f64(p).map_err(|e| format!("entry {}: {e}", i + 1)))
+        .collect()
+}
+
+fn parse_point(s: &str) -> Result<DVec2, String> {
+    let v = parse_list(s)?;
+    match v[..] {
+        [x, y] => Ok(DVec2::new(x, y)),
+        _ => Err(format!("expected X,Y (two numbers), got {} values", v.len())),
+    }
+}
+
+fn parse_limits(s: &str) -> Result<LimitList, String> {
+    s.split(',')
+        .enumerate()
+        .map(|(i, p)| {
+            let p = p.trim();
+            if p == "none" || p == "-" {
+                return Ok(None);
+            }
+            let (a, b) = p
+                .split_once(':')
+                .ok_or_else(|| format!("entry {}: expected MIN:MAX or none, got {p:?}", i + 1))?;
+            let a = parse_f64(a).map_err(|e| format!("entry {}: {e}", i + 1))?;
+            let b = parse_f64(b).map_err(|e| format!("entry {}: {e}", i + 1))?;
+            if a > b {
+                return Err(format!("entry {}: min {a} is above max {b}", i + 1));
+            }
+            Ok(Some((a, b)))
+        })
+        .collect()
+}
+
+impl ChainArgs {
+    /// The flags as settings (only those given).
+    pub fn settings(&self) -> ChainSettings {
+        ChainSettings {
+            segments: self.segments.map(|v| Val::flag(v, "--segments")),
+            length: self.length.map(|v| Val::flag(v, "--length")),
+            lengths: self.lengths.clone().map(|v| Val::flag(v, "--lengths")),
+            base: self.base.map(|v| Val::flag(v, "--base")),
+            angles: self.angles.clone().map(|v| Val::flag(v, "--angles")),
+            limits: self.limits.clone().map(|v| Val::flag(v, "--limits")),
+            stiffness: self.stiffness.clone().map(|v| Val::flag(v, "--stiffness")),
+        }
+    }
+}
+
+impl SolverArgs {
+    /// The flags as settings (only those given).
+    pub fn settings(&self) -> SolverSettings {
+        SolverSettings {
+            solver: self.solver.map(|v| Val::flag(v, "--solver")),
+            mode: self.mode.map(|v| Val::flag(v, "--mode")),
+            tolerance: self.tolerance.map(|v| Val::flag(v, "--tolerance")),
+            probe: self.probe.map(|v| Val::flag(v, "--probe")),
+            max_iterations: self.max_iterations.map(|v| Val::flag(v, "--max-iterations")),
+            limit_mode: self
+                .soft_limits
+                .then(|| Val::flag(LimitMode::Soft, "--soft-limits")),
+        }
+    }
+}

@@ -1,0 +1,679 @@
+//! Chain and solver settings as users give them: in degrees, from command-line flags or from the
+//! `[chain]` and `[solver]` tables of a TOML file. Every value remembers where it came from, so a
+//! bad one is reported as `--lengths: ...` or `arm.toml:4:11: chain.lengths: ...`.
+//!
+//! Flags override a file field by field. Settings that contradict each other (three lengths for
+//! five segments) are an error, never a silent choice.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use glam::DVec2;
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::chain::{Chain, Joint, Limits};
+use crate::solve::{GradientMode, LimitMode, SolveParams, SolverKind};
+
+/// Segments in the default chain.
+pub const DEFAULT_SEGMENTS: usize = 5;
+/// Length of each default segment, pixels.
+pub const DEFAULT_LENGTH: f64 = 100.0;
+
+/// Where a setting came from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Origin {
+    /// A command-line flag, spelled as typed (`--lengths`).
+    Flag(&'static str),
+    /// A field of a file.
+    File {
+        /// The file.
+        path: PathBuf,
+        /// Line, from 1.
+        line: usize,
+        /// Column, from 1.
+        column: usize,
+        /// The dotted key (`chain.lengths`).
+        key: String,
+    },
+}
+
+impl fmt::Display for Origin {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Origin::Flag(name) => write!(f, "{name}"),
+            Origin::File {
+                path,
+                line,
+                column,
+                key,
+            } => write!(f, "{}:{line}:{column}: {key}", path.display()),
+        }
+    }
+}
+
+/// A bad setting: where it came from and what is wrong with it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConfigError {
+    /// Where the offending value was given (None: no single place, e.g. a missing field).
+    pub origin: Option<Origin>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl ConfigError {
+    /// An error at `origin`.
+    pub fn at(origin: &Origin, message: impl Into<String>) -> Self {
+        Self {
+            origin: Some(origin.clone()),
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.origin {
+            Some(o) => write!(f, "{o}: {}", self.message),
+            None => write!(f, "{}", self.message),
+        }
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+/// A value and where it came from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Val<T> {
+    /// The value.
+    pub value: T,
+    /// Where it was given.
+    pub origin: Origin,
+}
+
+impl<T> Val<T> {
+    /// A value given by a flag.
+    pub fn flag(value: T, name: &'static str) -> Self {
+        Self {
+            value,
+            origin: Origin::Flag(name),
+        }
+    }
+}
+
+/// Per-joint limits as given: one entry for all joints, or one per joint (`None`: free).
+pub type LimitList = Vec<Option<(f64, f64)>>;
+
+/// The chain as the user described it, before validation. Degrees and pixels.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ChainSettings {
+    /// Number of segments.
+    pub segments: Option<Val<usize>>,
+    /// One length for every segment.
+    pub length: Option<Val<f64>>,
+    /// A length per segment.
+    pub lengths: Option<Val<Vec<f64>>>,
+    /// The base point.
+    pub base: Option<Val<DVec2>>,
+    /// Start angles, degrees, relative to the parent.
+    pub angles: Option<Val<Vec<f64>>>,
+    /// Limits in degrees: one pair for all, or one per joint.
+    pub limits: Option<Val<LimitList>>,
+    /// Stiffness: one for all, or one per joint.
+    pub stiffness: Option<Val<Vec<f64>>>,
+}
+
+/// The solver as the user described it. Degrees for the probe, pixels for the tolerance.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SolverSettings {
+    /// Which solver.
+    pub solver: Option<Val<SolverKind>>,
+    /// Step rule of the gradient solver.
+    pub mode: Option<Val<GradientMode>>,
+    /// `d`, pixels.
+    pub tolerance: Option<Val<f64>>,
+    /// `g`, degrees.
+    pub probe: Option<Val<f64>>,
+    /// Most iterations per solve.
+    pub max_iterations: Option<Val<usize>>,
+    /// Hard or soft limits.
+    pub limit_mode: Option<Val<LimitMode>>,
+}
+
+fn overlay<T>(base: &mut Option<T>, top: Option<T>) {
+    if top.is_some() {
+        *base = top;
+    }
+}
+
+impl ChainSettings {
+    /// `self` with every field that `top` sets replaced by `top`'s. Setting `length` drops a
+    /// `lengths` from below and the other way round (a flag overrides a file's choice).
+    pub fn overlaid(mut self, top: ChainSettings) -> Self {
+        if top.length.is_some() {
+            self.lengths = None;
+        }
+        if top.lengths.is_some() {
+            self.length = None;
+        }
+        overlay(&mut self.segments, top.segments);
+        overlay(&mut self.length, top.length);
+        overlay(&mut self.lengths, top.lengths);
+        overlay(&mut self.base, top.base);
+        overlay(&mut self.angles, top.angles);
+        overlay(&mut self.limits, top.limits);
+        overlay(&mut self.stiffness, top.stiffness);
+        self
+    }
+
+    /// The number of segments these settings describe (explicit, or the length of a per-joint
+    /// list, or the default), checking that every per-joint list agrees with it.
+    pub fn segment_count(&self) -> Result<usize, ConfigError> {
+        if let (Some(a), Some(b)) = (&self.length, &self.lengths) {
+            return Err(ConfigError::at(
+                &b.origin,
+                format!("contradicts the single length given at {}", a.origin),
+            ));
+        }
+        let mut n: Option<(usize, Origin)> = self
+            .segments
+            .as_ref()
+            .map(|s| (s.value, s.origin.clone()));
+        if let Some(s) = &self.segments
+            && s.value == 0
+        {
+            return Err(ConfigError::at(
+                &s.origin,
+                "a chain needs at least one segment (got 0)",
+            ));
+        }
+        let mut check = |len: usize, origin: &Origin, what: &str, broadcast: bool| {
+            if broadcast && len == 1 {
+                return Ok(());
+            }
+            match &n {
+                Some((count, o)) if *count != len => Err(ConfigError::at(
+                    origin,
+                    format!("{len} {what} given, but {count} segments at {o}"),
+                )),
+                Some(_) => Ok(()),
+                None => {
+                    n = Some((len, origin.clone()));
+                    Ok(())
+                }
+            }
+        };
+        if let Some(l) = &self.lengths {
+            check(l.value.len(), &l.origin, "lengths", false)?;
+        }
+        if let Some(a) = &self.angles {
+            check(a.value.len(), &a.origin, "angles", false)?;
+        }
+        if let Some(l) = &self.limits {
+            check(l.value.len(), &l.origin, "limits", true)?;
+        }
+        if let Some(s) = &self.stiffness {
+            check(s.value.len(), &s.origin, "stiffness values", true)?;
+        }
+        let n = n.map(|(n, _)| n).unwrap_or(DEFAULT_SEGMENTS);
+        if n == 0 {
+            let origin = self.lengths.as_ref().map(|l| l.origin.clone());
+            return Err(ConfigError {
+                origin,
+                message: "a chain needs at least one segment (got 0)".into(),
+            });
+        }
+        Ok(n)
+    }
+
+    /// Validates and builds the chain. Every error names the flag or file field at fault.
+    pub fn build(&self) -> Result<Chain, ConfigError> {
+        let n = self.segment_count()?;
+        let mut joints = Vec::with_capacity(n);
+        for i in 0..n {
+            let (length, lorigin) = match (&self.lengths, &self.length) {
+                (Some(l), _) => (l.value[i], Some(&l.origin)),
+                (None, Some(l)) => (l.value, Some(&l.origin)),
+                (None, None) => (DEFAULT_LENGTH, None),
+            };
+            if !(length.is_finite() && length > 0.0) {
+                let what = if self.lengths.is_some() {
+                    format!("length of segment {i} ")
+                } else {
+                    "length ".into()
+                };
+                return Err(ConfigError {
+                    origin: lorigin.cloned(),
+                    message: format!("{what}must be a finite number > 0 (got {length})"),
+                });
+            }
+            let mut joint = Joint::new(length, 0.0);
+            if let Some(a) = &self.angles {
+                let deg = a.value[i];
+                if !deg.is_finite() {
+                    return Err(ConfigError::at(
+                        &a.origin,
+                        format!("angle {i} must be a finite number (got {deg})"),
+                    ));
+                }
+                joint.angle = deg.to_radians();
+            }
+            if let Some(l) = &self.limits {
+                let entry = if l.value.len() == 1 {
+                    l.value[0]
+                } else {
+                    l.value[i]
+                };
+                if let Some((min, max)) = entry {
+                    joint.limits = Some(Limits::from_degrees(min, max).map_err(|_| {
+                        ConfigError::at(
+                            &l.origin,
+                            format!(
+                                "limits of joint {i} must be finite with min <= max (got {min}:{max})"
+                            ),
+                        )
+                    })?);
+                }
+            }
+            if let Some(s) = &self.stiffness {
+                let v = if s.value.len() == 1 {
+                    s.value[0]
+                } else {
+                    s.value[i]
+                };
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(ConfigError::at(
+                        &s.origin,
+                        format!("stiffness of joint {i} must be a finite number >= 0 (got {v})"),
+                    ));
+                }
+                joint.stiffness = v;
+            }
+            joints.push(joint);
+        }
+        let base = self.base.as_ref().map(|b| b.value).unwrap_or(DVec2::ZERO);
+        Chain::new(base, joints).map_err(|e| ConfigError {
+            origin: self.base.as_ref().map(|b| b.origin.clone()),
+            message: e.to_string(),
+        })
+    }
+}
+
+impl SolverSettings {
+    /// `self` with every field that `top` sets replaced by `top`'s.
+    pub fn overlaid(mut self, top: SolverSettings) -> Self {
+        overlay(&mut self.solver, top.solver);
+        overlay(&mut self.mode, top.mode);
+        overlay(&mut self.tolerance, top.tolerance);
+        overlay(&mut self.probe, top.probe);
+        overlay(&mut self.max_iterations, top.max_iterations);
+        overlay(&mut self.limit_mode, top.limit_mode);
+        self
+    }
+
+    /// The solver kind (default: gradient).
+    pub fn kind(&self) -> SolverKind {
+        self.solver.as_ref().map(|s| s.value).unwrap_or_default()
+    }
+
+    /// Validated parameters (internal units: pixels, radians).
+    pub fn params(&self) -> Result<SolveParams, ConfigError> {
+        let mut p = SolveParams::default();
+        if let Some(t) = &self.tolerance {
+            if !(t.value.is_finite() && t.value >= 0.0) {
+                return Err(ConfigError::at(
+                    &t.origin,
+                    format!(
+                        "tolerance must be a finite number >= 0 pixels (got {})",
+                        t.value
+                    ),
+                ));
+            }
+            p.tolerance = t.value;
+        }
+        if let Some(g) = &self.probe {
+            if !(g.value.is_finite() && g.value > 0.0 && g.value <= 90.0) {
+                return Err(ConfigError::at(
+                    &g.origin,
+                    format!(
+                        "probe must be an angle in (0, 90] degrees (got {})",
+                        g.value
+                    ),
+                ));
+            }
+            p.probe = g.value.to_radians();
+        }
+        if let Some(m) = &self.max_iterations {
+            p.max_iterations = m.value;
+        }
+        if let Some(m) = &self.mode {
+            p.mode = m.value;
+        }
+        if let Some(l) = &self.limit_mode {
+            p.limits = l.value;
+        }
+        Ok(p)
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Files.
+
+/// `[chain]` as written in a file.
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawChain {
+    segments: Option<Spanned<usize>>,
+    length: Option<Spanned<f64>>,
+    lengths: Option<Spanned<Vec<f64>>>,
+    base: Option<Spanned<[f64; 2]>>,
+    angles: Option<Spanned<Vec<f64>>>,
+    limits: Option<Spanned<RawLimits>>,
+    stiffness: Option<Spanned<OneOrMany>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum RawLimits {
+    One([f64; 2]),
+    Many(Vec<RawLimit>),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum RawLimit {
+    Range([f64; 2]),
+    Free(FreeWord),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum FreeWord {
+    None,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum OneOrMany {
+    One(f64),
+    Many(Vec<f64>),
+}
+
+/// `[solver]` as written in a file.
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawSolver {
+    solver: Option<Spanned<String>>,
+    mode: Option<Spanned<String>>,
+    tolerance: Option<Spanned<f64>>,
+    probe: Option<Spanned<f64>>,
+    max_iterations: Option<Spanned<usize>>,
+    limits: Option<Spanned<String>>,
+}
+
+/// A file's text, to turn byte offsets into line and column.
+#[derive(Debug, Clone)]
+pub struct Source<'a> {
+    /// The file's path as the user gave it.
+    pub path: &'a Path,
+    /// Its contents.
+    pub text: &'a str,
+}
+
+impl Source<'_> {
+    /// Line and column (from 1) of byte `offset`.
+    pub fn line_col(&self, offset: usize) -> (usize, usize) {
+        let before = &self.text[..offset.min(self.text.len())];
+        let line = before.matches('\n').count() + 1;
+        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        (line, column)
+    }
+
+    /// The origin of a spanned value at `key`.
+    pub fn origin(&self, span: std::ops::Range<usize>, key: &str) -> Origin {
+        let (line, column) = self.line_col(span.start);
+        Origin::File {
+            path: self.path.to_path_buf(),
+            line,
+            column,
+            key: key.to_string(),
+        }
+    }
+
+    /// A TOML syntax or type error, with its line and column.
+    pub fn toml_error(&self, e: &toml::de::Error) -> ConfigError {
+        let (line, column) = e.span().map(|s| self.line_col(s.start)).unwrap_or((1, 1));
+        ConfigError {
+            origin: None,
+            message: format!(
+                "{}:{line}:{column}: {}",
+                self.path.display(),
+                e.message().trim()
+            ),
+        }
+    }
+}
+
+fn spanned<T, U>(src: &Source, s: Spanned<T>, key: &str, f: impl FnOnce(T) -> U) -> Val<U> {
+    let span = s.span();
+    Val {
+        origin: src.origin(span, key),
+        value: f(s.into_inner()),
+    }
+}
+
+impl RawChain {
+    pub(crate) fn settings(self, src: &Source, table: &str) -> ChainSettings {
+        let k = |f: &str| format!("{table}.{f}");
+        ChainSettings {
+            segments: self
+                .segments
+                .map(|s| spanned(src, s, &k("segments"), |v| v)),
+            length: self.length.map(|s| spanned(src, s, &k("length"), |v| v)),
+            lengths: self.lengths.map(|s| spanned(src, s, &k("lengths"), |v| v)),
+            base: self
+                .base
+                .map(|s| spanned(src, s, &k("base"), |v| DVec2::new(v[0], v[1]))),
+            angles: self.angles.map(|s| spanned(src, s, &k("angles"), |v| v)),
+            limits: self.limits.map(|s| {
+                spanned(src, s, &k("limits"), |v| match v {
+                    RawLimits::One([a, b]) => vec![Some((a, b))],
+                    RawLimits::Many(list) => list
+                        .into_iter()
+                        .map(|l| match l {
+                            RawLimit::Range([a, b]) => Some((a, b)),
+                            RawLimit::Free(FreeWord::None) => None,
+                        })
+                        .collect(),
+                })
+            }),
+            stiffness: self.stiffness.map(|s| {
+                spanned(src, s, &k("stiffness"), |v| match v {
+                    OneOrMany::One(x) => vec![x],
+                    OneOrMany::Many(v) => v,
+                })
+            }),
+        }
+    }
+}
+
+impl RawSolver {
+    pub(crate) fn settings(
+        self,
+        src: &Source,
+        table: &str,
+    ) -> Result<SolverSettings, ConfigError> {
+        let k = |f: &str| format!("{table}.{f}");
+        fn parsed<T: std::str::FromStr<Err = String>>(
+            src: &Source,
+            s: Option<Spanned<String>>,
+            key: String,
+        ) -> Result<Option<Val<T>>, ConfigError> {
+            let Some(s) = s else { return Ok(None) };
+            let origin = src.origin(s.span(), &key);
+            let value = s
+                .into_inner()
+                .parse::<T>()
+                .map_err(|e| ConfigError::at(&origin, e))?;
+            Ok(Some(Val { value, origin }))
+        }
+        let limit_mode = match self.limits {
+            None => None,
+            Some(s) => {
+                let origin = src.origin(s.span(), &k("limits"));
+                let value = match s.as_ref().as_str() {
+                    "hard" => LimitMode::Hard,
+                    "soft" => LimitMode::Soft,
+                    other => {
+                        return Err(ConfigError::at(
+                            &origin,
+                            format!("unknown limit mode {other:?} (expected hard or soft)"),
+                        ));
+                    }
+                };
+                Some(Val { value, origin })
+            }
+        };
+        Ok(SolverSettings {
+            solver: parsed(src, self.solver, k("solver"))?,
+            mode: parsed(src, self.mode, k("mode"))?,
+            tolerance: self
+                .tolerance
+                .map(|s| spanned(src, s, &k("tolerance"), |v| v)),
+            probe: self.probe.map(|s| spanned(src, s, &k("probe"), |v| v)),
+            max_iterations: self
+                .max_iterations
+                .map(|s| spanned(src, s, &k("max_iterations"), |v| v)),
+            limit_mode,
+        })
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ChainFile {
+    #[serde(default)]
+    chain: RawChain,
+    #[serde(default)]
+    solver: RawSolver,
+}
+
+/// Reads a chain file's text: `[chain]` and `[solver]` tables, nothing else.
+pub fn parse_chain_file(src: &Source) -> Result<(ChainSettings, SolverSettings), ConfigError> {
+    let file: ChainFile = toml::from_str(src.text).map_err(|e| src.toml_error(&e))?;
+    Ok((
+        file.chain.settings(src, "chain"),
+        file.solver.settings(src, "solver")?,
+    ))
+}
+
+/// Reads and parses a chain file from disk; a missing or unreadable file names the path.
+pub fn read_chain_file(path: &Path) -> Result<(ChainSettings, SolverSettings), ConfigError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ConfigError {
+        origin: None,
+        message: format!("cannot read chain file {}: {e}", path.display()),
+    })?;
+    parse_chain_file(&Source { path, text: &text })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<(ChainSettings, SolverSettings), ConfigError> {
+        parse_chain_file(&Source {
+            path: Path::new("arm.toml"),
+            text,
+        })
+    }
+
+    #[test]
+    fn defaults_are_five_by_hundred() {
+        let c = ChainSettings::default().build().unwrap();
+        assert_eq!(c.len(), 5);
+        assert_eq!(c.reach(), 500.0);
+    }
+
+    #[test]
+    fn file_fields_are_read() {
+        let (c, s) = parse(
+            "[chain]\nlengths = [10, 20, 30]\nbase = [5, 6]\nlimits = [[-10, 10], \"none\", [0, 45]]\nstiffness = 2\n[solver]\nmode = \"classic\"\ntolerance = 0.5\nlimits = \"soft\"\n",
+        )
+        .unwrap();
+        let chain = c.build().unwrap();
+        assert_eq!(chain.len(), 3);
+        assert_eq!(chain.base(), DVec2::new(5.0, 6.0));
+        assert!(chain.joints()[1].limits.is_none());
+        assert!(chain.joints()[2].limits.is_some());
+        assert!(chain.joints().iter().all(|j| j.stiffness == 2.0));
+        let p = s.params().unwrap();
+        assert_eq!(p.mode, GradientMode::Classic);
+        assert_eq!(p.tolerance, 0.5);
+        assert_eq!(p.limits, LimitMode::Soft);
+    }
+
+    #[test]
+    fn bad_length_in_file_names_line_and_field() {
+        let (c, _) = parse("[chain]\nsegments = 2\n\nlengths = [10, -3]\n").unwrap();
+        let e = c.build().unwrap_err().to_string();
+        assert!(e.starts_with("arm.toml:4:11: chain.lengths:"), "{e}");
+        assert!(e.contains("segment 1") && e.contains("-3"), "{e}");
+    }
+
+    #[test]
+    fn unknown_field_names_line() {
+        let e = parse("[chain]\nsegmnts = 2\n").unwrap_err().to_string();
+        assert!(e.starts_with("arm.toml:2:1:"), "{e}");
+        assert!(e.contains("segmnts"), "{e}");
+    }
+
+    #[test]
+    fn segments_contradicting_lengths_is_an_error() {
+        let flags = ChainSettings {
+            segments: Some(Val::flag(3, "--segments")),
+            lengths: Some(Val::flag(vec![10.0, 20.0], "--lengths")),
+            ..Default::default()
+        };
+        let e = flags.build().unwrap_err().to_string();
+        assert!(e.contains("--lengths") && e.contains("--segments"), "{e}");
+    }
+
+    #[test]
+    fn flags_override_file() {
+        let (c, _) = parse("[chain]\nlengths = [10, 20, 30]\n").unwrap();
+        let flags = ChainSettings {
+            length: Some(Val::flag(7.0, "--length")),
+            ..Default::default()
+        };
+        let chain = c.overlaid(flags).build().unwrap();
+        // The flag's single length replaces the file's list; the count stays the default.
+        assert_eq!(chain.len(), DEFAULT_SEGMENTS);
+        assert!(chain.joints().iter().all(|j| j.length == 7.0));
+    }
+
+    #[test]
+    fn flag_segments_against_file_lengths_names_both() {
+        let (c, _) = parse("[chain]\nlengths = [10, 20, 30]\n").unwrap();
+        let flags = ChainSettings {
+            segments: Some(Val::flag(5, "--segments")),
+            ..Default::default()
+        };
+        let e = c.overlaid(flags).build().unwrap_err().to_string();
+        assert!(e.contains("arm.toml:2") && e.contains("--segments"), "{e}");
+    }
+
+    #[test]
+    fn zero_segments_is_an_error() {
+        let s = ChainSettings {
+            segments: Some(Val::flag(0, "--segments")),
+            ..Default::default()
+        };
+        assert!(s.build().unwrap_err().to_string().contains("--segments"));
+    }
+
+    #[test]
+    fn bad_mode_names_field() {
+        let e = parse("[solver]\nmode = \"fast\"\n").unwrap_err().to_string();
+        assert!(e.starts_with("arm.toml:2:8: solver.mode"), "{e}");
+    }
+}

@@ -1,0 +1,34 @@
+//! ikchain: a 2D inverse-kinematics chain whose effector follows a target, solved by our own
+//! methods (first the finite-difference gradient method of Hugo Elias), with joint limits and
+//! stiffness inside the objective.
+//!
+//! The math (`chain`, `solve`) depends on nothing that draws pixels.
+//!
+//! ```
+//! use ikchain::{Chain, DVec2, SolveParams, Solver, SolverKind};
+//!
+//! let mut chain = Chain::straight(DVec2::ZERO, 5, 100.0)?;
+//! let mut solver = Solver::new(SolverKind::Gradient);
+//! let params = SolveParams::default();
+//! let target = DVec2::new(200.0, 150.0);
+//! // Each solve starts from the current pose, as the window does frame after frame.
+//! for _ in 0..5 {
+//!     solver.solve(&mut chain, target, &params)?;
+//! }
+//! assert!((chain.effector() - target).length() <= params.tolerance);
+//! # Ok::<(), ikchain::Error>(())
+//! ```
+#![warn(missing_docs)]
+
+mod chain;
+pub mod config;
+mod error;
+mod solve;
+
+pub use chain::{Chain, Joint, Limits, effector_of};
+pub use error::Error;
+pub use glam::DVec2;
+pub use solve::{
+    GradientMode, GradientSolver, LIMIT_WEIGHT, LimitMode, SolveParams, SolveReport, Solver,
+    SolverKind, objective_of, reference_gradient,
+};

@@ -1,0 +1,171 @@
+//! The `ikchain` binary: parse flags, validate them into settings, call the library, and map
+//! every failure to one exit-code policy (0 ok, 1 failed while running, 2 bad input).
+
+mod cli;
+
+use std::io::Write;
+use std::path::Path;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context, anyhow};
+use clap::Parser;
+use ikchain::config::{ChainSettings, SolverSettings, read_chain_file};
+use ikchain::{Chain, DVec2, SolveParams, Solver, SolverKind};
+
+use cli::{ChainArgs, Cli, Command, SolveArgs, SolverArgs};
+
+/// Why the program stops early.
+enum Failure {
+    /// The user's input is wrong (exit 2).
+    Input(anyhow::Error),
+    /// Something failed while doing valid work (exit 1).
+    Runtime(anyhow::Error),
+}
+
+fn input(e: impl Into<anyhow::Error>) -> Failure {
+    Failure::Input(e.into())
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            // clap prints help and version to stdout (exit 0), usage errors to stderr (exit 2).
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Input(e)) => {
+            eprintln!("ikchain: error: {e:#}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Runtime(e)) => {
+            eprintln!("ikchain: error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<(), Failure> {
+    match cli.command {
+        Some(Command::Solve(args)) => solve(args),
+        None => {
+            use clap::CommandFactory;
+            Cli::command().print_help().map_err(|e| Failure::Runtime(e.into()))?;
+            println!();
+            Ok(())
+        }
+    }
+}
+
+/// The chain, solver kind and parameters from `--chain FILE` overlaid by the flags.
+fn settings(
+    chain: &ChainArgs,
+    solver: &SolverArgs,
+) -> Result<(Chain, SolverKind, SolveParams), Failure> {
+    let (file_chain, file_solver) = match &chain.chain {
+        Some(path) => read_chain_file(path).map_err(input)?,
+        None => (ChainSettings::default(), SolverSettings::default()),
+    };
+    let cs = file_chain.overlaid(chain.settings());
+    let ss = file_solver.overlaid(solver.settings());
+    let built = cs.build().map_err(input)?;
+    let params = ss.params().map_err(input)?;
+    Ok((built, ss.kind(), params))
+}
+
+#[derive(serde::Serialize)]
+struct SolveLine<'a> {
+    target: [f64; 2],
+    angles_deg: &'a [f64],
+    effector: [f64; 2],
+    error: f64,
+    iterations: usize,
+    converged: bool,
+    micros: f64,
+}
+
+fn solve(args: SolveArgs) -> Result<(), Failure> {
+    let (mut chain, kind, params) = settings(&args.chain, &args.solver)?;
+    let targets = match (&args.target, &args.targets) {
+        (Some(t), _) => vec![*t],
+        (None, Some(path)) => read_targets(path).map_err(input)?,
+        (None, None) => return Err(input(anyhow!("give --target X,Y or --targets FILE.csv"))),
+    };
+    let mut solver = Solver::new(kind);
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    let mut degrees = Vec::with_capacity(chain.len());
+    for target in targets {
+        let start = Instant::now();
+        let report = solver
+            .solve(&mut chain, target, &params)
+            .map_err(|e| input(anyhow!(e)))?;
+        let micros = start.elapsed().as_secs_f64() * 1e6;
+        degrees.clear();
+        degrees.extend(chain.joints().iter().map(|j| j.angle.to_degrees()));
+        let e = chain.effector();
+        let line = SolveLine {
+            target: [target.x, target.y],
+            angles_deg: &degrees,
+            effector: [e.x, e.y],
+            error: report.error,
+            iterations: report.iterations,
+            converged: report.converged,
+            micros,
+        };
+        serde_json::to_writer(&mut out, &line)
+            .map_err(|e| Failure::Runtime(e.into()))
+            .and_then(|()| writeln!(out).map_err(|e| Failure::Runtime(e.into())))?;
+    }
+    out.flush().map_err(|e| Failure::Runtime(e.into()))
+}
+
+/// Reads `x,y` lines (an optional `x,y` header, `#` comments and blank lines allowed).
+fn read_targets(path: &Path) -> anyhow::Result<Vec<DVec2>> {
+    let file = std::fs::File::open(path)
+        .with_context(|| format!("cannot read targets file {}", path.display()))?;
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .flexible(true)
+        .from_reader(file);
+    let mut targets = Vec::new();
+    for (i, record) in reader.records().enumerate() {
+        let record = record.with_context(|| format!("{}: malformed CSV", path.display()))?;
+        let line = record.position().map_or(0, |p| p.line());
+        let at = || format!("{}:{line}", path.display());
+        if record.len() != 2 {
+            return Err(anyhow!(
+                "{}: expected two fields x,y, got {}",
+                at(),
+                record.len()
+            ));
+        }
+        if i == 0 && record[0].eq_ignore_ascii_case("x") && record[1].eq_ignore_ascii_case("y") {
+            continue;
+        }
+        let num = |s: &str, name: &str| -> anyhow::Result<f64> {
+            let v: f64 = s
+                .parse()
+                .map_err(|_| anyhow!("{}: {name} {s:?} is not a number", at()))?;
+            if !v.is_finite() {
+                return Err(anyhow!("{}: {name} {s:?} is not a finite number", at()));
+            }
+            Ok(v)
+        };
+        targets.push(DVec2::new(num(&record[0], "x")?, num(&record[1], "y")?));
+    }
+    if targets.is_empty() {
+        return Err(anyhow!("{}: no targets in the file", path.display()));
+    }
+    Ok(targets)
+}

@@ -1,0 +1,366 @@
+//! The brief's method (Hugo Elias): central differences of `err` with probe `g` around the
+//! current pose, then `angles -= step * gradient`, while `err > d` and `iteration < max`.
+//!
+//! Two step rules: `classic` is the listing verbatim (`step = 1`); `default` scales each joint's
+//! step by `1 / (1 + stiffness)` and line-searches the step along that direction, starting from
+//! the step that a linear model of the effector says lands on the target, halving until `err`
+//! falls. `err` never grows within a default solve.
+//!
+//! One iteration is O(n): probing joint `i` by `±g` rotates the effector about joint `i`'s
+//! position, so `err(angles ± g e_i)` needs no new forward kinematics, and both penalties are
+//! per joint. [`reference_gradient`] is the listing's O(n^2) form, kept to test against.
+//!
+//! A straight chain whose target lies on its own line has a zero gradient by symmetry. When the
+//! gradient vanishes short of the target the solver tries a fold: bend the first half of the
+//! chain one way and the second the other, so that the effector does not move sideways to first
+//! order but comes closer along the line. It is kept only if `err` falls, so a straight chain
+//! pointing at an unreachable target stays still.
+
+use glam::DVec2;
+
+use super::objective::joint_penalty;
+use super::{GradientMode, LimitMode, SolveParams, SolveReport};
+use crate::chain::{Chain, Joint};
+
+/// Below this (in units of the chain's length per probe) every gradient component counts as zero.
+const ZERO_GRADIENT: f64 = 1e-13;
+/// Largest rotation of one joint in one default-mode step, radians.
+const MAX_TURN: f64 = 0.5;
+/// Halvings of the step before a line search gives up.
+const MAX_HALVINGS: usize = 60;
+
+/// The gradient solver's scratch state; reuse one across solves to avoid allocating.
+#[derive(Debug, Clone, Default)]
+pub struct GradientSolver {
+    angles: Vec<f64>,
+    start: Vec<f64>,
+    pos: Vec<DVec2>,
+    trial: Vec<f64>,
+    trial_pos: Vec<DVec2>,
+    grad: Vec<f64>,
+    dir: Vec<f64>,
+    /// Use the O(n^2) reference gradient (for benchmarks and tests).
+    reference: bool,
+    target: DVec2,
+    reach: f64,
+    obj: f64,
+    last_step: f64,
+}
+
+/// Forward kinematics into `pos` (`n + 1` points).
+#[inline]
+fn forward(base: DVec2, joints: &[Joint], angles: &[f64], pos: &mut Vec<DVec2>) {
+    pos.clear();
+    let mut acc = 0.0f64;
+    let mut p = base;
+    pos.push(p);
+    for (j, &a) in joints.iter().zip(angles) {
+        acc += a;
+        let (s, c) = acc.sin_cos();
+        p += j.length * DVec2::new(c, s);
+        pos.push(p);
+    }
+}
+
+fn penalty(joints: &[Joint], start: &[f64], angles: &[f64]) -> f64 {
+    joints
+        .iter()
+        .zip(start)
+        .zip(angles)
+        .map(|((j, &a0), &a)| joint_penalty(j, a0, a))
+        .sum()
+}
+
+fn clamp_into(joints: &[Joint], angles: &mut [f64]) {
+    for (j, a) in joints.iter().zip(angles.iter_mut()) {
+        if let Some(l) = j.limits {
+            *a = l.clamp(*a);
+        }
+    }
+}
+
+/// The listing's gradient in its naive form: for each joint, two copies of the angles, each run
+/// through forward kinematics from scratch. O(n^2); `start` is the pose at the start of the solve.
+pub fn reference_gradient(
+    chain: &Chain,
+    angles: &[f64],
+    start: &[f64],
+    target: DVec2,
+    probe: f64,
+) -> Vec<f64> {
+    let mut g = Vec::with_capacity(angles.len());
+    let mut a = angles.to_vec();
+    let mut b = angles.to_vec();
+    for i in 0..angles.len() {
+        a[i] += probe;
+        b[i] -= probe;
+        g.push(
+            super::objective_of(chain, &a, start, target)
+                - super::objective_of(chain, &b, start, target),
+        );
+        a[i] = angles[i];
+        b[i] = angles[i];
+    }
+    g
+}
+
+impl GradientSolver {
+    /// A solver with empty scratch buffers.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Uses the naive O(n^2) gradient instead of the O(n) one (same numbers to ~1e-12; for
+    /// benchmarks).
+    pub fn with_reference_gradient(mut self, on: bool) -> Self {
+        self.reference = on;
+        self
+    }
+
+    /// Loads the chain's pose as the start of a solve toward `target`.
+    pub fn prepare(&mut self, chain: &Chain, target: DVec2) {
+        chain.angles_into(&mut self.angles);
+        self.start.clear();
+        self.start.extend_from_slice(&self.angles);
+        self.target = target;
+        self.reach = chain.reach();
+        forward(chain.base(), chain.joints(), &self.angles, &mut self.pos);
+        self.obj = self.objective_at(chain.joints(), false);
+        self.last_step = 1.0;
+    }
+
+    /// Moves the target of the prepared solve (keeps the pose and the start pose).
+    pub fn retarget(&mut self, chain: &Chain, target: DVec2) {
+        self.target = target;
+        self.obj = self.objective_at(chain.joints(), false);
+    }
+
+    fn objective_at(&self, joints: &[Joint], trial: bool) -> f64 {
+        let (pos, angles) = if trial {
+            (&self.trial_pos, &self.trial)
+        } else {
+            (&self.pos, &self.angles)
+        };
+        let e = *pos.last().expect("n + 1 positions");
+        (e - self.target).length() / self.reach + penalty(joints, &self.start, angles)
+    }
+
+    /// Distance from the effector of the current (prepared) pose to the target, pixels.
+    pub fn distance(&self) -> f64 {
+        (*self.pos.last().expect("prepared") - self.target).length()
+    }
+
+    /// The current `err` (objective) of the prepared pose.
+    pub fn objective(&self) -> f64 {
+        self.obj
+    }
+
+    /// The current pose of the prepared solve, radians.
+    pub fn angles(&self) -> &[f64] {
+        &self.angles
+    }
+
+    /// The O(n) gradient at the prepared pose: `err(angles + g e_i) - err(angles - g e_i)`.
+    pub fn gradient(&mut self, chain: &Chain, probe: f64) -> &[f64] {
+        self.compute_gradient(chain, probe);
+        &self.grad
+    }
+
+    fn compute_gradient(&mut self, chain: &Chain, probe: f64) {
+        if self.reference {
+            self.grad = reference_gradient(chain, &self.angles, &self.start, self.target, probe);
+            return;
+        }
+        let joints = chain.joints();
+        let (sn, c) = probe.sin_cos();
+        let e = *self.pos.last().expect("prepared");
+        let t = self.target;
+        let inv_reach = 1.0 / self.reach;
+        self.grad.clear();
+        self.grad.reserve(joints.len());
+        for ((j, &p), (&a, &a0)) in joints
+            .iter()
+            .zip(&self.pos)
+            .zip(self.angles.iter().zip(&self.start))
+        {
+            // Effector rotated about p by ±g: e± - t = q + R(±g) r, with q = p - t, r = e - p.
+            // |e±|² = A ± B with A = |q|² + |r|² + 2c q·r and B = 2 sin(g) (q · perp r).
+            let q = p - t;
+            let r = e - p;
+            let a_ = q.length_squared() + r.length_squared() + 2.0 * c * q.dot(r);
+            let b_ = 2.0 * sn * (q.y * r.x - q.x * r.y);
+            let plus = (a_ + b_).max(0.0).sqrt();
+            let minus = (a_ - b_).max(0.0).sqrt();
+            let mut gi = (plus - minus) * inv_reach;
+            if j.limits.is_some() || j.stiffness > 0.0 {
+                gi += joint_penalty(j, a0, a + probe) - joint_penalty(j, a0, a - probe);
+            }
+            self.grad.push(gi);
+        }
+    }
+
+    /// Forward kinematics of the trial angles and their objective; true if it beats the
+    /// current one.
+    fn evaluate_trial(&mut self, chain: &Chain) -> f64 {
+        forward(chain.base(), chain.joints(), &self.trial, &mut self.trial_pos);
+        self.objective_at(chain.joints(), true)
+    }
+
+    fn accept_trial(&mut self, obj: f64) {
+        std::mem::swap(&mut self.angles, &mut self.trial);
+        std::mem::swap(&mut self.pos, &mut self.trial_pos);
+        self.obj = obj;
+    }
+
+    /// `trial = angles - t * dir`, projected into the limits when they are hard.
+    fn set_trial(&mut self, chain: &Chain, t: f64, hard: bool) {
+        self.trial.clear();
+        self.trial
+            .extend(self.angles.iter().zip(&self.dir).map(|(&a, &d)| a - t * d));
+        if hard {
+            clamp_into(chain.joints(), &mut self.trial);
+        }
+    }
+
+    /// The fold direction (see the module docs) into `dir`, as a step to subtract.
+    fn fold_direction(&mut self, chain: &Chain) {
+        let joints = chain.joints();
+        let half = 0.5 * self.reach;
+        let mut s = 0.0;
+        // phi_k: absolute bend of segment k; +1 on the first half of the length, -1 after.
+        self.dir.clear();
+        let mut mean = 0.0;
+        for j in joints {
+            let phi = if s + 0.5 * j.length < half { 1.0 } else { -1.0 };
+            s += j.length;
+            mean += phi * j.length;
+            self.dir.push(phi);
+        }
+        mean /= self.reach;
+        let mut prev = 0.0;
+        let mut any = false;
+        for d in self.dir.iter_mut() {
+            let phi = *d - mean;
+            // dir is subtracted: angles - t * dir bends by +t * (phi_k - phi_{k-1}).
+            *d = -(phi - prev);
+            any |= d.abs() > 1e-12;
+            prev = phi;
+        }
+        if !any {
+            // One segment: rotating it is the only move.
+            self.dir[0] = -1.0;
+        }
+    }
+
+    /// Tries the fold with both signs and shrinking amplitude; true if `err` fell.
+    fn try_fold(&mut self, chain: &Chain, probe: f64, hard: bool) -> bool {
+        self.fold_direction(chain);
+        for sign in [1.0, -1.0] {
+            let mut t = sign * probe;
+            for _ in 0..12 {
+                self.set_trial(chain, t, hard);
+                let obj = self.evaluate_trial(chain);
+                if obj < self.obj {
+                    self.accept_trial(obj);
+                    return true;
+                }
+                t *= 0.5;
+            }
+        }
+        false
+    }
+
+    /// One iteration from the prepared pose. Returns false when no step lowers `err`
+    /// (the default mode has stalled at a local minimum, or the fold did not help).
+    pub fn iterate(&mut self, chain: &Chain, params: &SolveParams) -> bool {
+        let hard = params.limits == LimitMode::Hard;
+        self.compute_gradient(chain, params.probe);
+        let gmax = self.grad.iter().fold(0.0f64, |m, g| m.max(g.abs()));
+        if !gmax.is_finite() {
+            return false;
+        }
+        if gmax < ZERO_GRADIENT {
+            return self.try_fold(chain, params.probe, hard);
+        }
+        match params.mode {
+            GradientMode::Classic => {
+                self.dir.clear();
+                self.dir.extend_from_slice(&self.grad);
+                self.set_trial(chain, 1.0, hard);
+                let obj = self.evaluate_trial(chain);
+                if !obj.is_finite() {
+                    return false;
+                }
+                self.accept_trial(obj);
+                true
+            }
+            GradientMode::Default => self.line_search(chain, hard),
+        }
+    }
+
+    fn line_search(&mut self, chain: &Chain, hard: bool) -> bool {
+        let joints = chain.joints();
+        self.dir.clear();
+        self.dir.extend(
+            self.grad
+                .iter()
+                .zip(joints)
+                .map(|(&g, j)| g / (1.0 + j.stiffness)),
+        );
+        // Linear model: angles - t*dir moves the effector by t*v, v = -sum dir_i perp(e - p_i).
+        let e = *self.pos.last().expect("prepared");
+        let mut v = DVec2::ZERO;
+        let mut dmax = 0.0f64;
+        for (&d, &p) in self.dir.iter().zip(&self.pos) {
+            let r = e - p;
+            v -= d * DVec2::new(-r.y, r.x);
+            dmax = dmax.max(d.abs());
+        }
+        let err = e - self.target;
+        let vv = v.length_squared();
+        let mut t = if vv > 0.0 {
+            -err.dot(v) / vv
+        } else {
+            f64::NAN
+        };
+        if !(t.is_finite() && t > 0.0) {
+            t = 2.0 * self.last_step;
+        }
+        t = t.min(MAX_TURN / dmax);
+        for _ in 0..MAX_HALVINGS {
+            self.set_trial(chain, t, hard);
+            let obj = self.evaluate_trial(chain);
+            if obj < self.obj {
+                self.accept_trial(obj);
+                self.last_step = t;
+                return true;
+            }
+            t *= 0.5;
+            if t * dmax < 1e-16 {
+                break;
+            }
+        }
+        false
+    }
+
+    /// Solves from the chain's current pose and writes the result back.
+    pub fn solve(&mut self, chain: &mut Chain, target: DVec2, params: &SolveParams) -> SolveReport {
+        self.prepare(chain, target);
+        let mut iterations = 0;
+        while self.distance() > params.tolerance && iterations < params.max_iterations {
+            iterations += 1;
+            if !self.iterate(chain, params) {
+                break;
+            }
+        }
+        if self.angles.iter().all(|a| a.is_finite()) {
+            chain.write_angles(&self.angles);
+        }
+        let error = (chain.effector() - target).length();
+        SolveReport {
+            iterations,
+            error,
+            converged: error <= params.tolerance,
+        }
+    }
+}

@@ -1,0 +1,41 @@
+//! The brief's `err`, shared by every solver: distance from the effector to the target in units
+//! of the chain's length (so the listing's plain `angles -= gradient` is stable at any scale),
+//! plus, per joint, a penalty that grows past its limits and, for a stiff joint, a penalty that
+//! grows the more it has rotated since the start of the solve.
+//!
+//! Both penalties depend on one joint's angle only, which is what lets the gradient solver
+//! evaluate `err` with one joint probed in O(1).
+
+use glam::DVec2;
+
+use crate::chain::{Chain, Joint, effector_of};
+
+/// Weight of the squared excess (radians) past a limit. With soft limits a pull of the whole
+/// chain's length on one joint passes its limit by about `1 / (2 * LIMIT_WEIGHT)` radians.
+pub const LIMIT_WEIGHT: f64 = 10.0;
+
+/// The penalty of one joint at angle `a` (radians) given its angle `a0` at the start of the solve.
+#[inline]
+pub(crate) fn joint_penalty(joint: &Joint, a0: f64, a: f64) -> f64 {
+    let mut p = 0.0;
+    if let Some(l) = joint.limits {
+        let x = l.excess(a);
+        p += LIMIT_WEIGHT * x * x;
+    }
+    if joint.stiffness > 0.0 {
+        let d = a - a0;
+        p += joint.stiffness * d * d;
+    }
+    p
+}
+
+/// `err` of arbitrary `angles` over `chain`'s lengths, limits and stiffness, with `start` the
+/// angles at the start of the solve. The reference form: forward kinematics from scratch.
+pub fn objective_of(chain: &Chain, angles: &[f64], start: &[f64], target: DVec2) -> f64 {
+    let e = effector_of(chain.base(), chain.joints().iter().map(|j| j.length), angles);
+    let mut err = (e - target).length() / chain.reach();
+    for ((j, &a), &a0) in chain.joints().iter().zip(angles).zip(start) {
+        err += joint_penalty(j, a0, a);
+    }
+    err
+}
