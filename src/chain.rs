@@ -343,8 +343,13 @@ mod tests {
         )
         .unwrap();
         let p = c.positions();
-        // down, then left, then up: ends at (-1, 1).
-        assert!((p[3] - DVec2::new(-1.0, 1.0)).length() < 1e-12, "{:?}", p);
+        // down, then left, then up: ends at (-1, 0).
+        assert!(
+            (p[2] - DVec2::new(-1.0, 1.0)).length() < 1e-12
+                && (p[3] - DVec2::new(-1.0, 0.0)).length() < 1e-12,
+            "{:?}",
+            p
+        );
     }
 
     #[test]

@@ -113,7 +113,10 @@ fn parse_point(s: &str) -> Result<DVec2, String> {
     let v = parse_list(s)?;
     match v[..] {
         [x, y] => Ok(DVec2::new(x, y)),
-        _ => Err(format!("expected X,Y (two numbers), got {} values", v.len())),
+        _ => Err(format!(
+            "expected X,Y (two numbers), got {} values",
+            v.len()
+        )),
     }
 }
 
@@ -161,7 +164,9 @@ impl SolverArgs {
             mode: self.mode.map(|v| Val::flag(v, "--mode")),
             tolerance: self.tolerance.map(|v| Val::flag(v, "--tolerance")),
             probe: self.probe.map(|v| Val::flag(v, "--probe")),
-            max_iterations: self.max_iterations.map(|v| Val::flag(v, "--max-iterations")),
+            max_iterations: self
+                .max_iterations
+                .map(|v| Val::flag(v, "--max-iterations")),
             limit_mode: self
                 .soft_limits
                 .then(|| Val::flag(LimitMode::Soft, "--soft-limits")),

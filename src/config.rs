@@ -175,10 +175,8 @@ impl ChainSettings {
                 format!("contradicts the single length given at {}", a.origin),
             ));
         }
-        let mut n: Option<(usize, Origin)> = self
-            .segments
-            .as_ref()
-            .map(|s| (s.value, s.origin.clone()));
+        let mut n: Option<(usize, Origin)> =
+            self.segments.as_ref().map(|s| (s.value, s.origin.clone()));
         if let Some(s) = &self.segments
             && s.value == 0
         {
@@ -498,11 +496,7 @@ impl RawChain {
 }
 
 impl RawSolver {
-    pub(crate) fn settings(
-        self,
-        src: &Source,
-        table: &str,
-    ) -> Result<SolverSettings, ConfigError> {
+    pub(crate) fn settings(self, src: &Source, table: &str) -> Result<SolverSettings, ConfigError> {
         let k = |f: &str| format!("{table}.{f}");
         fn parsed<T: std::str::FromStr<Err = String>>(
             src: &Source,
@@ -673,7 +667,9 @@ mod tests {
 
     #[test]
     fn bad_mode_names_field() {
-        let e = parse("[solver]\nmode = \"fast\"\n").unwrap_err().to_string();
+        let e = parse("[solver]\nmode = \"fast\"\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("arm.toml:2:8: solver.mode"), "{e}");
     }
 }

@@ -58,7 +58,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Solve(args)) => solve(args),
         None => {
             use clap::CommandFactory;
-            Cli::command().print_help().map_err(|e| Failure::Runtime(e.into()))?;
+            Cli::command()
+                .print_help()
+                .map_err(|e| Failure::Runtime(e.into()))?;
             println!();
             Ok(())
         }

@@ -11,7 +11,12 @@ fn solver() -> Solver {
 }
 
 /// Solves `frames` times toward `target` (as the window does), returning the last report.
-fn follow(chain: &mut Chain, target: DVec2, params: &SolveParams, frames: usize) -> ikchain::SolveReport {
+fn follow(
+    chain: &mut Chain,
+    target: DVec2,
+    params: &SolveParams,
+    frames: usize,
+) -> ikchain::SolveReport {
     let mut s = solver();
     let mut r = Default::default();
     for _ in 0..frames {
@@ -23,7 +28,10 @@ fn follow(chain: &mut Chain, target: DVec2, params: &SolveParams, frames: usize)
 fn bent_chain(n: usize) -> Chain {
     let joints = (0..n)
         .map(|i| {
-            let mut j = Joint::new(20.0 + (i % 7) as f64 * 9.0, ((i * 37 % 11) as f64 - 5.0) * 0.11);
+            let mut j = Joint::new(
+                20.0 + (i % 7) as f64 * 9.0,
+                ((i * 37 % 11) as f64 - 5.0) * 0.11,
+            );
             if i % 3 == 1 {
                 j.limits = Some(Limits::new(j.angle - 0.2, j.angle + 0.004).unwrap());
             }
@@ -62,7 +70,10 @@ fn fast_gradient_equals_reference_to_1e_9() {
                 .fold(0.0, f64::max);
             assert!(worst <= 1e-9, "n={n} target={target}: max diff {worst:e}");
             if target != chain.base() {
-                assert!(fast.iter().any(|g| *g != 0.0), "n={n} {target}: gradient vanished");
+                assert!(
+                    fast.iter().any(|g| *g != 0.0),
+                    "n={n} {target}: gradient vanished"
+                );
             }
         }
     }
@@ -159,7 +170,10 @@ fn unreachable_target_ends_straight_pointing_at_it_and_stays_still() {
         .zip(c.angles())
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
-    assert!(moved < 1e-3 && turned < 1e-4, "moved {moved} px, turned {turned} rad");
+    assert!(
+        moved < 1e-3 && turned < 1e-4,
+        "moved {moved} px, turned {turned} rad"
+    );
 }
 
 #[test]
@@ -193,10 +207,22 @@ fn bad_params_are_errors() {
     let mut c = Chain::straight(DVec2::ZERO, 3, 10.0).unwrap();
     let t = DVec2::new(5.0, 5.0);
     for p in [
-        SolveParams { tolerance: -1.0, ..Default::default() },
-        SolveParams { tolerance: f64::NAN, ..Default::default() },
-        SolveParams { probe: 0.0, ..Default::default() },
-        SolveParams { probe: f64::NAN, ..Default::default() },
+        SolveParams {
+            tolerance: -1.0,
+            ..Default::default()
+        },
+        SolveParams {
+            tolerance: f64::NAN,
+            ..Default::default()
+        },
+        SolveParams {
+            probe: 0.0,
+            ..Default::default()
+        },
+        SolveParams {
+            probe: f64::NAN,
+            ..Default::default()
+        },
     ] {
         assert!(solver().solve(&mut c, t, &p).is_err(), "{p:?}");
     }
@@ -207,7 +233,10 @@ fn hard_limits_hold_and_soft_limits_pass_a_little() {
     let lim = Limits::from_degrees(-20.0, 20.0).unwrap();
     let make = || {
         let joints = (0..4)
-            .map(|_| Joint { limits: Some(lim), ..Joint::new(50.0, 0.0) })
+            .map(|_| Joint {
+                limits: Some(lim),
+                ..Joint::new(50.0, 0.0)
+            })
             .collect();
         Chain::new(DVec2::ZERO, joints).unwrap()
     };
@@ -218,12 +247,27 @@ fn hard_limits_hold_and_soft_limits_pass_a_little() {
     for a in hard.angles() {
         assert!(a >= lim.min && a <= lim.max, "hard limit broken: {a}");
     }
-    assert!(hard.angles().iter().any(|a| (a - lim.max).abs() < 1e-12 || (a - lim.min).abs() < 1e-12));
+    assert!(
+        hard.angles()
+            .iter()
+            .any(|a| (a - lim.max).abs() < 1e-12 || (a - lim.min).abs() < 1e-12)
+    );
     let mut soft = make();
-    let sp = SolveParams { limits: LimitMode::Soft, ..Default::default() };
+    let sp = SolveParams {
+        limits: LimitMode::Soft,
+        ..Default::default()
+    };
     follow(&mut soft, t, &sp, 20);
-    let worst = soft.angles().iter().map(|a| lim.excess(*a)).fold(0.0, f64::max);
-    assert!(worst > 1e-4, "soft limits should give a little: {:?}", soft.angles());
+    let worst = soft
+        .angles()
+        .iter()
+        .map(|a| lim.excess(*a))
+        .fold(0.0, f64::max);
+    assert!(
+        worst > 1e-4,
+        "soft limits should give a little: {:?}",
+        soft.angles()
+    );
     assert!(worst < 0.2, "but only a little: {worst} rad");
 }
 
@@ -232,11 +276,19 @@ fn stiff_joint_moves_measurably_less() {
     let t = DVec2::new(150.0, 250.0);
     let k = 1;
     for mode in [GradientMode::Default, GradientMode::Classic] {
-        let params = SolveParams { mode, max_iterations: 2000, tolerance: 0.5, ..Default::default() };
+        let params = SolveParams {
+            mode,
+            max_iterations: 2000,
+            tolerance: 0.5,
+            ..Default::default()
+        };
         let mut free = Chain::straight(DVec2::ZERO, 5, 100.0).unwrap();
         let r_free = follow(&mut free, t, &params, 1);
         let mut stiff = Chain::straight(DVec2::ZERO, 5, 100.0).unwrap();
-        let j = Joint { stiffness: 20.0, ..stiff.joints()[k] };
+        let j = Joint {
+            stiffness: 20.0,
+            ..stiff.joints()[k]
+        };
         stiff.set_joint(k, j).unwrap();
         let r_stiff = follow(&mut stiff, t, &params, 1);
         let moved_free = free.angles()[k].abs();
@@ -281,7 +333,9 @@ fn start_pose_outside_limits_gives_best_effort_not_error() {
 #[test]
 fn already_at_target_takes_no_iteration() {
     let mut c = Chain::straight(DVec2::ZERO, 3, 10.0).unwrap();
-    let r = solver().solve(&mut c, DVec2::new(30.0, 0.0), &SolveParams::default()).unwrap();
+    let r = solver()
+        .solve(&mut c, DVec2::new(30.0, 0.0), &SolveParams::default())
+        .unwrap();
     assert_eq!(r.iterations, 0);
     assert!(r.converged);
 }

@@ -39,6 +39,14 @@ pub struct GradientSolver {
     trial_pos: Vec<DVec2>,
     grad: Vec<f64>,
     dir: Vec<f64>,
+    grad_dir: Vec<f64>,
+    /// The last accepted step (new angles - old), for the two-direction step.
+    prev: Vec<f64>,
+    has_prev: bool,
+    evaluations: u64,
+    grad_max: f64,
+    /// Some joint has limits or stiffness (else the penalty sum is skipped).
+    any_penalty: bool,
     /// Use the O(n^2) reference gradient (for benchmarks and tests).
     reference: bool,
     target: DVec2,
@@ -56,7 +64,7 @@ fn forward(base: DVec2, joints: &[Joint], angles: &[f64], pos: &mut Vec<DVec2>) 
     pos.push(p);
     for (j, &a) in joints.iter().zip(angles) {
         acc += a;
-        let (s, c) = acc.sin_cos();
+        let (s, c) = super::trig::sin_cos(acc);
         p += j.length * DVec2::new(c, s);
         pos.push(p);
     }
@@ -124,9 +132,14 @@ impl GradientSolver {
         self.start.extend_from_slice(&self.angles);
         self.target = target;
         self.reach = chain.reach();
+        self.any_penalty = chain
+            .joints()
+            .iter()
+            .any(|j| j.limits.is_some() || j.stiffness > 0.0);
         forward(chain.base(), chain.joints(), &self.angles, &mut self.pos);
         self.obj = self.objective_at(chain.joints(), false);
         self.last_step = 1.0;
+        self.has_prev = false;
     }
 
     /// Moves the target of the prepared solve (keeps the pose and the start pose).
@@ -142,12 +155,22 @@ impl GradientSolver {
             (&self.pos, &self.angles)
         };
         let e = *pos.last().expect("n + 1 positions");
-        (e - self.target).length() / self.reach + penalty(joints, &self.start, angles)
+        let d = (e - self.target).length() / self.reach;
+        if self.any_penalty {
+            d + penalty(joints, &self.start, angles)
+        } else {
+            d
+        }
     }
 
     /// Distance from the effector of the current (prepared) pose to the target, pixels.
     pub fn distance(&self) -> f64 {
         (*self.pos.last().expect("prepared") - self.target).length()
+    }
+
+    /// Trial poses run through forward kinematics since this solver was made (line-search cost).
+    pub fn evaluations(&self) -> u64 {
+        self.evaluations
     }
 
     /// The current `err` (objective) of the prepared pose.
@@ -169,6 +192,13 @@ impl GradientSolver {
     fn compute_gradient(&mut self, chain: &Chain, probe: f64) {
         if self.reference {
             self.grad = reference_gradient(chain, &self.angles, &self.start, self.target, probe);
+            self.grad_max = self.grad.iter().fold(0.0, |m, g| {
+                if g.is_nan() || g.abs() > m {
+                    g.abs()
+                } else {
+                    m
+                }
+            });
             return;
         }
         let joints = chain.joints();
@@ -176,6 +206,7 @@ impl GradientSolver {
         let e = *self.pos.last().expect("prepared");
         let t = self.target;
         let inv_reach = 1.0 / self.reach;
+        let mut gmax = 0.0f64;
         self.grad.clear();
         self.grad.reserve(joints.len());
         for ((j, &p), (&a, &a0)) in joints
@@ -196,17 +227,33 @@ impl GradientSolver {
                 gi += joint_penalty(j, a0, a + probe) - joint_penalty(j, a0, a - probe);
             }
             self.grad.push(gi);
+            let a = gi.abs();
+            // A NaN is kept, and then stops the solve.
+            if a.is_nan() || a > gmax {
+                gmax = a;
+            }
         }
+        self.grad_max = gmax;
     }
 
     /// Forward kinematics of the trial angles and their objective; true if it beats the
     /// current one.
     fn evaluate_trial(&mut self, chain: &Chain) -> f64 {
-        forward(chain.base(), chain.joints(), &self.trial, &mut self.trial_pos);
+        self.evaluations += 1;
+        forward(
+            chain.base(),
+            chain.joints(),
+            &self.trial,
+            &mut self.trial_pos,
+        );
         self.objective_at(chain.joints(), true)
     }
 
     fn accept_trial(&mut self, obj: f64) {
+        self.prev.clear();
+        self.prev
+            .extend(self.trial.iter().zip(&self.angles).map(|(t, a)| t - a));
+        self.has_prev = true;
         std::mem::swap(&mut self.angles, &mut self.trial);
         std::mem::swap(&mut self.pos, &mut self.trial_pos);
         self.obj = obj;
@@ -275,7 +322,7 @@ impl GradientSolver {
     pub fn iterate(&mut self, chain: &Chain, params: &SolveParams) -> bool {
         let hard = params.limits == LimitMode::Hard;
         self.compute_gradient(chain, params.probe);
-        let gmax = self.grad.iter().fold(0.0f64, |m, g| m.max(g.abs()));
+        let gmax = self.grad_max;
         if !gmax.is_finite() {
             return false;
         }
@@ -301,28 +348,36 @@ impl GradientSolver {
     fn line_search(&mut self, chain: &Chain, hard: bool) -> bool {
         let joints = chain.joints();
         self.dir.clear();
-        self.dir.extend(
-            self.grad
-                .iter()
-                .zip(joints)
-                .map(|(&g, j)| g / (1.0 + j.stiffness)),
-        );
-        // Linear model: angles - t*dir moves the effector by t*v, v = -sum dir_i perp(e - p_i).
+        self.dir.extend(self.grad.iter().zip(joints).map(|(&g, j)| {
+            if j.stiffness > 0.0 {
+                g / (1.0 + j.stiffness)
+            } else {
+                g
+            }
+        }));
+        // Linear model: angles - t*dir moves the effector by t*v, v = -sum dir_i perp(e - p_i);
+        // angles + s*prev moves it by s*w, w = sum prev_i perp(e - p_i).
         let e = *self.pos.last().expect("prepared");
         let mut v = DVec2::ZERO;
+        let mut w = DVec2::ZERO;
         let mut dmax = 0.0f64;
-        for (&d, &p) in self.dir.iter().zip(&self.pos) {
-            let r = e - p;
-            v -= d * DVec2::new(-r.y, r.x);
-            dmax = dmax.max(d.abs());
+        for (i, (&d, &p)) in self.dir.iter().zip(&self.pos).enumerate() {
+            let perp = DVec2::new(p.y - e.y, e.x - p.x);
+            v -= d * perp;
+            if self.has_prev {
+                w += self.prev[i] * perp;
+            }
+            let a = d.abs();
+            if a > dmax {
+                dmax = a;
+            }
         }
         let err = e - self.target;
+        if self.has_prev && self.two_directions(chain, hard, v, w, err) {
+            return true;
+        }
         let vv = v.length_squared();
-        let mut t = if vv > 0.0 {
-            -err.dot(v) / vv
-        } else {
-            f64::NAN
-        };
+        let mut t = if vv > 0.0 { -err.dot(v) / vv } else { f64::NAN };
         if !(t.is_finite() && t > 0.0) {
             t = 2.0 * self.last_step;
         }
@@ -341,6 +396,60 @@ impl GradientSolver {
             }
         }
         false
+    }
+
+    /// The step in the span of this gradient and the last step that, to first order, puts the
+    /// effector on the target (the two directions move it independently in the plane, as in
+    /// nonlinear conjugate gradients). Tried with a few halvings; false if it does not lower
+    /// `err`, and the caller falls back to the gradient alone. Leaves `dir` as it found it.
+    fn two_directions(
+        &mut self,
+        chain: &Chain,
+        hard: bool,
+        v: DVec2,
+        w: DVec2,
+        err: DVec2,
+    ) -> bool {
+        // Solve alpha v + beta w = -err.
+        let det = v.x * w.y - v.y * w.x;
+        if det.is_nan() || det.abs() <= 1e-9 * v.length() * w.length() {
+            return false;
+        }
+        let alpha = (-err.x * w.y + err.y * w.x) / det;
+        let beta = (-v.x * err.y + v.y * err.x) / det;
+        if !(alpha.is_finite() && beta.is_finite()) {
+            return false;
+        }
+        // angles - (alpha dir - beta prev): keep the gradient direction in `grad_dir`.
+        std::mem::swap(&mut self.dir, &mut self.grad_dir);
+        self.dir.clear();
+        let mut dmax = 0.0f64;
+        for (&g, &p) in self.grad_dir.iter().zip(&self.prev) {
+            let d = alpha * g - beta * p;
+            let a = d.abs();
+            if a > dmax {
+                dmax = a;
+            }
+            self.dir.push(d);
+        }
+        let mut t = if dmax > MAX_TURN {
+            MAX_TURN / dmax
+        } else {
+            1.0
+        };
+        let mut ok = false;
+        for _ in 0..6 {
+            self.set_trial(chain, t, hard);
+            let obj = self.evaluate_trial(chain);
+            if obj < self.obj {
+                self.accept_trial(obj);
+                ok = true;
+                break;
+            }
+            t *= 0.5;
+        }
+        std::mem::swap(&mut self.dir, &mut self.grad_dir);
+        ok
     }
 
     /// Solves from the chain's current pose and writes the result back.

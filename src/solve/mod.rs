@@ -8,6 +8,7 @@
 
 mod gradient;
 mod objective;
+mod trig;
 
 use glam::DVec2;
 
@@ -88,7 +89,10 @@ impl std::str::FromStr for SolverKind {
             .find(|k| k.name() == s)
             .ok_or_else(|| {
                 let names: Vec<_> = SolverKind::ALL.iter().map(|k| k.name()).collect();
-                format!("unknown solver {s:?} (expected one of: {})", names.join(", "))
+                format!(
+                    "unknown solver {s:?} (expected one of: {})",
+                    names.join(", ")
+                )
             })
     }
 }
@@ -130,7 +134,9 @@ impl SolveParams {
                 reason: "must be a finite number >= 0 (pixels)",
             });
         }
-        if !(self.probe.is_finite() && self.probe > 0.0 && self.probe <= std::f64::consts::FRAC_PI_2)
+        if !(self.probe.is_finite()
+            && self.probe > 0.0
+            && self.probe <= std::f64::consts::FRAC_PI_2)
         {
             return Err(Error::BadParam {
                 name: "probe",

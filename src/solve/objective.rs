@@ -32,7 +32,11 @@ pub(crate) fn joint_penalty(joint: &Joint, a0: f64, a: f64) -> f64 {
 /// `err` of arbitrary `angles` over `chain`'s lengths, limits and stiffness, with `start` the
 /// angles at the start of the solve. The reference form: forward kinematics from scratch.
 pub fn objective_of(chain: &Chain, angles: &[f64], start: &[f64], target: DVec2) -> f64 {
-    let e = effector_of(chain.base(), chain.joints().iter().map(|j| j.length), angles);
+    let e = effector_of(
+        chain.base(),
+        chain.joints().iter().map(|j| j.length),
+        angles,
+    );
     let mut err = (e - target).length() / chain.reach();
     for ((j, &a), &a0) in chain.joints().iter().zip(angles).zip(start) {
         err += joint_penalty(j, a0, a);
