@@ -21,6 +21,74 @@ pub struct Cli {
 pub enum Command {
     /// Solve the chain toward one target or a list of targets; one JSON object per target.
     Solve(SolveArgs),
+    /// Replay a target-path script headless into PNG frames, a GIF, an APNG or a video.
+    Render(RenderArgs),
+}
+
+/// `ikchain render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// The script (TOML: [canvas], [chain], [solver], [style], [path]).
+    pub script: PathBuf,
+    /// Output: a folder (PNG frames), or a .gif, .png/.apng, .mp4 or .webm file.
+    #[arg(short, long, value_name = "OUT")]
+    pub output: PathBuf,
+    /// Output format (default: from OUT's extension; a folder for anything else).
+    #[arg(long, value_name = "png|gif|apng|mp4|webm")]
+    pub format: Option<ikchain::export::Format>,
+    /// Output size; the scene is scaled to fit, centred (default: the script's canvas).
+    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Frames per second (default: the script's canvas fps).
+    #[arg(long, value_name = "N", value_parser = parse_f64)]
+    pub fps: Option<f64>,
+    /// Only frames A to B-1 (the solves still start at frame 0).
+    #[arg(long, value_name = "A..B", value_parser = parse_range)]
+    pub frames: Option<(u64, u64)>,
+    /// Write one CSV row per frame: target, effector, error, iterations, converged, angles.
+    #[arg(long, value_name = "FILE.csv")]
+    pub trace: Option<PathBuf>,
+    /// Leave out the HUD and the error plot.
+    #[arg(long)]
+    pub no_hud: bool,
+    /// Overwrite an existing file, or write into a non-empty folder.
+    #[arg(long)]
+    pub force: bool,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected WxH like 1280x720, got {s:?}"))?;
+    let dim = |v: &str| -> Result<u32, String> {
+        let n: u32 = v
+            .trim()
+            .parse()
+            .map_err(|_| format!("{v:?} is not a whole number of pixels"))?;
+        if n == 0 || n > 16384 {
+            return Err(format!("{n} must be between 1 and 16384"));
+        }
+        Ok(n)
+    };
+    Ok((dim(w)?, dim(h)?))
+}
+
+fn parse_range(s: &str) -> Result<(u64, u64), String> {
+    let (a, b) = s
+        .split_once("..")
+        .ok_or_else(|| format!("expected A..B like 0..100, got {s:?}"))?;
+    let a: u64 = a
+        .trim()
+        .parse()
+        .map_err(|_| format!("{a:?} is not a frame number"))?;
+    let b: u64 = b
+        .trim()
+        .parse()
+        .map_err(|_| format!("{b:?} is not a frame number"))?;
+    if a >= b {
+        return Err(format!("{a}..{b} is empty (the end is exclusive)"));
+    }
+    Ok((a, b))
 }
 
 /// Chain flags shared by every command.

@@ -23,11 +23,16 @@
 mod chain;
 pub mod config;
 mod error;
+pub mod export;
+pub mod render;
+mod scene;
+pub mod script;
 mod solve;
 
 pub use chain::{Chain, Joint, Limits, effector_of};
 pub use error::Error;
 pub use glam::DVec2;
+pub use scene::{HISTORY, Scene};
 pub use solve::{
     GradientMode, GradientSolver, LIMIT_WEIGHT, LimitMode, SolveParams, SolveReport, Solver,
     SolverKind, objective_of, reference_gradient,

@@ -13,7 +13,7 @@ use clap::Parser;
 use ikchain::config::{ChainSettings, SolverSettings, read_chain_file};
 use ikchain::{Chain, DVec2, SolveParams, Solver, SolverKind};
 
-use cli::{ChainArgs, Cli, Command, SolveArgs, SolverArgs};
+use cli::{ChainArgs, Cli, Command, RenderArgs, SolveArgs, SolverArgs};
 
 /// Why the program stops early.
 enum Failure {
@@ -56,6 +56,7 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Some(Command::Solve(args)) => solve(args),
+        Some(Command::Render(args)) => render(args),
         None => {
             use clap::CommandFactory;
             Cli::command()
@@ -170,4 +171,46 @@ fn read_targets(path: &Path) -> anyhow::Result<Vec<DVec2>> {
         return Err(anyhow!("{}: no targets in the file", path.display()));
     }
     Ok(targets)
+}
+
+fn render(args: RenderArgs) -> Result<(), Failure> {
+    use ikchain::export::{ExportError, RenderOptions, render_script};
+    use std::io::IsTerminal;
+    let script = ikchain::script::read_script(&args.script).map_err(input)?;
+    let opts = RenderOptions {
+        output: args.output.clone(),
+        format: args.format,
+        size: args.size,
+        fps: args.fps,
+        frames: args.frames,
+        trace: args.trace.clone(),
+        hud: !args.no_hud,
+        force: args.force,
+        progress: true,
+    };
+    let bar = if std::io::stderr().is_terminal() {
+        let b = indicatif::ProgressBar::new(0);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} frames {per_sec} eta {eta}",
+            )
+            .expect("valid template"),
+        );
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let result = render_script(&script, &opts, |done, total| {
+        bar.set_length(total);
+        bar.set_position(done);
+    });
+    bar.finish_and_clear();
+    match result {
+        Ok(summary) => {
+            eprintln!("ikchain: wrote {}: {summary}", args.output.display());
+            Ok(())
+        }
+        Err(e @ ExportError::Input(_)) => Err(input(anyhow!(e))),
+        Err(e) => Err(Failure::Runtime(anyhow!(e))),
+    }
 }

@@ -1,0 +1,1141 @@
+//! Headless replay of a script into frames, and the frame sinks: a PNG sequence (encoded in
+//! parallel), a GIF (palette from the first frame, frames mapped and LZW-compressed in parallel),
+//! an APNG, and MP4/WebM through a pipe into the system `ffmpeg`.
+//!
+//! Nothing is lost: every output is written to a temporary file or folder beside the final one
+//! and renamed at the end, an existing file or a non-empty folder is only replaced with `force`,
+//! and an error halfway leaves no half file under the final name. Memory is bounded: a fixed
+//! pool of frame buffers circulates between the renderer and the encoders.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::fs::{self, File};
+use std::io::{BufWriter, Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, SyncSender, channel, sync_channel};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use tiny_skia::PixmapMut;
+
+use crate::render::{Overlay, Renderer};
+use crate::scene::Scene;
+use crate::script::Script;
+
+/// Output formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// A folder of `frame_00000.png`, ...
+    Png,
+    /// An animated GIF.
+    Gif,
+    /// An animated PNG (a plain PNG when there is one frame).
+    Apng,
+    /// H.264 in MP4, through ffmpeg.
+    Mp4,
+    /// VP9 in WebM, through ffmpeg.
+    Webm,
+}
+
+impl Format {
+    /// The name users type.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Png => "png",
+            Format::Gif => "gif",
+            Format::Apng => "apng",
+            Format::Mp4 => "mp4",
+            Format::Webm => "webm",
+        }
+    }
+
+    /// The format an output path implies: `.gif`, `.png`/`.apng` (a file), `.mp4`, `.webm`;
+    /// anything else is a folder of PNG frames.
+    pub fn from_path(path: &Path) -> Format {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            .as_deref()
+        {
+            Some("gif") => Format::Gif,
+            Some("png") | Some("apng") => Format::Apng,
+            Some("mp4") => Format::Mp4,
+            Some("webm") => Format::Webm,
+            _ => Format::Png,
+        }
+    }
+}
+
+impl std::str::FromStr for Format {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Ok(match s {
+            "png" => Format::Png,
+            "gif" => Format::Gif,
+            "apng" => Format::Apng,
+            "mp4" => Format::Mp4,
+            "webm" => Format::Webm,
+            _ => {
+                return Err(format!(
+                    "unknown format {s:?} (expected png, gif, apng, mp4 or webm)"
+                ));
+            }
+        })
+    }
+}
+
+/// Why an export failed.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    /// The options or the script cannot be rendered as asked (bad input).
+    #[error("{0}")]
+    Input(String),
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// An encoder failed.
+    #[error("{0}")]
+    Encode(String),
+    /// ffmpeg is not installed.
+    #[error(
+        "ffmpeg was not found on PATH; install it (Debian/Ubuntu: `apt-get install ffmpeg`, macOS: `brew install ffmpeg`) or render to .gif or .apng instead"
+    )]
+    FfmpegMissing,
+    /// ffmpeg ran and failed.
+    #[error("ffmpeg failed ({status}):\n{stderr}")]
+    Ffmpeg {
+        /// Its exit status.
+        status: String,
+        /// What it printed.
+        stderr: String,
+    },
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ExportError + '_ {
+    move |source| ExportError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// How to render.
+#[derive(Debug, Clone)]
+pub struct RenderOptions {
+    /// The final output path.
+    pub output: PathBuf,
+    /// The format (default: from the output's extension).
+    pub format: Option<Format>,
+    /// Output size (default: the canvas). The scene is scaled to fit, centred.
+    pub size: Option<(u32, u32)>,
+    /// Frames per second (default: the canvas's).
+    pub fps: Option<f64>,
+    /// Only frames `a..b` (the solves still run from frame 0).
+    pub frames: Option<(u64, u64)>,
+    /// Write a CSV row per rendered frame here.
+    pub trace: Option<PathBuf>,
+    /// Draw the HUD and the plot.
+    pub hud: bool,
+    /// Replace an existing output.
+    pub force: bool,
+    /// Show a progress bar (only drawn on a terminal).
+    pub progress: bool,
+}
+
+/// What a render did.
+#[derive(Debug, Clone)]
+pub struct RenderSummary {
+    /// Frames written.
+    pub frames: u64,
+    /// Wall time, seconds.
+    pub seconds: f64,
+    /// The format written.
+    pub format: Format,
+    /// Output size.
+    pub size: (u32, u32),
+}
+
+impl fmt::Display for RenderSummary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} frames {}x{} {} in {:.2} s ({:.0} frames/s)",
+            self.frames,
+            self.size.0,
+            self.size.1,
+            self.format.name(),
+            self.seconds,
+            self.frames as f64 / self.seconds.max(1e-9)
+        )
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Atomic outputs.
+
+fn temp_name(path: &Path) -> Result<PathBuf, ExportError> {
+    let name = path
+        .file_name()
+        .ok_or_else(|| ExportError::Input(format!("{}: not a file name", path.display())))?;
+    let parent = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !parent.is_dir() {
+        return Err(ExportError::Input(format!(
+            "{}: the folder {} does not exist",
+            path.display(),
+            parent.display()
+        )));
+    }
+    Ok(parent.join(format!(
+        ".{}.ikchain-{}.tmp",
+        name.to_string_lossy(),
+        std::process::id()
+    )))
+}
+
+/// A file written under a temporary name beside `path` and renamed over it on `commit`.
+/// Dropped without commit, the temporary is removed.
+#[derive(Debug)]
+pub struct AtomicFile {
+    path: PathBuf,
+    temp: PathBuf,
+    committed: bool,
+}
+
+impl AtomicFile {
+    /// Checks that `path` may be written (exists only with `force`, not a folder) and creates
+    /// the temporary file.
+    pub fn create(path: &Path, force: bool) -> Result<(Self, File), ExportError> {
+        if path.is_dir() {
+            return Err(ExportError::Input(format!(
+                "{} is a folder; give a file name",
+                path.display()
+            )));
+        }
+        if path.exists() && !force {
+            return Err(ExportError::Input(format!(
+                "{} exists; use --force to overwrite it",
+                path.display()
+            )));
+        }
+        let temp = temp_name(path)?;
+        let file = File::create(&temp).map_err(|e| ExportError::Io {
+            path: path.to_path_buf(),
+            source: std::io::Error::new(e.kind(), format!("cannot write here: {e}")),
+        })?;
+        Ok((
+            Self {
+                path: path.to_path_buf(),
+                temp,
+                committed: false,
+            },
+            file,
+        ))
+    }
+
+    /// The temporary path (for writers that open it themselves, like ffmpeg).
+    pub fn temp_path(&self) -> &Path {
+        &self.temp
+    }
+
+    /// Renames the temporary over the final path.
+    pub fn commit(mut self) -> Result<(), ExportError> {
+        fs::rename(&self.temp, &self.path).map_err(io(&self.path))?;
+        self.committed = true;
+        Ok(())
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = fs::remove_file(&self.temp);
+        }
+    }
+}
+
+/// A folder of frames written beside `path` and moved into place on `commit`.
+#[derive(Debug)]
+struct AtomicDir {
+    path: PathBuf,
+    temp: PathBuf,
+    committed: bool,
+}
+
+fn is_frame_name(name: &str) -> bool {
+    name.len() == "frame_00000.png".len()
+        && name.starts_with("frame_")
+        && name.ends_with(".png")
+        && name[6..11].bytes().all(|b| b.is_ascii_digit())
+}
+
+impl AtomicDir {
+    fn create(path: &Path, force: bool) -> Result<Self, ExportError> {
+        if path.exists() {
+            if !path.is_dir() {
+                return Err(ExportError::Input(format!(
+                    "{} is a file; a PNG sequence needs a folder (or name a .gif, .png, .mp4 or .webm)",
+                    path.display()
+                )));
+            }
+            let non_empty = fs::read_dir(path).map_err(io(path))?.next().is_some();
+            if non_empty && !force {
+                return Err(ExportError::Input(format!(
+                    "{} is not empty; use --force to write frames into it",
+                    path.display()
+                )));
+            }
+        }
+        let temp = temp_name(path)?;
+        fs::create_dir(&temp).map_err(|e| ExportError::Io {
+            path: path.to_path_buf(),
+            source: std::io::Error::new(e.kind(), format!("cannot write here: {e}")),
+        })?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            temp,
+            committed: false,
+        })
+    }
+
+    /// Moves the frames in. An existing folder keeps its other files; its old frames beyond
+    /// the new count are removed so the sequence is exactly the new one.
+    fn commit(mut self) -> Result<(), ExportError> {
+        if !self.path.exists() {
+            fs::rename(&self.temp, &self.path).map_err(io(&self.path))?;
+        } else {
+            let mut new = std::collections::HashSet::new();
+            for entry in fs::read_dir(&self.temp).map_err(io(&self.temp))? {
+                let entry = entry.map_err(io(&self.temp))?;
+                let name = entry.file_name();
+                fs::rename(entry.path(), self.path.join(&name)).map_err(io(&self.path))?;
+                new.insert(name);
+            }
+            for entry in fs::read_dir(&self.path).map_err(io(&self.path))? {
+                let entry = entry.map_err(io(&self.path))?;
+                let name = entry.file_name();
+                if is_frame_name(&name.to_string_lossy()) && !new.contains(&name) {
+                    fs::remove_file(entry.path()).map_err(io(&self.path))?;
+                }
+            }
+            let _ = fs::remove_dir(&self.temp);
+        }
+        self.committed = true;
+        Ok(())
+    }
+}
+
+impl Drop for AtomicDir {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = fs::remove_dir_all(&self.temp);
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// A bounded pool of frame buffers and the encoder threads they go to.
+
+type Job = (u64, Vec<u8>);
+
+struct Workers {
+    tx: Option<SyncSender<Job>>,
+    free: Receiver<Vec<u8>>,
+    free_tx: Sender<Vec<u8>>,
+    handles: Vec<JoinHandle<Result<(), ExportError>>>,
+    made: usize,
+    max: usize,
+    len: usize,
+    failed: Arc<AtomicBool>,
+}
+
+impl Workers {
+    /// `n` threads each running `work(index, rgba)` on frames of `len` bytes; at most
+    /// `max_buffers` frames exist at once.
+    fn spawn<F>(n: usize, len: usize, max_buffers: usize, work: F) -> Self
+    where
+        F: Fn(u64, &[u8]) -> Result<(), ExportError> + Send + Sync + 'static,
+    {
+        let (tx, rx) = sync_channel::<Job>(max_buffers);
+        let rx = Arc::new(Mutex::new(rx));
+        let (free_tx, free) = channel();
+        let work = Arc::new(work);
+        let failed = Arc::new(AtomicBool::new(false));
+        let handles = (0..n)
+            .map(|_| {
+                let rx = Arc::clone(&rx);
+                let free_tx = free_tx.clone();
+                let work = Arc::clone(&work);
+                let failed = Arc::clone(&failed);
+                std::thread::spawn(move || {
+                    loop {
+                        let job = rx.lock().map_err(|_| {
+                            ExportError::Encode("an encoder thread panicked".into())
+                        })?;
+                        let Ok((k, buf)) = job.recv() else {
+                            return Ok(());
+                        };
+                        drop(job);
+                        if let Err(e) = work(k, &buf) {
+                            failed.store(true, Ordering::SeqCst);
+                            return Err(e);
+                        }
+                        let _ = free_tx.send(buf);
+                    }
+                })
+            })
+            .collect();
+        Self {
+            tx: Some(tx),
+            free,
+            free_tx,
+            handles,
+            made: 0,
+            max: max_buffers,
+            len,
+            failed,
+        }
+    }
+
+    /// A buffer to render into: a returned one, a new one while under the cap, or wait.
+    fn buffer(&mut self) -> Result<Vec<u8>, ExportError> {
+        if let Ok(b) = self.free.try_recv() {
+            return Ok(b);
+        }
+        if self.made < self.max {
+            self.made += 1;
+            return Ok(vec![0; self.len]);
+        }
+        loop {
+            match self.free.recv_timeout(Duration::from_millis(50)) {
+                Ok(b) => return Ok(b),
+                Err(RecvTimeoutError::Timeout) if !self.failed.load(Ordering::SeqCst) => {}
+                Err(_) => {
+                    return Err(self
+                        .join()
+                        .err()
+                        .unwrap_or_else(|| ExportError::Encode("the encoders stopped".into())));
+                }
+            }
+        }
+    }
+
+    fn send(&mut self, k: u64, buf: Vec<u8>) -> Result<(), ExportError> {
+        if self.failed.load(Ordering::SeqCst) {
+            return Err(self
+                .join()
+                .err()
+                .unwrap_or_else(|| ExportError::Encode("the encoders stopped".into())));
+        }
+        let tx = self.tx.as_ref().expect("not finished");
+        if tx.send((k, buf)).is_err() {
+            return Err(self
+                .join()
+                .err()
+                .unwrap_or_else(|| ExportError::Encode("the encoders stopped".into())));
+        }
+        Ok(())
+    }
+
+    /// Waits for every frame to be encoded; the first error wins.
+    fn join(&mut self) -> Result<(), ExportError> {
+        self.tx = None;
+        let _ = &self.free_tx;
+        let mut result = Ok(());
+        for h in self.handles.drain(..) {
+            let r = h
+                .join()
+                .unwrap_or_else(|_| Err(ExportError::Encode("an encoder thread panicked".into())));
+            if result.is_ok() {
+                result = r;
+            }
+        }
+        result
+    }
+}
+
+impl Drop for Workers {
+    fn drop(&mut self) {
+        let _ = self.join();
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sinks.
+
+enum Sink {
+    // Fields drop in order: the workers stop before the temporary output is removed.
+    Png {
+        workers: Workers,
+        dir: AtomicDir,
+        /// Frame number of the first frame written (files carry their frame numbers).
+        first: u64,
+    },
+    Gif {
+        workers: Workers,
+        writer: Option<JoinHandle<Result<(), ExportError>>>,
+        file: AtomicFile,
+        frames_tx: Option<Sender<(u64, gif::Frame<'static>)>>,
+        palette: Option<Arc<Palette>>,
+        size: (u32, u32),
+        delay: u16,
+        threads: usize,
+        pending_writer: Option<(File, u64)>,
+    },
+    Apng {
+        file: AtomicFile,
+        writer: png::Writer<BufWriter<File>>,
+    },
+    Ffmpeg {
+        /// One thread writes frames into ffmpeg's stdin while the next frame renders.
+        workers: Workers,
+        proc: Ffmpeg,
+        file: AtomicFile,
+    },
+}
+
+/// A running ffmpeg fed raw frames on stdin; its stderr is drained on a thread. Dropped before
+/// `finish`, it is killed.
+struct Ffmpeg {
+    child: Child,
+    stderr: Option<JoinHandle<String>>,
+    done: bool,
+}
+
+impl Ffmpeg {
+    /// What ffmpeg said when it stopped reading (after the writer thread has closed stdin).
+    fn failure(&mut self) -> ExportError {
+        let status = self.child.wait().map(|s| s.to_string()).unwrap_or_default();
+        self.done = true;
+        let text = self
+            .stderr
+            .take()
+            .and_then(|h| h.join().ok())
+            .unwrap_or_default();
+        ExportError::Ffmpeg {
+            status,
+            stderr: text.trim().to_string(),
+        }
+    }
+
+    fn finish(&mut self) -> Result<(), ExportError> {
+        let status = self
+            .child
+            .wait()
+            .map_err(|e| ExportError::Encode(format!("ffmpeg: {e}")))?;
+        self.done = true;
+        let text = self
+            .stderr
+            .take()
+            .and_then(|h| h.join().ok())
+            .unwrap_or_default();
+        if !status.success() {
+            return Err(ExportError::Ffmpeg {
+                status: status.to_string(),
+                stderr: text.trim().to_string(),
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Ffmpeg {
+    fn drop(&mut self) {
+        if !self.done {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+    }
+}
+
+fn threads() -> usize {
+    std::thread::available_parallelism().map_or(2, |n| n.get())
+}
+
+fn encode_png(path: &Path, w: u32, h: u32, rgba: &[u8]) -> Result<(), ExportError> {
+    let file = File::create(path).map_err(io(path))?;
+    let mut enc = png::Encoder::new(BufWriter::with_capacity(1 << 16, file), w, h);
+    enc.set_color(png::ColorType::Rgba);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.set_compression(png::Compression::Fast);
+    // One filter for every row: Up turns our mostly flat frames into zeros for fdeflate, at a
+    // fraction of the adaptive filter's cost.
+    enc.set_filter(png::Filter::Up);
+    let mut writer = enc
+        .write_header()
+        .map_err(|e| ExportError::Encode(format!("{}: {e}", path.display())))?;
+    writer
+        .write_image_data(rgba)
+        .map_err(|e| ExportError::Encode(format!("{}: {e}", path.display())))?;
+    writer
+        .finish()
+        .map_err(|e| ExportError::Encode(format!("{}: {e}", path.display())))
+}
+
+/// The GIF palette (from the first frame) and a lookup from colour to index.
+struct Palette {
+    quant: color_quant::NeuQuant,
+    rgb: Vec<u8>,
+}
+
+impl Palette {
+    fn from_frame(rgba: &[u8]) -> Self {
+        // Sample factor 10 (1 is the slowest, 30 the fastest): one frame, once.
+        let quant = color_quant::NeuQuant::new(10, 256, rgba);
+        let rgb = quant.color_map_rgb();
+        Self { quant, rgb }
+    }
+
+    /// Maps every pixel to its palette index through a small colour cache: rendered frames
+    /// hold few distinct colours (the background, anti-aliased edges).
+    fn map(&self, rgba: &[u8], out: &mut Vec<u8>) {
+        const SLOTS: usize = 4096;
+        let mut keys = vec![u32::MAX; SLOTS];
+        let mut vals = vec![0u8; SLOTS];
+        out.clear();
+        out.reserve(rgba.len() / 4);
+        for px in rgba.chunks_exact(4) {
+            let key = u32::from_le_bytes([px[0], px[1], px[2], 0]);
+            let slot = (key.wrapping_mul(0x9E37_79B1) >> 20) as usize & (SLOTS - 1);
+            if keys[slot] == key {
+                out.push(vals[slot]);
+            } else {
+                let idx = self.quant.index_of(&[px[0], px[1], px[2], 255]) as u8;
+                keys[slot] = key;
+                vals[slot] = idx;
+                out.push(idx);
+            }
+        }
+    }
+}
+
+impl Sink {
+    fn open(
+        format: Format,
+        path: &Path,
+        size: (u32, u32),
+        fps: f64,
+        (first, frames): (u64, u64),
+        force: bool,
+    ) -> Result<Sink, ExportError> {
+        let (w, h) = size;
+        let len = (w * h * 4) as usize;
+        let n = threads();
+        match format {
+            Format::Png => {
+                let dir = AtomicDir::create(path, force)?;
+                let temp = dir.temp.clone();
+                let workers = Workers::spawn(n, len, 2 * n + 1, move |k, rgba| {
+                    encode_png(&temp.join(format!("frame_{k:05}.png")), w, h, rgba)
+                });
+                Ok(Sink::Png {
+                    dir,
+                    workers,
+                    first,
+                })
+            }
+            Format::Gif => {
+                if w > u16::MAX as u32 || h > u16::MAX as u32 {
+                    return Err(ExportError::Input(format!(
+                        "GIF frames are at most 65535 pixels wide and high (got {w}x{h})"
+                    )));
+                }
+                let (file, f) = AtomicFile::create(path, force)?;
+                let delay = ((100.0 / fps).round() as u16).max(2);
+                // Workers start once the first frame has given the palette.
+                Ok(Sink::Gif {
+                    file,
+                    workers: Workers::spawn(0, len, 1, |_, _| Ok(())),
+                    writer: None,
+                    frames_tx: None,
+                    palette: None,
+                    size,
+                    delay,
+                    threads: n,
+                    pending_writer: Some((f, frames)),
+                })
+            }
+            Format::Apng => {
+                let (file, f) = AtomicFile::create(path, force)?;
+                let mut enc = png::Encoder::new(BufWriter::with_capacity(1 << 16, f), w, h);
+                enc.set_color(png::ColorType::Rgba);
+                enc.set_depth(png::BitDepth::Eight);
+                enc.set_compression(png::Compression::Fast);
+                enc.set_filter(png::Filter::Up);
+                if frames > 1 {
+                    let frames32 = u32::try_from(frames).map_err(|_| {
+                        ExportError::Input(format!("too many frames for APNG: {frames}"))
+                    })?;
+                    let enc_err = |e: png::EncodingError| ExportError::Encode(format!("APNG: {e}"));
+                    enc.set_animated(frames32, 0).map_err(enc_err)?;
+                    let (num, den) = frame_delay(fps);
+                    enc.set_frame_delay(num, den).map_err(enc_err)?;
+                }
+                let writer = enc
+                    .write_header()
+                    .map_err(|e| ExportError::Encode(format!("APNG: {e}")))?;
+                Ok(Sink::Apng { file, writer })
+            }
+            Format::Mp4 | Format::Webm => {
+                let (file, f) = AtomicFile::create(path, force)?;
+                drop(f);
+                let mut cmd = Command::new("ffmpeg");
+                cmd.args(["-hide_banner", "-loglevel", "error", "-nostdin", "-y"])
+                    // Frames arrive as planar 4:2:0 (BT.709, limited range), converted on our
+                    // side: 2.7x less through the pipe, no single-threaded swscale in ffmpeg.
+                    .args(["-f", "rawvideo", "-pix_fmt", "yuv420p"])
+                    .args(["-color_range", "tv", "-colorspace", "bt709"])
+                    .args(["-s", &format!("{w}x{h}"), "-r", &format!("{fps}")])
+                    .args(["-i", "pipe:0"]);
+                if format == Format::Mp4 {
+                    cmd.args(["-c:v", "libx264", "-preset", "ultrafast", "-crf", "20"])
+                        .args(["-pix_fmt", "yuv420p", "-f", "mp4"]);
+                } else {
+                    cmd.args([
+                        "-c:v",
+                        "libvpx-vp9",
+                        "-deadline",
+                        "realtime",
+                        "-cpu-used",
+                        "8",
+                    ])
+                    .args(["-row-mt", "1", "-b:v", "0", "-crf", "32"])
+                    .args(["-pix_fmt", "yuv420p", "-f", "webm"]);
+                }
+                cmd.arg(file.temp_path())
+                    .stdin(Stdio::piped())
+                    .stdout(Stdio::null())
+                    .stderr(Stdio::piped());
+                let mut child = match cmd.spawn() {
+                    Ok(c) => c,
+                    Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                        return Err(ExportError::FfmpegMissing);
+                    }
+                    Err(e) => return Err(ExportError::Encode(format!("cannot start ffmpeg: {e}"))),
+                };
+                let stdin = Mutex::new((child.stdin.take(), Yuv::new(w, h)));
+                let len = (w * h * 4) as usize;
+                let workers = Workers::spawn(1, len, 3, move |_, rgba| {
+                    let mut guard = stdin
+                        .lock()
+                        .map_err(|_| ExportError::Encode("ffmpeg writer panicked".into()))?;
+                    let (pipe, yuv) = &mut *guard;
+                    yuv.convert(rgba)?;
+                    let ok = pipe.as_mut().is_some_and(|s| yuv.write(s).is_ok());
+                    if !ok {
+                        // Close the pipe so ffmpeg ends; the caller collects what it said.
+                        *pipe = None;
+                        return Err(ExportError::Encode("ffmpeg stopped reading".into()));
+                    }
+                    Ok(())
+                });
+                // Drain stderr on its own thread so ffmpeg never blocks on a full pipe.
+                let mut err = child.stderr.take().expect("piped");
+                let stderr = std::thread::spawn(move || {
+                    let mut s = String::new();
+                    let _ = err.read_to_string(&mut s);
+                    s
+                });
+                Ok(Sink::Ffmpeg {
+                    file,
+                    proc: Ffmpeg {
+                        child,
+                        stderr: Some(stderr),
+                        done: false,
+                    },
+                    workers,
+                })
+            }
+        }
+    }
+
+    fn buffer(&mut self, len: usize) -> Result<Vec<u8>, ExportError> {
+        match self {
+            Sink::Png { workers, .. } | Sink::Ffmpeg { workers, .. } => workers.buffer(),
+            Sink::Gif {
+                workers, palette, ..
+            } if palette.is_some() => workers.buffer(),
+            _ => Ok(vec![0; len]),
+        }
+    }
+
+    fn push(&mut self, k: u64, rgba: Vec<u8>) -> Result<Option<Vec<u8>>, ExportError> {
+        match self {
+            Sink::Png { workers, first, .. } => {
+                workers.send(*first + k, rgba)?;
+                Ok(None)
+            }
+            Sink::Gif {
+                workers,
+                writer,
+                frames_tx,
+                palette,
+                size,
+                delay,
+                threads,
+                pending_writer,
+                ..
+            } => {
+                if palette.is_none() {
+                    let pal = Arc::new(Palette::from_frame(&rgba));
+                    let (f, total) = pending_writer.take().expect("first frame");
+                    let (ftx, frx) = channel::<(u64, gif::Frame<'static>)>();
+                    let (w, h) = (size.0 as u16, size.1 as u16);
+                    let global = pal.rgb.clone();
+                    *writer = Some(std::thread::spawn(move || {
+                        gif_writer(f, w, h, &global, total, frx)
+                    }));
+                    let pal2 = Arc::clone(&pal);
+                    let ftx2 = ftx.clone();
+                    let d = *delay;
+                    let len = rgba.len();
+                    *workers = Workers::spawn(*threads, len, 2 * *threads + 1, move |k, rgba| {
+                        let mut idx = Vec::new();
+                        pal2.map(rgba, &mut idx);
+                        let mut frame = gif::Frame::from_indexed_pixels(w, h, idx, None);
+                        frame.delay = d;
+                        frame.make_lzw_pre_encoded();
+                        ftx2.send((k, frame))
+                            .map_err(|_| ExportError::Encode("the GIF writer stopped".into()))
+                    });
+                    *frames_tx = Some(ftx);
+                    *palette = Some(pal);
+                }
+                workers.send(k, rgba)?;
+                Ok(None)
+            }
+            Sink::Apng { writer, .. } => {
+                writer
+                    .write_image_data(&rgba)
+                    .map_err(|e| ExportError::Encode(format!("APNG frame {k}: {e}")))?;
+                Ok(Some(rgba))
+            }
+            Sink::Ffmpeg { proc, workers, .. } => {
+                if workers.send(k, rgba).is_err() {
+                    workers.join().ok();
+                    return Err(proc.failure());
+                }
+                Ok(None)
+            }
+        }
+    }
+
+    fn finish(self) -> Result<(), ExportError> {
+        match self {
+            Sink::Png {
+                dir, mut workers, ..
+            } => {
+                workers.join()?;
+                dir.commit()
+            }
+            Sink::Gif {
+                file,
+                mut workers,
+                writer,
+                frames_tx,
+                ..
+            } => {
+                workers.join()?;
+                drop(frames_tx);
+                drop(workers);
+                if let Some(w) = writer {
+                    w.join().unwrap_or_else(|_| {
+                        Err(ExportError::Encode("the GIF writer panicked".into()))
+                    })?;
+                }
+                file.commit()
+            }
+            Sink::Apng { file, writer } => {
+                writer
+                    .finish()
+                    .map_err(|e| ExportError::Encode(format!("APNG: {e}")))?;
+                file.commit()
+            }
+            Sink::Ffmpeg {
+                file,
+                mut proc,
+                mut workers,
+            } => {
+                // Joining drops the writer, which closes ffmpeg's stdin: it finishes the file.
+                let written = workers.join();
+                drop(workers);
+                if written.is_err() {
+                    return Err(proc.failure());
+                }
+                proc.finish()?;
+                file.commit()
+            }
+        }
+    }
+}
+
+/// One frame as planar Y, U, V (4:2:0) for ffmpeg.
+struct Yuv {
+    image: yuvutils_rs::YuvPlanarImageMut<'static, u8>,
+    width: u32,
+}
+
+impl Yuv {
+    fn new(width: u32, height: u32) -> Self {
+        Self {
+            image: yuvutils_rs::YuvPlanarImageMut::alloc(
+                width,
+                height,
+                yuvutils_rs::YuvChromaSubsampling::Yuv420,
+            ),
+            width,
+        }
+    }
+
+    fn convert(&mut self, rgba: &[u8]) -> Result<(), ExportError> {
+        yuvutils_rs::rgba_to_yuv420(
+            &mut self.image,
+            rgba,
+            self.width * 4,
+            yuvutils_rs::YuvRange::Limited,
+            yuvutils_rs::YuvStandardMatrix::Bt709,
+            yuvutils_rs::YuvConversionMode::Balanced,
+        )
+        .map_err(|e| ExportError::Encode(format!("RGBA to YUV: {e}")))
+    }
+
+    fn write(&self, w: &mut impl Write) -> std::io::Result<()> {
+        w.write_all(self.image.y_plane.borrow())?;
+        w.write_all(self.image.u_plane.borrow())?;
+        w.write_all(self.image.v_plane.borrow())
+    }
+}
+
+fn frame_delay(fps: f64) -> (u16, u16) {
+    if fps.fract() == 0.0 && fps <= u16::MAX as f64 {
+        (1, fps as u16)
+    } else {
+        (((1000.0 / fps).round() as u16).max(1), 1000)
+    }
+}
+
+fn gif_writer(
+    f: File,
+    w: u16,
+    h: u16,
+    palette: &[u8],
+    total: u64,
+    frames: Receiver<(u64, gif::Frame<'static>)>,
+) -> Result<(), ExportError> {
+    let enc_err = |e: gif::EncodingError| ExportError::Encode(format!("GIF: {e}"));
+    let mut enc =
+        gif::Encoder::new(BufWriter::with_capacity(1 << 16, f), w, h, palette).map_err(enc_err)?;
+    enc.set_repeat(gif::Repeat::Infinite).map_err(enc_err)?;
+    // Frames arrive in any order from the workers; write them in order.
+    let mut pending = BTreeMap::new();
+    let mut next = 0u64;
+    for (k, frame) in frames {
+        pending.insert(k, frame);
+        while let Some(frame) = pending.remove(&next) {
+            enc.write_lzw_pre_encoded_frame(&frame).map_err(enc_err)?;
+            next += 1;
+        }
+    }
+    if next != total {
+        return Err(ExportError::Encode(format!(
+            "GIF: frame {next} never arrived"
+        )));
+    }
+    enc.into_inner()
+        .map_err(enc_err)?
+        .flush()
+        .map_err(|e| ExportError::Encode(format!("GIF: {e}")))
+}
+
+// ---------------------------------------------------------------------------------------------
+// The trace.
+
+struct Trace {
+    file: AtomicFile,
+    csv: csv::Writer<BufWriter<File>>,
+    row: Vec<String>,
+}
+
+impl Trace {
+    fn create(path: &Path, segments: usize, force: bool) -> Result<Self, ExportError> {
+        let (file, f) = AtomicFile::create(path, force)?;
+        let mut csv = csv::Writer::from_writer(BufWriter::new(f));
+        let mut header: Vec<String> = [
+            "frame",
+            "target_x",
+            "target_y",
+            "effector_x",
+            "effector_y",
+            "error",
+            "iterations",
+            "converged",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        header.extend((0..segments).map(|i| format!("angle_{i}")));
+        csv.write_record(&header)
+            .map_err(|e| ExportError::Encode(format!("{}: {e}", path.display())))?;
+        Ok(Self {
+            file,
+            csv,
+            row: Vec::new(),
+        })
+    }
+
+    fn write(&mut self, k: u64, scene: &Scene) -> Result<(), ExportError> {
+        let t = scene.target();
+        let e = scene.chain.effector();
+        let r = scene.last_report();
+        self.row.clear();
+        self.row.push(k.to_string());
+        for v in [t.x, t.y, e.x, e.y, r.error] {
+            self.row.push(v.to_string());
+        }
+        self.row.push(r.iterations.to_string());
+        self.row.push(r.converged.to_string());
+        for j in scene.chain.joints() {
+            self.row.push(j.angle.to_degrees().to_string());
+        }
+        self.csv
+            .write_record(&self.row)
+            .map_err(|e| ExportError::Encode(format!("trace: {e}")))
+    }
+
+    fn finish(self) -> Result<(), ExportError> {
+        let inner = self
+            .csv
+            .into_inner()
+            .map_err(|e| ExportError::Encode(format!("trace: {e}")))?;
+        inner
+            .into_inner()
+            .map_err(|e| ExportError::Encode(format!("trace: {e}")))?
+            .sync_all()
+            .map_err(io(&self.file.path))?;
+        self.file.commit()
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The replay.
+
+/// The scene of a script at frame 0: its chain, solver and parameters.
+pub fn scene_of(script: &Script) -> Result<Scene, ExportError> {
+    let chain = script
+        .chain
+        .build()
+        .map_err(|e| ExportError::Input(e.to_string()))?;
+    let params = script
+        .solver
+        .params()
+        .map_err(|e| ExportError::Input(e.to_string()))?;
+    Ok(Scene::new(chain, script.solver.kind(), params))
+}
+
+/// Replays `script` headless and writes its frames as `opts` says. `on_frame` is called after
+/// every frame written (for progress bars).
+pub fn render_script(
+    script: &Script,
+    opts: &RenderOptions,
+    mut on_frame: impl FnMut(u64, u64),
+) -> Result<RenderSummary, ExportError> {
+    let start = Instant::now();
+    let format = opts
+        .format
+        .unwrap_or_else(|| Format::from_path(&opts.output));
+    let fps = opts.fps.unwrap_or(script.canvas.fps);
+    if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
+        return Err(ExportError::Input(format!(
+            "--fps must be in (0, 1000] (got {fps})"
+        )));
+    }
+    let total = script.frame_count_at(fps);
+    let (a, b) = match opts.frames {
+        None => (0, total),
+        Some((a, b)) => {
+            if a >= b {
+                return Err(ExportError::Input(format!(
+                    "--frames {a}..{b} is empty (the end is exclusive)"
+                )));
+            }
+            if a >= total {
+                return Err(ExportError::Input(format!(
+                    "--frames {a}..{b} starts after the last frame ({} frames at {fps} fps)",
+                    total
+                )));
+            }
+            (a, b.min(total))
+        }
+    };
+    let canvas = (script.canvas.width, script.canvas.height);
+    let mut size = opts.size.unwrap_or(canvas);
+    if size.0 == 0 || size.1 == 0 || size.0 > 16384 || size.1 > 16384 {
+        return Err(ExportError::Input(format!(
+            "--size {}x{} must be between 1x1 and 16384x16384",
+            size.0, size.1
+        )));
+    }
+    if matches!(format, Format::Mp4 | Format::Webm) {
+        // 4:2:0 video needs even sizes; grow by a pixel (the scene stays centred).
+        size = (size.0 + size.0 % 2, size.1 + size.1 % 2);
+    }
+    let count = b - a;
+    let mut scene = scene_of(script)?;
+    let mut trace = match &opts.trace {
+        Some(p) => Some(Trace::create(p, scene.chain.len(), opts.force)?),
+        None => None,
+    };
+    let mut sink = Sink::open(format, &opts.output, size, fps, (a, count), opts.force)?;
+    let mut style = script.style;
+    if !opts.hud {
+        style.hud = false;
+        style.plot = false;
+    }
+    let mut renderer = Renderer::new(style);
+    let overlay = Overlay::default();
+    let len = (size.0 * size.1 * 4) as usize;
+    let mut spare: Option<Vec<u8>> = None;
+    for k in 0..b {
+        let target = script.target_at(k, fps);
+        scene
+            .step(target)
+            .map_err(|e| ExportError::Input(format!("frame {k}: {e}")))?;
+        if k < a {
+            continue;
+        }
+        if let Some(t) = trace.as_mut() {
+            t.write(k, &scene)?;
+        }
+        let mut buf = match spare.take() {
+            Some(b) => b,
+            None => sink.buffer(len)?,
+        };
+        {
+            let mut pm = PixmapMut::from_bytes(&mut buf, size.0, size.1)
+                .ok_or_else(|| ExportError::Input(format!("bad size {}x{}", size.0, size.1)))?;
+            renderer.render(&scene, canvas, &overlay, &mut pm);
+        }
+        spare = sink.push(k - a, buf)?;
+        on_frame(k - a + 1, count);
+    }
+    sink.finish()?;
+    if let Some(t) = trace {
+        t.finish()?;
+    }
+    Ok(RenderSummary {
+        frames: count,
+        seconds: start.elapsed().as_secs_f64(),
+        format,
+        size,
+    })
+}

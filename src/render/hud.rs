@@ -1,0 +1,268 @@
+//! The HUD: a text panel (solver, segments, iterations, error, frame, stiffness legend) and a
+//! small log-scale plot of the error over the last frames. Text comes from a bitmap font
+//! carried by a crate (Noto Sans Mono), never a system font, so pictures match on every machine.
+
+use noto_sans_mono_bitmap::{FontWeight, RasterHeight, get_raster, get_raster_width};
+use tiny_skia::{Color, Paint, PixmapMut, Rect, Transform};
+
+use super::{Overlay, Renderer, Rgb, stiffness_color};
+use crate::scene::{HISTORY, Scene};
+use crate::solve::{LimitMode, SolverKind};
+
+const FONT: RasterHeight = RasterHeight::Size16;
+const WEIGHT: FontWeight = FontWeight::Regular;
+const LINE: i32 = 17;
+const PAD: i32 = 6;
+const TEXT: Rgb = Rgb(0xe8, 0xea, 0xf0);
+const DIM: Rgb = Rgb(0x9a, 0xa0, 0xb0);
+const GOOD: Rgb = Rgb(0xb8, 0xf0, 0x5a);
+const BAD: Rgb = Rgb(0xff, 0xb0, 0x40);
+fn panel_color() -> Color {
+    Color::from_rgba8(0x0c, 0x0d, 0x12, 0xc0)
+}
+
+/// Width of one character, pixels.
+pub fn char_width() -> i32 {
+    get_raster_width(WEIGHT, FONT) as i32
+}
+
+/// Draws `s` with its top-left corner at `(x, y)`, blending the glyphs' coverage.
+pub fn text(pixmap: &mut PixmapMut, x: i32, y: i32, s: &str, color: Rgb) {
+    let (w, h) = (pixmap.width() as i32, pixmap.height() as i32);
+    let cw = char_width();
+    let pixels = pixmap.pixels_mut();
+    for (k, ch) in s.chars().enumerate() {
+        let glyph = get_raster(ch, WEIGHT, FONT).or_else(|| get_raster('?', WEIGHT, FONT));
+        let Some(glyph) = glyph else { continue };
+        let gx = x + k as i32 * cw;
+        for (row, line) in glyph.rows().enumerate() {
+            let py = y + row as i32;
+            if py < 0 || py >= h {
+                continue;
+            }
+            for (col, &cov) in line.iter().enumerate() {
+                let px = gx + col as i32;
+                if cov == 0 || px < 0 || px >= w {
+                    continue;
+                }
+                let p = &mut pixels[(py * w + px) as usize];
+                let a = cov as u32;
+                let mix = |src: u8, dst: u8| {
+                    ((src as u32 * a + dst as u32 * (255 - a) + 127) / 255) as u8
+                };
+                let out = tiny_skia::PremultipliedColorU8::from_rgba(
+                    mix(color.0, p.red()),
+                    mix(color.1, p.green()),
+                    mix(color.2, p.blue()),
+                    mix(255, p.alpha()),
+                );
+                if let Some(out) = out {
+                    *p = out;
+                }
+            }
+        }
+    }
+}
+
+fn rect(pixmap: &mut PixmapMut, x: f32, y: f32, w: f32, h: f32, color: Color) {
+    if let Some(r) = Rect::from_xywh(x, y, w, h) {
+        let mut paint = Paint::default();
+        paint.set_color(color);
+        pixmap.fill_rect(r, &paint, Transform::identity(), None);
+    }
+}
+
+/// The text panel in the top-left corner.
+pub(super) fn panel(r: &mut Renderer, scene: &Scene, overlay: &Overlay, pixmap: &mut PixmapMut) {
+    use std::fmt::Write;
+    let report = scene.last_report();
+    let chain = &scene.chain;
+    let max_stiff = chain
+        .joints()
+        .iter()
+        .map(|j| j.stiffness)
+        .fold(0.0f64, f64::max);
+    let limits = match scene.params.limits {
+        LimitMode::Hard => "hard limits",
+        LimitMode::Soft => "soft limits",
+    };
+    let mut lines: Vec<(Rgb, &str)> = Vec::with_capacity(8 + overlay.lines.len());
+    let buf = &mut r.text;
+    buf.clear();
+    let mut marks = Vec::with_capacity(8);
+    let mut push = |buf: &mut String, f: &dyn Fn(&mut String)| {
+        let start = buf.len();
+        f(buf);
+        marks.push((start, buf.len()));
+    };
+    let kind = scene.solver_kind();
+    push(buf, &|b| {
+        let _ = match kind {
+            SolverKind::Gradient => write!(b, "gradient {}, {limits}", scene.params.mode.name()),
+        };
+    });
+    push(buf, &|b| {
+        let _ = write!(b, "segments {}  reach {:.0} px", chain.len(), chain.reach());
+    });
+    push(buf, &|b| {
+        let _ = write!(
+            b,
+            "iterations {}  error {} px",
+            report.iterations,
+            short(report.error)
+        );
+    });
+    push(buf, &|b| {
+        let _ = write!(
+            b,
+            "{}  frame {}",
+            if report.converged {
+                "converged"
+            } else {
+                "not converged"
+            },
+            scene.frame()
+        );
+    });
+    for (k, &(a, b)) in marks.iter().enumerate() {
+        let color = match k {
+            0 => TEXT,
+            3 if report.converged => GOOD,
+            3 => BAD,
+            _ => DIM,
+        };
+        lines.push((color, &buf[a..b]));
+    }
+    for l in &overlay.lines {
+        lines.push((DIM, l.as_str()));
+    }
+    let legend = max_stiff > 0.0;
+    let cw = char_width();
+    let cols = lines
+        .iter()
+        .map(|(_, s)| s.chars().count())
+        .max()
+        .unwrap_or(0) as i32;
+    let legend_cols = 26;
+    let width = cw * cols.max(if legend { legend_cols } else { 0 }) + 2 * PAD;
+    let rows = lines.len() as i32 + legend as i32;
+    let height = rows * LINE + 2 * PAD - 2;
+    rect(pixmap, 4.0, 4.0, width as f32, height as f32, panel_color());
+    let mut y = 4 + PAD - 2;
+    for (color, s) in &lines {
+        text(pixmap, 4 + PAD, y, s, *color);
+        y += LINE;
+    }
+    if legend {
+        // "stiffness 0 [ramp] max"
+        let label = "stiffness 0";
+        text(pixmap, 4 + PAD, y, label, DIM);
+        let x0 = 4 + PAD + cw * (label.len() as i32 + 1);
+        let bar = cw * 8;
+        for i in 0..bar {
+            let s = max_stiff * i as f64 / (bar - 1) as f64;
+            let c = stiffness_color(s);
+            rect(
+                pixmap,
+                (x0 + i) as f32,
+                (y + 4) as f32,
+                1.0,
+                9.0,
+                Color::from_rgba8(c.0, c.1, c.2, 255),
+            );
+        }
+        let max_label = short(max_stiff);
+        text(pixmap, x0 + bar + cw / 2, y, &max_label, DIM);
+    }
+}
+
+/// A number in at most ~6 characters: 0.084, 12.3, 1.2e-5.
+fn short(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if !(1e-3..1e5).contains(&a) {
+        format!("{v:.1e}")
+    } else if a < 1.0 {
+        format!("{v:.3}")
+    } else if a < 100.0 {
+        format!("{v:.2}")
+    } else {
+        format!("{v:.0}")
+    }
+}
+
+/// The error of the last frames, log scale from 1e-3 to 1e3 px, in the bottom-left corner;
+/// a dashed line marks the tolerance.
+pub(super) fn plot(r: &mut Renderer, scene: &Scene, pixmap: &mut PixmapMut) {
+    let w = 184.0f32;
+    let h = 64.0f32;
+    let x0 = 4.0f32;
+    let y0 = pixmap.height() as f32 - h - 4.0;
+    if y0 < 0.0 || pixmap.width() as f32 <= w + 8.0 {
+        return;
+    }
+    rect(pixmap, x0, y0, w, h, panel_color());
+    let inner = (x0 + 4.0, y0 + 18.0, w - 8.0, h - 22.0);
+    text(pixmap, x0 as i32 + 4, y0 as i32 + 1, "error px, log", DIM);
+    let to_y = |e: f64| {
+        let l = e.max(1e-3).log10().clamp(-3.0, 3.0);
+        inner.1 + inner.3 * (1.0 - ((l + 3.0) / 6.0) as f32)
+    };
+    // Decade ticks at 1e-3, 1, 1e3.
+    for d in [1e-3, 1.0, 1e3] {
+        rect(
+            pixmap,
+            inner.0,
+            to_y(d),
+            inner.2,
+            1.0,
+            Color::from_rgba8(0x9a, 0xa0, 0xb0, 0x40),
+        );
+    }
+    let tol = scene.params.tolerance;
+    if tol > 0.0 {
+        let y = to_y(tol);
+        r.pb.move_to(inner.0, y);
+        r.pb.line_to(inner.0 + inner.2, y);
+        if let Some(path) = r.take_path() {
+            let mut paint = Paint::default();
+            paint.set_color(Color::from_rgba8(0xff, 0xd0, 0x60, 0xa0));
+            let stroke = tiny_skia::Stroke {
+                width: 1.0,
+                dash: tiny_skia::StrokeDash::new(vec![3.0, 3.0], 0.0),
+                ..Default::default()
+            };
+            pixmap.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+            r.give_back(path);
+        }
+    }
+    let hist = scene.history();
+    if hist.len() >= 2 {
+        let dx = inner.2 / (HISTORY - 1) as f32;
+        let start = HISTORY - hist.len();
+        for (k, &e) in hist.iter().enumerate() {
+            let x = inner.0 + (start + k) as f32 * dx;
+            let y = to_y(e);
+            if k == 0 {
+                r.pb.move_to(x, y);
+            } else {
+                r.pb.line_to(x, y);
+            }
+        }
+        if let Some(path) = r.take_path() {
+            let mut paint = Paint::default();
+            paint.set_color(Color::from_rgba8(0xb8, 0xf0, 0x5a, 0xff));
+            paint.anti_alias = true;
+            let stroke = tiny_skia::Stroke {
+                width: 1.2,
+                ..Default::default()
+            };
+            pixmap.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+            r.give_back(path);
+        }
+    }
+}

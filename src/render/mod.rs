@@ -1,0 +1,335 @@
+//! The one renderer: draws a [`Scene`] into a `tiny_skia::PixmapMut`, anti-aliased, for the
+//! window and for every export alike, so that a student sees why the chain moves: the reach,
+//! each limited joint's allowed range as a wedge, joints at a limit ringed in red, stiffness as
+//! colour and width, the target's crosshair, and a HUD with an error plot.
+//!
+//! The scene lives in its own canvas (scene pixels); the renderer scales it to fit the pixmap,
+//! centred, never cropped. The HUD is drawn in output pixels. Paths and buffers are reused from
+//! frame to frame: nothing is allocated per segment per frame.
+
+mod hud;
+
+use glam::DVec2;
+use tiny_skia::{
+    Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, PixmapMut, Stroke, Transform,
+};
+
+use crate::scene::Scene;
+
+/// An opaque colour, 8 bits per channel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Rgb(pub u8, pub u8, pub u8);
+
+impl Rgb {
+    /// Parses `#rrggbb` (or `rrggbb`).
+    pub fn parse(s: &str) -> Option<Self> {
+        let h = s.strip_prefix('#').unwrap_or(s);
+        if h.len() != 6 || !h.chars().all(|c| c.is_ascii_hexdigit()) {
+            return None;
+        }
+        let v = u32::from_str_radix(h, 16).ok()?;
+        Some(Rgb((v >> 16) as u8, (v >> 8) as u8, v as u8))
+    }
+
+    fn color(self, alpha: f32) -> Color {
+        Color::from_rgba8(
+            self.0,
+            self.1,
+            self.2,
+            (alpha.clamp(0.0, 1.0) * 255.0).round() as u8,
+        )
+    }
+}
+
+/// What to draw. Every piece can be switched off for clean exports.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Style {
+    /// Canvas background.
+    pub background: Rgb,
+    /// The text panel (solver, segments, iterations, error, frame).
+    pub hud: bool,
+    /// The plot of the error over the last frames.
+    pub plot: bool,
+    /// The faint circle of the chain's reach.
+    pub reach: bool,
+    /// The limit wedges and limit markers.
+    pub limits: bool,
+}
+
+impl Default for Style {
+    fn default() -> Self {
+        Self {
+            background: Rgb(0x1c, 0x1e, 0x26),
+            hud: true,
+            plot: true,
+            reach: true,
+            limits: true,
+        }
+    }
+}
+
+/// Extra HUD lines only the live window knows (frames per second, solve time); exports leave it
+/// empty so that their pictures do not depend on the machine.
+#[derive(Debug, Clone, Default)]
+pub struct Overlay {
+    /// Lines appended to the HUD.
+    pub lines: Vec<String>,
+}
+
+const SEGMENT: Rgb = Rgb(0x8a, 0xb4, 0xf8);
+const STIFF: Rgb = Rgb(0xf5, 0x8a, 0x3c);
+const JOINT: Rgb = Rgb(0xe8, 0xea, 0xf0);
+const BASE: Rgb = Rgb(0x9a, 0xa0, 0xb0);
+const EFFECTOR: Rgb = Rgb(0xb8, 0xf0, 0x5a);
+const TARGET: Rgb = Rgb(0xff, 0x4f, 0x86);
+const WEDGE: Rgb = Rgb(0x4c, 0xc9, 0x9a);
+const AT_LIMIT: Rgb = Rgb(0xff, 0x3b, 0x3b);
+const REACH: Rgb = Rgb(0x7a, 0x80, 0x95);
+
+/// The colour of a segment of the given stiffness: blue when free, orange when stiff.
+pub fn stiffness_color(stiffness: f64) -> Rgb {
+    let t = (stiffness / (1.0 + stiffness)).clamp(0.0, 1.0) as f32;
+    let mix = |a: u8, b: u8| (a as f32 + (b as f32 - a as f32) * t).round() as u8;
+    Rgb(
+        mix(SEGMENT.0, STIFF.0),
+        mix(SEGMENT.1, STIFF.1),
+        mix(SEGMENT.2, STIFF.2),
+    )
+}
+
+/// Where the scene's canvas lands in the output: `out = scene * scale + offset`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fit {
+    /// Output pixels per scene pixel.
+    pub scale: f64,
+    /// Output position of the scene's origin.
+    pub offset: DVec2,
+}
+
+impl Fit {
+    /// The largest uniform scale that fits a `scene` canvas into `out`, centred.
+    pub fn new(scene: (u32, u32), out: (u32, u32)) -> Self {
+        let sx = out.0 as f64 / scene.0.max(1) as f64;
+        let sy = out.1 as f64 / scene.1.max(1) as f64;
+        let scale = sx.min(sy);
+        let offset = DVec2::new(
+            (out.0 as f64 - scene.0 as f64 * scale) * 0.5,
+            (out.1 as f64 - scene.1 as f64 * scale) * 0.5,
+        );
+        Self { scale, offset }
+    }
+
+    /// A scene point in output pixels.
+    pub fn to_out(&self, p: DVec2) -> DVec2 {
+        p * self.scale + self.offset
+    }
+
+    /// An output pixel in scene coordinates (for the mouse).
+    pub fn to_scene(&self, p: DVec2) -> DVec2 {
+        (p - self.offset) / self.scale
+    }
+}
+
+/// Draws scenes; holds reusable paths and buffers.
+#[derive(Debug)]
+pub struct Renderer {
+    /// What to draw.
+    pub style: Style,
+    pb: PathBuilder,
+    positions: Vec<DVec2>,
+    text: String,
+}
+
+impl Renderer {
+    /// A renderer with the given style.
+    pub fn new(style: Style) -> Self {
+        Self {
+            style,
+            pb: PathBuilder::new(),
+            positions: Vec::new(),
+            text: String::new(),
+        }
+    }
+
+    /// Draws `scene`, whose canvas is `canvas` scene pixels, into `pixmap` (any size).
+    pub fn render(
+        &mut self,
+        scene: &Scene,
+        canvas: (u32, u32),
+        overlay: &Overlay,
+        pixmap: &mut PixmapMut,
+    ) {
+        let fit = Fit::new(canvas, (pixmap.width(), pixmap.height()));
+        pixmap.fill(self.style.background.color(1.0));
+        let ts = Transform::from_row(
+            fit.scale as f32,
+            0.0,
+            0.0,
+            fit.scale as f32,
+            fit.offset.x as f32,
+            fit.offset.y as f32,
+        );
+        // Scene lengths that should look the same at every output size are divided by this.
+        let px = 1.0 / fit.scale as f32;
+        let chain = &scene.chain;
+        chain.positions_into(&mut self.positions);
+        let base = chain.base();
+        let n = chain.len();
+        let reach = chain.reach();
+        let mean_len = (reach / n as f64) as f32;
+        // Segment width: in proportion to the segments, within 1.5 .. 9 output pixels.
+        let width = (0.16 * mean_len).clamp(1.5 * px, 9.0 * px);
+
+        if self.style.reach {
+            self.circle(base, reach as f32);
+            self.stroke(pixmap, REACH.color(0.35), 1.0 * px, ts);
+        }
+
+        // Limit wedges: around joint i, from parent direction + min to parent direction + max.
+        if self.style.limits {
+            let mut parent = 0.0f64;
+            for (i, j) in chain.joints().iter().enumerate() {
+                if let Some(l) = j.limits {
+                    let r = (0.55 * j.length).clamp(6.0 * px as f64, 70.0 * px as f64);
+                    self.wedge(self.positions[i], r, parent + l.min, parent + l.max);
+                    self.fill(pixmap, WEDGE.color(0.16), ts);
+                    self.wedge(self.positions[i], r, parent + l.min, parent + l.max);
+                    self.stroke(pixmap, WEDGE.color(0.55), 1.0 * px, ts);
+                }
+                parent += j.angle;
+            }
+        }
+
+        // Segments, in runs of equal stiffness (one stroke per run).
+        let joints = chain.joints();
+        let mut i = 0;
+        while i < n {
+            let s = joints[i].stiffness;
+            let mut k = i;
+            self.pb
+                .move_to(self.positions[i].x as f32, self.positions[i].y as f32);
+            while k < n && joints[k].stiffness == s {
+                let p = self.positions[k + 1];
+                self.pb.line_to(p.x as f32, p.y as f32);
+                k += 1;
+            }
+            let w = width * (1.0 + 0.6 * (s / (1.0 + s)) as f32);
+            self.stroke(pixmap, stiffness_color(s).color(1.0), w, ts);
+            i = k;
+        }
+
+        // Joints: discs when there is room, red rings where a joint sits at (or past) a limit.
+        let seg_out = mean_len / px;
+        let joint_r = (0.75 * width).max(1.6 * px);
+        if seg_out >= 7.0 {
+            for p in &self.positions[1..n] {
+                self.pb.push_circle(p.x as f32, p.y as f32, joint_r);
+            }
+            self.fill(pixmap, JOINT.color(1.0), ts);
+        }
+        if self.style.limits {
+            let mut any = false;
+            for (j, p) in joints.iter().zip(&self.positions) {
+                if let Some(l) = j.limits
+                    && (j.angle <= l.min + 1e-9 || j.angle >= l.max - 1e-9)
+                {
+                    self.pb
+                        .push_circle(p.x as f32, p.y as f32, joint_r + 2.5 * px);
+                    any = true;
+                }
+            }
+            if any {
+                self.stroke(pixmap, AT_LIMIT.color(1.0), 2.0 * px, ts);
+            }
+        }
+
+        // The base: an anchor square.
+        let b = 7.0 * px;
+        if let Some(rect) =
+            tiny_skia::Rect::from_xywh(base.x as f32 - b, base.y as f32 - b, 2.0 * b, 2.0 * b)
+        {
+            self.pb.push_rect(rect);
+            self.fill(pixmap, BASE.color(1.0), ts);
+        }
+
+        // The effector: a filled disc with a dark rim.
+        let e = self.positions[n];
+        self.pb.push_circle(e.x as f32, e.y as f32, 5.0 * px);
+        self.fill(pixmap, EFFECTOR.color(1.0), ts);
+
+        // The target: a crosshair.
+        let t = scene.target();
+        let (tx, ty) = (t.x as f32, t.y as f32);
+        let arm = 11.0 * px;
+        self.pb.push_circle(tx, ty, 7.0 * px);
+        self.pb.move_to(tx - arm, ty);
+        self.pb.line_to(tx - 3.0 * px, ty);
+        self.pb.move_to(tx + 3.0 * px, ty);
+        self.pb.line_to(tx + arm, ty);
+        self.pb.move_to(tx, ty - arm);
+        self.pb.line_to(tx, ty - 3.0 * px);
+        self.pb.move_to(tx, ty + 3.0 * px);
+        self.pb.line_to(tx, ty + arm);
+        self.stroke(pixmap, TARGET.color(1.0), 1.6 * px, ts);
+
+        if self.style.plot {
+            hud::plot(self, scene, pixmap);
+        }
+        if self.style.hud {
+            hud::panel(self, scene, overlay, pixmap);
+        }
+    }
+
+    fn circle(&mut self, c: DVec2, r: f32) {
+        self.pb.push_circle(c.x as f32, c.y as f32, r);
+    }
+
+    /// A pie slice from angle `a0` to `a1` (radians, absolute), as a polygon.
+    fn wedge(&mut self, c: DVec2, r: f64, a0: f64, a1: f64) {
+        let span = (a1 - a0).min(std::f64::consts::TAU);
+        if span >= std::f64::consts::TAU - 1e-9 {
+            self.circle(c, r as f32);
+            return;
+        }
+        let steps = ((span / 0.12).ceil() as usize).clamp(2, 64);
+        self.pb.move_to(c.x as f32, c.y as f32);
+        for k in 0..=steps {
+            let a = a0 + span * k as f64 / steps as f64;
+            self.pb
+                .line_to((c.x + r * a.cos()) as f32, (c.y + r * a.sin()) as f32);
+        }
+        self.pb.close();
+    }
+
+    fn take_path(&mut self) -> Option<tiny_skia::Path> {
+        std::mem::take(&mut self.pb).finish()
+    }
+
+    fn give_back(&mut self, path: tiny_skia::Path) {
+        self.pb = path.clear();
+    }
+
+    fn stroke(&mut self, pixmap: &mut PixmapMut, color: Color, width: f32, ts: Transform) {
+        let Some(path) = self.take_path() else { return };
+        let mut paint = Paint::default();
+        paint.set_color(color);
+        paint.anti_alias = true;
+        let stroke = Stroke {
+            width,
+            line_cap: LineCap::Round,
+            line_join: LineJoin::Round,
+            ..Stroke::default()
+        };
+        pixmap.stroke_path(&path, &paint, &stroke, ts, None);
+        self.give_back(path);
+    }
+
+    fn fill(&mut self, pixmap: &mut PixmapMut, color: Color, ts: Transform) {
+        let Some(path) = self.take_path() else { return };
+        let mut paint = Paint::default();
+        paint.set_color(color);
+        paint.anti_alias = true;
+        pixmap.fill_path(&path, &paint, FillRule::Winding, ts, None);
+        self.give_back(path);
+    }
+}

@@ -1,0 +1,93 @@
+//! A scene is what both front ends step and draw: the chain, its solver and parameters, the
+//! target, and a short per-frame history of the error. [`Scene::step`] is the one entry the
+//! window and the headless renderer call, once per frame, each solve starting from the pose the
+//! previous frame left.
+
+use std::collections::VecDeque;
+
+use glam::DVec2;
+
+use crate::chain::Chain;
+use crate::error::Error;
+use crate::solve::{SolveParams, SolveReport, Solver, SolverKind};
+
+/// Frames of error history kept for the plot.
+pub const HISTORY: usize = 240;
+
+/// Chain, solver and target, stepped one frame at a time.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// The chain in its current pose.
+    pub chain: Chain,
+    /// Solver parameters (may be changed between frames).
+    pub params: SolveParams,
+    solver: Solver,
+    target: DVec2,
+    frame: u64,
+    last: SolveReport,
+    history: VecDeque<f64>,
+}
+
+impl Scene {
+    /// A scene at frame 0 whose target is the chain's effector (nothing to solve yet).
+    pub fn new(chain: Chain, kind: SolverKind, params: SolveParams) -> Self {
+        let target = chain.effector();
+        Self {
+            chain,
+            params,
+            solver: Solver::new(kind),
+            target,
+            frame: 0,
+            last: SolveReport {
+                iterations: 0,
+                error: 0.0,
+                converged: true,
+            },
+            history: VecDeque::with_capacity(HISTORY),
+        }
+    }
+
+    /// Solves toward `target` from the current pose and advances the frame counter. A
+    /// non-finite target is an error and changes nothing.
+    pub fn step(&mut self, target: DVec2) -> Result<SolveReport, Error> {
+        let report = self.solver.solve(&mut self.chain, target, &self.params)?;
+        self.target = target;
+        self.last = report;
+        self.frame += 1;
+        if self.history.len() == HISTORY {
+            self.history.pop_front();
+        }
+        self.history.push_back(report.error);
+        Ok(report)
+    }
+
+    /// The solver kind.
+    pub fn solver_kind(&self) -> SolverKind {
+        self.solver.kind()
+    }
+
+    /// The target of the last step.
+    pub fn target(&self) -> DVec2 {
+        self.target
+    }
+
+    /// Index of the frame last stepped: 0 after the first step (and before any).
+    pub fn frame(&self) -> u64 {
+        self.frame.saturating_sub(1)
+    }
+
+    /// Frames stepped so far.
+    pub fn frames_stepped(&self) -> u64 {
+        self.frame
+    }
+
+    /// What the last solve did.
+    pub fn last_report(&self) -> SolveReport {
+        self.last
+    }
+
+    /// The error (pixels) of the last frames, oldest first, at most [`HISTORY`].
+    pub fn history(&self) -> &VecDeque<f64> {
+        &self.history
+    }
+}

@@ -1,0 +1,642 @@
+//! Target-path scripts: a TOML file that describes a whole replay. `[canvas]` (size, background,
+//! fps), `[chain]` and `[solver]` (the fields of `solve --chain`), `[style]` (what to draw), and
+//! `[path]`: keyframes, a shape, or per-frame samples (what a recording from the window writes).
+//! [`Script::target_at`] gives the target of frame `k`; every error names the file, line and field.
+
+use std::f64::consts::TAU;
+use std::path::Path;
+
+use glam::DVec2;
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::config::{
+    ChainSettings, ConfigError, Origin, RawChain, RawSolver, SolverSettings, Source,
+};
+use crate::render::{Rgb, Style};
+
+/// The canvas of a script: the scene's own coordinate space.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Canvas {
+    /// Width, scene pixels.
+    pub width: u32,
+    /// Height, scene pixels.
+    pub height: u32,
+    /// Background colour.
+    pub background: Rgb,
+    /// Frames per second.
+    pub fps: f64,
+}
+
+impl Default for Canvas {
+    fn default() -> Self {
+        Self {
+            width: 640,
+            height: 480,
+            background: Style::default().background,
+            fps: 30.0,
+        }
+    }
+}
+
+/// How keyframes are joined.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interpolation {
+    /// Straight lines, constant speed between keys.
+    Linear,
+    /// Catmull-Rom through the keys (passes every key, smooth velocity).
+    Smooth,
+}
+
+/// A parametric shape traced over `duration` seconds, then repeated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Shape {
+    /// A circle around `center`.
+    Circle {
+        /// Centre.
+        center: DVec2,
+        /// Radius.
+        radius: f64,
+    },
+    /// An axis-aligned ellipse.
+    Ellipse {
+        /// Centre.
+        center: DVec2,
+        /// Radii along x and y.
+        radii: DVec2,
+    },
+    /// `center + radii * (sin(a t + phase), sin(b t))`, t over one period.
+    Lissajous {
+        /// Centre.
+        center: DVec2,
+        /// Amplitudes along x and y.
+        radii: DVec2,
+        /// Frequencies a and b (whole numbers close the figure; 1, 2 is a figure eight).
+        frequencies: (f64, f64),
+        /// Phase of x, radians.
+        phase: f64,
+    },
+    /// From `from` to `to` and back.
+    Line {
+        /// One end.
+        from: DVec2,
+        /// The other end.
+        to: DVec2,
+    },
+}
+
+/// Where the target goes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TargetPath {
+    /// Keys `(t seconds, point)`, strictly increasing in time, joined by `interpolation`.
+    Keyframes {
+        /// The keys.
+        points: Vec<(f64, DVec2)>,
+        /// How they are joined.
+        interpolation: Interpolation,
+    },
+    /// A shape traced once per `duration`, `loops` times.
+    Shape {
+        /// The shape.
+        shape: Shape,
+        /// Seconds per loop.
+        duration: f64,
+        /// How many loops.
+        loops: f64,
+    },
+    /// One target per frame.
+    Samples(Vec<DVec2>),
+}
+
+/// A whole replay.
+#[derive(Debug, Clone)]
+pub struct Script {
+    /// The canvas.
+    pub canvas: Canvas,
+    /// The chain, unvalidated (build with [`ChainSettings::build`]).
+    pub chain: ChainSettings,
+    /// The solver.
+    pub solver: SolverSettings,
+    /// What to draw.
+    pub style: Style,
+    /// The target path.
+    pub path: TargetPath,
+}
+
+impl Script {
+    /// Frames in the replay at the canvas fps (samples: one per sample).
+    pub fn frame_count(&self) -> u64 {
+        self.frame_count_at(self.canvas.fps)
+    }
+
+    /// Frames at `fps`.
+    pub fn frame_count_at(&self, fps: f64) -> u64 {
+        match &self.path {
+            TargetPath::Samples(s) => s.len() as u64,
+            TargetPath::Keyframes { points, .. } => {
+                let last = points.last().map_or(0.0, |p| p.0);
+                (last * fps).floor() as u64 + 1
+            }
+            TargetPath::Shape {
+                duration, loops, ..
+            } => ((duration * loops * fps).round() as u64).max(1),
+        }
+    }
+
+    /// The target of frame `k` at `fps` (`k / fps` seconds in).
+    pub fn target_at(&self, k: u64, fps: f64) -> DVec2 {
+        match &self.path {
+            TargetPath::Samples(s) => s[(k as usize).min(s.len() - 1)],
+            TargetPath::Keyframes {
+                points,
+                interpolation,
+            } => keyframe_at(points, *interpolation, k as f64 / fps),
+            TargetPath::Shape {
+                shape, duration, ..
+            } => {
+                let u = (k as f64 / fps / duration).fract();
+                shape_at(shape, u)
+            }
+        }
+    }
+}
+
+fn keyframe_at(points: &[(f64, DVec2)], interp: Interpolation, t: f64) -> DVec2 {
+    if t <= points[0].0 || points.len() == 1 {
+        return points[0].1;
+    }
+    let last = points.len() - 1;
+    if t >= points[last].0 {
+        return points[last].1;
+    }
+    let i = points.partition_point(|p| p.0 <= t) - 1;
+    let (t0, p1) = points[i];
+    let (t1, p2) = points[i + 1];
+    let u = (t - t0) / (t1 - t0);
+    match interp {
+        Interpolation::Linear => p1 + (p2 - p1) * u,
+        Interpolation::Smooth => {
+            // Catmull-Rom with the end keys repeated.
+            let p0 = if i == 0 { p1 } else { points[i - 1].1 };
+            let p3 = if i + 2 > last { p2 } else { points[i + 2].1 };
+            let u2 = u * u;
+            let u3 = u2 * u;
+            0.5 * ((2.0 * p1)
+                + (p2 - p0) * u
+                + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * u2
+                + (3.0 * p1 - p0 - 3.0 * p2 + p3) * u3)
+        }
+    }
+}
+
+fn shape_at(shape: &Shape, u: f64) -> DVec2 {
+    let a = u * TAU;
+    match *shape {
+        Shape::Circle { center, radius } => center + radius * DVec2::new(a.cos(), a.sin()),
+        Shape::Ellipse { center, radii } => center + radii * DVec2::new(a.cos(), a.sin()),
+        Shape::Lissajous {
+            center,
+            radii,
+            frequencies: (fa, fb),
+            phase,
+        } => center + radii * DVec2::new((fa * a + phase).sin(), (fb * a).sin()),
+        Shape::Line { from, to } => {
+            // There in the first half, back in the second.
+            let s = if u < 0.5 { 2.0 * u } else { 2.0 - 2.0 * u };
+            from + (to - from) * s
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parsing.
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScript {
+    #[serde(default)]
+    canvas: RawCanvas,
+    #[serde(default)]
+    chain: RawChain,
+    #[serde(default)]
+    solver: RawSolver,
+    #[serde(default)]
+    style: RawStyle,
+    path: Option<Spanned<RawPath>>,
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawCanvas {
+    width: Option<Spanned<i64>>,
+    height: Option<Spanned<i64>>,
+    background: Option<Spanned<String>>,
+    fps: Option<Spanned<f64>>,
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawStyle {
+    hud: Option<bool>,
+    plot: Option<bool>,
+    reach: Option<bool>,
+    limits: Option<bool>,
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawPath {
+    // keyframes
+    points: Option<Spanned<Vec<[f64; 3]>>>,
+    interpolation: Option<Spanned<String>>,
+    // shapes
+    shape: Option<Spanned<String>>,
+    center: Option<Spanned<[f64; 2]>>,
+    radius: Option<Spanned<f64>>,
+    radii: Option<Spanned<[f64; 2]>>,
+    frequencies: Option<Spanned<[f64; 2]>>,
+    phase: Option<Spanned<f64>>,
+    from: Option<Spanned<[f64; 2]>>,
+    to: Option<Spanned<[f64; 2]>>,
+    duration: Option<Spanned<f64>>,
+    loops: Option<Spanned<f64>>,
+    // samples
+    samples: Option<Spanned<Vec<[f64; 2]>>>,
+}
+
+struct Ctx<'a> {
+    src: &'a Source<'a>,
+}
+
+impl Ctx<'_> {
+    fn origin<T>(&self, s: &Spanned<T>, key: &str) -> Origin {
+        self.src.origin(s.span(), key)
+    }
+
+    fn err<T>(&self, s: &Spanned<T>, key: &str, msg: impl Into<String>) -> ConfigError {
+        ConfigError::at(&self.origin(s, key), msg)
+    }
+
+    fn finite(&self, s: &Spanned<f64>, key: &str) -> Result<f64, ConfigError> {
+        let v = *s.get_ref();
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.err(s, key, format!("must be a finite number (got {v})")))
+        }
+    }
+
+    fn positive(&self, s: &Spanned<f64>, key: &str) -> Result<f64, ConfigError> {
+        let v = self.finite(s, key)?;
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(s, key, format!("must be > 0 (got {v})")))
+        }
+    }
+
+    fn point(&self, s: &Spanned<[f64; 2]>, key: &str) -> Result<DVec2, ConfigError> {
+        let [x, y] = *s.get_ref();
+        if x.is_finite() && y.is_finite() {
+            Ok(DVec2::new(x, y))
+        } else {
+            Err(self.err(
+                s,
+                key,
+                format!("must be two finite numbers (got [{x}, {y}])"),
+            ))
+        }
+    }
+
+    fn need<'b, T>(
+        &self,
+        v: &'b Option<Spanned<T>>,
+        path: &Spanned<RawPath>,
+        key: &str,
+        what: &str,
+    ) -> Result<&'b Spanned<T>, ConfigError> {
+        v.as_ref()
+            .ok_or_else(|| self.err(path, "path", format!("{what} needs `{key}`")))
+    }
+}
+
+/// Parses a script's text; `src.path` names the file in errors.
+pub fn parse_script(src: &Source) -> Result<Script, ConfigError> {
+    let raw: RawScript = toml::from_str(src.text).map_err(|e| src.toml_error(&e))?;
+    let cx = Ctx { src };
+    let mut canvas = Canvas::default();
+    if let Some(w) = &raw.canvas.width {
+        canvas.width = dimension(&cx, w, "canvas.width")?;
+    }
+    if let Some(h) = &raw.canvas.height {
+        canvas.height = dimension(&cx, h, "canvas.height")?;
+    }
+    if let Some(b) = &raw.canvas.background {
+        canvas.background = Rgb::parse(b.get_ref()).ok_or_else(|| {
+            cx.err(
+                b,
+                "canvas.background",
+                format!("expected a colour like \"#1c1e26\", got {:?}", b.get_ref()),
+            )
+        })?;
+    }
+    if let Some(f) = &raw.canvas.fps {
+        let v = cx.positive(f, "canvas.fps")?;
+        if v > 1000.0 {
+            return Err(cx.err(f, "canvas.fps", format!("must be at most 1000 (got {v})")));
+        }
+        canvas.fps = v;
+    }
+    let mut style = Style {
+        background: canvas.background,
+        ..Style::default()
+    };
+    let rs = &raw.style;
+    style.hud = rs.hud.unwrap_or(style.hud);
+    style.plot = rs.plot.unwrap_or(style.plot);
+    style.reach = rs.reach.unwrap_or(style.reach);
+    style.limits = rs.limits.unwrap_or(style.limits);
+
+    let chain = raw.chain.settings(src, "chain");
+    let solver = raw.solver.settings(src, "solver")?;
+    // Validate the chain and solver now, so a bad script fails before any rendering.
+    chain.build()?;
+    solver.params()?;
+
+    let Some(path) = raw.path else {
+        return Err(ConfigError {
+            origin: None,
+            message: format!(
+                "{}: missing [path] (keyframes `points`, a `shape`, or per-frame `samples`)",
+                src.path.display()
+            ),
+        });
+    };
+    let path = parse_path(&cx, &path)?;
+    Ok(Script {
+        canvas,
+        chain,
+        solver,
+        style,
+        path,
+    })
+}
+
+fn dimension(cx: &Ctx, s: &Spanned<i64>, key: &str) -> Result<u32, ConfigError> {
+    let v = *s.get_ref();
+    if (1..=16384).contains(&v) {
+        Ok(v as u32)
+    } else {
+        Err(cx.err(
+            s,
+            key,
+            format!("must be between 1 and 16384 pixels (got {v})"),
+        ))
+    }
+}
+
+fn parse_path(cx: &Ctx, p: &Spanned<RawPath>) -> Result<TargetPath, ConfigError> {
+    let r = p.get_ref();
+    let kinds = [r.points.is_some(), r.shape.is_some(), r.samples.is_some()];
+    let given = kinds.iter().filter(|k| **k).count();
+    if given != 1 {
+        return Err(cx.err(
+            p,
+            "path",
+            format!(
+                "give exactly one of `points` (keyframes), `shape`, or `samples` (got {given})"
+            ),
+        ));
+    }
+    if let Some(points) = &r.points {
+        let key = "path.points";
+        let list = points.get_ref();
+        if list.is_empty() {
+            return Err(cx.err(points, key, "needs at least one [t, x, y] key"));
+        }
+        let mut out = Vec::with_capacity(list.len());
+        for (i, &[t, x, y]) in list.iter().enumerate() {
+            if !(t.is_finite() && x.is_finite() && y.is_finite()) {
+                return Err(cx.err(
+                    points,
+                    key,
+                    format!("key {i}: [{t}, {x}, {y}] must be finite numbers"),
+                ));
+            }
+            if t < 0.0 {
+                return Err(cx.err(points, key, format!("key {i}: time {t} is negative")));
+            }
+            if let Some(&(prev, _)) = out.last()
+                && t <= prev
+            {
+                return Err(cx.err(
+                    points,
+                    key,
+                    format!("key {i}: time {t} is not after the previous key's {prev}"),
+                ));
+            }
+            if t > 3600.0 {
+                return Err(cx.err(points, key, format!("key {i}: time {t} s is over an hour")));
+            }
+            out.push((t, DVec2::new(x, y)));
+        }
+        let interpolation = match &r.interpolation {
+            None => Interpolation::Linear,
+            Some(s) => match s.get_ref().as_str() {
+                "linear" => Interpolation::Linear,
+                "smooth" => Interpolation::Smooth,
+                other => {
+                    return Err(cx.err(
+                        s,
+                        "path.interpolation",
+                        format!("unknown interpolation {other:?} (expected linear or smooth)"),
+                    ));
+                }
+            },
+        };
+        return Ok(TargetPath::Keyframes {
+            points: out,
+            interpolation,
+        });
+    }
+    if let Some(samples) = &r.samples {
+        let list = samples.get_ref();
+        if list.is_empty() {
+            return Err(cx.err(samples, "path.samples", "needs at least one [x, y] sample"));
+        }
+        let mut out = Vec::with_capacity(list.len());
+        for (i, &[x, y]) in list.iter().enumerate() {
+            if !(x.is_finite() && y.is_finite()) {
+                return Err(cx.err(
+                    samples,
+                    "path.samples",
+                    format!("sample {i}: [{x}, {y}] must be finite numbers"),
+                ));
+            }
+            out.push(DVec2::new(x, y));
+        }
+        return Ok(TargetPath::Samples(out));
+    }
+    let shape_s = r.shape.as_ref().expect("checked above");
+    let dur = cx.need(&r.duration, p, "duration", "a shape")?;
+    let duration = cx.positive(dur, "path.duration")?;
+    let loops = match &r.loops {
+        Some(l) => cx.positive(l, "path.loops")?,
+        None => 1.0,
+    };
+    if duration * loops > 3600.0 {
+        return Err(cx.err(dur, "path.duration", "duration x loops is over an hour"));
+    }
+    let what = format!("shape {:?}", shape_s.get_ref());
+    let center = || -> Result<DVec2, ConfigError> {
+        cx.point(cx.need(&r.center, p, "center", &what)?, "path.center")
+    };
+    let radii = || -> Result<DVec2, ConfigError> {
+        let s = cx.need(&r.radii, p, "radii", &what)?;
+        let v = cx.point(s, "path.radii")?;
+        if v.x < 0.0 || v.y < 0.0 {
+            return Err(cx.err(s, "path.radii", "must not be negative"));
+        }
+        Ok(v)
+    };
+    let shape = match shape_s.get_ref().as_str() {
+        "circle" => {
+            let rs = cx.need(&r.radius, p, "radius", &what)?;
+            Shape::Circle {
+                center: center()?,
+                radius: cx.positive(rs, "path.radius")?,
+            }
+        }
+        "ellipse" => Shape::Ellipse {
+            center: center()?,
+            radii: radii()?,
+        },
+        "lissajous" => {
+            let f = match &r.frequencies {
+                Some(f) => cx.point(f, "path.frequencies")?,
+                None => DVec2::new(1.0, 2.0),
+            };
+            let phase = match &r.phase {
+                Some(ph) => cx.finite(ph, "path.phase")?.to_radians(),
+                None => 0.0,
+            };
+            Shape::Lissajous {
+                center: center()?,
+                radii: radii()?,
+                frequencies: (f.x, f.y),
+                phase,
+            }
+        }
+        "line" => Shape::Line {
+            from: cx.point(cx.need(&r.from, p, "from", &what)?, "path.from")?,
+            to: cx.point(cx.need(&r.to, p, "to", &what)?, "path.to")?,
+        },
+        other => {
+            return Err(cx.err(
+                shape_s,
+                "path.shape",
+                format!("unknown shape {other:?} (expected circle, ellipse, lissajous or line)"),
+            ));
+        }
+    };
+    Ok(TargetPath::Shape {
+        shape,
+        duration,
+        loops,
+    })
+}
+
+/// Reads and parses a script file; a missing file names its path.
+pub fn read_script(path: &Path) -> Result<Script, ConfigError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ConfigError {
+        origin: None,
+        message: format!("cannot read script {}: {e}", path.display()),
+    })?;
+    parse_script(&Source { path, text: &text })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Script, ConfigError> {
+        parse_script(&Source {
+            path: Path::new("s.toml"),
+            text,
+        })
+    }
+
+    #[test]
+    fn keyframes_linear_and_frame_count() {
+        let s = parse("[canvas]\nfps = 10\n[path]\npoints = [[0, 0, 0], [1, 10, 20]]\n").unwrap();
+        assert_eq!(s.frame_count(), 11);
+        assert_eq!(s.target_at(5, 10.0), DVec2::new(5.0, 10.0));
+        assert_eq!(s.target_at(10, 10.0), DVec2::new(10.0, 20.0));
+        assert_eq!(s.target_at(99, 10.0), DVec2::new(10.0, 20.0));
+    }
+
+    #[test]
+    fn smooth_keyframes_pass_through_keys() {
+        let s = parse("[path]\ninterpolation = \"smooth\"\npoints = [[0, 0, 0], [1, 10, 0], [2, 10, 10], [3, 0, 10]]\n").unwrap();
+        for (k, p) in [
+            (0, (0.0, 0.0)),
+            (30, (10.0, 0.0)),
+            (60, (10.0, 10.0)),
+            (90, (0.0, 10.0)),
+        ] {
+            let t = s.target_at(k, 30.0);
+            assert!((t - DVec2::new(p.0, p.1)).length() < 1e-9, "{k}: {t}");
+        }
+    }
+
+    #[test]
+    fn shapes() {
+        let s =
+            parse("[path]\nshape = \"circle\"\ncenter = [100, 100]\nradius = 50\nduration = 2\n")
+                .unwrap();
+        assert_eq!(s.frame_count(), 60);
+        assert!((s.target_at(0, 30.0) - DVec2::new(150.0, 100.0)).length() < 1e-9);
+        assert!((s.target_at(15, 30.0) - DVec2::new(100.0, 150.0)).length() < 1e-9);
+        let l = parse(
+            "[path]\nshape = \"line\"\nfrom = [0, 0]\nto = [100, 0]\nduration = 2\nloops = 3\n",
+        )
+        .unwrap();
+        assert_eq!(l.frame_count(), 180);
+        assert!((l.target_at(30, 30.0) - DVec2::new(100.0, 0.0)).length() < 1e-9);
+        assert!((l.target_at(60, 30.0) - DVec2::new(0.0, 0.0)).length() < 1e-9);
+    }
+
+    #[test]
+    fn errors_name_line_and_field() {
+        let e = parse("[path]\nshape = \"circle\"\ncenter = [1, 2]\nradius = -5\nduration = 1\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("s.toml:4:10: path.radius"), "{e}");
+        let e = parse("[path]\npoints = [[0, 0, 0], [0, 1, 1]]\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("s.toml:2") && e.contains("key 1"), "{e}");
+        let e = parse("[canvas]\nwidth = 0\n[path]\nsamples = [[1, 1]]\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("s.toml:2:9: canvas.width"), "{e}");
+        let e = parse("[path]\nshape = \"square\"\nduration = 1\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("path.shape") && e.contains("square"), "{e}");
+        let e = parse("[canvas]\nwidth = 100\n").unwrap_err().to_string();
+        assert!(e.contains("missing [path]"), "{e}");
+        let e = parse("[chain]\nlength = 0\n[path]\nsamples = [[1, 1]]\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("s.toml:2:10: chain.length"), "{e}");
+        let e = parse("[path]\nsamples = [[1, 1]]\npoints = [[0, 1, 1]]\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("exactly one"), "{e}");
+        let e = parse("[path]\nshape = \"circle\"\nradius = 3\nduration = 1\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("needs `center`"), "{e}");
+    }
+}
