@@ -26,6 +26,8 @@ use crate::chain::{Chain, Joint};
 const ZERO_GRADIENT: f64 = 1e-13;
 /// Largest rotation of one joint in one default-mode step, radians.
 const MAX_TURN: f64 = 0.5;
+/// A default-mode step that lowers `err` by less than this (in pixels) ends the solve.
+const STALL_PX: f64 = 1e-9;
 /// Halvings of the step before a line search gives up.
 const MAX_HALVINGS: usize = 60;
 
@@ -341,7 +343,12 @@ impl GradientSolver {
                 self.accept_trial(obj);
                 true
             }
-            GradientMode::Default => self.line_search(chain, hard),
+            GradientMode::Default => {
+                let before = self.obj;
+                // A step that gains next to nothing (in pixels) ends the solve: the chain has
+                // settled (an unreachable target, a limit, a stiff joint) and would only creep.
+                self.line_search(chain, hard) && (before - self.obj) * self.reach > STALL_PX
+            }
         }
     }
 
@@ -372,7 +379,17 @@ impl GradientSolver {
                 dmax = a;
             }
         }
-        let err = e - self.target;
+        // The linear model aims at the nearest point the chain can reach toward the target, so
+        // an unreachable target asks for a sensible step, not an impossible one.
+        let base = self.pos[0];
+        let to_t = self.target - base;
+        let dist_t = to_t.length();
+        let aim = if dist_t > self.reach {
+            base + to_t * (self.reach / dist_t)
+        } else {
+            self.target
+        };
+        let err = e - aim;
         if self.has_prev && self.two_directions(chain, hard, v, w, err) {
             return true;
         }
