@@ -40,7 +40,7 @@ pub struct RenderArgs {
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
     /// Frames per second (default: the script's canvas fps).
-    #[arg(long, value_name = "N", value_parser = parse_f64)]
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = parse_f64)]
     pub fps: Option<f64>,
     /// Only frames A to B-1 (the solves still start at frame 0).
     #[arg(long, value_name = "A..B", value_parser = parse_range)]

@@ -761,7 +761,8 @@ impl Sink {
 
     fn buffer(&mut self, len: usize) -> Result<Vec<u8>, ExportError> {
         match self {
-            Sink::Png { workers, .. } | Sink::Ffmpeg { workers, .. } => workers.buffer(),
+            Sink::Png { workers, .. } => workers.buffer(),
+            Sink::Ffmpeg { workers, proc, .. } => workers.buffer().map_err(|_| proc.failure()),
             Sink::Gif {
                 workers, palette, ..
             } if palette.is_some() => workers.buffer(),

@@ -1,0 +1,230 @@
+//! Golden-image tests, after resvg's harness: each case is a script under `golden/`, rendered
+//! through `render` (the same path as the command line) at its last frame and compared with
+//! `golden/NAME.png`: a pixel differs when a channel is off by more than `TOLERANCE`, and a case
+//! fails when more than `MAX_DIFFERING` pixels differ.
+//!
+//! On failure `target/golden-failures/NAME.png` holds `expected | diff | actual`.
+//! `IKCHAIN_BLESS=1 cargo test --release --test golden` rewrites the references *and fails*, so a
+//! run can never pass by regenerating; look at the new pictures, then run again without it.
+//! A missing reference is a failure.
+
+use std::path::{Path, PathBuf};
+
+use ikchain::export::{Format, RenderOptions, render_script};
+use ikchain::script::read_script;
+
+const TOLERANCE: u8 = 2;
+const MAX_DIFFERING: usize = 8;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+struct Image {
+    w: u32,
+    h: u32,
+    rgba: Vec<u8>,
+}
+
+fn decode(path: &Path) -> Image {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut dec = png::Decoder::new(std::io::BufReader::new(file));
+    dec.set_transformations(png::Transformations::EXPAND | png::Transformations::ALPHA);
+    let mut reader = dec.read_info().expect("png header");
+    let mut buf = vec![0; reader.output_buffer_size().expect("size")];
+    let info = reader.next_frame(&mut buf).expect("png frame");
+    buf.truncate(info.buffer_size());
+    Image {
+        w: info.width,
+        h: info.height,
+        rgba: buf,
+    }
+}
+
+fn encode(path: &Path, img: &Image) {
+    let file = std::fs::File::create(path).unwrap();
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), img.w, img.h);
+    enc.set_color(png::ColorType::Rgba);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut w = enc.write_header().unwrap();
+    w.write_image_data(&img.rgba).unwrap();
+}
+
+/// Renders the last frame of `golden/NAME.toml` at `size` (default: its canvas).
+fn render_last_frame(name: &str, size: Option<(u32, u32)>) -> Image {
+    let script = read_script(&root().join("golden").join(format!("{name}.toml")))
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    let last = script.frame_count() - 1;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("frames");
+    let opts = RenderOptions {
+        output: out.clone(),
+        format: Some(Format::Png),
+        size,
+        fps: None,
+        frames: Some((last, last + 1)),
+        trace: None,
+        hud: true,
+        force: false,
+        progress: false,
+    };
+    render_script(&script, &opts, |_, _| {}).unwrap_or_else(|e| panic!("{name}: {e}"));
+    decode(&out.join(format!("frame_{last:05}.png")))
+}
+
+/// Compares the case with its reference; returns the number of differing pixels.
+fn render_case(name: &str, size: Option<(u32, u32)>) -> usize {
+    let file = match size {
+        Some((w, h)) => format!("{name}@{w}x{h}"),
+        None => name.to_string(),
+    };
+    let actual = render_last_frame(name, size);
+    let reference = root().join("golden").join(format!("{file}.png"));
+    if std::env::var_os("IKCHAIN_BLESS").is_some() {
+        encode(&reference, &actual);
+        panic!(
+            "{file}: reference rewritten at {}; look at it, then run again without IKCHAIN_BLESS",
+            reference.display()
+        );
+    }
+    assert!(
+        reference.exists(),
+        "{file}: no reference {} (create it with IKCHAIN_BLESS=1, then look at it)",
+        reference.display()
+    );
+    let expected = decode(&reference);
+    assert_eq!(
+        (expected.w, expected.h),
+        (actual.w, actual.h),
+        "{file}: size differs"
+    );
+    let mut diff = Image {
+        w: actual.w,
+        h: actual.h,
+        rgba: vec![0; actual.rgba.len()],
+    };
+    let mut differing = 0;
+    for ((e, a), d) in expected
+        .rgba
+        .chunks_exact(4)
+        .zip(actual.rgba.chunks_exact(4))
+        .zip(diff.rgba.chunks_exact_mut(4))
+    {
+        let off = e.iter().zip(a).any(|(x, y)| x.abs_diff(*y) > TOLERANCE);
+        if off {
+            differing += 1;
+            d.copy_from_slice(&[255, 0, 0, 255]);
+        } else {
+            d.copy_from_slice(&[a[0] / 4, a[1] / 4, a[2] / 4, 255]);
+        }
+    }
+    if differing > MAX_DIFFERING {
+        let dir = root().join("target").join("golden-failures");
+        std::fs::create_dir_all(&dir).unwrap();
+        let (w, h) = (actual.w, actual.h);
+        let mut sheet = Image {
+            w: 3 * w,
+            h,
+            rgba: vec![0; (3 * w * h * 4) as usize],
+        };
+        for (k, img) in [&expected, &diff, &actual].into_iter().enumerate() {
+            for y in 0..h as usize {
+                let src = &img.rgba[y * w as usize * 4..(y + 1) * w as usize * 4];
+                let start = (y * 3 * w as usize + k * w as usize) * 4;
+                sheet.rgba[start..start + src.len()].copy_from_slice(src);
+            }
+        }
+        encode(&dir.join(format!("{file}.png")), &sheet);
+    }
+    differing
+}
+
+fn check(name: &str, size: Option<(u32, u32)>) {
+    let n = render_case(name, size);
+    assert!(
+        n <= MAX_DIFFERING,
+        "{name}: {n} pixels differ (allowed {MAX_DIFFERING}); see target/golden-failures/"
+    );
+}
+
+#[test]
+fn default_chain() {
+    check("default-chain", None);
+}
+
+#[test]
+fn default_chain_scaled_to_a_wide_output() {
+    // --size changes the resolution only: scaled to fit, centred, same pose.
+    check("default-chain", Some((480, 200)));
+}
+
+#[test]
+fn limits_wedges() {
+    check("limits-wedges", None);
+}
+
+#[test]
+fn joint_at_its_limit() {
+    check("at-limit", None);
+}
+
+#[test]
+fn stiffness_colours_and_legend() {
+    check("stiffness", None);
+}
+
+#[test]
+fn unreachable_target() {
+    check("unreachable", None);
+}
+
+#[test]
+fn two_hundred_segments() {
+    check("segments-200", None);
+}
+
+#[test]
+fn hud_and_plot() {
+    check("hud", None);
+}
+
+#[test]
+fn late_frame_of_a_replay() {
+    check("late-frame", None);
+}
+
+#[test]
+fn soft_limits() {
+    check("soft-limits", None);
+}
+
+#[test]
+fn classic_mode() {
+    check("classic-mode", None);
+}
+
+#[test]
+fn every_script_in_golden_has_a_test() {
+    let names = [
+        "default-chain",
+        "limits-wedges",
+        "at-limit",
+        "stiffness",
+        "unreachable",
+        "segments-200",
+        "hud",
+        "late-frame",
+        "soft-limits",
+        "classic-mode",
+    ];
+    for entry in std::fs::read_dir(root().join("golden")).unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().is_some_and(|e| e == "toml") {
+            let stem = p.file_stem().unwrap().to_string_lossy().to_string();
+            assert!(
+                names.contains(&stem.as_str()),
+                "golden/{stem}.toml has no test"
+            );
+        }
+    }
+}
