@@ -192,7 +192,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         let b = indicatif::ProgressBar::new(0);
         b.set_style(
             indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} frames {per_sec} eta {eta}",
+                "{bar:40} {pos}/{len} frames  {elapsed} elapsed, eta {eta}",
             )
             .expect("valid template"),
         );
