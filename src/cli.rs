@@ -7,18 +7,47 @@ use clap::{Args, Parser, Subcommand};
 use ikchain::config::{ChainSettings, LimitList, SolverSettings, Val};
 use ikchain::{DVec2, GradientMode, LimitMode, SolverKind};
 
-/// A 2D inverse-kinematics chain: solve, render and (soon) follow the mouse.
+/// A 2D inverse-kinematics chain whose effector follows the mouse. Without a subcommand it opens
+/// the window (the same as `ikchain window`).
 #[derive(Debug, Parser)]
-#[command(name = "ikchain", version, about)]
+#[command(
+    name = "ikchain",
+    version,
+    about,
+    args_conflicts_with_subcommands = true
+)]
 pub struct Cli {
+    /// The window's settings (when no subcommand is given).
+    #[command(flatten)]
+    pub window: WindowArgs,
     /// What to do.
     #[command(subcommand)]
     pub command: Option<Command>,
 }
 
+/// `ikchain window` (and `ikchain` alone).
+#[derive(Debug, Args, Clone)]
+pub struct WindowArgs {
+    #[command(flatten)]
+    pub chain: ChainArgs,
+    #[command(flatten)]
+    pub solver: SolverArgs,
+    /// Window size (default 1280x720). The base defaults to its centre.
+    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Where screenshots and recordings are written (default: the current folder).
+    #[arg(long, value_name = "DIR")]
+    pub out_dir: Option<PathBuf>,
+    /// Start with the HUD and the plot off (U toggles them).
+    #[arg(long)]
+    pub no_hud: bool,
+}
+
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Open the window: the chain's effector follows the mouse (the default).
+    Window(WindowArgs),
     /// Solve the chain toward one target or a list of targets; one JSON object per target.
     Solve(SolveArgs),
     /// Replay a target-path script headless into PNG frames, a GIF, an APNG or a video.
@@ -218,6 +247,7 @@ impl ChainArgs {
             lengths: self.lengths.clone().map(|v| Val::flag(v, "--lengths")),
             base: self.base.map(|v| Val::flag(v, "--base")),
             angles: self.angles.clone().map(|v| Val::flag(v, "--angles")),
+            angles_rad: None,
             limits: self.limits.clone().map(|v| Val::flag(v, "--limits")),
             stiffness: self.stiffness.clone().map(|v| Val::flag(v, "--stiffness")),
         }

@@ -117,6 +117,9 @@ pub struct ChainSettings {
     pub base: Option<Val<DVec2>>,
     /// Start angles, degrees, relative to the parent.
     pub angles: Option<Val<Vec<f64>>>,
+    /// Start angles in radians, taken bit for bit (recordings write these so that a replay
+    /// starts from exactly the recorded pose; degrees would round).
+    pub angles_rad: Option<Val<Vec<f64>>>,
     /// Limits in degrees: one pair for all, or one per joint.
     pub limits: Option<Val<LimitList>>,
     /// Stiffness: one for all, or one per joint.
@@ -156,11 +159,18 @@ impl ChainSettings {
         if top.lengths.is_some() {
             self.length = None;
         }
+        if top.angles.is_some() {
+            self.angles_rad = None;
+        }
+        if top.angles_rad.is_some() {
+            self.angles = None;
+        }
         overlay(&mut self.segments, top.segments);
         overlay(&mut self.length, top.length);
         overlay(&mut self.lengths, top.lengths);
         overlay(&mut self.base, top.base);
         overlay(&mut self.angles, top.angles);
+        overlay(&mut self.angles_rad, top.angles_rad);
         overlay(&mut self.limits, top.limits);
         overlay(&mut self.stiffness, top.stiffness);
         self
@@ -206,6 +216,18 @@ impl ChainSettings {
         }
         if let Some(a) = &self.angles {
             check(a.value.len(), &a.origin, "angles", false)?;
+        }
+        if let Some(a) = &self.angles_rad {
+            check(a.value.len(), &a.origin, "angles", false)?;
+        }
+        if let (Some(a), Some(b)) = (&self.angles, &self.angles_rad) {
+            return Err(ConfigError::at(
+                &b.origin,
+                format!(
+                    "give angles or angles_rad, not both (angles at {})",
+                    a.origin
+                ),
+            ));
         }
         if let Some(l) = &self.limits {
             check(l.value.len(), &l.origin, "limits", true)?;
@@ -255,6 +277,16 @@ impl ChainSettings {
                     ));
                 }
                 joint.angle = deg.to_radians();
+            }
+            if let Some(a) = &self.angles_rad {
+                let rad = a.value[i];
+                if !rad.is_finite() {
+                    return Err(ConfigError::at(
+                        &a.origin,
+                        format!("angle {i} must be a finite number (got {rad})"),
+                    ));
+                }
+                joint.angle = rad;
             }
             if let Some(l) = &self.limits {
                 let entry = if l.value.len() == 1 {
@@ -366,6 +398,7 @@ pub(crate) struct RawChain {
     lengths: Option<Spanned<Vec<f64>>>,
     base: Option<Spanned<[f64; 2]>>,
     angles: Option<Spanned<Vec<f64>>>,
+    angles_rad: Option<Spanned<Vec<f64>>>,
     limits: Option<Spanned<RawLimits>>,
     stiffness: Option<Spanned<OneOrMany>>,
 }
@@ -473,6 +506,9 @@ impl RawChain {
                 .base
                 .map(|s| spanned(src, s, &k("base"), |v| DVec2::new(v[0], v[1]))),
             angles: self.angles.map(|s| spanned(src, s, &k("angles"), |v| v)),
+            angles_rad: self
+                .angles_rad
+                .map(|s| spanned(src, s, &k("angles_rad"), |v| v)),
             limits: self.limits.map(|s| {
                 spanned(src, s, &k("limits"), |v| match v {
                     RawLimits::One([a, b]) => vec![Some((a, b))],

@@ -562,6 +562,15 @@ fn threads() -> usize {
     std::thread::available_parallelism().map_or(2, |n| n.get())
 }
 
+/// Writes one RGBA image as a PNG, atomically (a temporary beside it, renamed at the end);
+/// an existing file is only replaced with `force`.
+pub fn write_png(path: &Path, w: u32, h: u32, rgba: &[u8], force: bool) -> Result<(), ExportError> {
+    let (file, f) = AtomicFile::create(path, force)?;
+    drop(f);
+    encode_png(file.temp_path(), w, h, rgba)?;
+    file.commit()
+}
+
 fn encode_png(path: &Path, w: u32, h: u32, rgba: &[u8]) -> Result<(), ExportError> {
     let file = File::create(path).map_err(io(path))?;
     let mut enc = png::Encoder::new(BufWriter::with_capacity(1 << 16, file), w, h);

@@ -20,6 +20,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod app;
 mod chain;
 pub mod config;
 mod error;
@@ -28,6 +29,8 @@ pub mod render;
 mod scene;
 pub mod script;
 mod solve;
+#[cfg(feature = "window")]
+pub mod window;
 
 pub use chain::{Chain, Joint, Limits, effector_of};
 pub use error::Error;

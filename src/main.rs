@@ -13,7 +13,7 @@ use clap::Parser;
 use ikchain::config::{ChainSettings, SolverSettings, read_chain_file};
 use ikchain::{Chain, DVec2, SolveParams, Solver, SolverKind};
 
-use cli::{ChainArgs, Cli, Command, RenderArgs, SolveArgs, SolverArgs};
+use cli::{ChainArgs, Cli, Command, RenderArgs, SolveArgs, SolverArgs, WindowArgs};
 
 /// Why the program stops early.
 enum Failure {
@@ -57,15 +57,24 @@ fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Some(Command::Solve(args)) => solve(args),
         Some(Command::Render(args)) => render(args),
-        None => {
-            use clap::CommandFactory;
-            Cli::command()
-                .print_help()
-                .map_err(|e| Failure::Runtime(e.into()))?;
-            println!();
-            Ok(())
-        }
+        Some(Command::Window(args)) => window(args),
+        None => window(cli.window),
     }
+}
+
+/// The settings from `--chain FILE` overlaid by the flags.
+fn merged(
+    chain: &ChainArgs,
+    solver: &SolverArgs,
+) -> Result<(ChainSettings, SolverSettings), Failure> {
+    let (file_chain, file_solver) = match &chain.chain {
+        Some(path) => read_chain_file(path).map_err(input)?,
+        None => (ChainSettings::default(), SolverSettings::default()),
+    };
+    Ok((
+        file_chain.overlaid(chain.settings()),
+        file_solver.overlaid(solver.settings()),
+    ))
 }
 
 /// The chain, solver kind and parameters from `--chain FILE` overlaid by the flags.
@@ -73,15 +82,72 @@ fn settings(
     chain: &ChainArgs,
     solver: &SolverArgs,
 ) -> Result<(Chain, SolverKind, SolveParams), Failure> {
-    let (file_chain, file_solver) = match &chain.chain {
-        Some(path) => read_chain_file(path).map_err(input)?,
-        None => (ChainSettings::default(), SolverSettings::default()),
-    };
-    let cs = file_chain.overlaid(chain.settings());
-    let ss = file_solver.overlaid(solver.settings());
+    let (cs, ss) = merged(chain, solver)?;
     let built = cs.build().map_err(input)?;
     let params = ss.params().map_err(input)?;
     Ok((built, ss.kind(), params))
+}
+
+/// The window's starting configuration: the base defaults to the canvas centre.
+fn app_config(args: &WindowArgs) -> Result<ikchain::app::AppConfig, Failure> {
+    let (mut cs, ss) = merged(&args.chain, &args.solver)?;
+    let canvas = args.size.unwrap_or((1280, 720));
+    if cs.base.is_none() {
+        cs.base = Some(ikchain::config::Val::flag(
+            DVec2::new(canvas.0 as f64 / 2.0, canvas.1 as f64 / 2.0),
+            "--base",
+        ));
+    }
+    let chain = cs.build().map_err(input)?;
+    let params = ss.params().map_err(input)?;
+    let limits_deg = match &cs.limits {
+        None => vec![None; chain.len()],
+        Some(l) if l.value.len() == 1 => vec![l.value[0]; chain.len()],
+        Some(l) => l.value.clone(),
+    };
+    Ok(ikchain::app::AppConfig {
+        chain,
+        limits_deg,
+        kind: ss.kind(),
+        params,
+        probe_deg: params.probe.to_degrees(),
+        canvas,
+        out_dir: args.out_dir.clone().unwrap_or_else(|| ".".into()),
+        style: ikchain::render::Style {
+            hud: !args.no_hud,
+            plot: !args.no_hud,
+            ..ikchain::render::Style::default()
+        },
+    })
+}
+
+#[cfg(feature = "window")]
+fn window(args: WindowArgs) -> Result<(), Failure> {
+    let mut config = app_config(&args)?;
+    if let Some(p) = &args.solver.probe {
+        config.probe_deg = *p;
+    }
+    if !config.out_dir.is_dir() {
+        return Err(input(anyhow!(
+            "--out-dir {}: not a folder",
+            config.out_dir.display()
+        )));
+    }
+    match ikchain::window::run(config) {
+        Ok(Some(Err(e))) => Err(Failure::Runtime(anyhow!(
+            "saving the recording failed: {e}"
+        ))),
+        Ok(_) => Ok(()),
+        Err(e) => Err(Failure::Runtime(anyhow!(e))),
+    }
+}
+
+#[cfg(not(feature = "window"))]
+fn window(args: WindowArgs) -> Result<(), Failure> {
+    let _ = app_config(&args)?;
+    Err(input(anyhow!(
+        "this ikchain was built without the `window` feature; use `ikchain render` or `ikchain solve`"
+    )))
 }
 
 #[derive(serde::Serialize)]

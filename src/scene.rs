@@ -61,6 +61,11 @@ impl Scene {
         Ok(report)
     }
 
+    /// Switches the solver; the pose stays.
+    pub fn set_solver(&mut self, kind: SolverKind) {
+        self.solver = Solver::new(kind);
+    }
+
     /// The solver kind.
     pub fn solver_kind(&self) -> SolverKind {
         self.solver.kind()

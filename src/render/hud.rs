@@ -11,7 +11,9 @@ use crate::solve::{LimitMode, SolverKind};
 
 const FONT: RasterHeight = RasterHeight::Size16;
 const WEIGHT: FontWeight = FontWeight::Regular;
-const LINE: i32 = 17;
+/// Height of a line of HUD text, pixels.
+pub const LINE_HEIGHT: i32 = 17;
+const LINE: i32 = LINE_HEIGHT;
 const PAD: i32 = 6;
 const TEXT: Rgb = Rgb(0xe8, 0xea, 0xf0);
 const DIM: Rgb = Rgb(0x9a, 0xa0, 0xb0);
@@ -64,7 +66,8 @@ pub fn text(pixmap: &mut PixmapMut, x: i32, y: i32, s: &str, color: Rgb) {
     }
 }
 
-fn rect(pixmap: &mut PixmapMut, x: f32, y: f32, w: f32, h: f32, color: Color) {
+/// Fills a rectangle in output pixels (blended).
+pub fn fill_rect(pixmap: &mut PixmapMut, x: f32, y: f32, w: f32, h: f32, color: Color) {
     if let Some(r) = Rect::from_xywh(x, y, w, h) {
         let mut paint = Paint::default();
         paint.set_color(color);
@@ -147,7 +150,7 @@ pub(super) fn panel(r: &mut Renderer, scene: &Scene, overlay: &Overlay, pixmap: 
     let width = cw * cols.max(if legend { legend_cols } else { 0 }) + 2 * PAD;
     let rows = lines.len() as i32 + legend as i32;
     let height = rows * LINE + 2 * PAD - 2;
-    rect(pixmap, 4.0, 4.0, width as f32, height as f32, panel_color());
+    fill_rect(pixmap, 4.0, 4.0, width as f32, height as f32, panel_color());
     let mut y = 4 + PAD - 2;
     for (color, s) in &lines {
         text(pixmap, 4 + PAD, y, s, *color);
@@ -162,7 +165,7 @@ pub(super) fn panel(r: &mut Renderer, scene: &Scene, overlay: &Overlay, pixmap: 
         for i in 0..bar {
             let s = max_stiff * i as f64 / (bar - 1) as f64;
             let c = stiffness_color(s);
-            rect(
+            fill_rect(
                 pixmap,
                 (x0 + i) as f32,
                 (y + 4) as f32,
@@ -205,7 +208,7 @@ pub(super) fn plot(r: &mut Renderer, scene: &Scene, pixmap: &mut PixmapMut) {
     if y0 < 0.0 || pixmap.width() as f32 <= w + 8.0 {
         return;
     }
-    rect(pixmap, x0, y0, w, h, panel_color());
+    fill_rect(pixmap, x0, y0, w, h, panel_color());
     let inner = (x0 + 4.0, y0 + 18.0, w - 8.0, h - 22.0);
     text(pixmap, x0 as i32 + 4, y0 as i32 + 1, "error px, log", DIM);
     let to_y = |e: f64| {
@@ -214,7 +217,7 @@ pub(super) fn plot(r: &mut Renderer, scene: &Scene, pixmap: &mut PixmapMut) {
     };
     // Decade ticks at 1e-3, 1, 1e3.
     for d in [1e-3, 1.0, 1e3] {
-        rect(
+        fill_rect(
             pixmap,
             inner.0,
             to_y(d),

@@ -9,6 +9,8 @@
 
 mod hud;
 
+pub use hud::{LINE_HEIGHT, char_width, fill_rect, text};
+
 use glam::DVec2;
 use tiny_skia::{
     Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, PixmapMut, Stroke, Transform,
@@ -31,13 +33,21 @@ impl Rgb {
         Some(Rgb((v >> 16) as u8, (v >> 8) as u8, v as u8))
     }
 
-    fn color(self, alpha: f32) -> Color {
+    /// As a tiny-skia colour with the given opacity.
+    pub fn color(self, alpha: f32) -> Color {
         Color::from_rgba8(
             self.0,
             self.1,
             self.2,
             (alpha.clamp(0.0, 1.0) * 255.0).round() as u8,
         )
+    }
+}
+
+/// Converts opaque RGBA bytes to minifb's `0RGB` pixels (`out.len() * 4 == rgba.len()`).
+pub fn to_0rgb(rgba: &[u8], out: &mut [u32]) {
+    for (px, o) in rgba.chunks_exact(4).zip(out.iter_mut()) {
+        *o = (px[0] as u32) << 16 | (px[1] as u32) << 8 | px[2] as u32;
     }
 }
 

@@ -1,0 +1,126 @@
+//! The minifb window: glue only. It reads the mouse and keys into [`Input`], lets the [`App`]
+//! update and draw into a pixmap, converts the pixmap to minifb's 0RGB buffer and shows it,
+//! at 60 frames per second (minifb sleeps between frames, so an idle window does not burn a core).
+
+use std::time::Instant;
+
+use glam::DVec2;
+use minifb::{Key as MKey, KeyRepeat, MouseButton, MouseMode, Window, WindowOptions};
+
+use crate::app::{App, AppConfig, FPS, Input, Key, SaveResult};
+use crate::render::to_0rgb;
+
+/// The window could not be opened or updated.
+#[derive(Debug, thiserror::Error)]
+pub enum WindowError {
+    /// No display, or the windowing system refused.
+    #[error(
+        "cannot open a window ({0}); is there a display (DISPLAY set)? Without one, export headless with `ikchain render SCRIPT.toml -o OUT`"
+    )]
+    Open(String),
+    /// Showing a frame failed.
+    #[error("the window failed: {0}")]
+    Update(String),
+}
+
+fn map_key(k: MKey) -> Option<Key> {
+    Some(match k {
+        MKey::Equal => Key::Char('='),
+        MKey::NumPadPlus => Key::Char('+'),
+        MKey::Minus | MKey::NumPadMinus => Key::Char('-'),
+        MKey::LeftBracket => Key::Char('['),
+        MKey::RightBracket => Key::Char(']'),
+        MKey::Period => Key::Char('.'),
+        MKey::Comma => Key::Char(','),
+        MKey::Tab => Key::Tab,
+        MKey::Up => Key::Up,
+        MKey::Down => Key::Down,
+        MKey::Left => Key::Left,
+        MKey::Right => Key::Right,
+        MKey::Space => Key::Space,
+        MKey::Escape => Key::Escape,
+        MKey::F1 => Key::F1,
+        MKey::A => Key::Char('a'),
+        MKey::B => Key::Char('b'),
+        MKey::C => Key::Char('c'),
+        MKey::D => Key::Char('d'),
+        MKey::E => Key::Char('e'),
+        MKey::F => Key::Char('f'),
+        MKey::G => Key::Char('g'),
+        MKey::H => Key::Char('h'),
+        MKey::I => Key::Char('i'),
+        MKey::J => Key::Char('j'),
+        MKey::K => Key::Char('k'),
+        MKey::L => Key::Char('l'),
+        MKey::M => Key::Char('m'),
+        MKey::N => Key::Char('n'),
+        MKey::O => Key::Char('o'),
+        MKey::P => Key::Char('p'),
+        MKey::Q => Key::Char('q'),
+        MKey::R => Key::Char('r'),
+        MKey::S => Key::Char('s'),
+        MKey::T => Key::Char('t'),
+        MKey::U => Key::Char('u'),
+        MKey::V => Key::Char('v'),
+        MKey::W => Key::Char('w'),
+        MKey::X => Key::Char('x'),
+        MKey::Y => Key::Char('y'),
+        MKey::Z => Key::Char('z'),
+        _ => return None,
+    })
+}
+
+/// Opens the window and runs until Esc or the window closes; a running recording is saved on
+/// the way out (its result is returned).
+pub fn run(config: AppConfig) -> Result<Option<SaveResult>, WindowError> {
+    let (w, h) = config.canvas;
+    let mut window = Window::new(
+        "ikchain - H for help",
+        w as usize,
+        h as usize,
+        WindowOptions::default(),
+    )
+    .map_err(|e| WindowError::Open(e.to_string()))?;
+    window.set_target_fps(FPS as usize);
+    let mut app = App::new(config);
+    let mut rgba = vec![0u8; (w * h * 4) as usize];
+    let mut frame = vec![0u32; (w * h) as usize];
+    let mut last = Instant::now();
+    let mut fps = FPS;
+    let mut result = Ok(());
+    while window.is_open() && !app.quit_requested() {
+        let shift = window.is_key_down(MKey::LeftShift) || window.is_key_down(MKey::RightShift);
+        let input = Input {
+            mouse: window
+                .get_mouse_pos(MouseMode::Discard)
+                .map(|(x, y)| DVec2::new(x as f64, y as f64)),
+            left: window.get_mouse_down(MouseButton::Left),
+            right: window.get_mouse_down(MouseButton::Right),
+            shift,
+            keys: window
+                .get_keys_pressed(KeyRepeat::Yes)
+                .into_iter()
+                .filter_map(map_key)
+                .collect(),
+        };
+        app.update(&input);
+        {
+            let mut pm = tiny_skia::PixmapMut::from_bytes(&mut rgba, w, h).expect("canvas size");
+            app.draw(&mut pm);
+        }
+        to_0rgb(&rgba, &mut frame);
+        if let Err(e) = window.update_with_buffer(&frame, w as usize, h as usize) {
+            result = Err(WindowError::Update(e.to_string()));
+            break;
+        }
+        let now = Instant::now();
+        let dt = now.duration_since(last).as_secs_f64();
+        last = now;
+        if dt > 0.0 {
+            fps = 0.9 * fps + 0.1 / dt;
+        }
+        app.set_fps(fps);
+    }
+    let saved = app.shutdown();
+    result.map(|()| saved)
+}

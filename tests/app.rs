@@ -1,0 +1,385 @@
+//! The app without a window: scripted input (mouse, buttons, keys) drives it frame by frame,
+//! and the chain, the selection and the recordings are checked.
+
+use std::path::Path;
+
+use ikchain::app::{Action, App, AppConfig, Input, Key, MAX_SEGMENTS, action_for};
+use ikchain::render::Style;
+use ikchain::{Chain, DVec2, SolveParams, SolverKind};
+
+fn app_in(dir: &Path, n: usize, len: f64) -> App {
+    let chain = Chain::straight(DVec2::new(320.0, 240.0), n, len).unwrap();
+    App::new(AppConfig {
+        limits_deg: vec![None; n],
+        chain,
+        kind: SolverKind::Gradient,
+        params: SolveParams::default(),
+        probe_deg: 0.5,
+        canvas: (640, 480),
+        out_dir: dir.to_path_buf(),
+        style: Style::default(),
+    })
+}
+
+fn mouse(x: f64, y: f64) -> Input {
+    Input {
+        mouse: Some(DVec2::new(x, y)),
+        ..Input::default()
+    }
+}
+
+fn key(k: Key) -> Input {
+    Input {
+        keys: vec![k],
+        ..Input::default()
+    }
+}
+
+#[test]
+fn effector_follows_the_mouse_and_the_whole_chain_moves() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 5, 60.0);
+    let before = app.scene().chain.angles();
+    let path = [
+        (450.0, 200.0),
+        (430.0, 150.0),
+        (380.0, 120.0),
+        (300.0, 140.0),
+        (260.0, 200.0),
+    ];
+    for &(x, y) in &path {
+        // A few frames per point, as a mouse that pauses.
+        for _ in 0..3 {
+            app.update(&mouse(x, y));
+        }
+        let e = app.scene().chain.effector();
+        assert!(
+            (e - DVec2::new(x, y)).length() <= 0.1,
+            "effector {e} vs mouse {x},{y}"
+        );
+    }
+    let after = app.scene().chain.angles();
+    let moved = before
+        .iter()
+        .zip(&after)
+        .filter(|(a, b)| (*a - *b).abs() > 1e-3)
+        .count();
+    assert!(moved >= 4, "only {moved} joints moved: {after:?}");
+}
+
+#[test]
+fn mouse_leaving_the_window_keeps_the_last_target() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 4, 50.0);
+    app.update(&mouse(400.0, 200.0));
+    app.update(&Input::default());
+    app.update(&Input::default());
+    assert_eq!(app.target(), DVec2::new(400.0, 200.0));
+    assert!((app.scene().chain.effector() - DVec2::new(400.0, 200.0)).length() <= 0.1);
+}
+
+#[test]
+fn add_and_remove_segments_up_to_a_thousand_and_down_to_one() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 5, 10.0);
+    app.update(&key(Key::Char('+')));
+    app.update(&key(Key::Char('=')));
+    assert_eq!(app.scene().chain.len(), 7);
+    for _ in 0..995 {
+        app.apply(Action::AddSegment);
+    }
+    assert_eq!(app.scene().chain.len(), 1002);
+    assert_eq!(app.limits_deg().len(), 1002);
+    app.update(&mouse(500.0, 100.0));
+    assert!(app.scene().chain.angles().iter().all(|a| a.is_finite()));
+    for _ in 0..2000 {
+        app.update(&key(Key::Char('-')));
+    }
+    assert_eq!(app.scene().chain.len(), 1);
+    for _ in 0..(MAX_SEGMENTS + 10) {
+        app.apply(Action::AddSegment);
+    }
+    assert_eq!(app.scene().chain.len(), MAX_SEGMENTS);
+}
+
+#[test]
+fn lengthen_and_shorten_all_and_one() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 3, 100.0);
+    app.update(&key(Key::Char(']')));
+    assert!(
+        app.scene()
+            .chain
+            .joints()
+            .iter()
+            .all(|j| (j.length - 110.0).abs() < 1e-9)
+    );
+    app.update(&key(Key::Char('[')));
+    assert!(
+        app.scene()
+            .chain
+            .joints()
+            .iter()
+            .all(|j| (j.length - 100.0).abs() < 1e-9)
+    );
+    app.update(&key(Key::Tab)); // joint 0
+    app.update(&key(Key::Tab)); // joint 1
+    assert_eq!(app.selected(), Some(1));
+    app.update(&key(Key::Up));
+    let l: Vec<f64> = app
+        .scene()
+        .chain
+        .joints()
+        .iter()
+        .map(|j| j.length)
+        .collect();
+    assert!((l[1] - 110.0).abs() < 1e-9, "{l:?}");
+    assert!(
+        (l[0] - 100.0).abs() < 1e-9 && (l[2] - 100.0).abs() < 1e-9,
+        "{l:?}"
+    );
+    app.update(&key(Key::Down));
+    app.update(&key(Key::Down));
+    assert!(app.scene().chain.joints()[1].length < 100.0);
+}
+
+#[test]
+fn tab_cycles_and_shift_tab_goes_back_and_clicks_select() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 3, 100.0);
+    for expect in [0, 1, 2, 0] {
+        app.update(&key(Key::Tab));
+        assert_eq!(app.selected(), Some(expect));
+    }
+    let back = Input {
+        shift: true,
+        keys: vec![Key::Tab],
+        ..Input::default()
+    };
+    app.update(&back);
+    assert_eq!(app.selected(), Some(2));
+    // Click near joint 1 (straight chain: at base + 100 px), with the target far away.
+    let j1 = app.scene().chain.positions()[1];
+    let click = Input {
+        mouse: Some(j1 + DVec2::new(3.0, -4.0)),
+        left: true,
+        ..Input::default()
+    };
+    app.update(&click);
+    assert_eq!(app.selected(), Some(1));
+    // Holding the button is not a new click; releasing and clicking far away clears it.
+    app.update(&Input {
+        left: true,
+        ..mouse(10.0, 10.0)
+    });
+    assert_eq!(app.selected(), Some(1));
+    app.update(&mouse(10.0, 10.0));
+    app.update(&Input {
+        left: true,
+        ..mouse(10.0, 10.0)
+    });
+    assert_eq!(app.selected(), None);
+}
+
+#[test]
+fn limits_and_stiffness_of_the_selected_joint() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 3, 100.0);
+    app.update(&key(Key::Char('l'))); // nothing selected: nothing happens
+    assert!(app.limits_deg().iter().all(|l| l.is_none()));
+    app.update(&key(Key::Tab));
+    app.update(&key(Key::Tab)); // joint 1
+    app.update(&key(Key::Char('l')));
+    assert_eq!(app.limits_deg()[1], Some((-45.0, 45.0)));
+    assert!(app.scene().chain.joints()[1].limits.is_some());
+    app.update(&key(Key::Char(',')));
+    assert_eq!(app.limits_deg()[1], Some((-40.0, 40.0)));
+    app.update(&key(Key::Char('.')));
+    app.update(&key(Key::Char('.')));
+    assert_eq!(app.limits_deg()[1], Some((-50.0, 50.0)));
+    app.update(&key(Key::Right));
+    assert_eq!(app.limits_deg()[1], Some((-45.0, 55.0)));
+    app.update(&key(Key::Left));
+    app.update(&key(Key::Left));
+    assert_eq!(app.limits_deg()[1], Some((-55.0, 45.0)));
+    // The limit holds while the mouse pulls.
+    for _ in 0..30 {
+        app.update(&mouse(250.0, 400.0));
+    }
+    let a = app.scene().chain.joints()[1].angle.to_degrees();
+    assert!((-55.0 - 1e-9..=45.0 + 1e-9).contains(&a), "{a}");
+    app.update(&key(Key::Char('k')));
+    app.update(&key(Key::Char('k')));
+    assert_eq!(app.scene().chain.joints()[1].stiffness, 1.0);
+    app.update(&key(Key::Char('j')));
+    app.update(&key(Key::Char('j')));
+    assert_eq!(app.scene().chain.joints()[1].stiffness, 0.0);
+    app.update(&key(Key::Char('l')));
+    assert_eq!(app.limits_deg()[1], None);
+    assert!(app.scene().chain.joints()[1].limits.is_none());
+}
+
+#[test]
+fn right_drag_moves_the_base_and_reset_straightens() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 3, 50.0);
+    app.update(&mouse(400.0, 300.0));
+    let drag = Input {
+        right: true,
+        ..mouse(100.0, 100.0)
+    };
+    app.update(&drag);
+    assert_eq!(app.scene().chain.base(), DVec2::new(100.0, 100.0));
+    // While dragging, the target stays where it was.
+    assert_eq!(app.target(), DVec2::new(400.0, 300.0));
+    app.update(&key(Key::Char('r')));
+    // Reset, then one solve toward the old target: not straight any more, but it was reset.
+    app.apply(Action::Pause);
+    app.apply(Action::ResetPose);
+    assert!(app.scene().chain.angles().iter().all(|a| *a == 0.0));
+}
+
+#[test]
+fn solver_settings_change_live() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 3, 50.0);
+    let p0 = app.scene().params;
+    app.update(&key(Key::Char('t')));
+    assert_eq!(app.scene().params.tolerance, 2.0 * p0.tolerance);
+    app.update(&Input {
+        shift: true,
+        keys: vec![Key::Char('t'), Key::Char('t')],
+        ..Input::default()
+    });
+    assert_eq!(app.scene().params.tolerance, 0.5 * p0.tolerance);
+    app.update(&key(Key::Char('g')));
+    assert_eq!(app.probe_deg(), 1.0);
+    assert!((app.scene().params.probe - 1f64.to_radians()).abs() < 1e-15);
+    app.update(&key(Key::Char('i')));
+    assert_eq!(app.scene().params.max_iterations, 2 * p0.max_iterations);
+    app.update(&key(Key::Char('m')));
+    assert_eq!(app.scene().params.mode, ikchain::GradientMode::Classic);
+    app.update(&key(Key::Char('s')));
+    assert_eq!(app.scene().params.limits, ikchain::LimitMode::Soft);
+    app.update(&key(Key::Char('v')));
+    assert_eq!(app.scene().solver_kind(), SolverKind::Gradient);
+}
+
+#[test]
+fn pause_stops_solving_and_help_and_quit() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 3, 50.0);
+    app.update(&key(Key::Space));
+    assert!(app.paused());
+    let before = app.scene().chain.angles();
+    app.update(&mouse(300.0, 400.0));
+    assert_eq!(app.scene().chain.angles(), before);
+    app.update(&key(Key::Space));
+    app.update(&mouse(300.0, 400.0));
+    assert_ne!(app.scene().chain.angles(), before);
+    app.update(&key(Key::Char('h')));
+    assert!(app.help_shown());
+    app.update(&key(Key::F1));
+    assert!(!app.help_shown());
+    assert!(!app.quit_requested());
+    app.update(&key(Key::Escape));
+    assert!(app.quit_requested());
+}
+
+#[test]
+fn every_binding_maps_to_its_action() {
+    for (k, shift, a, _) in ikchain::app::BINDINGS {
+        assert_eq!(action_for(*k, *shift), Some(*a), "{k:?} shift={shift}");
+    }
+    // Shift with a key that has no Shift binding does the plain action.
+    assert_eq!(action_for(Key::Char('l'), true), Some(Action::ToggleLimits));
+    assert_eq!(action_for(Key::Char('q'), false), None);
+}
+
+#[test]
+fn recording_saves_samples_and_the_start_pose() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 4, 50.0);
+    app.update(&mouse(400.0, 200.0));
+    let start_angles = app.scene().chain.angles();
+    app.update(&key(Key::Char('c')));
+    assert!(app.recording());
+    // The frame that pressed C already solved once (and was recorded): the start pose is the
+    // pose before it.
+    for k in 0..9 {
+        app.update(&mouse(400.0 - 5.0 * k as f64, 200.0 + 3.0 * k as f64));
+    }
+    app.update(&key(Key::Char('c')));
+    assert!(!app.recording());
+    let file = &app.saved()[0];
+    assert_eq!(file.parent().unwrap(), d.path());
+    let script = ikchain::script::read_script(file).unwrap();
+    let ikchain::script::TargetPath::Samples(samples) = &script.path else {
+        panic!("samples expected");
+    };
+    assert_eq!(
+        samples.len(),
+        10,
+        "one sample per solved frame while recording"
+    );
+    let chain = script.chain.build().unwrap();
+    assert_eq!(chain.angles(), start_angles, "exact start pose");
+    assert_eq!((script.canvas.width, script.canvas.height), (640, 480));
+    assert_eq!(script.canvas.fps, 60.0);
+}
+
+#[test]
+fn closing_while_recording_saves_it() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 4, 50.0);
+    app.update(&key(Key::Char('c')));
+    for k in 0..5 {
+        app.update(&mouse(300.0 + k as f64, 100.0));
+    }
+    let saved = app.shutdown().expect("a recording was running").unwrap();
+    assert!(saved.exists());
+    assert!(app.shutdown().is_none());
+    // A second recording gets a new name, never overwriting the first.
+    app.update(&key(Key::Char('c')));
+    app.update(&mouse(300.0, 100.0));
+    let second = app.shutdown().unwrap().unwrap();
+    assert_ne!(saved, second);
+}
+
+#[test]
+fn changing_the_chain_while_recording_stops_and_saves_it() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 4, 50.0);
+    app.update(&key(Key::Char('c')));
+    app.update(&mouse(300.0, 100.0));
+    app.update(&key(Key::Char('+')));
+    assert!(!app.recording());
+    assert_eq!(app.saved().len(), 1);
+    assert!(app.message().unwrap().contains("recording stopped"));
+}
+
+#[test]
+fn screenshot_writes_a_png_of_the_canvas() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 4, 50.0);
+    app.update(&mouse(300.0, 100.0));
+    app.update(&key(Key::Char('p')));
+    app.update(&key(Key::Char('p')));
+    assert_eq!(app.saved().len(), 2);
+    let png = std::fs::read(&app.saved()[0]).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    assert_eq!(u32::from_be_bytes(png[16..20].try_into().unwrap()), 640);
+}
+
+#[test]
+fn hud_toggle_changes_the_picture() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 4, 50.0);
+    app.update(&mouse(300.0, 100.0));
+    let mut a = vec![0u8; 640 * 480 * 4];
+    let mut b = a.clone();
+    app.draw_scene(&mut tiny_skia::PixmapMut::from_bytes(&mut a, 640, 480).unwrap());
+    app.update(&key(Key::Char('u')));
+    app.draw_scene(&mut tiny_skia::PixmapMut::from_bytes(&mut b, 640, 480).unwrap());
+    assert_ne!(a, b);
+}

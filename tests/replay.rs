@@ -1,0 +1,100 @@
+//! Replay equals live: a scripted mouse path drives the app loop while it records; the frames
+//! the app loop drew (its scene layer, what `draw` paints before the live-only panel) are kept;
+//! `ikchain render` on the saved recording must give the same frames, byte for byte.
+
+use std::path::Path;
+use std::process::Command;
+
+use ikchain::app::{App, AppConfig, Input, Key};
+use ikchain::render::Style;
+use ikchain::{Chain, DVec2, Joint, Limits, SolveParams, SolverKind};
+
+fn decode(path: &Path) -> Vec<u8> {
+    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = dec.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    buf
+}
+
+#[test]
+fn replayed_recording_draws_the_frames_the_app_drew() {
+    let dir = tempfile::tempdir().unwrap();
+    let (w, h) = (320u32, 240u32);
+    // A chain with a limit and a stiff joint, so the replay has something to get wrong.
+    let joints = vec![
+        Joint::new(50.0, 0.3),
+        Joint {
+            limits: Some(Limits::from_degrees(-70.0, 70.0).unwrap()),
+            ..Joint::new(40.0, 0.2)
+        },
+        Joint {
+            stiffness: 2.0,
+            ..Joint::new(30.0, -0.4)
+        },
+        Joint::new(20.0, 0.1),
+    ];
+    let chain = Chain::new(DVec2::new(150.0, 130.0), joints).unwrap();
+    let mut app = App::new(AppConfig {
+        limits_deg: vec![None, Some((-70.0, 70.0)), None, None],
+        chain,
+        kind: SolverKind::Gradient,
+        params: SolveParams::default(),
+        probe_deg: 0.5,
+        canvas: (w, h),
+        out_dir: dir.path().to_path_buf(),
+        style: Style::default(),
+    });
+    // Some frames before the recording: it must not matter.
+    for k in 0..10 {
+        app.update(&Input {
+            mouse: Some(DVec2::new(200.0 + k as f64, 80.0)),
+            ..Input::default()
+        });
+    }
+    let mut live = Vec::new();
+    let mut buf = vec![0u8; (w * h * 4) as usize];
+    for k in 0..45 {
+        let t = k as f64 * 0.15;
+        let input = Input {
+            mouse: Some(DVec2::new(
+                160.0 + 90.0 * t.cos(),
+                120.0 + 70.0 * (2.0 * t).sin(),
+            )),
+            keys: if k == 0 { vec![Key::Char('c')] } else { vec![] },
+            ..Input::default()
+        };
+        app.update(&input);
+        let mut pm = tiny_skia::PixmapMut::from_bytes(&mut buf, w, h).unwrap();
+        app.draw_scene(&mut pm);
+        live.push(buf.clone());
+    }
+    let saved = app.shutdown().expect("recording").unwrap();
+    let out = dir.path().join("frames");
+    let o = Command::new(env!("CARGO_BIN_EXE_ikchain"))
+        .args([
+            "render",
+            saved.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut files: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), live.len());
+    for (k, (file, expected)) in files.iter().zip(&live).enumerate() {
+        let replayed = decode(file);
+        let differing = replayed
+            .chunks_exact(4)
+            .zip(expected.chunks_exact(4))
+            .filter(|(a, b)| a != b)
+            .count();
+        assert_eq!(differing, 0, "frame {k}: {differing} pixels differ");
+    }
+}

@@ -1,0 +1,172 @@
+//! A real window: start `ikchain` under X (Xvfb in CI), move the pointer with xdotool, grab the
+//! window with ffmpeg's x11grab, and check that the effector is drawn where the pointer is.
+//! Without a display the test says it is skipped; under CI (`CI` set) that is a failure.
+
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+const W: u32 = 400;
+const H: u32 = 300;
+/// The effector's colour (see `render`): a lime green found nowhere else with the HUD off.
+const EFFECTOR: [u8; 3] = [0xb8, 0xf0, 0x5a];
+
+struct Kill(Child);
+
+impl Drop for Kill {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn have(tool: &str) -> bool {
+    Command::new(tool)
+        .arg(if tool == "ffmpeg" {
+            "-version"
+        } else {
+            "--version"
+        })
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok()
+}
+
+fn xdotool(args: &[&str]) -> String {
+    let o = Command::new("xdotool")
+        .args(args)
+        .output()
+        .expect("xdotool");
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn grab(display: &str, x: i32, y: i32) -> Vec<u8> {
+    let o = Command::new("ffmpeg")
+        .args(["-v", "error", "-f", "x11grab", "-draw_mouse", "0"])
+        .args(["-video_size", &format!("{W}x{H}")])
+        .args(["-i", &format!("{display}+{x},{y}")])
+        .args(["-frames:v", "1", "-f", "rawvideo", "-pix_fmt", "rgb24", "-"])
+        .output()
+        .expect("ffmpeg");
+    assert!(
+        o.status.success(),
+        "x11grab: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(o.stdout.len(), (W * H * 3) as usize);
+    o.stdout
+}
+
+/// The centre of the effector-coloured pixels, and how many there are.
+fn effector_centre(rgb: &[u8]) -> Option<(f64, f64, usize)> {
+    let (mut sx, mut sy, mut n) = (0.0, 0.0, 0usize);
+    for (i, px) in rgb.chunks_exact(3).enumerate() {
+        if px.iter().zip(EFFECTOR).all(|(a, b)| a.abs_diff(b) <= 24) {
+            sx += (i as u32 % W) as f64;
+            sy += (i as u32 / W) as f64;
+            n += 1;
+        }
+    }
+    (n > 0).then(|| (sx / n as f64, sy / n as f64, n))
+}
+
+#[test]
+fn effector_follows_the_pointer_in_a_real_window() {
+    let under_ci = std::env::var_os("CI").is_some();
+    let Some(display) = std::env::var("DISPLAY").ok().filter(|d| !d.is_empty()) else {
+        assert!(!under_ci, "CI must run this test under a display (Xvfb)");
+        eprintln!("skipped: no DISPLAY (run under Xvfb to test the real window)");
+        return;
+    };
+    if !(have("xdotool") && have("ffmpeg")) {
+        assert!(!under_ci, "CI needs xdotool and ffmpeg for the window test");
+        eprintln!("skipped: xdotool or ffmpeg missing");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_ikchain"))
+        .args([
+            "--size",
+            &format!("{W}x{H}"),
+            "--segments",
+            "4",
+            "--length",
+            "40",
+        ])
+        .args(["--no-hud", "--out-dir", dir.path().to_str().unwrap()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start ikchain");
+    let mut child = Kill(child);
+    let start = Instant::now();
+    let wid = loop {
+        let out = xdotool(&["search", "--name", "^ikchain"]);
+        if let Some(w) = out.lines().next() {
+            break w.trim().to_string();
+        }
+        if let Ok(Some(status)) = child.0.try_wait() {
+            panic!("ikchain exited early: {status}");
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(15),
+            "no ikchain window appeared"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    std::thread::sleep(Duration::from_millis(300));
+    let geo = xdotool(&["getwindowgeometry", "--shell", &wid]);
+    let field = |k: &str| -> i32 {
+        geo.lines()
+            .find_map(|l| l.strip_prefix(&format!("{k}=")))
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or_else(|| panic!("no {k} in {geo}"))
+    };
+    let (wx, wy) = (field("X"), field("Y"));
+    assert_eq!((field("WIDTH"), field("HEIGHT")), (W as i32, H as i32));
+    // The base is at the centre (200, 150); the reach is 160 px.
+    // (The live panel covers the top right corner.)
+    for (px, py) in [(280, 120), (130, 210), (300, 200), (100, 80)] {
+        xdotool(&[
+            "mousemove",
+            "--window",
+            &wid,
+            &px.to_string(),
+            &py.to_string(),
+        ]);
+        let mut last = None;
+        // Up to a second for the window to catch up; it takes a few frames.
+        for _ in 0..10 {
+            std::thread::sleep(Duration::from_millis(100));
+            let shot = grab(&display, wx, wy);
+            last = effector_centre(&shot);
+            if let Some((cx, cy, _)) = last
+                && (cx - px as f64).hypot(cy - py as f64) <= 3.0
+            {
+                break;
+            }
+        }
+        let (cx, cy, n) = last.unwrap_or_else(|| panic!("no effector drawn (pointer {px},{py})"));
+        let off = (cx - px as f64).hypot(cy - py as f64);
+        assert!(
+            off <= 3.0,
+            "effector drawn at ({cx:.1}, {cy:.1}) from {n} pixels, pointer at ({px}, {py}): {off:.1} px off"
+        );
+    }
+    // Esc quits (held for a few frames: minifb samples keys once per frame).
+    xdotool(&["keydown", "Escape"]);
+    std::thread::sleep(Duration::from_millis(150));
+    xdotool(&["keyup", "Escape"]);
+    let start = Instant::now();
+    let status = loop {
+        if let Some(s) = child.0.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(5),
+            "Esc did not close the window"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    assert!(status.success(), "ikchain exited with {status}");
+}
