@@ -336,6 +336,8 @@ pub struct App {
     fps: f64,
     solve_micros: f64,
     saved: Vec<PathBuf>,
+    last_input: Input,
+    idle: bool,
 }
 
 /// A file the app wrote (screenshot or recording), or failed to.
@@ -366,6 +368,8 @@ impl App {
             fps: 0.0,
             solve_micros: 0.0,
             saved: Vec::new(),
+            last_input: Input::default(),
+            idle: false,
         }
     }
 
@@ -440,8 +444,16 @@ impl App {
         self.message = Some((m, (3.0 * FPS) as u32));
     }
 
+    /// True when the last frame changed nothing on screen but the live timings: same input, no
+    /// keys, a solve that took no iteration, no message counting down. The window then skips
+    /// drawing (an idle window costs next to nothing).
+    pub fn idle(&self) -> bool {
+        self.idle
+    }
+
     /// One frame: keys, mouse, then (unless paused) one solve toward the target.
     pub fn update(&mut self, input: &Input) {
+        let was_messaging = self.message.is_some();
         for &key in &input.keys {
             if let Some(a) = action_for(key, input.shift) {
                 self.apply(a);
@@ -479,6 +491,14 @@ impl App {
             if *left == 0 {
                 self.message = None;
             }
+        }
+        self.idle = input.keys.is_empty()
+            && *input == self.last_input
+            && !was_messaging
+            && self.message.is_none()
+            && (self.paused || self.scene.last_report().iterations == 0);
+        if self.last_input != *input {
+            self.last_input = input.clone();
         }
     }
 

@@ -88,6 +88,7 @@ pub fn run(config: AppConfig) -> Result<Option<SaveResult>, WindowError> {
     let mut last = Instant::now();
     let mut fps = FPS;
     let mut result = Ok(());
+    let mut since_draw = 0u32;
     while window.is_open() && !app.quit_requested() {
         let shift = window.is_key_down(MKey::LeftShift) || window.is_key_down(MKey::RightShift);
         let input = Input {
@@ -104,14 +105,22 @@ pub fn run(config: AppConfig) -> Result<Option<SaveResult>, WindowError> {
                 .collect(),
         };
         app.update(&input);
-        {
-            let mut pm = tiny_skia::PixmapMut::from_bytes(&mut rgba, w, h).expect("canvas size");
-            app.draw(&mut pm);
-        }
-        to_0rgb(&rgba, &mut frame);
-        if let Err(e) = window.update_with_buffer(&frame, w as usize, h as usize) {
-            result = Err(WindowError::Update(e.to_string()));
-            break;
+        // Idle (nothing moved): keep the picture, only refresh the timings twice a second.
+        if app.idle() && since_draw < 30 {
+            since_draw += 1;
+            window.update();
+        } else {
+            since_draw = 0;
+            {
+                let mut pm =
+                    tiny_skia::PixmapMut::from_bytes(&mut rgba, w, h).expect("canvas size");
+                app.draw(&mut pm);
+            }
+            to_0rgb(&rgba, &mut frame);
+            if let Err(e) = window.update_with_buffer(&frame, w as usize, h as usize) {
+                result = Err(WindowError::Update(e.to_string()));
+                break;
+            }
         }
         let now = Instant::now();
         let dt = now.duration_since(last).as_secs_f64();

@@ -383,3 +383,19 @@ fn hud_toggle_changes_the_picture() {
     app.draw_scene(&mut tiny_skia::PixmapMut::from_bytes(&mut b, 640, 480).unwrap());
     assert_ne!(a, b);
 }
+
+#[test]
+fn idle_only_when_nothing_changes() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 4, 50.0);
+    app.update(&mouse(300.0, 150.0));
+    assert!(!app.idle(), "the mouse moved");
+    for _ in 0..5 {
+        app.update(&mouse(300.0, 150.0));
+    }
+    assert!(app.idle(), "converged and the same input");
+    app.update(&mouse(301.0, 150.0));
+    assert!(!app.idle());
+    app.update(&key(Key::Char('u')));
+    assert!(!app.idle(), "a key was pressed");
+}
