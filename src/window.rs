@@ -2,6 +2,8 @@
 //! update and draw into a pixmap, converts the pixmap to minifb's 0RGB buffer and shows it,
 //! at 60 frames per second (minifb sleeps between frames, so an idle window does not burn a core).
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use glam::DVec2;
@@ -82,6 +84,13 @@ pub fn run(config: AppConfig) -> Result<Option<SaveResult>, WindowError> {
     )
     .map_err(|e| WindowError::Open(e.to_string()))?;
     window.set_target_fps(FPS as usize);
+    // Ctrl-C or SIGTERM in the terminal ends the loop like closing the window, so a running
+    // recording is saved (a handler may already be set when run twice in one process).
+    let interrupted = Arc::new(AtomicBool::new(false));
+    {
+        let flag = Arc::clone(&interrupted);
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    }
     let mut app = App::new(config);
     let mut rgba = vec![0u8; (w * h * 4) as usize];
     let mut frame = vec![0u32; (w * h) as usize];
@@ -89,7 +98,7 @@ pub fn run(config: AppConfig) -> Result<Option<SaveResult>, WindowError> {
     let mut fps = FPS;
     let mut result = Ok(());
     let mut since_draw = 0u32;
-    while window.is_open() && !app.quit_requested() {
+    while window.is_open() && !app.quit_requested() && !interrupted.load(Ordering::SeqCst) {
         let shift = window.is_key_down(MKey::LeftShift) || window.is_key_down(MKey::RightShift);
         let input = Input {
             mouse: window
