@@ -52,6 +52,46 @@ pub enum Command {
     Solve(SolveArgs),
     /// Replay a target-path script headless into PNG frames, a GIF, an APNG or a video.
     Render(RenderArgs),
+    /// Compare the solvers on the FABRIK paper's protocol: success, iterations and time.
+    Bench(BenchArgs),
+}
+
+/// `ikchain bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Joints in the chain.
+    #[arg(long, default_value_t = 10)]
+    pub segments: usize,
+    /// Length of each, pixels.
+    #[arg(long, default_value_t = 90.0, allow_hyphen_values = true, value_parser = parse_f64)]
+    pub length: f64,
+    /// Targets per set (reachable and unreachable).
+    #[arg(long, default_value_t = 1000)]
+    pub targets: usize,
+    /// Seed of the targets.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Tolerance, pixels.
+    #[arg(long, default_value_t = 0.001, allow_hyphen_values = true, value_parser = parse_f64)]
+    pub tolerance: f64,
+    /// `all` or a list: gradient,ccd,fabrik,dls.
+    #[arg(long, default_value = "all", value_name = "all|NAME,...")]
+    pub solver: String,
+    /// The same limits on every joint, degrees.
+    #[arg(long, value_name = "MIN:MAX", allow_hyphen_values = true, value_parser = parse_limits)]
+    pub limits: Option<LimitList>,
+    /// Iteration limit per solve.
+    #[arg(long, default_value_t = 10_000)]
+    pub max_iterations: usize,
+    /// Output format.
+    #[arg(long, default_value = "table", value_name = "table|json|csv")]
+    pub format: String,
+    /// Draw the median error against the iteration per solver (log scale) into a PNG.
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+    /// Overwrite an existing plot file.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// `ikchain render`.

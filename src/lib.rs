@@ -21,6 +21,7 @@
 #![warn(missing_docs)]
 
 pub mod app;
+pub mod bench;
 mod chain;
 pub mod config;
 mod error;
@@ -37,6 +38,6 @@ pub use error::Error;
 pub use glam::DVec2;
 pub use scene::{HISTORY, Scene};
 pub use solve::{
-    GradientMode, GradientSolver, LIMIT_WEIGHT, LimitMode, SolveParams, SolveReport, Solver,
-    SolverKind, objective_of, reference_gradient,
+    CcdSolver, DlsSolver, FabrikSolver, GradientMode, GradientSolver, LIMIT_WEIGHT, LimitMode,
+    SolveParams, SolveReport, Solver, SolverKind, objective_of, reference_gradient,
 };

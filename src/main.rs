@@ -13,7 +13,7 @@ use clap::Parser;
 use ikchain::config::{ChainSettings, SolverSettings, read_chain_file};
 use ikchain::{Chain, DVec2, SolveParams, Solver, SolverKind};
 
-use cli::{ChainArgs, Cli, Command, RenderArgs, SolveArgs, SolverArgs, WindowArgs};
+use cli::{BenchArgs, ChainArgs, Cli, Command, RenderArgs, SolveArgs, SolverArgs, WindowArgs};
 
 /// Why the program stops early.
 enum Failure {
@@ -58,6 +58,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Solve(args)) => solve(args),
         Some(Command::Render(args)) => render(args),
         Some(Command::Window(args)) => window(args),
+        Some(Command::Bench(args)) => bench(args),
         None => window(cli.window),
     }
 }
@@ -279,4 +280,123 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         Err(e @ ExportError::Input(_)) => Err(input(anyhow!(e))),
         Err(e) => Err(Failure::Runtime(anyhow!(e))),
     }
+}
+
+fn bench(args: BenchArgs) -> Result<(), Failure> {
+    use ikchain::bench::{BenchConfig, run};
+    let solvers = if args.solver == "all" {
+        SolverKind::ALL.to_vec()
+    } else {
+        args.solver
+            .split(',')
+            .map(|s| s.trim().parse::<SolverKind>())
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| input(anyhow!("--solver: {e}")))?
+    };
+    let limits = match &args.limits {
+        None => None,
+        Some(l) if l.len() == 1 => l[0],
+        Some(_) => {
+            return Err(input(anyhow!("--limits: give one MIN:MAX for every joint")));
+        }
+    };
+    if args.segments == 0 || args.segments > 100_000 {
+        return Err(input(anyhow!(
+            "--segments must be 1 to 100000 (got {})",
+            args.segments
+        )));
+    }
+    if args.length.is_nan() || args.length <= 0.0 {
+        return Err(input(anyhow!("--length must be > 0 (got {})", args.length)));
+    }
+    if args.targets == 0 {
+        return Err(input(anyhow!("--targets must be at least 1")));
+    }
+    if !["table", "json", "csv"].contains(&args.format.as_str()) {
+        return Err(input(anyhow!(
+            "--format must be table, json or csv (got {:?})",
+            args.format
+        )));
+    }
+    if let Some(p) = &args.plot
+        && p.exists()
+        && !args.force
+    {
+        return Err(input(anyhow!(
+            "{} exists; use --force to overwrite it",
+            p.display()
+        )));
+    }
+    let cfg = BenchConfig {
+        segments: args.segments,
+        length: args.length,
+        targets: args.targets,
+        seed: args.seed,
+        tolerance: args.tolerance,
+        solvers,
+        limits,
+        max_iterations: args.max_iterations,
+        traces: if args.plot.is_some() { 200 } else { 0 },
+    };
+    let result = run(&cfg).map_err(|e| input(anyhow!(e)))?;
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    let io = |e: std::io::Error| Failure::Runtime(e.into());
+    match args.format.as_str() {
+        "json" => {
+            serde_json::to_writer_pretty(&mut out, &result.rows)
+                .map_err(|e| Failure::Runtime(e.into()))?;
+            writeln!(out).map_err(io)?;
+        }
+        "csv" => {
+            let mut w = csv::Writer::from_writer(&mut out);
+            for r in &result.rows {
+                w.serialize(r).map_err(|e| Failure::Runtime(e.into()))?;
+            }
+            w.flush().map_err(io)?;
+        }
+        _ => {
+            writeln!(
+                out,
+                "{} joints of {} px, {} targets per set, seed {}, tolerance {} px{}",
+                cfg.segments,
+                cfg.length,
+                cfg.targets,
+                cfg.seed,
+                cfg.tolerance,
+                match cfg.limits {
+                    Some((a, b)) => format!(", limits {a}:{b} degrees"),
+                    None => String::new(),
+                }
+            )
+            .map_err(io)?;
+            writeln!(
+                out,
+                "{:<9} {:<12} {:>8} {:>10} {:>8} {:>11} {:>10} {:>12}",
+                "solver", "set", "success", "mean it", "med it", "median us", "p99 us", "worst px"
+            )
+            .map_err(io)?;
+            for r in &result.rows {
+                writeln!(
+                    out,
+                    "{:<9} {:<12} {:>7.1}% {:>10.1} {:>8.0} {:>11.2} {:>10.2} {:>12.3e}",
+                    r.solver,
+                    r.set,
+                    100.0 * r.success_rate,
+                    r.mean_iterations,
+                    r.median_iterations,
+                    r.median_micros,
+                    r.p99_micros,
+                    r.worst_error
+                )
+                .map_err(io)?;
+            }
+        }
+    }
+    if let Some(p) = &args.plot {
+        ikchain::bench::plot(&result, cfg.tolerance, p, args.force)
+            .map_err(|e| Failure::Runtime(anyhow!(e)))?;
+        eprintln!("ikchain: wrote {}", p.display());
+    }
+    Ok(())
 }

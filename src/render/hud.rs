@@ -102,6 +102,8 @@ pub(super) fn panel(r: &mut Renderer, scene: &Scene, overlay: &Overlay, pixmap: 
     push(buf, &|b| {
         let _ = match kind {
             SolverKind::Gradient => write!(b, "gradient {}, {limits}", scene.params.mode.name()),
+            // The other solvers always clamp to their limits.
+            other => write!(b, "{}, hard limits", other.name()),
         };
     });
     push(buf, &|b| {

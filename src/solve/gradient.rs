@@ -49,6 +49,8 @@ pub struct GradientSolver {
     grad_max: f64,
     /// Some joint has limits or stiffness (else the penalty sum is skipped).
     any_penalty: bool,
+    /// Distance after every iteration of the last solve, when tracing.
+    pub(crate) trace: Option<Vec<f64>>,
     /// Use the O(n^2) reference gradient (for benchmarks and tests).
     reference: bool,
     target: DVec2,
@@ -273,31 +275,10 @@ impl GradientSolver {
 
     /// The fold direction (see the module docs) into `dir`, as a step to subtract.
     fn fold_direction(&mut self, chain: &Chain) {
-        let joints = chain.joints();
-        let half = 0.5 * self.reach;
-        let mut s = 0.0;
-        // phi_k: absolute bend of segment k; +1 on the first half of the length, -1 after.
-        self.dir.clear();
-        let mut mean = 0.0;
-        for j in joints {
-            let phi = if s + 0.5 * j.length < half { 1.0 } else { -1.0 };
-            s += j.length;
-            mean += phi * j.length;
-            self.dir.push(phi);
-        }
-        mean /= self.reach;
-        let mut prev = 0.0;
-        let mut any = false;
+        super::fold_bend(chain.joints(), &mut self.dir);
+        // dir is subtracted: angles - t * dir bends by +t * bend.
         for d in self.dir.iter_mut() {
-            let phi = *d - mean;
-            // dir is subtracted: angles - t * dir bends by +t * (phi_k - phi_{k-1}).
-            *d = -(phi - prev);
-            any |= d.abs() > 1e-12;
-            prev = phi;
-        }
-        if !any {
-            // One segment: rotating it is the only move.
-            self.dir[0] = -1.0;
+            *d = -*d;
         }
     }
 
@@ -473,9 +454,17 @@ impl GradientSolver {
     pub fn solve(&mut self, chain: &mut Chain, target: DVec2, params: &SolveParams) -> SolveReport {
         self.prepare(chain, target);
         let mut iterations = 0;
+        if let Some(t) = &mut self.trace {
+            t.clear();
+        }
         while self.distance() > params.tolerance && iterations < params.max_iterations {
             iterations += 1;
-            if !self.iterate(chain, params) {
+            let moved = self.iterate(chain, params);
+            let d = self.distance();
+            if let Some(t) = &mut self.trace {
+                t.push(d);
+            }
+            if !moved {
                 break;
             }
         }

@@ -6,6 +6,9 @@
 //! in units of the chain's length, plus a penalty past a joint's limits and a penalty for rotating
 //! a stiff joint away from its pose at the start of the solve (the brief's `err`).
 
+mod ccd;
+mod dls;
+mod fabrik;
 mod gradient;
 mod objective;
 mod trig;
@@ -15,6 +18,9 @@ use glam::DVec2;
 use crate::chain::Chain;
 use crate::error::Error;
 
+pub use ccd::CcdSolver;
+pub use dls::DlsSolver;
+pub use fabrik::FabrikSolver;
 pub use gradient::{GradientSolver, reference_gradient};
 pub use objective::{LIMIT_WEIGHT, objective_of};
 
@@ -66,16 +72,30 @@ pub enum SolverKind {
     /// Finite-difference gradient descent of the brief (Hugo Elias).
     #[default]
     Gradient,
+    /// Cyclic coordinate descent, from the tip.
+    Ccd,
+    /// FABRIK (Aristidou and Lasenby 2011).
+    Fabrik,
+    /// Jacobian damped least squares with adaptive damping.
+    Dls,
 }
 
 impl SolverKind {
     /// Every solver, in display order.
-    pub const ALL: &'static [SolverKind] = &[SolverKind::Gradient];
+    pub const ALL: &'static [SolverKind] = &[
+        SolverKind::Gradient,
+        SolverKind::Ccd,
+        SolverKind::Fabrik,
+        SolverKind::Dls,
+    ];
 
     /// The name users type.
     pub fn name(self) -> &'static str {
         match self {
             SolverKind::Gradient => "gradient",
+            SolverKind::Ccd => "ccd",
+            SolverKind::Fabrik => "fabrik",
+            SolverKind::Dls => "dls",
         }
     }
 }
@@ -164,6 +184,10 @@ pub struct SolveReport {
 pub struct Solver {
     kind: SolverKind,
     gradient: GradientSolver,
+    ccd: CcdSolver,
+    fabrik: FabrikSolver,
+    dls: DlsSolver,
+    tracing: bool,
 }
 
 impl Solver {
@@ -171,8 +195,30 @@ impl Solver {
     pub fn new(kind: SolverKind) -> Self {
         Self {
             kind,
-            gradient: GradientSolver::default(),
+            ..Self::default()
         }
+    }
+
+    /// Keeps the distance to the target after every iteration of each solve (see
+    /// [`Solver::trace`]); for plots.
+    pub fn set_tracing(&mut self, on: bool) {
+        self.tracing = on;
+        let t = || on.then(Vec::new);
+        self.gradient.trace = t();
+        self.ccd.trace = t();
+        self.fabrik.trace = t();
+        self.dls.trace = t();
+    }
+
+    /// The distance after every iteration of the last solve (empty unless tracing).
+    pub fn trace(&self) -> &[f64] {
+        let t = match self.kind {
+            SolverKind::Gradient => &self.gradient.trace,
+            SolverKind::Ccd => &self.ccd.trace,
+            SolverKind::Fabrik => &self.fabrik.trace,
+            SolverKind::Dls => &self.dls.trace,
+        };
+        t.as_deref().unwrap_or(&[])
     }
 
     /// Which solver this is.
@@ -197,6 +243,9 @@ impl Solver {
         let proxy = proxy_target(chain, target);
         let mut report = match self.kind {
             SolverKind::Gradient => self.gradient.solve(chain, proxy, params),
+            SolverKind::Ccd => self.ccd.solve(chain, proxy, params),
+            SolverKind::Fabrik => self.fabrik.solve(chain, proxy, params),
+            SolverKind::Dls => self.dls.solve(chain, proxy, params),
         };
         if proxy != target {
             report.error = distance(chain.effector(), target);
@@ -228,4 +277,107 @@ fn proxy_target(chain: &Chain, target: DVec2) -> DVec2 {
 pub(crate) fn distance(a: DVec2, b: DVec2) -> f64 {
     let d = a - b;
     d.x.hypot(d.y)
+}
+
+/// The fold that unsticks a straight chain whose target lies on its own line (Caliko #25, the
+/// FABRIK paper's section 5.4): per joint, the change of relative angle that bends the first
+/// half of the length one way and the second half the other, so that the effector does not move
+/// sideways to first order but comes closer along the line. Unit amplitude, into `out`.
+pub(crate) fn fold_bend(joints: &[crate::chain::Joint], out: &mut Vec<f64>) {
+    let reach: f64 = joints.iter().map(|j| j.length).sum();
+    let half = 0.5 * reach;
+    let mut s = 0.0;
+    // phi_k: absolute bend of segment k; +1 on the first half of the length, -1 after.
+    out.clear();
+    let mut mean = 0.0;
+    for j in joints {
+        let phi = if s + 0.5 * j.length < half { 1.0 } else { -1.0 };
+        s += j.length;
+        mean += phi * j.length;
+        out.push(phi);
+    }
+    mean /= reach;
+    let mut prev = 0.0;
+    let mut any = false;
+    for d in out.iter_mut() {
+        let phi = *d - mean;
+        *d = phi - prev;
+        any |= d.abs() > 1e-12;
+        prev = phi;
+    }
+    if !any {
+        // One segment: rotating it is the only move.
+        out[0] = 1.0;
+    }
+}
+
+/// `angle` projected into the joint's limits.
+#[inline]
+pub(crate) fn clamp_joint(j: &crate::chain::Joint, angle: f64) -> f64 {
+    match j.limits {
+        Some(l) => l.clamp(angle),
+        None => angle,
+    }
+}
+
+/// `a` wrapped into (-pi, pi].
+#[inline]
+pub(crate) fn wrap(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let w = a - t * (a / t).round();
+    if w <= -std::f64::consts::PI { w + t } else { w }
+}
+
+/// Settling rule shared by the position-based solvers: an iteration that brings the effector
+/// closer by less than this many pixels ends the solve.
+pub(crate) const SETTLE_PX: f64 = 1e-9;
+
+/// The escape from a stuck straight pose shared by CCD, FABRIK and DLS: when an iteration makes
+/// no progress short of the target, the chain is folded a little (once per solve) and the solver
+/// goes on; if the solve ends farther from the target than before the fold, the pose before the
+/// fold is put back, so a straight chain pointing at an unreachable target stays still.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Unstick {
+    saved: Vec<f64>,
+    saved_dist: f64,
+    used: bool,
+    bend: Vec<f64>,
+}
+
+impl Unstick {
+    pub(crate) fn reset(&mut self) {
+        self.used = false;
+    }
+
+    /// Folds `angles` (amplitude 0.05 rad, within limits) and remembers the pose; false if the
+    /// fold was already used in this solve.
+    pub(crate) fn kick(
+        &mut self,
+        joints: &[crate::chain::Joint],
+        angles: &mut [f64],
+        dist: f64,
+    ) -> bool {
+        if self.used {
+            return false;
+        }
+        self.used = true;
+        self.saved.clear();
+        self.saved.extend_from_slice(angles);
+        self.saved_dist = dist;
+        fold_bend(joints, &mut self.bend);
+        for ((a, b), j) in angles.iter_mut().zip(&self.bend).zip(joints) {
+            *a = clamp_joint(j, *a + 0.05 * b);
+        }
+        true
+    }
+
+    /// At the end of a solve: the pose before the fold if the fold made things worse.
+    pub(crate) fn restore_if_worse(&self, angles: &mut [f64], dist: f64) -> bool {
+        if self.used && dist > self.saved_dist {
+            angles.copy_from_slice(&self.saved);
+            true
+        } else {
+            false
+        }
+    }
 }

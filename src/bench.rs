@@ -1,0 +1,314 @@
+//! The comparison protocol behind `ikchain bench`, after Table 1 of the FABRIK paper as we read
+//! it: one chain (10 joints of 90 px by default), base at the origin, every solve from the
+//! straight pose, targets drawn from a seed. Reachable targets are uniform in direction and in
+//! distance 0.1 to 0.95 of the reach; unreachable ones 1.05 to 2 times the reach.
+//!
+//! Success: on a reachable target, ending within the tolerance; on an unreachable one, settling
+//! (stopping before the iteration limit) with the error within the tolerance of
+//! `distance - reach`, i.e. straight and pointing at it.
+
+use std::time::Instant;
+
+use glam::DVec2;
+use rand_chacha::ChaCha8Rng;
+use rand_core::{Rng, SeedableRng};
+use serde::Serialize;
+
+use crate::chain::{Chain, Joint, Limits};
+use crate::error::Error;
+use crate::solve::{SolveParams, Solver, SolverKind};
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct BenchConfig {
+    /// Joints in the chain.
+    pub segments: usize,
+    /// Length of each, pixels.
+    pub length: f64,
+    /// Targets per set.
+    pub targets: usize,
+    /// Seed of the targets.
+    pub seed: u64,
+    /// Tolerance, pixels.
+    pub tolerance: f64,
+    /// Solvers to compare.
+    pub solvers: Vec<SolverKind>,
+    /// The same limits on every joint, degrees.
+    pub limits: Option<(f64, f64)>,
+    /// Iteration limit per solve.
+    pub max_iterations: usize,
+    /// Keep per-iteration traces of the first this-many reachable solves (for the plot).
+    pub traces: usize,
+}
+
+impl Default for BenchConfig {
+    fn default() -> Self {
+        Self {
+            segments: 10,
+            length: 90.0,
+            targets: 1000,
+            seed: 1,
+            tolerance: 1e-3,
+            solvers: SolverKind::ALL.to_vec(),
+            limits: None,
+            max_iterations: 10_000,
+            traces: 200,
+        }
+    }
+}
+
+/// One line of the table.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchRow {
+    /// Solver name.
+    pub solver: String,
+    /// `reachable` or `unreachable`.
+    pub set: String,
+    /// Fraction of successes, 0 to 1.
+    pub success_rate: f64,
+    /// Mean iterations per solve.
+    pub mean_iterations: f64,
+    /// Median iterations per solve.
+    pub median_iterations: f64,
+    /// Median time per solve, microseconds.
+    pub median_micros: f64,
+    /// 99th percentile time per solve, microseconds.
+    pub p99_micros: f64,
+    /// Worst final error, pixels (unreachable: worst excess over `distance - reach`).
+    pub worst_error: f64,
+}
+
+/// A whole run: the table and, per solver, the median distance after each iteration.
+#[derive(Debug, Clone)]
+pub struct BenchResult {
+    /// One row per solver and set.
+    pub rows: Vec<BenchRow>,
+    /// Per solver: median over the traced reachable solves of the distance after iteration
+    /// k (a finished solve keeps its last distance).
+    pub median_traces: Vec<(SolverKind, Vec<f64>)>,
+}
+
+fn uniform(rng: &mut ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// The targets of one set: `count` points at `lo..hi` times `reach` from the origin.
+pub fn targets(seed: u64, count: usize, reach: f64, lo: f64, hi: f64) -> Vec<DVec2> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..count)
+        .map(|_| {
+            let a = uniform(&mut rng) * std::f64::consts::TAU;
+            let d = (lo + (hi - lo) * uniform(&mut rng)) * reach;
+            d * DVec2::new(a.cos(), a.sin())
+        })
+        .collect()
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let i = ((sorted.len() - 1) as f64 * p).round() as usize;
+    sorted[i]
+}
+
+/// Runs the protocol.
+pub fn run(cfg: &BenchConfig) -> Result<BenchResult, Error> {
+    let limits = match cfg.limits {
+        Some((a, b)) => Some(Limits::from_degrees(a, b)?),
+        None => None,
+    };
+    let joint = Joint {
+        limits,
+        ..Joint::new(cfg.length, 0.0)
+    };
+    let straight = Chain::new(DVec2::ZERO, vec![joint; cfg.segments])?;
+    let reach = straight.reach();
+    let params = SolveParams {
+        tolerance: cfg.tolerance,
+        max_iterations: cfg.max_iterations,
+        ..SolveParams::default()
+    };
+    params.validate()?;
+    let sets = [
+        (
+            "reachable",
+            targets(cfg.seed, cfg.targets, reach, 0.1, 0.95),
+        ),
+        (
+            "unreachable",
+            targets(cfg.seed.wrapping_add(1), cfg.targets, reach, 1.05, 2.0),
+        ),
+    ];
+    let mut rows = Vec::new();
+    let mut median_traces = Vec::new();
+    for &kind in &cfg.solvers {
+        let mut solver = Solver::new(kind);
+        for (set, list) in &sets {
+            let reachable = *set == "reachable";
+            let mut iters = Vec::with_capacity(list.len());
+            let mut micros = Vec::with_capacity(list.len());
+            let mut ok = 0usize;
+            let mut worst = 0.0f64;
+            let mut traces: Vec<Vec<f64>> = Vec::new();
+            for (k, &t) in list.iter().enumerate() {
+                let tracing = reachable && k < cfg.traces;
+                solver.set_tracing(tracing);
+                let mut chain = straight.clone();
+                let start = Instant::now();
+                let r = solver.solve(&mut chain, t, &params)?;
+                micros.push(start.elapsed().as_secs_f64() * 1e6);
+                iters.push(r.iterations as f64);
+                if tracing {
+                    let mut tr = vec![t.length()];
+                    tr.extend_from_slice(solver.trace());
+                    traces.push(tr);
+                }
+                let (success, err) = if reachable {
+                    (r.converged, r.error)
+                } else {
+                    let excess = r.error - (t.length() - reach);
+                    (
+                        r.iterations < cfg.max_iterations && excess <= cfg.tolerance,
+                        excess,
+                    )
+                };
+                ok += success as usize;
+                worst = worst.max(err);
+            }
+            let mean = iters.iter().sum::<f64>() / iters.len().max(1) as f64;
+            iters.sort_by(f64::total_cmp);
+            micros.sort_by(f64::total_cmp);
+            rows.push(BenchRow {
+                solver: kind.name().into(),
+                set: set.to_string(),
+                success_rate: ok as f64 / list.len().max(1) as f64,
+                mean_iterations: mean,
+                median_iterations: percentile(&iters, 0.5),
+                median_micros: percentile(&micros, 0.5),
+                p99_micros: percentile(&micros, 0.99),
+                worst_error: worst,
+            });
+            if reachable && !traces.is_empty() {
+                let longest = traces.iter().map(|t| t.len()).max().unwrap_or(0);
+                let mut med = Vec::with_capacity(longest);
+                let mut column = Vec::with_capacity(traces.len());
+                for k in 0..longest {
+                    column.clear();
+                    column.extend(traces.iter().map(|t| t[k.min(t.len() - 1)]));
+                    column.sort_by(f64::total_cmp);
+                    med.push(percentile(&column, 0.5));
+                }
+                median_traces.push((kind, med));
+            }
+        }
+        solver.set_tracing(false);
+    }
+    Ok(BenchResult {
+        rows,
+        median_traces,
+    })
+}
+
+/// Draws the median distance against the iteration for each solver (log scale) into a PNG,
+/// with plotters' bitmap backend and an embedded DejaVu Sans (never a system font).
+pub fn plot(
+    result: &BenchResult,
+    tolerance: f64,
+    path: &std::path::Path,
+    force: bool,
+) -> Result<(), crate::export::ExportError> {
+    use plotters::prelude::*;
+    let err = |e: String| crate::export::ExportError::Encode(format!("plot: {e}"));
+    static FONT: std::sync::Once = std::sync::Once::new();
+    FONT.call_once(|| {
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
+    });
+    let (w, h) = (960u32, 600u32);
+    let mut rgb = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+        // Up to where the slowest median has settled (at most 200 iterations).
+        let last = result
+            .median_traces
+            .iter()
+            .map(|(_, t)| {
+                let end = *t.last().unwrap_or(&0.0);
+                t.iter()
+                    .position(|v| *v <= end * 1.000_001)
+                    .unwrap_or(t.len())
+            })
+            .max()
+            .unwrap_or(1)
+            .clamp(2, 200);
+        let top = result
+            .median_traces
+            .iter()
+            .filter_map(|(_, t)| t.first().copied())
+            .fold(1.0f64, f64::max)
+            * 2.0;
+        let bottom = (tolerance / 10.0).max(1e-12);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                "median distance to the target per iteration (reachable targets)",
+                ("sans-serif", 22),
+            )
+            .margin(16)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0usize..last, (bottom..top).log_scale())
+            .map_err(|e| err(e.to_string()))?;
+        chart
+            .configure_mesh()
+            .x_desc("iteration")
+            .y_desc("distance, px")
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+        chart
+            .draw_series(LineSeries::new(
+                [(0, tolerance), (last, tolerance)],
+                BLACK.mix(0.4).stroke_width(1),
+            ))
+            .map_err(|e| err(e.to_string()))?
+            .label(format!("tolerance {tolerance} px"))
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.mix(0.4)));
+        let colors = [
+            RGBColor(0x44, 0x77, 0xdd),
+            RGBColor(0xdd, 0x66, 0x22),
+            RGBColor(0x22, 0x99, 0x55),
+            RGBColor(0xaa, 0x33, 0x99),
+        ];
+        for (k, (kind, trace)) in result.median_traces.iter().enumerate() {
+            let c = colors[k % colors.len()];
+            let pts = trace
+                .iter()
+                .enumerate()
+                .take(last + 1)
+                .map(|(i, v)| (i, v.max(bottom)));
+            chart
+                .draw_series(LineSeries::new(pts, c.stroke_width(2)))
+                .map_err(|e| err(e.to_string()))?
+                .label(kind.name())
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .label_font(("sans-serif", 16))
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+        root.present().map_err(|e| err(e.to_string()))?;
+    }
+    let rgba: Vec<u8> = rgb
+        .chunks_exact(3)
+        .flat_map(|p| [p[0], p[1], p[2], 255])
+        .collect();
+    crate::export::write_png(path, w, h, &rgba, force)
+}

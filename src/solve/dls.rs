@@ -1,0 +1,146 @@
+//! Damped least squares (Levenberg-Marquardt): the step `dq = W^-1 J^T (J W^-1 J^T + l^2 I)^-1 e`
+//! solves the linearised problem in the norm weighted by `W = diag(1 + stiffness)`, so a stiff
+//! joint takes a smaller share of every step. With one 2D effector `J W^-1 J^T` is 2x2, so an
+//! iteration is O(n). The damping `l` adapts: halved after a step that brings the effector
+//! closer, quadrupled and retried after one that does not.
+//!
+//! Limits (always hard): a joint at a limit that the step would push further out is dropped
+//! from the step, which is solved again without it; what remains is projected into the limits.
+
+use glam::DVec2;
+
+use super::ccd::forward;
+use super::{SETTLE_PX, SolveParams, SolveReport, Unstick, clamp_joint, distance};
+use crate::chain::Chain;
+
+/// Scratch state of the DLS solver.
+#[derive(Debug, Clone, Default)]
+pub struct DlsSolver {
+    angles: Vec<f64>,
+    trial: Vec<f64>,
+    pos: Vec<DVec2>,
+    trial_pos: Vec<DVec2>,
+    active: Vec<bool>,
+    unstick: Unstick,
+    /// Distance after every iteration of the last solve, when tracing.
+    pub(crate) trace: Option<Vec<f64>>,
+}
+
+impl DlsSolver {
+    /// Solves from the chain's current pose and writes the result back.
+    pub fn solve(&mut self, chain: &mut Chain, target: DVec2, params: &SolveParams) -> SolveReport {
+        let joints = chain.joints();
+        let n = joints.len();
+        let base = chain.base();
+        let reach = chain.reach();
+        chain.angles_into(&mut self.angles);
+        forward(base, joints, &self.angles, &mut self.pos);
+        let mut dist = distance(self.pos[n], target);
+        // Damping in pixels (J's columns are pixels per radian).
+        let min_damping = 1e-6 * reach;
+        let mut damping = 0.01 * reach;
+        let mut iterations = 0;
+        self.unstick.reset();
+        if let Some(t) = &mut self.trace {
+            t.clear();
+        }
+        // An unreachable target is aimed at through the nearest point the chain can reach.
+        let to_t = target - base;
+        let aim = if to_t.length() > reach {
+            base + to_t * (reach / to_t.length())
+        } else {
+            target
+        };
+        while dist > params.tolerance && iterations < params.max_iterations {
+            iterations += 1;
+            let e = self.pos[n];
+            let err = aim - e;
+            self.active.clear();
+            self.active.resize(n, true);
+            let mut accepted = false;
+            for _ in 0..12 {
+                // Solve, dropping joints pushed past their limits, at most a few times.
+                for _ in 0..4 {
+                    let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
+                    for (i, j) in joints.iter().enumerate() {
+                        if !self.active[i] {
+                            continue;
+                        }
+                        let r = e - self.pos[i];
+                        let col = DVec2::new(-r.y, r.x);
+                        let w = 1.0 / (1.0 + j.stiffness);
+                        a += w * col.x * col.x;
+                        b += w * col.x * col.y;
+                        c += w * col.y * col.y;
+                    }
+                    let l2 = damping * damping;
+                    let (a, c) = (a + l2, c + l2);
+                    let det = a * c - b * b;
+                    if det.abs() < 1e-300 || !det.is_finite() {
+                        break;
+                    }
+                    let y = DVec2::new(c * err.x - b * err.y, a * err.y - b * err.x) / det;
+                    self.trial.clear();
+                    let mut dropped = false;
+                    for (i, j) in joints.iter().enumerate() {
+                        let old = self.angles[i];
+                        let dq = if self.active[i] {
+                            let r = e - self.pos[i];
+                            (DVec2::new(-r.y, r.x).dot(y)) / (1.0 + j.stiffness)
+                        } else {
+                            0.0
+                        };
+                        if let Some(l) = j.limits
+                            && ((old >= l.max && dq > 0.0) || (old <= l.min && dq < 0.0))
+                            && self.active[i]
+                        {
+                            self.active[i] = false;
+                            dropped = true;
+                        }
+                        self.trial.push(clamp_joint(j, old + dq));
+                    }
+                    if !dropped {
+                        break;
+                    }
+                }
+                if self.trial.len() != n {
+                    break;
+                }
+                forward(base, joints, &self.trial, &mut self.trial_pos);
+                let new_dist = distance(self.trial_pos[n], target);
+                if new_dist < dist {
+                    std::mem::swap(&mut self.angles, &mut self.trial);
+                    std::mem::swap(&mut self.pos, &mut self.trial_pos);
+                    damping = (damping * 0.5).max(min_damping);
+                    let gain = dist - new_dist;
+                    dist = new_dist;
+                    accepted = gain >= SETTLE_PX;
+                    break;
+                }
+                damping *= 4.0;
+            }
+            if let Some(t) = &mut self.trace {
+                t.push(dist);
+            }
+            if !accepted {
+                if dist > params.tolerance && self.unstick.kick(joints, &mut self.angles, dist) {
+                    forward(base, joints, &self.angles, &mut self.pos);
+                    dist = distance(self.pos[n], target);
+                    damping = 0.01 * reach;
+                    continue;
+                }
+                break;
+            }
+        }
+        if self.unstick.restore_if_worse(&mut self.angles, dist) {
+            forward(base, joints, &self.angles, &mut self.pos);
+        }
+        chain.write_angles(&self.angles);
+        let error = distance(chain.effector(), target);
+        SolveReport {
+            iterations,
+            error,
+            converged: error <= params.tolerance,
+        }
+    }
+}

@@ -1,0 +1,116 @@
+//! FABRIK (Aristidou and Lasenby, 2011): a forward pass drags the effector onto the target and
+//! each joint after it, keeping lengths; a backward pass puts the base back and lays each
+//! segment toward the forward pass's joint. It works on positions; here the backward pass turns
+//! each segment into its relative angle at once (continuous with the current angle), so every
+//! length stays exact and the pose is always the forward kinematics of its angles.
+//!
+//! Limits, as the paper's section on 2D constraints does: in the backward pass a segment whose
+//! direction leaves its joint's allowed range (relative to the parent segment) is rotated onto
+//! the boundary (always hard). Stiffness, which positions cannot carry: each joint's change of
+//! angle per iteration is scaled by `1 / (1 + stiffness)`.
+
+use glam::DVec2;
+
+use super::ccd::forward;
+use super::{SETTLE_PX, SolveParams, SolveReport, Unstick, clamp_joint, distance, wrap};
+use crate::chain::Chain;
+
+/// Scratch state of the FABRIK solver.
+#[derive(Debug, Clone, Default)]
+pub struct FabrikSolver {
+    angles: Vec<f64>,
+    pos: Vec<DVec2>,
+    fwd: Vec<DVec2>,
+    prev: Vec<f64>,
+    unstick: Unstick,
+    /// Distance after every iteration of the last solve, when tracing.
+    pub(crate) trace: Option<Vec<f64>>,
+}
+
+impl FabrikSolver {
+    /// Solves from the chain's current pose and writes the result back.
+    pub fn solve(&mut self, chain: &mut Chain, target: DVec2, params: &SolveParams) -> SolveReport {
+        let joints = chain.joints();
+        let n = joints.len();
+        let base = chain.base();
+        chain.angles_into(&mut self.angles);
+        forward(base, joints, &self.angles, &mut self.pos);
+        let mut dist = distance(self.pos[n], target);
+        let mut iterations = 0;
+        self.unstick.reset();
+        if let Some(t) = &mut self.trace {
+            t.clear();
+        }
+        while dist > params.tolerance && iterations < params.max_iterations {
+            iterations += 1;
+            self.prev.clear();
+            self.prev.extend_from_slice(&self.angles);
+            // Forward: from the target back toward the base.
+            self.fwd.clear();
+            self.fwd.extend_from_slice(&self.pos);
+            self.fwd[n] = target;
+            for i in (0..n).rev() {
+                let d = self.fwd[i] - self.fwd[i + 1];
+                let len = d.length();
+                let dir = if len > 1e-12 {
+                    d / len
+                } else {
+                    // Coincident: keep the segment's current direction.
+                    (self.pos[i] - self.pos[i + 1]).normalize_or(DVec2::X)
+                };
+                self.fwd[i] = self.fwd[i + 1] + joints[i].length * dir;
+            }
+            // Backward: from the base, each segment toward the forward pass's next joint.
+            let mut parent = 0.0f64;
+            let mut p = base;
+            for (i, j) in joints.iter().enumerate() {
+                let d = self.fwd[i + 1] - p;
+                let old = self.angles[i];
+                let rel = if d.length_squared() > 1e-24 {
+                    old + wrap(d.y.atan2(d.x) - parent - old)
+                } else {
+                    old
+                };
+                let rel = clamp_joint(j, old + (rel - old) / (1.0 + j.stiffness));
+                self.angles[i] = rel;
+                parent += rel;
+                let (s, c) = super::trig::sin_cos(parent);
+                p += j.length * DVec2::new(c, s);
+            }
+            forward(base, joints, &self.angles, &mut self.pos);
+            let new_dist = distance(self.pos[n], target);
+            if let Some(t) = &mut self.trace {
+                t.push(new_dist);
+            }
+            if new_dist > dist {
+                // With limits or stiffness a pass can overshoot: keep the better pose.
+                self.angles.copy_from_slice(&self.prev);
+                forward(base, joints, &self.angles, &mut self.pos);
+            }
+            if dist - new_dist < SETTLE_PX {
+                if dist.min(new_dist) > params.tolerance
+                    && self
+                        .unstick
+                        .kick(joints, &mut self.angles, dist.min(new_dist))
+                {
+                    forward(base, joints, &self.angles, &mut self.pos);
+                    dist = distance(self.pos[n], target);
+                    continue;
+                }
+                dist = new_dist.min(dist);
+                break;
+            }
+            dist = new_dist;
+        }
+        if self.unstick.restore_if_worse(&mut self.angles, dist) {
+            forward(base, joints, &self.angles, &mut self.pos);
+        }
+        chain.write_angles(&self.angles);
+        let error = distance(chain.effector(), target);
+        SolveReport {
+            iterations,
+            error,
+            converged: error <= params.tolerance,
+        }
+    }
+}
