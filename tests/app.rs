@@ -261,8 +261,10 @@ fn solver_settings_change_live() {
     assert_eq!(app.scene().params.mode, ikchain::GradientMode::Classic);
     app.update(&key(Key::Char('s')));
     assert_eq!(app.scene().params.limits, ikchain::LimitMode::Soft);
-    app.update(&key(Key::Char('v')));
-    assert_eq!(app.scene().solver_kind(), SolverKind::Gradient);
+    for expect in [SolverKind::Ccd, SolverKind::Fabrik, SolverKind::Dls, SolverKind::Gradient] {
+        app.update(&key(Key::Char('v')));
+        assert_eq!(app.scene().solver_kind(), expect);
+    }
 }
 
 #[test]
