@@ -24,6 +24,7 @@ fn frame(c: &mut Criterion) {
             canvas: (w, h),
             out_dir: std::env::temp_dir(),
             style: Style::default(),
+            compare: false,
         });
         let mut rgba = vec![0u8; (w * h * 4) as usize];
         let mut out = vec![0u32; (w * h) as usize];

@@ -118,6 +118,8 @@ pub enum Action {
     ToggleLimitMode,
     /// The next solver.
     NextSolver,
+    /// The comparison mode on or off: every solver follows the same target.
+    ToggleCompare,
     /// Pause or resume solving.
     Pause,
     /// Save a screenshot.
@@ -240,6 +242,12 @@ pub const BINDINGS: &[(Key, bool, Action, &str)] = &[
         Action::NextSolver,
         "V       next solver",
     ),
+    (
+        Key::Char('x'),
+        false,
+        Action::ToggleCompare,
+        "X       compare every solver on the same target",
+    ),
     (Key::Space, false, Action::Pause, "Space   pause"),
     (
         Key::Char('p'),
@@ -304,6 +312,8 @@ pub struct AppConfig {
     pub out_dir: PathBuf,
     /// The drawing style.
     pub style: Style,
+    /// Start in the comparison mode.
+    pub compare: bool,
 }
 
 struct Recording {
@@ -314,6 +324,7 @@ struct Recording {
     params: SolveParams,
     probe_deg: f64,
     style: Style,
+    compare: bool,
     samples: Vec<DVec2>,
 }
 
@@ -338,6 +349,9 @@ pub struct App {
     saved: Vec<PathBuf>,
     last_input: Input,
     idle: bool,
+    /// The comparison mode's scenes, one per solver (empty when off).
+    compare: Vec<Scene>,
+    compare_micros: Vec<f64>,
 }
 
 /// A file the app wrote (screenshot or recording), or failed to.
@@ -350,7 +364,7 @@ impl App {
         params.probe = config.probe_deg.to_radians();
         let scene = Scene::new(config.chain, config.kind, params);
         let target = scene.chain.effector();
-        Self {
+        let mut app = Self {
             scene,
             renderer: Renderer::new(config.style),
             canvas: config.canvas,
@@ -370,7 +384,27 @@ impl App {
             saved: Vec::new(),
             last_input: Input::default(),
             idle: false,
+            compare: Vec::new(),
+            compare_micros: Vec::new(),
+        };
+        if config.compare {
+            app.start_compare();
         }
+        app
+    }
+
+    /// The comparison mode's scenes (empty when it is off).
+    pub fn compare_scenes(&self) -> &[Scene] {
+        &self.compare
+    }
+
+    /// One scene per solver, all from the current chain and parameters.
+    fn start_compare(&mut self) {
+        self.compare = SolverKind::ALL
+            .iter()
+            .map(|&k| Scene::new(self.scene.chain.clone(), k, self.scene.params))
+            .collect();
+        self.compare_micros = vec![0.0; self.compare.len()];
     }
 
     /// The scene (chain, solver, last report).
@@ -479,9 +513,18 @@ impl App {
         }
         if !self.paused {
             let start = Instant::now();
-            if self.scene.step(self.target).is_ok()
-                && let Some(r) = &mut self.recording
-            {
+            let stepped = if self.compare.is_empty() {
+                self.scene.step(self.target).is_ok()
+            } else {
+                let mut ok = true;
+                for (s, t) in self.compare.iter_mut().zip(&mut self.compare_micros) {
+                    let t0 = Instant::now();
+                    ok &= s.step(self.target).is_ok();
+                    *t = t0.elapsed().as_secs_f64() * 1e6;
+                }
+                ok
+            };
+            if stepped && let Some(r) = &mut self.recording {
                 r.samples.push(self.target);
             }
             self.solve_micros = start.elapsed().as_secs_f64() * 1e6;
@@ -496,15 +539,21 @@ impl App {
             && *input == self.last_input
             && !was_messaging
             && self.message.is_none()
-            && (self.paused || self.scene.last_report().iterations == 0);
+            && (self.paused
+                || self
+                    .compare
+                    .iter()
+                    .chain(std::iter::once(&self.scene))
+                    .all(|s| s.last_report().iterations == 0));
         if self.last_input != *input {
             self.last_input = input.clone();
         }
     }
 
     fn pick(&self, m: DVec2) -> Option<usize> {
-        let pos = self.scene.chain.positions();
-        pos[..self.scene.chain.len()]
+        let chain = &self.compare.first().unwrap_or(&self.scene).chain;
+        let pos = chain.positions();
+        pos[..chain.len()]
             .iter()
             .enumerate()
             .map(|(i, p)| (i, (*p - m).length()))
@@ -542,8 +591,24 @@ impl App {
         self.stop_recording_because("the solver changed");
     }
 
-    /// Applies one action.
+    /// Applies one action. In the comparison mode an edit of the chain or the solver starts
+    /// the comparison again from the first solver's pose.
     pub fn apply(&mut self, action: Action) {
+        let comparing = !self.compare.is_empty();
+        if comparing {
+            self.scene.chain = self.compare[0].chain.clone();
+        }
+        let before = (self.scene.chain.clone(), self.scene.params);
+        self.apply_inner(action);
+        if comparing
+            && !self.compare.is_empty()
+            && (self.scene.chain != before.0 || self.scene.params != before.1)
+        {
+            self.start_compare();
+        }
+    }
+
+    fn apply_inner(&mut self, action: Action) {
         let n = self.scene.chain.len();
         let sel = self.selected.filter(|&i| i < n);
         match action {
@@ -699,6 +764,19 @@ impl App {
                     LimitMode::Soft => LimitMode::Hard,
                 };
             }
+            Action::ToggleCompare => {
+                self.stop_recording_because("the comparison mode changed");
+                if self.compare.is_empty() {
+                    self.start_compare();
+                    self.say("comparison: every solver follows the target (X to leave)");
+                } else {
+                    self.compare.clear();
+                    self.say("comparison off");
+                }
+            }
+            Action::NextSolver if !self.compare.is_empty() => {
+                self.say("the comparison runs every solver (X to leave it)");
+            }
             Action::NextSolver => {
                 let all = SolverKind::ALL;
                 let k = all
@@ -753,7 +831,14 @@ impl App {
         // A fresh scene from the current pose: frame 0 and an empty plot, as the replay starts.
         let kind = self.scene.solver_kind();
         let params = self.scene.params;
+        let comparing = !self.compare.is_empty();
+        if comparing {
+            self.scene.chain = self.compare[0].chain.clone();
+        }
         self.scene = Scene::new(self.scene.chain.clone(), kind, params);
+        if comparing {
+            self.start_compare();
+        }
         self.recording = Some(Recording {
             path: path.clone(),
             start: self.scene.chain.clone(),
@@ -762,6 +847,7 @@ impl App {
             params,
             probe_deg: self.probe_deg,
             style: self.renderer.style,
+            compare: comparing,
             samples: Vec::new(),
         });
         self.say(format!("recording to {}", path.display()));
@@ -800,8 +886,13 @@ impl App {
 
     /// The scene layer: exactly what `ikchain render` draws for the same frame.
     pub fn draw_scene(&mut self, pixmap: &mut PixmapMut) {
-        self.renderer
-            .render(&self.scene, self.canvas, &Overlay::default(), pixmap);
+        if self.compare.is_empty() {
+            self.renderer
+                .render(&self.scene, self.canvas, &Overlay::default(), pixmap);
+        } else {
+            self.renderer
+                .render_scenes(&self.compare, self.canvas, &Overlay::default(), pixmap);
+        }
     }
 
     /// The whole window: the scene layer, then what only the live window shows (selection,
@@ -813,8 +904,9 @@ impl App {
 
     fn draw_live(&mut self, pixmap: &mut PixmapMut) {
         let fit = render::Fit::new(self.canvas, (pixmap.width(), pixmap.height()));
-        if let Some(i) = self.selected.filter(|&i| i < self.scene.chain.len()) {
-            let p = fit.to_out(self.scene.chain.positions()[i]);
+        let shown = self.compare.first().unwrap_or(&self.scene);
+        if let Some(i) = self.selected.filter(|&i| i < shown.chain.len()) {
+            let p = fit.to_out(shown.chain.positions()[i]);
             ring(pixmap, p, 10.0, Rgb(0xff, 0xd0, 0x60));
         }
         let mut lines: Vec<(Rgb, String)> = Vec::new();
@@ -823,6 +915,12 @@ impl App {
             dim,
             format!("{:.0} fps  solve {:.0} us", self.fps, self.solve_micros),
         ));
+        for (sc, t) in self.compare.iter().zip(&self.compare_micros) {
+            lines.push((
+                render::solver_color(sc.solver_kind()),
+                format!("{:<8} {:>7.0} us", sc.solver_kind().name(), t),
+            ));
+        }
         let p = self.scene.params;
         lines.push((
             dim,
@@ -970,6 +1068,7 @@ struct RecSolver {
     probe: f64,
     max_iterations: usize,
     limits: String,
+    compare: bool,
 }
 
 #[derive(Serialize)]
@@ -1021,6 +1120,7 @@ fn save_recording(r: &Recording, canvas: (u32, u32)) -> SaveResult {
                 LimitMode::Hard => "hard".into(),
                 LimitMode::Soft => "soft".into(),
             },
+            compare: r.compare,
         },
         style: RecStyle {
             hud: r.style.hud,

@@ -41,6 +41,9 @@ pub struct WindowArgs {
     /// Start with the HUD and the plot off (U toggles them).
     #[arg(long)]
     pub no_hud: bool,
+    /// Start in the comparison mode: every solver follows the mouse at once (X toggles it).
+    #[arg(long)]
+    pub compare: bool,
 }
 
 /// The subcommands.
@@ -308,6 +311,7 @@ impl SolverArgs {
             limit_mode: self
                 .soft_limits
                 .then(|| Val::flag(LimitMode::Soft, "--soft-limits")),
+            compare: None,
         }
     }
 }

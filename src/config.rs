@@ -141,6 +141,8 @@ pub struct SolverSettings {
     pub max_iterations: Option<Val<usize>>,
     /// Hard or soft limits.
     pub limit_mode: Option<Val<LimitMode>>,
+    /// Every solver at once on the same target (the window and `render`; `solve` ignores it).
+    pub compare: Option<Val<bool>>,
 }
 
 fn overlay<T>(base: &mut Option<T>, top: Option<T>) {
@@ -338,7 +340,13 @@ impl SolverSettings {
         overlay(&mut self.probe, top.probe);
         overlay(&mut self.max_iterations, top.max_iterations);
         overlay(&mut self.limit_mode, top.limit_mode);
+        overlay(&mut self.compare, top.compare);
         self
+    }
+
+    /// Whether every solver runs side by side.
+    pub fn compare(&self) -> bool {
+        self.compare.as_ref().is_some_and(|c| c.value)
     }
 
     /// The solver kind (default: gradient).
@@ -440,6 +448,7 @@ pub(crate) struct RawSolver {
     probe: Option<Spanned<f64>>,
     max_iterations: Option<Spanned<usize>>,
     limits: Option<Spanned<String>>,
+    compare: Option<Spanned<bool>>,
 }
 
 /// A file's text, to turn byte offsets into line and column.
@@ -575,6 +584,7 @@ impl RawSolver {
                 .max_iterations
                 .map(|s| spanned(src, s, &k("max_iterations"), |v| v)),
             limit_mode,
+            compare: self.compare.map(|s| spanned(src, s, &k("compare"), |v| v)),
         })
     }
 }

@@ -974,25 +974,37 @@ struct Trace {
     file: AtomicFile,
     csv: csv::Writer<BufWriter<File>>,
     row: Vec<String>,
+    /// The comparison mode: a leading `solver` column, one row per solver per frame.
+    compare: bool,
 }
 
 impl Trace {
-    fn create(path: &Path, segments: usize, force: bool) -> Result<Self, ExportError> {
+    fn create(
+        path: &Path,
+        segments: usize,
+        compare: bool,
+        force: bool,
+    ) -> Result<Self, ExportError> {
         let (file, f) = AtomicFile::create(path, force)?;
         let mut csv = csv::Writer::from_writer(BufWriter::new(f));
-        let mut header: Vec<String> = [
-            "frame",
-            "target_x",
-            "target_y",
-            "effector_x",
-            "effector_y",
-            "error",
-            "iterations",
-            "converged",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+        let mut header: Vec<String> = Vec::new();
+        if compare {
+            header.push("solver".into());
+        }
+        header.extend(
+            [
+                "frame",
+                "target_x",
+                "target_y",
+                "effector_x",
+                "effector_y",
+                "error",
+                "iterations",
+                "converged",
+            ]
+            .iter()
+            .map(|s| s.to_string()),
+        );
         header.extend((0..segments).map(|i| format!("angle_{i}")));
         csv.write_record(&header)
             .map_err(|e| ExportError::Encode(format!("{}: {e}", path.display())))?;
@@ -1000,6 +1012,7 @@ impl Trace {
             file,
             csv,
             row: Vec::new(),
+            compare,
         })
     }
 
@@ -1008,6 +1021,9 @@ impl Trace {
         let e = scene.chain.effector();
         let r = scene.last_report();
         self.row.clear();
+        if self.compare {
+            self.row.push(scene.solver_kind().name().to_string());
+        }
         self.row.push(k.to_string());
         for v in [t.x, t.y, e.x, e.y, r.error] {
             self.row.push(v.to_string());
@@ -1038,6 +1054,22 @@ impl Trace {
 
 // ---------------------------------------------------------------------------------------------
 // The replay.
+
+/// The scenes of a script at frame 0: one, or one per solver in the comparison mode.
+pub fn scenes_of(script: &Script) -> Result<Vec<Scene>, ExportError> {
+    let first = scene_of(script)?;
+    if !script.solver.compare() {
+        return Ok(vec![first]);
+    }
+    Ok(crate::solve::SolverKind::ALL
+        .iter()
+        .map(|&k| {
+            let mut s = first.clone();
+            s.set_solver(k);
+            s
+        })
+        .collect())
+}
 
 /// The scene of a script at frame 0: its chain, solver and parameters.
 pub fn scene_of(script: &Script) -> Result<Scene, ExportError> {
@@ -1100,9 +1132,15 @@ pub fn render_script(
         size = (size.0 + size.0 % 2, size.1 + size.1 % 2);
     }
     let count = b - a;
-    let mut scene = scene_of(script)?;
+    let mut scenes = scenes_of(script)?;
+    let compare = scenes.len() > 1;
     let mut trace = match &opts.trace {
-        Some(p) => Some(Trace::create(p, scene.chain.len(), opts.force)?),
+        Some(p) => Some(Trace::create(
+            p,
+            scenes[0].chain.len(),
+            compare,
+            opts.force,
+        )?),
         None => None,
     };
     let mut sink = Sink::open(format, &opts.output, size, fps, (a, count), opts.force)?;
@@ -1117,14 +1155,18 @@ pub fn render_script(
     let mut spare: Option<Vec<u8>> = None;
     for k in 0..b {
         let target = script.target_at(k, fps);
-        scene
-            .step(target)
-            .map_err(|e| ExportError::Input(format!("frame {k}: {e}")))?;
+        for scene in &mut scenes {
+            scene
+                .step(target)
+                .map_err(|e| ExportError::Input(format!("frame {k}: {e}")))?;
+        }
         if k < a {
             continue;
         }
         if let Some(t) = trace.as_mut() {
-            t.write(k, &scene)?;
+            for scene in &scenes {
+                t.write(k, scene)?;
+            }
         }
         let mut buf = match spare.take() {
             Some(b) => b,
@@ -1133,7 +1175,7 @@ pub fn render_script(
         {
             let mut pm = PixmapMut::from_bytes(&mut buf, size.0, size.1)
                 .ok_or_else(|| ExportError::Input(format!("bad size {}x{}", size.0, size.1)))?;
-            renderer.render(&scene, canvas, &overlay, &mut pm);
+            renderer.render_scenes(&scenes, canvas, &overlay, &mut pm);
         }
         spare = sink.push(k - a, buf)?;
         on_frame(k - a + 1, count);

@@ -114,6 +114,7 @@ fn app_config(args: &WindowArgs) -> Result<ikchain::app::AppConfig, Failure> {
         probe_deg: params.probe.to_degrees(),
         canvas,
         out_dir: args.out_dir.clone().unwrap_or_else(|| ".".into()),
+        compare: args.compare || ss.compare(),
         style: ikchain::render::Style {
             hud: !args.no_hud,
             plot: !args.no_hud,

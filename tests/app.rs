@@ -18,6 +18,7 @@ fn app_in(dir: &Path, n: usize, len: f64) -> App {
         canvas: (640, 480),
         out_dir: dir.to_path_buf(),
         style: Style::default(),
+        compare: false,
     })
 }
 
@@ -261,7 +262,12 @@ fn solver_settings_change_live() {
     assert_eq!(app.scene().params.mode, ikchain::GradientMode::Classic);
     app.update(&key(Key::Char('s')));
     assert_eq!(app.scene().params.limits, ikchain::LimitMode::Soft);
-    for expect in [SolverKind::Ccd, SolverKind::Fabrik, SolverKind::Dls, SolverKind::Gradient] {
+    for expect in [
+        SolverKind::Ccd,
+        SolverKind::Fabrik,
+        SolverKind::Dls,
+        SolverKind::Gradient,
+    ] {
         app.update(&key(Key::Char('v')));
         assert_eq!(app.scene().solver_kind(), expect);
     }
@@ -400,4 +406,42 @@ fn idle_only_when_nothing_changes() {
     assert!(!app.idle());
     app.update(&key(Key::Char('u')));
     assert!(!app.idle(), "a key was pressed");
+}
+
+#[test]
+fn comparison_mode_runs_every_solver_on_the_same_target() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 5, 60.0);
+    app.update(&key(Key::Char('x')));
+    assert_eq!(app.compare_scenes().len(), SolverKind::ALL.len());
+    for _ in 0..5 {
+        app.update(&mouse(450.0, 200.0));
+    }
+    for s in app.compare_scenes() {
+        assert!(
+            (s.chain.effector() - DVec2::new(450.0, 200.0)).length() <= 0.1,
+            "{:?} did not follow",
+            s.solver_kind()
+        );
+    }
+    let kinds: Vec<_> = app
+        .compare_scenes()
+        .iter()
+        .map(|s| s.solver_kind())
+        .collect();
+    assert_eq!(kinds, SolverKind::ALL);
+    // An edit restarts the comparison from the first solver's pose, for every solver.
+    app.apply(Action::AddSegment);
+    let first = app.compare_scenes()[0].chain.clone();
+    assert_eq!(first.len(), 6);
+    assert!(app.compare_scenes().iter().all(|s| s.chain == first));
+    app.update(&key(Key::Char('v')));
+    assert_eq!(
+        app.compare_scenes().len(),
+        4,
+        "V does not leave the comparison"
+    );
+    app.update(&key(Key::Char('x')));
+    assert!(app.compare_scenes().is_empty());
+    assert_eq!(app.scene().chain.len(), 6);
 }

@@ -204,6 +204,26 @@ fn classic_mode() {
 }
 
 #[test]
+fn ccd_solver() {
+    check("solver-ccd", None);
+}
+
+#[test]
+fn fabrik_solver() {
+    check("solver-fabrik", None);
+}
+
+#[test]
+fn dls_solver() {
+    check("solver-dls", None);
+}
+
+#[test]
+fn comparison_of_every_solver() {
+    check("compare", None);
+}
+
+#[test]
 fn every_script_in_golden_has_a_test() {
     let names = [
         "default-chain",
@@ -216,6 +236,10 @@ fn every_script_in_golden_has_a_test() {
         "late-frame",
         "soft-limits",
         "classic-mode",
+        "solver-ccd",
+        "solver-fabrik",
+        "solver-dls",
+        "compare",
     ];
     for entry in std::fs::read_dir(root().join("golden")).unwrap() {
         let p = entry.unwrap().path();

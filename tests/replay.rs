@@ -20,6 +20,15 @@ fn decode(path: &Path) -> Vec<u8> {
 
 #[test]
 fn replayed_recording_draws_the_frames_the_app_drew() {
+    replay_equals_live(false);
+}
+
+#[test]
+fn replayed_comparison_draws_the_frames_the_app_drew() {
+    replay_equals_live(true);
+}
+
+fn replay_equals_live(compare: bool) {
     let dir = tempfile::tempdir().unwrap();
     let (w, h) = (320u32, 240u32);
     // A chain with a limit and a stiff joint, so the replay has something to get wrong.
@@ -45,6 +54,7 @@ fn replayed_recording_draws_the_frames_the_app_drew() {
         canvas: (w, h),
         out_dir: dir.path().to_path_buf(),
         style: Style::default(),
+        compare,
     });
     // Some frames before the recording: it must not matter.
     for k in 0..10 {
@@ -71,6 +81,8 @@ fn replayed_recording_draws_the_frames_the_app_drew() {
         live.push(buf.clone());
     }
     let saved = app.shutdown().expect("recording").unwrap();
+    let text = std::fs::read_to_string(&saved).unwrap();
+    assert_eq!(text.contains("compare = true"), compare, "{text}");
     let out = dir.path().join("frames");
     let o = Command::new(env!("CARGO_BIN_EXE_ikchain"))
         .args([

@@ -202,7 +202,8 @@ fn short(v: f64) -> String {
 
 /// The error of the last frames, log scale from 1e-3 to 1e3 px, in the bottom-left corner;
 /// a dashed line marks the tolerance.
-pub(super) fn plot(r: &mut Renderer, scene: &Scene, pixmap: &mut PixmapMut) {
+pub(super) fn plot(r: &mut Renderer, scenes: &[Scene], pixmap: &mut PixmapMut) {
+    let scene = &scenes[0];
     let w = 184.0f32;
     let h = 64.0f32;
     let x0 = 4.0f32;
@@ -245,29 +246,77 @@ pub(super) fn plot(r: &mut Renderer, scene: &Scene, pixmap: &mut PixmapMut) {
             r.give_back(path);
         }
     }
-    let hist = scene.history();
-    if hist.len() >= 2 {
-        let dx = inner.2 / (HISTORY - 1) as f32;
-        let start = HISTORY - hist.len();
-        for (k, &e) in hist.iter().enumerate() {
-            let x = inner.0 + (start + k) as f32 * dx;
-            let y = to_y(e);
-            if k == 0 {
-                r.pb.move_to(x, y);
-            } else {
-                r.pb.line_to(x, y);
+    for scene in scenes {
+        let hist = scene.history();
+        let color = if scenes.len() > 1 {
+            super::solver_color(scene.solver_kind())
+        } else {
+            GOOD
+        };
+        if hist.len() >= 2 {
+            let dx = inner.2 / (HISTORY - 1) as f32;
+            let start = HISTORY - hist.len();
+            for (k, &e) in hist.iter().enumerate() {
+                let x = inner.0 + (start + k) as f32 * dx;
+                let y = to_y(e);
+                if k == 0 {
+                    r.pb.move_to(x, y);
+                } else {
+                    r.pb.line_to(x, y);
+                }
+            }
+            if let Some(path) = r.take_path() {
+                let mut paint = Paint::default();
+                paint.set_color(color.color(1.0));
+                paint.anti_alias = true;
+                let stroke = tiny_skia::Stroke {
+                    width: 1.2,
+                    ..Default::default()
+                };
+                pixmap.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+                r.give_back(path);
             }
         }
-        if let Some(path) = r.take_path() {
-            let mut paint = Paint::default();
-            paint.set_color(Color::from_rgba8(0xb8, 0xf0, 0x5a, 0xff));
-            paint.anti_alias = true;
-            let stroke = tiny_skia::Stroke {
-                width: 1.2,
-                ..Default::default()
-            };
-            pixmap.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
-            r.give_back(path);
-        }
+    }
+}
+
+/// The comparison mode's panel: one line per solver, in its colour.
+pub(super) fn compare_panel(r: &mut Renderer, scenes: &[Scene], pixmap: &mut PixmapMut) {
+    let _ = r;
+    let first = &scenes[0];
+    let mut lines: Vec<(Rgb, String)> = Vec::with_capacity(scenes.len() + 2);
+    lines.push((
+        TEXT,
+        format!(
+            "{} solvers, one target  segments {}",
+            scenes.len(),
+            first.chain.len()
+        ),
+    ));
+    for s in scenes {
+        let rep = s.last_report();
+        lines.push((
+            super::solver_color(s.solver_kind()),
+            format!(
+                "{:<8} it {:<4} err {} px{}",
+                s.solver_kind().name(),
+                rep.iterations,
+                short(rep.error),
+                if rep.converged { "" } else { "  *" }
+            ),
+        ));
+    }
+    lines.push((DIM, format!("frame {}   * not converged", first.frame())));
+    let cw = char_width();
+    let cols = lines
+        .iter()
+        .map(|(_, s)| s.chars().count())
+        .max()
+        .unwrap_or(0) as i32;
+    let width = cw * cols + 2 * PAD;
+    let height = lines.len() as i32 * LINE + 2 * PAD - 2;
+    fill_rect(pixmap, 4.0, 4.0, width as f32, height as f32, panel_color());
+    for (k, (c, s)) in lines.iter().enumerate() {
+        text(pixmap, 4 + PAD, 4 + PAD - 2 + k as i32 * LINE, s, *c);
     }
 }

@@ -96,6 +96,17 @@ const WEDGE: Rgb = Rgb(0x4c, 0xc9, 0x9a);
 const AT_LIMIT: Rgb = Rgb(0xff, 0x3b, 0x3b);
 const REACH: Rgb = Rgb(0x7a, 0x80, 0x95);
 
+/// Each solver's colour in the comparison mode.
+pub fn solver_color(kind: crate::solve::SolverKind) -> Rgb {
+    use crate::solve::SolverKind;
+    match kind {
+        SolverKind::Gradient => Rgb(0x6a, 0xa8, 0xff),
+        SolverKind::Ccd => Rgb(0xff, 0x9a, 0x3c),
+        SolverKind::Fabrik => Rgb(0x4c, 0xd9, 0x8a),
+        SolverKind::Dls => Rgb(0xd0, 0x7c, 0xff),
+    }
+}
+
 /// The colour of a segment of the given stiffness: blue when free, orange when stiff.
 pub fn stiffness_color(stiffness: f64) -> Rgb {
     let t = (stiffness / (1.0 + stiffness)).clamp(0.0, 1.0) as f32;
@@ -169,8 +180,22 @@ impl Renderer {
         overlay: &Overlay,
         pixmap: &mut PixmapMut,
     ) {
+        self.render_scenes(std::slice::from_ref(scene), canvas, overlay, pixmap);
+    }
+
+    /// Draws several scenes that follow the same target (the comparison mode: one solver each)
+    /// over each other, each chain in its solver's colour, with one HUD line per solver. One
+    /// scene is the plain picture of [`Renderer::render`].
+    pub fn render_scenes(
+        &mut self,
+        scenes: &[Scene],
+        canvas: (u32, u32),
+        overlay: &Overlay,
+        pixmap: &mut PixmapMut,
+    ) {
         let fit = Fit::new(canvas, (pixmap.width(), pixmap.height()));
         pixmap.fill(self.style.background.color(1.0));
+        let Some(first) = scenes.first() else { return };
         let ts = Transform::from_row(
             fit.scale as f32,
             0.0,
@@ -181,22 +206,73 @@ impl Renderer {
         );
         // Scene lengths that should look the same at every output size are divided by this.
         let px = 1.0 / fit.scale as f32;
+        let base = first.chain.base();
+        if self.style.reach {
+            self.circle(base, first.chain.reach() as f32);
+            self.stroke(pixmap, REACH.color(0.35), 1.0 * px, ts);
+        }
+        let compare = scenes.len() > 1;
+        for scene in scenes {
+            let tint = compare.then(|| solver_color(scene.solver_kind()));
+            self.draw_chain(scene, tint, px, ts, pixmap);
+        }
+
+        // The base: an anchor square.
+        let b = 7.0 * px;
+        if let Some(rect) =
+            tiny_skia::Rect::from_xywh(base.x as f32 - b, base.y as f32 - b, 2.0 * b, 2.0 * b)
+        {
+            self.pb.push_rect(rect);
+            self.fill(pixmap, BASE.color(1.0), ts);
+        }
+
+        // The target: a crosshair.
+        let t = first.target();
+        let (tx, ty) = (t.x as f32, t.y as f32);
+        let arm = 11.0 * px;
+        self.pb.push_circle(tx, ty, 7.0 * px);
+        self.pb.move_to(tx - arm, ty);
+        self.pb.line_to(tx - 3.0 * px, ty);
+        self.pb.move_to(tx + 3.0 * px, ty);
+        self.pb.line_to(tx + arm, ty);
+        self.pb.move_to(tx, ty - arm);
+        self.pb.line_to(tx, ty - 3.0 * px);
+        self.pb.move_to(tx, ty + 3.0 * px);
+        self.pb.line_to(tx, ty + arm);
+        self.stroke(pixmap, TARGET.color(1.0), 1.6 * px, ts);
+
+        if self.style.plot {
+            hud::plot(self, scenes, pixmap);
+        }
+        if self.style.hud {
+            if compare {
+                hud::compare_panel(self, scenes, pixmap);
+            } else {
+                hud::panel(self, first, overlay, pixmap);
+            }
+        }
+    }
+
+    /// One chain: limit wedges (not when tinted), segments, joints, limit rings, effector.
+    /// `tint`: the comparison mode's colour for this solver (translucent, stiffness not shown).
+    fn draw_chain(
+        &mut self,
+        scene: &Scene,
+        tint: Option<Rgb>,
+        px: f32,
+        ts: Transform,
+        pixmap: &mut PixmapMut,
+    ) {
         let chain = &scene.chain;
         chain.positions_into(&mut self.positions);
-        let base = chain.base();
         let n = chain.len();
         let reach = chain.reach();
         let mean_len = (reach / n as f64) as f32;
         // Segment width: in proportion to the segments, within 1.5 .. 9 output pixels.
         let width = (0.16 * mean_len).clamp(1.5 * px, 9.0 * px);
 
-        if self.style.reach {
-            self.circle(base, reach as f32);
-            self.stroke(pixmap, REACH.color(0.35), 1.0 * px, ts);
-        }
-
         // Limit wedges: around joint i, from parent direction + min to parent direction + max.
-        if self.style.limits {
+        if self.style.limits && tint.is_none() {
             let mut parent = 0.0f64;
             for (i, j) in chain.joints().iter().enumerate() {
                 if let Some(l) = j.limits {
@@ -210,22 +286,31 @@ impl Renderer {
             }
         }
 
-        // Segments, in runs of equal stiffness (one stroke per run).
         let joints = chain.joints();
-        let mut i = 0;
-        while i < n {
-            let s = joints[i].stiffness;
-            let mut k = i;
+        if let Some(c) = tint {
             self.pb
-                .move_to(self.positions[i].x as f32, self.positions[i].y as f32);
-            while k < n && joints[k].stiffness == s {
-                let p = self.positions[k + 1];
+                .move_to(self.positions[0].x as f32, self.positions[0].y as f32);
+            for p in &self.positions[1..] {
                 self.pb.line_to(p.x as f32, p.y as f32);
-                k += 1;
             }
-            let w = width * (1.0 + 0.6 * (s / (1.0 + s)) as f32);
-            self.stroke(pixmap, stiffness_color(s).color(1.0), w, ts);
-            i = k;
+            self.stroke(pixmap, c.color(0.75), width, ts);
+        } else {
+            // Segments, in runs of equal stiffness (one stroke per run).
+            let mut i = 0;
+            while i < n {
+                let s = joints[i].stiffness;
+                let mut k = i;
+                self.pb
+                    .move_to(self.positions[i].x as f32, self.positions[i].y as f32);
+                while k < n && joints[k].stiffness == s {
+                    let p = self.positions[k + 1];
+                    self.pb.line_to(p.x as f32, p.y as f32);
+                    k += 1;
+                }
+                let w = width * (1.0 + 0.6 * (s / (1.0 + s)) as f32);
+                self.stroke(pixmap, stiffness_color(s).color(1.0), w, ts);
+                i = k;
+            }
         }
 
         // Joints: discs when there is room, red rings where a joint sits at (or past) a limit.
@@ -235,7 +320,8 @@ impl Renderer {
             for p in &self.positions[1..n] {
                 self.pb.push_circle(p.x as f32, p.y as f32, joint_r);
             }
-            self.fill(pixmap, JOINT.color(1.0), ts);
+            let alpha = if tint.is_some() { 0.75 } else { 1.0 };
+            self.fill(pixmap, JOINT.color(alpha), ts);
         }
         if self.style.limits {
             let mut any = false;
@@ -253,40 +339,13 @@ impl Renderer {
             }
         }
 
-        // The base: an anchor square.
-        let b = 7.0 * px;
-        if let Some(rect) =
-            tiny_skia::Rect::from_xywh(base.x as f32 - b, base.y as f32 - b, 2.0 * b, 2.0 * b)
-        {
-            self.pb.push_rect(rect);
-            self.fill(pixmap, BASE.color(1.0), ts);
-        }
-
-        // The effector: a filled disc with a dark rim.
+        // The effector: a filled disc (in the comparison mode, ringed in the solver's colour).
         let e = self.positions[n];
         self.pb.push_circle(e.x as f32, e.y as f32, 5.0 * px);
         self.fill(pixmap, EFFECTOR.color(1.0), ts);
-
-        // The target: a crosshair.
-        let t = scene.target();
-        let (tx, ty) = (t.x as f32, t.y as f32);
-        let arm = 11.0 * px;
-        self.pb.push_circle(tx, ty, 7.0 * px);
-        self.pb.move_to(tx - arm, ty);
-        self.pb.line_to(tx - 3.0 * px, ty);
-        self.pb.move_to(tx + 3.0 * px, ty);
-        self.pb.line_to(tx + arm, ty);
-        self.pb.move_to(tx, ty - arm);
-        self.pb.line_to(tx, ty - 3.0 * px);
-        self.pb.move_to(tx, ty + 3.0 * px);
-        self.pb.line_to(tx, ty + arm);
-        self.stroke(pixmap, TARGET.color(1.0), 1.6 * px, ts);
-
-        if self.style.plot {
-            hud::plot(self, scene, pixmap);
-        }
-        if self.style.hud {
-            hud::panel(self, scene, overlay, pixmap);
+        if let Some(c) = tint {
+            self.pb.push_circle(e.x as f32, e.y as f32, 6.5 * px);
+            self.stroke(pixmap, c.color(1.0), 1.5 * px, ts);
         }
     }
 
