@@ -1,0 +1,127 @@
+//! `ikchain bench` end to end: the JSON fields, the CSV, the plot, and bad options.
+
+use std::process::Command;
+
+fn ikchain(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_ikchain"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn json_has_a_row_per_solver_and_set() {
+    let d = tempfile::tempdir().unwrap();
+    let o = ikchain(d.path(), &["bench", "--targets", "40", "--format", "json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows: Vec<serde_json::Value> = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(rows.len(), 8);
+    for r in &rows {
+        for k in [
+            "solver",
+            "set",
+            "success_rate",
+            "mean_iterations",
+            "median_iterations",
+            "median_micros",
+            "p99_micros",
+            "worst_error",
+        ] {
+            assert!(r.get(k).is_some(), "{k} missing in {r}");
+        }
+        let set = r["set"].as_str().unwrap();
+        assert!(set == "reachable" || set == "unreachable");
+        let rate = r["success_rate"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&rate));
+    }
+    // The bars of the protocol, on a small sample: DLS reaches everything in few iterations,
+    // and CCD, FABRIK and DLS settle on every unreachable target.
+    let row = |s: &str, set: &str| {
+        rows.iter()
+            .find(|r| r["solver"] == s && r["set"] == set)
+            .unwrap()
+            .clone()
+    };
+    assert_eq!(row("dls", "reachable")["success_rate"], 1.0);
+    assert!(row("dls", "reachable")["mean_iterations"].as_f64().unwrap() <= 10.0);
+    for s in ["ccd", "fabrik", "dls"] {
+        assert_eq!(row(s, "unreachable")["success_rate"], 1.0, "{s}");
+    }
+    assert!(
+        row("gradient", "reachable")["success_rate"]
+            .as_f64()
+            .unwrap()
+            >= 0.99
+    );
+}
+
+#[test]
+fn same_seed_same_targets_and_iterations() {
+    let d = tempfile::tempdir().unwrap();
+    let run = || {
+        let o = ikchain(
+            d.path(),
+            &[
+                "bench",
+                "--targets",
+                "30",
+                "--format",
+                "csv",
+                "--solver",
+                "fabrik,ccd",
+            ],
+        );
+        assert!(o.status.success());
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let strip = |s: String| -> Vec<String> {
+        // Drop the timing columns, which vary.
+        s.lines()
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                format!("{},{},{},{},{},{}", f[0], f[1], f[2], f[3], f[4], f[7])
+            })
+            .collect()
+    };
+    let a = strip(run());
+    assert_eq!(
+        a[0],
+        "solver,set,success_rate,mean_iterations,median_iterations,worst_error"
+    );
+    assert_eq!(a.len(), 5);
+    assert_eq!(a, strip(run()));
+}
+
+#[test]
+fn plot_is_written_and_not_overwritten_without_force() {
+    let d = tempfile::tempdir().unwrap();
+    let o = ikchain(d.path(), &["bench", "--targets", "20", "--plot", "p.png"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let png = std::fs::read(d.path().join("p.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let o = ikchain(d.path(), &["bench", "--targets", "20", "--plot", "p.png"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
+}
+
+#[test]
+fn bad_options_are_named() {
+    let d = tempfile::tempdir().unwrap();
+    for (args, needle) in [
+        (vec!["--solver", "magic"], "--solver"),
+        (vec!["--segments", "0"], "--segments"),
+        (vec!["--format", "xml"], "--format"),
+        (vec!["--limits", "10:-10"], "--limits"),
+        (vec!["--targets", "0"], "--targets"),
+        (vec!["--tolerance", "-1"], "tolerance"),
+    ] {
+        let mut a = vec!["bench"];
+        a.extend(args);
+        let o = ikchain(d.path(), &a);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{a:?}: {err}");
+        assert!(err.contains(needle), "{a:?}: {err}");
+        assert!(!err.contains("panicked"));
+    }
+}
