@@ -49,6 +49,8 @@ pub struct GradientSolver {
     grad_max: f64,
     /// Some joint has limits or stiffness (else the penalty sum is skipped).
     any_penalty: bool,
+    /// Consecutive steps that gained less than `STALL_PX`.
+    small_steps: u8,
     /// Distance after every iteration of the last solve, when tracing.
     pub(crate) trace: Option<Vec<f64>>,
     /// Use the O(n^2) reference gradient (for benchmarks and tests).
@@ -144,6 +146,7 @@ impl GradientSolver {
         self.obj = self.objective_at(chain.joints(), false);
         self.last_step = 1.0;
         self.has_prev = false;
+        self.small_steps = 0;
     }
 
     /// Moves the target of the prepared solve (keeps the pose and the start pose).
@@ -297,7 +300,55 @@ impl GradientSolver {
                 t *= 0.5;
             }
         }
-        false
+        self.try_unfold(chain, hard)
+    }
+
+    /// A segment folded back on its parent (relative angle near ±180°) on the line to the
+    /// target is a stationary point too, shorter than the straight chain. Turning that one
+    /// segment alone (its joint by +h, the next by -h) lowers `err` to second order; try it
+    /// for each folded joint, both ways, keeping the best. O(n) per folded joint; true if
+    /// `err` fell.
+    fn try_unfold(&mut self, chain: &Chain, hard: bool) -> bool {
+        const FOLDED: f64 = 2.6;
+        let n = self.angles.len();
+        let mut best: Option<(f64, usize, usize, f64)> = None;
+        for i in 0..n {
+            if super::wrap(self.angles[i]).abs() < FOLDED {
+                continue;
+            }
+            // Turn segment k alone, for k the folded segment and its parent.
+            for k in [i.wrapping_sub(1), i] {
+                if k >= n {
+                    continue;
+                }
+                for h in [0.2, -0.2, 0.05, -0.05] {
+                    self.dir.clear();
+                    self.dir.resize(n, 0.0);
+                    self.dir[k] = -h;
+                    if k + 1 < n {
+                        self.dir[k + 1] = h;
+                    }
+                    self.set_trial(chain, 1.0, hard);
+                    let obj = self.evaluate_trial(chain);
+                    if obj < self.obj && best.is_none_or(|b| obj < b.0) {
+                        best = Some((obj, k, 0, h));
+                    }
+                }
+            }
+        }
+        let Some((_, k, _, h)) = best else {
+            return false;
+        };
+        self.dir.clear();
+        self.dir.resize(n, 0.0);
+        self.dir[k] = -h;
+        if k + 1 < n {
+            self.dir[k + 1] = h;
+        }
+        self.set_trial(chain, 1.0, hard);
+        let obj = self.evaluate_trial(chain);
+        self.accept_trial(obj);
+        true
     }
 
     /// One iteration from the prepared pose. Returns false when no step lowers `err`
@@ -327,8 +378,20 @@ impl GradientSolver {
             GradientMode::Default => {
                 let before = self.obj;
                 // A step that gains next to nothing (in pixels) ends the solve: the chain has
-                // settled (an unreachable target, a limit, a stiff joint) and would only creep.
-                self.line_search(chain, hard) && (before - self.obj) * self.reach > STALL_PX
+                // settled (an unreachable target, a limit, a stiff joint) and would only creep,
+                // unless a folded segment can still be turned out.
+                // Two such steps in a row: the first of a solve has no previous step to pair with.
+                let moved = self.line_search(chain, hard);
+                if moved && (before - self.obj) * self.reach > STALL_PX {
+                    self.small_steps = 0;
+                    true
+                } else if moved && self.small_steps == 0 {
+                    self.small_steps = 1;
+                    true
+                } else {
+                    self.small_steps = 0;
+                    self.try_unfold(chain, hard)
+                }
             }
         }
     }
