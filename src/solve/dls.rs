@@ -13,6 +13,9 @@ use super::ccd::forward;
 use super::{SETTLE_PX, SolveParams, SolveReport, Unstick, clamp_joint, distance};
 use crate::chain::Chain;
 
+/// Largest turn of one joint in one step, radians.
+const MAX_TURN: f64 = 1.0;
+
 /// Scratch state of the DLS solver.
 #[derive(Debug, Clone, Default)]
 pub struct DlsSolver {
@@ -21,6 +24,7 @@ pub struct DlsSolver {
     pos: Vec<DVec2>,
     trial_pos: Vec<DVec2>,
     active: Vec<bool>,
+    step: Vec<f64>,
     unstick: Unstick,
     /// Distance after every iteration of the last solve, when tracing.
     pub(crate) trace: Option<Vec<f64>>,
@@ -80,16 +84,26 @@ impl DlsSolver {
                         break;
                     }
                     let y = DVec2::new(c * err.x - b * err.y, a * err.y - b * err.x) / det;
-                    self.trial.clear();
-                    let mut dropped = false;
+                    // The step, at most MAX_TURN radians on any joint (a linear model far from
+                    // the target asks for whole turns).
+                    self.step.clear();
+                    let mut big = 0.0f64;
                     for (i, j) in joints.iter().enumerate() {
-                        let old = self.angles[i];
                         let dq = if self.active[i] {
                             let r = e - self.pos[i];
                             (DVec2::new(-r.y, r.x).dot(y)) / (1.0 + j.stiffness)
                         } else {
                             0.0
                         };
+                        big = big.max(dq.abs());
+                        self.step.push(dq);
+                    }
+                    let scale = if big > MAX_TURN { MAX_TURN / big } else { 1.0 };
+                    self.trial.clear();
+                    let mut dropped = false;
+                    for (i, j) in joints.iter().enumerate() {
+                        let old = self.angles[i];
+                        let dq = self.step[i] * scale;
                         if let Some(l) = j.limits
                             && ((old >= l.max && dq > 0.0) || (old <= l.min && dq < 0.0))
                             && self.active[i]
