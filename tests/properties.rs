@@ -1,34 +1,12 @@
 //! Property tests of the gradient solver over random chains, limits, stiffness and targets.
 
 use ikchain::{
-    Chain, DVec2, GradientMode, GradientSolver, Joint, LimitMode, Limits, SolveParams, Solver,
-    SolverKind,
+    Chain, DVec2, GradientMode, GradientSolver, Joint, LimitMode, SolveParams, Solver, SolverKind,
 };
 use proptest::prelude::*;
 
-fn joint() -> impl Strategy<Value = Joint> {
-    (
-        1.0f64..200.0,
-        -3.2f64..3.2,
-        prop::option::weighted(0.4, (-2.5f64..2.5, 0.0f64..2.0)),
-        prop_oneof![Just(0.0), 0.0f64..5.0],
-    )
-        .prop_map(|(length, angle, lim, stiffness)| Joint {
-            length,
-            angle,
-            limits: lim.map(|(lo, w)| Limits::new(lo, lo + w).unwrap()),
-            stiffness,
-        })
-}
-
-fn chain() -> impl Strategy<Value = Chain> {
-    (
-        prop::collection::vec(joint(), 1..12),
-        -500.0f64..500.0,
-        -500.0f64..500.0,
-    )
-        .prop_map(|(j, x, y)| Chain::new(DVec2::new(x, y), j).unwrap())
-}
+mod common;
+use common::chain;
 
 fn target() -> impl Strategy<Value = DVec2> {
     (-3000.0f64..3000.0, -3000.0f64..3000.0).prop_map(|(x, y)| DVec2::new(x, y))

@@ -8,8 +8,8 @@
 
 use glam::DVec2;
 
-use super::{SETTLE_PX, SolveParams, SolveReport, Unstick, clamp_joint, distance};
-use crate::chain::{Chain, Joint};
+use super::{SETTLE_PX, SolveParams, SolveReport, Unstick, clamp_joint, distance, finish, forward};
+use crate::chain::Chain;
 
 /// Scratch state of the CCD solver.
 #[derive(Debug, Clone, Default)]
@@ -19,19 +19,6 @@ pub struct CcdSolver {
     unstick: Unstick,
     /// Distance after every iteration of the last solve, when tracing.
     pub(crate) trace: Option<Vec<f64>>,
-}
-
-pub(crate) fn forward(base: DVec2, joints: &[Joint], angles: &[f64], pos: &mut Vec<DVec2>) {
-    pos.clear();
-    let mut acc = 0.0f64;
-    let mut p = base;
-    pos.push(p);
-    for (j, &a) in joints.iter().zip(angles) {
-        acc += a;
-        let (s, c) = super::trig::sin_cos(acc);
-        p += j.length * DVec2::new(c, s);
-        pos.push(p);
-    }
 }
 
 impl CcdSolver {
@@ -83,15 +70,14 @@ impl CcdSolver {
             }
             dist = new_dist;
         }
-        if self.unstick.restore_if_worse(&mut self.angles, dist) {
-            forward(chain.base(), joints, &self.angles, &mut self.pos);
-        }
-        chain.write_angles(&self.angles);
-        let error = distance(chain.effector(), target);
-        SolveReport {
+        finish(
+            chain,
+            &self.unstick,
+            &mut self.angles,
+            dist,
+            target,
             iterations,
-            error,
-            converged: error <= params.tolerance,
-        }
+            params.tolerance,
+        )
     }
 }

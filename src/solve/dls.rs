@@ -9,8 +9,7 @@
 
 use glam::DVec2;
 
-use super::ccd::forward;
-use super::{SETTLE_PX, SolveParams, SolveReport, Unstick, clamp_joint, distance};
+use super::{SETTLE_PX, SolveParams, SolveReport, Unstick, clamp_joint, distance, finish, forward};
 use crate::chain::Chain;
 
 /// Largest turn of one joint in one step, radians.
@@ -146,15 +145,14 @@ impl DlsSolver {
                 break;
             }
         }
-        if self.unstick.restore_if_worse(&mut self.angles, dist) {
-            forward(base, joints, &self.angles, &mut self.pos);
-        }
-        chain.write_angles(&self.angles);
-        let error = distance(chain.effector(), target);
-        SolveReport {
+        finish(
+            chain,
+            &self.unstick,
+            &mut self.angles,
+            dist,
+            target,
             iterations,
-            error,
-            converged: error <= params.tolerance,
-        }
+            params.tolerance,
+        )
     }
 }

@@ -11,8 +11,9 @@
 
 use glam::DVec2;
 
-use super::ccd::forward;
-use super::{SETTLE_PX, SolveParams, SolveReport, Unstick, clamp_joint, distance, wrap};
+use super::{
+    SETTLE_PX, SolveParams, SolveReport, Unstick, clamp_joint, distance, finish, forward, wrap,
+};
 use crate::chain::Chain;
 
 /// Scratch state of the FABRIK solver.
@@ -102,15 +103,14 @@ impl FabrikSolver {
             }
             dist = new_dist;
         }
-        if self.unstick.restore_if_worse(&mut self.angles, dist) {
-            forward(base, joints, &self.angles, &mut self.pos);
-        }
-        chain.write_angles(&self.angles);
-        let error = distance(chain.effector(), target);
-        SolveReport {
+        finish(
+            chain,
+            &self.unstick,
+            &mut self.angles,
+            dist,
+            target,
             iterations,
-            error,
-            converged: error <= params.tolerance,
-        }
+            params.tolerance,
+        )
     }
 }

@@ -18,6 +18,7 @@
 
 use glam::DVec2;
 
+use super::forward;
 use super::objective::joint_penalty;
 use super::{GradientMode, LimitMode, SolveParams, SolveReport};
 use crate::chain::{Chain, Joint};
@@ -59,21 +60,6 @@ pub struct GradientSolver {
     reach: f64,
     obj: f64,
     last_step: f64,
-}
-
-/// Forward kinematics into `pos` (`n + 1` points).
-#[inline]
-fn forward(base: DVec2, joints: &[Joint], angles: &[f64], pos: &mut Vec<DVec2>) {
-    pos.clear();
-    let mut acc = 0.0f64;
-    let mut p = base;
-    pos.push(p);
-    for (j, &a) in joints.iter().zip(angles) {
-        acc += a;
-        let (s, c) = super::trig::sin_cos(acc);
-        p += j.length * DVec2::new(c, s);
-        pos.push(p);
-    }
 }
 
 fn penalty(joints: &[Joint], start: &[f64], angles: &[f64]) -> f64 {
@@ -322,12 +308,7 @@ impl GradientSolver {
                     continue;
                 }
                 for h in [0.2, -0.2, 0.05, -0.05] {
-                    self.dir.clear();
-                    self.dir.resize(n, 0.0);
-                    self.dir[k] = -h;
-                    if k + 1 < n {
-                        self.dir[k + 1] = h;
-                    }
+                    self.turn_one_segment(k, h);
                     self.set_trial(chain, 1.0, hard);
                     let obj = self.evaluate_trial(chain);
                     if obj < self.obj && best.is_none_or(|b| obj < b.0) {
@@ -339,16 +320,22 @@ impl GradientSolver {
         let Some((_, k, _, h)) = best else {
             return false;
         };
+        self.turn_one_segment(k, h);
+        self.set_trial(chain, 1.0, hard);
+        let obj = self.evaluate_trial(chain);
+        self.accept_trial(obj);
+        true
+    }
+
+    /// `dir` (subtracted) that turns segment `k` alone by `h`: joint k by +h, joint k+1 by -h.
+    fn turn_one_segment(&mut self, k: usize, h: f64) {
+        let n = self.angles.len();
         self.dir.clear();
         self.dir.resize(n, 0.0);
         self.dir[k] = -h;
         if k + 1 < n {
             self.dir[k + 1] = h;
         }
-        self.set_trial(chain, 1.0, hard);
-        let obj = self.evaluate_trial(chain);
-        self.accept_trial(obj);
-        true
     }
 
     /// One iteration from the prepared pose. Returns false when no step lowers `err`

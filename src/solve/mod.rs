@@ -381,3 +381,45 @@ impl Unstick {
         }
     }
 }
+
+/// Forward kinematics of `angles` over `joints` from `base` into `pos` (`n + 1` points), with
+/// the solvers' fast `sin_cos`.
+#[inline]
+pub(crate) fn forward(
+    base: DVec2,
+    joints: &[crate::chain::Joint],
+    angles: &[f64],
+    pos: &mut Vec<DVec2>,
+) {
+    pos.clear();
+    let mut acc = 0.0f64;
+    let mut p = base;
+    pos.push(p);
+    for (j, &a) in joints.iter().zip(angles) {
+        acc += a;
+        let (s, c) = trig::sin_cos(acc);
+        p += j.length * DVec2::new(c, s);
+        pos.push(p);
+    }
+}
+
+/// The end of a CCD, FABRIK or DLS solve: undo a fold that did not pay, write the angles back
+/// and report.
+pub(crate) fn finish(
+    chain: &mut Chain,
+    unstick: &Unstick,
+    angles: &mut [f64],
+    dist: f64,
+    target: DVec2,
+    iterations: usize,
+    tolerance: f64,
+) -> SolveReport {
+    unstick.restore_if_worse(angles, dist);
+    chain.write_angles(angles);
+    let error = distance(chain.effector(), target);
+    SolveReport {
+        iterations,
+        error,
+        converged: error <= tolerance,
+    }
+}

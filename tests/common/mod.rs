@@ -1,0 +1,30 @@
+//! Strategies shared by the property tests: random joints (some limited, some stiff) and chains.
+
+use ikchain::{Chain, DVec2, Joint, Limits};
+use proptest::prelude::*;
+
+/// A joint: length 1..200 px, any angle, limits 40% of the time, stiffness half the time.
+pub fn joint() -> impl Strategy<Value = Joint> {
+    (
+        1.0f64..200.0,
+        -3.2f64..3.2,
+        prop::option::weighted(0.4, (-2.5f64..2.5, 0.0f64..2.0)),
+        prop_oneof![Just(0.0), 0.0f64..5.0],
+    )
+        .prop_map(|(length, angle, lim, stiffness)| Joint {
+            length,
+            angle,
+            limits: lim.map(|(lo, w)| Limits::new(lo, lo + w).unwrap()),
+            stiffness,
+        })
+}
+
+/// A chain of 1 to 11 such joints with its base anywhere in ±500 px.
+pub fn chain() -> impl Strategy<Value = Chain> {
+    (
+        prop::collection::vec(joint(), 1..12),
+        -500.0f64..500.0,
+        -500.0f64..500.0,
+    )
+        .prop_map(|(j, x, y)| Chain::new(DVec2::new(x, y), j).unwrap())
+}
