@@ -558,6 +558,14 @@ impl Drop for Ffmpeg {
     }
 }
 
+/// Frame buffers in flight: two per encoder and one rendering, but no more than about 512 MiB
+/// of them (a 16384x16384 frame is 1 GiB), and at least one.
+fn pool_size(threads: usize, frame_bytes: usize) -> usize {
+    (2 * threads + 1)
+        .min((512 << 20) / frame_bytes.max(1))
+        .max(1)
+}
+
 fn threads() -> usize {
     std::thread::available_parallelism().map_or(2, |n| n.get())
 }
@@ -644,7 +652,7 @@ impl Sink {
             Format::Png => {
                 let dir = AtomicDir::create(path, force)?;
                 let temp = dir.temp.clone();
-                let workers = Workers::spawn(n, len, 2 * n + 1, move |k, rgba| {
+                let workers = Workers::spawn(n, len, pool_size(n, len), move |k, rgba| {
                     encode_png(&temp.join(format!("frame_{k:05}.png")), w, h, rgba)
                 });
                 Ok(Sink::Png {
@@ -809,15 +817,16 @@ impl Sink {
                     let ftx2 = ftx.clone();
                     let d = *delay;
                     let len = rgba.len();
-                    *workers = Workers::spawn(*threads, len, 2 * *threads + 1, move |k, rgba| {
-                        let mut idx = Vec::new();
-                        pal2.map(rgba, &mut idx);
-                        let mut frame = gif::Frame::from_indexed_pixels(w, h, idx, None);
-                        frame.delay = d;
-                        frame.make_lzw_pre_encoded();
-                        ftx2.send((k, frame))
-                            .map_err(|_| ExportError::Encode("the GIF writer stopped".into()))
-                    });
+                    *workers =
+                        Workers::spawn(*threads, len, pool_size(*threads, len), move |k, rgba| {
+                            let mut idx = Vec::new();
+                            pal2.map(rgba, &mut idx);
+                            let mut frame = gif::Frame::from_indexed_pixels(w, h, idx, None);
+                            frame.delay = d;
+                            frame.make_lzw_pre_encoded();
+                            ftx2.send((k, frame))
+                                .map_err(|_| ExportError::Encode("the GIF writer stopped".into()))
+                        });
                     *frames_tx = Some(ftx);
                     *palette = Some(pal);
                 }
