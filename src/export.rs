@@ -1164,6 +1164,14 @@ pub fn render_script(
     let mut spare: Option<Vec<u8>> = None;
     for k in 0..b {
         let target = script.target_at(k, fps);
+        if !target.is_finite() {
+            return Err(ExportError::Input(format!(
+                "{}: [path]: the target of frame {k} is not a finite point ({}, {}); the path's numbers overflow",
+                script.file.display(),
+                target.x,
+                target.y
+            )));
+        }
         for scene in &mut scenes {
             scene
                 .step(target)

@@ -121,6 +121,8 @@ pub struct Script {
     pub style: Style,
     /// The target path.
     pub path: TargetPath,
+    /// The file it was read from (for messages).
+    pub file: std::path::PathBuf,
 }
 
 impl Script {
@@ -379,6 +381,7 @@ pub fn parse_script(src: &Source) -> Result<Script, ConfigError> {
         solver,
         style,
         path,
+        file: src.path.to_path_buf(),
     })
 }
 

@@ -342,7 +342,21 @@ fn bad_scripts_and_options_name_what_is_wrong() {
         2,
         &["--fps"],
     );
-    assert_eq!(listing(d.path()), vec!["bad.toml", "s.toml", "syntax.toml"]);
+    // Finite numbers whose interpolation overflows: a clear error, no output, no panic.
+    std::fs::write(
+        d.path().join("huge.toml"),
+        "[path]\npoints = [[0, 1e308, -1e308], [1, -1e308, 1e308]]\n",
+    )
+    .unwrap();
+    assert_fails(
+        &ikchain(d.path(), &["render", "huge.toml", "-o", "x"]),
+        2,
+        &["huge.toml", "frame 1", "not a finite point"],
+    );
+    assert_eq!(
+        listing(d.path()),
+        vec!["bad.toml", "huge.toml", "s.toml", "syntax.toml"]
+    );
 }
 
 #[test]
