@@ -4,7 +4,7 @@
 //! Run: `cargo bench --bench render`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use ikchain::render::{Overlay, Renderer, Style};
+use ikchain::render::{Renderer, Style};
 use ikchain::{Chain, DVec2, Joint, Limits, Scene, SolveParams, SolverKind};
 use std::hint::black_box;
 
@@ -33,12 +33,11 @@ fn render(c: &mut Criterion) {
         let s = scene(n, limits);
         let mut r = Renderer::new(Style::default());
         let mut buf = vec![0u8; 1280 * 720 * 4];
-        let overlay = Overlay::default();
         let name = if limits { "limits" } else { "free" };
         group.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {
             b.iter(|| {
                 let mut pm = tiny_skia::PixmapMut::from_bytes(&mut buf, 1280, 720).unwrap();
-                r.render(&s, (1280, 720), &overlay, &mut pm);
+                r.render(&s, (1280, 720), &mut pm);
                 black_box(buf[0])
             })
         });

@@ -16,7 +16,7 @@ use tiny_skia::PixmapMut;
 
 use crate::chain::{Chain, Joint, Limits};
 use crate::export::{AtomicFile, ExportError, write_png};
-use crate::render::{self, Overlay, Renderer, Rgb, Style};
+use crate::render::{self, Renderer, Rgb, Style};
 use crate::scene::Scene;
 use crate::solve::{GradientMode, LimitMode, SolveParams, SolverKind};
 
@@ -598,11 +598,12 @@ impl App {
         if comparing {
             self.scene.chain = self.compare[0].chain.clone();
         }
-        let before = (self.scene.chain.clone(), self.scene.params);
+        // Only the comparison needs to know whether the action changed anything.
+        let before = comparing.then(|| (self.scene.chain.clone(), self.scene.params));
         self.apply_inner(action);
-        if comparing
+        if let Some((chain, params)) = before
             && !self.compare.is_empty()
-            && (self.scene.chain != before.0 || self.scene.params != before.1)
+            && (self.scene.chain != chain || self.scene.params != params)
         {
             self.start_compare();
         }
@@ -887,11 +888,10 @@ impl App {
     /// The scene layer: exactly what `ikchain render` draws for the same frame.
     pub fn draw_scene(&mut self, pixmap: &mut PixmapMut) {
         if self.compare.is_empty() {
-            self.renderer
-                .render(&self.scene, self.canvas, &Overlay::default(), pixmap);
+            self.renderer.render(&self.scene, self.canvas, pixmap);
         } else {
             self.renderer
-                .render_scenes(&self.compare, self.canvas, &Overlay::default(), pixmap);
+                .render_scenes(&self.compare, self.canvas, pixmap);
         }
     }
 
@@ -956,56 +956,24 @@ impl App {
             lines.push((Rgb(0xe8, 0xea, 0xf0), m.to_string()));
         }
         lines.push((dim, "H: help".into()));
-        let cw = render::char_width();
-        let cols = lines
-            .iter()
-            .map(|(_, s)| s.chars().count())
-            .max()
-            .unwrap_or(0) as i32;
-        let w = cols * cw + 12;
+        let (w, _) = render::panel_size(&lines, 6, 0, 0);
         let x = pixmap.width() as i32 - w - 4;
-        let h = lines.len() as i32 * render::LINE_HEIGHT + 10;
-        render::fill_rect(
-            pixmap,
-            x as f32,
-            4.0,
-            w as f32,
-            h as f32,
-            tiny_skia::Color::from_rgba8(0x0c, 0x0d, 0x12, 0xc0),
-        );
-        for (k, (c, s)) in lines.iter().enumerate() {
-            render::text(pixmap, x + 6, 8 + k as i32 * render::LINE_HEIGHT, s, *c);
-        }
+        render::text_panel(pixmap, x, 4, &lines, 6, 0, 0, render::panel_color());
         if self.help {
-            let mut help: Vec<&str> = BINDINGS
+            let text = Rgb(0xe8, 0xea, 0xf0);
+            let help: Vec<(Rgb, String)> = BINDINGS
                 .iter()
                 .map(|b| b.3)
                 .filter(|s| !s.is_empty())
+                .chain(std::iter::once(""))
+                .chain(MOUSE_HELP.iter().copied())
+                .map(|s| (text, s.to_string()))
                 .collect();
-            help.push("");
-            help.extend_from_slice(MOUSE_HELP);
-            let cols = help.iter().map(|s| s.len()).max().unwrap_or(0) as i32;
-            let w = cols * cw + 24;
-            let h = help.len() as i32 * render::LINE_HEIGHT + 20;
+            let (w, h) = render::panel_size(&help, 12, 0, 0);
             let x = (pixmap.width() as i32 - w) / 2;
             let y = ((pixmap.height() as i32 - h) / 2).max(0);
-            render::fill_rect(
-                pixmap,
-                x as f32,
-                y as f32,
-                w as f32,
-                h as f32,
-                tiny_skia::Color::from_rgba8(0x0c, 0x0d, 0x12, 0xe8),
-            );
-            for (k, s) in help.iter().enumerate() {
-                render::text(
-                    pixmap,
-                    x + 12,
-                    y + 10 + k as i32 * render::LINE_HEIGHT,
-                    s,
-                    Rgb(0xe8, 0xea, 0xf0),
-                );
-            }
+            let dark = tiny_skia::Color::from_rgba8(0x0c, 0x0d, 0x12, 0xe8);
+            render::text_panel(pixmap, x, y, &help, 12, 0, 0, dark);
         }
     }
 }

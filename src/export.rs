@@ -21,7 +21,7 @@ use std::time::{Duration, Instant};
 
 use tiny_skia::PixmapMut;
 
-use crate::render::{Overlay, Renderer};
+use crate::render::Renderer;
 use crate::scene::Scene;
 use crate::script::Script;
 
@@ -146,8 +146,6 @@ pub struct RenderOptions {
     pub hud: bool,
     /// Replace an existing output.
     pub force: bool,
-    /// Show a progress bar (only drawn on a terminal).
-    pub progress: bool,
 }
 
 /// What a render did.
@@ -1159,7 +1157,6 @@ pub fn render_script(
         style.plot = false;
     }
     let mut renderer = Renderer::new(style);
-    let overlay = Overlay::default();
     let len = (size.0 * size.1 * 4) as usize;
     let mut spare: Option<Vec<u8>> = None;
     for k in 0..b {
@@ -1192,7 +1189,7 @@ pub fn render_script(
         {
             let mut pm = PixmapMut::from_bytes(&mut buf, size.0, size.1)
                 .ok_or_else(|| ExportError::Input(format!("bad size {}x{}", size.0, size.1)))?;
-            renderer.render_scenes(&scenes, canvas, &overlay, &mut pm);
+            renderer.render_scenes(&scenes, canvas, &mut pm);
         }
         spare = sink.push(k - a, buf)?;
         on_frame(k - a + 1, count);

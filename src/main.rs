@@ -254,7 +254,6 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         trace: args.trace.clone(),
         hud: !args.no_hud,
         force: args.force,
-        progress: true,
     };
     let bar = if std::io::stderr().is_terminal() {
         let b = indicatif::ProgressBar::new(0);

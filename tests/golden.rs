@@ -66,7 +66,6 @@ fn render_last_frame(name: &str, size: Option<(u32, u32)>) -> Image {
         trace: None,
         hud: true,
         force: false,
-        progress: false,
     };
     render_script(&script, &opts, |_, _| {}).unwrap_or_else(|e| panic!("{name}: {e}"));
     decode(&out.join(format!("frame_{last:05}.png")))

@@ -5,7 +5,7 @@
 use noto_sans_mono_bitmap::{FontWeight, RasterHeight, get_raster, get_raster_width};
 use tiny_skia::{Color, Paint, PixmapMut, Rect, Transform};
 
-use super::{Overlay, Renderer, Rgb, stiffness_color};
+use super::{Renderer, Rgb, stiffness_color};
 use crate::scene::{HISTORY, Scene};
 use crate::solve::{LimitMode, SolverKind};
 
@@ -19,9 +19,6 @@ const TEXT: Rgb = Rgb(0xe8, 0xea, 0xf0);
 const DIM: Rgb = Rgb(0x9a, 0xa0, 0xb0);
 const GOOD: Rgb = Rgb(0xb8, 0xf0, 0x5a);
 const BAD: Rgb = Rgb(0xff, 0xb0, 0x40);
-fn panel_color() -> Color {
-    Color::from_rgba8(0x0c, 0x0d, 0x12, 0xc0)
-}
 
 /// Width of one character, pixels.
 pub fn char_width() -> i32 {
@@ -75,9 +72,54 @@ pub fn fill_rect(pixmap: &mut PixmapMut, x: f32, y: f32, w: f32, h: f32, color: 
     }
 }
 
+/// Draws `lines` (one per row, each in its colour) on a translucent panel whose top-left
+/// corner is `(x, y)`, with `pad` pixels round the text, at least `min_cols` characters wide,
+/// and `extra_rows` empty rows below for the caller. Returns the top of the first extra row.
+#[allow(clippy::too_many_arguments)]
+pub fn text_panel(
+    pixmap: &mut PixmapMut,
+    x: i32,
+    y: i32,
+    lines: &[(Rgb, String)],
+    pad: i32,
+    min_cols: usize,
+    extra_rows: usize,
+    background: Color,
+) -> i32 {
+    let (w, h) = panel_size(lines, pad, min_cols, extra_rows);
+    fill_rect(pixmap, x as f32, y as f32, w as f32, h as f32, background);
+    let mut row = y + pad - 2;
+    for (color, s) in lines {
+        text(pixmap, x + pad, row, s, *color);
+        row += LINE;
+    }
+    row
+}
+
+/// Width and height of the panel [`text_panel`] draws, pixels.
+pub fn panel_size(
+    lines: &[(Rgb, String)],
+    pad: i32,
+    min_cols: usize,
+    extra_rows: usize,
+) -> (i32, i32) {
+    let cols = lines
+        .iter()
+        .map(|(_, s)| s.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(min_cols) as i32;
+    let rows = (lines.len() + extra_rows) as i32;
+    (char_width() * cols + 2 * pad, rows * LINE + 2 * pad - 2)
+}
+
+/// The HUD's panel colour.
+pub fn panel_color() -> Color {
+    Color::from_rgba8(0x0c, 0x0d, 0x12, 0xc0)
+}
+
 /// The text panel in the top-left corner.
-pub(super) fn panel(r: &mut Renderer, scene: &Scene, overlay: &Overlay, pixmap: &mut PixmapMut) {
-    use std::fmt::Write;
+pub(super) fn panel(scene: &Scene, pixmap: &mut PixmapMut) {
     let report = scene.last_report();
     let chain = &scene.chain;
     let max_stiff = chain
@@ -89,77 +131,52 @@ pub(super) fn panel(r: &mut Renderer, scene: &Scene, overlay: &Overlay, pixmap: 
         LimitMode::Hard => "hard limits",
         LimitMode::Soft => "soft limits",
     };
-    let mut lines: Vec<(Rgb, &str)> = Vec::with_capacity(8 + overlay.lines.len());
-    let buf = &mut r.text;
-    buf.clear();
-    let mut marks = Vec::with_capacity(8);
-    let mut push = |buf: &mut String, f: &dyn Fn(&mut String)| {
-        let start = buf.len();
-        f(buf);
-        marks.push((start, buf.len()));
+    let title = match scene.solver_kind() {
+        SolverKind::Gradient => format!("gradient {}, {limits}", scene.params.mode.name()),
+        // The other solvers always clamp to their limits.
+        other => format!("{}, hard limits", other.name()),
     };
-    let kind = scene.solver_kind();
-    push(buf, &|b| {
-        let _ = match kind {
-            SolverKind::Gradient => write!(b, "gradient {}, {limits}", scene.params.mode.name()),
-            // The other solvers always clamp to their limits.
-            other => write!(b, "{}, hard limits", other.name()),
-        };
-    });
-    push(buf, &|b| {
-        let _ = write!(b, "segments {}  reach {:.0} px", chain.len(), chain.reach());
-    });
-    push(buf, &|b| {
-        let _ = write!(
-            b,
-            "iterations {}  error {} px",
-            report.iterations,
-            short(report.error)
-        );
-    });
-    push(buf, &|b| {
-        let _ = write!(
-            b,
-            "{}  frame {}",
-            if report.converged {
-                "converged"
-            } else {
-                "not converged"
-            },
-            scene.frame()
-        );
-    });
-    for (k, &(a, b)) in marks.iter().enumerate() {
-        let color = match k {
-            0 => TEXT,
-            3 if report.converged => GOOD,
-            3 => BAD,
-            _ => DIM,
-        };
-        lines.push((color, &buf[a..b]));
-    }
-    for l in &overlay.lines {
-        lines.push((DIM, l.as_str()));
-    }
+    let lines = [
+        (TEXT, title),
+        (
+            DIM,
+            format!("segments {}  reach {:.0} px", chain.len(), chain.reach()),
+        ),
+        (
+            DIM,
+            format!(
+                "iterations {}  error {} px",
+                report.iterations,
+                short(report.error)
+            ),
+        ),
+        (
+            if report.converged { GOOD } else { BAD },
+            format!(
+                "{}  frame {}",
+                if report.converged {
+                    "converged"
+                } else {
+                    "not converged"
+                },
+                scene.frame()
+            ),
+        ),
+    ];
     let legend = max_stiff > 0.0;
-    let cw = char_width();
-    let cols = lines
-        .iter()
-        .map(|(_, s)| s.chars().count())
-        .max()
-        .unwrap_or(0) as i32;
-    let legend_cols = 26;
-    let width = cw * cols.max(if legend { legend_cols } else { 0 }) + 2 * PAD;
-    let rows = lines.len() as i32 + legend as i32;
-    let height = rows * LINE + 2 * PAD - 2;
-    fill_rect(pixmap, 4.0, 4.0, width as f32, height as f32, panel_color());
-    let mut y = 4 + PAD - 2;
-    for (color, s) in &lines {
-        text(pixmap, 4 + PAD, y, s, *color);
-        y += LINE;
-    }
+    let y = text_panel(
+        pixmap,
+        4,
+        4,
+        &lines,
+        PAD,
+        if legend { 26 } else { 0 },
+        legend as usize,
+        panel_color(),
+    );
     if legend {
         // "stiffness 0 [ramp] max"
+        let cw = char_width();
         let label = "stiffness 0";
         text(pixmap, 4 + PAD, y, label, DIM);
         let x0 = 4 + PAD + cw * (label.len() as i32 + 1);
@@ -281,8 +298,7 @@ pub(super) fn plot(r: &mut Renderer, scenes: &[Scene], pixmap: &mut PixmapMut) {
 }
 
 /// The comparison mode's panel: one line per solver, in its colour.
-pub(super) fn compare_panel(r: &mut Renderer, scenes: &[Scene], pixmap: &mut PixmapMut) {
-    let _ = r;
+pub(super) fn compare_panel(scenes: &[Scene], pixmap: &mut PixmapMut) {
     let first = &scenes[0];
     let mut lines: Vec<(Rgb, String)> = Vec::with_capacity(scenes.len() + 2);
     lines.push((
@@ -307,16 +323,5 @@ pub(super) fn compare_panel(r: &mut Renderer, scenes: &[Scene], pixmap: &mut Pix
         ));
     }
     lines.push((DIM, format!("frame {}   * not converged", first.frame())));
-    let cw = char_width();
-    let cols = lines
-        .iter()
-        .map(|(_, s)| s.chars().count())
-        .max()
-        .unwrap_or(0) as i32;
-    let width = cw * cols + 2 * PAD;
-    let height = lines.len() as i32 * LINE + 2 * PAD - 2;
-    fill_rect(pixmap, 4.0, 4.0, width as f32, height as f32, panel_color());
-    for (k, (c, s)) in lines.iter().enumerate() {
-        text(pixmap, 4 + PAD, 4 + PAD - 2 + k as i32 * LINE, s, *c);
-    }
+    text_panel(pixmap, 4, 4, &lines, PAD, 0, 0, panel_color());
 }

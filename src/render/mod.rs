@@ -9,7 +9,7 @@
 
 mod hud;
 
-pub use hud::{LINE_HEIGHT, char_width, fill_rect, text};
+pub use hud::{LINE_HEIGHT, char_width, fill_rect, panel_color, panel_size, text, text_panel};
 
 use glam::DVec2;
 use tiny_skia::{
@@ -76,14 +76,6 @@ impl Default for Style {
             limits: true,
         }
     }
-}
-
-/// Extra HUD lines only the live window knows (frames per second, solve time); exports leave it
-/// empty so that their pictures do not depend on the machine.
-#[derive(Debug, Clone, Default)]
-pub struct Overlay {
-    /// Lines appended to the HUD.
-    pub lines: Vec<String>,
 }
 
 const SEGMENT: Rgb = Rgb(0x8a, 0xb4, 0xf8);
@@ -158,7 +150,6 @@ pub struct Renderer {
     pub style: Style,
     pb: PathBuilder,
     positions: Vec<DVec2>,
-    text: String,
 }
 
 impl Renderer {
@@ -168,31 +159,18 @@ impl Renderer {
             style,
             pb: PathBuilder::new(),
             positions: Vec::new(),
-            text: String::new(),
         }
     }
 
     /// Draws `scene`, whose canvas is `canvas` scene pixels, into `pixmap` (any size).
-    pub fn render(
-        &mut self,
-        scene: &Scene,
-        canvas: (u32, u32),
-        overlay: &Overlay,
-        pixmap: &mut PixmapMut,
-    ) {
-        self.render_scenes(std::slice::from_ref(scene), canvas, overlay, pixmap);
+    pub fn render(&mut self, scene: &Scene, canvas: (u32, u32), pixmap: &mut PixmapMut) {
+        self.render_scenes(std::slice::from_ref(scene), canvas, pixmap);
     }
 
     /// Draws several scenes that follow the same target (the comparison mode: one solver each)
     /// over each other, each chain in its solver's colour, with one HUD line per solver. One
     /// scene is the plain picture of [`Renderer::render`].
-    pub fn render_scenes(
-        &mut self,
-        scenes: &[Scene],
-        canvas: (u32, u32),
-        overlay: &Overlay,
-        pixmap: &mut PixmapMut,
-    ) {
+    pub fn render_scenes(&mut self, scenes: &[Scene], canvas: (u32, u32), pixmap: &mut PixmapMut) {
         let fit = Fit::new(canvas, (pixmap.width(), pixmap.height()));
         pixmap.fill(self.style.background.color(1.0));
         let Some(first) = scenes.first() else { return };
@@ -246,9 +224,9 @@ impl Renderer {
         }
         if self.style.hud {
             if compare {
-                hud::compare_panel(self, scenes, pixmap);
+                hud::compare_panel(scenes, pixmap);
             } else {
-                hud::panel(self, first, overlay, pixmap);
+                hud::panel(first, pixmap);
             }
         }
     }
