@@ -285,21 +285,9 @@ impl Chain {
         self.positions_into(&mut v);
         v
     }
-
-    /// Absolute direction (radians, from +x) of each segment: the running sum of the angles.
-    pub fn absolute_angles(&self) -> Vec<f64> {
-        let mut acc = 0.0;
-        self.joints
-            .iter()
-            .map(|j| {
-                acc += j.angle;
-                acc
-            })
-            .collect()
-    }
 }
 
-/// Forward kinematics of arbitrary angles over the lengths of `chain`: the effector position.
+/// Forward kinematics of arbitrary angles over `lengths` from `base`: the effector position.
 /// The reference form used by tests and the naive solver; O(n).
 pub fn effector_of(base: DVec2, lengths: impl IntoIterator<Item = f64>, angles: &[f64]) -> DVec2 {
     let mut acc = 0.0;

@@ -81,11 +81,6 @@ impl Scene {
         self.frame.saturating_sub(1)
     }
 
-    /// Frames stepped so far.
-    pub fn frames_stepped(&self) -> u64 {
-        self.frame
-    }
-
     /// What the last solve did.
     pub fn last_report(&self) -> SolveReport {
         self.last

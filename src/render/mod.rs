@@ -136,11 +136,6 @@ impl Fit {
     pub fn to_out(&self, p: DVec2) -> DVec2 {
         p * self.scale + self.offset
     }
-
-    /// An output pixel in scene coordinates (for the mouse).
-    pub fn to_scene(&self, p: DVec2) -> DVec2 {
-        (p - self.offset) / self.scale
-    }
 }
 
 /// Draws scenes; holds reusable paths and buffers.
