@@ -21,7 +21,7 @@ use crate::scene::Scene;
 use crate::solve::{GradientMode, LimitMode, SolveParams, SolverKind};
 
 /// Most segments the window lets you add.
-pub const MAX_SEGMENTS: usize = 5000;
+pub const MAX_LIVE_SEGMENTS: usize = 5000;
 /// Frames per second of the live loop (and of recordings).
 pub const FPS: f64 = 60.0;
 /// A click this close (canvas pixels) to a joint selects it.
@@ -614,7 +614,7 @@ impl App {
         let sel = self.selected.filter(|&i| i < n);
         match action {
             Action::AddSegment => {
-                if n < MAX_SEGMENTS {
+                if n < MAX_LIVE_SEGMENTS {
                     self.stop_recording_because("the chain changed");
                     let len = self.scene.chain.joints()[n - 1].length;
                     if self.scene.chain.push(Joint::new(len, 0.0)).is_ok() {

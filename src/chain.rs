@@ -7,7 +7,18 @@
 
 use glam::DVec2;
 
-use crate::error::Error;
+use crate::error::{Error, MAX_ANGLE_DEG, MAX_COORD, MAX_SEGMENTS};
+
+/// `a` reduced into (-pi, pi].
+#[inline]
+pub(crate) fn wrap(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let w = a - t * (a / t).round();
+    if w <= -std::f64::consts::PI { w + t } else { w }
+}
+
+/// Slack for limits given in degrees: `360f64.to_radians()` may round a hair past one turn.
+const TURN_SLACK: f64 = 1e-9;
 
 /// The allowed range `[min, max]` of a joint's relative angle, in radians.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -24,9 +35,18 @@ impl Limits {
         Self::new(min.to_radians(), max.to_radians())
     }
 
-    /// Limits from radians. `min > max` or a non-finite bound is an error.
+    /// Limits from radians. `min > max`, a non-finite bound, a bound outside `[-2pi, 2pi]` or
+    /// a range wider than one turn is an error (a wider range would allow angles beyond one
+    /// turn, which the chain never holds).
     pub fn new(min: f64, max: f64) -> Result<Self, Error> {
-        if !min.is_finite() || !max.is_finite() || min > max {
+        let turn = std::f64::consts::TAU + TURN_SLACK;
+        if !min.is_finite()
+            || !max.is_finite()
+            || min > max
+            || min < -turn
+            || max > turn
+            || max - min > turn
+        {
             return Err(Error::BadLimits {
                 index: None,
                 min: min.to_degrees(),
@@ -39,6 +59,31 @@ impl Limits {
     /// `angle` projected into the range.
     pub fn clamp(&self, angle: f64) -> f64 {
         angle.clamp(self.min, self.max)
+    }
+
+    /// Whether `angle` lies within the range.
+    pub fn contains(&self, angle: f64) -> bool {
+        (self.min..=self.max).contains(&angle)
+    }
+
+    /// A joint's angle as the chain keeps it: the representative of `angle` (mod one turn)
+    /// inside the range if there is one, else the nearer bound.
+    fn settle(&self, angle: f64) -> f64 {
+        if self.contains(angle) {
+            return angle;
+        }
+        let w = wrap(angle);
+        let t = std::f64::consts::TAU;
+        for c in [w, w + t, w - t] {
+            if self.contains(c) {
+                return c;
+            }
+        }
+        if wrap(w - self.min).abs() <= wrap(w - self.max).abs() {
+            self.min
+        } else {
+            self.max
+        }
     }
 
     /// How far `angle` lies outside the range (0 inside).
@@ -66,6 +111,49 @@ pub struct Joint {
     pub stiffness: f64,
 }
 
+/// The angle a joint keeps: an unlimited one reduced into (-pi, pi], a limited one inside its
+/// limits (see [`Limits::settle`]).
+#[inline]
+fn kept_angle(limits: Option<Limits>, angle: f64) -> f64 {
+    match limits {
+        Some(l) => l.settle(angle),
+        None => wrap(angle),
+    }
+}
+
+/// Checks that `angle` (radians, of joint `index`) is finite and small enough to reduce.
+fn check_angle(index: usize, angle: f64) -> Result<(), Error> {
+    if !angle.is_finite() {
+        return Err(Error::NonFinite {
+            what: format!("angle of joint {index}"),
+        });
+    }
+    if angle.abs() > MAX_ANGLE_DEG.to_radians() {
+        return Err(Error::TooLarge {
+            what: format!("angle of joint {index} (degrees)"),
+            value: angle.to_degrees(),
+            max: MAX_ANGLE_DEG,
+        });
+    }
+    Ok(())
+}
+
+/// Checks a point's coordinates: finite and at most [`MAX_COORD`] in magnitude.
+pub(crate) fn check_point(what: &str, p: DVec2) -> Result<(), Error> {
+    if !p.is_finite() {
+        return Err(Error::NonFinite { what: what.into() });
+    }
+    let m = p.x.abs().max(p.y.abs());
+    if m > MAX_COORD {
+        return Err(Error::TooLarge {
+            what: what.into(),
+            value: if p.x.abs() >= p.y.abs() { p.x } else { p.y },
+            max: MAX_COORD,
+        });
+    }
+    Ok(())
+}
+
 impl Joint {
     /// A free joint (no limits, no stiffness) with the given length and angle in radians.
     pub fn new(length: f64, angle: f64) -> Self {
@@ -91,31 +179,31 @@ pub struct Chain {
 impl Chain {
     /// Builds a chain, validating every joint.
     ///
-    /// Zero segments, a length that is not finite and > 0, limits with `min > max`, a negative
-    /// or non-finite stiffness, a non-finite angle or base are errors. A start angle outside its
-    /// limits is not an error: it is projected into them.
+    /// Zero segments or more than [`MAX_SEGMENTS`], a length that is not finite and in
+    /// `(0, 1e12]`, a reach over `1e12`, limits that [`Limits::new`] refuses, a negative or
+    /// non-finite stiffness, a non-finite angle or one beyond [`MAX_ANGLE_DEG`], a base that
+    /// is not finite or beyond [`MAX_COORD`] are errors. Angles are reduced: an unlimited one
+    /// into (-pi, pi]; a start angle outside its limits is not an error, it is projected into
+    /// them.
     pub fn new(base: DVec2, joints: Vec<Joint>) -> Result<Self, Error> {
-        if !base.is_finite() {
-            return Err(Error::NonFinite {
-                what: "base".into(),
-            });
-        }
+        check_point("base", base)?;
         if joints.is_empty() {
             return Err(Error::NoSegments);
         }
+        if joints.len() > MAX_SEGMENTS {
+            return Err(Error::TooManySegments { got: joints.len() });
+        }
         let mut joints = joints;
+        let mut reach = 0.0;
         for (i, j) in joints.iter_mut().enumerate() {
-            if !(j.length.is_finite() && j.length > 0.0) {
+            if !(j.length.is_finite() && j.length > 0.0 && j.length <= MAX_COORD) {
                 return Err(Error::BadLength {
                     index: i,
                     value: j.length,
                 });
             }
-            if !j.angle.is_finite() {
-                return Err(Error::NonFinite {
-                    what: format!("angle of joint {i}"),
-                });
-            }
+            reach += j.length;
+            check_angle(i, j.angle)?;
             if !(j.stiffness.is_finite() && j.stiffness >= 0.0) {
                 return Err(Error::BadStiffness {
                     index: i,
@@ -123,21 +211,25 @@ impl Chain {
                 });
             }
             if let Some(l) = j.limits {
-                if !l.min.is_finite() || !l.max.is_finite() || l.min > l.max {
-                    return Err(Error::BadLimits {
-                        index: Some(i),
-                        min: l.min.to_degrees(),
-                        max: l.max.to_degrees(),
-                    });
-                }
-                j.angle = l.clamp(j.angle);
+                Limits::new(l.min, l.max).map_err(|e| e.at_index(i))?;
             }
+            j.angle = kept_angle(j.limits, j.angle);
+        }
+        if reach > MAX_COORD {
+            return Err(Error::TooLarge {
+                what: "the reach (the sum of the lengths)".into(),
+                value: reach,
+                max: MAX_COORD,
+            });
         }
         Ok(Self { base, joints })
     }
 
     /// `n` straight segments of `length` pixels from `base`, along +x.
     pub fn straight(base: DVec2, n: usize, length: f64) -> Result<Self, Error> {
+        if n > MAX_SEGMENTS {
+            return Err(Error::TooManySegments { got: n });
+        }
         Self::new(base, vec![Joint::new(length, 0.0); n])
     }
 
@@ -148,11 +240,7 @@ impl Chain {
 
     /// Moves the base. A non-finite point is an error and leaves the chain unchanged.
     pub fn set_base(&mut self, base: DVec2) -> Result<(), Error> {
-        if !base.is_finite() {
-            return Err(Error::NonFinite {
-                what: "base".into(),
-            });
-        }
+        check_point("base", base)?;
         self.base = base;
         Ok(())
     }
@@ -177,8 +265,9 @@ impl Chain {
         self.joints.iter().map(|j| j.length).sum()
     }
 
-    /// Sets relative angles (radians) of all joints at once, projecting each into its limits.
-    /// Used by solvers; non-finite values are an error and leave the chain unchanged.
+    /// Sets relative angles (radians) of all joints at once, reducing each into one turn and
+    /// projecting it into its limits. Non-finite values, or values beyond [`MAX_ANGLE_DEG`],
+    /// are an error and leave the chain unchanged.
     pub fn set_angles(&mut self, angles: &[f64]) -> Result<(), Error> {
         if angles.len() != self.joints.len() {
             return Err(Error::CountMismatch {
@@ -187,27 +276,23 @@ impl Chain {
                 got: angles.len(),
             });
         }
-        if let Some(i) = angles.iter().position(|a| !a.is_finite()) {
-            return Err(Error::NonFinite {
-                what: format!("angle of joint {i}"),
-            });
+        for (i, &a) in angles.iter().enumerate() {
+            check_angle(i, a)?;
         }
         for (j, &a) in self.joints.iter_mut().zip(angles) {
-            j.angle = match j.limits {
-                Some(l) => l.clamp(a),
-                None => a,
-            };
+            j.angle = kept_angle(j.limits, a);
         }
         Ok(())
     }
 
-    /// Writes angles a solver produced, without projecting them into the limits (soft limits
-    /// may pass them). The solver guarantees they are finite and as many as the joints.
+    /// Writes angles a solver produced: an unlimited joint's reduced into (-pi, pi], a limited
+    /// one's as is (soft limits may pass a limit a little). The solver guarantees they are
+    /// finite and as many as the joints.
     pub(crate) fn write_angles(&mut self, angles: &[f64]) {
         debug_assert_eq!(angles.len(), self.joints.len());
         for (j, &a) in self.joints.iter_mut().zip(angles) {
             debug_assert!(a.is_finite());
-            j.angle = a;
+            j.angle = if j.limits.is_some() { a } else { wrap(a) };
         }
     }
 
@@ -239,6 +324,18 @@ impl Chain {
 
     /// Appends a segment (validated; on error the chain is unchanged).
     pub fn push(&mut self, joint: Joint) -> Result<(), Error> {
+        if self.joints.len() >= MAX_SEGMENTS {
+            return Err(Error::TooManySegments {
+                got: self.joints.len() + 1,
+            });
+        }
+        if self.reach() + joint.length > MAX_COORD {
+            return Err(Error::TooLarge {
+                what: "the reach (the sum of the lengths)".into(),
+                value: self.reach() + joint.length,
+                max: MAX_COORD,
+            });
+        }
         let checked = Self::new(self.base, vec![joint]).map_err(|e| e.at_index(self.len()))?;
         self.joints.push(checked.joints[0]);
         Ok(())

@@ -13,7 +13,10 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::chain::{Chain, Joint, Limits};
-use crate::solve::{GradientMode, LimitMode, SolveParams, SolverKind};
+use crate::error::{MAX_COORD, MAX_SEGMENTS, Num};
+use crate::solve::{
+    GradientMode, LimitMode, MAX_ITERATIONS, MIN_PROBE_DEG, SolveParams, SolverKind,
+};
 
 /// Segments in the default chain.
 pub const DEFAULT_SEGMENTS: usize = 5;
@@ -178,49 +181,16 @@ impl ChainSettings {
         self
     }
 
-    /// The number of segments these settings describe (explicit, or the length of a per-joint
-    /// list, or the default), checking that every per-joint list agrees with it.
+    /// The number of segments these settings describe: explicit (`segments`), or the length of
+    /// a per-joint `lengths` or `angles` list, or the default. Per-joint `limits` and
+    /// `stiffness` lists never set the count; they must agree with it (one entry means every
+    /// joint).
     pub fn segment_count(&self) -> Result<usize, ConfigError> {
         if let (Some(a), Some(b)) = (&self.length, &self.lengths) {
             return Err(ConfigError::at(
                 &b.origin,
                 format!("contradicts the single length given at {}", a.origin),
             ));
-        }
-        let mut n: Option<(usize, Origin)> =
-            self.segments.as_ref().map(|s| (s.value, s.origin.clone()));
-        if let Some(s) = &self.segments
-            && s.value == 0
-        {
-            return Err(ConfigError::at(
-                &s.origin,
-                "a chain needs at least one segment (got 0)",
-            ));
-        }
-        let mut check = |len: usize, origin: &Origin, what: &str, broadcast: bool| {
-            if broadcast && len == 1 {
-                return Ok(());
-            }
-            match &n {
-                Some((count, o)) if *count != len => Err(ConfigError::at(
-                    origin,
-                    format!("{len} {what} given, but {count} segments at {o}"),
-                )),
-                Some(_) => Ok(()),
-                None => {
-                    n = Some((len, origin.clone()));
-                    Ok(())
-                }
-            }
-        };
-        if let Some(l) = &self.lengths {
-            check(l.value.len(), &l.origin, "lengths", false)?;
-        }
-        if let Some(a) = &self.angles {
-            check(a.value.len(), &a.origin, "angles", false)?;
-        }
-        if let Some(a) = &self.angles_rad {
-            check(a.value.len(), &a.origin, "angles", false)?;
         }
         if let (Some(a), Some(b)) = (&self.angles, &self.angles_rad) {
             return Err(ConfigError::at(
@@ -231,64 +201,122 @@ impl ChainSettings {
                 ),
             ));
         }
-        if let Some(l) = &self.limits {
-            check(l.value.len(), &l.origin, "limits", true)?;
+        let mut n: Option<(usize, Origin)> =
+            self.segments.as_ref().map(|s| (s.value, s.origin.clone()));
+        let mut check = |len: usize, origin: &Origin, what: &str| match &n {
+            Some((count, o)) if *count != len => Err(ConfigError::at(
+                origin,
+                format!("{len} {what} given, but {count} segments at {o}"),
+            )),
+            Some(_) => Ok(()),
+            None => {
+                n = Some((len, origin.clone()));
+                Ok(())
+            }
+        };
+        if let Some(l) = &self.lengths {
+            check(l.value.len(), &l.origin, "lengths")?;
         }
-        if let Some(s) = &self.stiffness {
-            check(s.value.len(), &s.origin, "stiffness values", true)?;
+        if let Some(a) = &self.angles {
+            check(a.value.len(), &a.origin, "angles")?;
         }
-        let n = n.map(|(n, _)| n).unwrap_or(DEFAULT_SEGMENTS);
-        if n == 0 {
-            let origin = self.lengths.as_ref().map(|l| l.origin.clone());
+        if let Some(a) = &self.angles_rad {
+            check(a.value.len(), &a.origin, "angles")?;
+        }
+        let (count, origin) = match &n {
+            Some((c, o)) => (*c, Some(o.clone())),
+            None => (DEFAULT_SEGMENTS, None),
+        };
+        if count == 0 {
             return Err(ConfigError {
                 origin,
                 message: "a chain needs at least one segment (got 0)".into(),
             });
         }
-        Ok(n)
+        if count > MAX_SEGMENTS {
+            return Err(ConfigError {
+                origin,
+                message: format!("a chain has at most {MAX_SEGMENTS} segments (got {count})"),
+            });
+        }
+        let per_joint = |len: usize, origin: &Origin, what: &str| {
+            if len == 1 || len == count {
+                return Ok(());
+            }
+            let from = match &n {
+                Some((_, o)) => format!("at {o}"),
+                None => "by default".into(),
+            };
+            Err(ConfigError::at(
+                origin,
+                format!(
+                    "{len} {what} given, but the chain has {count} segments ({from}); give one for every joint or one per joint"
+                ),
+            ))
+        };
+        if let Some(l) = &self.limits {
+            per_joint(l.value.len(), &l.origin, "limits")?;
+        }
+        if let Some(s) = &self.stiffness {
+            per_joint(s.value.len(), &s.origin, "stiffness values")?;
+        }
+        Ok(count)
     }
 
     /// Validates and builds the chain. Every error names the flag or file field at fault.
     pub fn build(&self) -> Result<Chain, ConfigError> {
         let n = self.segment_count()?;
+        let base = self.base.as_ref().map(|b| b.value).unwrap_or(DVec2::ZERO);
+        if let Some(b) = &self.base {
+            crate::chain::check_point("base", b.value)
+                .map_err(|e| ConfigError::at(&b.origin, e.to_string()))?;
+        }
         let mut joints = Vec::with_capacity(n);
+        let mut reach = 0.0;
+        let length_origin = self
+            .lengths
+            .as_ref()
+            .map(|l| &l.origin)
+            .or(self.length.as_ref().map(|l| &l.origin));
         for i in 0..n {
-            let (length, lorigin) = match (&self.lengths, &self.length) {
-                (Some(l), _) => (l.value[i], Some(&l.origin)),
-                (None, Some(l)) => (l.value, Some(&l.origin)),
-                (None, None) => (DEFAULT_LENGTH, None),
+            let length = match (&self.lengths, &self.length) {
+                (Some(l), _) => l.value[i],
+                (None, Some(l)) => l.value,
+                (None, None) => DEFAULT_LENGTH,
             };
-            if !(length.is_finite() && length > 0.0) {
+            if !(length.is_finite() && length > 0.0 && length <= MAX_COORD) {
                 let what = if self.lengths.is_some() {
                     format!("length of segment {i} ")
                 } else {
                     "length ".into()
                 };
                 return Err(ConfigError {
-                    origin: lorigin.cloned(),
-                    message: format!("{what}must be a finite number > 0 (got {length})"),
+                    origin: length_origin.cloned(),
+                    message: format!(
+                        "{what}must be a finite number > 0 and at most 1e12 pixels (got {})",
+                        Num(length)
+                    ),
                 });
             }
+            reach += length;
             let mut joint = Joint::new(length, 0.0);
             if let Some(a) = &self.angles {
                 let deg = a.value[i];
                 if !deg.is_finite() {
                     return Err(ConfigError::at(
                         &a.origin,
-                        format!("angle {i} must be a finite number (got {deg})"),
+                        format!("angle {i} must be a finite number (got {})", Num(deg)),
                     ));
                 }
-                joint.angle = deg.to_radians();
+                // Exact: the remainder of a double by 360 is exact, so any finite angle in
+                // degrees keeps its direction.
+                joint.angle = (deg % 360.0).to_radians();
             }
             if let Some(a) = &self.angles_rad {
                 let rad = a.value[i];
-                if !rad.is_finite() {
-                    return Err(ConfigError::at(
-                        &a.origin,
-                        format!("angle {i} must be a finite number (got {rad})"),
-                    ));
-                }
                 joint.angle = rad;
+                crate::chain::Chain::new(DVec2::ZERO, vec![joint])
+                    .map_err(|e| ConfigError::at(&a.origin, e.at_index(i).to_string()))?;
             }
             if let Some(l) = &self.limits {
                 let entry = if l.value.len() == 1 {
@@ -297,13 +325,8 @@ impl ChainSettings {
                     l.value[i]
                 };
                 if let Some((min, max)) = entry {
-                    joint.limits = Some(Limits::from_degrees(min, max).map_err(|_| {
-                        ConfigError::at(
-                            &l.origin,
-                            format!(
-                                "limits of joint {i} must be finite with min <= max (got {min}:{max})"
-                            ),
-                        )
+                    joint.limits = Some(Limits::from_degrees(min, max).map_err(|e| {
+                        ConfigError::at(&l.origin, e.at_index(i).to_string())
                     })?);
                 }
             }
@@ -316,16 +339,27 @@ impl ChainSettings {
                 if !(v.is_finite() && v >= 0.0) {
                     return Err(ConfigError::at(
                         &s.origin,
-                        format!("stiffness of joint {i} must be a finite number >= 0 (got {v})"),
+                        format!(
+                            "stiffness of joint {i} must be a finite number >= 0 (got {})",
+                            Num(v)
+                        ),
                     ));
                 }
                 joint.stiffness = v;
             }
             joints.push(joint);
         }
-        let base = self.base.as_ref().map(|b| b.value).unwrap_or(DVec2::ZERO);
+        if reach > MAX_COORD {
+            return Err(ConfigError {
+                origin: length_origin.cloned(),
+                message: format!(
+                    "the reach (the sum of the lengths) must be at most 1e12 pixels (got {})",
+                    Num(reach)
+                ),
+            });
+        }
         Chain::new(base, joints).map_err(|e| ConfigError {
-            origin: self.base.as_ref().map(|b| b.origin.clone()),
+            origin: None,
             message: e.to_string(),
         })
     }
@@ -363,25 +397,34 @@ impl SolverSettings {
                     &t.origin,
                     format!(
                         "tolerance must be a finite number >= 0 pixels (got {})",
-                        t.value
+                        Num(t.value)
                     ),
                 ));
             }
             p.tolerance = t.value;
         }
         if let Some(g) = &self.probe {
-            if !(g.value.is_finite() && g.value > 0.0 && g.value <= 90.0) {
+            if !(g.value.is_finite() && g.value >= MIN_PROBE_DEG && g.value <= 90.0) {
                 return Err(ConfigError::at(
                     &g.origin,
                     format!(
-                        "probe must be an angle in (0, 90] degrees (got {})",
-                        g.value
+                        "probe must be an angle from 1e-6 to 90 degrees; a smaller one cannot change err in f64 (got {})",
+                        Num(g.value)
                     ),
                 ));
             }
             p.probe = g.value.to_radians();
         }
         if let Some(m) = &self.max_iterations {
+            if m.value > MAX_ITERATIONS {
+                return Err(ConfigError::at(
+                    &m.origin,
+                    format!(
+                        "max_iterations must be at most {MAX_ITERATIONS} (got {})",
+                        m.value
+                    ),
+                ));
+            }
             p.max_iterations = m.value;
         }
         if let Some(m) = &self.mode {

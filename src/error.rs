@@ -8,15 +8,16 @@ pub enum Error {
     #[error("a chain needs at least one segment (got 0)")]
     NoSegments,
     /// A segment length is not a finite number > 0.
-    #[error("length of segment {index} must be a finite number > 0 (got {value})")]
+    #[error("length of segment {index} must be a finite number > 0 and at most 1e12 (got {})", Num(*.value))]
     BadLength {
         /// Index of the segment, from 0 at the base.
         index: usize,
         /// The rejected value, pixels.
         value: f64,
     },
-    /// Limits with `min > max` or a bound that is not finite.
-    #[error("{}limits must be finite with min <= max (got {min}:{max} degrees)", match .index { Some(i) => format!("joint {i}: "), None => String::new() })]
+    /// Limits with `min > max`, a bound that is not finite or outside -360..=360 degrees, or a
+    /// range wider than one turn.
+    #[error("{}limits must be finite with min <= max, within -360..360 degrees and at most one turn wide (got {}:{} degrees)", match .index { Some(i) => format!("joint {i}: "), None => String::new() }, Num(*.min), Num(*.max))]
     BadLimits {
         /// Index of the joint, if known.
         index: Option<usize>,
@@ -26,7 +27,7 @@ pub enum Error {
         max: f64,
     },
     /// Stiffness is negative or not finite.
-    #[error("stiffness of joint {index} must be a finite number >= 0 (got {value})")]
+    #[error("stiffness of joint {index} must be a finite number >= 0 (got {})", Num(*.value))]
     BadStiffness {
         /// Index of the joint.
         index: usize,
@@ -39,6 +40,23 @@ pub enum Error {
         /// Which value.
         what: String,
     },
+    /// A number is larger in magnitude than ikchain accepts (see [`MAX_COORD`], [`MAX_SEGMENTS`],
+    /// [`MAX_ANGLE_DEG`]), so that every result stays finite.
+    #[error("{what} must be at most {} in magnitude (got {})", Num(*.max), Num(*.value))]
+    TooLarge {
+        /// Which value.
+        what: String,
+        /// The rejected value.
+        value: f64,
+        /// The largest accepted magnitude.
+        max: f64,
+    },
+    /// More segments than [`MAX_SEGMENTS`].
+    #[error("a chain has at most {MAX_SEGMENTS} segments (got {got})")]
+    TooManySegments {
+        /// The count asked for.
+        got: usize,
+    },
     /// A list has the wrong number of entries.
     #[error("{what}: expected {expected}, got {got}")]
     CountMismatch {
@@ -50,7 +68,7 @@ pub enum Error {
         got: usize,
     },
     /// A solver parameter is out of its range.
-    #[error("{name} {reason} (got {value})")]
+    #[error("{name} {reason} (got {})", Num(*.value))]
     BadParam {
         /// The parameter's name as users spell it.
         name: &'static str,
@@ -59,6 +77,35 @@ pub enum Error {
         /// What the value must be.
         reason: &'static str,
     },
+}
+
+/// Largest magnitude of a coordinate (base, target, path point), a length and a chain's reach,
+/// pixels. Beyond it squares and sums could overflow; every output number stays finite.
+pub const MAX_COORD: f64 = 1e12;
+
+/// Most segments of a chain, from flags, files and the library alike.
+pub const MAX_SEGMENTS: usize = 100_000;
+
+/// Largest magnitude of an angle given in radians or degrees that is reduced into one turn;
+/// beyond it the reduction of a radian value is meaningless in `f64`. (Degrees are reduced
+/// exactly by the file and flag readers, so they may be larger there.)
+pub const MAX_ANGLE_DEG: f64 = 1e9;
+
+/// A number as messages print it: plain for ordinary magnitudes, `1e308` rather than 309
+/// digits for huge or tiny ones.
+#[derive(Debug, Clone, Copy)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0;
+        let a = v.abs();
+        if v.is_finite() && a != 0.0 && !(1e-4..1e7).contains(&a) {
+            write!(f, "{v:e}")
+        } else {
+            write!(f, "{v}")
+        }
+    }
 }
 
 impl Error {
@@ -75,6 +122,11 @@ impl Error {
             },
             Error::NonFinite { what } => Error::NonFinite {
                 what: what.replace("joint 0", &format!("joint {index}")),
+            },
+            Error::TooLarge { what, value, max } => Error::TooLarge {
+                what: what.replace("joint 0", &format!("joint {index}")),
+                value,
+                max,
             },
             e => e,
         }

@@ -34,10 +34,10 @@ mod solve;
 pub mod window;
 
 pub use chain::{Chain, Joint, Limits, effector_of};
-pub use error::Error;
+pub use error::{Error, MAX_ANGLE_DEG, MAX_COORD, MAX_SEGMENTS, Num};
 pub use glam::DVec2;
 pub use scene::{HISTORY, Scene};
 pub use solve::{
     CcdSolver, DlsSolver, FabrikSolver, GradientMode, GradientSolver, LIMIT_WEIGHT, LimitMode,
-    SolveParams, SolveReport, Solver, SolverKind, objective_of, reference_gradient,
+    MAX_ITERATIONS, MIN_PROBE_DEG, SolveParams, SolveReport, Solver, SolverKind, objective_of, reference_gradient,
 };

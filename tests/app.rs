@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use ikchain::app::{Action, App, AppConfig, Input, Key, MAX_SEGMENTS, action_for};
+use ikchain::app::{Action, App, AppConfig, Input, Key, MAX_LIVE_SEGMENTS, action_for};
 use ikchain::render::Style;
 use ikchain::{Chain, DVec2, SolveParams, SolverKind};
 
@@ -97,10 +97,10 @@ fn add_and_remove_segments_up_to_a_thousand_and_down_to_one() {
         app.update(&key(Key::Char('-')));
     }
     assert_eq!(app.scene().chain.len(), 1);
-    for _ in 0..(MAX_SEGMENTS + 10) {
+    for _ in 0..(MAX_LIVE_SEGMENTS + 10) {
         app.apply(Action::AddSegment);
     }
-    assert_eq!(app.scene().chain.len(), MAX_SEGMENTS);
+    assert_eq!(app.scene().chain.len(), MAX_LIVE_SEGMENTS);
 }
 
 #[test]

@@ -327,6 +327,42 @@ impl GradientSolver {
         true
     }
 
+    /// An unreachable target's best pose is the straight chain pointing at it, but near it
+    /// `err` is flat to second order, so the line search creeps and stalls a little short of
+    /// straight. When it stalls with the target out of reach, try the joints after the first
+    /// unbent by a fraction `t` (1, then halving) with the first re-aimed so the effector lies
+    /// on the ray to the target; keep the largest `t` that lowers `err` (a stiff or limited
+    /// chain accepts a partial one, or none). O(n) per trial; true if `err` fell.
+    fn try_straighten(&mut self, chain: &Chain, hard: bool) -> bool {
+        let base = chain.base();
+        let to_t = self.target - base;
+        if to_t.length() <= self.reach || self.angles.is_empty() {
+            return false;
+        }
+        let mut t = 1.0;
+        for _ in 0..20 {
+            self.trial.clear();
+            self.trial.extend_from_slice(&self.angles);
+            for a in self.trial.iter_mut().skip(1) {
+                *a *= 1.0 - t;
+            }
+            forward(base, chain.joints(), &self.trial, &mut self.trial_pos);
+            let e = *self.trial_pos.last().expect("n + 1 positions");
+            let d = e - base;
+            self.trial[0] += super::wrap(to_t.y.atan2(to_t.x) - d.y.atan2(d.x));
+            if hard {
+                clamp_into(chain.joints(), &mut self.trial);
+            }
+            let obj = self.evaluate_trial(chain);
+            if obj < self.obj {
+                self.accept_trial(obj);
+                return true;
+            }
+            t *= 0.5;
+        }
+        false
+    }
+
     /// `dir` (subtracted) that turns segment `k` alone by `h`: joint k by +h, joint k+1 by -h.
     fn turn_one_segment(&mut self, k: usize, h: f64) {
         let n = self.angles.len();
@@ -377,7 +413,7 @@ impl GradientSolver {
                     true
                 } else {
                     self.small_steps = 0;
-                    self.try_unfold(chain, hard)
+                    self.try_straighten(chain, hard) || self.try_unfold(chain, hard)
                 }
             }
         }

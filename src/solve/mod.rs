@@ -144,8 +144,17 @@ impl Default for SolveParams {
     }
 }
 
+/// Smallest probe `g`, degrees: below it `err(a + g e_i) - err(a - g e_i)` drowns in the
+/// rounding of `f64` and the gradient solver could not move.
+pub const MIN_PROBE_DEG: f64 = 1e-6;
+
+/// Most iterations one solve may be given: a solve always ends, even in the classic mode,
+/// which can hover near a target without ever reaching the tolerance.
+pub const MAX_ITERATIONS: usize = 1_000_000;
+
 impl SolveParams {
-    /// Checks every field: tolerance finite and >= 0, probe finite in (0, 90] degrees.
+    /// Checks every field: tolerance finite and >= 0, probe finite in
+    /// [[`MIN_PROBE_DEG`], 90] degrees, at most [`MAX_ITERATIONS`] iterations.
     pub fn validate(&self) -> Result<(), Error> {
         if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
             return Err(Error::BadParam {
@@ -155,13 +164,20 @@ impl SolveParams {
             });
         }
         if !(self.probe.is_finite()
-            && self.probe > 0.0
+            && self.probe >= MIN_PROBE_DEG.to_radians()
             && self.probe <= std::f64::consts::FRAC_PI_2)
         {
             return Err(Error::BadParam {
                 name: "probe",
                 value: self.probe.to_degrees(),
-                reason: "must be a finite angle in (0, 90] degrees",
+                reason: "must be an angle from 1e-6 to 90 degrees (a smaller one cannot change err)",
+            });
+        }
+        if self.max_iterations > MAX_ITERATIONS {
+            return Err(Error::BadParam {
+                name: "max_iterations",
+                value: self.max_iterations as f64,
+                reason: "must be at most 1000000",
             });
         }
         Ok(())
@@ -234,11 +250,7 @@ impl Solver {
         target: DVec2,
         params: &SolveParams,
     ) -> Result<SolveReport, Error> {
-        if !target.is_finite() {
-            return Err(Error::NonFinite {
-                what: "target".into(),
-            });
-        }
+        crate::chain::check_point("target", target)?;
         params.validate()?;
         let proxy = proxy_target(chain, target);
         let mut report = match self.kind {
@@ -320,13 +332,7 @@ pub(crate) fn clamp_joint(j: &crate::chain::Joint, angle: f64) -> f64 {
     }
 }
 
-/// `a` wrapped into (-pi, pi].
-#[inline]
-pub(crate) fn wrap(a: f64) -> f64 {
-    let t = std::f64::consts::TAU;
-    let w = a - t * (a / t).round();
-    if w <= -std::f64::consts::PI { w + t } else { w }
-}
+pub(crate) use crate::chain::wrap;
 
 /// Settling rule shared by the position-based solvers: an iteration that brings the effector
 /// closer by less than this many pixels ends the solve.
