@@ -33,7 +33,7 @@ pub struct WindowArgs {
     #[command(flatten)]
     pub solver: SolverArgs,
     /// Window size (default 1280x720). The base defaults to its centre.
-    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    #[arg(long, value_name = "WxH", allow_hyphen_values = true, value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
     /// Where screenshots and recordings are written (default: the current folder).
     #[arg(long, value_name = "DIR")]
@@ -63,16 +63,16 @@ pub enum Command {
 #[derive(Debug, Args)]
 pub struct BenchArgs {
     /// Joints in the chain.
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = 10, allow_hyphen_values = true, value_parser = parse_count)]
     pub segments: usize,
     /// Length of each, pixels.
     #[arg(long, default_value_t = 90.0, allow_hyphen_values = true, value_parser = parse_f64)]
     pub length: f64,
-    /// Targets per set (reachable and unreachable).
-    #[arg(long, default_value_t = 1000)]
+    /// Targets per set (reachable and unreachable), at most 1000000.
+    #[arg(long, default_value_t = 1000, allow_hyphen_values = true, value_parser = parse_count)]
     pub targets: usize,
     /// Seed of the targets.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = parse_seed)]
     pub seed: u64,
     /// Tolerance, pixels.
     #[arg(long, default_value_t = 0.001, allow_hyphen_values = true, value_parser = parse_f64)]
@@ -84,7 +84,7 @@ pub struct BenchArgs {
     #[arg(long, value_name = "MIN:MAX", allow_hyphen_values = true, value_parser = parse_limits)]
     pub limits: Option<LimitList>,
     /// Iteration limit per solve.
-    #[arg(long, default_value_t = 10_000)]
+    #[arg(long, default_value_t = 10_000, allow_hyphen_values = true, value_parser = parse_count)]
     pub max_iterations: usize,
     /// Output format.
     #[arg(long, default_value = "table", value_name = "table|json|csv")]
@@ -109,13 +109,13 @@ pub struct RenderArgs {
     #[arg(long, value_name = "png|gif|apng|mp4|webm")]
     pub format: Option<ikchain::export::Format>,
     /// Output size; the scene is scaled to fit, centred (default: the script's canvas).
-    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    #[arg(long, value_name = "WxH", allow_hyphen_values = true, value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
     /// Frames per second (default: the script's canvas fps).
     #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = parse_f64)]
     pub fps: Option<f64>,
     /// Only frames A to B-1 (the solves still start at frame 0).
-    #[arg(long, value_name = "A..B", value_parser = parse_range)]
+    #[arg(long, value_name = "A..B", allow_hyphen_values = true, value_parser = parse_range)]
     pub frames: Option<(u64, u64)>,
     /// Write one CSV row per frame: target, effector, error, iterations, converged, angles.
     #[arg(long, value_name = "FILE.csv")]
@@ -128,19 +128,37 @@ pub struct RenderArgs {
     pub force: bool,
 }
 
+/// A count: a whole number >= 0 (the flag's own check says whether 0 is allowed).
+fn parse_count(s: &str) -> Result<usize, String> {
+    let t = s.trim();
+    if t.starts_with('-') && t[1..].parse::<f64>().is_ok() {
+        return Err(format!("must be a whole number >= 0, not negative (got {t})"));
+    }
+    t.parse::<usize>()
+        .map_err(|_| format!("{t:?} is not a whole number"))
+}
+
+/// A seed: a whole number from 0 to 2^64 - 1.
+fn parse_seed(s: &str) -> Result<u64, String> {
+    let t = s.trim();
+    t.parse::<u64>().map_err(|_| {
+        format!("must be a whole number from 0 to 18446744073709551615 (got {t:?})")
+    })
+}
+
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
         .ok_or_else(|| format!("expected WxH like 1280x720, got {s:?}"))?;
     let dim = |v: &str| -> Result<u32, String> {
-        let n: u32 = v
+        let n: i64 = v
             .trim()
             .parse()
             .map_err(|_| format!("{v:?} is not a whole number of pixels"))?;
-        if n == 0 || n > 16384 {
+        if !(1..=16384).contains(&n) {
             return Err(format!("{n} must be between 1 and 16384"));
         }
-        Ok(n)
+        Ok(n as u32)
     };
     Ok((dim(w)?, dim(h)?))
 }
@@ -149,14 +167,12 @@ fn parse_range(s: &str) -> Result<(u64, u64), String> {
     let (a, b) = s
         .split_once("..")
         .ok_or_else(|| format!("expected A..B like 0..100, got {s:?}"))?;
-    let a: u64 = a
-        .trim()
-        .parse()
-        .map_err(|_| format!("{a:?} is not a frame number"))?;
-    let b: u64 = b
-        .trim()
-        .parse()
-        .map_err(|_| format!("{b:?} is not a frame number"))?;
+    let frame = |v: &str| -> Result<u64, String> {
+        v.trim()
+            .parse()
+            .map_err(|_| format!("{v:?} is not a frame number (a whole number >= 0)"))
+    };
+    let (a, b) = (frame(a)?, frame(b)?);
     if a >= b {
         return Err(format!("{a}..{b} is empty (the end is exclusive)"));
     }
@@ -166,8 +182,8 @@ fn parse_range(s: &str) -> Result<(u64, u64), String> {
 /// Chain flags shared by every command.
 #[derive(Debug, Args, Clone)]
 pub struct ChainArgs {
-    /// Number of segments (default 5).
-    #[arg(long, value_name = "N")]
+    /// Number of segments (default 5, at most 100000).
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = parse_count)]
     pub segments: Option<usize>,
     /// One length for every segment, pixels (default 100).
     #[arg(long, value_name = "L", conflicts_with = "lengths", allow_hyphen_values = true, value_parser = parse_f64)]
@@ -207,8 +223,8 @@ pub struct SolverArgs {
     /// `g`: the finite-difference probe, degrees (default 0.5).
     #[arg(long, value_name = "G", allow_hyphen_values = true, value_parser = parse_f64)]
     pub probe: Option<f64>,
-    /// Most iterations per solve (default 200).
-    #[arg(long, value_name = "K")]
+    /// Most iterations per solve (default 200, at most 1000000).
+    #[arg(long, value_name = "K", allow_hyphen_values = true, value_parser = parse_count)]
     pub max_iterations: Option<usize>,
     /// Limits only through the penalty, not enforced after every step.
     #[arg(long)]
@@ -252,6 +268,11 @@ fn parse_list(s: &str) -> Result<Vec<f64>, String> {
 fn parse_point(s: &str) -> Result<DVec2, String> {
     let v = parse_list(s)?;
     match v[..] {
+        [x, y] if x.abs().max(y.abs()) > ikchain::MAX_COORD => Err(format!(
+            "must be at most 1e12 pixels in magnitude (got {},{})",
+            ikchain::Num(x),
+            ikchain::Num(y)
+        )),
         [x, y] => Ok(DVec2::new(x, y)),
         _ => Err(format!(
             "expected X,Y (two numbers), got {} values",

@@ -447,7 +447,7 @@ pub(crate) struct RawChain {
     segments: Option<Spanned<usize>>,
     length: Option<Spanned<f64>>,
     lengths: Option<Spanned<Vec<f64>>>,
-    base: Option<Spanned<[f64; 2]>>,
+    base: Option<Spanned<Numbers<2>>>,
     angles: Option<Spanned<Vec<f64>>>,
     angles_rad: Option<Spanned<Vec<f64>>>,
     limits: Option<Spanned<RawLimits>>,
@@ -455,16 +455,22 @@ pub(crate) struct RawChain {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "expected [min, max] in degrees for every joint, or a list with [min, max] or \"none\" per joint"
+)]
 enum RawLimits {
-    One([f64; 2]),
+    One(Numbers<2>),
     Many(Vec<RawLimit>),
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "expected [min, max] in degrees or \"none\""
+)]
 enum RawLimit {
-    Range([f64; 2]),
+    Range(Numbers<2>),
     Free(FreeWord),
 }
 
@@ -475,7 +481,10 @@ enum FreeWord {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "expected a number for every joint, or a list of numbers, one per joint"
+)]
 enum OneOrMany {
     One(f64),
     Many(Vec<f64>),
@@ -523,17 +532,116 @@ impl Source<'_> {
         }
     }
 
-    /// A TOML syntax or type error, with its line and column.
-    pub fn toml_error(&self, e: &toml::de::Error) -> ConfigError {
+    /// A TOML syntax or type error, with its line and column, the dotted field it is in
+    /// (when known) and the message in plain words.
+    pub fn toml_error(&self, e: &toml::de::Error, field: Option<&str>) -> ConfigError {
         let (line, column) = e.span().map(|s| self.line_col(s.start)).unwrap_or((1, 1));
+        let field = field.map(|f| format!("{f}: ")).unwrap_or_default();
         ConfigError {
             origin: None,
             message: format!(
-                "{}:{line}:{column}: {}",
+                "{}:{line}:{column}: {field}{}",
                 self.path.display(),
-                e.message().trim()
+                plain_words(e.message().trim())
             ),
         }
+    }
+
+    /// Deserializes `text` (this file's text, or a copy of the same length with parts
+    /// blanked) as TOML. Every error names file:line:col and the dotted field.
+    pub(crate) fn deserialize<'de, T: Deserialize<'de>>(
+        &self,
+        text: &'de str,
+    ) -> Result<T, ConfigError> {
+        let de = toml::de::Deserializer::parse(text).map_err(|e| self.toml_error(&e, None))?;
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let field = field_path(e.path());
+            self.toml_error(e.inner(), (!field.is_empty()).then_some(field.as_str()))
+        })
+    }
+}
+
+/// The dotted field of a deserialization path (`chain.limits[2]`), leaving out the inner
+/// parts of `toml::Spanned`.
+fn field_path(path: &serde_path_to_error::Path) -> String {
+    use serde_path_to_error::Segment;
+    let mut out = String::new();
+    for seg in path.iter() {
+        match seg {
+            Segment::Map { key } if key.starts_with("$__") => {}
+            Segment::Map { key } | Segment::Enum { variant: key } => {
+                if !out.is_empty() {
+                    out.push('.');
+                }
+                out.push_str(key);
+            }
+            Segment::Seq { index } => out.push_str(&format!("[{index}]")),
+            Segment::Unknown => {}
+        }
+    }
+    out
+}
+
+/// serde's messages speak Rust (`expected usize`, `a sequence`); say it in a user's words.
+fn plain_words(message: &str) -> String {
+    let mut m = message.to_string();
+    for (rust, words) in [
+        ("expected usize", "expected a whole number >= 0"),
+        ("expected u64", "expected a whole number >= 0"),
+        ("expected u32", "expected a whole number >= 0"),
+        ("expected u16", "expected a whole number >= 0"),
+        ("expected u8", "expected a whole number >= 0"),
+        ("expected i64", "expected a whole number"),
+        ("expected i32", "expected a whole number"),
+        ("expected f64", "expected a number"),
+        ("expected f32", "expected a number"),
+        ("expected a sequence", "expected a list"),
+        ("invalid type: sequence", "invalid type: list"),
+        ("invalid type: map", "invalid type: table"),
+        ("invalid type: floating point", "invalid type: number"),
+        ("invalid type: integer", "invalid type: whole number"),
+        ("invalid value: integer", "invalid value: whole number"),
+        ("expected struct", "expected a table"),
+    ] {
+        m = m.replace(rust, words);
+    }
+    m
+}
+
+/// Exactly `N` numbers written as a TOML array (`[x, y]`, `[t, x, y]`). serde's fixed-size
+/// arrays read the first `N` and drop the rest silently; this says how many there were.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Numbers<const N: usize>(pub [f64; N]);
+
+impl<'de, const N: usize> Deserialize<'de> for Numbers<N> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Exactly<const N: usize>;
+        impl<'de, const N: usize> serde::de::Visitor<'de> for Exactly<N> {
+            type Value = Numbers<N>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                write!(f, "a list of {N} numbers")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Self::Value, A::Error> {
+                let mut out = [0.0; N];
+                let mut n = 0usize;
+                while let Some(v) = seq.next_element::<f64>()? {
+                    if n < N {
+                        out[n] = v;
+                    }
+                    n += 1;
+                }
+                if n != N {
+                    return Err(serde::de::Error::custom(format!(
+                        "expected a list of {N} numbers, got {n}"
+                    )));
+                }
+                Ok(Numbers(out))
+            }
+        }
+        d.deserialize_seq(Exactly::<N>)
     }
 }
 
@@ -556,18 +664,18 @@ impl RawChain {
             lengths: self.lengths.map(|s| spanned(src, s, &k("lengths"), |v| v)),
             base: self
                 .base
-                .map(|s| spanned(src, s, &k("base"), |v| DVec2::new(v[0], v[1]))),
+                .map(|s| spanned(src, s, &k("base"), |Numbers([x, y])| DVec2::new(x, y))),
             angles: self.angles.map(|s| spanned(src, s, &k("angles"), |v| v)),
             angles_rad: self
                 .angles_rad
                 .map(|s| spanned(src, s, &k("angles_rad"), |v| v)),
             limits: self.limits.map(|s| {
                 spanned(src, s, &k("limits"), |v| match v {
-                    RawLimits::One([a, b]) => vec![Some((a, b))],
+                    RawLimits::One(Numbers([a, b])) => vec![Some((a, b))],
                     RawLimits::Many(list) => list
                         .into_iter()
                         .map(|l| match l {
-                            RawLimit::Range([a, b]) => Some((a, b)),
+                            RawLimit::Range(Numbers([a, b])) => Some((a, b)),
                             RawLimit::Free(FreeWord::None) => None,
                         })
                         .collect(),
@@ -643,7 +751,7 @@ struct ChainFile {
 
 /// Reads a chain file's text: `[chain]` and `[solver]` tables, nothing else.
 pub fn parse_chain_file(src: &Source) -> Result<(ChainSettings, SolverSettings), ConfigError> {
-    let file: ChainFile = toml::from_str(src.text).map_err(|e| src.toml_error(&e))?;
+    let file: ChainFile = src.deserialize(src.text)?;
     Ok((
         file.chain.settings(src, "chain"),
         file.solver.settings(src, "solver")?,
@@ -652,11 +760,58 @@ pub fn parse_chain_file(src: &Source) -> Result<(ChainSettings, SolverSettings),
 
 /// Reads and parses a chain file from disk; a missing or unreadable file names the path.
 pub fn read_chain_file(path: &Path) -> Result<(ChainSettings, SolverSettings), ConfigError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ConfigError {
-        origin: None,
-        message: format!("cannot read chain file {}: {e}", path.display()),
-    })?;
+    let text = read_input(path, "chain file")?;
     parse_chain_file(&Source { path, text: &text })
+}
+
+/// Largest input file (chain file, script, targets CSV) that is read: 256 MiB.
+pub const MAX_INPUT_BYTES: u64 = 256 << 20;
+
+/// Reads a text file that the user gave as input. Only a regular file of at most
+/// [`MAX_INPUT_BYTES`] is read: a folder, a FIFO (which would block), a device (which could
+/// stream forever) or a larger file is refused at once, before anything is read.
+pub fn read_input(path: &Path, what: &str) -> Result<String, ConfigError> {
+    use std::io::Read;
+    let fail = |why: String| ConfigError {
+        origin: None,
+        message: format!("cannot read {what} {}: {why}", path.display()),
+    };
+    let meta = std::fs::metadata(path).map_err(|e| fail(e.to_string()))?;
+    if meta.is_dir() {
+        return Err(fail("it is a folder, not a file".into()));
+    }
+    if !meta.is_file() {
+        return Err(fail(
+            "not a regular file (a FIFO, socket or device); give a file".into(),
+        ));
+    }
+    if meta.len() > MAX_INPUT_BYTES {
+        return Err(fail(format!(
+            "it is {} MiB; at most 256 MiB is read",
+            meta.len() >> 20
+        )));
+    }
+    let file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    file.take(MAX_INPUT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| fail(e.to_string()))?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        return Err(fail("it grew past 256 MiB while being read".into()));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let text = String::from_utf8_lossy(&e.as_bytes()[..at]);
+        let src = Source { path, text: &text };
+        let (line, column) = src.line_col(at);
+        ConfigError {
+            origin: None,
+            message: format!(
+                "{}:{line}:{column}: not UTF-8 text (byte {at})",
+                path.display()
+            ),
+        }
+    })
 }
 
 #[cfg(test)]

@@ -4,11 +4,10 @@
 mod cli;
 
 use std::io::Write;
-use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use anyhow::{Context, anyhow};
+use anyhow::anyhow;
 use clap::Parser;
 use ikchain::config::{ChainSettings, SolverSettings, read_chain_file};
 use ikchain::{Chain, DVec2, SolveParams, Solver, SolverKind};
@@ -167,7 +166,7 @@ fn solve(args: SolveArgs) -> Result<(), Failure> {
     let (mut chain, kind, params) = settings(&args.chain, &args.solver)?;
     let targets = match (&args.target, &args.targets) {
         (Some(t), _) => vec![*t],
-        (None, Some(path)) => read_targets(path).map_err(input)?,
+        (None, Some(path)) => ikchain::script::read_targets(path).map_err(input)?,
         (None, None) => return Err(input(anyhow!("give --target X,Y or --targets FILE.csv"))),
     };
     let mut solver = Solver::new(kind);
@@ -197,48 +196,6 @@ fn solve(args: SolveArgs) -> Result<(), Failure> {
             .and_then(|()| writeln!(out).map_err(|e| Failure::Runtime(e.into())))?;
     }
     out.flush().map_err(|e| Failure::Runtime(e.into()))
-}
-
-/// Reads `x,y` lines (an optional `x,y` header, `#` comments and blank lines allowed).
-fn read_targets(path: &Path) -> anyhow::Result<Vec<DVec2>> {
-    let file = std::fs::File::open(path)
-        .with_context(|| format!("cannot read targets file {}", path.display()))?;
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .comment(Some(b'#'))
-        .trim(csv::Trim::All)
-        .flexible(true)
-        .from_reader(file);
-    let mut targets = Vec::new();
-    for (i, record) in reader.records().enumerate() {
-        let record = record.with_context(|| format!("{}: malformed CSV", path.display()))?;
-        let line = record.position().map_or(0, |p| p.line());
-        let at = || format!("{}:{line}", path.display());
-        if record.len() != 2 {
-            return Err(anyhow!(
-                "{}: expected two fields x,y, got {}",
-                at(),
-                record.len()
-            ));
-        }
-        if i == 0 && record[0].eq_ignore_ascii_case("x") && record[1].eq_ignore_ascii_case("y") {
-            continue;
-        }
-        let num = |s: &str, name: &str| -> anyhow::Result<f64> {
-            let v: f64 = s
-                .parse()
-                .map_err(|_| anyhow!("{}: {name} {s:?} is not a number", at()))?;
-            if !v.is_finite() {
-                return Err(anyhow!("{}: {name} {s:?} is not a finite number", at()));
-            }
-            Ok(v)
-        };
-        targets.push(DVec2::new(num(&record[0], "x")?, num(&record[1], "y")?));
-    }
-    if targets.is_empty() {
-        return Err(anyhow!("{}: no targets in the file", path.display()));
-    }
-    Ok(targets)
 }
 
 fn render(args: RenderArgs) -> Result<(), Failure> {
@@ -282,6 +239,9 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
     }
 }
 
+/// Most targets per set of `ikchain bench`.
+const MAX_BENCH_TARGETS: usize = 1_000_000;
+
 fn bench(args: BenchArgs) -> Result<(), Failure> {
     use ikchain::bench::{BenchConfig, run};
     let solvers = if args.solver == "all" {
@@ -300,17 +260,40 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
             return Err(input(anyhow!("--limits: give one MIN:MAX for every joint")));
         }
     };
-    if args.segments == 0 || args.segments > 100_000 {
+    if let Some((a, b)) = limits {
+        ikchain::Limits::from_degrees(a, b).map_err(|e| input(anyhow!("--limits: {e}")))?;
+    }
+    if args.segments == 0 || args.segments > ikchain::MAX_SEGMENTS {
         return Err(input(anyhow!(
-            "--segments must be 1 to 100000 (got {})",
+            "--segments must be 1 to {} (got {})",
+            ikchain::MAX_SEGMENTS,
             args.segments
         )));
     }
-    if args.length.is_nan() || args.length <= 0.0 {
-        return Err(input(anyhow!("--length must be > 0 (got {})", args.length)));
+    if !(args.length > 0.0 && args.length * args.segments as f64 <= ikchain::MAX_COORD) {
+        return Err(input(anyhow!(
+            "--length must be > 0 and the reach (--segments x --length) at most 1e12 pixels (got {})",
+            ikchain::Num(args.length)
+        )));
     }
-    if args.targets == 0 {
-        return Err(input(anyhow!("--targets must be at least 1")));
+    if args.targets == 0 || args.targets > MAX_BENCH_TARGETS {
+        return Err(input(anyhow!(
+            "--targets must be 1 to {MAX_BENCH_TARGETS} per set (got {})",
+            args.targets
+        )));
+    }
+    if !(args.tolerance.is_finite() && args.tolerance >= 0.0) {
+        return Err(input(anyhow!(
+            "--tolerance must be a finite number >= 0 pixels (got {})",
+            ikchain::Num(args.tolerance)
+        )));
+    }
+    if args.max_iterations > ikchain::MAX_ITERATIONS {
+        return Err(input(anyhow!(
+            "--max-iterations must be at most {} (got {})",
+            ikchain::MAX_ITERATIONS,
+            args.max_iterations
+        )));
     }
     if !["table", "json", "csv"].contains(&args.format.as_str()) {
         return Err(input(anyhow!(

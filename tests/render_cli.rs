@@ -342,7 +342,7 @@ fn bad_scripts_and_options_name_what_is_wrong() {
         2,
         &["--fps"],
     );
-    // Finite numbers whose interpolation overflows: a clear error, no output, no panic.
+    // Coordinates beyond 1e12 px: refused when the script is read, naming file, line and field.
     std::fs::write(
         d.path().join("huge.toml"),
         "[path]\npoints = [[0, 1e308, -1e308], [1, -1e308, 1e308]]\n",
@@ -351,7 +351,7 @@ fn bad_scripts_and_options_name_what_is_wrong() {
     assert_fails(
         &ikchain(d.path(), &["render", "huge.toml", "-o", "x"]),
         2,
-        &["huge.toml", "frame 1", "not a finite point"],
+        &["huge.toml:2:10: path.points", "at most 1e12"],
     );
     assert_eq!(
         listing(d.path()),

@@ -192,14 +192,20 @@ fn target_at_infinity_and_nan_are_rejected_not_panics() {
 }
 
 #[test]
-fn huge_finite_target_gives_a_finite_straight_pose() {
+fn target_at_the_coordinate_bound_gives_a_finite_straight_pose_beyond_it_an_error() {
     let mut c = Chain::straight(DVec2::ZERO, 4, 10.0).unwrap();
-    let t = DVec2::new(-1e300, 1e300);
+    let t = DVec2::new(-1e12, 1e12);
     let r = follow(&mut c, t, &SolveParams::default(), 3);
     assert!(c.angles().iter().all(|a| a.is_finite()));
-    assert!(r.error.is_finite() && r.error > 1e299);
+    assert!(r.error.is_finite() && r.error > 1e12);
     let dir = c.effector().normalize();
     assert!(dir.dot(DVec2::new(-1.0, 1.0).normalize()) > 0.9999, "{dir}");
+    let before = c.clone();
+    let e = solver()
+        .solve(&mut c, DVec2::new(-1e300, 1e300), &SolveParams::default())
+        .unwrap_err();
+    assert!(e.to_string().contains("at most 1e12"), "{e}");
+    assert_eq!(c, before);
 }
 
 #[test]

@@ -48,12 +48,7 @@ impl DlsSolver {
             t.clear();
         }
         // An unreachable target is aimed at through the nearest point the chain can reach.
-        let to_t = target - base;
-        let aim = if to_t.length() > reach {
-            base + to_t * (reach / to_t.length())
-        } else {
-            target
-        };
+        let aim = super::nearest_reachable(base, joints, target);
         while dist > params.tolerance && iterations < params.max_iterations {
             iterations += 1;
             let e = self.pos[n];

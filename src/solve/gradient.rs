@@ -448,14 +448,7 @@ impl GradientSolver {
         }
         // The linear model aims at the nearest point the chain can reach toward the target, so
         // an unreachable target asks for a sensible step, not an impossible one.
-        let base = self.pos[0];
-        let to_t = self.target - base;
-        let dist_t = to_t.length();
-        let aim = if dist_t > self.reach {
-            base + to_t * (self.reach / dist_t)
-        } else {
-            self.target
-        };
+        let aim = super::nearest_reachable(self.pos[0], chain.joints(), self.target);
         let err = e - aim;
         if self.has_prev && self.two_directions(chain, hard, v, w, err) {
             return true;

@@ -285,6 +285,29 @@ fn proxy_target(chain: &Chain, target: DVec2) -> DVec2 {
     }
 }
 
+/// The point nearest `target` that the effector of a chain with these joints can reach from
+/// `base`: the target itself inside the annulus of reachable distances, else the point on the
+/// ray from the base toward it at the annulus's outer radius (the reach) or inner radius (the
+/// longest segment minus the rest, when that is positive). The linear models of the gradient
+/// and DLS solvers aim here, so an unreachable target asks for a sensible step.
+pub(crate) fn nearest_reachable(base: DVec2, joints: &[crate::chain::Joint], target: DVec2) -> DVec2 {
+    let (mut reach, mut longest) = (0.0f64, 0.0f64);
+    for j in joints {
+        reach += j.length;
+        longest = longest.max(j.length);
+    }
+    let inner = (2.0 * longest - reach).max(0.0);
+    let to_t = target - base;
+    let dist = to_t.length();
+    if dist > reach {
+        base + to_t * (reach / dist)
+    } else if dist < inner && dist > 0.0 {
+        base + to_t * (inner / dist)
+    } else {
+        target
+    }
+}
+
 /// Distance without overflow for far-apart points.
 pub(crate) fn distance(a: DVec2, b: DVec2) -> f64 {
     let d = a - b;

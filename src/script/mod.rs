@@ -10,9 +10,12 @@ use glam::DVec2;
 use serde::Deserialize;
 use toml::Spanned;
 
+mod samples;
+
 use crate::config::{
-    ChainSettings, ConfigError, Origin, RawChain, RawSolver, SolverSettings, Source,
+    ChainSettings, ConfigError, Numbers, Origin, RawChain, RawSolver, SolverSettings, Source,
 };
+use crate::error::{MAX_COORD, Num};
 use crate::render::{Rgb, Style};
 
 /// The canvas of a script: the scene's own coordinate space.
@@ -249,25 +252,54 @@ struct RawStyle {
 #[serde(deny_unknown_fields)]
 struct RawPath {
     // keyframes
-    points: Option<Spanned<Vec<[f64; 3]>>>,
+    points: Option<Spanned<Vec<Numbers<3>>>>,
     interpolation: Option<Spanned<String>>,
     // shapes
     shape: Option<Spanned<String>>,
-    center: Option<Spanned<[f64; 2]>>,
+    center: Option<Spanned<Numbers<2>>>,
     radius: Option<Spanned<f64>>,
-    radii: Option<Spanned<[f64; 2]>>,
-    frequencies: Option<Spanned<[f64; 2]>>,
+    radii: Option<Spanned<Numbers<2>>>,
+    frequencies: Option<Spanned<Numbers<2>>>,
     phase: Option<Spanned<f64>>,
-    from: Option<Spanned<[f64; 2]>>,
-    to: Option<Spanned<[f64; 2]>>,
+    from: Option<Spanned<Numbers<2>>>,
+    to: Option<Spanned<Numbers<2>>>,
     duration: Option<Spanned<f64>>,
     loops: Option<Spanned<f64>>,
-    // samples
-    samples: Option<Spanned<Vec<[f64; 2]>>>,
+    // samples (read ahead compactly, see `samples.rs`; what is left here is blanked)
+    samples: Option<Spanned<Vec<Numbers<2>>>>,
+}
+
+impl RawPath {
+    /// Every field given, with its name and where it starts.
+    fn given(&self) -> Vec<(&'static str, usize)> {
+        fn at<T>(v: &Option<Spanned<T>>) -> Option<usize> {
+            v.as_ref().map(|s| s.span().start)
+        }
+        [
+            ("points", at(&self.points)),
+            ("interpolation", at(&self.interpolation)),
+            ("shape", at(&self.shape)),
+            ("center", at(&self.center)),
+            ("radius", at(&self.radius)),
+            ("radii", at(&self.radii)),
+            ("frequencies", at(&self.frequencies)),
+            ("phase", at(&self.phase)),
+            ("from", at(&self.from)),
+            ("to", at(&self.to)),
+            ("duration", at(&self.duration)),
+            ("loops", at(&self.loops)),
+            ("samples", at(&self.samples)),
+        ]
+        .into_iter()
+        .filter_map(|(name, at)| at.map(|a| (name, a)))
+        .collect()
+    }
 }
 
 struct Ctx<'a> {
     src: &'a Source<'a>,
+    /// The `[path]` table's samples, read ahead (the TOML crate saw an empty list).
+    samples: Option<Vec<DVec2>>,
 }
 
 impl Ctx<'_> {
@@ -284,7 +316,7 @@ impl Ctx<'_> {
         if v.is_finite() {
             Ok(v)
         } else {
-            Err(self.err(s, key, format!("must be a finite number (got {v})")))
+            Err(self.err(s, key, format!("must be a finite number (got {})", Num(v))))
         }
     }
 
@@ -293,21 +325,45 @@ impl Ctx<'_> {
         if v > 0.0 {
             Ok(v)
         } else {
-            Err(self.err(s, key, format!("must be > 0 (got {v})")))
+            Err(self.err(s, key, format!("must be > 0 (got {})", Num(v))))
         }
     }
 
-    fn point(&self, s: &Spanned<[f64; 2]>, key: &str) -> Result<DVec2, ConfigError> {
-        let [x, y] = *s.get_ref();
-        if x.is_finite() && y.is_finite() {
-            Ok(DVec2::new(x, y))
-        } else {
-            Err(self.err(
+    /// A point or a pair of pixel sizes: two finite numbers, at most 1e12 in magnitude.
+    fn point(&self, s: &Spanned<Numbers<2>>, key: &str) -> Result<DVec2, ConfigError> {
+        let Numbers([x, y]) = *s.get_ref();
+        if !(x.is_finite() && y.is_finite()) {
+            return Err(self.err(
                 s,
                 key,
-                format!("must be two finite numbers (got [{x}, {y}])"),
-            ))
+                format!("must be two finite numbers (got [{}, {}])", Num(x), Num(y)),
+            ));
         }
+        if x.abs().max(y.abs()) > MAX_COORD {
+            return Err(self.err(
+                s,
+                key,
+                format!(
+                    "must be at most 1e12 pixels in magnitude (got [{}, {}])",
+                    Num(x),
+                    Num(y)
+                ),
+            ));
+        }
+        Ok(DVec2::new(x, y))
+    }
+
+    /// A length in pixels: finite, > 0, at most 1e12.
+    fn length(&self, s: &Spanned<f64>, key: &str) -> Result<f64, ConfigError> {
+        let v = self.positive(s, key)?;
+        if v > MAX_COORD {
+            return Err(self.err(
+                s,
+                key,
+                format!("must be at most 1e12 pixels (got {})", Num(v)),
+            ));
+        }
+        Ok(v)
     }
 
     fn need<'b, T>(
@@ -324,8 +380,15 @@ impl Ctx<'_> {
 
 /// Parses a script's text; `src.path` names the file in errors.
 pub fn parse_script(src: &Source) -> Result<Script, ConfigError> {
-    let raw: RawScript = toml::from_str(src.text).map_err(|e| src.toml_error(&e))?;
-    let cx = Ctx { src };
+    let (text, mut found) = samples::extract(src.text).map_err(|m| {
+        ConfigError::at(&src.origin(m.at..m.at, "path.samples"), m.message)
+    })?;
+    let raw: RawScript = src.deserialize(&text)?;
+    drop(text);
+    let cx = Ctx {
+        src,
+        samples: found.pop().map(|f| f.samples),
+    };
     let mut canvas = Canvas::default();
     if let Some(w) = &raw.canvas.width {
         canvas.width = dimension(&cx, w, "canvas.width")?;
@@ -374,7 +437,7 @@ pub fn parse_script(src: &Source) -> Result<Script, ConfigError> {
             ),
         });
     };
-    let path = parse_path(&cx, &path)?;
+    let path = parse_path(cx, &path)?;
     Ok(Script {
         canvas,
         chain,
@@ -398,7 +461,7 @@ fn dimension(cx: &Ctx, s: &Spanned<i64>, key: &str) -> Result<u32, ConfigError> 
     }
 }
 
-fn parse_path(cx: &Ctx, p: &Spanned<RawPath>) -> Result<TargetPath, ConfigError> {
+fn parse_path(mut cx: Ctx, p: &Spanned<RawPath>) -> Result<TargetPath, ConfigError> {
     let r = p.get_ref();
     let kinds = [r.points.is_some(), r.shape.is_some(), r.samples.is_some()];
     let given = kinds.iter().filter(|k| **k).count();
@@ -411,6 +474,55 @@ fn parse_path(cx: &Ctx, p: &Spanned<RawPath>) -> Result<TargetPath, ConfigError>
             ),
         ));
     }
+    // Every other field must belong to the kind of path given.
+    let (kind, allowed): (String, &[&str]) = if r.points.is_some() {
+        ("keyframes (`points`)".into(), &["points", "interpolation"])
+    } else if r.samples.is_some() {
+        ("`samples`".into(), &["samples"])
+    } else {
+        let shape = r.shape.as_ref().map_or("", |s| s.get_ref().as_str());
+        let fields: &[&str] = match shape {
+            "circle" => &["shape", "center", "radius", "duration", "loops"],
+            "ellipse" => &["shape", "center", "radii", "duration", "loops"],
+            "lissajous" => &[
+                "shape",
+                "center",
+                "radii",
+                "frequencies",
+                "phase",
+                "duration",
+                "loops",
+            ],
+            "line" => &["shape", "from", "to", "duration", "loops"],
+            // An unknown shape is reported below, by name.
+            _ => &[
+                "shape",
+                "center",
+                "radius",
+                "radii",
+                "frequencies",
+                "phase",
+                "from",
+                "to",
+                "duration",
+                "loops",
+            ],
+        };
+        (format!("shape {shape:?}"), fields)
+    };
+    if let Some((name, at)) = r.given().into_iter().find(|(n, _)| !allowed.contains(n)) {
+        return Err(ConfigError::at(
+            &cx.src.origin(at..at, &format!("path.{name}")),
+            format!(
+                "does not apply to {kind}; it takes only {}",
+                allowed
+                    .iter()
+                    .map(|a| format!("`{a}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        ));
+    }
     if let Some(points) = &r.points {
         let key = "path.points";
         let list = points.get_ref();
@@ -418,12 +530,28 @@ fn parse_path(cx: &Ctx, p: &Spanned<RawPath>) -> Result<TargetPath, ConfigError>
             return Err(cx.err(points, key, "needs at least one [t, x, y] key"));
         }
         let mut out = Vec::with_capacity(list.len());
-        for (i, &[t, x, y]) in list.iter().enumerate() {
+        for (i, &Numbers([t, x, y])) in list.iter().enumerate() {
             if !(t.is_finite() && x.is_finite() && y.is_finite()) {
                 return Err(cx.err(
                     points,
                     key,
-                    format!("key {i}: [{t}, {x}, {y}] must be finite numbers"),
+                    format!(
+                        "key {i}: [{}, {}, {}] must be finite numbers",
+                        Num(t),
+                        Num(x),
+                        Num(y)
+                    ),
+                ));
+            }
+            if x.abs().max(y.abs()) > MAX_COORD {
+                return Err(cx.err(
+                    points,
+                    key,
+                    format!(
+                        "key {i}: the point [{}, {}] must be at most 1e12 pixels in magnitude",
+                        Num(x),
+                        Num(y)
+                    ),
                 ));
             }
             if t < 0.0 {
@@ -463,20 +591,40 @@ fn parse_path(cx: &Ctx, p: &Spanned<RawPath>) -> Result<TargetPath, ConfigError>
         });
     }
     if let Some(samples) = &r.samples {
-        let list = samples.get_ref();
-        if list.is_empty() {
+        let out = match cx.samples.take() {
+            Some(read_ahead) => read_ahead,
+            None => samples
+                .get_ref()
+                .iter()
+                .map(|&Numbers([x, y])| DVec2::new(x, y))
+                .collect(),
+        };
+        if out.is_empty() {
             return Err(cx.err(samples, "path.samples", "needs at least one [x, y] sample"));
         }
-        let mut out = Vec::with_capacity(list.len());
-        for (i, &[x, y]) in list.iter().enumerate() {
-            if !(x.is_finite() && y.is_finite()) {
+        for (i, p) in out.iter().enumerate() {
+            if !(p.x.is_finite() && p.y.is_finite()) {
                 return Err(cx.err(
                     samples,
                     "path.samples",
-                    format!("sample {i}: [{x}, {y}] must be finite numbers"),
+                    format!(
+                        "sample {i}: [{}, {}] must be finite numbers",
+                        Num(p.x),
+                        Num(p.y)
+                    ),
                 ));
             }
-            out.push(DVec2::new(x, y));
+            if p.x.abs().max(p.y.abs()) > MAX_COORD {
+                return Err(cx.err(
+                    samples,
+                    "path.samples",
+                    format!(
+                        "sample {i}: [{}, {}] must be at most 1e12 pixels in magnitude",
+                        Num(p.x),
+                        Num(p.y)
+                    ),
+                ));
+            }
         }
         return Ok(TargetPath::Samples(out));
     }
@@ -507,7 +655,7 @@ fn parse_path(cx: &Ctx, p: &Spanned<RawPath>) -> Result<TargetPath, ConfigError>
             let rs = cx.need(&r.radius, p, "radius", &what)?;
             Shape::Circle {
                 center: center()?,
-                radius: cx.positive(rs, "path.radius")?,
+                radius: cx.length(rs, "path.radius")?,
             }
         }
         "ellipse" => Shape::Ellipse {
@@ -551,11 +699,70 @@ fn parse_path(cx: &Ctx, p: &Spanned<RawPath>) -> Result<TargetPath, ConfigError>
 
 /// Reads and parses a script file; a missing file names its path.
 pub fn read_script(path: &Path) -> Result<Script, ConfigError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ConfigError {
-        origin: None,
-        message: format!("cannot read script {}: {e}", path.display()),
-    })?;
+    let text = crate::config::read_input(path, "script")?;
     parse_script(&Source { path, text: &text })
+}
+
+/// Reads a targets CSV file (see [`parse_targets`]).
+pub fn read_targets(path: &Path) -> Result<Vec<DVec2>, ConfigError> {
+    let text = crate::config::read_input(path, "targets file")?;
+    parse_targets(&Source { path, text: &text })
+}
+
+/// Parses `x,y` lines: an optional `x,y` header, `#` comments and blank lines allowed. Every
+/// number must be finite and at most 1e12 pixels in magnitude; errors name file:line.
+pub fn parse_targets(src: &Source) -> Result<Vec<DVec2>, ConfigError> {
+    let path = src.path;
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .flexible(true)
+        .from_reader(src.text.as_bytes());
+    let fail = |message: String| ConfigError {
+        origin: None,
+        message,
+    };
+    let mut targets = Vec::new();
+    for (i, record) in reader.records().enumerate() {
+        let record = record.map_err(|e| {
+            let line = e.position().map_or(0, |p| p.line());
+            fail(format!("{}:{line}: malformed CSV: {e}", path.display()))
+        })?;
+        let line = record.position().map_or(0, |p| p.line());
+        let at = || format!("{}:{line}", path.display());
+        if record.len() != 2 {
+            return Err(fail(format!(
+                "{}: expected two fields x,y, got {}",
+                at(),
+                record.len()
+            )));
+        }
+        if i == 0 && record[0].eq_ignore_ascii_case("x") && record[1].eq_ignore_ascii_case("y") {
+            continue;
+        }
+        let num = |s: &str, name: &str| -> Result<f64, ConfigError> {
+            let v: f64 = s
+                .parse()
+                .map_err(|_| fail(format!("{}: {name} {s:?} is not a number", at())))?;
+            if !v.is_finite() {
+                return Err(fail(format!("{}: {name} {s:?} is not a finite number", at())));
+            }
+            if v.abs() > MAX_COORD {
+                return Err(fail(format!(
+                    "{}: {name} {} must be at most 1e12 pixels in magnitude",
+                    at(),
+                    Num(v)
+                )));
+            }
+            Ok(v)
+        };
+        targets.push(DVec2::new(num(&record[0], "x")?, num(&record[1], "y")?));
+    }
+    if targets.is_empty() {
+        return Err(fail(format!("{}: no targets in the file", path.display())));
+    }
+    Ok(targets)
 }
 
 #[cfg(test)]
