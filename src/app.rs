@@ -1125,7 +1125,7 @@ fn write_text(path: &Path, text: &str) -> Result<(), ExportError> {
         .and_then(|_| f.sync_all())
         .map_err(|e| ExportError::Io {
             path: path.to_path_buf(),
-            source: e,
+            error: e,
         })?;
     file.commit()
 }

@@ -132,7 +132,9 @@ pub struct RenderArgs {
 fn parse_count(s: &str) -> Result<usize, String> {
     let t = s.trim();
     if t.starts_with('-') && t[1..].parse::<f64>().is_ok() {
-        return Err(format!("must be a whole number >= 0, not negative (got {t})"));
+        return Err(format!(
+            "must be a whole number >= 0, not negative (got {t})"
+        ));
     }
     t.parse::<usize>()
         .map_err(|_| format!("{t:?} is not a whole number"))
@@ -141,9 +143,8 @@ fn parse_count(s: &str) -> Result<usize, String> {
 /// A seed: a whole number from 0 to 2^64 - 1.
 fn parse_seed(s: &str) -> Result<u64, String> {
     let t = s.trim();
-    t.parse::<u64>().map_err(|_| {
-        format!("must be a whole number from 0 to 18446744073709551615 (got {t:?})")
-    })
+    t.parse::<u64>()
+        .map_err(|_| format!("must be a whole number from 0 to 18446744073709551615 (got {t:?})"))
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {

@@ -325,9 +325,10 @@ impl ChainSettings {
                     l.value[i]
                 };
                 if let Some((min, max)) = entry {
-                    joint.limits = Some(Limits::from_degrees(min, max).map_err(|e| {
-                        ConfigError::at(&l.origin, e.at_index(i).to_string())
-                    })?);
+                    joint.limits = Some(
+                        Limits::from_degrees(min, max)
+                            .map_err(|e| ConfigError::at(&l.origin, e.at_index(i).to_string()))?,
+                    );
                 }
             }
             if let Some(s) = &self.stiffness {
@@ -465,10 +466,7 @@ enum RawLimits {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(
-    untagged,
-    expecting = "expected [min, max] in degrees or \"none\""
-)]
+#[serde(untagged, expecting = "expected [min, max] in degrees or \"none\"")]
 enum RawLimit {
     Range(Numbers<2>),
     Free(FreeWord),

@@ -13,7 +13,7 @@ use std::fs::{self, File};
 use std::io::{BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, SyncSender, channel, sync_channel};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
@@ -95,13 +95,20 @@ pub enum ExportError {
     #[error("{0}")]
     Input(String),
     /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
+    #[error("{}: {error}", path.display())]
     Io {
         /// The file or folder.
         path: PathBuf,
         /// What the system said.
-        source: std::io::Error,
+        error: std::io::Error,
     },
+    /// A file or folder appeared under the output's name while it was being written; it was
+    /// left as it is.
+    #[error("{} appeared while rendering; it was not replaced (use --force to overwrite)", .0.display())]
+    Appeared(PathBuf),
+    /// Ctrl-C or SIGTERM arrived; the temporaries were removed and nothing was written.
+    #[error("interrupted; nothing was written")]
+    Interrupted,
     /// An encoder failed.
     #[error("{0}")]
     Encode(String),
@@ -121,9 +128,26 @@ pub enum ExportError {
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ExportError + '_ {
-    move |source| ExportError::Io {
+    move |error| ExportError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
+    }
+}
+
+/// Set by [`interrupt`]: a render in progress stops at the next frame, removes its
+/// temporaries and returns [`ExportError::Interrupted`].
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Asks a running render to stop (the binary calls this on Ctrl-C and SIGTERM).
+pub fn interrupt() {
+    INTERRUPTED.store(true, Ordering::SeqCst);
+}
+
+fn check_interrupt() -> Result<(), ExportError> {
+    if INTERRUPTED.load(Ordering::SeqCst) {
+        Err(ExportError::Interrupted)
+    } else {
+        Ok(())
     }
 }
 
@@ -179,6 +203,9 @@ impl fmt::Display for RenderSummary {
 // ---------------------------------------------------------------------------------------------
 // Atomic outputs.
 
+/// The temporary beside `path`: `.NAME.ikchain-PID.tmp` in the same folder (so the final
+/// rename stays on one file system). Stale temporaries that dead processes left in that folder
+/// (after a SIGKILL or a power cut) are removed on the way.
 fn temp_name(path: &Path) -> Result<PathBuf, ExportError> {
     let name = path
         .file_name()
@@ -194,11 +221,105 @@ fn temp_name(path: &Path) -> Result<PathBuf, ExportError> {
             parent.display()
         )));
     }
+    remove_stale_temporaries(&parent);
     Ok(parent.join(format!(
         ".{}.ikchain-{}.tmp",
         name.to_string_lossy(),
         std::process::id()
     )))
+}
+
+/// The process id in a temporary's name `.NAME.ikchain-PID.tmp`, if it is one.
+fn temp_owner(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix('.')?.strip_suffix(".tmp")?;
+    let (_, pid) = rest.rsplit_once(".ikchain-")?;
+    pid.parse().ok()
+}
+
+/// Removes `.NAME.ikchain-PID.tmp` files and folders in `dir` whose process is gone. Only
+/// where the system says which processes live (`/proc`); elsewhere they stay, named so that a
+/// user recognises them.
+fn remove_stale_temporaries(dir: &Path) {
+    let proc = Path::new("/proc/self");
+    if !proc.exists() {
+        return;
+    }
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = temp_owner(&name.to_string_lossy()) else {
+            continue;
+        };
+        if pid == std::process::id() || Path::new(&format!("/proc/{pid}")).exists() {
+            continue;
+        }
+        let p = entry.path();
+        let _ = if p.is_dir() {
+            fs::remove_dir_all(&p)
+        } else {
+            fs::remove_file(&p)
+        };
+    }
+}
+
+/// Checks that an existing `path` may be replaced with `force`: only a regular file (a device
+/// such as `/dev/full`, a FIFO or a socket is never replaced).
+fn replaceable(path: &Path, force: bool) -> Result<(), ExportError> {
+    let Ok(meta) = fs::metadata(path) else {
+        return Ok(());
+    };
+    if meta.is_dir() {
+        return Err(ExportError::Input(format!(
+            "{} is a folder; give a file name",
+            path.display()
+        )));
+    }
+    if !meta.is_file() {
+        return Err(ExportError::Input(format!(
+            "{} is not a regular file (a device, FIFO or socket); ikchain never replaces one",
+            path.display()
+        )));
+    }
+    if !force {
+        return Err(ExportError::Input(format!(
+            "{} exists; use --force to overwrite it",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
+/// Renames `from` to `to`, failing if `to` exists (atomically where the system can: Linux's
+/// `renameat2(RENAME_NOREPLACE)`; for a file elsewhere, a hard link and an unlink).
+fn rename_noreplace(from: &Path, to: &Path) -> std::io::Result<()> {
+    #[cfg(any(target_os = "linux", target_os = "android"))]
+    {
+        use rustix::fs::{CWD, RenameFlags, renameat_with};
+        match renameat_with(CWD, from, CWD, to, RenameFlags::NOREPLACE) {
+            Ok(()) => return Ok(()),
+            Err(e) if e == rustix::io::Errno::EXIST => {
+                return Err(std::io::Error::from(std::io::ErrorKind::AlreadyExists));
+            }
+            // A file system without the flag: fall through to the portable way.
+            Err(e) if e == rustix::io::Errno::INVAL || e == rustix::io::Errno::NOSYS => {}
+            Err(e) => return Err(e.into()),
+        }
+    }
+    if from.is_dir() {
+        if to.symlink_metadata().is_ok() {
+            return Err(std::io::Error::from(std::io::ErrorKind::AlreadyExists));
+        }
+        return fs::rename(from, to);
+    }
+    fs::hard_link(from, to)?;
+    fs::remove_file(from)
+}
+
+/// The error for an output that appeared under the final name while rendering.
+fn appeared(path: &Path) -> ExportError {
+    ExportError::Appeared(path.to_path_buf())
 }
 
 /// A file written under a temporary name beside `path` and renamed over it on `commit`.
@@ -207,34 +328,25 @@ fn temp_name(path: &Path) -> Result<PathBuf, ExportError> {
 pub struct AtomicFile {
     path: PathBuf,
     temp: PathBuf,
+    force: bool,
     committed: bool,
 }
 
 impl AtomicFile {
-    /// Checks that `path` may be written (exists only with `force`, not a folder) and creates
+    /// Checks that `path` may be written (absent, or a regular file with `force`) and creates
     /// the temporary file.
     pub fn create(path: &Path, force: bool) -> Result<(Self, File), ExportError> {
-        if path.is_dir() {
-            return Err(ExportError::Input(format!(
-                "{} is a folder; give a file name",
-                path.display()
-            )));
-        }
-        if path.exists() && !force {
-            return Err(ExportError::Input(format!(
-                "{} exists; use --force to overwrite it",
-                path.display()
-            )));
-        }
+        replaceable(path, force)?;
         let temp = temp_name(path)?;
         let file = File::create(&temp).map_err(|e| ExportError::Io {
             path: path.to_path_buf(),
-            source: std::io::Error::new(e.kind(), format!("cannot write here: {e}")),
+            error: std::io::Error::new(e.kind(), format!("cannot write here: {e}")),
         })?;
         Ok((
             Self {
                 path: path.to_path_buf(),
                 temp,
+                force,
                 committed: false,
             },
             file,
@@ -246,9 +358,26 @@ impl AtomicFile {
         &self.temp
     }
 
-    /// Renames the temporary over the final path.
+    /// The final path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Moves the temporary to the final path. Without `force` nothing is replaced, not even
+    /// a file that appeared there while this one was written; with it, only a regular file.
     pub fn commit(mut self) -> Result<(), ExportError> {
-        fs::rename(&self.temp, &self.path).map_err(io(&self.path))?;
+        if self.force {
+            replaceable(&self.path, true)?;
+            fs::rename(&self.temp, &self.path).map_err(io(&self.path))?;
+        } else {
+            rename_noreplace(&self.temp, &self.path).map_err(|e| {
+                if e.kind() == std::io::ErrorKind::AlreadyExists {
+                    appeared(&self.path)
+                } else {
+                    io(&self.path)(e)
+                }
+            })?;
+        }
         self.committed = true;
         Ok(())
     }
@@ -267,6 +396,8 @@ impl Drop for AtomicFile {
 struct AtomicDir {
     path: PathBuf,
     temp: PathBuf,
+    /// The folder was there at the start (so `force` was given, or it was empty).
+    existed: bool,
     committed: bool,
 }
 
@@ -281,8 +412,13 @@ impl AtomicDir {
     fn create(path: &Path, force: bool) -> Result<Self, ExportError> {
         if path.exists() {
             if !path.is_dir() {
+                let what = if path.is_file() {
+                    "a file"
+                } else {
+                    "not a folder (a device, FIFO or socket)"
+                };
                 return Err(ExportError::Input(format!(
-                    "{} is a file; a PNG sequence needs a folder (or name a .gif, .png, .mp4 or .webm)",
+                    "{} is {what}; a PNG sequence needs a folder (or name a .gif, .png, .mp4 or .webm)",
                     path.display()
                 )));
             }
@@ -297,9 +433,10 @@ impl AtomicDir {
         let temp = temp_name(path)?;
         fs::create_dir(&temp).map_err(|e| ExportError::Io {
             path: path.to_path_buf(),
-            source: std::io::Error::new(e.kind(), format!("cannot write here: {e}")),
+            error: std::io::Error::new(e.kind(), format!("cannot write here: {e}")),
         })?;
         Ok(Self {
+            existed: path.exists(),
             path: path.to_path_buf(),
             temp,
             committed: false,
@@ -309,8 +446,15 @@ impl AtomicDir {
     /// Moves the frames in. An existing folder keeps its other files; its old frames beyond
     /// the new count are removed so the sequence is exactly the new one.
     fn commit(mut self) -> Result<(), ExportError> {
-        if !self.path.exists() {
-            fs::rename(&self.temp, &self.path).map_err(io(&self.path))?;
+        if !self.existed {
+            // Nothing was there: nothing may be replaced now either.
+            rename_noreplace(&self.temp, &self.path).map_err(|e| {
+                if e.kind() == std::io::ErrorKind::AlreadyExists {
+                    appeared(&self.path)
+                } else {
+                    io(&self.path)(e)
+                }
+            })?;
         } else {
             let mut new = std::collections::HashSet::new();
             for entry in fs::read_dir(&self.temp).map_err(io(&self.temp))? {
@@ -415,6 +559,7 @@ impl Workers {
             return Ok(vec![0; self.len]);
         }
         loop {
+            check_interrupt()?;
             match self.free.recv_timeout(Duration::from_millis(50)) {
                 Ok(b) => return Ok(b),
                 Err(RecvTimeoutError::Timeout) if !self.failed.load(Ordering::SeqCst) => {}
@@ -492,7 +637,8 @@ enum Sink {
     },
     Apng {
         file: AtomicFile,
-        writer: png::Writer<BufWriter<File>>,
+        /// Unbuffered: png's writer would drop a buffer's last flush, and its error with it.
+        writer: png::Writer<File>,
     },
     Ffmpeg {
         /// One thread writes frames into ffmpeg's stdin while the next frame renders.
@@ -502,56 +648,194 @@ enum Sink {
     },
 }
 
-/// A running ffmpeg fed raw frames on stdin; its stderr is drained on a thread. Dropped before
-/// `finish`, it is killed.
+/// How long ffmpeg may make no progress (accept no bytes of a frame waiting for it while its
+/// output does not grow, or not exit after the last frame) before it is stopped.
+pub const FFMPEG_STALL: Duration = Duration::from_secs(5);
+
+/// What the watchdog and the writer share about a running ffmpeg.
+#[derive(Debug)]
+struct Watch {
+    start: Instant,
+    /// Milliseconds after `start` of the last progress.
+    last: AtomicU64,
+    /// Something waits on ffmpeg: a frame being written, or its exit after the last one.
+    waiting: AtomicBool,
+    /// The watchdog stopped ffmpeg because it made no progress.
+    stalled: AtomicBool,
+    /// The render is over; the watchdog ends.
+    stop: AtomicBool,
+}
+
+impl Watch {
+    fn progress(&self) {
+        self.last
+            .store(self.start.elapsed().as_millis() as u64, Ordering::SeqCst);
+    }
+
+    fn idle_for(&self) -> Duration {
+        let now = self.start.elapsed().as_millis() as u64;
+        Duration::from_millis(now.saturating_sub(self.last.load(Ordering::SeqCst)))
+    }
+}
+
+/// A running ffmpeg fed raw frames on stdin; its stderr is drained on a thread, and a
+/// watchdog stops it when it makes no progress for [`FFMPEG_STALL`] or the render is
+/// interrupted. Dropped before `finish`, it is killed.
 struct Ffmpeg {
-    child: Child,
-    stderr: Option<JoinHandle<String>>,
+    child: Arc<Mutex<Child>>,
+    stderr: Option<Receiver<String>>,
+    watch: Arc<Watch>,
+    watchdog: Option<JoinHandle<()>>,
     done: bool,
 }
 
 impl Ffmpeg {
-    /// What ffmpeg said when it stopped reading (after the writer thread has closed stdin).
-    fn failure(&mut self) -> ExportError {
-        let status = self.child.wait().map(|s| s.to_string()).unwrap_or_default();
+    fn start(mut child: Child, output: PathBuf) -> (Self, std::process::ChildStdin) {
+        let stdin = child.stdin.take().expect("piped");
+        // Drain stderr on its own thread so ffmpeg never blocks on a full pipe.
+        let mut err = child.stderr.take().expect("piped");
+        let (tx, rx) = channel();
+        std::thread::spawn(move || {
+            let mut s = String::new();
+            let _ = err.read_to_string(&mut s);
+            let _ = tx.send(s);
+        });
+        let child = Arc::new(Mutex::new(child));
+        let watch = Arc::new(Watch {
+            start: Instant::now(),
+            last: AtomicU64::new(0),
+            waiting: AtomicBool::new(false),
+            stalled: AtomicBool::new(false),
+            stop: AtomicBool::new(false),
+        });
+        let watchdog = {
+            let (child, watch) = (Arc::clone(&child), Arc::clone(&watch));
+            std::thread::spawn(move || {
+                let mut size = 0;
+                while !watch.stop.load(Ordering::SeqCst) {
+                    std::thread::sleep(Duration::from_millis(20));
+                    // A growing output is progress too (ffmpeg encoding what it has).
+                    let now = fs::metadata(&output).map_or(0, |m| m.len());
+                    if now != size {
+                        size = now;
+                        watch.progress();
+                    }
+                    let interrupted = INTERRUPTED.load(Ordering::SeqCst);
+                    let stalled =
+                        watch.waiting.load(Ordering::SeqCst) && watch.idle_for() > FFMPEG_STALL;
+                    if interrupted || stalled {
+                        watch.stalled.store(stalled, Ordering::SeqCst);
+                        if let Ok(mut c) = child.lock() {
+                            let _ = c.kill();
+                        }
+                        return;
+                    }
+                }
+            })
+        };
+        (
+            Self {
+                child,
+                stderr: Some(rx),
+                watch,
+                watchdog: Some(watchdog),
+                done: false,
+            },
+            stdin,
+        )
+    }
+
+    /// Waits for ffmpeg to exit (stdin is closed by now); the watchdog stops it after
+    /// [`FFMPEG_STALL`] without progress. Its status and what it printed.
+    fn wait(&mut self) -> (Option<std::process::ExitStatus>, String) {
+        self.watch.progress();
+        self.watch.waiting.store(true, Ordering::SeqCst);
+        let status = loop {
+            match self.child.lock().map(|mut c| c.try_wait()) {
+                Ok(Ok(Some(status))) => break Some(status),
+                Ok(Ok(None)) => std::thread::sleep(Duration::from_millis(5)),
+                _ => break None,
+            }
+        };
         self.done = true;
+        self.watch.stop.store(true, Ordering::SeqCst);
+        if let Some(w) = self.watchdog.take() {
+            let _ = w.join();
+        }
+        // A child of ffmpeg could hold its stderr open: do not wait for that for long.
         let text = self
             .stderr
             .take()
-            .and_then(|h| h.join().ok())
+            .and_then(|rx| rx.recv_timeout(Duration::from_secs(2)).ok())
             .unwrap_or_default();
+        (status, text.trim().to_string())
+    }
+
+    /// Why ffmpeg stopped: interrupted, stopped by the watchdog, or failed on its own.
+    fn stopped(
+        &self,
+        status: Option<std::process::ExitStatus>,
+        stderr: String,
+        after_last_frame: bool,
+    ) -> ExportError {
+        if INTERRUPTED.load(Ordering::SeqCst) {
+            return ExportError::Interrupted;
+        }
+        if self.watch.stalled.load(Ordering::SeqCst) {
+            let what = if after_last_frame {
+                "it did not exit after the last frame"
+            } else {
+                "it accepted no frame data"
+            };
+            let said = if stderr.is_empty() {
+                String::new()
+            } else {
+                format!("; it said:\n{stderr}")
+            };
+            return ExportError::Encode(format!(
+                "ffmpeg made no progress for {} s ({what}) and was stopped{said}",
+                FFMPEG_STALL.as_secs()
+            ));
+        }
         ExportError::Ffmpeg {
-            status,
-            stderr: text.trim().to_string(),
+            status: status.map(|s| s.to_string()).unwrap_or_default(),
+            stderr,
         }
     }
 
-    fn finish(&mut self) -> Result<(), ExportError> {
-        let status = self
-            .child
-            .wait()
-            .map_err(|e| ExportError::Encode(format!("ffmpeg: {e}")))?;
-        self.done = true;
-        let text = self
-            .stderr
-            .take()
-            .and_then(|h| h.join().ok())
-            .unwrap_or_default();
-        if !status.success() {
-            return Err(ExportError::Ffmpeg {
-                status: status.to_string(),
-                stderr: text.trim().to_string(),
-            });
+    /// Why ffmpeg stopped taking frames (after the writer thread has closed stdin).
+    fn failure(&mut self) -> ExportError {
+        let (status, stderr) = self.wait();
+        self.stopped(status, stderr, false)
+    }
+
+    /// After the last frame: ffmpeg must exit successfully and leave a non-empty file.
+    fn finish(&mut self, output: &Path) -> Result<(), ExportError> {
+        let (status, stderr) = self.wait();
+        let ok = status.is_some_and(|s| s.success());
+        if !ok || INTERRUPTED.load(Ordering::SeqCst) || self.watch.stalled.load(Ordering::SeqCst) {
+            return Err(self.stopped(status, stderr, true));
         }
-        Ok(())
+        match fs::metadata(output) {
+            Ok(m) if m.len() > 0 => Ok(()),
+            Ok(_) => Err(ExportError::Encode(
+                "ffmpeg exited successfully but wrote an empty file".into(),
+            )),
+            Err(_) => Err(ExportError::Encode(
+                "ffmpeg exited successfully but wrote no file".into(),
+            )),
+        }
     }
 }
 
 impl Drop for Ffmpeg {
     fn drop(&mut self) {
-        if !self.done {
-            let _ = self.child.kill();
-            let _ = self.child.wait();
+        self.watch.stop.store(true, Ordering::SeqCst);
+        if !self.done
+            && let Ok(mut c) = self.child.lock()
+        {
+            let _ = c.kill();
+            let _ = c.wait();
         }
     }
 }
@@ -682,7 +966,7 @@ impl Sink {
             }
             Format::Apng => {
                 let (file, f) = AtomicFile::create(path, force)?;
-                let mut enc = png::Encoder::new(BufWriter::with_capacity(1 << 16, f), w, h);
+                let mut enc = png::Encoder::new(f, w, h);
                 enc.set_color(png::ColorType::Rgba);
                 enc.set_depth(png::BitDepth::Eight);
                 enc.set_compression(png::Compression::Fast);
@@ -731,14 +1015,16 @@ impl Sink {
                     .stdin(Stdio::piped())
                     .stdout(Stdio::null())
                     .stderr(Stdio::piped());
-                let mut child = match cmd.spawn() {
+                let child = match cmd.spawn() {
                     Ok(c) => c,
                     Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
                         return Err(ExportError::FfmpegMissing);
                     }
                     Err(e) => return Err(ExportError::Encode(format!("cannot start ffmpeg: {e}"))),
                 };
-                let stdin = Mutex::new((child.stdin.take(), Yuv::new(w, h)));
+                let (proc, stdin) = Ffmpeg::start(child, file.temp_path().to_path_buf());
+                let watch = Arc::clone(&proc.watch);
+                let stdin = Mutex::new((Some(stdin), Yuv::new(w, h)));
                 let len = (w * h * 4) as usize;
                 let workers = Workers::spawn(1, len, 3, move |_, rgba| {
                     let mut guard = stdin
@@ -746,7 +1032,12 @@ impl Sink {
                         .map_err(|_| ExportError::Encode("ffmpeg writer panicked".into()))?;
                     let (pipe, yuv) = &mut *guard;
                     yuv.convert(rgba)?;
-                    let ok = pipe.as_mut().is_some_and(|s| yuv.write(s).is_ok());
+                    watch.progress();
+                    watch.waiting.store(true, Ordering::SeqCst);
+                    let ok = pipe
+                        .as_mut()
+                        .is_some_and(|s| yuv.write(s, || watch.progress()).is_ok());
+                    watch.waiting.store(false, Ordering::SeqCst);
                     if !ok {
                         // Close the pipe so ffmpeg ends; the caller collects what it said.
                         *pipe = None;
@@ -754,20 +1045,9 @@ impl Sink {
                     }
                     Ok(())
                 });
-                // Drain stderr on its own thread so ffmpeg never blocks on a full pipe.
-                let mut err = child.stderr.take().expect("piped");
-                let stderr = std::thread::spawn(move || {
-                    let mut s = String::new();
-                    let _ = err.read_to_string(&mut s);
-                    s
-                });
                 Ok(Sink::Ffmpeg {
                     file,
-                    proc: Ffmpeg {
-                        child,
-                        stderr: Some(stderr),
-                        done: false,
-                    },
+                    proc,
                     workers,
                 })
             }
@@ -828,7 +1108,9 @@ impl Sink {
                     *frames_tx = Some(ftx);
                     *palette = Some(pal);
                 }
-                workers.send(k, rgba)?;
+                if let Err(e) = workers.send(k, rgba) {
+                    return Err(gif_writer_error(writer, frames_tx).unwrap_or(e));
+                }
                 Ok(None)
             }
             Sink::Apng { writer, .. } => {
@@ -847,36 +1129,38 @@ impl Sink {
         }
     }
 
-    fn finish(self) -> Result<(), ExportError> {
+    /// Writes out everything, leaving the output under its temporary name.
+    fn finish(self) -> Result<Pending, ExportError> {
         match self {
             Sink::Png {
                 dir, mut workers, ..
             } => {
                 workers.join()?;
-                dir.commit()
+                Ok(Pending::Dir(dir))
             }
             Sink::Gif {
                 file,
                 mut workers,
-                writer,
-                frames_tx,
+                mut writer,
+                mut frames_tx,
                 ..
             } => {
-                workers.join()?;
-                drop(frames_tx);
-                drop(workers);
-                if let Some(w) = writer {
-                    w.join().unwrap_or_else(|_| {
-                        Err(ExportError::Encode("the GIF writer panicked".into()))
-                    })?;
+                if let Err(e) = workers.join() {
+                    return Err(gif_writer_error(&mut writer, &mut frames_tx).unwrap_or(e));
                 }
-                file.commit()
+                drop(workers);
+                if let Some(e) = gif_writer_error(&mut writer, &mut frames_tx) {
+                    return Err(e);
+                }
+                sync(file.temp_path())?;
+                Ok(Pending::File(file))
             }
             Sink::Apng { file, writer } => {
                 writer
                     .finish()
                     .map_err(|e| ExportError::Encode(format!("APNG: {e}")))?;
-                file.commit()
+                sync(file.temp_path())?;
+                Ok(Pending::File(file))
             }
             Sink::Ffmpeg {
                 file,
@@ -889,9 +1173,68 @@ impl Sink {
                 if written.is_err() {
                     return Err(proc.failure());
                 }
-                proc.finish()?;
-                file.commit()
+                proc.finish(file.temp_path())?;
+                sync(file.temp_path())?;
+                Ok(Pending::File(file))
             }
+        }
+    }
+}
+
+/// The GIF writer thread's own error, if it stopped with one (a full disk, say): ends the
+/// frame channel and joins the thread. `None` if it finished cleanly.
+fn gif_writer_error(
+    writer: &mut Option<JoinHandle<Result<(), ExportError>>>,
+    frames_tx: &mut Option<Sender<(u64, gif::Frame<'static>)>>,
+) -> Option<ExportError> {
+    *frames_tx = None;
+    let w = writer.take()?;
+    match w.join() {
+        Ok(Ok(())) => None,
+        Ok(Err(e)) => Some(e),
+        Err(_) => Some(ExportError::Encode("the GIF writer panicked".into())),
+    }
+}
+
+/// Flushes a written temporary to the disk, so a full disk is reported before the rename.
+fn sync(path: &Path) -> Result<(), ExportError> {
+    File::open(path)
+        .and_then(|f| f.sync_all())
+        .map_err(io(path))
+}
+
+/// Whether two paths name the same file: the same inode when both exist, else the same
+/// absolute path (the folder resolved, the file name compared as given).
+fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    if let (Ok(x), Ok(y)) = (fs::metadata(a), fs::metadata(b)) {
+        use std::os::unix::fs::MetadataExt;
+        return x.dev() == y.dev() && x.ino() == y.ino();
+    }
+    let absolute = |p: &Path| -> Option<PathBuf> {
+        let parent = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        Some(fs::canonicalize(parent).ok()?.join(p.file_name()?))
+    };
+    match (absolute(a), absolute(b)) {
+        (Some(x), Some(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// An output written in full under its temporary name, waiting to be moved into place.
+enum Pending {
+    File(AtomicFile),
+    Dir(AtomicDir),
+}
+
+impl Pending {
+    fn commit(self) -> Result<(), ExportError> {
+        match self {
+            Pending::File(f) => f.commit(),
+            Pending::Dir(d) => d.commit(),
         }
     }
 }
@@ -926,10 +1269,19 @@ impl Yuv {
         .map_err(|e| ExportError::Encode(format!("RGBA to YUV: {e}")))
     }
 
-    fn write(&self, w: &mut impl Write) -> std::io::Result<()> {
-        w.write_all(self.image.y_plane.borrow())?;
-        w.write_all(self.image.u_plane.borrow())?;
-        w.write_all(self.image.v_plane.borrow())
+    /// Writes the three planes in pieces of 1 MiB, calling `progress` after each piece.
+    fn write(&self, w: &mut impl Write, progress: impl Fn()) -> std::io::Result<()> {
+        for plane in [
+            self.image.y_plane.borrow(),
+            self.image.u_plane.borrow(),
+            self.image.v_plane.borrow(),
+        ] {
+            for piece in plane.chunks(1 << 20) {
+                w.write_all(piece)?;
+                progress();
+            }
+        }
+        Ok(())
     }
 }
 
@@ -1042,20 +1394,23 @@ impl Trace {
         }
         self.csv
             .write_record(&self.row)
-            .map_err(|e| ExportError::Encode(format!("trace: {e}")))
+            .map_err(|e| ExportError::Encode(format!("trace {}: {e}", self.file.path().display())))
     }
 
-    fn finish(self) -> Result<(), ExportError> {
+    /// Writes out the rows; the file stays under its temporary name until committed.
+    fn finish(self) -> Result<AtomicFile, ExportError> {
+        let path = self.file.path().to_path_buf();
+        let trace_err = |e: String| ExportError::Encode(format!("trace {}: {e}", path.display()));
         let inner = self
             .csv
             .into_inner()
-            .map_err(|e| ExportError::Encode(format!("trace: {e}")))?;
+            .map_err(|e| trace_err(e.error().to_string()))?;
         inner
             .into_inner()
-            .map_err(|e| ExportError::Encode(format!("trace: {e}")))?
+            .map_err(|e| trace_err(e.error().to_string()))?
             .sync_all()
-            .map_err(io(&self.file.path))?;
-        self.file.commit()
+            .map_err(io(&path))?;
+        Ok(self.file)
     }
 }
 
@@ -1139,6 +1494,14 @@ pub fn render_script(
         size = (size.0 + size.0 % 2, size.1 + size.1 % 2);
     }
     let count = b - a;
+    if let Some(t) = &opts.trace
+        && same_file(t, &opts.output)
+    {
+        return Err(ExportError::Input(format!(
+            "--trace {} is the output itself; give the trace another name",
+            t.display()
+        )));
+    }
     let mut scenes = scenes_of(script)?;
     let compare = scenes.len() > 1;
     let mut trace = match &opts.trace {
@@ -1160,6 +1523,7 @@ pub fn render_script(
     let len = (size.0 * size.1 * 4) as usize;
     let mut spare: Option<Vec<u8>> = None;
     for k in 0..b {
+        check_interrupt()?;
         let target = script.target_at(k, fps);
         if !target.is_finite() {
             return Err(ExportError::Input(format!(
@@ -1170,9 +1534,9 @@ pub fn render_script(
             )));
         }
         for scene in &mut scenes {
-            scene
-                .step(target)
-                .map_err(|e| ExportError::Input(format!("frame {k}: {e}")))?;
+            scene.step(target).map_err(|e| {
+                ExportError::Input(format!("{}: frame {k}: {e}", script.file.display()))
+            })?;
         }
         if k < a {
             continue;
@@ -1194,9 +1558,20 @@ pub fn render_script(
         spare = sink.push(k - a, buf)?;
         on_frame(k - a + 1, count);
     }
-    sink.finish()?;
+    // Both the output and the trace are written in full before either lands: a failure of
+    // one (a full disk) leaves nothing under either name.
+    let output = sink.finish()?;
+    let trace = trace.map(Trace::finish).transpose()?;
+    check_interrupt()?;
+    let trace_path = trace.as_ref().map(|t| t.path().to_path_buf());
     if let Some(t) = trace {
-        t.finish()?;
+        t.commit()?;
+    }
+    if let Err(e) = output.commit() {
+        if let Some(p) = trace_path {
+            let _ = fs::remove_file(p);
+        }
+        return Err(e);
     }
     Ok(RenderSummary {
         frames: count,

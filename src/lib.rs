@@ -39,5 +39,6 @@ pub use glam::DVec2;
 pub use scene::{HISTORY, Scene};
 pub use solve::{
     CcdSolver, DlsSolver, FabrikSolver, GradientMode, GradientSolver, LIMIT_WEIGHT, LimitMode,
-    MAX_ITERATIONS, MIN_PROBE_DEG, SolveParams, SolveReport, Solver, SolverKind, objective_of, reference_gradient,
+    MAX_ITERATIONS, MIN_PROBE_DEG, SolveParams, SolveReport, Solver, SolverKind, objective_of,
+    reference_gradient,
 };

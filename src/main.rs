@@ -20,6 +20,19 @@ enum Failure {
     Input(anyhow::Error),
     /// Something failed while doing valid work (exit 1).
     Runtime(anyhow::Error),
+    /// Ctrl-C or SIGTERM stopped a render; its temporaries are gone (exit 130).
+    Interrupted,
+    /// The reader of stdout went away (`ikchain solve ... | head -1`): stop quietly (exit 0).
+    StdoutClosed,
+}
+
+/// A failure writing to stdout: a closed pipe ends the program quietly.
+fn stdout_error(e: std::io::Error) -> Failure {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        Failure::StdoutClosed
+    } else {
+        Failure::Runtime(anyhow!("writing to stdout: {e}"))
+    }
 }
 
 fn input(e: impl Into<anyhow::Error>) -> Failure {
@@ -40,7 +53,11 @@ fn main() -> ExitCode {
         }
     };
     match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) | Err(Failure::StdoutClosed) => ExitCode::SUCCESS,
+        Err(Failure::Interrupted) => {
+            eprintln!("ikchain: interrupted; nothing was written");
+            ExitCode::from(130)
+        }
         Err(Failure::Input(e)) => {
             eprintln!("ikchain: error: {e:#}");
             ExitCode::from(2)
@@ -192,16 +209,21 @@ fn solve(args: SolveArgs) -> Result<(), Failure> {
             micros,
         };
         serde_json::to_writer(&mut out, &line)
-            .map_err(|e| Failure::Runtime(e.into()))
-            .and_then(|()| writeln!(out).map_err(|e| Failure::Runtime(e.into())))?;
+            .map_err(|e| match e.io_error_kind() {
+                Some(kind) => stdout_error(kind.into()),
+                None => Failure::Runtime(e.into()),
+            })
+            .and_then(|()| writeln!(out).map_err(stdout_error))?;
     }
-    out.flush().map_err(|e| Failure::Runtime(e.into()))
+    out.flush().map_err(stdout_error)
 }
 
 fn render(args: RenderArgs) -> Result<(), Failure> {
     use ikchain::export::{ExportError, RenderOptions, render_script};
     use std::io::IsTerminal;
     let script = ikchain::script::read_script(&args.script).map_err(input)?;
+    // Ctrl-C and SIGTERM stop the render between frames; its temporaries are removed.
+    let _ = ctrlc::set_handler(ikchain::export::interrupt);
     let opts = RenderOptions {
         output: args.output.clone(),
         format: args.format,
@@ -235,6 +257,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             Ok(())
         }
         Err(e @ ExportError::Input(_)) => Err(input(anyhow!(e))),
+        Err(ExportError::Interrupted) => Err(Failure::Interrupted),
         Err(e) => Err(Failure::Runtime(anyhow!(e))),
     }
 }
@@ -324,17 +347,24 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
     let result = run(&cfg).map_err(|e| input(anyhow!(e)))?;
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
-    let io = |e: std::io::Error| Failure::Runtime(e.into());
+    let io = stdout_error;
     match args.format.as_str() {
         "json" => {
-            serde_json::to_writer_pretty(&mut out, &result.rows)
-                .map_err(|e| Failure::Runtime(e.into()))?;
+            serde_json::to_writer_pretty(&mut out, &result.rows).map_err(|e| {
+                match e.io_error_kind() {
+                    Some(kind) => stdout_error(kind.into()),
+                    None => Failure::Runtime(e.into()),
+                }
+            })?;
             writeln!(out).map_err(io)?;
         }
         "csv" => {
             let mut w = csv::Writer::from_writer(&mut out);
             for r in &result.rows {
-                w.serialize(r).map_err(|e| Failure::Runtime(e.into()))?;
+                w.serialize(r).map_err(|e| match e.kind() {
+                    csv::ErrorKind::Io(io) => stdout_error(io.kind().into()),
+                    _ => Failure::Runtime(e.into()),
+                })?;
             }
             w.flush().map_err(io)?;
         }

@@ -380,9 +380,8 @@ impl Ctx<'_> {
 
 /// Parses a script's text; `src.path` names the file in errors.
 pub fn parse_script(src: &Source) -> Result<Script, ConfigError> {
-    let (text, mut found) = samples::extract(src.text).map_err(|m| {
-        ConfigError::at(&src.origin(m.at..m.at, "path.samples"), m.message)
-    })?;
+    let (text, mut found) = samples::extract(src.text)
+        .map_err(|m| ConfigError::at(&src.origin(m.at..m.at, "path.samples"), m.message))?;
     let raw: RawScript = src.deserialize(&text)?;
     drop(text);
     let cx = Ctx {
@@ -746,7 +745,10 @@ pub fn parse_targets(src: &Source) -> Result<Vec<DVec2>, ConfigError> {
                 .parse()
                 .map_err(|_| fail(format!("{}: {name} {s:?} is not a number", at())))?;
             if !v.is_finite() {
-                return Err(fail(format!("{}: {name} {s:?} is not a finite number", at())));
+                return Err(fail(format!(
+                    "{}: {name} {s:?} is not a finite number",
+                    at()
+                )));
             }
             if v.abs() > MAX_COORD {
                 return Err(fail(format!(

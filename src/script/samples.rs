@@ -89,9 +89,9 @@ pub(crate) fn extract(text: &str) -> Result<(Cow<'_, str>, Vec<Found>), Malforme
                         TokenKind::RightSquareBracket | TokenKind::Newline | TokenKind::Eof => {
                             break;
                         }
-                        TokenKind::Atom
-                        | TokenKind::BasicString
-                        | TokenKind::LiteralString => table.push(key_text(text, t)),
+                        TokenKind::Atom | TokenKind::BasicString | TokenKind::LiteralString => {
+                            table.push(key_text(text, t))
+                        }
                         _ => {}
                     }
                 }
@@ -275,7 +275,8 @@ mod tests {
 
     #[test]
     fn finds_and_blanks_samples_of_path_only() {
-        let text = "[chain]\nsamples = 3\n[path]\n# c\nsamples = [[1, 2.5],\n  [-3e1, 4_0]] # end\n";
+        let text =
+            "[chain]\nsamples = 3\n[path]\n# c\nsamples = [[1, 2.5],\n  [-3e1, 4_0]] # end\n";
         let (blanked, found) = extract(text).unwrap();
         assert_eq!(found.len(), 1);
         assert_eq!(

@@ -290,7 +290,11 @@ fn proxy_target(chain: &Chain, target: DVec2) -> DVec2 {
 /// ray from the base toward it at the annulus's outer radius (the reach) or inner radius (the
 /// longest segment minus the rest, when that is positive). The linear models of the gradient
 /// and DLS solvers aim here, so an unreachable target asks for a sensible step.
-pub(crate) fn nearest_reachable(base: DVec2, joints: &[crate::chain::Joint], target: DVec2) -> DVec2 {
+pub(crate) fn nearest_reachable(
+    base: DVec2,
+    joints: &[crate::chain::Joint],
+    target: DVec2,
+) -> DVec2 {
     let (mut reach, mut longest) = (0.0f64, 0.0f64);
     for j in joints {
         reach += j.length;
