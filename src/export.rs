@@ -1059,8 +1059,14 @@ impl Sink {
             Sink::Png { workers, .. } => workers.buffer(),
             Sink::Ffmpeg { workers, proc, .. } => workers.buffer().map_err(|_| proc.failure()),
             Sink::Gif {
-                workers, palette, ..
-            } if palette.is_some() => workers.buffer(),
+                workers,
+                palette,
+                writer,
+                frames_tx,
+                ..
+            } if palette.is_some() => workers
+                .buffer()
+                .map_err(|e| gif_writer_error(writer, frames_tx).unwrap_or(e)),
             _ => Ok(vec![0; len]),
         }
     }

@@ -1,0 +1,877 @@
+//! A table of bad inputs across `solve`, `render`, `bench`, chain files, scripts and target
+//! CSVs. Each case runs the binary in a fresh folder holding only the case's files and must
+//! exit 2, print no panic, name the flag or the file:line:col and field (every needle in
+//! stderr), print nothing on stdout, and write nothing (the folder holds what it held).
+
+use std::path::Path;
+use std::process::Command;
+
+/// A valid script, for the cases that break a flag rather than the file.
+const SCRIPT: &str = "[canvas]\nwidth = 64\nheight = 48\n[chain]\nsegments = 3\nlength = 8\nbase = [32, 24]\n[path]\nshape = \"circle\"\ncenter = [32, 24]\nradius = 10\nduration = 1\n";
+
+struct Case {
+    args: &'static [&'static str],
+    files: &'static [(&'static str, &'static str)],
+    needles: &'static [&'static str],
+}
+
+const fn case(
+    args: &'static [&'static str],
+    files: &'static [(&'static str, &'static str)],
+    needles: &'static [&'static str],
+) -> Case {
+    Case {
+        args,
+        files,
+        needles,
+    }
+}
+
+const S: &[(&str, &str)] = &[("s.toml", SCRIPT)];
+const NONE: &[(&str, &str)] = &[];
+
+/// A chain file `c.toml` holding `text`, solved toward one target.
+macro_rules! chain_file {
+    ($text:expr, $($needle:expr),+) => {
+        case(
+            &["solve", "--chain", "c.toml", "--target", "5,5"],
+            &[("c.toml", $text)],
+            &[$($needle),+],
+        )
+    };
+}
+
+/// A script `s.toml` holding `text`, rendered to a GIF.
+macro_rules! script {
+    ($text:expr, $($needle:expr),+) => {
+        case(&["render", "s.toml", "-o", "o.gif"], &[("s.toml", $text)], &[$($needle),+])
+    };
+}
+
+/// A targets file `t.csv` holding `text`.
+macro_rules! csv {
+    ($text:expr, $($needle:expr),+) => {
+        case(&["solve", "--targets", "t.csv"], &[("t.csv", $text)], &[$($needle),+])
+    };
+}
+
+const P: &str = "[path]\nsamples = [[1, 2]]\n";
+
+fn cases() -> Vec<Case> {
+    vec![
+        // ---- solve: chain flags
+        case(
+            &["solve", "--segments", "-1", "--target", "1,1"],
+            NONE,
+            &["--segments", "negative"],
+        ),
+        case(
+            &["solve", "--segments", "0", "--target", "1,1"],
+            NONE,
+            &["--segments", "at least one segment"],
+        ),
+        case(
+            &["solve", "--segments", "100001", "--target", "1,1"],
+            NONE,
+            &["--segments", "at most 100000"],
+        ),
+        case(
+            &["solve", "--segments", "100000000", "--target", "1,1"],
+            NONE,
+            &["--segments", "at most 100000"],
+        ),
+        case(
+            &["solve", "--segments", "abc", "--target", "1,1"],
+            NONE,
+            &["--segments", "not a whole number"],
+        ),
+        case(
+            &["solve", "--length", "-3", "--target", "1,1"],
+            NONE,
+            &["--length", "> 0"],
+        ),
+        case(
+            &["solve", "--length", "0", "--target", "1,1"],
+            NONE,
+            &["--length", "> 0"],
+        ),
+        case(
+            &["solve", "--length", "nan", "--target", "1,1"],
+            NONE,
+            &["--length", "finite"],
+        ),
+        case(
+            &["solve", "--length", "inf", "--target", "1,1"],
+            NONE,
+            &["--length", "finite"],
+        ),
+        case(
+            &["solve", "--length", "1e13", "--target", "1,1"],
+            NONE,
+            &["--length", "1e12"],
+        ),
+        case(
+            &["solve", "--lengths", "10,-1", "--target", "1,1"],
+            NONE,
+            &["--lengths", "segment 1"],
+        ),
+        case(
+            &["solve", "--lengths", "10,,20", "--target", "1,1"],
+            NONE,
+            &["--lengths", "entry 2"],
+        ),
+        case(
+            &["solve", "--lengths", "1e12,1e12", "--target", "1,1"],
+            NONE,
+            &["--lengths", "reach", "1e12"],
+        ),
+        case(
+            &["solve", "--lengths", "1e308,1e308", "--target", "1,1"],
+            NONE,
+            &["--lengths", "1e308"],
+        ),
+        case(
+            &[
+                "solve",
+                "--segments",
+                "3",
+                "--lengths",
+                "1,2",
+                "--target",
+                "1,1",
+            ],
+            NONE,
+            &["--lengths", "--segments"],
+        ),
+        case(
+            &[
+                "solve",
+                "--length",
+                "5",
+                "--lengths",
+                "1,2",
+                "--target",
+                "1,1",
+            ],
+            NONE,
+            &["--length"],
+        ),
+        case(
+            &["solve", "--base", "1", "--target", "1,1"],
+            NONE,
+            &["--base", "X,Y"],
+        ),
+        case(
+            &["solve", "--base", "1,2,3", "--target", "1,1"],
+            NONE,
+            &["--base", "X,Y"],
+        ),
+        case(
+            &["solve", "--base", "nan,0", "--target", "1,1"],
+            NONE,
+            &["--base", "finite"],
+        ),
+        case(
+            &["solve", "--base", "-1e308,0", "--target", "1,1"],
+            NONE,
+            &["--base", "1e12"],
+        ),
+        case(
+            &[
+                "solve",
+                "--segments",
+                "3",
+                "--angles",
+                "1,2",
+                "--target",
+                "1,1",
+            ],
+            NONE,
+            &["--angles", "--segments"],
+        ),
+        case(
+            &["solve", "--angles", "1,nan", "--target", "1,1"],
+            NONE,
+            &["--angles", "finite"],
+        ),
+        case(
+            &["solve", "--limits", "10:-10", "--target", "1,1"],
+            NONE,
+            &["--limits", "above max"],
+        ),
+        case(
+            &["solve", "--limits", "1:2,3:4", "--target", "1,1"],
+            NONE,
+            &["--limits", "5 segments"],
+        ),
+        case(
+            &["solve", "--limits", "a:b", "--target", "1,1"],
+            NONE,
+            &["--limits", "not a number"],
+        ),
+        case(
+            &["solve", "--limits", "5", "--target", "1,1"],
+            NONE,
+            &["--limits", "MIN:MAX"],
+        ),
+        case(
+            &["solve", "--limits", "-400:400", "--target", "1,1"],
+            NONE,
+            &["--limits", "one turn"],
+        ),
+        case(
+            &["solve", "--limits", "-10:400", "--target", "1,1"],
+            NONE,
+            &["--limits", "one turn"],
+        ),
+        case(
+            &["solve", "--stiffness", "-1", "--target", "1,1"],
+            NONE,
+            &["--stiffness", ">= 0"],
+        ),
+        case(
+            &["solve", "--stiffness", "1,2", "--target", "1,1"],
+            NONE,
+            &["--stiffness", "5 segments"],
+        ),
+        case(
+            &["solve", "--stiffness", "x", "--target", "1,1"],
+            NONE,
+            &["--stiffness", "not a number"],
+        ),
+        // ---- solve: solver flags and targets
+        case(
+            &["solve", "--solver", "magic", "--target", "1,1"],
+            NONE,
+            &["--solver", "magic"],
+        ),
+        case(
+            &["solve", "--mode", "fast", "--target", "1,1"],
+            NONE,
+            &["--mode", "fast"],
+        ),
+        case(
+            &["solve", "--tolerance", "-1", "--target", "1,1"],
+            NONE,
+            &["--tolerance", ">= 0"],
+        ),
+        case(
+            &["solve", "--tolerance", "nan", "--target", "1,1"],
+            NONE,
+            &["--tolerance", "finite"],
+        ),
+        case(
+            &["solve", "--probe", "0", "--target", "1,1"],
+            NONE,
+            &["--probe", "1e-6"],
+        ),
+        case(
+            &["solve", "--probe", "1e-300", "--target", "1,1"],
+            NONE,
+            &["--probe", "1e-300"],
+        ),
+        case(
+            &["solve", "--probe", "5e-324", "--target", "1,1"],
+            NONE,
+            &["--probe", "5e-324"],
+        ),
+        case(
+            &["solve", "--probe", "91", "--target", "1,1"],
+            NONE,
+            &["--probe", "90"],
+        ),
+        case(
+            &["solve", "--max-iterations", "-1", "--target", "1,1"],
+            NONE,
+            &["--max-iterations", "negative"],
+        ),
+        case(
+            &["solve", "--max-iterations", "1000001", "--target", "1,1"],
+            NONE,
+            &["--max-iterations", "1000000"],
+        ),
+        case(&["solve", "--target", "1"], NONE, &["--target", "X,Y"]),
+        case(
+            &["solve", "--target", "1e300,1e300"],
+            NONE,
+            &["--target", "1e12"],
+        ),
+        case(
+            &["solve", "--target", "1.7e308,-1.7e308"],
+            NONE,
+            &["--target", "1e12"],
+        ),
+        case(
+            &["solve", "--target", "nan,0"],
+            NONE,
+            &["--target", "finite"],
+        ),
+        case(&["solve"], NONE, &["--target"]),
+        case(
+            &["solve", "--target", "1,1", "--targets", "t.csv"],
+            &[("t.csv", "1,1\n")],
+            &["--target"],
+        ),
+        case(
+            &["solve", "--targets", "missing.csv"],
+            NONE,
+            &["missing.csv", "No such file"],
+        ),
+        case(
+            &["solve", "--targets", "/dev/zero"],
+            NONE,
+            &["/dev/zero", "not a regular file"],
+        ),
+        case(&["solve", "--targets", "."], NONE, &["folder"]),
+        case(
+            &["solve", "--chain", "missing.toml", "--target", "1,1"],
+            NONE,
+            &["missing.toml", "No such file"],
+        ),
+        case(
+            &["solve", "--chain", "/dev/zero", "--target", "1,1"],
+            NONE,
+            &["/dev/zero", "not a regular file"],
+        ),
+        case(
+            &["solve", "--chain", "/dev/null", "--target", "1,1"],
+            NONE,
+            &["/dev/null", "not a regular file"],
+        ),
+        // ---- target CSVs
+        csv!("1,2,3\n", "t.csv:1", "two fields"),
+        csv!("1\n", "t.csv:1", "two fields"),
+        csv!("1;2\n", "t.csv:1", "two fields"),
+        csv!("x,y\n1,a\n", "t.csv:2", "\"a\" is not a number"),
+        csv!("1,nan\n", "t.csv:1", "finite"),
+        csv!("1,2\n3,inf\n", "t.csv:2", "finite"),
+        csv!("1,1e13\n", "t.csv:1", "1e12"),
+        csv!("", "t.csv", "no targets"),
+        csv!("# only a comment\n\n", "t.csv", "no targets"),
+        csv!("1,2\n\u{0}\u{1},3\n", "t.csv:2", "not a number"),
+        // ---- chain files
+        chain_file!(
+            "[chain]\nsegments = \"5\"\n",
+            "c.toml:2:12: chain.segments",
+            "whole number"
+        ),
+        chain_file!(
+            "[chain]\nsegments = -1\n",
+            "c.toml:2:12: chain.segments",
+            "whole number"
+        ),
+        chain_file!(
+            "[chain]\nsegments = 100001\n",
+            "c.toml:2:12: chain.segments",
+            "100000"
+        ),
+        chain_file!(
+            "[chain]\nsegments = 1e8\n",
+            "c.toml:2:12: chain.segments",
+            "whole number"
+        ),
+        chain_file!("[chain]\nlength = -1\n", "c.toml:2:10: chain.length", "> 0"),
+        chain_file!(
+            "[chain]\nlengths = [1, \"a\"]\n",
+            "c.toml:2:15: chain.lengths",
+            "number"
+        ),
+        chain_file!(
+            "[chain]\nbase = [1, 2, 3]\n",
+            "c.toml:2:8: chain.base",
+            "2 numbers, got 3"
+        ),
+        chain_file!(
+            "[chain]\nbase = [1e13, 0]\n",
+            "c.toml:2:8: chain.base",
+            "1e12"
+        ),
+        chain_file!(
+            "[chain]\nlimits = 5\n",
+            "c.toml:2:10: chain.limits",
+            "[min, max]"
+        ),
+        chain_file!(
+            "[chain]\nlimits = [[1, 2, 3]]\n",
+            "c.toml:2:10: chain.limits",
+            "[min, max]"
+        ),
+        chain_file!(
+            "[chain]\nlimits = [[10, -10]]\n",
+            "c.toml:2:10: chain.limits",
+            "min <= max"
+        ),
+        chain_file!(
+            "[chain]\nlimits = [[0, 10], [0, 10]]\n",
+            "c.toml:2:10: chain.limits",
+            "5 segments"
+        ),
+        chain_file!(
+            "[chain]\nlimits = [[-200, 200]]\n",
+            "c.toml:2:10: chain.limits",
+            "one turn"
+        ),
+        chain_file!(
+            "[chain]\nstiffness = [1, 2]\n",
+            "c.toml:2:13: chain.stiffness",
+            "5 segments"
+        ),
+        chain_file!(
+            "[chain]\nstiffness = -2\n",
+            "c.toml:2:13: chain.stiffness",
+            ">= 0"
+        ),
+        chain_file!(
+            "[chain]\nstiffness = \"a\"\n",
+            "c.toml:2:13: chain.stiffness",
+            "number"
+        ),
+        chain_file!(
+            "[chain]\nsegments = 3\nangles = [1, 2]\n",
+            "c.toml:3:10: chain.angles",
+            "segments"
+        ),
+        chain_file!(
+            "[chain]\nsegments = 1\nangles_rad = [1e300]\n",
+            "c.toml:3:14: chain.angles_rad",
+            "at most"
+        ),
+        chain_file!("[chain]\nsegmnts = 2\n", "c.toml:2:1", "segmnts"),
+        chain_file!(
+            "[solver]\nmode = \"fast\"\n",
+            "c.toml:2:8: solver.mode",
+            "fast"
+        ),
+        chain_file!(
+            "[solver]\ntolerance = -1\n",
+            "c.toml:2:13: solver.tolerance",
+            ">= 0"
+        ),
+        chain_file!(
+            "[solver]\nprobe = 1e-9\n",
+            "c.toml:2:9: solver.probe",
+            "1e-6"
+        ),
+        chain_file!(
+            "[solver]\nmax_iterations = 2000000\n",
+            "c.toml:2:18: solver.max_iterations",
+            "1000000"
+        ),
+        chain_file!(
+            "[solver]\nsolver = \"magic\"\n",
+            "c.toml:2:10: solver.solver",
+            "magic"
+        ),
+        chain_file!(
+            "[solver]\nlimits = \"squishy\"\n",
+            "c.toml:2:10: solver.limits",
+            "squishy"
+        ),
+        chain_file!(
+            "[solver]\ncompare = 1\n",
+            "c.toml:2:11: solver.compare",
+            "boolean"
+        ),
+        chain_file!("[chain\n", "c.toml:1"),
+        chain_file!("[other]\nx = 1\n", "c.toml:1", "other"),
+        chain_file!("[chain]\nlength = 5\nlength = 6\n", "c.toml:3", "duplicate"),
+        // ---- scripts
+        script!("[canvas]\nwidth = 100\n", "s.toml", "missing [path]"),
+        script!(
+            "[path]\nsamples = [[1, 1]]\npoints = [[0, 1, 1]]\n",
+            "s.toml:1:1: path",
+            "exactly one"
+        ),
+        script!(
+            "[path]\nsamples = [[1, 2], [1, 2, 3]]\n",
+            "s.toml:2:20: path.samples",
+            "sample 1"
+        ),
+        script!(
+            "[path]\nsamples = [[1]]\n",
+            "s.toml:2:12: path.samples",
+            "got 1 number"
+        ),
+        script!(
+            "[path]\nsamples = []\n",
+            "s.toml:2:11: path.samples",
+            "at least one"
+        ),
+        script!(
+            "[path]\nsamples = [[\"a\", 1]]\n",
+            "s.toml:2:13: path.samples",
+            "number"
+        ),
+        script!(
+            "[path]\nsamples = [[1, 2e12]]\n",
+            "s.toml:2:11: path.samples",
+            "1e12"
+        ),
+        script!(
+            "[path]\npoints = [[0, 1, 2, 3, 4]]\n",
+            "s.toml:2:11: path.points",
+            "3 numbers, got 5"
+        ),
+        script!(
+            "[path]\npoints = [[0, 1, 1], [0, 2, 2]]\n",
+            "s.toml:2:10: path.points",
+            "key 1"
+        ),
+        script!(
+            "[path]\npoints = [[-1, 1, 1]]\n",
+            "s.toml:2:10: path.points",
+            "negative"
+        ),
+        script!(
+            "[path]\npoints = [[0, 1, 1], [4000, 2, 2]]\n",
+            "s.toml:2:10: path.points",
+            "hour"
+        ),
+        script!(
+            "[path]\npoints = [[0, 1e308, -1e308], [1, -1e308, 1e308]]\n",
+            "s.toml:2:10: path.points",
+            "1e12"
+        ),
+        script!(
+            "[path]\npoints = [[0, 1, 1]]\nduration = 3\n",
+            "s.toml:3:12: path.duration",
+            "does not apply"
+        ),
+        script!(
+            "[path]\nsamples = [[1, 1]]\ninterpolation = \"smooth\"\n",
+            "s.toml:3:17: path.interpolation",
+            "does not apply"
+        ),
+        script!(
+            "[path]\npoints = [[0, 1, 1]]\ninterpolation = \"cubic\"\n",
+            "s.toml:3:17: path.interpolation",
+            "cubic"
+        ),
+        script!(
+            "[path]\nshape = \"circle\"\ncenter = [1, 2]\nduration = 1\n",
+            "path",
+            "needs `radius`"
+        ),
+        script!(
+            "[path]\nshape = \"circle\"\ncenter = [1, 2]\nradius = -4\nduration = 1\n",
+            "s.toml:4:10: path.radius",
+            "> 0"
+        ),
+        script!(
+            "[path]\nshape = \"circle\"\ncenter = [1, 2]\nradius = 1e13\nduration = 1\n",
+            "s.toml:4:10: path.radius",
+            "1e12"
+        ),
+        script!(
+            "[path]\nshape = \"circle\"\ncenter = [1, 2]\nradius = 4\nradii = [1, 2]\nduration = 1\n",
+            "s.toml:5:9: path.radii",
+            "does not apply"
+        ),
+        script!(
+            "[path]\nshape = \"square\"\nduration = 1\n",
+            "s.toml:2:9: path.shape",
+            "square"
+        ),
+        script!(
+            "[path]\nshape = \"circle\"\ncenter = [1, 2]\nradius = 4\nduration = 0\n",
+            "s.toml:5:12: path.duration",
+            "> 0"
+        ),
+        script!(
+            "[path]\nshape = \"circle\"\ncenter = [1, 2]\nradius = 4\nduration = 100\nloops = 100\n",
+            "path.duration",
+            "hour"
+        ),
+        script!(
+            "[path]\nshape = \"line\"\nfrom = [0, 0]\nto = [1, 1]\ncenter = [1, 1]\nduration = 1\n",
+            "s.toml:5:10: path.center",
+            "does not apply"
+        ),
+        script!(
+            "[path]\nshape = \"ellipse\"\ncenter = [0, 0]\nradii = [-1, 1]\nduration = 1\n",
+            "s.toml:4:9: path.radii",
+            "negative"
+        ),
+        script!(
+            "[path]\nshape = \"ellipse\"\ncenter = [1, 2, 3]\nradii = [1, 1]\nduration = 1\n",
+            "s.toml:3:10: path.center",
+            "2 numbers, got 3"
+        ),
+        script!(
+            concat!("[canvas]\nwidth = 0\n", "[path]\nsamples = [[1, 2]]\n"),
+            "s.toml:2:9: canvas.width",
+            "16384"
+        ),
+        script!(
+            concat!("[canvas]\nwidth = \"x\"\n", "[path]\nsamples = [[1, 2]]\n"),
+            "s.toml:2:9: canvas.width",
+            "whole number"
+        ),
+        script!(
+            concat!("[canvas]\nfps = 0\n", "[path]\nsamples = [[1, 2]]\n"),
+            "s.toml:2:7: canvas.fps",
+            "> 0"
+        ),
+        script!(
+            concat!("[canvas]\nfps = 5000\n", "[path]\nsamples = [[1, 2]]\n"),
+            "s.toml:2:7: canvas.fps",
+            "1000"
+        ),
+        script!(
+            concat!(
+                "[canvas]\nbackground = \"red\"\n",
+                "[path]\nsamples = [[1, 2]]\n"
+            ),
+            "s.toml:2:14: canvas.background",
+            "red"
+        ),
+        script!(
+            concat!("[style]\nhud = 1\n", "[path]\nsamples = [[1, 2]]\n"),
+            "s.toml:2:7: style.hud",
+            "boolean"
+        ),
+        script!(
+            concat!("[chain]\nlength = 0\n", "[path]\nsamples = [[1, 2]]\n"),
+            "s.toml:2:10: chain.length",
+            "> 0"
+        ),
+        script!(
+            concat!(
+                "[chain]\nlengths = [1e308, 1e308]\n",
+                "[path]\nsamples = [[1, 2]]\n"
+            ),
+            "s.toml:2:11: chain.lengths",
+            "1e12"
+        ),
+        script!(
+            concat!(
+                "[chain]\nlimits = [[1, 2], [3, 4]]\n",
+                "[path]\nsamples = [[1, 2]]\n"
+            ),
+            "s.toml:2:10: chain.limits",
+            "5 segments"
+        ),
+        script!(
+            concat!("[solver]\nprobe = 0\n", "[path]\nsamples = [[1, 2]]\n"),
+            "s.toml:2:9: solver.probe",
+            "1e-6"
+        ),
+        // ---- render flags
+        case(
+            &["render", "s.toml", "-o", "o.gif", "--size", "-5x5"],
+            S,
+            &["--size", "-5"],
+        ),
+        case(
+            &["render", "s.toml", "-o", "o.gif", "--size", "0x10"],
+            S,
+            &["--size", "16384"],
+        ),
+        case(
+            &["render", "s.toml", "-o", "o.gif", "--size", "20000x10"],
+            S,
+            &["--size", "16384"],
+        ),
+        case(
+            &["render", "s.toml", "-o", "o.gif", "--frames", "-1..5"],
+            S,
+            &["--frames", "-1"],
+        ),
+        case(
+            &["render", "s.toml", "-o", "o.gif", "--frames", "5..5"],
+            S,
+            &["--frames", "empty"],
+        ),
+        case(
+            &["render", "s.toml", "-o", "o.gif", "--frames", "1000..2000"],
+            S,
+            &["--frames", "after the last frame"],
+        ),
+        case(
+            &["render", "s.toml", "-o", "o.gif", "--fps", "0"],
+            S,
+            &["--fps"],
+        ),
+        case(
+            &["render", "s.toml", "-o", "o.gif", "--fps", "-3"],
+            S,
+            &["--fps"],
+        ),
+        case(
+            &["render", "s.toml", "-o", "o.gif", "--format", "bmp"],
+            S,
+            &["--format", "bmp"],
+        ),
+        case(
+            &["render", "s.toml", "-o", "o.gif", "--trace", "o.gif"],
+            S,
+            &["--trace", "the output itself"],
+        ),
+        case(
+            &["render", "s.toml", "-o", "o.gif", "--trace", "./o.gif"],
+            S,
+            &["--trace", "the output itself"],
+        ),
+        case(
+            &["render", "nope.toml", "-o", "o.gif"],
+            NONE,
+            &["nope.toml", "No such file"],
+        ),
+        case(
+            &["render", "/dev/zero", "-o", "o.gif"],
+            NONE,
+            &["/dev/zero", "not a regular file"],
+        ),
+        case(&["render", ".", "-o", "o.gif"], NONE, &["folder"]),
+        case(
+            &["render", "s.toml", "-o", "o.gif"],
+            &[("s.toml", SCRIPT), ("o.gif", "mine")],
+            &["o.gif", "--force"],
+        ),
+        case(
+            &[
+                "render",
+                "s.toml",
+                "-o",
+                "/dev/full",
+                "--format",
+                "gif",
+                "--force",
+            ],
+            S,
+            &["/dev/full", "not a regular file"],
+        ),
+        case(
+            &["render", "s.toml", "-o", "/dev/full", "--force"],
+            S,
+            &["/dev/full", "not a folder"],
+        ),
+        case(
+            &["render", "s.toml", "-o", "nodir/o.gif"],
+            S,
+            &["nodir", "does not exist"],
+        ),
+        // ---- bench
+        case(&["bench", "--seed", "-1"], NONE, &["--seed"]),
+        case(&["bench", "--segments", "0"], NONE, &["--segments"]),
+        case(
+            &["bench", "--segments", "-2"],
+            NONE,
+            &["--segments", "negative"],
+        ),
+        case(&["bench", "--targets", "0"], NONE, &["--targets"]),
+        case(
+            &["bench", "--targets", "1000000000"],
+            NONE,
+            &["--targets", "1000000"],
+        ),
+        case(&["bench", "--length", "-1"], NONE, &["--length"]),
+        case(&["bench", "--length", "1e12"], NONE, &["--length", "1e12"]),
+        case(&["bench", "--tolerance", "-1"], NONE, &["--tolerance"]),
+        case(&["bench", "--limits", "10:-10"], NONE, &["--limits"]),
+        case(&["bench", "--limits", "1:2,3:4"], NONE, &["--limits"]),
+        case(
+            &["bench", "--limits", "-400:400"],
+            NONE,
+            &["--limits", "one turn"],
+        ),
+        case(&["bench", "--format", "xml"], NONE, &["--format", "xml"]),
+        case(
+            &["bench", "--solver", "magic"],
+            NONE,
+            &["--solver", "magic"],
+        ),
+        case(
+            &["bench", "--max-iterations", "2000000"],
+            NONE,
+            &["--max-iterations"],
+        ),
+        case(
+            &["bench", "--max-iterations", "-5"],
+            NONE,
+            &["--max-iterations", "negative"],
+        ),
+        case(
+            &["bench", "--plot", "p.png"],
+            &[("p.png", "mine")],
+            &["p.png", "--force"],
+        ),
+    ]
+}
+
+fn listing(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn every_bad_input_exits_2_names_the_place_and_writes_nothing() {
+    let cases = cases();
+    assert!(cases.len() >= 100, "only {} cases", cases.len());
+    let mut failures = Vec::new();
+    for c in &cases {
+        let dir = tempfile::tempdir().unwrap();
+        for (name, text) in c.files {
+            std::fs::write(dir.path().join(name), text).unwrap();
+        }
+        let before = listing(dir.path());
+        let out = Command::new(env!("CARGO_BIN_EXE_ikchain"))
+            .args(c.args)
+            .current_dir(dir.path())
+            .output()
+            .expect("run ikchain");
+        let err = String::from_utf8_lossy(&out.stderr);
+        let mut why = Vec::new();
+        if out.status.code() != Some(2) {
+            why.push(format!("exit {:?}", out.status.code()));
+        }
+        if err.contains("panicked") {
+            why.push("panic".into());
+        }
+        for n in c.needles {
+            if !err.contains(n) {
+                why.push(format!("no {n:?}"));
+            }
+        }
+        if !out.stdout.is_empty() {
+            why.push("stdout not empty".into());
+        }
+        if listing(dir.path()) != before {
+            why.push(format!("wrote {:?}", listing(dir.path())));
+        }
+        if !why.is_empty() {
+            failures.push(format!(
+                "{:?} {:?}: {}\n    stderr: {}",
+                c.args,
+                c.files.iter().map(|f| f.1).collect::<Vec<_>>(),
+                why.join(", "),
+                err.trim()
+            ));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases failed:\n{}",
+        failures.len(),
+        cases.len(),
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn the_table_harness_fails_on_a_valid_input() {
+    // The same checks on a valid script must not pass: it exits 0 and writes o.gif.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("s.toml"), P).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_ikchain"))
+        .args(["render", "s.toml", "-o", "o.gif"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert_eq!(listing(dir.path()), vec!["o.gif", "s.toml"]);
+}
