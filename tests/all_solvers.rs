@@ -2,6 +2,8 @@
 //! exceeded, lengths exact, reachable targets reached, unreachable targets end straight and
 //! still, the straight-chain singular case escaped, and a stiff joint moves less.
 
+use std::f64::consts::{PI, TAU};
+
 use ikchain::{Chain, DVec2, Joint, SolveParams, Solver, SolverKind};
 use proptest::prelude::*;
 
@@ -13,7 +15,7 @@ fn kind() -> impl Strategy<Value = SolverKind> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(400))]
+    #![proptest_config(ProptestConfig::with_cases(common::cases(400)))]
 
     #[test]
     fn finite_within_limits_lengths_exact(c in chain(), k in kind(), tx in -3000.0f64..3000.0, ty in -3000.0f64..3000.0) {
@@ -27,8 +29,9 @@ proptest! {
                 prop_assert!(j.angle.is_finite());
                 prop_assert_eq!(j.length, j0.length);
                 prop_assert_eq!(j.limits, j0.limits);
-                if let Some(l) = j.limits {
-                    prop_assert!(j.angle >= l.min && j.angle <= l.max, "{:?}: {} outside {:?}", k, j.angle, l);
+                match j.limits {
+                    Some(l) => prop_assert!(j.angle >= l.min && j.angle <= l.max, "{:?}: {} outside {:?}", k, j.angle, l),
+                    None => prop_assert!(j.angle > -PI && j.angle <= PI, "{:?}: {} beyond one turn", k, j.angle),
                 }
             }
             prop_assert_eq!(c2.base(), c.base());
@@ -152,4 +155,43 @@ fn every_solver_starts_from_the_current_pose() {
         assert_eq!(r.iterations, 0, "{k:?}");
         assert_eq!(c, before, "{k:?}");
     }
+}
+
+#[test]
+fn angles_stay_within_one_turn_after_the_target_circles_the_base_50_times() {
+    for &k in SolverKind::ALL {
+        let mut c = Chain::straight(DVec2::new(400.0, 300.0), 5, 60.0).unwrap();
+        let mut s = Solver::new(k);
+        let p = SolveParams::default();
+        // 50 turns, 120 frames each, at 0.7 of the reach: the base joint turns 50 times.
+        for f in 0..50 * 120 {
+            let a = f as f64 / 120.0 * TAU;
+            let t = c.base() + 210.0 * DVec2::new(a.cos(), a.sin());
+            s.solve(&mut c, t, &p).unwrap();
+            for (i, j) in c.joints().iter().enumerate() {
+                assert!(
+                    j.angle > -PI && j.angle <= PI,
+                    "{k:?} frame {f}: angle_{i} = {} degrees",
+                    j.angle.to_degrees()
+                );
+            }
+        }
+        let t = c.base() + DVec2::new(210.0, 0.0);
+        assert!(s.solve(&mut c, t, &p).unwrap().converged);
+    }
+}
+
+#[test]
+fn start_angles_are_reduced_into_one_turn_keeping_the_pose() {
+    let raw = [7.0 * TAU + 0.25, -3.0 * TAU - 0.5, PI, -PI];
+    let joints: Vec<Joint> = raw.iter().map(|&a| Joint::new(10.0, a)).collect();
+    let c = Chain::new(DVec2::ZERO, joints).unwrap();
+    let expect = [0.25, -0.5, PI, PI];
+    for (j, e) in c.joints().iter().zip(expect) {
+        assert!((j.angle - e).abs() < 1e-12, "{} != {e}", j.angle);
+    }
+    let unreduced = ikchain::effector_of(DVec2::ZERO, [10.0; 4], &raw);
+    assert!((c.effector() - unreduced).length() < 1e-9);
+    // Beyond 1e9 degrees a radian angle cannot be reduced meaningfully: an error.
+    assert!(Chain::new(DVec2::ZERO, vec![Joint::new(1.0, 1e300)]).is_err());
 }

@@ -207,3 +207,49 @@ fn bad_chain_file_names_file_line_and_field() {
     );
     assert_bad_input(&out, &["nope.toml"]);
 }
+
+#[test]
+fn huge_start_angles_in_degrees_are_reduced_exactly() {
+    let d = tempfile::tempdir().unwrap();
+    // 1e300 degrees is a whole number of degrees: its remainder by 360 is exact, so the pose
+    // is what that remainder says, and the solve points the segment at the target.
+    let out = ikchain(
+        d.path(),
+        &[
+            "solve",
+            "--segments",
+            "1",
+            "--angles",
+            "1e300",
+            "--target",
+            "0,500",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let v = &lines(&out)[0];
+    let a = v["angles_deg"][0].as_f64().unwrap();
+    assert!((a - 90.0).abs() < 1e-6, "{a}");
+    // Unlimited start angles come back within one turn.
+    let out = ikchain(
+        d.path(),
+        &[
+            "solve",
+            "--angles",
+            "725,-1080,540,0,360.5",
+            "--target",
+            "500,0",
+            "--max-iterations",
+            "0",
+        ],
+    );
+    let v = &lines(&out)[0];
+    let got: Vec<f64> = v["angles_deg"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a.as_f64().unwrap())
+        .collect();
+    for (g, e) in got.iter().zip([5.0, 0.0, 180.0, 0.0, 0.5]) {
+        assert!((g - e).abs() < 1e-9, "{got:?}");
+    }
+}

@@ -25,7 +25,7 @@ fn within_limits(chain: &Chain, angles: &[f64]) -> bool {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(300))]
+    #![proptest_config(ProptestConfig::with_cases(common::cases(300)))]
 
     #[test]
     fn never_nan_and_hard_limits_hold_every_iteration(

@@ -28,3 +28,12 @@ pub fn chain() -> impl Strategy<Value = Chain> {
     )
         .prop_map(|(j, x, y)| Chain::new(DVec2::new(x, y), j).unwrap())
 }
+
+/// Cases per property: `default` (what CI runs), or `PROPTEST_CASES` from the environment for
+/// a long run (`PROPTEST_CASES=100000 cargo test --release`).
+pub fn cases(default: u32) -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
