@@ -9,12 +9,13 @@ use glam::DVec2;
 
 use crate::error::{Error, MAX_ANGLE_DEG, MAX_COORD, MAX_SEGMENTS};
 
-/// `a` reduced into (-pi, pi].
+/// `a` reduced into (-pi, pi]: the remainder by one turn (exact in `f64`), moved down by a turn
+/// past a half. Always in range, even for huge `a` (where the direction is meaningless).
 #[inline]
 pub(crate) fn wrap(a: f64) -> f64 {
     let t = std::f64::consts::TAU;
-    let w = a - t * (a / t).round();
-    if w <= -std::f64::consts::PI { w + t } else { w }
+    let w = a.rem_euclid(t);
+    if w > std::f64::consts::PI { w - t } else { w }
 }
 
 /// Slack for limits given in degrees: `360f64.to_radians()` may round a hair past one turn.

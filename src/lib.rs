@@ -26,6 +26,8 @@ mod chain;
 pub mod config;
 mod error;
 pub mod export;
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod render;
 mod scene;
 pub mod script;

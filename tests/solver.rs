@@ -345,3 +345,30 @@ fn already_at_target_takes_no_iteration() {
     assert_eq!(r.iterations, 0);
     assert!(r.converged);
 }
+
+#[test]
+fn classic_mode_with_a_large_stiffness_times_probe_does_not_diverge() {
+    // Found by fuzzing: the listing's plain step on a stiffness penalty overshoots by a
+    // factor of about 4 * stiffness * probe; at 15 and 7.3 degrees it grew to 1e15 rad.
+    let joints = (0..4)
+        .map(|i| Joint {
+            stiffness: 15.0,
+            ..Joint::new(230.0, 2.0 - 0.1 * i as f64)
+        })
+        .collect();
+    let mut c = Chain::new(DVec2::ZERO, joints).unwrap();
+    let p = SolveParams {
+        mode: GradientMode::Classic,
+        probe: 7.3f64.to_radians(),
+        max_iterations: 400,
+        ..Default::default()
+    };
+    let start = c.angles();
+    let r = follow(&mut c, DVec2::new(-2100.0, -400.0), &p, 3);
+    assert!(r.error.is_finite());
+    for (a, a0) in c.angles().iter().zip(&start) {
+        assert!(a.abs() <= std::f64::consts::PI, "{a}");
+        // Stiff joints stay near where they were (within a few steps' worth).
+        assert!((a - a0).abs() < 3.0, "{a} from {a0}");
+    }
+}

@@ -388,8 +388,11 @@ impl GradientSolver {
         }
         match params.mode {
             GradientMode::Classic => {
+                // The listing's step, each joint's capped at MAX_TURN: a large stiffness times
+                // the probe makes the plain step overshoot more each time and diverge.
                 self.dir.clear();
-                self.dir.extend_from_slice(&self.grad);
+                self.dir
+                    .extend(self.grad.iter().map(|g| g.clamp(-MAX_TURN, MAX_TURN)));
                 self.set_trial(chain, 1.0, hard);
                 let obj = self.evaluate_trial(chain);
                 if !obj.is_finite() {

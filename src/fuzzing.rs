@@ -1,0 +1,216 @@
+//! The bodies of the fuzz targets (`fuzz/`, run with `cargo fuzz`), kept in the library so
+//! that a plain `#[test]` replays the committed corpus through the very same code without
+//! nightly Rust or cargo-fuzz. Each takes arbitrary bytes and panics only on a real fault: a
+//! parser that panics, or a solver that leaves NaN, a broken limit, a changed length or an
+//! angle beyond one turn.
+
+use std::path::Path;
+
+use glam::DVec2;
+
+use crate::chain::{Chain, Joint, Limits};
+use crate::config::{Source, parse_chain_file};
+use crate::scene::Scene;
+use crate::solve::{GradientMode, LimitMode, SolveParams, Solver, SolverKind};
+
+fn text(data: &[u8]) -> Option<&str> {
+    std::str::from_utf8(data).ok()
+}
+
+/// A script's text: parse it, and if it parses, build its scene and step a few frames.
+pub fn script(data: &[u8]) {
+    let Some(text) = text(data) else { return };
+    let src = Source {
+        path: Path::new("fuzz.toml"),
+        text,
+    };
+    let Ok(script) = crate::script::parse_script(&src) else {
+        return;
+    };
+    let Ok(chain) = script.chain.build() else {
+        panic!("a parsed script's chain must build");
+    };
+    let Ok(params) = script.solver.params() else {
+        panic!("a parsed script's solver settings must be valid");
+    };
+    // Keep a run short: a few frames, few iterations.
+    let params = SolveParams {
+        max_iterations: params.max_iterations.min(50),
+        ..params
+    };
+    let mut scene = Scene::new(chain, script.solver.kind(), params);
+    let frames = script.frame_count().min(4);
+    for k in 0..frames {
+        let t = script.target_at(k, script.canvas.fps);
+        assert!(t.is_finite(), "frame {k}: target {t}");
+        // A smooth path may overshoot the coordinate bound a little: an error, not a panic.
+        let _ = scene.step(t);
+        check_chain(&scene.chain);
+    }
+}
+
+/// A chain file's text: parse it and build what it describes.
+pub fn chain_file(data: &[u8]) {
+    let Some(text) = text(data) else { return };
+    let src = Source {
+        path: Path::new("fuzz.toml"),
+        text,
+    };
+    if let Ok((chain, solver)) = parse_chain_file(&src) {
+        if let Ok(c) = chain.build() {
+            check_chain(&c);
+        }
+        let _ = solver.params();
+    }
+}
+
+/// A targets CSV's text: every target read is finite and within the coordinate bound.
+pub fn targets_csv(data: &[u8]) {
+    let Some(text) = text(data) else { return };
+    let src = Source {
+        path: Path::new("fuzz.csv"),
+        text,
+    };
+    if let Ok(targets) = crate::script::parse_targets(&src) {
+        assert!(!targets.is_empty());
+        for t in targets {
+            assert!(
+                t.is_finite() && t.x.abs() <= 1e12 && t.y.abs() <= 1e12,
+                "{t}"
+            );
+        }
+    }
+}
+
+/// Reads little-endian `f64`s from bytes, 8 at a time.
+struct Reader<'a>(&'a [u8]);
+
+impl Reader<'_> {
+    fn byte(&mut self) -> u8 {
+        let (b, rest) = self.0.split_first().unwrap_or((&0, &[]));
+        self.0 = rest;
+        *b
+    }
+
+    fn f64(&mut self) -> f64 {
+        let mut b = [0u8; 8];
+        for x in &mut b {
+            *x = self.byte();
+        }
+        f64::from_le_bytes(b)
+    }
+
+    /// A finite number, some of them huge or tiny.
+    fn finite(&mut self) -> f64 {
+        let v = self.f64();
+        if v.is_finite() { v } else { 0.0 }
+    }
+
+    /// A number in `[lo, hi]` from one byte's worth of precision and a raw `f64`'s fraction.
+    fn within(&mut self, lo: f64, hi: f64) -> f64 {
+        let u = (self.f64().to_bits() >> 11) as f64 / (1u64 << 53) as f64;
+        lo + (hi - lo) * u
+    }
+}
+
+/// Arbitrary bytes as a chain (any finite lengths, angles, limits, stiffness and base that
+/// the chain accepts), solver settings and targets: every solver, every target, no fault.
+pub fn solvers(data: &[u8]) {
+    let mut r = Reader(data);
+    let n = 1 + (r.byte() % 12) as usize;
+    let mut joints = Vec::with_capacity(n);
+    for _ in 0..n {
+        let raw_length = r.finite();
+        let length = if r.byte() % 4 == 0 {
+            raw_length.abs()
+        } else {
+            r.within(0.01, 300.0)
+        };
+        let angle = if r.byte() % 4 == 0 {
+            r.finite().clamp(-1e7, 1e7)
+        } else {
+            r.within(-4.0, 4.0)
+        };
+        let limits = match r.byte() % 3 {
+            0 => {
+                let lo = r.within(-6.3, 6.3);
+                Limits::new(lo, lo + r.within(0.0, 6.0)).ok()
+            }
+            _ => None,
+        };
+        let stiffness = if r.byte() % 2 == 0 {
+            0.0
+        } else {
+            r.within(0.0, 20.0)
+        };
+        joints.push(Joint {
+            length,
+            angle,
+            limits,
+            stiffness,
+        });
+    }
+    let base = DVec2::new(r.within(-1e4, 1e4), r.within(-1e4, 1e4));
+    let Ok(chain) = Chain::new(base, joints) else {
+        return;
+    };
+    check_chain(&chain);
+    let params = SolveParams {
+        tolerance: r.within(0.0, 5.0),
+        probe: r.within(1e-6, 20.0).to_radians(),
+        max_iterations: (r.byte() as usize) * 2,
+        mode: if r.byte() % 4 == 0 {
+            GradientMode::Classic
+        } else {
+            GradientMode::Default
+        },
+        limits: if r.byte() % 4 == 0 {
+            LimitMode::Soft
+        } else {
+            LimitMode::Hard
+        },
+    };
+    let targets: Vec<DVec2> = (0..1 + r.byte() % 4)
+        .map(|_| {
+            if r.byte() % 3 == 0 {
+                DVec2::new(r.finite(), r.finite()).clamp(DVec2::splat(-1e12), DVec2::splat(1e12))
+            } else {
+                base + DVec2::new(r.within(-2e3, 2e3), r.within(-2e3, 2e3))
+            }
+        })
+        .collect();
+    for &kind in SolverKind::ALL {
+        let mut c = chain.clone();
+        let mut s = Solver::new(kind);
+        for &t in &targets {
+            let report = s
+                .solve(&mut c, t, &params)
+                .unwrap_or_else(|e| panic!("{kind:?}: a valid solve failed: {e}"));
+            assert!(report.error.is_finite(), "{kind:?}: error {}", report.error);
+            check_chain(&c);
+            for (j, j0) in c.joints().iter().zip(chain.joints()) {
+                assert_eq!(j.length, j0.length, "{kind:?}: a length changed");
+                if let Some(l) = j.limits
+                    && params.limits == LimitMode::Hard
+                {
+                    assert!(l.contains(j.angle), "{kind:?}: {} outside {l:?}", j.angle);
+                }
+            }
+            assert_eq!(c.base(), chain.base());
+        }
+    }
+}
+
+/// What every chain keeps: finite numbers, unlimited angles within (-pi, pi].
+fn check_chain(c: &Chain) {
+    assert!(c.base().is_finite());
+    assert!(c.effector().is_finite(), "effector {}", c.effector());
+    for j in c.joints() {
+        assert!(j.length.is_finite() && j.length > 0.0);
+        assert!(j.angle.is_finite());
+        if j.limits.is_none() {
+            let pi = std::f64::consts::PI;
+            assert!(j.angle > -pi && j.angle <= pi, "angle {}", j.angle);
+        }
+    }
+}
