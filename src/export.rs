@@ -215,8 +215,13 @@ fn temp_name(path: &Path) -> Result<PathBuf, ExportError> {
         _ => PathBuf::from("."),
     };
     if !parent.is_dir() {
+        let why = if parent.exists() {
+            "is not a folder"
+        } else {
+            "does not exist"
+        };
         return Err(ExportError::Input(format!(
-            "{}: the folder {} does not exist",
+            "{}: the folder {} {why}",
             path.display(),
             parent.display()
         )));

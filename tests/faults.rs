@@ -311,3 +311,42 @@ fn a_closed_stdout_ends_solve_quietly_with_exit_0() {
     assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(&o));
     assert_eq!(stderr(&o), "");
 }
+
+#[test]
+fn a_fifo_as_chain_file_script_or_targets_is_refused_at_once() {
+    let d = tempfile::tempdir().unwrap();
+    let fifo = d.path().join("f.toml");
+    let ok = Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "mkfifo");
+    for args in [
+        &["solve", "--chain", "f.toml", "--target", "1,1"][..],
+        &["solve", "--targets", "f.toml"][..],
+        &["render", "f.toml", "-o", "o.gif"][..],
+    ] {
+        let start = Instant::now();
+        // Nobody ever writes to the FIFO: opening it to read would block forever.
+        let mut child = Command::new(BIN)
+            .args(args)
+            .current_dir(d.path())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let status = loop {
+            if let Some(s) = child.try_wait().unwrap() {
+                break s;
+            }
+            if start.elapsed() > Duration::from_secs(10) {
+                let _ = child.kill();
+                panic!("{args:?} blocked on the FIFO");
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        };
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
+    }
+}
