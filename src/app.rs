@@ -581,9 +581,15 @@ impl App {
         let mut j = self.scene.chain.joints()[i];
         let mut lim = self.limits_deg[i];
         f(&mut j, &mut lim);
-        j.limits = lim.and_then(|(a, b)| Limits::from_degrees(a, b).ok());
-        if self.scene.chain.set_joint(i, j).is_ok() {
-            self.limits_deg[i] = lim;
+        // Limits beyond -360..360 degrees or wider than a turn are refused, as from a file.
+        j.limits = match lim.map(|(a, b)| Limits::from_degrees(a, b)) {
+            None => None,
+            Some(Ok(l)) => Some(l),
+            Some(Err(e)) => return self.say(e.at_index(i).to_string()),
+        };
+        match self.scene.chain.set_joint(i, j) {
+            Ok(()) => self.limits_deg[i] = lim,
+            Err(e) => self.say(e.at_index(i).to_string()),
         }
     }
 

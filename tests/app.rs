@@ -445,3 +445,28 @@ fn comparison_mode_runs_every_solver_on_the_same_target() {
     assert!(app.compare_scenes().is_empty());
     assert_eq!(app.scene().chain.len(), 6);
 }
+
+#[test]
+fn limits_shifted_or_widened_past_a_turn_stop_at_the_bound_and_stay_consistent() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 3, 100.0);
+    app.update(&key(Key::Tab));
+    app.update(&key(Key::Char('l')));
+    // Shifting clockwise 5 degrees at a time: the upper limit may not pass 360.
+    for _ in 0..200 {
+        app.update(&key(Key::Right));
+    }
+    let (lo, hi) = app.limits_deg()[0].unwrap();
+    assert!(hi <= 360.0 && hi > 350.0, "{lo}:{hi}");
+    let l = app.scene().chain.joints()[0].limits.unwrap();
+    assert!((l.min.to_degrees() - lo).abs() < 1e-9 && (l.max.to_degrees() - hi).abs() < 1e-9);
+    // Widening: at most one turn wide.
+    for _ in 0..200 {
+        app.update(&key(Key::Char('.')));
+    }
+    let (lo, hi) = app.limits_deg()[0].unwrap();
+    assert!(hi - lo <= 360.0, "{lo}:{hi}");
+    let l = app.scene().chain.joints()[0].limits.unwrap();
+    assert!((l.min.to_degrees() - lo).abs() < 1e-9 && (l.max.to_degrees() - hi).abs() < 1e-9);
+    assert!(app.message().is_some_and(|m| m.contains("one turn")));
+}
