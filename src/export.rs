@@ -322,9 +322,16 @@ fn rename_noreplace(from: &Path, to: &Path) -> std::io::Result<()> {
     fs::remove_file(from)
 }
 
-/// The error for an output that appeared under the final name while rendering.
-fn appeared(path: &Path) -> ExportError {
-    ExportError::Appeared(path.to_path_buf())
+/// Moves a finished temporary to `to`, which must not exist: one that appeared while
+/// rendering is kept and reported.
+fn place_new(from: &Path, to: &Path) -> Result<(), ExportError> {
+    rename_noreplace(from, to).map_err(|e| {
+        if e.kind() == std::io::ErrorKind::AlreadyExists {
+            ExportError::Appeared(to.to_path_buf())
+        } else {
+            io(to)(e)
+        }
+    })
 }
 
 /// A file written under a temporary name beside `path` and renamed over it on `commit`.
@@ -375,13 +382,7 @@ impl AtomicFile {
             replaceable(&self.path, true)?;
             fs::rename(&self.temp, &self.path).map_err(io(&self.path))?;
         } else {
-            rename_noreplace(&self.temp, &self.path).map_err(|e| {
-                if e.kind() == std::io::ErrorKind::AlreadyExists {
-                    appeared(&self.path)
-                } else {
-                    io(&self.path)(e)
-                }
-            })?;
+            place_new(&self.temp, &self.path)?;
         }
         self.committed = true;
         Ok(())
@@ -453,13 +454,7 @@ impl AtomicDir {
     fn commit(mut self) -> Result<(), ExportError> {
         if !self.existed {
             // Nothing was there: nothing may be replaced now either.
-            rename_noreplace(&self.temp, &self.path).map_err(|e| {
-                if e.kind() == std::io::ErrorKind::AlreadyExists {
-                    appeared(&self.path)
-                } else {
-                    io(&self.path)(e)
-                }
-            })?;
+            place_new(&self.temp, &self.path)?;
         } else {
             let mut new = std::collections::HashSet::new();
             for entry in fs::read_dir(&self.temp).map_err(io(&self.temp))? {

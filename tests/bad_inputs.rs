@@ -3,7 +3,8 @@
 //! exit 2, print no panic, name the flag or the file:line:col and field (every needle in
 //! stderr), print nothing on stdout, and write nothing (the folder holds what it held).
 
-use std::path::Path;
+mod common;
+use common::listing;
 use std::process::Command;
 
 /// A valid script, for the cases that break a flag rather than the file.
@@ -797,15 +798,6 @@ fn cases() -> Vec<Case> {
             &["p.png", "--force"],
         ),
     ]
-}
-
-fn listing(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
 }
 
 #[test]

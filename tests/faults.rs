@@ -1,6 +1,8 @@
 //! Faults that must not lose or leave files: ffmpeg that hangs or lies, a full disk, signals in
 //! the middle of a render, a file appearing under the output's name, a closed stdout.
 
+mod common;
+use common::listing;
 use std::io::{BufRead, BufReader};
 use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
@@ -18,15 +20,6 @@ fn script(w: u32, h: u32, seconds: u32) -> String {
         cy = h / 2,
         r = w / 6,
     )
-}
-
-fn listing(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
 }
 
 fn stderr(o: &Output) -> String {

@@ -1,6 +1,8 @@
 //! `ikchain render` end to end: every format, the trace, `--frames` and `--size`, and the rules
 //! that keep files safe (no overwrite without `--force`, no half file after an error).
 
+mod common;
+use common::listing;
 use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
 use std::process::{Command, Output};
@@ -56,16 +58,6 @@ fn assert_fails(o: &Output, code: i32, needles: &[&str]) {
     for n in needles {
         assert!(err.contains(n), "expected {n:?} in: {err}");
     }
-}
-
-/// Only the final files, no temporaries left beside them.
-fn listing(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
 }
 
 #[test]

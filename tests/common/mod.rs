@@ -1,4 +1,6 @@
-//! Strategies shared by the property tests: random joints (some limited, some stiff) and chains.
+//! Shared by the tests: the property tests' strategies (random joints, some limited, some
+//! stiff, and chains), their case count, and the listing of a folder.
+#![allow(dead_code)]
 
 use ikchain::{Chain, DVec2, Joint, Limits};
 use proptest::prelude::*;
@@ -36,4 +38,14 @@ pub fn cases(default: u32) -> u32 {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(default)
+}
+
+/// The names in `dir`, sorted (to check that nothing else was written).
+pub fn listing(dir: &std::path::Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
 }
