@@ -50,8 +50,8 @@ fn main() {
         .unwrap_or(1_000_000);
     println!("soak: {n} random targets per solver through Scene::step");
     println!(
-        "{:<9} {:>10} {:>12} {:>12} {:>14} {:>10}",
-        "solver", "seconds", "mean us", "RSS start", "RSS end (kB)", "worst px"
+        "{:<9} {:>10} {:>12} {:>12} {:>14} {:>17}",
+        "solver", "seconds", "mean us", "RSS start", "RSS end (kB)", "worst 1-frame px"
     );
     for &kind in SolverKind::ALL {
         let start_chain = chain();
@@ -102,7 +102,7 @@ fn main() {
         let secs = t0.elapsed().as_secs_f64();
         let rss_end = status_kb("VmRSS:");
         println!(
-            "{:<9} {:>10.1} {:>12.2} {:>12} {:>14} {:>10.3e}",
+            "{:<9} {:>10.1} {:>12.2} {:>12} {:>14} {:>17.3e}",
             kind.name(),
             secs,
             secs * 1e6 / n as f64,
