@@ -343,3 +343,33 @@ fn a_fifo_as_chain_file_script_or_targets_is_refused_at_once() {
         assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
     }
 }
+
+#[test]
+fn an_input_over_256_mib_is_refused_before_it_is_read() {
+    let d = tempfile::tempdir().unwrap();
+    // Sparse: 300 MiB on paper, nothing on the disk.
+    let f = std::fs::File::create(d.path().join("big.toml")).unwrap();
+    f.set_len(300 << 20).unwrap();
+    let start = Instant::now();
+    let o = Command::new(BIN)
+        .args(["solve", "--chain", "big.toml", "--target", "1,1"])
+        .current_dir(d.path())
+        .output()
+        .unwrap();
+    assert_fails(&o, 2, &["big.toml", "300 MiB", "at most 256 MiB"]);
+    assert!(start.elapsed() < Duration::from_secs(5));
+}
+
+#[test]
+fn a_system_error_is_printed_once() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(d.path().join("s.toml"), script(32, 24, 1)).unwrap();
+    // No file can be created in /proc/self: the system says so, once.
+    let o = Command::new(BIN)
+        .args(["render", "s.toml", "-o", "/proc/self/o.gif"])
+        .current_dir(d.path())
+        .output()
+        .unwrap();
+    assert_fails(&o, 1, &["/proc/self/o.gif", "(os error"]);
+    assert_eq!(stderr(&o).matches("(os error").count(), 1, "{}", stderr(&o));
+}
