@@ -2,12 +2,10 @@
 //! bodies (`ikchain::fuzzing`): seconds under plain `cargo test`, no nightly, no cargo-fuzz.
 //! A crash the fuzzer found stays here as a file of its corpus once fixed.
 
-use std::path::Path;
+use crate::util::root;
 
 fn replay(target: &str, run: fn(&[u8])) {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("fuzz/corpus")
-        .join(target);
+    let dir = root().join("fuzz/corpus").join(target);
     let mut n = 0;
     for entry in std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
         let path = entry.unwrap().path();

@@ -1,20 +1,9 @@
 //! End-to-end tests of the `ikchain` binary: run it in a temporary folder, compare what it
 //! prints, and check that bad input exits 2 with a message naming the flag or file, never a panic.
 
-use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn ikchain(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ikchain"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run ikchain")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+use crate::util::{ikchain, text};
 
 /// Asserts a bad-input failure: exit code 2, no panic, stderr containing every `needle`.
 fn assert_bad_input(out: &Output, needles: &[&str]) {

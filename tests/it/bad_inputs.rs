@@ -3,8 +3,7 @@
 //! exit 2, print no panic, name the flag or the file:line:col and field (every needle in
 //! stderr), print nothing on stdout, and write nothing (the folder holds what it held).
 
-mod common;
-use common::listing;
+use crate::util::{BIN, listing};
 use std::process::Command;
 
 /// A valid script, for the cases that break a flag rather than the file.
@@ -811,7 +810,7 @@ fn every_bad_input_exits_2_names_the_place_and_writes_nothing() {
             std::fs::write(dir.path().join(name), text).unwrap();
         }
         let before = listing(dir.path());
-        let out = Command::new(env!("CARGO_BIN_EXE_ikchain"))
+        let out = Command::new(BIN)
             .args(c.args)
             .current_dir(dir.path())
             .output()
@@ -859,7 +858,7 @@ fn the_table_harness_fails_on_a_valid_input() {
     // The same checks on a valid script must not pass: it exits 0 and writes o.gif.
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("s.toml"), P).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_ikchain"))
+    let out = Command::new(BIN)
         .args(["render", "s.toml", "-o", "o.gif"])
         .current_dir(dir.path())
         .output()

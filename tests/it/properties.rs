@@ -5,8 +5,7 @@ use ikchain::{
 };
 use proptest::prelude::*;
 
-mod common;
-use common::chain;
+use crate::util::{cases, chain};
 
 fn target() -> impl Strategy<Value = DVec2> {
     (-3000.0f64..3000.0, -3000.0f64..3000.0).prop_map(|(x, y)| DVec2::new(x, y))
@@ -25,7 +24,7 @@ fn within_limits(chain: &Chain, angles: &[f64]) -> bool {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(common::cases(300)))]
+    #![proptest_config(ProptestConfig::with_cases(cases(300)))]
 
     #[test]
     fn never_nan_and_hard_limits_hold_every_iteration(

@@ -4,21 +4,18 @@
 //! fails when more than `MAX_DIFFERING` pixels differ.
 //!
 //! On failure `target/golden-failures/NAME.png` holds `expected | diff | actual`.
-//! `IKCHAIN_BLESS=1 cargo test --release --test golden` rewrites the references *and fails*, so a
+//! `IKCHAIN_BLESS=1 cargo test --release --test it golden` rewrites the references *and fails*, so a
 //! run can never pass by regenerating; look at the new pictures, then run again without it.
 //! A missing reference is a failure.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
+use crate::util::{decode_png, root};
 use ikchain::export::{Format, RenderOptions, render_script};
 use ikchain::script::read_script;
 
 const TOLERANCE: u8 = 2;
 const MAX_DIFFERING: usize = 8;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 struct Image {
     w: u32,
@@ -27,18 +24,8 @@ struct Image {
 }
 
 fn decode(path: &Path) -> Image {
-    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut dec = png::Decoder::new(std::io::BufReader::new(file));
-    dec.set_transformations(png::Transformations::EXPAND | png::Transformations::ALPHA);
-    let mut reader = dec.read_info().expect("png header");
-    let mut buf = vec![0; reader.output_buffer_size().expect("size")];
-    let info = reader.next_frame(&mut buf).expect("png frame");
-    buf.truncate(info.buffer_size());
-    Image {
-        w: info.width,
-        h: info.height,
-        rgba: buf,
-    }
+    let (w, h, rgba) = decode_png(path);
+    Image { w, h, rgba }
 }
 
 fn encode(path: &Path, img: &Image) {
@@ -146,9 +133,35 @@ fn check(name: &str, size: Option<(u32, u32)>) {
     );
 }
 
-#[test]
-fn default_chain() {
-    check("default-chain", None);
+/// One test per case, and the list of cases, from one table.
+macro_rules! cases {
+    ($($test:ident => $name:literal),+ $(,)?) => {
+        $(
+            #[test]
+            fn $test() {
+                check($name, None);
+            }
+        )+
+        /// Every golden case, once.
+        const CASES: &[&str] = &[$($name),+];
+    };
+}
+
+cases! {
+    default_chain => "default-chain",
+    limits_wedges => "limits-wedges",
+    joint_at_its_limit => "at-limit",
+    stiffness_colours_and_legend => "stiffness",
+    unreachable_target => "unreachable",
+    two_hundred_segments => "segments-200",
+    hud_and_plot => "hud",
+    late_frame_of_a_replay => "late-frame",
+    soft_limits => "soft-limits",
+    classic_mode => "classic-mode",
+    ccd_solver => "solver-ccd",
+    fabrik_solver => "solver-fabrik",
+    dls_solver => "solver-dls",
+    comparison_of_every_solver => "compare",
 }
 
 #[test]
@@ -158,96 +171,21 @@ fn default_chain_scaled_to_a_wide_output() {
 }
 
 #[test]
-fn limits_wedges() {
-    check("limits-wedges", None);
-}
-
-#[test]
-fn joint_at_its_limit() {
-    check("at-limit", None);
-}
-
-#[test]
-fn stiffness_colours_and_legend() {
-    check("stiffness", None);
-}
-
-#[test]
-fn unreachable_target() {
-    check("unreachable", None);
-}
-
-#[test]
-fn two_hundred_segments() {
-    check("segments-200", None);
-}
-
-#[test]
-fn hud_and_plot() {
-    check("hud", None);
-}
-
-#[test]
-fn late_frame_of_a_replay() {
-    check("late-frame", None);
-}
-
-#[test]
-fn soft_limits() {
-    check("soft-limits", None);
-}
-
-#[test]
-fn classic_mode() {
-    check("classic-mode", None);
-}
-
-#[test]
-fn ccd_solver() {
-    check("solver-ccd", None);
-}
-
-#[test]
-fn fabrik_solver() {
-    check("solver-fabrik", None);
-}
-
-#[test]
-fn dls_solver() {
-    check("solver-dls", None);
-}
-
-#[test]
-fn comparison_of_every_solver() {
-    check("compare", None);
-}
-
-#[test]
 fn every_script_in_golden_has_a_test() {
-    let names = [
-        "default-chain",
-        "limits-wedges",
-        "at-limit",
-        "stiffness",
-        "unreachable",
-        "segments-200",
-        "hud",
-        "late-frame",
-        "soft-limits",
-        "classic-mode",
-        "solver-ccd",
-        "solver-fabrik",
-        "solver-dls",
-        "compare",
-    ];
     for entry in std::fs::read_dir(root().join("golden")).unwrap() {
         let p = entry.unwrap().path();
         if p.extension().is_some_and(|e| e == "toml") {
             let stem = p.file_stem().unwrap().to_string_lossy().to_string();
             assert!(
-                names.contains(&stem.as_str()),
+                CASES.contains(&stem.as_str()),
                 "golden/{stem}.toml has no test"
             );
         }
+    }
+    for name in CASES {
+        assert!(
+            root().join("golden").join(format!("{name}.toml")).is_file(),
+            "{name}"
+        );
     }
 }

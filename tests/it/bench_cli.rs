@@ -1,14 +1,6 @@
 //! `ikchain bench` end to end: the JSON fields, the CSV, the plot, and bad options.
 
-use std::process::Command;
-
-fn ikchain(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_ikchain"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
+use crate::util::ikchain;
 
 #[test]
 fn json_has_a_row_per_solver_and_set() {

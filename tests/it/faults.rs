@@ -1,15 +1,12 @@
 //! Faults that must not lose or leave files: ffmpeg that hangs or lies, a full disk, signals in
 //! the middle of a render, a file appearing under the output's name, a closed stdout.
 
-mod common;
-use common::listing;
+use crate::util::{BIN, assert_fails, listing, stderr};
 use std::io::{BufRead, BufReader};
 use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
-
-const BIN: &str = env!("CARGO_BIN_EXE_ikchain");
 
 /// A script of `seconds` at 30 fps on a `w`x`h` canvas.
 fn script(w: u32, h: u32, seconds: u32) -> String {
@@ -20,19 +17,6 @@ fn script(w: u32, h: u32, seconds: u32) -> String {
         cy = h / 2,
         r = w / 6,
     )
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn assert_fails(o: &Output, code: i32, needles: &[&str]) {
-    let err = stderr(o);
-    assert_eq!(o.status.code(), Some(code), "stderr: {err}");
-    assert!(!err.contains("panicked"), "panic: {err}");
-    for n in needles {
-        assert!(err.contains(n), "expected {n:?} in: {err}");
-    }
 }
 
 /// A folder with `s.toml` and a `bin/ffmpeg` that runs `body` (a Python program).

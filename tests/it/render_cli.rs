@@ -1,8 +1,7 @@
 //! `ikchain render` end to end: every format, the trace, `--frames` and `--size`, and the rules
 //! that keep files safe (no overwrite without `--force`, no half file after an error).
 
-mod common;
-use common::listing;
+use crate::util::{assert_fails, ikchain, ikchain_env, listing, stderr};
 use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
 use std::process::{Command, Output};
@@ -23,23 +22,6 @@ radius = 30
 duration = 1
 "#;
 
-fn ikchain_env(dir: &Path, args: &[&str], path_env: Option<&str>) -> Output {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_ikchain"));
-    cmd.args(args).current_dir(dir);
-    if let Some(p) = path_env {
-        cmd.env("PATH", p);
-    }
-    cmd.output().expect("run ikchain")
-}
-
-fn ikchain(dir: &Path, args: &[&str]) -> Output {
-    ikchain_env(dir, args, None)
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
 fn setup() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("s.toml"), SCRIPT).unwrap();
@@ -49,15 +31,6 @@ fn setup() -> tempfile::TempDir {
 fn assert_ok(o: &Output) {
     assert!(o.status.success(), "failed: {}", stderr(o));
     assert!(!stderr(o).contains("panicked"));
-}
-
-fn assert_fails(o: &Output, code: i32, needles: &[&str]) {
-    let err = stderr(o);
-    assert_eq!(o.status.code(), Some(code), "stderr: {err}");
-    assert!(!err.contains("panicked"), "panic: {err}");
-    for n in needles {
-        assert!(err.contains(n), "expected {n:?} in: {err}");
-    }
 }
 
 #[test]

@@ -2,21 +2,12 @@
 //! the app loop drew (its scene layer, what `draw` paints before the live-only panel) are kept;
 //! `ikchain render` on the saved recording must give the same frames, byte for byte.
 
-use std::path::Path;
 use std::process::Command;
 
+use crate::util::{BIN, decode_png};
 use ikchain::app::{App, AppConfig, Input, Key};
 use ikchain::render::Style;
 use ikchain::{Chain, DVec2, Joint, Limits, SolveParams, SolverKind};
-
-fn decode(path: &Path) -> Vec<u8> {
-    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
-    let mut reader = dec.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    buf.truncate(info.buffer_size());
-    buf
-}
 
 #[test]
 fn replayed_recording_draws_the_frames_the_app_drew() {
@@ -84,7 +75,7 @@ fn replay_equals_live(compare: bool) {
     let text = std::fs::read_to_string(&saved).unwrap();
     assert_eq!(text.contains("compare = true"), compare, "{text}");
     let out = dir.path().join("frames");
-    let o = Command::new(env!("CARGO_BIN_EXE_ikchain"))
+    let o = Command::new(BIN)
         .args([
             "render",
             saved.to_str().unwrap(),
@@ -101,7 +92,7 @@ fn replay_equals_live(compare: bool) {
     files.sort();
     assert_eq!(files.len(), live.len());
     for (k, (file, expected)) in files.iter().zip(&live).enumerate() {
-        let replayed = decode(file);
+        let replayed = decode_png(file).2;
         let differing = replayed
             .chunks_exact(4)
             .zip(expected.chunks_exact(4))

@@ -84,7 +84,7 @@ fn effector_follows_the_pointer_in_a_real_window() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let child = Command::new(env!("CARGO_BIN_EXE_ikchain"))
+    let child = Command::new(crate::util::BIN)
         .args([
             "--size",
             &format!("{W}x{H}"),

@@ -7,15 +7,14 @@ use std::f64::consts::{PI, TAU};
 use ikchain::{Chain, DVec2, Joint, SolveParams, Solver, SolverKind};
 use proptest::prelude::*;
 
-mod common;
-use common::chain;
+use crate::util::{cases, chain};
 
 fn kind() -> impl Strategy<Value = SolverKind> {
     prop::sample::select(SolverKind::ALL.to_vec())
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(common::cases(400)))]
+    #![proptest_config(ProptestConfig::with_cases(cases(400)))]
 
     #[test]
     fn finite_within_limits_lengths_exact(c in chain(), k in kind(), tx in -3000.0f64..3000.0, ty in -3000.0f64..3000.0) {

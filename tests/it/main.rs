@@ -1,0 +1,18 @@
+//! ikchain's integration tests, one binary (as ripgrep and cargo do): linking once on two
+//! cores instead of once per file. `util` holds what the modules share.
+
+mod util;
+
+mod all_solvers;
+mod app;
+mod bad_inputs;
+mod bench_cli;
+mod cli;
+mod faults;
+mod fuzz_corpus;
+mod golden;
+mod properties;
+mod render_cli;
+mod replay;
+mod solver;
+mod window;

@@ -1,0 +1,114 @@
+//! What the tests share: running the binary, what it printed, the listing of a folder, PNG
+//! decoding, and the property tests' strategies (random joints, some limited, some stiff, and
+//! chains) with their case count.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use ikchain::{Chain, DVec2, Joint, Limits};
+use proptest::prelude::*;
+
+/// The `ikchain` binary under test.
+pub const BIN: &str = env!("CARGO_BIN_EXE_ikchain");
+
+/// The repository's root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Runs `ikchain ARGS` in `dir`.
+pub fn ikchain(dir: &Path, args: &[&str]) -> Output {
+    ikchain_env(dir, args, None)
+}
+
+/// Runs `ikchain ARGS` in `dir`, with `PATH` replaced when given (fake ffmpegs).
+pub fn ikchain_env(dir: &Path, args: &[&str], path_env: Option<&str>) -> Output {
+    let mut cmd = Command::new(BIN);
+    cmd.args(args).current_dir(dir);
+    if let Some(p) = path_env {
+        cmd.env("PATH", p);
+    }
+    cmd.output().expect("run ikchain")
+}
+
+/// Bytes as text, lossily.
+pub fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// What a run printed on stderr.
+pub fn stderr(o: &Output) -> String {
+    text(&o.stderr)
+}
+
+/// Asserts a failure with exit `code`, no panic, and every needle in stderr.
+pub fn assert_fails(o: &Output, code: i32, needles: &[&str]) {
+    let err = stderr(o);
+    assert_eq!(
+        o.status.code(),
+        Some(code),
+        "stdout: {}\nstderr: {err}",
+        text(&o.stdout)
+    );
+    assert!(!err.contains("panicked"), "panic: {err}");
+    for n in needles {
+        assert!(err.contains(n), "expected {n:?} in stderr\nactual: {err}");
+    }
+}
+
+/// A PNG file as width, height and RGBA bytes.
+pub fn decode_png(path: &Path) -> (u32, u32, Vec<u8>) {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut dec = png::Decoder::new(std::io::BufReader::new(file));
+    dec.set_transformations(png::Transformations::EXPAND | png::Transformations::ALPHA);
+    let mut reader = dec.read_info().expect("png header");
+    let mut buf = vec![0; reader.output_buffer_size().expect("size")];
+    let info = reader.next_frame(&mut buf).expect("png frame");
+    buf.truncate(info.buffer_size());
+    (info.width, info.height, buf)
+}
+
+/// A joint: length 1..200 px, any angle, limits 40% of the time, stiffness half the time.
+pub fn joint() -> impl Strategy<Value = Joint> {
+    (
+        1.0f64..200.0,
+        -3.2f64..3.2,
+        prop::option::weighted(0.4, (-2.5f64..2.5, 0.0f64..2.0)),
+        prop_oneof![Just(0.0), 0.0f64..5.0],
+    )
+        .prop_map(|(length, angle, lim, stiffness)| Joint {
+            length,
+            angle,
+            limits: lim.map(|(lo, w)| Limits::new(lo, lo + w).unwrap()),
+            stiffness,
+        })
+}
+
+/// A chain of 1 to 11 such joints with its base anywhere in ±500 px.
+pub fn chain() -> impl Strategy<Value = Chain> {
+    (
+        prop::collection::vec(joint(), 1..12),
+        -500.0f64..500.0,
+        -500.0f64..500.0,
+    )
+        .prop_map(|(j, x, y)| Chain::new(DVec2::new(x, y), j).unwrap())
+}
+
+/// Cases per property: `default` (what CI runs), or `PROPTEST_CASES` from the environment for
+/// a long run (`PROPTEST_CASES=100000 cargo test --release`).
+pub fn cases(default: u32) -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+/// The names in `dir`, sorted (to check that nothing else was written).
+pub fn listing(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
