@@ -7,7 +7,8 @@
 
 use glam::DVec2;
 
-use crate::error::{Error, MAX_ANGLE_DEG, MAX_COORD, MAX_SEGMENTS};
+use crate::error::Error;
+use crate::limits::{MAX_ANGLE_DEG, MAX_COORD, MAX_SEGMENTS};
 
 /// `a` reduced into (-pi, pi]: the remainder by one turn (exact in `f64`), moved down by a turn
 /// past a half. Always in range, even for huge `a` (where the direction is meaningless).
@@ -169,14 +170,17 @@ impl Joint {
 
 /// A base point followed by one or more segments.
 ///
-/// Built through [`Chain::new`], which validates every field; the fields are public to read, and
-/// the mutators keep the invariants (length > 0, angle within limits, finite numbers).
+/// Built through [`Chain::new`], which validates every field; the fields are private, read
+/// through [`Chain::joints`] and [`Chain::base`], and the mutators keep the invariants
+/// (positive lengths, angles within limits or one turn, finite numbers within the bounds of
+/// [`crate::limits`]). A chain is never empty, so it has `len` without `is_empty`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chain {
     base: DVec2,
     joints: Vec<Joint>,
 }
 
+#[allow(clippy::len_without_is_empty)]
 impl Chain {
     /// Builds a chain, validating every joint.
     ///
@@ -254,11 +258,6 @@ impl Chain {
     /// Number of segments (always >= 1).
     pub fn len(&self) -> usize {
         self.joints.len()
-    }
-
-    /// Always false: a chain has at least one segment. Present for clippy's `len_without_is_empty`.
-    pub fn is_empty(&self) -> bool {
-        false
     }
 
     /// Sum of the segment lengths: how far the effector can get from the base.

@@ -156,8 +156,9 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
             .trim()
             .parse()
             .map_err(|_| format!("{v:?} is not a whole number of pixels"))?;
-        if !(1..=16384).contains(&n) {
-            return Err(format!("{n} must be between 1 and 16384"));
+        let max = ikchain::limits::MAX_SIDE;
+        if !(1..=i64::from(max)).contains(&n) {
+            return Err(format!("{n} must be between 1 and {max}"));
         }
         Ok(n as u32)
     };

@@ -13,10 +13,9 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::chain::{Chain, Joint, Limits};
-use crate::error::{MAX_COORD, MAX_SEGMENTS, Num};
-use crate::solve::{
-    GradientMode, LimitMode, MAX_ITERATIONS, MIN_PROBE_DEG, SolveParams, SolverKind,
-};
+use crate::error::Num;
+use crate::limits::{MAX_COORD, MAX_INPUT_BYTES, MAX_ITERATIONS, MAX_SEGMENTS, MIN_PROBE_DEG};
+use crate::solve::{GradientMode, LimitMode, SolveParams, SolverKind};
 
 /// Segments in the default chain.
 pub const DEFAULT_SEGMENTS: usize = 5;
@@ -761,9 +760,6 @@ pub fn read_chain_file(path: &Path) -> Result<(ChainSettings, SolverSettings), C
     let text = read_input(path, "chain file")?;
     parse_chain_file(&Source { path, text: &text })
 }
-
-/// Largest input file (chain file, script, targets CSV) that is read: 256 MiB.
-pub const MAX_INPUT_BYTES: u64 = 256 << 20;
 
 /// Reads a text file that the user gave as input. Only a regular file of at most
 /// [`MAX_INPUT_BYTES`] is read: a folder, a FIFO (which would block), a device (which could

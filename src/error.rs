@@ -1,6 +1,8 @@
 //! The library's one error type. Every variant says what is wrong and where, so the binary can
 //! print it as is; nothing in the library panics on bad input.
 
+use crate::limits::MAX_SEGMENTS;
+
 /// What went wrong in building a chain, setting solver parameters or reading a file.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Error {
@@ -40,8 +42,7 @@ pub enum Error {
         /// Which value.
         what: String,
     },
-    /// A number is larger in magnitude than ikchain accepts (see [`MAX_COORD`], [`MAX_SEGMENTS`],
-    /// [`MAX_ANGLE_DEG`]), so that every result stays finite.
+    /// A number is larger in magnitude than ikchain accepts (see the bounds in [`crate::limits`]), so that every result stays finite.
     #[error("{what} must be at most {} in magnitude (got {})", Num(*.max), Num(*.value))]
     TooLarge {
         /// Which value.
@@ -78,18 +79,6 @@ pub enum Error {
         reason: &'static str,
     },
 }
-
-/// Largest magnitude of a coordinate (base, target, path point), a length and a chain's reach,
-/// pixels. Beyond it squares and sums could overflow; every output number stays finite.
-pub const MAX_COORD: f64 = 1e12;
-
-/// Most segments of a chain, from flags, files and the library alike.
-pub const MAX_SEGMENTS: usize = 100_000;
-
-/// Largest magnitude of an angle given in radians or degrees that is reduced into one turn;
-/// beyond it the reduction of a radian value is meaningless in `f64`. (Degrees are reduced
-/// exactly by the file and flag readers, so they may be larger there.)
-pub const MAX_ANGLE_DEG: f64 = 1e9;
 
 /// A number as messages print it: plain for ordinary magnitudes, `1e308` rather than 309
 /// digits for huge or tiny ones.

@@ -1489,9 +1489,10 @@ pub fn render_script(
     };
     let canvas = (script.canvas.width, script.canvas.height);
     let mut size = opts.size.unwrap_or(canvas);
-    if size.0 == 0 || size.1 == 0 || size.0 > 16384 || size.1 > 16384 {
+    let max = crate::limits::MAX_SIDE;
+    if size.0 == 0 || size.1 == 0 || size.0 > max || size.1 > max {
         return Err(ExportError::Input(format!(
-            "--size {}x{} must be between 1x1 and 16384x16384",
+            "--size {}x{} must be between 1x1 and {max}x{max}",
             size.0, size.1
         )));
     }

@@ -28,6 +28,7 @@ mod error;
 pub mod export;
 #[doc(hidden)]
 pub mod fuzzing;
+pub mod limits;
 pub mod render;
 mod scene;
 pub mod script;
@@ -36,11 +37,14 @@ mod solve;
 pub mod window;
 
 pub use chain::{Chain, Joint, Limits, effector_of};
-pub use error::{Error, MAX_ANGLE_DEG, MAX_COORD, MAX_SEGMENTS, Num};
+pub use error::{Error, Num};
 pub use glam::DVec2;
+pub use limits::{
+    MAX_ANGLE_DEG, MAX_COORD, MAX_INPUT_BYTES, MAX_ITERATIONS, MAX_SEGMENTS, MAX_SIDE,
+    MIN_PROBE_DEG,
+};
 pub use scene::{HISTORY, Scene};
 pub use solve::{
     CcdSolver, DlsSolver, FabrikSolver, GradientMode, GradientSolver, LIMIT_WEIGHT, LimitMode,
-    MAX_ITERATIONS, MIN_PROBE_DEG, SolveParams, SolveReport, Solver, SolverKind, objective_of,
-    reference_gradient,
+    SolveParams, SolveReport, Solver, SolverKind, objective_of, reference_gradient,
 };

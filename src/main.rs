@@ -262,9 +262,6 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
     }
 }
 
-/// Most targets per set of `ikchain bench`.
-const MAX_BENCH_TARGETS: usize = 1_000_000;
-
 fn bench(args: BenchArgs) -> Result<(), Failure> {
     use ikchain::bench::{BenchConfig, run};
     let solvers = if args.solver == "all" {
@@ -299,9 +296,10 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
             ikchain::Num(args.length)
         )));
     }
-    if args.targets == 0 || args.targets > MAX_BENCH_TARGETS {
+    if args.targets == 0 || args.targets > ikchain::limits::MAX_BENCH_TARGETS {
         return Err(input(anyhow!(
-            "--targets must be 1 to {MAX_BENCH_TARGETS} per set (got {})",
+            "--targets must be 1 to {} per set (got {})",
+            ikchain::limits::MAX_BENCH_TARGETS,
             args.targets
         )));
     }

@@ -9,7 +9,7 @@
 
 mod hud;
 
-pub use hud::{LINE_HEIGHT, char_width, fill_rect, panel_color, panel_size, text, text_panel};
+pub(crate) use hud::{panel_color, panel_size, text_panel};
 
 use glam::DVec2;
 use tiny_skia::{

@@ -15,7 +15,8 @@ mod samples;
 use crate::config::{
     ChainSettings, ConfigError, Numbers, Origin, RawChain, RawSolver, SolverSettings, Source,
 };
-use crate::error::{MAX_COORD, Num};
+use crate::error::Num;
+use crate::limits::{MAX_COORD, MAX_SIDE};
 use crate::render::{Rgb, Style};
 
 /// The canvas of a script: the scene's own coordinate space.
@@ -449,13 +450,13 @@ pub fn parse_script(src: &Source) -> Result<Script, ConfigError> {
 
 fn dimension(cx: &Ctx, s: &Spanned<i64>, key: &str) -> Result<u32, ConfigError> {
     let v = *s.get_ref();
-    if (1..=16384).contains(&v) {
+    if (1..=i64::from(MAX_SIDE)).contains(&v) {
         Ok(v as u32)
     } else {
         Err(cx.err(
             s,
             key,
-            format!("must be between 1 and 16384 pixels (got {v})"),
+            format!("must be between 1 and {MAX_SIDE} pixels (got {v})"),
         ))
     }
 }

@@ -46,7 +46,6 @@ pub struct GradientSolver {
     /// The last accepted step (new angles - old), for the two-direction step.
     prev: Vec<f64>,
     has_prev: bool,
-    evaluations: u64,
     grad_max: f64,
     /// Some joint has limits or stiffness (else the penalty sum is skipped).
     any_penalty: bool,
@@ -161,11 +160,6 @@ impl GradientSolver {
         (*self.pos.last().expect("prepared") - self.target).length()
     }
 
-    /// Trial poses run through forward kinematics since this solver was made (line-search cost).
-    pub fn evaluations(&self) -> u64 {
-        self.evaluations
-    }
-
     /// The current `err` (objective) of the prepared pose.
     pub fn objective(&self) -> f64 {
         self.obj
@@ -232,7 +226,6 @@ impl GradientSolver {
     /// Forward kinematics of the trial angles and their objective; true if it beats the
     /// current one.
     fn evaluate_trial(&mut self, chain: &Chain) -> f64 {
-        self.evaluations += 1;
         forward(
             chain.base(),
             chain.joints(),
@@ -297,7 +290,7 @@ impl GradientSolver {
     fn try_unfold(&mut self, chain: &Chain, hard: bool) -> bool {
         const FOLDED: f64 = 2.6;
         let n = self.angles.len();
-        let mut best: Option<(f64, usize, usize, f64)> = None;
+        let mut best: Option<(f64, usize, f64)> = None;
         for i in 0..n {
             if super::wrap(self.angles[i]).abs() < FOLDED {
                 continue;
@@ -312,12 +305,12 @@ impl GradientSolver {
                     self.set_trial(chain, 1.0, hard);
                     let obj = self.evaluate_trial(chain);
                     if obj < self.obj && best.is_none_or(|b| obj < b.0) {
-                        best = Some((obj, k, 0, h));
+                        best = Some((obj, k, h));
                     }
                 }
             }
         }
-        let Some((_, k, _, h)) = best else {
+        let Some((_, k, h)) = best else {
             return false;
         };
         self.turn_one_segment(k, h);

@@ -2,9 +2,10 @@
 //! so the effector reaches the target. Every solver starts from the chain's current pose, takes
 //! the same [`SolveParams`] and answers with the same [`SolveReport`].
 //!
-//! The objective all solvers share lives in `objective.rs`: the effector's distance to the target
-//! in units of the chain's length, plus a penalty past a joint's limits and a penalty for rotating
-//! a stiff joint away from its pose at the start of the solve (the brief's `err`).
+//! The brief's `err` lives in `objective.rs`: the effector's distance to the target in units of
+//! the chain's length, plus a penalty past a joint's limits and a penalty for rotating a stiff
+//! joint away from its pose at the start of the solve. The gradient solver minimises it; CCD,
+//! FABRIK and DLS work on the distance itself and carry limits and stiffness in their own steps.
 
 mod ccd;
 mod dls;
@@ -144,13 +145,7 @@ impl Default for SolveParams {
     }
 }
 
-/// Smallest probe `g`, degrees: below it `err(a + g e_i) - err(a - g e_i)` drowns in the
-/// rounding of `f64` and the gradient solver could not move.
-pub const MIN_PROBE_DEG: f64 = 1e-6;
-
-/// Most iterations one solve may be given: a solve always ends, even in the classic mode,
-/// which can hover near a target without ever reaching the tolerance.
-pub const MAX_ITERATIONS: usize = 1_000_000;
+use crate::limits::{MAX_ITERATIONS, MIN_PROBE_DEG};
 
 impl SolveParams {
     /// Checks every field: tolerance finite and >= 0, probe finite in
@@ -203,7 +198,6 @@ pub struct Solver {
     ccd: CcdSolver,
     fabrik: FabrikSolver,
     dls: DlsSolver,
-    tracing: bool,
 }
 
 impl Solver {
@@ -218,7 +212,6 @@ impl Solver {
     /// Keeps the distance to the target after every iteration of each solve (see
     /// [`Solver::trace`]); for plots.
     pub fn set_tracing(&mut self, on: bool) {
-        self.tracing = on;
         let t = || on.then(Vec::new);
         self.gradient.trace = t();
         self.ccd.trace = t();

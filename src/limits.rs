@@ -1,0 +1,34 @@
+//! Every bound ikchain puts on what it is given, in one place. Inside them every number it
+//! computes and prints stays finite; beyond them flags and files get an error that names the
+//! flag or field (exit 2), and the library an [`Error`](crate::Error).
+
+/// Largest magnitude of a coordinate (base, target, path point, centre, radius), a length and
+/// a chain's reach, pixels. Beyond it squares and sums could overflow.
+pub const MAX_COORD: f64 = 1e12;
+
+/// Most segments of a chain, from flags, files and the library alike (the window's `+` stops
+/// earlier, at `app::MAX_LIVE_SEGMENTS`).
+pub const MAX_SEGMENTS: usize = 100_000;
+
+/// Largest magnitude of an angle given in radians that is reduced into one turn, in degrees;
+/// beyond it the reduction of a radian value is meaningless in `f64`. (Degrees are reduced
+/// exactly by the file and flag readers, so they may be larger there.)
+pub const MAX_ANGLE_DEG: f64 = 1e9;
+
+/// Smallest probe `g`, degrees: below it `err(a + g e_i) - err(a - g e_i)` drowns in the
+/// rounding of `f64` and the gradient solver could not move.
+pub const MIN_PROBE_DEG: f64 = 1e-6;
+
+/// Most iterations one solve may be given: a solve always ends, even in the classic mode,
+/// which can hover near a target without ever reaching the tolerance.
+pub const MAX_ITERATIONS: usize = 1_000_000;
+
+/// Largest width or height of a canvas, a window or an output frame, pixels (a 16384x16384
+/// RGBA frame is 1 GiB).
+pub const MAX_SIDE: u32 = 16_384;
+
+/// Largest input file (chain file, script, targets CSV) that is read, bytes: 256 MiB.
+pub const MAX_INPUT_BYTES: u64 = 256 << 20;
+
+/// Most targets per set of `ikchain bench`.
+pub const MAX_BENCH_TARGETS: usize = 1_000_000;
