@@ -1,0 +1,337 @@
+//! Outputs that land whole or not at all: a temporary beside the final name, renamed into
+//! place at the end without replacing what appeared meanwhile; stale temporaries of dead
+//! processes removed.
+
+use std::fs::{self, File};
+use std::path::{Path, PathBuf};
+
+use super::{ExportError, io};
+
+/// The temporary beside `path`: `.NAME.ikchain-PID.tmp` in the same folder (so the final
+/// rename stays on one file system). Stale temporaries that dead processes left in that folder
+/// (after a SIGKILL or a power cut) are removed on the way.
+fn temp_name(path: &Path) -> Result<PathBuf, ExportError> {
+    let name = path
+        .file_name()
+        .ok_or_else(|| ExportError::Input(format!("{}: not a file name", path.display())))?;
+    let parent = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !parent.is_dir() {
+        let why = if parent.exists() {
+            "is not a folder"
+        } else {
+            "does not exist"
+        };
+        return Err(ExportError::Input(format!(
+            "{}: the folder {} {why}",
+            path.display(),
+            parent.display()
+        )));
+    }
+    remove_stale_temporaries(&parent);
+    Ok(parent.join(format!(
+        ".{}.ikchain-{}.tmp",
+        name.to_string_lossy(),
+        std::process::id()
+    )))
+}
+
+/// The process id in a temporary's name `.NAME.ikchain-PID.tmp`, if it is one.
+fn temp_owner(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix('.')?.strip_suffix(".tmp")?;
+    let (_, pid) = rest.rsplit_once(".ikchain-")?;
+    pid.parse().ok()
+}
+
+/// Removes `.NAME.ikchain-PID.tmp` files and folders in `dir` whose process is gone. Only
+/// where the system says which processes live (`/proc`); elsewhere they stay, named so that a
+/// user recognises them.
+fn remove_stale_temporaries(dir: &Path) {
+    let proc = Path::new("/proc/self");
+    if !proc.exists() {
+        return;
+    }
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = temp_owner(&name.to_string_lossy()) else {
+            continue;
+        };
+        if pid == std::process::id() || Path::new(&format!("/proc/{pid}")).exists() {
+            continue;
+        }
+        let p = entry.path();
+        let _ = if p.is_dir() {
+            fs::remove_dir_all(&p)
+        } else {
+            fs::remove_file(&p)
+        };
+    }
+}
+
+/// Checks that an existing `path` may be replaced with `force`: only a regular file (a device
+/// such as `/dev/full`, a FIFO or a socket is never replaced).
+fn replaceable(path: &Path, force: bool) -> Result<(), ExportError> {
+    let Ok(meta) = fs::metadata(path) else {
+        return Ok(());
+    };
+    if meta.is_dir() {
+        return Err(ExportError::Input(format!(
+            "{} is a folder; give a file name",
+            path.display()
+        )));
+    }
+    if !meta.is_file() {
+        return Err(ExportError::Input(format!(
+            "{} is not a regular file (a device, FIFO or socket); ikchain never replaces one",
+            path.display()
+        )));
+    }
+    if !force {
+        return Err(ExportError::Input(format!(
+            "{} exists; use --force to overwrite it",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
+/// Renames `from` to `to`, failing if `to` exists (atomically where the system can: Linux's
+/// `renameat2(RENAME_NOREPLACE)`; for a file elsewhere, a hard link and an unlink).
+fn rename_noreplace(from: &Path, to: &Path) -> std::io::Result<()> {
+    #[cfg(any(target_os = "linux", target_os = "android"))]
+    {
+        use rustix::fs::{CWD, RenameFlags, renameat_with};
+        match renameat_with(CWD, from, CWD, to, RenameFlags::NOREPLACE) {
+            Ok(()) => return Ok(()),
+            Err(e) if e == rustix::io::Errno::EXIST => {
+                return Err(std::io::Error::from(std::io::ErrorKind::AlreadyExists));
+            }
+            // A file system without the flag: fall through to the portable way.
+            Err(e) if e == rustix::io::Errno::INVAL || e == rustix::io::Errno::NOSYS => {}
+            Err(e) => return Err(e.into()),
+        }
+    }
+    if from.is_dir() {
+        if to.symlink_metadata().is_ok() {
+            return Err(std::io::Error::from(std::io::ErrorKind::AlreadyExists));
+        }
+        return fs::rename(from, to);
+    }
+    fs::hard_link(from, to)?;
+    fs::remove_file(from)
+}
+
+/// Moves a finished temporary to `to`, which must not exist: one that appeared while
+/// rendering is kept and reported.
+fn place_new(from: &Path, to: &Path) -> Result<(), ExportError> {
+    rename_noreplace(from, to).map_err(|e| {
+        if e.kind() == std::io::ErrorKind::AlreadyExists {
+            ExportError::Appeared(to.to_path_buf())
+        } else {
+            io(to)(e)
+        }
+    })
+}
+
+/// A file written under a temporary name beside `path` and renamed over it on `commit`.
+/// Dropped without commit, the temporary is removed.
+#[derive(Debug)]
+pub struct AtomicFile {
+    path: PathBuf,
+    temp: PathBuf,
+    force: bool,
+    committed: bool,
+}
+
+impl AtomicFile {
+    /// Checks that `path` may be written (absent, or a regular file with `force`) and creates
+    /// the temporary file.
+    pub fn create(path: &Path, force: bool) -> Result<(Self, File), ExportError> {
+        replaceable(path, force)?;
+        let temp = temp_name(path)?;
+        let file = File::create(&temp).map_err(|e| ExportError::Io {
+            path: path.to_path_buf(),
+            error: std::io::Error::new(e.kind(), format!("cannot write here: {e}")),
+        })?;
+        Ok((
+            Self {
+                path: path.to_path_buf(),
+                temp,
+                force,
+                committed: false,
+            },
+            file,
+        ))
+    }
+
+    /// The temporary path (for writers that open it themselves, like ffmpeg).
+    pub fn temp_path(&self) -> &Path {
+        &self.temp
+    }
+
+    /// The final path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Moves the temporary to the final path. Without `force` nothing is replaced, not even
+    /// a file that appeared there while this one was written; with it, only a regular file.
+    pub fn commit(mut self) -> Result<(), ExportError> {
+        if self.force {
+            replaceable(&self.path, true)?;
+            fs::rename(&self.temp, &self.path).map_err(io(&self.path))?;
+        } else {
+            place_new(&self.temp, &self.path)?;
+        }
+        self.committed = true;
+        Ok(())
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = fs::remove_file(&self.temp);
+        }
+    }
+}
+
+/// A folder of frames written beside `path` and moved into place on `commit`.
+#[derive(Debug)]
+pub(super) struct AtomicDir {
+    path: PathBuf,
+    temp: PathBuf,
+    /// The folder was there at the start (so `force` was given, or it was empty).
+    existed: bool,
+    committed: bool,
+}
+
+fn is_frame_name(name: &str) -> bool {
+    name.len() == "frame_00000.png".len()
+        && name.starts_with("frame_")
+        && name.ends_with(".png")
+        && name[6..11].bytes().all(|b| b.is_ascii_digit())
+}
+
+impl AtomicDir {
+    pub(super) fn create(path: &Path, force: bool) -> Result<Self, ExportError> {
+        if path.exists() {
+            if !path.is_dir() {
+                let what = if path.is_file() {
+                    "a file"
+                } else {
+                    "not a folder (a device, FIFO or socket)"
+                };
+                return Err(ExportError::Input(format!(
+                    "{} is {what}; a PNG sequence needs a folder (or name a .gif, .png, .mp4 or .webm)",
+                    path.display()
+                )));
+            }
+            let non_empty = fs::read_dir(path).map_err(io(path))?.next().is_some();
+            if non_empty && !force {
+                return Err(ExportError::Input(format!(
+                    "{} is not empty; use --force to write frames into it",
+                    path.display()
+                )));
+            }
+        }
+        let temp = temp_name(path)?;
+        fs::create_dir(&temp).map_err(|e| ExportError::Io {
+            path: path.to_path_buf(),
+            error: std::io::Error::new(e.kind(), format!("cannot write here: {e}")),
+        })?;
+        Ok(Self {
+            existed: path.exists(),
+            path: path.to_path_buf(),
+            temp,
+            committed: false,
+        })
+    }
+
+    /// The temporary folder the frames are written into.
+    pub(super) fn temp_path(&self) -> &Path {
+        &self.temp
+    }
+
+    /// Moves the frames in. An existing folder keeps its other files; its old frames beyond
+    /// the new count are removed so the sequence is exactly the new one.
+    pub(super) fn commit(mut self) -> Result<(), ExportError> {
+        if !self.existed {
+            // Nothing was there: nothing may be replaced now either.
+            place_new(&self.temp, &self.path)?;
+        } else {
+            let mut new = std::collections::HashSet::new();
+            for entry in fs::read_dir(&self.temp).map_err(io(&self.temp))? {
+                let entry = entry.map_err(io(&self.temp))?;
+                let name = entry.file_name();
+                fs::rename(entry.path(), self.path.join(&name)).map_err(io(&self.path))?;
+                new.insert(name);
+            }
+            for entry in fs::read_dir(&self.path).map_err(io(&self.path))? {
+                let entry = entry.map_err(io(&self.path))?;
+                let name = entry.file_name();
+                if is_frame_name(&name.to_string_lossy()) && !new.contains(&name) {
+                    fs::remove_file(entry.path()).map_err(io(&self.path))?;
+                }
+            }
+            let _ = fs::remove_dir(&self.temp);
+        }
+        self.committed = true;
+        Ok(())
+    }
+}
+
+impl Drop for AtomicDir {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = fs::remove_dir_all(&self.temp);
+        }
+    }
+}
+
+pub(super) fn sync(path: &Path) -> Result<(), ExportError> {
+    File::open(path)
+        .and_then(|f| f.sync_all())
+        .map_err(io(path))
+}
+
+/// Whether two paths name the same file: the same inode when both exist, else the same
+/// absolute path (the folder resolved, the file name compared as given).
+pub(super) fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    if let (Ok(x), Ok(y)) = (fs::metadata(a), fs::metadata(b)) {
+        use std::os::unix::fs::MetadataExt;
+        return x.dev() == y.dev() && x.ino() == y.ino();
+    }
+    let absolute = |p: &Path| -> Option<PathBuf> {
+        let parent = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        Some(fs::canonicalize(parent).ok()?.join(p.file_name()?))
+    };
+    match (absolute(a), absolute(b)) {
+        (Some(x), Some(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// An output written in full under its temporary name, waiting to be moved into place.
+pub(super) enum Pending {
+    File(AtomicFile),
+    Dir(AtomicDir),
+}
+
+impl Pending {
+    pub(super) fn commit(self) -> Result<(), ExportError> {
+        match self {
+            Pending::File(f) => f.commit(),
+            Pending::Dir(d) => d.commit(),
+        }
+    }
+}

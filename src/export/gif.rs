@@ -1,0 +1,213 @@
+//! The GIF: a palette from the first frame, frames mapped and LZW-coded in parallel by the
+//! pool, written in order by one writer thread.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::thread::JoinHandle;
+
+use super::ExportError;
+use super::atomic::{AtomicFile, Pending, sync};
+use super::pool::{Workers, pool_size, threads};
+use super::sink::FrameSink;
+
+/// A GIF being written. The encoders start once the first frame has given the palette.
+pub(super) struct GifSink {
+    // Fields drop in order: the workers stop before the temporary file is removed.
+    workers: Workers,
+    writer: Option<JoinHandle<Result<(), ExportError>>>,
+    file: AtomicFile,
+    frames_tx: Option<Sender<(u64, gif::Frame<'static>)>>,
+    palette: Option<Arc<Palette>>,
+    size: (u32, u32),
+    delay: u16,
+    threads: usize,
+    /// The file and the frame count, until the first frame starts the writer.
+    pending_writer: Option<(File, u64)>,
+}
+
+impl GifSink {
+    pub(super) fn create(
+        path: &Path,
+        size: (u32, u32),
+        fps: f64,
+        frames: u64,
+        force: bool,
+    ) -> Result<Self, ExportError> {
+        let (w, h) = size;
+        if w > u16::MAX as u32 || h > u16::MAX as u32 {
+            return Err(ExportError::Input(format!(
+                "GIF frames are at most 65535 pixels wide and high (got {w}x{h})"
+            )));
+        }
+        let (file, f) = AtomicFile::create(path, force)?;
+        Ok(Self {
+            workers: Workers::spawn(0, (w * h * 4) as usize, 1, |_, _| Ok(())),
+            writer: None,
+            file,
+            frames_tx: None,
+            palette: None,
+            size,
+            delay: ((100.0 / fps).round() as u16).max(2),
+            threads: threads(),
+            pending_writer: Some((f, frames)),
+        })
+    }
+
+    /// The palette from the first frame; starts the writer thread and the encoders.
+    fn start(&mut self, first: &[u8]) {
+        let pal = Arc::new(Palette::from_frame(first));
+        let (f, total) = self.pending_writer.take().expect("first frame");
+        let (ftx, frx) = channel::<(u64, gif::Frame<'static>)>();
+        let (w, h) = (self.size.0 as u16, self.size.1 as u16);
+        let global = pal.rgb.clone();
+        self.writer = Some(std::thread::spawn(move || {
+            gif_writer(f, w, h, &global, total, frx)
+        }));
+        let pal2 = Arc::clone(&pal);
+        let ftx2 = ftx.clone();
+        let d = self.delay;
+        let len = first.len();
+        let n = self.threads;
+        self.workers = Workers::spawn(n, len, pool_size(n, len), move |k, rgba| {
+            let mut idx = Vec::new();
+            pal2.map(rgba, &mut idx);
+            let mut frame = gif::Frame::from_indexed_pixels(w, h, idx, None);
+            frame.delay = d;
+            frame.make_lzw_pre_encoded();
+            ftx2.send((k, frame))
+                .map_err(|_| ExportError::Encode("the GIF writer stopped".into()))
+        });
+        self.frames_tx = Some(ftx);
+        self.palette = Some(pal);
+    }
+
+    /// The writer's own error in place of the encoders' "the writer stopped".
+    fn writer_error_or(&mut self, e: ExportError) -> ExportError {
+        gif_writer_error(&mut self.writer, &mut self.frames_tx).unwrap_or(e)
+    }
+}
+
+impl FrameSink for GifSink {
+    fn buffer(&mut self, len: usize) -> Result<Vec<u8>, ExportError> {
+        if self.palette.is_none() {
+            return Ok(vec![0; len]);
+        }
+        match self.workers.buffer() {
+            Ok(b) => Ok(b),
+            Err(e) => Err(self.writer_error_or(e)),
+        }
+    }
+
+    fn push(&mut self, k: u64, rgba: Vec<u8>) -> Result<Option<Vec<u8>>, ExportError> {
+        if self.palette.is_none() {
+            self.start(&rgba);
+        }
+        if let Err(e) = self.workers.send(k, rgba) {
+            return Err(self.writer_error_or(e));
+        }
+        Ok(None)
+    }
+
+    fn finish(mut self: Box<Self>) -> Result<Pending, ExportError> {
+        if let Err(e) = self.workers.join() {
+            return Err(self.writer_error_or(e));
+        }
+        // The encoders (and their copies of the frame channel) are gone: the writer ends.
+        self.workers = Workers::spawn(0, 0, 1, |_, _| Ok(()));
+        if let Some(e) = gif_writer_error(&mut self.writer, &mut self.frames_tx) {
+            return Err(e);
+        }
+        sync(self.file.temp_path())?;
+        let Self { file, .. } = *self;
+        Ok(Pending::File(file))
+    }
+}
+
+/// The GIF palette (from the first frame) and a lookup from colour to index.
+struct Palette {
+    quant: color_quant::NeuQuant,
+    rgb: Vec<u8>,
+}
+
+impl Palette {
+    fn from_frame(rgba: &[u8]) -> Self {
+        // Sample factor 10 (1 is the slowest, 30 the fastest): one frame, once.
+        let quant = color_quant::NeuQuant::new(10, 256, rgba);
+        let rgb = quant.color_map_rgb();
+        Self { quant, rgb }
+    }
+
+    /// Maps every pixel to its palette index through a small colour cache: rendered frames
+    /// hold few distinct colours (the background, anti-aliased edges).
+    fn map(&self, rgba: &[u8], out: &mut Vec<u8>) {
+        const SLOTS: usize = 4096;
+        let mut keys = vec![u32::MAX; SLOTS];
+        let mut vals = vec![0u8; SLOTS];
+        out.clear();
+        out.reserve(rgba.len() / 4);
+        for px in rgba.chunks_exact(4) {
+            let key = u32::from_le_bytes([px[0], px[1], px[2], 0]);
+            let slot = (key.wrapping_mul(0x9E37_79B1) >> 20) as usize & (SLOTS - 1);
+            if keys[slot] == key {
+                out.push(vals[slot]);
+            } else {
+                let idx = self.quant.index_of(&[px[0], px[1], px[2], 255]) as u8;
+                keys[slot] = key;
+                vals[slot] = idx;
+                out.push(idx);
+            }
+        }
+    }
+}
+
+/// The GIF writer thread's own error, if it stopped with one (a full disk, say): ends the
+/// frame channel and joins the thread. `None` if it finished cleanly.
+fn gif_writer_error(
+    writer: &mut Option<JoinHandle<Result<(), ExportError>>>,
+    frames_tx: &mut Option<Sender<(u64, gif::Frame<'static>)>>,
+) -> Option<ExportError> {
+    *frames_tx = None;
+    let w = writer.take()?;
+    match w.join() {
+        Ok(Ok(())) => None,
+        Ok(Err(e)) => Some(e),
+        Err(_) => Some(ExportError::Encode("the GIF writer panicked".into())),
+    }
+}
+
+fn gif_writer(
+    f: File,
+    w: u16,
+    h: u16,
+    palette: &[u8],
+    total: u64,
+    frames: Receiver<(u64, gif::Frame<'static>)>,
+) -> Result<(), ExportError> {
+    let enc_err = |e: gif::EncodingError| ExportError::Encode(format!("GIF: {e}"));
+    let mut enc =
+        gif::Encoder::new(BufWriter::with_capacity(1 << 16, f), w, h, palette).map_err(enc_err)?;
+    enc.set_repeat(gif::Repeat::Infinite).map_err(enc_err)?;
+    // Frames arrive in any order from the workers; write them in order.
+    let mut pending = BTreeMap::new();
+    let mut next = 0u64;
+    for (k, frame) in frames {
+        pending.insert(k, frame);
+        while let Some(frame) = pending.remove(&next) {
+            enc.write_lzw_pre_encoded_frame(&frame).map_err(enc_err)?;
+            next += 1;
+        }
+    }
+    if next != total {
+        return Err(ExportError::Encode(format!(
+            "GIF: frame {next} never arrived"
+        )));
+    }
+    enc.into_inner()
+        .map_err(enc_err)?
+        .flush()
+        .map_err(|e| ExportError::Encode(format!("GIF: {e}")))
+}

@@ -1,0 +1,202 @@
+//! Headless replay of a script into frames, and the frame sinks: a PNG sequence (encoded in
+//! parallel), a GIF (palette from the first frame, frames mapped and LZW-compressed in parallel),
+//! an APNG, and MP4/WebM through a pipe into the system `ffmpeg`.
+//!
+//! Nothing is lost: every output is written to a temporary file or folder beside the final one
+//! and renamed at the end, an existing file or a non-empty folder is only replaced with `force`,
+//! and an error halfway leaves no half file under the final name. Memory is bounded: a fixed
+//! pool of frame buffers circulates between the renderer and the encoders.
+
+mod apng;
+mod atomic;
+mod gif;
+mod png_seq;
+mod pool;
+mod replay;
+mod sink;
+mod trace;
+mod video;
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+pub use atomic::AtomicFile;
+pub use png_seq::write_png;
+pub use replay::{render_script, scene_of, scenes_of};
+pub use video::FFMPEG_STALL;
+
+/// Output formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// A folder of `frame_00000.png`, ...
+    Png,
+    /// An animated GIF.
+    Gif,
+    /// An animated PNG (a plain PNG when there is one frame).
+    Apng,
+    /// H.264 in MP4, through ffmpeg.
+    Mp4,
+    /// VP9 in WebM, through ffmpeg.
+    Webm,
+}
+
+impl Format {
+    /// The name users type.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Png => "png",
+            Format::Gif => "gif",
+            Format::Apng => "apng",
+            Format::Mp4 => "mp4",
+            Format::Webm => "webm",
+        }
+    }
+
+    /// The format an output path implies: `.gif`, `.png`/`.apng` (a file), `.mp4`, `.webm`;
+    /// anything else is a folder of PNG frames.
+    pub fn from_path(path: &Path) -> Format {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            .as_deref()
+        {
+            Some("gif") => Format::Gif,
+            Some("png") | Some("apng") => Format::Apng,
+            Some("mp4") => Format::Mp4,
+            Some("webm") => Format::Webm,
+            _ => Format::Png,
+        }
+    }
+}
+
+impl std::str::FromStr for Format {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Ok(match s {
+            "png" => Format::Png,
+            "gif" => Format::Gif,
+            "apng" => Format::Apng,
+            "mp4" => Format::Mp4,
+            "webm" => Format::Webm,
+            _ => {
+                return Err(format!(
+                    "unknown format {s:?} (expected png, gif, apng, mp4 or webm)"
+                ));
+            }
+        })
+    }
+}
+
+/// Why an export failed.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    /// The options or the script cannot be rendered as asked (bad input).
+    #[error("{0}")]
+    Input(String),
+    /// Reading or writing a file failed.
+    #[error("{}: {error}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// What the system said.
+        error: std::io::Error,
+    },
+    /// A file or folder appeared under the output's name while it was being written; it was
+    /// left as it is.
+    #[error("{} appeared while rendering; it was not replaced (use --force to overwrite)", .0.display())]
+    Appeared(PathBuf),
+    /// Ctrl-C or SIGTERM arrived; the temporaries were removed and nothing was written.
+    #[error("interrupted; nothing was written")]
+    Interrupted,
+    /// An encoder failed.
+    #[error("{0}")]
+    Encode(String),
+    /// ffmpeg is not installed.
+    #[error(
+        "ffmpeg was not found on PATH; install it (Debian/Ubuntu: `apt-get install ffmpeg`, macOS: `brew install ffmpeg`) or render to .gif or .apng instead"
+    )]
+    FfmpegMissing,
+    /// ffmpeg ran and failed.
+    #[error("ffmpeg failed ({status}):\n{stderr}")]
+    Ffmpeg {
+        /// Its exit status.
+        status: String,
+        /// What it printed.
+        stderr: String,
+    },
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ExportError + '_ {
+    move |error| ExportError::Io {
+        path: path.to_path_buf(),
+        error,
+    }
+}
+
+/// Set by [`interrupt`]: a render in progress stops at the next frame, removes its
+/// temporaries and returns [`ExportError::Interrupted`].
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Asks a running render to stop (the binary calls this on Ctrl-C and SIGTERM).
+pub fn interrupt() {
+    INTERRUPTED.store(true, Ordering::SeqCst);
+}
+
+fn check_interrupt() -> Result<(), ExportError> {
+    if INTERRUPTED.load(Ordering::SeqCst) {
+        Err(ExportError::Interrupted)
+    } else {
+        Ok(())
+    }
+}
+
+/// How to render.
+#[derive(Debug, Clone)]
+pub struct RenderOptions {
+    /// The final output path.
+    pub output: PathBuf,
+    /// The format (default: from the output's extension).
+    pub format: Option<Format>,
+    /// Output size (default: the canvas). The scene is scaled to fit, centred.
+    pub size: Option<(u32, u32)>,
+    /// Frames per second (default: the canvas's).
+    pub fps: Option<f64>,
+    /// Only frames `a..b` (the solves still run from frame 0).
+    pub frames: Option<(u64, u64)>,
+    /// Write a CSV row per rendered frame here.
+    pub trace: Option<PathBuf>,
+    /// Draw the HUD and the plot.
+    pub hud: bool,
+    /// Replace an existing output.
+    pub force: bool,
+}
+
+/// What a render did.
+#[derive(Debug, Clone)]
+pub struct RenderSummary {
+    /// Frames written.
+    pub frames: u64,
+    /// Wall time, seconds.
+    pub seconds: f64,
+    /// The format written.
+    pub format: Format,
+    /// Output size.
+    pub size: (u32, u32),
+}
+
+impl fmt::Display for RenderSummary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} frames {}x{} {} in {:.2} s ({:.0} frames/s)",
+            self.frames,
+            self.size.0,
+            self.size.1,
+            self.format.name(),
+            self.seconds,
+            self.frames as f64 / self.seconds.max(1e-9)
+        )
+    }
+}

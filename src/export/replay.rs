@@ -1,0 +1,179 @@
+//! The headless replay: a script's scenes stepped frame by frame, drawn by the one renderer
+//! into the sink, with the trace beside it; both land together or not at all.
+
+use std::fs;
+use std::time::Instant;
+
+use tiny_skia::PixmapMut;
+
+use super::atomic::same_file;
+use super::trace::Trace;
+use super::{ExportError, Format, RenderOptions, RenderSummary, check_interrupt, sink};
+use crate::render::Renderer;
+use crate::scene::Scene;
+use crate::script::Script;
+
+/// The scenes of a script at frame 0: one, or one per solver in the comparison mode.
+pub fn scenes_of(script: &Script) -> Result<Vec<Scene>, ExportError> {
+    let first = scene_of(script)?;
+    if !script.solver.compare() {
+        return Ok(vec![first]);
+    }
+    Ok(crate::solve::SolverKind::ALL
+        .iter()
+        .map(|&k| {
+            let mut s = first.clone();
+            s.set_solver(k);
+            s
+        })
+        .collect())
+}
+
+/// The scene of a script at frame 0: its chain, solver and parameters.
+pub fn scene_of(script: &Script) -> Result<Scene, ExportError> {
+    let chain = script
+        .chain
+        .build()
+        .map_err(|e| ExportError::Input(e.to_string()))?;
+    let params = script
+        .solver
+        .params()
+        .map_err(|e| ExportError::Input(e.to_string()))?;
+    Ok(Scene::new(chain, script.solver.kind(), params))
+}
+
+/// Replays `script` headless and writes its frames as `opts` says. `on_frame` is called after
+/// every frame written (for progress bars).
+pub fn render_script(
+    script: &Script,
+    opts: &RenderOptions,
+    mut on_frame: impl FnMut(u64, u64),
+) -> Result<RenderSummary, ExportError> {
+    let start = Instant::now();
+    let format = opts
+        .format
+        .unwrap_or_else(|| Format::from_path(&opts.output));
+    let fps = opts.fps.unwrap_or(script.canvas.fps);
+    if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
+        return Err(ExportError::Input(format!(
+            "--fps must be in (0, 1000] (got {fps})"
+        )));
+    }
+    let total = script.frame_count_at(fps);
+    let (a, b) = match opts.frames {
+        None => (0, total),
+        Some((a, b)) => {
+            if a >= b {
+                return Err(ExportError::Input(format!(
+                    "--frames {a}..{b} is empty (the end is exclusive)"
+                )));
+            }
+            if a >= total {
+                return Err(ExportError::Input(format!(
+                    "--frames {a}..{b} starts after the last frame ({} frames at {fps} fps)",
+                    total
+                )));
+            }
+            (a, b.min(total))
+        }
+    };
+    let canvas = (script.canvas.width, script.canvas.height);
+    let mut size = opts.size.unwrap_or(canvas);
+    let max = crate::limits::MAX_SIDE;
+    if size.0 == 0 || size.1 == 0 || size.0 > max || size.1 > max {
+        return Err(ExportError::Input(format!(
+            "--size {}x{} must be between 1x1 and {max}x{max}",
+            size.0, size.1
+        )));
+    }
+    if matches!(format, Format::Mp4 | Format::Webm) {
+        // 4:2:0 video needs even sizes; grow by a pixel (the scene stays centred).
+        size = (size.0 + size.0 % 2, size.1 + size.1 % 2);
+    }
+    let count = b - a;
+    if let Some(t) = &opts.trace
+        && same_file(t, &opts.output)
+    {
+        return Err(ExportError::Input(format!(
+            "--trace {} is the output itself; give the trace another name",
+            t.display()
+        )));
+    }
+    let mut scenes = scenes_of(script)?;
+    let compare = scenes.len() > 1;
+    let mut trace = match &opts.trace {
+        Some(p) => Some(Trace::create(
+            p,
+            scenes[0].chain.len(),
+            compare,
+            opts.force,
+        )?),
+        None => None,
+    };
+    let mut sink = sink::open(format, &opts.output, size, fps, (a, count), opts.force)?;
+    let mut style = script.style;
+    if !opts.hud {
+        style.hud = false;
+        style.plot = false;
+    }
+    let mut renderer = Renderer::new(style);
+    let len = (size.0 * size.1 * 4) as usize;
+    let mut spare: Option<Vec<u8>> = None;
+    for k in 0..b {
+        check_interrupt()?;
+        let target = script.target_at(k, fps);
+        if !target.is_finite() {
+            return Err(ExportError::Input(format!(
+                "{}: [path]: the target of frame {k} is not a finite point ({}, {}); the path's numbers overflow",
+                script.file.display(),
+                target.x,
+                target.y
+            )));
+        }
+        for scene in &mut scenes {
+            scene.step(target).map_err(|e| {
+                ExportError::Input(format!("{}: frame {k}: {e}", script.file.display()))
+            })?;
+        }
+        if k < a {
+            continue;
+        }
+        if let Some(t) = trace.as_mut() {
+            for scene in &scenes {
+                t.write(k, scene)?;
+            }
+        }
+        let mut buf = match spare.take() {
+            Some(b) => b,
+            None => sink.buffer(len)?,
+        };
+        {
+            let mut pm = PixmapMut::from_bytes(&mut buf, size.0, size.1)
+                .ok_or_else(|| ExportError::Input(format!("bad size {}x{}", size.0, size.1)))?;
+            renderer.render_scenes(&scenes, canvas, &mut pm);
+        }
+        spare = sink.push(k - a, buf)?;
+        on_frame(k - a + 1, count);
+    }
+    // Both the output and the trace are written in full before either lands: a failure of
+    // one (a full disk) leaves nothing under either name.
+    let output = sink.finish()?;
+    let trace = trace.map(Trace::finish).transpose()?;
+    check_interrupt()?;
+    let trace_path = trace.as_ref().map(|t| t.path().to_path_buf());
+    if let Some(t) = trace {
+        t.commit()?;
+    }
+    if let Err(e) = output.commit() {
+        if let Some(p) = trace_path {
+            let _ = fs::remove_file(p);
+        }
+        return Err(e);
+    }
+    Ok(RenderSummary {
+        frames: count,
+        seconds: start.elapsed().as_secs_f64(),
+        format,
+        size,
+    })
+}

@@ -1,0 +1,96 @@
+//! The trace: one CSV row per rendered frame (per solver in the comparison mode), written
+//! beside the output and landing with it.
+
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+use super::atomic::AtomicFile;
+use super::{ExportError, io};
+use crate::scene::Scene;
+
+/// The `--trace` CSV being written.
+pub(super) struct Trace {
+    file: AtomicFile,
+    csv: csv::Writer<BufWriter<File>>,
+    row: Vec<String>,
+    /// The comparison mode: a leading `solver` column, one row per solver per frame.
+    compare: bool,
+}
+
+impl Trace {
+    pub(super) fn create(
+        path: &Path,
+        segments: usize,
+        compare: bool,
+        force: bool,
+    ) -> Result<Self, ExportError> {
+        let (file, f) = AtomicFile::create(path, force)?;
+        let mut csv = csv::Writer::from_writer(BufWriter::new(f));
+        let mut header: Vec<String> = Vec::new();
+        if compare {
+            header.push("solver".into());
+        }
+        header.extend(
+            [
+                "frame",
+                "target_x",
+                "target_y",
+                "effector_x",
+                "effector_y",
+                "error",
+                "iterations",
+                "converged",
+            ]
+            .iter()
+            .map(|s| s.to_string()),
+        );
+        header.extend((0..segments).map(|i| format!("angle_{i}")));
+        csv.write_record(&header)
+            .map_err(|e| ExportError::Encode(format!("{}: {e}", path.display())))?;
+        Ok(Self {
+            file,
+            csv,
+            row: Vec::new(),
+            compare,
+        })
+    }
+
+    pub(super) fn write(&mut self, k: u64, scene: &Scene) -> Result<(), ExportError> {
+        let t = scene.target();
+        let e = scene.chain.effector();
+        let r = scene.last_report();
+        self.row.clear();
+        if self.compare {
+            self.row.push(scene.solver_kind().name().to_string());
+        }
+        self.row.push(k.to_string());
+        for v in [t.x, t.y, e.x, e.y, r.error] {
+            self.row.push(v.to_string());
+        }
+        self.row.push(r.iterations.to_string());
+        self.row.push(r.converged.to_string());
+        for j in scene.chain.joints() {
+            self.row.push(j.angle.to_degrees().to_string());
+        }
+        self.csv
+            .write_record(&self.row)
+            .map_err(|e| ExportError::Encode(format!("trace {}: {e}", self.file.path().display())))
+    }
+
+    /// Writes out the rows; the file stays under its temporary name until committed.
+    pub(super) fn finish(self) -> Result<AtomicFile, ExportError> {
+        let path = self.file.path().to_path_buf();
+        let trace_err = |e: String| ExportError::Encode(format!("trace {}: {e}", path.display()));
+        let inner = self
+            .csv
+            .into_inner()
+            .map_err(|e| trace_err(e.error().to_string()))?;
+        inner
+            .into_inner()
+            .map_err(|e| trace_err(e.error().to_string()))?
+            .sync_all()
+            .map_err(io(&path))?;
+        Ok(self.file)
+    }
+}
