@@ -16,7 +16,7 @@ use tiny_skia::PixmapMut;
 
 use crate::chain::{Chain, Joint, Limits};
 use crate::export::{AtomicFile, ExportError, write_png};
-use crate::render::{self, Renderer, Rgb, Style};
+use crate::render::{self, Renderer, Rgb, Style, ToColor};
 use crate::scene::Scene;
 use crate::solve::{GradientMode, LimitMode, SolveParams, SolverKind};
 

@@ -33,6 +33,7 @@ pub mod render;
 mod scene;
 pub mod script;
 mod solve;
+pub mod style;
 #[cfg(feature = "window")]
 pub mod window;
 

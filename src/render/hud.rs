@@ -5,7 +5,7 @@
 use noto_sans_mono_bitmap::{FontWeight, RasterHeight, get_raster, get_raster_width};
 use tiny_skia::{Color, Paint, PixmapMut, Rect, Transform};
 
-use super::{Renderer, Rgb, stiffness_color};
+use super::{Renderer, Rgb, ToColor, stiffness_color};
 use crate::scene::{HISTORY, Scene};
 use crate::solve::{LimitMode, SolverKind};
 

@@ -18,23 +18,16 @@ use tiny_skia::{
 
 use crate::scene::Scene;
 
-/// An opaque colour, 8 bits per channel.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Rgb(pub u8, pub u8, pub u8);
+pub use crate::style::{Rgb, Style};
 
-impl Rgb {
-    /// Parses `#rrggbb` (or `rrggbb`).
-    pub fn parse(s: &str) -> Option<Self> {
-        let h = s.strip_prefix('#').unwrap_or(s);
-        if h.len() != 6 || !h.chars().all(|c| c.is_ascii_hexdigit()) {
-            return None;
-        }
-        let v = u32::from_str_radix(h, 16).ok()?;
-        Some(Rgb((v >> 16) as u8, (v >> 8) as u8, v as u8))
-    }
-
+/// A colour as tiny-skia paints it (the style data itself knows nothing of pixels).
+pub(crate) trait ToColor {
     /// As a tiny-skia colour with the given opacity.
-    pub fn color(self, alpha: f32) -> Color {
+    fn color(self, alpha: f32) -> Color;
+}
+
+impl ToColor for Rgb {
+    fn color(self, alpha: f32) -> Color {
         Color::from_rgba8(
             self.0,
             self.1,
@@ -48,33 +41,6 @@ impl Rgb {
 pub fn to_0rgb(rgba: &[u8], out: &mut [u32]) {
     for (px, o) in rgba.chunks_exact(4).zip(out.iter_mut()) {
         *o = (px[0] as u32) << 16 | (px[1] as u32) << 8 | px[2] as u32;
-    }
-}
-
-/// What to draw. Every piece can be switched off for clean exports.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Style {
-    /// Canvas background.
-    pub background: Rgb,
-    /// The text panel (solver, segments, iterations, error, frame).
-    pub hud: bool,
-    /// The plot of the error over the last frames.
-    pub plot: bool,
-    /// The faint circle of the chain's reach.
-    pub reach: bool,
-    /// The limit wedges and limit markers.
-    pub limits: bool,
-}
-
-impl Default for Style {
-    fn default() -> Self {
-        Self {
-            background: Rgb(0x1c, 0x1e, 0x26),
-            hud: true,
-            plot: true,
-            reach: true,
-            limits: true,
-        }
     }
 }
 

@@ -17,7 +17,7 @@ use crate::config::{
 };
 use crate::error::Num;
 use crate::limits::{MAX_COORD, MAX_SIDE};
-use crate::render::{Rgb, Style};
+use crate::style::{Rgb, Style};
 
 /// The canvas of a script: the scene's own coordinate space.
 #[derive(Debug, Clone, Copy, PartialEq)]
