@@ -151,7 +151,7 @@ fn window(args: WindowArgs) -> Result<(), Failure> {
             config.out_dir.display()
         )));
     }
-    match ikchain::window::run(config) {
+    match ikchain::window::run(config, |m| eprintln!("ikchain: {m}")) {
         Ok(Some(Err(e))) => Err(Failure::Runtime(anyhow!(
             "saving the recording failed: {e}"
         ))),

@@ -73,8 +73,12 @@ fn map_key(k: MKey) -> Option<Key> {
 }
 
 /// Opens the window and runs until Esc or the window closes; a running recording is saved on
-/// the way out (its result is returned).
-pub fn run(config: AppConfig) -> Result<Option<SaveResult>, WindowError> {
+/// the way out (its result is returned). What the app says (saved files, modes, failures)
+/// goes to `log`, for the shell to print.
+pub fn run(
+    config: AppConfig,
+    mut log: impl FnMut(&str),
+) -> Result<Option<SaveResult>, WindowError> {
     let (w, h) = config.canvas;
     let mut window = Window::new(
         "ikchain - H for help",
@@ -114,6 +118,9 @@ pub fn run(config: AppConfig) -> Result<Option<SaveResult>, WindowError> {
                 .collect(),
         };
         app.update(&input);
+        for m in app.take_log() {
+            log(&m);
+        }
         // Idle (nothing moved): keep the picture, only refresh the timings twice a second.
         if app.idle() && since_draw < 30 {
             since_draw += 1;
@@ -140,5 +147,8 @@ pub fn run(config: AppConfig) -> Result<Option<SaveResult>, WindowError> {
         app.set_fps(fps);
     }
     let saved = app.shutdown();
+    for m in app.take_log() {
+        log(&m);
+    }
     result.map(|()| saved)
 }

@@ -8,8 +8,10 @@
 //! frame to frame: nothing is allocated per segment per frame.
 
 mod hud;
+mod live;
 
 pub(crate) use hud::{panel_color, panel_size, text_panel};
+pub use live::{LiveView, SelectedJoint, draw_live};
 
 use glam::DVec2;
 use tiny_skia::{

@@ -11,6 +11,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 mod samples;
+pub mod write;
 
 use crate::config::{
     ChainSettings, ConfigError, Numbers, Origin, RawChain, RawSolver, SolverSettings, Source,

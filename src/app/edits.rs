@@ -1,0 +1,270 @@
+//! What each action does to the app, in three groups: edits of the chain (segments, lengths,
+//! limits, stiffness, the pose, the selection), edits of the solver's parameters, and toggles
+//! of the app itself (pause, HUD, help, comparison, screenshot, recording, quit). Every step
+//! an edit takes is a named constant.
+
+use super::{Action, App, MAX_LIVE_SEGMENTS};
+use crate::chain::Joint;
+use crate::solve::{GradientMode, LimitMode, SolverKind};
+
+/// `]`, `[`, Up, Down: a length times or divided by this.
+const GROW: f64 = 1.1;
+/// Lengths stay within these, pixels.
+const MIN_LENGTH: f64 = 0.5;
+const MAX_LENGTH: f64 = 1e5;
+/// `L`: new limits this far each side of the joint's angle, degrees.
+const NEW_LIMIT_HALF_DEG: f64 = 45.0;
+/// `.`, `,`, Left, Right: limits widened, narrowed or shifted by this, degrees.
+const LIMIT_STEP_DEG: f64 = 5.0;
+/// `K` on a free joint gives this stiffness; `J` at or below it frees the joint.
+const FIRST_STIFFNESS: f64 = 0.5;
+/// `K` doubles the stiffness up to this.
+const MAX_STIFFNESS: f64 = 1024.0;
+/// `T`: the tolerance doubles or halves within this range, pixels.
+const TOLERANCE_RANGE: (f64, f64) = (1e-4, 100.0);
+/// `G`: the probe doubles or halves within this range, degrees.
+const PROBE_RANGE_DEG: (f64, f64) = (1e-3, 45.0);
+/// `I`: the iteration limit doubles up to this.
+const MAX_LIVE_ITERATIONS: usize = 100_000;
+
+impl App {
+    pub(super) fn apply_inner(&mut self, action: Action) {
+        if !(self.edit_chain(action) || self.edit_params(action)) {
+            self.toggle(action);
+        }
+    }
+
+    /// Segments, lengths, limits, stiffness, the pose and the selection. False if `action` is not one of them.
+    fn edit_chain(&mut self, action: Action) -> bool {
+        let n = self.scene.chain.len();
+        let sel = self.selected.filter(|&i| i < n);
+        match action {
+            Action::AddSegment => {
+                if n < MAX_LIVE_SEGMENTS {
+                    self.stop_recording_because("the chain changed");
+                    let len = self.scene.chain.joints()[n - 1].length;
+                    if self.scene.chain.push(Joint::new(len, 0.0)).is_ok() {
+                        self.limits_deg.push(None);
+                    }
+                }
+            }
+            Action::RemoveSegment => {
+                if n > 1 {
+                    self.stop_recording_because("the chain changed");
+                    self.scene.chain.pop();
+                    self.limits_deg.pop();
+                    if self.selected == Some(n - 1) {
+                        self.selected = None;
+                    }
+                }
+            }
+            Action::LongerAll | Action::ShorterAll => {
+                let f = if action == Action::LongerAll {
+                    GROW
+                } else {
+                    1.0 / GROW
+                };
+                for i in 0..n {
+                    self.edit_joint(i, |j, _| {
+                        j.length = (j.length * f).clamp(MIN_LENGTH, MAX_LENGTH)
+                    });
+                }
+            }
+            Action::SelectNext => {
+                self.selected = Some(sel.map_or(0, |i| (i + 1) % n));
+            }
+            Action::SelectPrev => {
+                self.selected = Some(sel.map_or(n - 1, |i| (i + n - 1) % n));
+            }
+            Action::Longer | Action::Shorter => {
+                if let Some(i) = sel {
+                    let f = if action == Action::Longer {
+                        GROW
+                    } else {
+                        1.0 / GROW
+                    };
+                    self.edit_joint(i, |j, _| {
+                        j.length = (j.length * f).clamp(MIN_LENGTH, MAX_LENGTH)
+                    });
+                }
+            }
+            Action::ToggleLimits => {
+                if let Some(i) = sel {
+                    self.edit_joint(i, |j, lim| {
+                        *lim = match lim {
+                            Some(_) => None,
+                            None => {
+                                let a = j.angle.to_degrees().clamp(-180.0, 180.0).round();
+                                Some((a - NEW_LIMIT_HALF_DEG, a + NEW_LIMIT_HALF_DEG))
+                            }
+                        }
+                    });
+                }
+            }
+            Action::WidenLimits | Action::NarrowLimits => {
+                if let Some(i) = sel {
+                    let d = if action == Action::WidenLimits {
+                        LIMIT_STEP_DEG
+                    } else {
+                        -LIMIT_STEP_DEG
+                    };
+                    self.edit_joint(i, |_, lim| {
+                        if let Some((a, b)) = lim {
+                            let (na, nb) = (*a - d, *b + d);
+                            if nb - na >= 0.0 && nb - na <= 360.0 {
+                                *lim = Some((na, nb));
+                            }
+                        }
+                    });
+                }
+            }
+            Action::ShiftLimitsLeft | Action::ShiftLimitsRight => {
+                if let Some(i) = sel {
+                    let d = if action == Action::ShiftLimitsRight {
+                        LIMIT_STEP_DEG
+                    } else {
+                        -LIMIT_STEP_DEG
+                    };
+                    self.edit_joint(i, |_, lim| {
+                        if let Some((a, b)) = lim {
+                            *lim = Some((*a + d, *b + d));
+                        }
+                    });
+                }
+            }
+            Action::Stiffer | Action::Softer => {
+                if let Some(i) = sel {
+                    self.edit_joint(i, |j, _| {
+                        j.stiffness = if action == Action::Stiffer {
+                            if j.stiffness == 0.0 {
+                                FIRST_STIFFNESS
+                            } else {
+                                (j.stiffness * 2.0).min(MAX_STIFFNESS)
+                            }
+                        } else if j.stiffness <= FIRST_STIFFNESS {
+                            0.0
+                        } else {
+                            j.stiffness / 2.0
+                        };
+                    });
+                }
+            }
+            Action::ResetPose => {
+                self.stop_recording_because("the pose was reset");
+                let zeros = vec![0.0; n];
+                let _ = self.scene.chain.set_angles(&zeros);
+            }
+            _ => return false,
+        }
+        true
+    }
+
+    /// The solver and its parameters. False if `action` is not one of them.
+    fn edit_params(&mut self, action: Action) -> bool {
+        match action {
+            Action::ToleranceUp | Action::ToleranceDown => {
+                self.solver_changed();
+                let f = if action == Action::ToleranceUp {
+                    2.0
+                } else {
+                    0.5
+                };
+                let p = &mut self.scene.params;
+                p.tolerance = (p.tolerance * f).clamp(TOLERANCE_RANGE.0, TOLERANCE_RANGE.1);
+            }
+            Action::ProbeUp | Action::ProbeDown => {
+                self.solver_changed();
+                let f = if action == Action::ProbeUp { 2.0 } else { 0.5 };
+                self.probe_deg = (self.probe_deg * f).clamp(PROBE_RANGE_DEG.0, PROBE_RANGE_DEG.1);
+                self.scene.params.probe = self.probe_deg.to_radians();
+            }
+            Action::IterationsUp | Action::IterationsDown => {
+                self.solver_changed();
+                let p = &mut self.scene.params;
+                p.max_iterations = if action == Action::IterationsUp {
+                    (p.max_iterations * 2).clamp(1, MAX_LIVE_ITERATIONS)
+                } else {
+                    (p.max_iterations / 2).max(1)
+                };
+            }
+            Action::ToggleMode => {
+                self.solver_changed();
+                let p = &mut self.scene.params;
+                p.mode = match p.mode {
+                    GradientMode::Default => GradientMode::Classic,
+                    GradientMode::Classic => GradientMode::Default,
+                };
+            }
+            Action::ToggleLimitMode => {
+                self.solver_changed();
+                let p = &mut self.scene.params;
+                p.limits = match p.limits {
+                    LimitMode::Hard => LimitMode::Soft,
+                    LimitMode::Soft => LimitMode::Hard,
+                };
+            }
+            Action::NextSolver if !self.compare.is_empty() => {
+                self.say("the comparison runs every solver (X to leave it)");
+            }
+            Action::NextSolver => {
+                let all = SolverKind::ALL;
+                let k = all
+                    .iter()
+                    .position(|k| *k == self.scene.solver_kind())
+                    .unwrap_or(0);
+                let next = all[(k + 1) % all.len()];
+                if next != self.scene.solver_kind() {
+                    self.solver_changed();
+                    self.scene.set_solver(next);
+                }
+                self.say(format!("solver: {}", next.name()));
+            }
+            _ => return false,
+        }
+        true
+    }
+
+    /// Pause, HUD, help, comparison, screenshot, recording, quit. False if `action` is not one of them.
+    fn toggle(&mut self, action: Action) -> bool {
+        match action {
+            Action::ToggleCompare => {
+                self.stop_recording_because("the comparison mode changed");
+                if self.compare.is_empty() {
+                    self.start_compare();
+                    self.say("comparison: every solver follows the target (X to leave)");
+                } else {
+                    self.compare.clear();
+                    self.say("comparison off");
+                }
+            }
+            Action::Pause => self.paused = !self.paused,
+            Action::Screenshot => match self.screenshot() {
+                Ok(p) => {
+                    self.say(format!("screenshot saved to {}", p.display()));
+                    self.saved.push(p);
+                }
+                Err(e) => self.say(format!("screenshot failed: {e}")),
+            },
+            Action::ToggleHud => {
+                let s = &mut self.renderer.style;
+                s.hud = !s.hud;
+                s.plot = s.hud;
+            }
+            Action::ToggleHelp => self.help = !self.help,
+            Action::Record => {
+                if self.recording.is_some() {
+                    match self.finish_recording() {
+                        Some(Ok(p)) => self.say(format!("recording saved to {}", p.display())),
+                        Some(Err(e)) => self.say(format!("saving the recording failed: {e}")),
+                        None => {}
+                    }
+                } else {
+                    self.start_recording();
+                }
+            }
+            Action::Quit => self.quit = true,
+            _ => return false,
+        }
+        true
+    }
+}

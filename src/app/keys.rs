@@ -1,0 +1,270 @@
+//! Key bindings: the keys the window reports, turned into the [`Action`]s the app applies
+//! (input as plain data, as simple-invaders' `Controls`), and the help text of each.
+
+use glam::DVec2;
+
+/// A key, as the window reports it (already mapped from the windowing library).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Key {
+    /// A printable key, lowercase (`'+'`, `']'`, `'l'`, ...).
+    Char(char),
+    /// Tab.
+    Tab,
+    /// Arrow up.
+    Up,
+    /// Arrow down.
+    Down,
+    /// Arrow left.
+    Left,
+    /// Arrow right.
+    Right,
+    /// Space bar.
+    Space,
+    /// Escape.
+    Escape,
+    /// F1.
+    F1,
+}
+
+/// What happened this frame, as plain data.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Input {
+    /// The mouse in canvas pixels, or None when it is outside the window.
+    pub mouse: Option<DVec2>,
+    /// Left button held.
+    pub left: bool,
+    /// Right button held.
+    pub right: bool,
+    /// Shift held.
+    pub shift: bool,
+    /// Keys pressed this frame (with key repeat), in order.
+    pub keys: Vec<Key>,
+}
+
+/// Everything a key can do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Action {
+    /// Add a segment at the end.
+    AddSegment,
+    /// Remove the last segment.
+    RemoveSegment,
+    /// Every segment 10% longer.
+    LongerAll,
+    /// Every segment 10% shorter.
+    ShorterAll,
+    /// Select the next joint.
+    SelectNext,
+    /// Select the previous joint.
+    SelectPrev,
+    /// The selected segment 10% longer.
+    Longer,
+    /// The selected segment 10% shorter.
+    Shorter,
+    /// Limits of the selected joint on or off.
+    ToggleLimits,
+    /// Widen the selected joint's limits by 5 degrees each side.
+    WidenLimits,
+    /// Narrow them by 5 degrees each side.
+    NarrowLimits,
+    /// Shift them 5 degrees counter-clockwise.
+    ShiftLimitsLeft,
+    /// Shift them 5 degrees clockwise.
+    ShiftLimitsRight,
+    /// Double the selected joint's stiffness.
+    Stiffer,
+    /// Halve it.
+    Softer,
+    /// Every angle back to 0 (within limits).
+    ResetPose,
+    /// Double the tolerance d.
+    ToleranceUp,
+    /// Halve it.
+    ToleranceDown,
+    /// Double the probe g.
+    ProbeUp,
+    /// Halve it.
+    ProbeDown,
+    /// Double the iteration limit.
+    IterationsUp,
+    /// Halve it.
+    IterationsDown,
+    /// Classic or default mode.
+    ToggleMode,
+    /// Hard or soft limits.
+    ToggleLimitMode,
+    /// The next solver.
+    NextSolver,
+    /// The comparison mode on or off: every solver follows the same target.
+    ToggleCompare,
+    /// Pause or resume solving.
+    Pause,
+    /// Save a screenshot.
+    Screenshot,
+    /// HUD on or off.
+    ToggleHud,
+    /// The help overlay on or off.
+    ToggleHelp,
+    /// Start or stop recording.
+    Record,
+    /// Quit.
+    Quit,
+}
+
+/// The key bindings: key, whether Shift is held, action, and what the help overlay says.
+pub const BINDINGS: &[(Key, bool, Action, &str)] = &[
+    (
+        Key::Char('+'),
+        false,
+        Action::AddSegment,
+        "+ / =   add a segment",
+    ),
+    (Key::Char('='), false, Action::AddSegment, ""),
+    (
+        Key::Char('-'),
+        false,
+        Action::RemoveSegment,
+        "-       remove a segment",
+    ),
+    (
+        Key::Char(']'),
+        false,
+        Action::LongerAll,
+        "] / [   all segments longer / shorter",
+    ),
+    (Key::Char('['), false, Action::ShorterAll, ""),
+    (
+        Key::Tab,
+        false,
+        Action::SelectNext,
+        "Tab     select next joint (Shift: previous); or click one",
+    ),
+    (Key::Tab, true, Action::SelectPrev, ""),
+    (
+        Key::Up,
+        false,
+        Action::Longer,
+        "Up/Down selected segment longer / shorter",
+    ),
+    (Key::Down, false, Action::Shorter, ""),
+    (
+        Key::Char('l'),
+        false,
+        Action::ToggleLimits,
+        "L       selected joint: limits on / off",
+    ),
+    (
+        Key::Char('.'),
+        false,
+        Action::WidenLimits,
+        ". / ,   widen / narrow its limits",
+    ),
+    (Key::Char(','), false, Action::NarrowLimits, ""),
+    (
+        Key::Left,
+        false,
+        Action::ShiftLimitsLeft,
+        "Left/Right shift its limits",
+    ),
+    (Key::Right, false, Action::ShiftLimitsRight, ""),
+    (
+        Key::Char('k'),
+        false,
+        Action::Stiffer,
+        "K / J   its stiffness up / down",
+    ),
+    (Key::Char('j'), false, Action::Softer, ""),
+    (
+        Key::Char('r'),
+        false,
+        Action::ResetPose,
+        "R       reset the pose",
+    ),
+    (
+        Key::Char('t'),
+        false,
+        Action::ToleranceUp,
+        "T       tolerance d x2 (Shift: /2)",
+    ),
+    (Key::Char('t'), true, Action::ToleranceDown, ""),
+    (
+        Key::Char('g'),
+        false,
+        Action::ProbeUp,
+        "G       probe g x2 (Shift: /2)",
+    ),
+    (Key::Char('g'), true, Action::ProbeDown, ""),
+    (
+        Key::Char('i'),
+        false,
+        Action::IterationsUp,
+        "I       max iterations x2 (Shift: /2)",
+    ),
+    (Key::Char('i'), true, Action::IterationsDown, ""),
+    (
+        Key::Char('m'),
+        false,
+        Action::ToggleMode,
+        "M       mode classic / default",
+    ),
+    (
+        Key::Char('s'),
+        false,
+        Action::ToggleLimitMode,
+        "S       limits hard / soft",
+    ),
+    (
+        Key::Char('v'),
+        false,
+        Action::NextSolver,
+        "V       next solver",
+    ),
+    (
+        Key::Char('x'),
+        false,
+        Action::ToggleCompare,
+        "X       compare every solver on the same target",
+    ),
+    (Key::Space, false, Action::Pause, "Space   pause"),
+    (
+        Key::Char('p'),
+        false,
+        Action::Screenshot,
+        "P       screenshot (PNG)",
+    ),
+    (
+        Key::Char('u'),
+        false,
+        Action::ToggleHud,
+        "U       HUD on / off",
+    ),
+    (
+        Key::Char('c'),
+        false,
+        Action::Record,
+        "C       start / stop recording",
+    ),
+    (
+        Key::Char('h'),
+        false,
+        Action::ToggleHelp,
+        "H / F1  this help",
+    ),
+    (Key::F1, false, Action::ToggleHelp, ""),
+    (Key::Escape, false, Action::Quit, "Esc     quit"),
+];
+
+/// Right mouse button: drag the base. Printed under the key list.
+pub const MOUSE_HELP: &[&str] = &[
+    "mouse   the target: the effector follows it",
+    "left    click near a joint to select it",
+    "right   drag to move the base",
+];
+
+/// The action bound to a key with or without Shift.
+pub fn action_for(key: Key, shift: bool) -> Option<Action> {
+    BINDINGS
+        .iter()
+        .find(|(k, s, _, _)| *k == key && *s == shift)
+        .or_else(|| BINDINGS.iter().find(|(k, s, _, _)| *k == key && !*s))
+        .map(|(_, _, a, _)| *a)
+}

@@ -1,0 +1,140 @@
+//! What only the live window shows over the scene: the selected joint's ring, a panel with
+//! frames per second, the solve's time, `d`, `g`, the iteration limit, the recording and the
+//! selected joint, the status line, and the help overlay. The app hands over plain data
+//! ([`LiveView`]); the drawing, with the HUD's colours and text, is here.
+
+use glam::DVec2;
+use tiny_skia::PixmapMut;
+
+use super::{Fit, Rgb, ToColor, panel_color, panel_size, solver_color, text_panel};
+use crate::chain::Joint;
+use crate::solve::{SolveParams, SolverKind};
+
+const DIM: Rgb = Rgb(0x9a, 0xa0, 0xb0);
+const HIGHLIGHT: Rgb = Rgb(0xff, 0xd0, 0x60);
+const RECORDING: Rgb = Rgb(0xff, 0x4f, 0x4f);
+const TEXT: Rgb = Rgb(0xe8, 0xea, 0xf0);
+
+/// The selected joint, as the live panel shows it.
+#[derive(Debug, Clone, Copy)]
+pub struct SelectedJoint {
+    /// Its index, from 0 at the base.
+    pub index: usize,
+    /// Where it is, scene pixels.
+    pub position: DVec2,
+    /// The joint (length, stiffness).
+    pub joint: Joint,
+    /// Its limits in degrees, as the user set them.
+    pub limits_deg: Option<(f64, f64)>,
+}
+
+/// The live state to show, as plain data.
+#[derive(Debug, Clone)]
+pub struct LiveView<'a> {
+    /// The scene's canvas.
+    pub canvas: (u32, u32),
+    /// The selected joint.
+    pub selected: Option<SelectedJoint>,
+    /// Frames per second of the window.
+    pub fps: f64,
+    /// The last solve's time, microseconds.
+    pub solve_micros: f64,
+    /// In the comparison mode, each solver's time, microseconds.
+    pub compare_micros: Vec<(SolverKind, f64)>,
+    /// The solver's parameters.
+    pub params: SolveParams,
+    /// The probe in degrees, as the user set it.
+    pub probe_deg: f64,
+    /// Frames recorded so far, when a recording runs.
+    pub recording: Option<usize>,
+    /// Solving is paused.
+    pub paused: bool,
+    /// The status line.
+    pub message: Option<&'a str>,
+    /// The help overlay's lines, when it is shown.
+    pub help: Option<Vec<&'a str>>,
+}
+
+/// Draws the live layer over the scene already in `pixmap`.
+pub fn draw_live(pixmap: &mut PixmapMut, v: &LiveView) {
+    let fit = Fit::new(v.canvas, (pixmap.width(), pixmap.height()));
+    if let Some(sel) = v.selected {
+        ring(pixmap, fit.to_out(sel.position), 10.0, HIGHLIGHT);
+    }
+    let mut lines: Vec<(Rgb, String)> = Vec::new();
+    lines.push((
+        DIM,
+        format!("{:.0} fps  solve {:.0} us", v.fps, v.solve_micros),
+    ));
+    for (k, t) in &v.compare_micros {
+        lines.push((solver_color(*k), format!("{:<8} {:>7.0} us", k.name(), t)));
+    }
+    let p = v.params;
+    lines.push((
+        DIM,
+        format!(
+            "d {} px  g {} deg  max {}",
+            p.tolerance, v.probe_deg, p.max_iterations
+        ),
+    ));
+    if let Some(n) = v.recording {
+        lines.push((RECORDING, format!("REC {n} frames")));
+    }
+    if v.paused {
+        lines.push((HIGHLIGHT, "paused (Space)".into()));
+    }
+    if let Some(SelectedJoint {
+        index: i,
+        joint: j,
+        limits_deg,
+        ..
+    }) = v.selected
+    {
+        let lim = match limits_deg {
+            Some((a, b)) => format!("{a:.0}..{b:.0}"),
+            None => "free".into(),
+        };
+        lines.push((
+            HIGHLIGHT,
+            format!(
+                "joint {i}: {:.1} px  {lim}  stiff {}",
+                j.length, j.stiffness
+            ),
+        ));
+    }
+    if let Some(m) = v.message {
+        lines.push((TEXT, m.to_string()));
+    }
+    lines.push((DIM, "H: help".into()));
+    let (w, _) = panel_size(&lines, 6, 0, 0);
+    let x = pixmap.width() as i32 - w - 4;
+    text_panel(pixmap, x, 4, &lines, 6, 0, 0, panel_color());
+    if let Some(help) = &v.help {
+        let help: Vec<(Rgb, String)> = help.iter().map(|s| (TEXT, s.to_string())).collect();
+        let (w, h) = panel_size(&help, 12, 0, 0);
+        let x = (pixmap.width() as i32 - w) / 2;
+        let y = ((pixmap.height() as i32 - h) / 2).max(0);
+        let dark = tiny_skia::Color::from_rgba8(0x0c, 0x0d, 0x12, 0xe8);
+        text_panel(pixmap, x, y, &help, 12, 0, 0, dark);
+    }
+}
+
+fn ring(pixmap: &mut PixmapMut, c: DVec2, r: f32, color: Rgb) {
+    let Some(path) = tiny_skia::PathBuilder::from_circle(c.x as f32, c.y as f32, r) else {
+        return;
+    };
+    let mut paint = tiny_skia::Paint::default();
+    paint.set_color(color.color(1.0));
+    paint.anti_alias = true;
+    let stroke = tiny_skia::Stroke {
+        width: 2.0,
+        ..Default::default()
+    };
+    pixmap.stroke_path(
+        &path,
+        &paint,
+        &stroke,
+        tiny_skia::Transform::identity(),
+        None,
+    );
+}

@@ -1,0 +1,156 @@
+//! Scripts written: a recording from the window becomes a script that `ikchain render`
+//! replays frame for frame. The reader (`mod.rs`) and this writer are the script format's one
+//! home, both ways.
+
+use std::path::Path;
+
+use glam::DVec2;
+use serde::Serialize;
+
+use crate::chain::Chain;
+use crate::solve::{LimitMode, SolveParams, SolverKind};
+use crate::style::Style;
+
+/// A recording as the window holds it: the start pose (exact radians), the chain, the solver
+/// settings, the style and one target per frame.
+#[derive(Debug, Clone, Copy)]
+pub struct Recording<'a> {
+    /// The canvas size.
+    pub canvas: (u32, u32),
+    /// Frames per second.
+    pub fps: f64,
+    /// The chain at frame 0.
+    pub start: &'a Chain,
+    /// Per-joint limits in degrees, as the user set them.
+    pub limits_deg: &'a [Option<(f64, f64)>],
+    /// The solver.
+    pub kind: SolverKind,
+    /// Its parameters.
+    pub params: SolveParams,
+    /// The probe in degrees, as the user set it.
+    pub probe_deg: f64,
+    /// What is drawn.
+    pub style: Style,
+    /// The comparison mode.
+    pub compare: bool,
+    /// The target of every frame.
+    pub samples: &'a [DVec2],
+    /// Where it will be saved (named in the header comment).
+    pub path: &'a Path,
+}
+
+impl Recording<'_> {
+    /// The script's text: `[canvas]`, `[chain]` with `angles_rad`, `[solver]`, `[style]` and
+    /// `[path]` with per-frame `samples`.
+    pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
+        let joints = self.start.joints();
+        let limits = self.limits_deg.iter().any(|l| l.is_some()).then(|| {
+            self.limits_deg
+                .iter()
+                .map(|l| match l {
+                    Some((a, b)) => toml::Value::Array(vec![(*a).into(), (*b).into()]),
+                    None => toml::Value::String("none".into()),
+                })
+                .collect()
+        });
+        let bg = self.style.background;
+        let file = RecFile {
+            canvas: RecCanvas {
+                width: self.canvas.0,
+                height: self.canvas.1,
+                background: format!("#{:02x}{:02x}{:02x}", bg.0, bg.1, bg.2),
+                fps: self.fps,
+            },
+            chain: RecChain {
+                lengths: joints.iter().map(|j| j.length).collect(),
+                base: [self.start.base().x, self.start.base().y],
+                angles_rad: joints.iter().map(|j| j.angle).collect(),
+                limits,
+                stiffness: joints.iter().map(|j| j.stiffness).collect(),
+            },
+            solver: RecSolver {
+                solver: self.kind.name().into(),
+                mode: self.params.mode.name().into(),
+                tolerance: self.params.tolerance,
+                probe: self.probe_deg,
+                max_iterations: self.params.max_iterations,
+                limits: match self.params.limits {
+                    LimitMode::Hard => "hard".into(),
+                    LimitMode::Soft => "soft".into(),
+                },
+                compare: self.compare,
+            },
+            style: RecStyle {
+                hud: self.style.hud,
+                plot: self.style.plot,
+                reach: self.style.reach,
+                limits: self.style.limits,
+            },
+            path: RecPath {
+                // A recording stopped before its first frame still replays: one sample, the
+                // effector where it stood.
+                samples: if self.samples.is_empty() {
+                    vec![[self.start.effector().x, self.start.effector().y]]
+                } else {
+                    self.samples.iter().map(|p| [p.x, p.y]).collect()
+                },
+            },
+        };
+        let text = toml::to_string(&file)?;
+        Ok(format!(
+            "# ikchain recording; replay with `ikchain render {} -o OUT`\n{text}",
+            self.path.display()
+        ))
+    }
+}
+
+#[derive(Serialize)]
+struct RecFile {
+    canvas: RecCanvas,
+    chain: RecChain,
+    solver: RecSolver,
+    style: RecStyle,
+    path: RecPath,
+}
+
+#[derive(Serialize)]
+struct RecCanvas {
+    width: u32,
+    height: u32,
+    background: String,
+    fps: f64,
+}
+
+#[derive(Serialize)]
+struct RecChain {
+    lengths: Vec<f64>,
+    base: [f64; 2],
+    angles_rad: Vec<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    limits: Option<Vec<toml::Value>>,
+    stiffness: Vec<f64>,
+}
+
+#[derive(Serialize)]
+struct RecSolver {
+    solver: String,
+    mode: String,
+    tolerance: f64,
+    probe: f64,
+    max_iterations: usize,
+    limits: String,
+    compare: bool,
+}
+
+#[derive(Serialize)]
+struct RecStyle {
+    hud: bool,
+    plot: bool,
+    reach: bool,
+    limits: bool,
+}
+
+#[derive(Serialize)]
+struct RecPath {
+    samples: Vec<[f64; 2]>,
+}
