@@ -19,21 +19,32 @@
 //! # Ok::<(), ikchain::Error>(())
 //! ```
 #![warn(missing_docs)]
+#![forbid(unsafe_code)]
 
-pub mod app;
-pub mod bench;
+// The math: no feature, no dependency beyond glam and thiserror.
 mod chain;
-pub mod config;
 mod error;
-pub mod export;
-#[doc(hidden)]
-pub mod fuzzing;
 pub mod limits;
-pub mod render;
 mod scene;
-pub mod script;
 mod solve;
 pub mod style;
+
+// The parts behind features (see Cargo.toml).
+#[cfg(feature = "export")]
+pub mod app;
+#[cfg(feature = "bench")]
+pub mod bench;
+#[cfg(feature = "scripts")]
+pub mod config;
+#[cfg(feature = "export")]
+pub mod export;
+#[cfg(feature = "scripts")]
+#[doc(hidden)]
+pub mod fuzzing;
+#[cfg(feature = "render")]
+pub mod render;
+#[cfg(feature = "scripts")]
+pub mod script;
 #[cfg(feature = "window")]
 pub mod window;
 
@@ -46,6 +57,6 @@ pub use limits::{
 };
 pub use scene::{HISTORY, Scene};
 pub use solve::{
-    CcdSolver, DlsSolver, FabrikSolver, GradientMode, GradientSolver, LIMIT_WEIGHT, LimitMode,
-    SolveParams, SolveReport, Solver, SolverKind, objective_of, reference_gradient,
+    GradientMode, GradientSolver, LIMIT_WEIGHT, LimitMode, SolveParams, SolveReport, Solver,
+    SolverKind, objective_of, reference_gradient,
 };
