@@ -41,7 +41,9 @@ pub fn script(data: &[u8]) {
     let mut scene = Scene::new(chain, script.solver.kind(), params);
     let frames = script.frame_count().min(4);
     for k in 0..frames {
-        let t = script.target_at(k, script.canvas.fps);
+        let t = script
+            .target_at(k, script.canvas.fps)
+            .expect("a parsed script has a target in every frame");
         assert!(t.is_finite(), "frame {k}: target {t}");
         // A smooth path may overshoot the coordinate bound a little: an error, not a panic.
         let _ = scene.step(t);

@@ -4,6 +4,7 @@
 use std::fs;
 use std::time::Instant;
 
+use glam::DVec2;
 use tiny_skia::PixmapMut;
 
 use super::atomic::same_file;
@@ -121,7 +122,7 @@ pub fn render_script(
     let mut spare: Option<Vec<u8>> = None;
     for k in 0..b {
         check_interrupt()?;
-        let target = script.target_at(k, fps);
+        let target = script.target_at(k, fps).unwrap_or(DVec2::NAN);
         if !target.is_finite() {
             return Err(ExportError::Input(format!(
                 "{}: [path]: the target of frame {k} is not a finite point ({}, {}); the path's numbers overflow",

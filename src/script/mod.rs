@@ -150,21 +150,27 @@ impl Script {
         }
     }
 
-    /// The target of frame `k` at `fps` (`k / fps` seconds in).
-    pub fn target_at(&self, k: u64, fps: f64) -> DVec2 {
-        match &self.path {
-            TargetPath::Samples(s) => s[(k as usize).min(s.len() - 1)],
+    /// The target of frame `k` at `fps` (`k / fps` seconds in); `None` for a path without a
+    /// single key or sample (a parsed script always has one).
+    pub fn target_at(&self, k: u64, fps: f64) -> Option<DVec2> {
+        Some(match &self.path {
+            TargetPath::Samples(s) => *s.get((k as usize).min(s.len().checked_sub(1)?))?,
             TargetPath::Keyframes {
                 points,
                 interpolation,
-            } => keyframe_at(points, *interpolation, k as f64 / fps),
+            } => {
+                if points.is_empty() {
+                    return None;
+                }
+                keyframe_at(points, *interpolation, k as f64 / fps)
+            }
             TargetPath::Shape {
                 shape, duration, ..
             } => {
                 let u = (k as f64 / fps / duration).fract();
                 shape_at(shape, u)
             }
-        }
+        })
     }
 }
 
@@ -784,9 +790,9 @@ mod tests {
     fn keyframes_linear_and_frame_count() {
         let s = parse("[canvas]\nfps = 10\n[path]\npoints = [[0, 0, 0], [1, 10, 20]]\n").unwrap();
         assert_eq!(s.frame_count(), 11);
-        assert_eq!(s.target_at(5, 10.0), DVec2::new(5.0, 10.0));
-        assert_eq!(s.target_at(10, 10.0), DVec2::new(10.0, 20.0));
-        assert_eq!(s.target_at(99, 10.0), DVec2::new(10.0, 20.0));
+        assert_eq!(s.target_at(5, 10.0).unwrap(), DVec2::new(5.0, 10.0));
+        assert_eq!(s.target_at(10, 10.0).unwrap(), DVec2::new(10.0, 20.0));
+        assert_eq!(s.target_at(99, 10.0).unwrap(), DVec2::new(10.0, 20.0));
     }
 
     #[test]
@@ -798,7 +804,7 @@ mod tests {
             (60, (10.0, 10.0)),
             (90, (0.0, 10.0)),
         ] {
-            let t = s.target_at(k, 30.0);
+            let t = s.target_at(k, 30.0).unwrap();
             assert!((t - DVec2::new(p.0, p.1)).length() < 1e-9, "{k}: {t}");
         }
     }
@@ -809,15 +815,15 @@ mod tests {
             parse("[path]\nshape = \"circle\"\ncenter = [100, 100]\nradius = 50\nduration = 2\n")
                 .unwrap();
         assert_eq!(s.frame_count(), 60);
-        assert!((s.target_at(0, 30.0) - DVec2::new(150.0, 100.0)).length() < 1e-9);
-        assert!((s.target_at(15, 30.0) - DVec2::new(100.0, 150.0)).length() < 1e-9);
+        assert!((s.target_at(0, 30.0).unwrap() - DVec2::new(150.0, 100.0)).length() < 1e-9);
+        assert!((s.target_at(15, 30.0).unwrap() - DVec2::new(100.0, 150.0)).length() < 1e-9);
         let l = parse(
             "[path]\nshape = \"line\"\nfrom = [0, 0]\nto = [100, 0]\nduration = 2\nloops = 3\n",
         )
         .unwrap();
         assert_eq!(l.frame_count(), 180);
-        assert!((l.target_at(30, 30.0) - DVec2::new(100.0, 0.0)).length() < 1e-9);
-        assert!((l.target_at(60, 30.0) - DVec2::new(0.0, 0.0)).length() < 1e-9);
+        assert!((l.target_at(30, 30.0).unwrap() - DVec2::new(100.0, 0.0)).length() < 1e-9);
+        assert!((l.target_at(60, 30.0).unwrap() - DVec2::new(0.0, 0.0)).length() < 1e-9);
     }
 
     #[test]
@@ -852,5 +858,27 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("needs `center`"), "{e}");
+    }
+}
+
+#[cfg(test)]
+mod empty_paths {
+    use super::*;
+
+    #[test]
+    fn an_empty_path_has_no_target_and_does_not_panic() {
+        let mut s = parse_script(&Source {
+            path: Path::new("s.toml"),
+            text: "[path]\nsamples = [[1, 2]]\n",
+        })
+        .unwrap();
+        assert_eq!(s.target_at(3, 30.0), Some(DVec2::new(1.0, 2.0)));
+        s.path = TargetPath::Samples(Vec::new());
+        assert_eq!(s.target_at(0, 30.0), None);
+        s.path = TargetPath::Keyframes {
+            points: Vec::new(),
+            interpolation: Interpolation::Linear,
+        };
+        assert_eq!(s.target_at(0, 30.0), None);
     }
 }

@@ -30,8 +30,14 @@ pub struct DlsSolver {
 }
 
 impl DlsSolver {
-    /// Solves from the chain's current pose and writes the result back.
-    pub fn solve(&mut self, chain: &mut Chain, target: DVec2, params: &SolveParams) -> SolveReport {
+    /// Solves from the chain's current pose and writes the result back (the caller,
+    /// [`super::Solver::solve`], has checked the target and the parameters).
+    pub(crate) fn solve(
+        &mut self,
+        chain: &mut Chain,
+        target: DVec2,
+        params: &SolveParams,
+    ) -> SolveReport {
         let joints = chain.joints();
         let n = joints.len();
         let base = chain.base();

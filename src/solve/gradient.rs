@@ -146,7 +146,7 @@ impl GradientSolver {
         } else {
             (&self.pos, &self.angles)
         };
-        let e = *pos.last().expect("n + 1 positions");
+        let e = pos.last().copied().unwrap_or(DVec2::NAN);
         let d = (e - self.target).length() / self.reach;
         if self.any_penalty {
             d + penalty(joints, &self.start, angles)
@@ -155,9 +155,19 @@ impl GradientSolver {
         }
     }
 
-    /// Distance from the effector of the current (prepared) pose to the target, pixels.
+    /// Distance from the effector of the current (prepared) pose to the target, pixels (NaN
+    /// before [`GradientSolver::prepare`]).
     pub fn distance(&self) -> f64 {
-        (*self.pos.last().expect("prepared") - self.target).length()
+        (self.pos.last().copied().unwrap_or(DVec2::NAN) - self.target).length()
+    }
+
+    /// Whether the solver holds a prepared pose for a chain of `chain`'s length; if not,
+    /// prepares it from the chain's current pose toward the last target.
+    fn ensure_prepared(&mut self, chain: &Chain) {
+        let n = chain.len();
+        if self.angles.len() != n || self.pos.len() != n + 1 || self.start.len() != n {
+            self.prepare(chain, self.target);
+        }
     }
 
     /// The current `err` (objective) of the prepared pose.
@@ -177,6 +187,7 @@ impl GradientSolver {
     }
 
     fn compute_gradient(&mut self, chain: &Chain, probe: f64) {
+        self.ensure_prepared(chain);
         if self.reference {
             self.grad = reference_gradient(chain, &self.angles, &self.start, self.target, probe);
             self.grad_max = self.grad.iter().fold(0.0, |m, g| {
@@ -190,7 +201,7 @@ impl GradientSolver {
         }
         let joints = chain.joints();
         let (sn, c) = probe.sin_cos();
-        let e = *self.pos.last().expect("prepared");
+        let e = self.pos[joints.len()];
         let t = self.target;
         let inv_reach = 1.0 / self.reach;
         let mut gmax = 0.0f64;
@@ -340,7 +351,7 @@ impl GradientSolver {
                 *a *= 1.0 - t;
             }
             forward(base, chain.joints(), &self.trial, &mut self.trial_pos);
-            let e = *self.trial_pos.last().expect("n + 1 positions");
+            let e = self.trial_pos[chain.len()];
             let d = e - base;
             self.trial[0] += super::wrap(to_t.y.atan2(to_t.x) - d.y.atan2(d.x));
             if hard {
@@ -427,7 +438,7 @@ impl GradientSolver {
         }));
         // Linear model: angles - t*dir moves the effector by t*v, v = -sum dir_i perp(e - p_i);
         // angles + s*prev moves it by s*w, w = sum prev_i perp(e - p_i).
-        let e = *self.pos.last().expect("prepared");
+        let e = self.pos[joints.len()];
         let mut v = DVec2::ZERO;
         let mut w = DVec2::ZERO;
         let mut dmax = 0.0f64;
@@ -525,8 +536,14 @@ impl GradientSolver {
         ok
     }
 
-    /// Solves from the chain's current pose and writes the result back.
-    pub fn solve(&mut self, chain: &mut Chain, target: DVec2, params: &SolveParams) -> SolveReport {
+    /// Solves from the chain's current pose and writes the result back (the caller,
+    /// [`super::Solver::solve`], has checked the target and the parameters).
+    pub(crate) fn solve(
+        &mut self,
+        chain: &mut Chain,
+        target: DVec2,
+        params: &SolveParams,
+    ) -> SolveReport {
         self.prepare(chain, target);
         let mut iterations = 0;
         if let Some(t) = &mut self.trace {

@@ -372,3 +372,17 @@ fn classic_mode_with_a_large_stiffness_times_probe_does_not_diverge() {
         assert!((a - a0).abs() < 3.0, "{a} from {a0}");
     }
 }
+
+#[test]
+fn gradient_solver_methods_do_not_panic_before_prepare_or_on_another_chain() {
+    let mut g = GradientSolver::new();
+    assert!(g.distance().is_nan());
+    let c = Chain::straight(DVec2::ZERO, 3, 10.0).unwrap();
+    // Unprepared: the first call prepares from the chain's pose.
+    assert_eq!(g.gradient(&c, 0.01).len(), 3);
+    let _ = g.iterate(&c, &SolveParams::default());
+    // Prepared for 3 joints, then given 5: prepared again, no index out of range.
+    let longer = Chain::straight(DVec2::ZERO, 5, 10.0).unwrap();
+    assert_eq!(g.gradient(&longer, 0.01).len(), 5);
+    let _ = g.iterate(&longer, &SolveParams::default());
+}
