@@ -47,7 +47,7 @@ pub fn script(data: &[u8]) {
         assert!(t.is_finite(), "frame {k}: target {t}");
         // A smooth path may overshoot the coordinate bound a little: an error, not a panic.
         let _ = scene.step(t);
-        check_chain(&scene.chain);
+        check_chain(scene.chain());
     }
 }
 

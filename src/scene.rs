@@ -17,10 +17,8 @@ pub const HISTORY: usize = 240;
 /// Chain, solver and target, stepped one frame at a time.
 #[derive(Debug, Clone)]
 pub struct Scene {
-    /// The chain in its current pose.
-    pub chain: Chain,
-    /// Solver parameters (may be changed between frames).
-    pub params: SolveParams,
+    chain: Chain,
+    params: SolveParams,
     solver: Solver,
     target: DVec2,
     frame: u64,
@@ -59,6 +57,30 @@ impl Scene {
         }
         self.history.push_back(report.error);
         Ok(report)
+    }
+
+    /// The chain in its current pose.
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
+    /// The chain, to edit between frames (its own methods keep it valid; the history of
+    /// solved frames is unchanged).
+    pub fn chain_mut(&mut self) -> &mut Chain {
+        &mut self.chain
+    }
+
+    /// The solver's parameters.
+    pub fn params(&self) -> SolveParams {
+        self.params
+    }
+
+    /// Changes the solver's parameters between frames; invalid ones are an error and change
+    /// nothing.
+    pub fn set_params(&mut self, params: SolveParams) -> Result<(), Error> {
+        params.validate()?;
+        self.params = params;
+        Ok(())
     }
 
     /// Switches the solver; the pose stays.

@@ -36,14 +36,14 @@ impl App {
 
     /// Segments, lengths, limits, stiffness, the pose and the selection. False if `action` is not one of them.
     fn edit_chain(&mut self, action: Action) -> bool {
-        let n = self.scene.chain.len();
+        let n = self.scene.chain().len();
         let sel = self.selected.filter(|&i| i < n);
         match action {
             Action::AddSegment => {
                 if n < MAX_LIVE_SEGMENTS {
                     self.stop_recording_because("the chain changed");
-                    let len = self.scene.chain.joints()[n - 1].length;
-                    if self.scene.chain.push(Joint::new(len, 0.0)).is_ok() {
+                    let len = self.scene.chain().joints()[n - 1].length;
+                    if self.scene.chain_mut().push(Joint::new(len, 0.0)).is_ok() {
                         self.limits_deg.push(None);
                     }
                 }
@@ -51,7 +51,7 @@ impl App {
             Action::RemoveSegment => {
                 if n > 1 {
                     self.stop_recording_because("the chain changed");
-                    self.scene.chain.pop();
+                    self.scene.chain_mut().pop();
                     self.limits_deg.pop();
                     if self.selected == Some(n - 1) {
                         self.selected = None;
@@ -152,7 +152,7 @@ impl App {
             Action::ResetPose => {
                 self.stop_recording_because("the pose was reset");
                 let zeros = vec![0.0; n];
-                let _ = self.scene.chain.set_angles(&zeros);
+                let _ = self.scene.chain_mut().set_angles(&zeros);
             }
             _ => return false,
         }
@@ -161,6 +161,7 @@ impl App {
 
     /// The solver and its parameters. False if `action` is not one of them.
     fn edit_params(&mut self, action: Action) -> bool {
+        let mut p = self.scene.params();
         match action {
             Action::ToleranceUp | Action::ToleranceDown => {
                 self.solver_changed();
@@ -169,18 +170,16 @@ impl App {
                 } else {
                     0.5
                 };
-                let p = &mut self.scene.params;
                 p.tolerance = (p.tolerance * f).clamp(TOLERANCE_RANGE.0, TOLERANCE_RANGE.1);
             }
             Action::ProbeUp | Action::ProbeDown => {
                 self.solver_changed();
                 let f = if action == Action::ProbeUp { 2.0 } else { 0.5 };
                 self.probe_deg = (self.probe_deg * f).clamp(PROBE_RANGE_DEG.0, PROBE_RANGE_DEG.1);
-                self.scene.params.probe = self.probe_deg.to_radians();
+                p.probe = self.probe_deg.to_radians();
             }
             Action::IterationsUp | Action::IterationsDown => {
                 self.solver_changed();
-                let p = &mut self.scene.params;
                 p.max_iterations = if action == Action::IterationsUp {
                     (p.max_iterations * 2).clamp(1, MAX_LIVE_ITERATIONS)
                 } else {
@@ -189,7 +188,6 @@ impl App {
             }
             Action::ToggleMode => {
                 self.solver_changed();
-                let p = &mut self.scene.params;
                 p.mode = match p.mode {
                     GradientMode::Default => GradientMode::Classic,
                     GradientMode::Classic => GradientMode::Default,
@@ -197,7 +195,6 @@ impl App {
             }
             Action::ToggleLimitMode => {
                 self.solver_changed();
-                let p = &mut self.scene.params;
                 p.limits = match p.limits {
                     LimitMode::Hard => LimitMode::Soft,
                     LimitMode::Soft => LimitMode::Hard,
@@ -220,6 +217,10 @@ impl App {
                 self.say(format!("solver: {}", next.name()));
             }
             _ => return false,
+        }
+        // The steps keep every parameter in range; were one not, it is said and nothing changes.
+        if let Err(e) = self.scene.set_params(p) {
+            self.say(e.to_string());
         }
         true
     }

@@ -90,7 +90,7 @@ impl App {
         let mut params = config.params;
         params.probe = config.probe_deg.to_radians();
         let scene = Scene::new(config.chain, config.kind, params);
-        let target = scene.chain.effector();
+        let target = scene.chain().effector();
         let mut app = Self {
             scene,
             renderer: Renderer::new(config.style),
@@ -130,7 +130,7 @@ impl App {
     fn start_compare(&mut self) {
         self.compare = SolverKind::ALL
             .iter()
-            .map(|&k| Scene::new(self.scene.chain.clone(), k, self.scene.params))
+            .map(|&k| Scene::new(self.scene.chain().clone(), k, self.scene.params()))
             .collect();
         self.compare_micros = vec![0.0; self.compare.len()];
     }
@@ -237,10 +237,10 @@ impl App {
         self.prev_left = input.left;
         if input.right {
             if let Some(m) = input.mouse
-                && m != self.scene.chain.base()
+                && m != self.scene.chain().base()
             {
                 self.stop_recording_because("the base moved");
-                let _ = self.scene.chain.set_base(m);
+                let _ = self.scene.chain_mut().set_base(m);
             }
         } else if let Some(m) = input.mouse {
             self.target = m;
@@ -285,7 +285,7 @@ impl App {
     }
 
     fn pick(&self, m: DVec2) -> Option<usize> {
-        let chain = &self.compare.first().unwrap_or(&self.scene).chain;
+        let chain = &self.compare.first().unwrap_or(&self.scene).chain();
         let pos = chain.positions();
         pos[..chain.len()]
             .iter()
@@ -312,7 +312,7 @@ impl App {
 
     fn edit_joint(&mut self, i: usize, f: impl FnOnce(&mut Joint, &mut Option<(f64, f64)>)) {
         self.stop_recording_because("the chain changed");
-        let mut j = self.scene.chain.joints()[i];
+        let mut j = self.scene.chain().joints()[i];
         let mut lim = self.limits_deg[i];
         f(&mut j, &mut lim);
         // Limits beyond -360..360 degrees or wider than a turn are refused, as from a file.
@@ -321,7 +321,7 @@ impl App {
             Some(Ok(l)) => Some(l),
             Some(Err(e)) => return self.say(e.at_index(i).to_string()),
         };
-        match self.scene.chain.set_joint(i, j) {
+        match self.scene.chain_mut().set_joint(i, j) {
             Ok(()) => self.limits_deg[i] = lim,
             Err(e) => self.say(e.at_index(i).to_string()),
         }
@@ -336,14 +336,14 @@ impl App {
     pub fn apply(&mut self, action: Action) {
         let comparing = !self.compare.is_empty();
         if comparing {
-            self.scene.chain = self.compare[0].chain.clone();
+            *self.scene.chain_mut() = self.compare[0].chain().clone();
         }
         // Only the comparison needs to know whether the action changed anything.
-        let before = comparing.then(|| (self.scene.chain.clone(), self.scene.params));
+        let before = comparing.then(|| (self.scene.chain().clone(), self.scene.params()));
         self.apply_inner(action);
         if let Some((chain, params)) = before
             && !self.compare.is_empty()
-            && (self.scene.chain != chain || self.scene.params != params)
+            && (*self.scene.chain() != chain || self.scene.params() != params)
         {
             self.start_compare();
         }
@@ -366,11 +366,11 @@ impl App {
         let shown = self.compare.first().unwrap_or(&self.scene);
         let selected = self
             .selected
-            .filter(|&i| i < shown.chain.len() && i < self.scene.chain.len())
+            .filter(|&i| i < shown.chain().len() && i < self.scene.chain().len())
             .map(|i| render::SelectedJoint {
                 index: i,
-                position: shown.chain.positions()[i],
-                joint: self.scene.chain.joints()[i],
+                position: shown.chain().positions()[i],
+                joint: self.scene.chain().joints()[i],
                 limits_deg: self.limits_deg[i],
             });
         let help = self.help.then(|| {
@@ -393,7 +393,7 @@ impl App {
                 .map(|s| s.solver_kind())
                 .zip(self.compare_micros.iter().copied())
                 .collect(),
-            params: self.scene.params,
+            params: self.scene.params(),
             probe_deg: self.probe_deg,
             recording: self.recording.as_ref().map(|r| r.samples.len()),
             paused: self.paused,

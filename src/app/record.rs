@@ -42,18 +42,18 @@ impl App {
         let path = self.next_free("ikchain-recording", "toml");
         // A fresh scene from the current pose: frame 0 and an empty plot, as the replay starts.
         let kind = self.scene.solver_kind();
-        let params = self.scene.params;
+        let params = self.scene.params();
         let comparing = !self.compare.is_empty();
         if comparing {
-            self.scene.chain = self.compare[0].chain.clone();
+            *self.scene.chain_mut() = self.compare[0].chain().clone();
         }
-        self.scene = Scene::new(self.scene.chain.clone(), kind, params);
+        self.scene = Scene::new(self.scene.chain().clone(), kind, params);
         if comparing {
             self.start_compare();
         }
         self.recording = Some(Recording {
             path: path.clone(),
-            start: self.scene.chain.clone(),
+            start: self.scene.chain().clone(),
             limits_deg: self.limits_deg.clone(),
             kind,
             params,

@@ -105,7 +105,7 @@ pub fn render_script(
     let mut trace = match &opts.trace {
         Some(p) => Some(Trace::create(
             p,
-            scenes[0].chain.len(),
+            scenes[0].chain().len(),
             compare,
             opts.force,
         )?),

@@ -58,7 +58,7 @@ impl Trace {
 
     pub(super) fn write(&mut self, k: u64, scene: &Scene) -> Result<(), ExportError> {
         let t = scene.target();
-        let e = scene.chain.effector();
+        let e = scene.chain().effector();
         let r = scene.last_report();
         self.row.clear();
         if self.compare {
@@ -70,7 +70,7 @@ impl Trace {
         }
         self.row.push(r.iterations.to_string());
         self.row.push(r.converged.to_string());
-        for j in scene.chain.joints() {
+        for j in scene.chain().joints() {
             self.row.push(j.angle.to_degrees().to_string());
         }
         self.csv

@@ -121,18 +121,18 @@ pub fn panel_color() -> Color {
 /// The text panel in the top-left corner.
 pub(super) fn panel(scene: &Scene, pixmap: &mut PixmapMut) {
     let report = scene.last_report();
-    let chain = &scene.chain;
+    let chain = &scene.chain();
     let max_stiff = chain
         .joints()
         .iter()
         .map(|j| j.stiffness)
         .fold(0.0f64, f64::max);
-    let limits = match scene.params.limits {
+    let limits = match scene.params().limits {
         LimitMode::Hard => "hard limits",
         LimitMode::Soft => "soft limits",
     };
     let title = match scene.solver_kind() {
-        SolverKind::Gradient => format!("gradient {}, {limits}", scene.params.mode.name()),
+        SolverKind::Gradient => format!("gradient {}, {limits}", scene.params().mode.name()),
         // The other solvers always clamp to their limits.
         other => format!("{}, hard limits", other.name()),
     };
@@ -246,7 +246,7 @@ pub(super) fn plot(r: &mut Renderer, scenes: &[Scene], pixmap: &mut PixmapMut) {
             Color::from_rgba8(0x9a, 0xa0, 0xb0, 0x40),
         );
     }
-    let tol = scene.params.tolerance;
+    let tol = scene.params().tolerance;
     if tol > 0.0 {
         let y = to_y(tol);
         r.pb.move_to(inner.0, y);
@@ -306,7 +306,7 @@ pub(super) fn compare_panel(scenes: &[Scene], pixmap: &mut PixmapMut) {
         format!(
             "{} solvers, one target  segments {}",
             scenes.len(),
-            first.chain.len()
+            first.chain().len()
         ),
     ));
     for s in scenes {

@@ -147,9 +147,9 @@ impl Renderer {
         );
         // Scene lengths that should look the same at every output size are divided by this.
         let px = 1.0 / fit.scale as f32;
-        let base = first.chain.base();
+        let base = first.chain().base();
         if self.style.reach {
-            self.circle(base, first.chain.reach() as f32);
+            self.circle(base, first.chain().reach() as f32);
             self.stroke(pixmap, REACH.color(0.35), 1.0 * px, ts);
         }
         let compare = scenes.len() > 1;
@@ -204,7 +204,7 @@ impl Renderer {
         ts: Transform,
         pixmap: &mut PixmapMut,
     ) {
-        let chain = &scene.chain;
+        let chain = &scene.chain();
         chain.positions_into(&mut self.positions);
         let n = chain.len();
         let reach = chain.reach();
