@@ -57,6 +57,91 @@ impl Default for BenchConfig {
     }
 }
 
+/// A setting of [`BenchConfig`] out of its range: the field (as named in the struct) and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct BadSetting {
+    /// The field, as [`BenchConfig`] names it (`segments`, `max_iterations`, ...).
+    pub field: &'static str,
+    /// What is wrong with its value.
+    pub message: String,
+}
+
+impl BenchConfig {
+    /// Checks every field against the bounds of [`crate::limits`]: 1 to `MAX_SEGMENTS`
+    /// segments, a length > 0 with the reach at most `MAX_COORD`, 1 to `MAX_BENCH_TARGETS`
+    /// targets, a finite tolerance >= 0, limits that [`Limits::new`] accepts, at most
+    /// `MAX_ITERATIONS` iterations, at least one solver.
+    pub fn check(&self) -> Result<(), BadSetting> {
+        use crate::limits::{MAX_BENCH_TARGETS, MAX_COORD, MAX_ITERATIONS, MAX_SEGMENTS};
+        let bad = |field, message: String| Err(BadSetting { field, message });
+        if self.segments == 0 || self.segments > MAX_SEGMENTS {
+            return bad(
+                "segments",
+                format!("must be 1 to {MAX_SEGMENTS} (got {})", self.segments),
+            );
+        }
+        if !(self.length > 0.0 && self.length * self.segments as f64 <= MAX_COORD) {
+            return bad(
+                "length",
+                format!(
+                    "must be > 0 with the reach (segments x length) at most 1e12 pixels (got {})",
+                    crate::Num(self.length)
+                ),
+            );
+        }
+        if self.targets == 0 || self.targets > MAX_BENCH_TARGETS {
+            return bad(
+                "targets",
+                format!(
+                    "must be 1 to {MAX_BENCH_TARGETS} per set (got {})",
+                    self.targets
+                ),
+            );
+        }
+        if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
+            return bad(
+                "tolerance",
+                format!(
+                    "must be a finite number >= 0 pixels (got {})",
+                    crate::Num(self.tolerance)
+                ),
+            );
+        }
+        if let Some((a, b)) = self.limits
+            && let Err(e) = Limits::from_degrees(a, b)
+        {
+            return bad("limits", e.to_string());
+        }
+        if self.max_iterations > MAX_ITERATIONS {
+            return bad(
+                "max_iterations",
+                format!(
+                    "must be at most {MAX_ITERATIONS} (got {})",
+                    self.max_iterations
+                ),
+            );
+        }
+        if self.solvers.is_empty() {
+            return bad("solvers", "name at least one solver".into());
+        }
+        Ok(())
+    }
+}
+
+/// How `ikchain bench` prints its rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+pub enum OutputFormat {
+    /// An aligned text table with a heading line.
+    #[default]
+    Table,
+    /// A JSON array of row objects.
+    Json,
+    /// CSV with a header.
+    Csv,
+}
+
 /// One line of the table.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchRow {
@@ -208,6 +293,67 @@ pub fn run(cfg: &BenchConfig) -> Result<BenchResult, Error> {
         rows,
         median_traces,
     })
+}
+
+impl BenchResult {
+    /// Writes the rows in `format` (the table with a line saying what was run).
+    pub fn write(
+        &self,
+        cfg: &BenchConfig,
+        format: OutputFormat,
+        out: &mut impl std::io::Write,
+    ) -> std::io::Result<()> {
+        match format {
+            OutputFormat::Json => {
+                serde_json::to_writer_pretty(&mut *out, &self.rows)?;
+                writeln!(out)
+            }
+            OutputFormat::Csv => {
+                let mut w = csv::Writer::from_writer(&mut *out);
+                for r in &self.rows {
+                    w.serialize(r)?;
+                }
+                w.flush()
+            }
+            OutputFormat::Table => self.write_table(cfg, out),
+        }
+    }
+
+    fn write_table(&self, cfg: &BenchConfig, out: &mut impl std::io::Write) -> std::io::Result<()> {
+        writeln!(
+            out,
+            "{} joints of {} px, {} targets per set, seed {}, tolerance {} px{}",
+            cfg.segments,
+            cfg.length,
+            cfg.targets,
+            cfg.seed,
+            cfg.tolerance,
+            match cfg.limits {
+                Some((a, b)) => format!(", limits {a}:{b} degrees"),
+                None => String::new(),
+            }
+        )?;
+        writeln!(
+            out,
+            "{:<9} {:<12} {:>8} {:>10} {:>8} {:>11} {:>10} {:>12}",
+            "solver", "set", "success", "mean it", "med it", "median us", "p99 us", "worst px"
+        )?;
+        for r in &self.rows {
+            writeln!(
+                out,
+                "{:<9} {:<12} {:>7.1}% {:>10.1} {:>8.0} {:>11.2} {:>10.2} {:>12.3e}",
+                r.solver,
+                r.set,
+                100.0 * r.success_rate,
+                r.mean_iterations,
+                r.median_iterations,
+                r.median_micros,
+                r.p99_micros,
+                r.worst_error
+            )?;
+        }
+        Ok(())
+    }
 }
 
 /// Draws the median distance against the iteration for each solver (log scale) into a PNG,

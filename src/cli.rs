@@ -87,8 +87,8 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 10_000, allow_hyphen_values = true, value_parser = parse_count)]
     pub max_iterations: usize,
     /// Output format.
-    #[arg(long, default_value = "table", value_name = "table|json|csv")]
-    pub format: String,
+    #[arg(long, value_enum, default_value_t = ikchain::bench::OutputFormat::Table)]
+    pub format: ikchain::bench::OutputFormat,
     /// Draw the median error against the iteration per solver (log scale) into a PNG.
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
@@ -106,7 +106,7 @@ pub struct RenderArgs {
     #[arg(short, long, value_name = "OUT")]
     pub output: PathBuf,
     /// Output format (default: from OUT's extension; a folder for anything else).
-    #[arg(long, value_name = "png|gif|apng|mp4|webm")]
+    #[arg(long, value_enum)]
     pub format: Option<ikchain::export::Format>,
     /// Output size; the scene is scaled to fit, centred (default: the script's canvas).
     #[arg(long, value_name = "WxH", allow_hyphen_values = true, value_parser = parse_size)]
@@ -214,10 +214,10 @@ pub struct ChainArgs {
 #[derive(Debug, Args, Clone)]
 pub struct SolverArgs {
     /// Solver.
-    #[arg(long, value_name = "NAME")]
+    #[arg(long, value_enum)]
     pub solver: Option<SolverKind>,
     /// Step rule of the gradient solver: classic (the brief's listing) or default.
-    #[arg(long, value_name = "classic|default")]
+    #[arg(long, value_enum)]
     pub mode: Option<GradientMode>,
     /// `d`: stop within this many pixels of the target (default 0.1).
     #[arg(long, value_name = "D", allow_hyphen_values = true, value_parser = parse_f64)]

@@ -280,48 +280,6 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
             return Err(input(anyhow!("--limits: give one MIN:MAX for every joint")));
         }
     };
-    if let Some((a, b)) = limits {
-        ikchain::Limits::from_degrees(a, b).map_err(|e| input(anyhow!("--limits: {e}")))?;
-    }
-    if args.segments == 0 || args.segments > ikchain::MAX_SEGMENTS {
-        return Err(input(anyhow!(
-            "--segments must be 1 to {} (got {})",
-            ikchain::MAX_SEGMENTS,
-            args.segments
-        )));
-    }
-    if !(args.length > 0.0 && args.length * args.segments as f64 <= ikchain::MAX_COORD) {
-        return Err(input(anyhow!(
-            "--length must be > 0 and the reach (--segments x --length) at most 1e12 pixels (got {})",
-            ikchain::Num(args.length)
-        )));
-    }
-    if args.targets == 0 || args.targets > ikchain::limits::MAX_BENCH_TARGETS {
-        return Err(input(anyhow!(
-            "--targets must be 1 to {} per set (got {})",
-            ikchain::limits::MAX_BENCH_TARGETS,
-            args.targets
-        )));
-    }
-    if !(args.tolerance.is_finite() && args.tolerance >= 0.0) {
-        return Err(input(anyhow!(
-            "--tolerance must be a finite number >= 0 pixels (got {})",
-            ikchain::Num(args.tolerance)
-        )));
-    }
-    if args.max_iterations > ikchain::MAX_ITERATIONS {
-        return Err(input(anyhow!(
-            "--max-iterations must be at most {} (got {})",
-            ikchain::MAX_ITERATIONS,
-            args.max_iterations
-        )));
-    }
-    if !["table", "json", "csv"].contains(&args.format.as_str()) {
-        return Err(input(anyhow!(
-            "--format must be table, json or csv (got {:?})",
-            args.format
-        )));
-    }
     if let Some(p) = &args.plot
         && p.exists()
         && !args.force
@@ -342,68 +300,13 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
         max_iterations: args.max_iterations,
         traces: if args.plot.is_some() { 200 } else { 0 },
     };
+    // The library names its fields; the command line names its flags.
+    cfg.check()
+        .map_err(|e| input(anyhow!("--{}: {}", e.field.replace('_', "-"), e.message)))?;
     let result = run(&cfg).map_err(|e| input(anyhow!(e)))?;
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
-    let io = stdout_error;
-    match args.format.as_str() {
-        "json" => {
-            serde_json::to_writer_pretty(&mut out, &result.rows).map_err(|e| {
-                match e.io_error_kind() {
-                    Some(kind) => stdout_error(kind.into()),
-                    None => Failure::Runtime(e.into()),
-                }
-            })?;
-            writeln!(out).map_err(io)?;
-        }
-        "csv" => {
-            let mut w = csv::Writer::from_writer(&mut out);
-            for r in &result.rows {
-                w.serialize(r).map_err(|e| match e.kind() {
-                    csv::ErrorKind::Io(io) => stdout_error(io.kind().into()),
-                    _ => Failure::Runtime(e.into()),
-                })?;
-            }
-            w.flush().map_err(io)?;
-        }
-        _ => {
-            writeln!(
-                out,
-                "{} joints of {} px, {} targets per set, seed {}, tolerance {} px{}",
-                cfg.segments,
-                cfg.length,
-                cfg.targets,
-                cfg.seed,
-                cfg.tolerance,
-                match cfg.limits {
-                    Some((a, b)) => format!(", limits {a}:{b} degrees"),
-                    None => String::new(),
-                }
-            )
-            .map_err(io)?;
-            writeln!(
-                out,
-                "{:<9} {:<12} {:>8} {:>10} {:>8} {:>11} {:>10} {:>12}",
-                "solver", "set", "success", "mean it", "med it", "median us", "p99 us", "worst px"
-            )
-            .map_err(io)?;
-            for r in &result.rows {
-                writeln!(
-                    out,
-                    "{:<9} {:<12} {:>7.1}% {:>10.1} {:>8.0} {:>11.2} {:>10.2} {:>12.3e}",
-                    r.solver,
-                    r.set,
-                    100.0 * r.success_rate,
-                    r.mean_iterations,
-                    r.median_iterations,
-                    r.median_micros,
-                    r.p99_micros,
-                    r.worst_error
-                )
-                .map_err(io)?;
-            }
-        }
-    }
+    result
+        .write(&cfg, args.format, &mut std::io::stdout().lock())
+        .map_err(stdout_error)?;
     if let Some(p) = &args.plot {
         ikchain::bench::plot(&result, cfg.tolerance, p, args.force)
             .map_err(|e| Failure::Runtime(anyhow!(e)))?;

@@ -28,6 +28,7 @@ pub use video::FFMPEG_STALL;
 
 /// Output formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Format {
     /// A folder of `frame_00000.png`, ...
     Png,
@@ -68,24 +69,6 @@ impl Format {
             Some("webm") => Format::Webm,
             _ => Format::Png,
         }
-    }
-}
-
-impl std::str::FromStr for Format {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        Ok(match s {
-            "png" => Format::Png,
-            "gif" => Format::Gif,
-            "apng" => Format::Apng,
-            "mp4" => Format::Mp4,
-            "webm" => Format::Webm,
-            _ => {
-                return Err(format!(
-                    "unknown format {s:?} (expected png, gif, apng, mp4 or webm)"
-                ));
-            }
-        })
     }
 }
 

@@ -27,6 +27,7 @@ pub use objective::{LIMIT_WEIGHT, objective_of};
 
 /// How the gradient solver takes its step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum GradientMode {
     /// The brief's listing verbatim: `angles -= gradient`, fixed step.
     Classic,
@@ -69,6 +70,7 @@ pub enum LimitMode {
 
 /// Which solver.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum SolverKind {
     /// Finite-difference gradient descent of the brief (Hugo Elias).
     #[default]
