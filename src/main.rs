@@ -10,7 +10,7 @@ use std::time::Instant;
 use anyhow::anyhow;
 use clap::Parser;
 use ikchain::config::{ChainSettings, SolverSettings, read_chain_file};
-use ikchain::{Chain, DVec2, SolveParams, Solver, SolverKind};
+use ikchain::{Chain, SolveParams, Solver, SolverKind};
 
 use cli::{BenchArgs, ChainArgs, Cli, Command, RenderArgs, SolveArgs, SolverArgs, WindowArgs};
 
@@ -105,46 +105,23 @@ fn settings(
     Ok((built, ss.kind(), params))
 }
 
-/// The window's starting configuration: the base defaults to the canvas centre.
+/// The window's starting configuration (the base defaults to the canvas centre).
 fn app_config(args: &WindowArgs) -> Result<ikchain::app::AppConfig, Failure> {
-    let (mut cs, ss) = merged(&args.chain, &args.solver)?;
-    let canvas = args.size.unwrap_or((1280, 720));
-    if cs.base.is_none() {
-        cs.base = Some(ikchain::config::Val::flag(
-            DVec2::new(canvas.0 as f64 / 2.0, canvas.1 as f64 / 2.0),
-            "--base",
-        ));
-    }
-    let chain = cs.build().map_err(input)?;
-    let params = ss.params().map_err(input)?;
-    let limits_deg = match &cs.limits {
-        None => vec![None; chain.len()],
-        Some(l) if l.value.len() == 1 => vec![l.value[0]; chain.len()],
-        Some(l) => l.value.clone(),
-    };
-    Ok(ikchain::app::AppConfig {
-        chain,
-        limits_deg,
-        kind: ss.kind(),
-        params,
-        probe_deg: params.probe.to_degrees(),
-        canvas,
-        out_dir: args.out_dir.clone().unwrap_or_else(|| ".".into()),
-        compare: args.compare || ss.compare(),
-        style: ikchain::render::Style {
-            hud: !args.no_hud,
-            plot: !args.no_hud,
-            ..ikchain::render::Style::default()
-        },
-    })
+    let (cs, ss) = merged(&args.chain, &args.solver)?;
+    ikchain::app::AppConfig::from_settings(
+        cs,
+        &ss,
+        args.size.unwrap_or((1280, 720)),
+        args.out_dir.clone().unwrap_or_else(|| ".".into()),
+        !args.no_hud,
+        args.compare,
+    )
+    .map_err(input)
 }
 
 #[cfg(feature = "window")]
 fn window(args: WindowArgs) -> Result<(), Failure> {
-    let mut config = app_config(&args)?;
-    if let Some(p) = &args.solver.probe {
-        config.probe_deg = *p;
-    }
+    let config = app_config(&args)?;
     if !config.out_dir.is_dir() {
         return Err(input(anyhow!(
             "--out-dir {}: not a folder",

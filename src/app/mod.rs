@@ -21,6 +21,7 @@ pub use keys::{Action, BINDINGS, Input, Key, MOUSE_HELP, action_for};
 pub use record::SaveResult;
 
 use crate::chain::{Chain, Joint, Limits};
+use crate::config::{ChainSettings, ConfigError, SolverSettings, Val};
 use crate::render::{self, Renderer, Style};
 use crate::scene::Scene;
 use crate::solve::{SolveParams, SolverKind};
@@ -54,6 +55,51 @@ pub struct AppConfig {
     pub style: Style,
     /// Start in the comparison mode.
     pub compare: bool,
+}
+
+impl AppConfig {
+    /// The window's start from chain and solver settings (flags over a chain file): the base
+    /// defaults to the canvas centre, the probe and the limits stay in the degrees given.
+    pub fn from_settings(
+        mut chain: ChainSettings,
+        solver: &SolverSettings,
+        canvas: (u32, u32),
+        out_dir: PathBuf,
+        hud: bool,
+        compare: bool,
+    ) -> Result<Self, ConfigError> {
+        if chain.base.is_none() {
+            chain.base = Some(Val::flag(
+                DVec2::new(canvas.0 as f64 / 2.0, canvas.1 as f64 / 2.0),
+                "--base",
+            ));
+        }
+        let built = chain.build()?;
+        let params = solver.params()?;
+        let limits_deg = match &chain.limits {
+            None => vec![None; built.len()],
+            Some(l) if l.value.len() == 1 => vec![l.value[0]; built.len()],
+            Some(l) => l.value.clone(),
+        };
+        Ok(Self {
+            chain: built,
+            limits_deg,
+            kind: solver.kind(),
+            params,
+            probe_deg: solver
+                .probe
+                .as_ref()
+                .map_or(params.probe.to_degrees(), |p| p.value),
+            canvas,
+            out_dir,
+            compare: compare || solver.compare(),
+            style: Style {
+                hud,
+                plot: hud,
+                ..Style::default()
+            },
+        })
+    }
 }
 
 /// The interactive app: scene, selection, live settings, recording.
