@@ -352,13 +352,11 @@ impl Chain {
 
     /// Position of the effector (end of the last segment).
     pub fn effector(&self) -> DVec2 {
-        let mut acc = 0.0;
-        let mut p = self.base;
-        for j in &self.joints {
-            acc += j.angle;
-            p += j.length * DVec2::new(acc.cos(), acc.sin());
-        }
-        p
+        walk(self.base, self.segments(), f64::sin_cos, |_| {})
+    }
+
+    fn segments(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.joints.iter().map(|j| (j.length, j.angle))
     }
 
     /// Writes the joint positions into `out`: the base, then the end of each segment
@@ -366,14 +364,8 @@ impl Chain {
     pub fn positions_into(&self, out: &mut Vec<DVec2>) {
         out.clear();
         out.reserve(self.joints.len() + 1);
-        let mut acc = 0.0;
-        let mut p = self.base;
-        out.push(p);
-        for j in &self.joints {
-            acc += j.angle;
-            p += j.length * DVec2::new(acc.cos(), acc.sin());
-            out.push(p);
-        }
+        out.push(self.base);
+        walk(self.base, self.segments(), f64::sin_cos, |p| out.push(p));
     }
 
     /// The joint positions (see [`Chain::positions_into`]).
@@ -387,11 +379,29 @@ impl Chain {
 /// Forward kinematics of arbitrary angles over `lengths` from `base`: the effector position.
 /// The reference form used by tests and the naive solver; O(n).
 pub fn effector_of(base: DVec2, lengths: impl IntoIterator<Item = f64>, angles: &[f64]) -> DVec2 {
-    let mut acc = 0.0;
+    let segments = lengths.into_iter().zip(angles.iter().copied());
+    walk(base, segments, f64::sin_cos, |_| {})
+}
+
+/// Forward kinematics, written once: from `base`, for each `(length, relative angle)`, add the
+/// angle to the running sum and step `length * (cos, sin)` of it, calling `visit` with each
+/// segment's end; returns the last (the effector). `sin_cos` is the trigonometry: the
+/// standard library's for the chain's own queries, the solvers' branch-free kernel in their
+/// inner loops.
+#[inline]
+pub(crate) fn walk(
+    base: DVec2,
+    segments: impl IntoIterator<Item = (f64, f64)>,
+    sin_cos: impl Fn(f64) -> (f64, f64),
+    mut visit: impl FnMut(DVec2),
+) -> DVec2 {
+    let mut acc = 0.0f64;
     let mut p = base;
-    for (l, &a) in lengths.into_iter().zip(angles) {
-        acc += a;
-        p += l * DVec2::new(acc.cos(), acc.sin());
+    for (length, angle) in segments {
+        acc += angle;
+        let (s, c) = sin_cos(acc);
+        p += length * DVec2::new(c, s);
+        visit(p);
     }
     p
 }

@@ -54,7 +54,7 @@ impl DlsSolver {
             t.clear();
         }
         // An unreachable target is aimed at through the nearest point the chain can reach.
-        let aim = super::nearest_reachable(base, joints, target);
+        let aim = super::nearest_reachable(base, super::annulus(joints), target);
         while dist > params.tolerance && iterations < params.max_iterations {
             iterations += 1;
             let e = self.pos[n];

@@ -57,6 +57,8 @@ pub struct GradientSolver {
     reference: bool,
     target: DVec2,
     reach: f64,
+    /// The reachable distances from the base, `(inner, reach)`, for the linear model's aim.
+    annulus: (f64, f64),
     obj: f64,
     last_step: f64,
 }
@@ -122,7 +124,8 @@ impl GradientSolver {
         self.start.clear();
         self.start.extend_from_slice(&self.angles);
         self.target = target;
-        self.reach = chain.reach();
+        self.annulus = super::annulus(chain.joints());
+        self.reach = self.annulus.1;
         self.any_penalty = chain
             .joints()
             .iter()
@@ -455,7 +458,7 @@ impl GradientSolver {
         }
         // The linear model aims at the nearest point the chain can reach toward the target, so
         // an unreachable target asks for a sensible step, not an impossible one.
-        let aim = super::nearest_reachable(self.pos[0], chain.joints(), self.target);
+        let aim = super::nearest_reachable(self.pos[0], self.annulus, self.target);
         let err = e - aim;
         if self.has_prev && self.two_directions(chain, hard, v, w, err) {
             return true;

@@ -280,26 +280,27 @@ fn proxy_target(chain: &Chain, target: DVec2) -> DVec2 {
     }
 }
 
-/// The point nearest `target` that the effector of a chain with these joints can reach from
-/// `base`: the target itself inside the annulus of reachable distances, else the point on the
-/// ray from the base toward it at the annulus's outer radius (the reach) or inner radius (the
-/// longest segment minus the rest, when that is positive). The linear models of the gradient
-/// and DLS solvers aim here, so an unreachable target asks for a sensible step.
-pub(crate) fn nearest_reachable(
-    base: DVec2,
-    joints: &[crate::chain::Joint],
-    target: DVec2,
-) -> DVec2 {
+/// The distances from the base that the effector of a chain with these joints can reach:
+/// `(inner, outer)`, the outer the reach, the inner the longest segment minus the rest (0 when
+/// that is negative).
+pub(crate) fn annulus(joints: &[crate::chain::Joint]) -> (f64, f64) {
     let (mut reach, mut longest) = (0.0f64, 0.0f64);
     for j in joints {
         reach += j.length;
         longest = longest.max(j.length);
     }
-    let inner = (2.0 * longest - reach).max(0.0);
+    ((2.0 * longest - reach).max(0.0), reach)
+}
+
+/// The point nearest `target` that the effector can reach from `base` with the reachable
+/// distances `(inner, outer)` of [`annulus`]: the target itself inside the annulus, else the
+/// point on the ray from the base toward it at the nearer radius. The linear models of the
+/// gradient and DLS solvers aim here, so an unreachable target asks for a sensible step.
+pub(crate) fn nearest_reachable(base: DVec2, (inner, outer): (f64, f64), target: DVec2) -> DVec2 {
     let to_t = target - base;
     let dist = to_t.length();
-    if dist > reach {
-        base + to_t * (reach / dist)
+    if dist > outer {
+        base + to_t * (outer / dist)
     } else if dist < inner && dist > 0.0 {
         base + to_t * (inner / dist)
     } else {
@@ -420,15 +421,9 @@ pub(crate) fn forward(
     pos: &mut Vec<DVec2>,
 ) {
     pos.clear();
-    let mut acc = 0.0f64;
-    let mut p = base;
-    pos.push(p);
-    for (j, &a) in joints.iter().zip(angles) {
-        acc += a;
-        let (s, c) = trig::sin_cos(acc);
-        p += j.length * DVec2::new(c, s);
-        pos.push(p);
-    }
+    pos.push(base);
+    let segments = joints.iter().zip(angles).map(|(j, &a)| (j.length, a));
+    crate::chain::walk(base, segments, trig::sin_cos, |p| pos.push(p));
 }
 
 /// The end of a CCD, FABRIK or DLS solve: undo a fold that did not pay, write the angles back
