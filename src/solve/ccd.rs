@@ -8,17 +8,14 @@
 
 use glam::DVec2;
 
-use super::{SETTLE_PX, SolveParams, SolveReport, Unstick, clamp_joint, distance, finish, forward};
+use super::{Run, SETTLE_PX, SolveParams, SolveReport, clamp_joint, distance, forward};
 use crate::chain::Chain;
 
 /// Scratch state of the CCD solver.
 #[derive(Debug, Clone, Default)]
 pub struct CcdSolver {
-    angles: Vec<f64>,
-    pos: Vec<DVec2>,
-    unstick: Unstick,
-    /// Distance after every iteration of the last solve, when tracing.
-    pub(crate) trace: Option<Vec<f64>>,
+    /// The pose, positions, fold and trace every position-based solver keeps.
+    pub(crate) run: Run,
 }
 
 impl CcdSolver {
@@ -32,19 +29,13 @@ impl CcdSolver {
     ) -> SolveReport {
         let joints = chain.joints();
         let n = joints.len();
-        chain.angles_into(&mut self.angles);
-        forward(chain.base(), joints, &self.angles, &mut self.pos);
-        let mut dist = distance(self.pos[n], target);
+        let mut dist = self.run.begin(chain, target);
         let mut iterations = 0;
-        self.unstick.reset();
-        if let Some(t) = &mut self.trace {
-            t.clear();
-        }
         while dist > params.tolerance && iterations < params.max_iterations {
             iterations += 1;
-            let mut e = self.pos[n];
+            let mut e = self.run.pos[n];
             for i in (0..n).rev() {
-                let p = self.pos[i];
+                let p = self.run.pos[i];
                 let a = e - p;
                 let b = target - p;
                 if a.length_squared() < 1e-24 || b.length_squared() < 1e-24 {
@@ -52,23 +43,24 @@ impl CcdSolver {
                 }
                 let j = &joints[i];
                 let turn = a.perp_dot(b).atan2(a.dot(b)) / (1.0 + j.stiffness);
-                let new = clamp_joint(j, self.angles[i] + turn);
-                let d = new - self.angles[i];
-                self.angles[i] = new;
+                let new = clamp_joint(j, self.run.angles[i] + turn);
+                let d = new - self.run.angles[i];
+                self.run.angles[i] = new;
                 let (s, c) = d.sin_cos();
                 e = p + DVec2::new(c * a.x - s * a.y, s * a.x + c * a.y);
             }
-            forward(chain.base(), joints, &self.angles, &mut self.pos);
-            let new_dist = distance(self.pos[n], target);
-            if let Some(t) = &mut self.trace {
-                t.push(new_dist);
-            }
+            forward(chain.base(), joints, &self.run.angles, &mut self.run.pos);
+            let new_dist = distance(self.run.pos[n], target);
+            self.run.record(new_dist);
             if dist - new_dist < SETTLE_PX {
                 if new_dist > params.tolerance
-                    && self.unstick.kick(joints, &mut self.angles, new_dist)
+                    && self
+                        .run
+                        .unstick
+                        .kick(joints, &mut self.run.angles, new_dist)
                 {
-                    forward(chain.base(), joints, &self.angles, &mut self.pos);
-                    dist = distance(self.pos[n], target);
+                    forward(chain.base(), joints, &self.run.angles, &mut self.run.pos);
+                    dist = distance(self.run.pos[n], target);
                     continue;
                 }
                 dist = new_dist;
@@ -76,14 +68,7 @@ impl CcdSolver {
             }
             dist = new_dist;
         }
-        finish(
-            chain,
-            &self.unstick,
-            &mut self.angles,
-            dist,
-            target,
-            iterations,
-            params.tolerance,
-        )
+        self.run
+            .finish(chain, dist, target, iterations, params.tolerance)
     }
 }

@@ -9,7 +9,7 @@
 
 use glam::DVec2;
 
-use super::{SETTLE_PX, SolveParams, SolveReport, Unstick, clamp_joint, distance, finish, forward};
+use super::{Run, SETTLE_PX, SolveParams, SolveReport, clamp_joint, distance, forward};
 use crate::chain::Chain;
 
 /// Largest turn of one joint in one step, radians.
@@ -18,15 +18,12 @@ const MAX_TURN: f64 = 1.0;
 /// Scratch state of the DLS solver.
 #[derive(Debug, Clone, Default)]
 pub struct DlsSolver {
-    angles: Vec<f64>,
+    /// The pose, positions, fold and trace every position-based solver keeps.
+    pub(crate) run: Run,
     trial: Vec<f64>,
-    pos: Vec<DVec2>,
     trial_pos: Vec<DVec2>,
     active: Vec<bool>,
     step: Vec<f64>,
-    unstick: Unstick,
-    /// Distance after every iteration of the last solve, when tracing.
-    pub(crate) trace: Option<Vec<f64>>,
 }
 
 impl DlsSolver {
@@ -42,22 +39,16 @@ impl DlsSolver {
         let n = joints.len();
         let base = chain.base();
         let reach = chain.reach();
-        chain.angles_into(&mut self.angles);
-        forward(base, joints, &self.angles, &mut self.pos);
-        let mut dist = distance(self.pos[n], target);
+        let mut dist = self.run.begin(chain, target);
         // Damping in pixels (J's columns are pixels per radian).
         let min_damping = 1e-6 * reach;
         let mut damping = 0.01 * reach;
         let mut iterations = 0;
-        self.unstick.reset();
-        if let Some(t) = &mut self.trace {
-            t.clear();
-        }
         // An unreachable target is aimed at through the nearest point the chain can reach.
         let aim = super::nearest_reachable(base, super::annulus(joints), target);
         while dist > params.tolerance && iterations < params.max_iterations {
             iterations += 1;
-            let e = self.pos[n];
+            let e = self.run.pos[n];
             let err = aim - e;
             self.active.clear();
             self.active.resize(n, true);
@@ -70,7 +61,7 @@ impl DlsSolver {
                         if !self.active[i] {
                             continue;
                         }
-                        let r = e - self.pos[i];
+                        let r = e - self.run.pos[i];
                         let col = DVec2::new(-r.y, r.x);
                         let w = 1.0 / (1.0 + j.stiffness);
                         a += w * col.x * col.x;
@@ -90,7 +81,7 @@ impl DlsSolver {
                     let mut big = 0.0f64;
                     for (i, j) in joints.iter().enumerate() {
                         let dq = if self.active[i] {
-                            let r = e - self.pos[i];
+                            let r = e - self.run.pos[i];
                             (DVec2::new(-r.y, r.x).dot(y)) / (1.0 + j.stiffness)
                         } else {
                             0.0
@@ -102,7 +93,7 @@ impl DlsSolver {
                     self.trial.clear();
                     let mut dropped = false;
                     for (i, j) in joints.iter().enumerate() {
-                        let old = self.angles[i];
+                        let old = self.run.angles[i];
                         let dq = self.step[i] * scale;
                         if let Some(l) = j.limits
                             && ((old >= l.max && dq > 0.0) || (old <= l.min && dq < 0.0))
@@ -123,8 +114,8 @@ impl DlsSolver {
                 forward(base, joints, &self.trial, &mut self.trial_pos);
                 let new_dist = distance(self.trial_pos[n], target);
                 if new_dist < dist {
-                    std::mem::swap(&mut self.angles, &mut self.trial);
-                    std::mem::swap(&mut self.pos, &mut self.trial_pos);
+                    std::mem::swap(&mut self.run.angles, &mut self.trial);
+                    std::mem::swap(&mut self.run.pos, &mut self.trial_pos);
                     damping = (damping * 0.5).max(min_damping);
                     let gain = dist - new_dist;
                     dist = new_dist;
@@ -133,27 +124,20 @@ impl DlsSolver {
                 }
                 damping *= 4.0;
             }
-            if let Some(t) = &mut self.trace {
-                t.push(dist);
-            }
+            self.run.record(dist);
             if !accepted {
-                if dist > params.tolerance && self.unstick.kick(joints, &mut self.angles, dist) {
-                    forward(base, joints, &self.angles, &mut self.pos);
-                    dist = distance(self.pos[n], target);
+                if dist > params.tolerance
+                    && self.run.unstick.kick(joints, &mut self.run.angles, dist)
+                {
+                    forward(base, joints, &self.run.angles, &mut self.run.pos);
+                    dist = distance(self.run.pos[n], target);
                     damping = 0.01 * reach;
                     continue;
                 }
                 break;
             }
         }
-        finish(
-            chain,
-            &self.unstick,
-            &mut self.angles,
-            dist,
-            target,
-            iterations,
-            params.tolerance,
-        )
+        self.run
+            .finish(chain, dist, target, iterations, params.tolerance)
     }
 }

@@ -11,21 +11,16 @@
 
 use glam::DVec2;
 
-use super::{
-    SETTLE_PX, SolveParams, SolveReport, Unstick, clamp_joint, distance, finish, forward, wrap,
-};
+use super::{Run, SETTLE_PX, SolveParams, SolveReport, clamp_joint, distance, forward, wrap};
 use crate::chain::Chain;
 
 /// Scratch state of the FABRIK solver.
 #[derive(Debug, Clone, Default)]
 pub struct FabrikSolver {
-    angles: Vec<f64>,
-    pos: Vec<DVec2>,
+    /// The pose, positions, fold and trace every position-based solver keeps.
+    pub(crate) run: Run,
     fwd: Vec<DVec2>,
     prev: Vec<f64>,
-    unstick: Unstick,
-    /// Distance after every iteration of the last solve, when tracing.
-    pub(crate) trace: Option<Vec<f64>>,
 }
 
 impl FabrikSolver {
@@ -40,21 +35,15 @@ impl FabrikSolver {
         let joints = chain.joints();
         let n = joints.len();
         let base = chain.base();
-        chain.angles_into(&mut self.angles);
-        forward(base, joints, &self.angles, &mut self.pos);
-        let mut dist = distance(self.pos[n], target);
+        let mut dist = self.run.begin(chain, target);
         let mut iterations = 0;
-        self.unstick.reset();
-        if let Some(t) = &mut self.trace {
-            t.clear();
-        }
         while dist > params.tolerance && iterations < params.max_iterations {
             iterations += 1;
             self.prev.clear();
-            self.prev.extend_from_slice(&self.angles);
+            self.prev.extend_from_slice(&self.run.angles);
             // Forward: from the target back toward the base.
             self.fwd.clear();
-            self.fwd.extend_from_slice(&self.pos);
+            self.fwd.extend_from_slice(&self.run.pos);
             self.fwd[n] = target;
             for i in (0..n).rev() {
                 let d = self.fwd[i] - self.fwd[i + 1];
@@ -63,7 +52,7 @@ impl FabrikSolver {
                     d / len
                 } else {
                     // Coincident: keep the segment's current direction.
-                    (self.pos[i] - self.pos[i + 1]).normalize_or(DVec2::X)
+                    (self.run.pos[i] - self.run.pos[i + 1]).normalize_or(DVec2::X)
                 };
                 self.fwd[i] = self.fwd[i + 1] + joints[i].length * dir;
             }
@@ -72,36 +61,35 @@ impl FabrikSolver {
             let mut p = base;
             for (i, j) in joints.iter().enumerate() {
                 let d = self.fwd[i + 1] - p;
-                let old = self.angles[i];
+                let old = self.run.angles[i];
                 let rel = if d.length_squared() > 1e-24 {
                     old + wrap(d.y.atan2(d.x) - parent - old)
                 } else {
                     old
                 };
                 let rel = clamp_joint(j, old + (rel - old) / (1.0 + j.stiffness));
-                self.angles[i] = rel;
+                self.run.angles[i] = rel;
                 parent += rel;
                 let (s, c) = super::trig::sin_cos(parent);
                 p += j.length * DVec2::new(c, s);
             }
-            forward(base, joints, &self.angles, &mut self.pos);
-            let new_dist = distance(self.pos[n], target);
-            if let Some(t) = &mut self.trace {
-                t.push(new_dist);
-            }
+            forward(base, joints, &self.run.angles, &mut self.run.pos);
+            let new_dist = distance(self.run.pos[n], target);
+            self.run.record(new_dist);
             if new_dist > dist {
                 // With limits or stiffness a pass can overshoot: keep the better pose.
-                self.angles.copy_from_slice(&self.prev);
-                forward(base, joints, &self.angles, &mut self.pos);
+                self.run.angles.copy_from_slice(&self.prev);
+                forward(base, joints, &self.run.angles, &mut self.run.pos);
             }
             if dist - new_dist < SETTLE_PX {
                 if dist.min(new_dist) > params.tolerance
                     && self
+                        .run
                         .unstick
-                        .kick(joints, &mut self.angles, dist.min(new_dist))
+                        .kick(joints, &mut self.run.angles, dist.min(new_dist))
                 {
-                    forward(base, joints, &self.angles, &mut self.pos);
-                    dist = distance(self.pos[n], target);
+                    forward(base, joints, &self.run.angles, &mut self.run.pos);
+                    dist = distance(self.run.pos[n], target);
                     continue;
                 }
                 dist = new_dist.min(dist);
@@ -109,14 +97,7 @@ impl FabrikSolver {
             }
             dist = new_dist;
         }
-        finish(
-            chain,
-            &self.unstick,
-            &mut self.angles,
-            dist,
-            target,
-            iterations,
-            params.tolerance,
-        )
+        self.run
+            .finish(chain, dist, target, iterations, params.tolerance)
     }
 }

@@ -216,18 +216,18 @@ impl Solver {
     pub fn set_tracing(&mut self, on: bool) {
         let t = || on.then(Vec::new);
         self.gradient.trace = t();
-        self.ccd.trace = t();
-        self.fabrik.trace = t();
-        self.dls.trace = t();
+        self.ccd.run.trace = t();
+        self.fabrik.run.trace = t();
+        self.dls.run.trace = t();
     }
 
     /// The distance after every iteration of the last solve (empty unless tracing).
     pub fn trace(&self) -> &[f64] {
         let t = match self.kind {
             SolverKind::Gradient => &self.gradient.trace,
-            SolverKind::Ccd => &self.ccd.trace,
-            SolverKind::Fabrik => &self.fabrik.trace,
-            SolverKind::Dls => &self.dls.trace,
+            SolverKind::Ccd => &self.ccd.run.trace,
+            SolverKind::Fabrik => &self.fabrik.run.trace,
+            SolverKind::Dls => &self.dls.run.trace,
         };
         t.as_deref().unwrap_or(&[])
     }
@@ -426,23 +426,57 @@ pub(crate) fn forward(
     crate::chain::walk(base, segments, trig::sin_cos, |p| pos.push(p));
 }
 
-/// The end of a CCD, FABRIK or DLS solve: undo a fold that did not pay, write the angles back
-/// and report.
-pub(crate) fn finish(
-    chain: &mut Chain,
-    unstick: &Unstick,
-    angles: &mut [f64],
-    dist: f64,
-    target: DVec2,
-    iterations: usize,
-    tolerance: f64,
-) -> SolveReport {
-    unstick.restore_if_worse(angles, dist);
-    chain.write_angles(angles);
-    let error = distance(chain.effector(), target);
-    SolveReport {
-        iterations,
-        error,
-        converged: error <= tolerance,
+/// What every position-based solver (CCD, FABRIK, DLS) keeps from one solve to the next and
+/// does at both ends of a solve, written once: the pose being moved, the joint positions, the
+/// fold that unsticks a straight chain, and the per-iteration trace.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Run {
+    /// The pose being moved, radians.
+    pub(crate) angles: Vec<f64>,
+    /// Its joint positions (`n + 1`, the last the effector).
+    pub(crate) pos: Vec<DVec2>,
+    /// The fold, at most once per solve.
+    pub(crate) unstick: Unstick,
+    /// Distance after every iteration of the last solve, when tracing.
+    pub(crate) trace: Option<Vec<f64>>,
+}
+
+impl Run {
+    /// The start of a solve: the chain's pose and positions loaded, the fold unused, the
+    /// trace emptied. The distance from the effector to the target.
+    pub(crate) fn begin(&mut self, chain: &Chain, target: DVec2) -> f64 {
+        chain.angles_into(&mut self.angles);
+        forward(chain.base(), chain.joints(), &self.angles, &mut self.pos);
+        self.unstick.reset();
+        if let Some(t) = &mut self.trace {
+            t.clear();
+        }
+        distance(self.pos[chain.len()], target)
+    }
+
+    /// Keeps `dist` as the distance after one more iteration (when tracing).
+    pub(crate) fn record(&mut self, dist: f64) {
+        if let Some(t) = &mut self.trace {
+            t.push(dist);
+        }
+    }
+
+    /// The end of a solve: undo a fold that did not pay, write the angles back and report.
+    pub(crate) fn finish(
+        &mut self,
+        chain: &mut Chain,
+        dist: f64,
+        target: DVec2,
+        iterations: usize,
+        tolerance: f64,
+    ) -> SolveReport {
+        self.unstick.restore_if_worse(&mut self.angles, dist);
+        chain.write_angles(&self.angles);
+        let error = distance(chain.effector(), target);
+        SolveReport {
+            iterations,
+            error,
+            converged: error <= tolerance,
+        }
     }
 }
