@@ -11,6 +11,13 @@ use super::{ExportError, io};
 /// rename stays on one file system). Stale temporaries that dead processes left in that folder
 /// (after a SIGKILL or a power cut) are removed on the way.
 fn temp_name(path: &Path) -> Result<PathBuf, ExportError> {
+    let (parent, prefix) = temp_parts(path)?;
+    Ok(parent.join(format!("{prefix}tmp")))
+}
+
+/// The folder a temporary for `path` goes in and its name's start, `.NAME.ikchain-PID.`;
+/// stale temporaries of dead processes in that folder are removed on the way.
+fn temp_parts(path: &Path) -> Result<(PathBuf, String), ExportError> {
     let name = path
         .file_name()
         .ok_or_else(|| ExportError::Input(format!("{}: not a file name", path.display())))?;
@@ -31,17 +38,20 @@ fn temp_name(path: &Path) -> Result<PathBuf, ExportError> {
         )));
     }
     remove_stale_temporaries(&parent);
-    Ok(parent.join(format!(
-        ".{}.ikchain-{}.tmp",
+    let prefix = format!(
+        ".{}.ikchain-{}.",
         name.to_string_lossy(),
         std::process::id()
-    )))
+    );
+    Ok((parent, prefix))
 }
 
-/// The process id in a temporary's name `.NAME.ikchain-PID.tmp`, if it is one.
+/// The process id in a temporary's name, `.NAME.ikchain-PID.tmp` (a folder of frames) or
+/// `.NAME.ikchain-PID.XXXXXX.tmp` (a file), if it is one.
 fn temp_owner(name: &str) -> Option<u32> {
     let rest = name.strip_prefix('.')?.strip_suffix(".tmp")?;
-    let (_, pid) = rest.rsplit_once(".ikchain-")?;
+    let (_, owner) = rest.rsplit_once(".ikchain-")?;
+    let pid = owner.split_once('.').map_or(owner, |(pid, _)| pid);
     pid.parse().ok()
 }
 
@@ -138,14 +148,14 @@ fn place_new(from: &Path, to: &Path) -> Result<(), ExportError> {
     })
 }
 
-/// A file written under a temporary name beside `path` and renamed over it on `commit`.
-/// Dropped without commit, the temporary is removed.
+/// A file written under a temporary name beside `path` (tempfile's `NamedTempFile`, named
+/// `.NAME.ikchain-PID.XXXXXX.tmp`) and moved over it on `commit`. Dropped without commit, the
+/// temporary is removed.
 #[derive(Debug)]
 pub struct AtomicFile {
     path: PathBuf,
-    temp: PathBuf,
+    temp: tempfile::NamedTempFile,
     force: bool,
-    committed: bool,
 }
 
 impl AtomicFile {
@@ -153,17 +163,23 @@ impl AtomicFile {
     /// the temporary file.
     pub fn create(path: &Path, force: bool) -> Result<(Self, File), ExportError> {
         replaceable(path, force)?;
-        let temp = temp_name(path)?;
-        let file = File::create(&temp).map_err(|e| ExportError::Io {
+        let (dir, prefix) = temp_parts(path)?;
+        let cannot = |e: std::io::Error| ExportError::Io {
             path: path.to_path_buf(),
             error: std::io::Error::new(e.kind(), format!("cannot write here: {e}")),
-        })?;
+        };
+        let temp = tempfile::Builder::new()
+            .prefix(&prefix)
+            .suffix(".tmp")
+            .rand_bytes(6)
+            .tempfile_in(&dir)
+            .map_err(cannot)?;
+        let file = temp.reopen().map_err(cannot)?;
         Ok((
             Self {
                 path: path.to_path_buf(),
                 temp,
                 force,
-                committed: false,
             },
             file,
         ))
@@ -171,7 +187,7 @@ impl AtomicFile {
 
     /// The temporary path (for writers that open it themselves, like ffmpeg).
     pub fn temp_path(&self) -> &Path {
-        &self.temp
+        self.temp.path()
     }
 
     /// The final path.
@@ -180,24 +196,22 @@ impl AtomicFile {
     }
 
     /// Moves the temporary to the final path. Without `force` nothing is replaced, not even
-    /// a file that appeared there while this one was written; with it, only a regular file.
-    pub fn commit(mut self) -> Result<(), ExportError> {
-        if self.force {
+    /// a file that appeared there while this one was written (`persist_noclobber`); with it,
+    /// only a regular file.
+    pub fn commit(self) -> Result<(), ExportError> {
+        let result = if self.force {
             replaceable(&self.path, true)?;
-            fs::rename(&self.temp, &self.path).map_err(io(&self.path))?;
+            self.temp.persist(&self.path)
         } else {
-            place_new(&self.temp, &self.path)?;
-        }
-        self.committed = true;
-        Ok(())
-    }
-}
-
-impl Drop for AtomicFile {
-    fn drop(&mut self) {
-        if !self.committed {
-            let _ = fs::remove_file(&self.temp);
-        }
+            self.temp.persist_noclobber(&self.path)
+        };
+        result.map(|_| ()).map_err(|e| {
+            if e.error.kind() == std::io::ErrorKind::AlreadyExists {
+                ExportError::Appeared(self.path.clone())
+            } else {
+                io(&self.path)(e.error)
+            }
+        })
     }
 }
 
