@@ -1,8 +1,11 @@
-//! A bounded pool of frame buffers and the encoder threads they go to.
+//! A bounded pool of frame buffers and the encoder threads they go to. Frames travel on a
+//! bounded multi-consumer channel (crossbeam-channel), so every encoder takes the next frame
+//! without a lock around the receiver.
 
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, SyncSender, channel, sync_channel};
-use std::sync::{Arc, Mutex};
+
+use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, bounded, unbounded};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
@@ -11,7 +14,7 @@ use super::{ExportError, check_interrupt};
 type Job = (u64, Vec<u8>);
 
 pub(super) struct Workers {
-    tx: Option<SyncSender<Job>>,
+    tx: Option<Sender<Job>>,
     free: Receiver<Vec<u8>>,
     free_tx: Sender<Vec<u8>>,
     handles: Vec<JoinHandle<Result<(), ExportError>>>,
@@ -28,32 +31,26 @@ impl Workers {
     where
         F: Fn(u64, &[u8]) -> Result<(), ExportError> + Send + Sync + 'static,
     {
-        let (tx, rx) = sync_channel::<Job>(max_buffers);
-        let rx = Arc::new(Mutex::new(rx));
-        let (free_tx, free) = channel();
+        let (tx, rx) = bounded::<Job>(max_buffers);
+        let (free_tx, free) = unbounded();
         let work = Arc::new(work);
         let failed = Arc::new(AtomicBool::new(false));
         let handles = (0..n)
             .map(|_| {
-                let rx = Arc::clone(&rx);
+                let rx = rx.clone();
                 let free_tx = free_tx.clone();
                 let work = Arc::clone(&work);
                 let failed = Arc::clone(&failed);
                 std::thread::spawn(move || {
-                    loop {
-                        let job = rx.lock().map_err(|_| {
-                            ExportError::Encode("an encoder thread panicked".into())
-                        })?;
-                        let Ok((k, buf)) = job.recv() else {
-                            return Ok(());
-                        };
-                        drop(job);
+                    // Until the sender is dropped (the render is done) and the queue empty.
+                    for (k, buf) in rx.iter() {
                         if let Err(e) = work(k, &buf) {
                             failed.store(true, Ordering::SeqCst);
                             return Err(e);
                         }
                         let _ = free_tx.send(buf);
                     }
+                    Ok(())
                 })
             })
             .collect();
