@@ -13,8 +13,8 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::chain::{Chain, Joint, Limits};
-use crate::error::Num;
-use crate::limits::{MAX_COORD, MAX_INPUT_BYTES, MAX_ITERATIONS, MAX_SEGMENTS, MIN_PROBE_DEG};
+use crate::error::{Error, Num};
+use crate::limits::{MAX_INPUT_BYTES, MAX_ITERATIONS, MAX_SEGMENTS, MIN_PROBE_DEG};
 use crate::solve::{GradientMode, LimitMode, SolveParams, SolverKind};
 
 /// Segments in the default chain.
@@ -262,60 +262,32 @@ impl ChainSettings {
         Ok(count)
     }
 
-    /// Validates and builds the chain. Every error names the flag or file field at fault.
+    /// Validates and builds the chain. The checks are [`Chain::new`]'s own; an error is
+    /// reported at the flag or file field that gave the value at fault.
     pub fn build(&self) -> Result<Chain, ConfigError> {
         let n = self.segment_count()?;
         let base = self.base.as_ref().map(|b| b.value).unwrap_or(DVec2::ZERO);
-        if let Some(b) = &self.base {
-            crate::chain::check_point("base", b.value)
-                .map_err(|e| ConfigError::at(&b.origin, e.to_string()))?;
-        }
+        let per_joint = |list: &Vec<f64>, i: usize| if list.len() == 1 { list[0] } else { list[i] };
         let mut joints = Vec::with_capacity(n);
-        let mut reach = 0.0;
-        let length_origin = self
-            .lengths
-            .as_ref()
-            .map(|l| &l.origin)
-            .or(self.length.as_ref().map(|l| &l.origin));
         for i in 0..n {
             let length = match (&self.lengths, &self.length) {
                 (Some(l), _) => l.value[i],
                 (None, Some(l)) => l.value,
                 (None, None) => DEFAULT_LENGTH,
             };
-            if !(length.is_finite() && length > 0.0 && length <= MAX_COORD) {
-                let what = if self.lengths.is_some() {
-                    format!("length of segment {i} ")
-                } else {
-                    "length ".into()
-                };
-                return Err(ConfigError {
-                    origin: length_origin.cloned(),
-                    message: format!(
-                        "{what}must be a finite number > 0 and at most 1e12 pixels (got {})",
-                        Num(length)
-                    ),
-                });
-            }
-            reach += length;
             let mut joint = Joint::new(length, 0.0);
             if let Some(a) = &self.angles {
                 let deg = a.value[i];
-                if !deg.is_finite() {
-                    return Err(ConfigError::at(
-                        &a.origin,
-                        format!("angle {i} must be a finite number (got {})", Num(deg)),
-                    ));
-                }
                 // Exact: the remainder of a double by 360 is exact, so any finite angle in
-                // degrees keeps its direction.
-                joint.angle = (deg % 360.0).to_radians();
+                // degrees keeps its direction (a non-finite one stays so, for the check).
+                joint.angle = if deg.is_finite() {
+                    (deg % 360.0).to_radians()
+                } else {
+                    deg
+                };
             }
             if let Some(a) = &self.angles_rad {
-                let rad = a.value[i];
-                joint.angle = rad;
-                crate::chain::Chain::new(DVec2::ZERO, vec![joint])
-                    .map_err(|e| ConfigError::at(&a.origin, e.at_index(i).to_string()))?;
+                joint.angle = a.value[i];
             }
             if let Some(l) = &self.limits {
                 let entry = if l.value.len() == 1 {
@@ -331,36 +303,41 @@ impl ChainSettings {
                 }
             }
             if let Some(s) = &self.stiffness {
-                let v = if s.value.len() == 1 {
-                    s.value[0]
-                } else {
-                    s.value[i]
-                };
-                if !(v.is_finite() && v >= 0.0) {
-                    return Err(ConfigError::at(
-                        &s.origin,
-                        format!(
-                            "stiffness of joint {i} must be a finite number >= 0 (got {})",
-                            Num(v)
-                        ),
-                    ));
-                }
-                joint.stiffness = v;
+                joint.stiffness = per_joint(&s.value, i);
             }
             joints.push(joint);
         }
-        if reach > MAX_COORD {
-            return Err(ConfigError {
-                origin: length_origin.cloned(),
-                message: format!(
-                    "the reach (the sum of the lengths) must be at most 1e12 pixels (got {})",
-                    Num(reach)
-                ),
-            });
-        }
-        Chain::new(base, joints).map_err(|e| ConfigError {
-            origin: None,
-            message: e.to_string(),
+        Chain::new(base, joints).map_err(|e| {
+            let origin = match &e {
+                Error::BadLength { .. } => self
+                    .lengths
+                    .as_ref()
+                    .map(|l| &l.origin)
+                    .or(self.length.as_ref().map(|l| &l.origin)),
+                Error::TooLarge { what, .. } if what.starts_with("the reach") => self
+                    .lengths
+                    .as_ref()
+                    .map(|l| &l.origin)
+                    .or(self.length.as_ref().map(|l| &l.origin)),
+                Error::BadStiffness { .. } => self.stiffness.as_ref().map(|s| &s.origin),
+                Error::BadLimits { .. } => self.limits.as_ref().map(|l| &l.origin),
+                Error::NonFinite { what } | Error::TooLarge { what, .. }
+                    if what.starts_with("angle") =>
+                {
+                    self.angles
+                        .as_ref()
+                        .map(|a| &a.origin)
+                        .or(self.angles_rad.as_ref().map(|a| &a.origin))
+                }
+                Error::NonFinite { .. } | Error::TooLarge { .. } => {
+                    self.base.as_ref().map(|b| &b.origin)
+                }
+                _ => None,
+            };
+            ConfigError {
+                origin: origin.cloned(),
+                message: e.to_string(),
+            }
         })
     }
 }

@@ -10,7 +10,7 @@ pub enum Error {
     #[error("a chain needs at least one segment (got 0)")]
     NoSegments,
     /// A segment length is not a finite number > 0.
-    #[error("length of segment {index} must be a finite number > 0 and at most 1e12 (got {})", Num(*.value))]
+    #[error("length of segment {index} must be a finite number > 0 and at most 1e12 pixels (got {})", Num(*.value))]
     BadLength {
         /// Index of the segment, from 0 at the base.
         index: usize,
