@@ -315,6 +315,7 @@ impl ChainArgs {
             angles: self.angles.clone().map(|v| Val::flag(v, "--angles")),
             angles_rad: None,
             limits: self.limits.clone().map(|v| Val::flag(v, "--limits")),
+            limits_rad: None,
             stiffness: self.stiffness.clone().map(|v| Val::flag(v, "--stiffness")),
         }
     }

@@ -124,6 +124,8 @@ pub struct ChainSettings {
     pub angles_rad: Option<Val<Vec<f64>>>,
     /// Limits in degrees: one pair for all, or one per joint.
     pub limits: Option<Val<LimitList>>,
+    /// Limits in radians, taken bit for bit (recordings write these, as `angles_rad`).
+    pub limits_rad: Option<Val<LimitList>>,
     /// Stiffness: one for all, or one per joint.
     pub stiffness: Option<Val<Vec<f64>>>,
 }
@@ -169,6 +171,12 @@ impl ChainSettings {
         if top.angles_rad.is_some() {
             self.angles = None;
         }
+        if top.limits.is_some() {
+            self.limits_rad = None;
+        }
+        if top.limits_rad.is_some() {
+            self.limits = None;
+        }
         overlay(&mut self.segments, top.segments);
         overlay(&mut self.length, top.length);
         overlay(&mut self.lengths, top.lengths);
@@ -176,6 +184,7 @@ impl ChainSettings {
         overlay(&mut self.angles, top.angles);
         overlay(&mut self.angles_rad, top.angles_rad);
         overlay(&mut self.limits, top.limits);
+        overlay(&mut self.limits_rad, top.limits_rad);
         overlay(&mut self.stiffness, top.stiffness);
         self
     }
@@ -189,6 +198,15 @@ impl ChainSettings {
             return Err(ConfigError::at(
                 &b.origin,
                 format!("contradicts the single length given at {}", a.origin),
+            ));
+        }
+        if let (Some(a), Some(b)) = (&self.limits, &self.limits_rad) {
+            return Err(ConfigError::at(
+                &b.origin,
+                format!(
+                    "give limits or limits_rad, not both (limits at {})",
+                    a.origin
+                ),
             ));
         }
         if let (Some(a), Some(b)) = (&self.angles, &self.angles_rad) {
@@ -253,7 +271,7 @@ impl ChainSettings {
                 ),
             ))
         };
-        if let Some(l) = &self.limits {
+        if let Some(l) = self.limits.as_ref().or(self.limits_rad.as_ref()) {
             per_joint(l.value.len(), &l.origin, "limits")?;
         }
         if let Some(s) = &self.stiffness {
@@ -289,16 +307,22 @@ impl ChainSettings {
             if let Some(a) = &self.angles_rad {
                 joint.angle = a.value[i];
             }
-            if let Some(l) = &self.limits {
+            let limits = (self.limits.as_ref().map(|l| (l, false)))
+                .or(self.limits_rad.as_ref().map(|l| (l, true)));
+            if let Some((l, in_radians)) = limits {
                 let entry = if l.value.len() == 1 {
                     l.value[0]
                 } else {
                     l.value[i]
                 };
                 if let Some((min, max)) = entry {
-                    joint.limits = Some(
+                    let made = if in_radians {
+                        Limits::new(min, max)
+                    } else {
                         Limits::from_degrees(min, max)
-                            .map_err(|e| ConfigError::at(&l.origin, e.at_index(i).to_string()))?,
+                    };
+                    joint.limits = Some(
+                        made.map_err(|e| ConfigError::at(&l.origin, e.at_index(i).to_string()))?,
                     );
                 }
             }
@@ -320,7 +344,11 @@ impl ChainSettings {
                     .map(|l| &l.origin)
                     .or(self.length.as_ref().map(|l| &l.origin)),
                 Error::BadStiffness { .. } => self.stiffness.as_ref().map(|s| &s.origin),
-                Error::BadLimits { .. } => self.limits.as_ref().map(|l| &l.origin),
+                Error::BadLimits { .. } => self
+                    .limits
+                    .as_ref()
+                    .or(self.limits_rad.as_ref())
+                    .map(|l| &l.origin),
                 Error::NonFinite { what } | Error::TooLarge { what, .. }
                     if what.starts_with("angle") =>
                 {
@@ -428,6 +456,7 @@ pub(crate) struct RawChain {
     angles: Option<Spanned<Vec<f64>>>,
     angles_rad: Option<Spanned<Vec<f64>>>,
     limits: Option<Spanned<RawLimits>>,
+    limits_rad: Option<Spanned<RawLimits>>,
     stiffness: Option<Spanned<OneOrMany>>,
 }
 
@@ -627,6 +656,20 @@ fn spanned<T, U>(src: &Source, s: Spanned<T>, key: &str, f: impl FnOnce(T) -> U)
     }
 }
 
+/// Limits as written (one pair, or a pair or "none" per joint) as a list.
+fn limit_list(v: RawLimits) -> LimitList {
+    match v {
+        RawLimits::One(Numbers([a, b])) => vec![Some((a, b))],
+        RawLimits::Many(list) => list
+            .into_iter()
+            .map(|l| match l {
+                RawLimit::Range(Numbers([a, b])) => Some((a, b)),
+                RawLimit::Free(FreeWord::None) => None,
+            })
+            .collect(),
+    }
+}
+
 impl RawChain {
     pub(crate) fn settings(self, src: &Source, table: &str) -> ChainSettings {
         let k = |f: &str| format!("{table}.{f}");
@@ -643,18 +686,12 @@ impl RawChain {
             angles_rad: self
                 .angles_rad
                 .map(|s| spanned(src, s, &k("angles_rad"), |v| v)),
-            limits: self.limits.map(|s| {
-                spanned(src, s, &k("limits"), |v| match v {
-                    RawLimits::One(Numbers([a, b])) => vec![Some((a, b))],
-                    RawLimits::Many(list) => list
-                        .into_iter()
-                        .map(|l| match l {
-                            RawLimit::Range(Numbers([a, b])) => Some((a, b)),
-                            RawLimit::Free(FreeWord::None) => None,
-                        })
-                        .collect(),
-                })
-            }),
+            limits: self
+                .limits
+                .map(|s| spanned(src, s, &k("limits"), limit_list)),
+            limits_rad: self
+                .limits_rad
+                .map(|s| spanned(src, s, &k("limits_rad"), limit_list)),
             stiffness: self.stiffness.map(|s| {
                 spanned(src, s, &k("stiffness"), |v| match v {
                     OneOrMany::One(x) => vec![x],

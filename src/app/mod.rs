@@ -76,10 +76,16 @@ impl AppConfig {
         }
         let built = chain.build()?;
         let params = solver.params()?;
-        let limits_deg = match &chain.limits {
-            None => vec![None; built.len()],
-            Some(l) if l.value.len() == 1 => vec![l.value[0]; built.len()],
-            Some(l) => l.value.clone(),
+        // The window edits limits in the degrees given (or those of limits in radians).
+        let limits_deg: Vec<Option<(f64, f64)>> = match (&chain.limits, &chain.limits_rad) {
+            (Some(l), _) if l.value.len() == 1 => vec![l.value[0]; built.len()],
+            (Some(l), _) => l.value.clone(),
+            (None, Some(_)) => built
+                .joints()
+                .iter()
+                .map(|j| j.limits.map(|l| (l.min.to_degrees(), l.max.to_degrees())))
+                .collect(),
+            (None, None) => vec![None; built.len()],
         };
         Ok(Self {
             chain: built,

@@ -21,7 +21,6 @@ pub type SaveResult = Result<PathBuf, ExportError>;
 pub(super) struct Recording {
     path: PathBuf,
     start: Chain,
-    limits_deg: Vec<Option<(f64, f64)>>,
     kind: SolverKind,
     params: SolveParams,
     probe_deg: f64,
@@ -54,7 +53,6 @@ impl App {
         self.recording = Some(Recording {
             path: path.clone(),
             start: self.scene.chain().clone(),
-            limits_deg: self.limits_deg.clone(),
             kind,
             params,
             probe_deg: self.probe_deg,
@@ -102,7 +100,6 @@ fn save_recording(r: &Recording, canvas: (u32, u32)) -> SaveResult {
         canvas,
         fps: FPS,
         start: &r.start,
-        limits_deg: &r.limits_deg,
         kind: r.kind,
         params: r.params,
         probe_deg: r.probe_deg,

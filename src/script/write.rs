@@ -21,8 +21,6 @@ pub struct Recording<'a> {
     pub fps: f64,
     /// The chain at frame 0.
     pub start: &'a Chain,
-    /// Per-joint limits in degrees, as the user set them.
-    pub limits_deg: &'a [Option<(f64, f64)>],
     /// The solver.
     pub kind: SolverKind,
     /// Its parameters.
@@ -41,14 +39,15 @@ pub struct Recording<'a> {
 
 impl Recording<'_> {
     /// The script's text: `[canvas]`, `[chain]` with `angles_rad`, `[solver]`, `[style]` and
-    /// `[path]` with per-frame `samples`.
+    /// `[path]` with per-frame `samples`; limits as `limits_rad`.
     pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
         let joints = self.start.joints();
-        let limits = self.limits_deg.iter().any(|l| l.is_some()).then(|| {
-            self.limits_deg
+        // The chain's own radians, bit for bit, as the angles.
+        let limits_rad = joints.iter().any(|j| j.limits.is_some()).then(|| {
+            joints
                 .iter()
-                .map(|l| match l {
-                    Some((a, b)) => toml::Value::Array(vec![(*a).into(), (*b).into()]),
+                .map(|j| match j.limits {
+                    Some(l) => toml::Value::Array(vec![l.min.into(), l.max.into()]),
                     None => toml::Value::String("none".into()),
                 })
                 .collect()
@@ -65,7 +64,7 @@ impl Recording<'_> {
                 lengths: joints.iter().map(|j| j.length).collect(),
                 base: [self.start.base().x, self.start.base().y],
                 angles_rad: joints.iter().map(|j| j.angle).collect(),
-                limits,
+                limits_rad,
                 stiffness: joints.iter().map(|j| j.stiffness).collect(),
             },
             solver: RecSolver {
@@ -127,7 +126,7 @@ struct RecChain {
     base: [f64; 2],
     angles_rad: Vec<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    limits: Option<Vec<toml::Value>>,
+    limits_rad: Option<Vec<toml::Value>>,
     stiffness: Vec<f64>,
 }
 

@@ -438,6 +438,16 @@ fn cases() -> Vec<Case> {
         ),
         chain_file!("[chain]\nsegmnts = 2\n", "c.toml:2:1", "segmnts"),
         chain_file!(
+            "[chain]\nlimits = [-1, 1]\nlimits_rad = [-1, 1]\n",
+            "c.toml:3:14: chain.limits_rad",
+            "not both"
+        ),
+        chain_file!(
+            "[chain]\nlimits_rad = [[-7, 7]]\n",
+            "c.toml:2:14: chain.limits_rad",
+            "one turn"
+        ),
+        chain_file!(
             "[solver]\nmode = \"fast\"\n",
             "c.toml:2:8: solver.mode",
             "fast"

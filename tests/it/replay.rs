@@ -74,30 +74,48 @@ fn replay_equals_live(compare: bool) {
     let saved = app.shutdown().expect("recording").unwrap();
     let text = std::fs::read_to_string(&saved).unwrap();
     assert_eq!(text.contains("compare = true"), compare, "{text}");
-    let out = dir.path().join("frames");
-    let o = Command::new(BIN)
-        .args([
-            "render",
-            saved.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let mut files: Vec<_> = std::fs::read_dir(&out)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    files.sort();
-    assert_eq!(files.len(), live.len());
-    for (k, (file, expected)) in files.iter().zip(&live).enumerate() {
-        let replayed = decode_png(file).2;
-        let differing = replayed
-            .chunks_exact(4)
-            .zip(expected.chunks_exact(4))
-            .filter(|(a, b)| a != b)
-            .count();
-        assert_eq!(differing, 0, "frame {k}: {differing} pixels differ");
+    // New recordings keep the limits in radians, bit for bit; recordings made before kept
+    // them in degrees, and still replay identically.
+    assert!(text.contains("\nlimits_rad = "), "{text}");
+    let old: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("limits_rad = ") {
+                "limits = [\"none\", [-70.0, 70.0], \"none\", \"none\"]".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let before = dir.path().join("recorded-before.toml");
+    std::fs::write(&before, old).unwrap();
+    for (name, script) in [("frames", &saved), ("frames-before", &before)] {
+        let out = dir.path().join(name);
+        let o = Command::new(BIN)
+            .args([
+                "render",
+                script.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+            ])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let mut files: Vec<_> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        files.sort();
+        assert_eq!(files.len(), live.len());
+        for (k, (file, expected)) in files.iter().zip(&live).enumerate() {
+            let replayed = decode_png(file).2;
+            let differing = replayed
+                .chunks_exact(4)
+                .zip(expected.chunks_exact(4))
+                .filter(|(a, b)| a != b)
+                .count();
+            assert_eq!(differing, 0, "{name} frame {k}: {differing} pixels differ");
+        }
     }
 }
