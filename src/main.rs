@@ -195,8 +195,32 @@ fn solve(args: SolveArgs) -> Result<(), Failure> {
     out.flush().map_err(stdout_error)
 }
 
+/// An export's failure in the command line's words: the library names its options, the
+/// binary names its flags; bad input exits 2, the rest 1.
+fn export_failure(e: ikchain::export::ExportError) -> Failure {
+    use ikchain::export::ExportError as E;
+    match e {
+        E::Input(_) => input(anyhow!(e)),
+        E::Option { option, message } => input(anyhow!("--{option}: {message}")),
+        E::Exists(p) => input(anyhow!(
+            "{} exists; use --force to overwrite it",
+            p.display()
+        )),
+        E::NotEmpty(p) => input(anyhow!(
+            "{} is not empty; use --force to write frames into it",
+            p.display()
+        )),
+        E::Appeared(p) => Failure::Runtime(anyhow!(
+            "{} appeared while rendering; it was not replaced (use --force to overwrite)",
+            p.display()
+        )),
+        E::Interrupted => Failure::Interrupted,
+        e => Failure::Runtime(anyhow!(e)),
+    }
+}
+
 fn render(args: RenderArgs) -> Result<(), Failure> {
-    use ikchain::export::{ExportError, RenderOptions, render_script};
+    use ikchain::export::{RenderOptions, render_script};
     use std::io::IsTerminal;
     let script = ikchain::script::read_script(&args.script).map_err(input)?;
     // Ctrl-C and SIGTERM stop the render between frames; its temporaries are removed.
@@ -233,9 +257,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             eprintln!("ikchain: wrote {}: {summary}", args.output.display());
             Ok(())
         }
-        Err(e @ ExportError::Input(_)) => Err(input(anyhow!(e))),
-        Err(ExportError::Interrupted) => Err(Failure::Interrupted),
-        Err(e) => Err(Failure::Runtime(anyhow!(e))),
+        Err(e) => Err(export_failure(e)),
     }
 }
 
@@ -285,8 +307,7 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
         .write(&cfg, args.format, &mut std::io::stdout().lock())
         .map_err(stdout_error)?;
     if let Some(p) = &args.plot {
-        ikchain::bench::plot(&result, cfg.tolerance, p, args.force)
-            .map_err(|e| Failure::Runtime(anyhow!(e)))?;
+        ikchain::bench::plot(&result, cfg.tolerance, p, args.force).map_err(export_failure)?;
         eprintln!("ikchain: wrote {}", p.display());
     }
     Ok(())

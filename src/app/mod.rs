@@ -71,7 +71,7 @@ impl AppConfig {
         if chain.base.is_none() {
             chain.base = Some(Val::flag(
                 DVec2::new(canvas.0 as f64 / 2.0, canvas.1 as f64 / 2.0),
-                "--base",
+                "the window's centre",
             ));
         }
         let built = chain.build()?;

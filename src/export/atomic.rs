@@ -102,10 +102,7 @@ fn replaceable(path: &Path, force: bool) -> Result<(), ExportError> {
         )));
     }
     if !force {
-        return Err(ExportError::Input(format!(
-            "{} exists; use --force to overwrite it",
-            path.display()
-        )));
+        return Err(ExportError::Exists(path.to_path_buf()));
     }
     Ok(())
 }
@@ -248,10 +245,7 @@ impl AtomicDir {
             }
             let non_empty = fs::read_dir(path).map_err(io(path))?.next().is_some();
             if non_empty && !force {
-                return Err(ExportError::Input(format!(
-                    "{} is not empty; use --force to write frames into it",
-                    path.display()
-                )));
+                return Err(ExportError::NotEmpty(path.to_path_buf()));
             }
         }
         let temp = temp_name(path)?;

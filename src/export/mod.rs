@@ -78,6 +78,20 @@ pub enum ExportError {
     /// The options or the script cannot be rendered as asked (bad input).
     #[error("{0}")]
     Input(String),
+    /// A render option is out of range; `option` is the [`RenderOptions`] field.
+    #[error("{option}: {message}")]
+    Option {
+        /// The field of [`RenderOptions`] (`fps`, `frames`, `size`, `trace`).
+        option: &'static str,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// The output exists and replacing it was not asked for (`force`).
+    #[error("{} exists and is not replaced without force", .0.display())]
+    Exists(PathBuf),
+    /// The output folder holds files and writing into it was not asked for (`force`).
+    #[error("{} is not empty; frames are written into it only with force", .0.display())]
+    NotEmpty(PathBuf),
     /// Reading or writing a file failed.
     #[error("{}: {error}", path.display())]
     Io {
@@ -88,7 +102,7 @@ pub enum ExportError {
     },
     /// A file or folder appeared under the output's name while it was being written; it was
     /// left as it is.
-    #[error("{} appeared while rendering; it was not replaced (use --force to overwrite)", .0.display())]
+    #[error("{} appeared while rendering; it was not replaced", .0.display())]
     Appeared(PathBuf),
     /// Ctrl-C or SIGTERM arrived; the temporaries were removed and nothing was written.
     #[error("interrupted; nothing was written")]

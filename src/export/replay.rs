@@ -56,24 +56,28 @@ pub fn render_script(
         .unwrap_or_else(|| Format::from_path(&opts.output));
     let fps = opts.fps.unwrap_or(script.canvas.fps);
     if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
-        return Err(ExportError::Input(format!(
-            "--fps must be in (0, 1000] (got {fps})"
-        )));
+        return Err(ExportError::Option {
+            option: "fps",
+            message: format!("must be in (0, 1000] (got {fps})"),
+        });
     }
     let total = script.frame_count_at(fps);
     let (a, b) = match opts.frames {
         None => (0, total),
         Some((a, b)) => {
             if a >= b {
-                return Err(ExportError::Input(format!(
-                    "--frames {a}..{b} is empty (the end is exclusive)"
-                )));
+                return Err(ExportError::Option {
+                    option: "frames",
+                    message: format!("{a}..{b} is empty (the end is exclusive)"),
+                });
             }
             if a >= total {
-                return Err(ExportError::Input(format!(
-                    "--frames {a}..{b} starts after the last frame ({} frames at {fps} fps)",
-                    total
-                )));
+                return Err(ExportError::Option {
+                    option: "frames",
+                    message: format!(
+                        "{a}..{b} starts after the last frame ({total} frames at {fps} fps)"
+                    ),
+                });
             }
             (a, b.min(total))
         }
@@ -82,10 +86,10 @@ pub fn render_script(
     let mut size = opts.size.unwrap_or(canvas);
     let max = crate::limits::MAX_SIDE;
     if size.0 == 0 || size.1 == 0 || size.0 > max || size.1 > max {
-        return Err(ExportError::Input(format!(
-            "--size {}x{} must be between 1x1 and {max}x{max}",
-            size.0, size.1
-        )));
+        return Err(ExportError::Option {
+            option: "size",
+            message: format!("{}x{} must be between 1x1 and {max}x{max}", size.0, size.1),
+        });
     }
     if matches!(format, Format::Mp4 | Format::Webm) {
         // 4:2:0 video needs even sizes; grow by a pixel (the scene stays centred).
@@ -95,10 +99,13 @@ pub fn render_script(
     if let Some(t) = &opts.trace
         && same_file(t, &opts.output)
     {
-        return Err(ExportError::Input(format!(
-            "--trace {} is the output itself; give the trace another name",
-            t.display()
-        )));
+        return Err(ExportError::Option {
+            option: "trace",
+            message: format!(
+                "{} is the output itself; give the trace another name",
+                t.display()
+            ),
+        });
     }
     let mut scenes = scenes_of(script)?;
     let compare = scenes.len() > 1;
