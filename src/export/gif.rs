@@ -112,17 +112,23 @@ impl FrameSink for GifSink {
         Ok(None)
     }
 
-    fn finish(mut self: Box<Self>) -> Result<Pending, ExportError> {
-        if let Err(e) = self.workers.join() {
-            return Err(self.writer_error_or(e));
-        }
-        // The encoders (and their copies of the frame channel) are gone: the writer ends.
-        self.workers = Workers::spawn(0, 0, 1, |_, _| Ok(()));
-        if let Some(e) = gif_writer_error(&mut self.writer, &mut self.frames_tx) {
+    fn finish(self: Box<Self>) -> Result<Pending, ExportError> {
+        let Self {
+            mut workers,
+            mut writer,
+            mut frames_tx,
+            file,
+            ..
+        } = *self;
+        let joined = workers.join();
+        // The encoders (and their copies of the frame channel) are gone: the writer ends, and
+        // its own error, if any, is the one to report.
+        drop(workers);
+        if let Some(e) = gif_writer_error(&mut writer, &mut frames_tx) {
             return Err(e);
         }
-        sync(self.file.temp_path())?;
-        let Self { file, .. } = *self;
+        joined?;
+        sync(file.temp_path())?;
         Ok(Pending::File(file))
     }
 }
