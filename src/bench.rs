@@ -363,9 +363,9 @@ pub fn plot(
     tolerance: f64,
     path: &std::path::Path,
     force: bool,
-) -> Result<(), crate::export::ExportError> {
+) -> Result<(), crate::Error> {
     use plotters::prelude::*;
-    let err = |e: String| crate::export::ExportError::Encode(format!("plot: {e}"));
+    let err = |e: String| crate::Error::Encode(format!("plot: {e}"));
     static FONT: std::sync::Once = std::sync::Once::new();
     FONT.call_once(|| {
         let _ = plotters::style::register_font(

@@ -54,36 +54,6 @@ impl fmt::Display for Origin {
     }
 }
 
-/// A bad setting: where it came from and what is wrong with it.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ConfigError {
-    /// Where the offending value was given (None: no single place, e.g. a missing field).
-    pub origin: Option<Origin>,
-    /// What is wrong.
-    pub message: String,
-}
-
-impl ConfigError {
-    /// An error at `origin`.
-    pub fn at(origin: &Origin, message: impl Into<String>) -> Self {
-        Self {
-            origin: Some(origin.clone()),
-            message: message.into(),
-        }
-    }
-}
-
-impl fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match &self.origin {
-            Some(o) => write!(f, "{o}: {}", self.message),
-            None => write!(f, "{}", self.message),
-        }
-    }
-}
-
-impl std::error::Error for ConfigError {}
-
 /// A value and where it came from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Val<T> {
@@ -193,15 +163,15 @@ impl ChainSettings {
     /// a per-joint `lengths` or `angles` list, or the default. Per-joint `limits` and
     /// `stiffness` lists never set the count; they must agree with it (one entry means every
     /// joint).
-    pub fn segment_count(&self) -> Result<usize, ConfigError> {
+    pub fn segment_count(&self) -> Result<usize, Error> {
         if let (Some(a), Some(b)) = (&self.length, &self.lengths) {
-            return Err(ConfigError::at(
+            return Err(Error::at(
                 &b.origin,
                 format!("contradicts the single length given at {}", a.origin),
             ));
         }
         if let (Some(a), Some(b)) = (&self.limits, &self.limits_rad) {
-            return Err(ConfigError::at(
+            return Err(Error::at(
                 &b.origin,
                 format!(
                     "give limits or limits_rad, not both (limits at {})",
@@ -210,7 +180,7 @@ impl ChainSettings {
             ));
         }
         if let (Some(a), Some(b)) = (&self.angles, &self.angles_rad) {
-            return Err(ConfigError::at(
+            return Err(Error::at(
                 &b.origin,
                 format!(
                     "give angles or angles_rad, not both (angles at {})",
@@ -221,7 +191,7 @@ impl ChainSettings {
         let mut n: Option<(usize, Origin)> =
             self.segments.as_ref().map(|s| (s.value, s.origin.clone()));
         let mut check = |len: usize, origin: &Origin, what: &str| match &n {
-            Some((count, o)) if *count != len => Err(ConfigError::at(
+            Some((count, o)) if *count != len => Err(Error::at(
                 origin,
                 format!("{len} {what} given, but {count} segments at {o}"),
             )),
@@ -245,13 +215,13 @@ impl ChainSettings {
             None => (DEFAULT_SEGMENTS, None),
         };
         if count == 0 {
-            return Err(ConfigError {
+            return Err(Error::Setting {
                 origin,
                 message: "a chain needs at least one segment (got 0)".into(),
             });
         }
         if count > MAX_SEGMENTS {
-            return Err(ConfigError {
+            return Err(Error::Setting {
                 origin,
                 message: format!("a chain has at most {MAX_SEGMENTS} segments (got {count})"),
             });
@@ -264,7 +234,7 @@ impl ChainSettings {
                 Some((_, o)) => format!("at {o}"),
                 None => "by default".into(),
             };
-            Err(ConfigError::at(
+            Err(Error::at(
                 origin,
                 format!(
                     "{len} {what} given, but the chain has {count} segments ({from}); give one for every joint or one per joint"
@@ -282,7 +252,7 @@ impl ChainSettings {
 
     /// Validates and builds the chain. The checks are [`Chain::new`]'s own; an error is
     /// reported at the flag or file field that gave the value at fault.
-    pub fn build(&self) -> Result<Chain, ConfigError> {
+    pub fn build(&self) -> Result<Chain, Error> {
         let n = self.segment_count()?;
         let base = self.base.as_ref().map(|b| b.value).unwrap_or(DVec2::ZERO);
         let per_joint = |list: &Vec<f64>, i: usize| if list.len() == 1 { list[0] } else { list[i] };
@@ -321,9 +291,8 @@ impl ChainSettings {
                     } else {
                         Limits::from_degrees(min, max)
                     };
-                    joint.limits = Some(
-                        made.map_err(|e| ConfigError::at(&l.origin, e.at_index(i).to_string()))?,
-                    );
+                    joint.limits =
+                        Some(made.map_err(|e| Error::at(&l.origin, e.at_index(i).to_string()))?);
                 }
             }
             if let Some(s) = &self.stiffness {
@@ -362,7 +331,7 @@ impl ChainSettings {
                 }
                 _ => None,
             };
-            ConfigError {
+            Error::Setting {
                 origin: origin.cloned(),
                 message: e.to_string(),
             }
@@ -394,11 +363,11 @@ impl SolverSettings {
     }
 
     /// Validated parameters (internal units: pixels, radians).
-    pub fn params(&self) -> Result<SolveParams, ConfigError> {
+    pub fn params(&self) -> Result<SolveParams, Error> {
         let mut p = SolveParams::default();
         if let Some(t) = &self.tolerance {
             if !(t.value.is_finite() && t.value >= 0.0) {
-                return Err(ConfigError::at(
+                return Err(Error::at(
                     &t.origin,
                     format!(
                         "tolerance must be a finite number >= 0 pixels (got {})",
@@ -410,7 +379,7 @@ impl SolverSettings {
         }
         if let Some(g) = &self.probe {
             if !(g.value.is_finite() && g.value >= MIN_PROBE_DEG && g.value <= 90.0) {
-                return Err(ConfigError::at(
+                return Err(Error::at(
                     &g.origin,
                     format!(
                         "probe must be an angle from 1e-6 to 90 degrees; a smaller one cannot change err in f64 (got {})",
@@ -422,7 +391,7 @@ impl SolverSettings {
         }
         if let Some(m) = &self.max_iterations {
             if m.value > MAX_ITERATIONS {
-                return Err(ConfigError::at(
+                return Err(Error::at(
                     &m.origin,
                     format!(
                         "max_iterations must be at most {MAX_ITERATIONS} (got {})",
@@ -537,10 +506,10 @@ impl Source<'_> {
 
     /// A TOML syntax or type error, with its line and column, the dotted field it is in
     /// (when known) and the message in plain words.
-    pub fn toml_error(&self, e: &toml::de::Error, field: Option<&str>) -> ConfigError {
+    pub fn toml_error(&self, e: &toml::de::Error, field: Option<&str>) -> Error {
         let (line, column) = e.span().map(|s| self.line_col(s.start)).unwrap_or((1, 1));
         let field = field.map(|f| format!("{f}: ")).unwrap_or_default();
-        ConfigError {
+        Error::Setting {
             origin: None,
             message: format!(
                 "{}:{line}:{column}: {field}{}",
@@ -552,10 +521,7 @@ impl Source<'_> {
 
     /// Deserializes `text` (this file's text, or a copy of the same length with parts
     /// blanked) as TOML. Every error names file:line:col and the dotted field.
-    pub(crate) fn deserialize<'de, T: Deserialize<'de>>(
-        &self,
-        text: &'de str,
-    ) -> Result<T, ConfigError> {
+    pub(crate) fn deserialize<'de, T: Deserialize<'de>>(&self, text: &'de str) -> Result<T, Error> {
         let de = toml::de::Deserializer::parse(text).map_err(|e| self.toml_error(&e, None))?;
         serde_path_to_error::deserialize(de).map_err(|e| {
             let field = field_path(e.path());
@@ -703,19 +669,19 @@ impl RawChain {
 }
 
 impl RawSolver {
-    pub(crate) fn settings(self, src: &Source, table: &str) -> Result<SolverSettings, ConfigError> {
+    pub(crate) fn settings(self, src: &Source, table: &str) -> Result<SolverSettings, Error> {
         let k = |f: &str| format!("{table}.{f}");
         fn parsed<T: std::str::FromStr<Err = String>>(
             src: &Source,
             s: Option<Spanned<String>>,
             key: String,
-        ) -> Result<Option<Val<T>>, ConfigError> {
+        ) -> Result<Option<Val<T>>, Error> {
             let Some(s) = s else { return Ok(None) };
             let origin = src.origin(s.span(), &key);
             let value = s
                 .into_inner()
                 .parse::<T>()
-                .map_err(|e| ConfigError::at(&origin, e))?;
+                .map_err(|e| Error::at(&origin, e))?;
             Ok(Some(Val { value, origin }))
         }
         let limit_mode = match self.limits {
@@ -726,7 +692,7 @@ impl RawSolver {
                     "hard" => LimitMode::Hard,
                     "soft" => LimitMode::Soft,
                     other => {
-                        return Err(ConfigError::at(
+                        return Err(Error::at(
                             &origin,
                             format!("unknown limit mode {other:?} (expected hard or soft)"),
                         ));
@@ -761,7 +727,7 @@ struct ChainFile {
 }
 
 /// Reads a chain file's text: `[chain]` and `[solver]` tables, nothing else.
-pub fn parse_chain_file(src: &Source) -> Result<(ChainSettings, SolverSettings), ConfigError> {
+pub fn parse_chain_file(src: &Source) -> Result<(ChainSettings, SolverSettings), Error> {
     let file: ChainFile = src.deserialize(src.text)?;
     Ok((
         file.chain.settings(src, "chain"),
@@ -770,7 +736,7 @@ pub fn parse_chain_file(src: &Source) -> Result<(ChainSettings, SolverSettings),
 }
 
 /// Reads and parses a chain file from disk; a missing or unreadable file names the path.
-pub fn read_chain_file(path: &Path) -> Result<(ChainSettings, SolverSettings), ConfigError> {
+pub fn read_chain_file(path: &Path) -> Result<(ChainSettings, SolverSettings), Error> {
     let text = read_input(path, "chain file")?;
     parse_chain_file(&Source { path, text: &text })
 }
@@ -778,9 +744,9 @@ pub fn read_chain_file(path: &Path) -> Result<(ChainSettings, SolverSettings), C
 /// Reads a text file that the user gave as input. Only a regular file of at most
 /// [`MAX_INPUT_BYTES`] is read: a folder, a FIFO (which would block), a device (which could
 /// stream forever) or a larger file is refused at once, before anything is read.
-pub fn read_input(path: &Path, what: &str) -> Result<String, ConfigError> {
+pub fn read_input(path: &Path, what: &str) -> Result<String, Error> {
     use std::io::Read;
-    let fail = |why: String| ConfigError {
+    let fail = |why: String| Error::Setting {
         origin: None,
         message: format!("cannot read {what} {}: {why}", path.display()),
     };
@@ -812,7 +778,7 @@ pub fn read_input(path: &Path, what: &str) -> Result<String, ConfigError> {
         let text = String::from_utf8_lossy(&e.as_bytes()[..at]);
         let src = Source { path, text: &text };
         let (line, column) = src.line_col(at);
-        ConfigError {
+        Error::Setting {
             origin: None,
             message: format!(
                 "{}:{line}:{column}: not UTF-8 text (byte {at})",
@@ -826,7 +792,7 @@ pub fn read_input(path: &Path, what: &str) -> Result<String, ConfigError> {
 mod tests {
     use super::*;
 
-    fn parse(text: &str) -> Result<(ChainSettings, SolverSettings), ConfigError> {
+    fn parse(text: &str) -> Result<(ChainSettings, SolverSettings), Error> {
         parse_chain_file(&Source {
             path: Path::new("arm.toml"),
             text,

@@ -1,10 +1,17 @@
 //! The library's one error type. Every variant says what is wrong and where, so the binary can
-//! print it as is; nothing in the library panics on bad input.
+//! print it as is; nothing in the library panics on bad input. Variants that only the parts
+//! behind a feature return exist only with that feature. Messages never spell a command-line
+//! flag: the binary adds that context.
+
+#[cfg(feature = "export")]
+use std::path::PathBuf;
 
 use crate::limits::MAX_SEGMENTS;
 
-/// What went wrong in building a chain, setting solver parameters or reading a file.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+/// What went wrong: building a chain, setting solver parameters, reading a file, exporting
+/// frames or opening the window.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// A chain needs at least one segment.
     #[error("a chain needs at least one segment (got 0)")]
@@ -78,6 +85,118 @@ pub enum Error {
         /// What the value must be.
         reason: &'static str,
     },
+
+    // Settings read from flags and files.
+    /// A bad setting: where it came from and what is wrong with it.
+    #[cfg(feature = "scripts")]
+    #[error("{}{message}", match .origin { Some(o) => format!("{o}: "), None => String::new() })]
+    Setting {
+        /// Where the offending value was given (None: no single place, e.g. a missing field).
+        origin: Option<crate::config::Origin>,
+        /// What is wrong.
+        message: String,
+    },
+
+    // Export.
+    /// The options or the script cannot be rendered as asked (bad input).
+    #[cfg(feature = "export")]
+    #[error("{0}")]
+    Input(String),
+    /// A render option is out of range; `option` is the [`crate::export::RenderOptions`] field.
+    #[cfg(feature = "export")]
+    #[error("{option}: {message}")]
+    RenderOption {
+        /// The field of [`crate::export::RenderOptions`] (`fps`, `frames`, `size`, `trace`).
+        option: &'static str,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// The output exists and replacing it was not asked for (`force`).
+    #[cfg(feature = "export")]
+    #[error("{} exists and is not replaced without force", .0.display())]
+    Exists(PathBuf),
+    /// The output folder holds files and writing into it was not asked for (`force`).
+    #[cfg(feature = "export")]
+    #[error("{} is not empty; frames are written into it only with force", .0.display())]
+    NotEmpty(PathBuf),
+    /// Reading or writing a file failed.
+    #[cfg(feature = "export")]
+    #[error("{}: {error}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// What the system said.
+        error: std::io::Error,
+    },
+    /// A file or folder appeared under the output's name while it was being written; it was
+    /// left as it is.
+    #[cfg(feature = "export")]
+    #[error("{} appeared while rendering; it was not replaced", .0.display())]
+    Appeared(PathBuf),
+    /// Ctrl-C or SIGTERM arrived; the temporaries were removed and nothing was written.
+    #[cfg(feature = "export")]
+    #[error("interrupted; nothing was written")]
+    Interrupted,
+    /// An encoder failed.
+    #[cfg(feature = "export")]
+    #[error("{0}")]
+    Encode(String),
+    /// ffmpeg is not installed.
+    #[cfg(feature = "export")]
+    #[error(
+        "ffmpeg was not found on PATH; install it (Debian/Ubuntu: `apt-get install ffmpeg`, macOS: `brew install ffmpeg`) or render to .gif or .apng instead"
+    )]
+    FfmpegMissing,
+    /// ffmpeg ran and failed.
+    #[cfg(feature = "export")]
+    #[error("ffmpeg failed ({status}):\n{stderr}")]
+    Ffmpeg {
+        /// Its exit status.
+        status: String,
+        /// What it printed.
+        stderr: String,
+    },
+
+    // The window.
+    /// No display, or the windowing system refused.
+    #[cfg(feature = "window")]
+    #[error(
+        "cannot open a window ({0}); is there a display (DISPLAY set)? Without one, export headless with `ikchain render SCRIPT.toml -o OUT`"
+    )]
+    WindowOpen(String),
+    /// Showing a frame failed.
+    #[cfg(feature = "window")]
+    #[error("the window failed: {0}")]
+    WindowUpdate(String),
+}
+
+impl Error {
+    /// Whether the error is the user's input (a bad value, file, option or an output that may
+    /// not be replaced) rather than a failure while doing valid work (a disk, ffmpeg, the
+    /// window). The binary exits 2 for the first, 1 for the second.
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            #[cfg(feature = "export")]
+            Error::Io { .. }
+            | Error::Appeared(_)
+            | Error::Interrupted
+            | Error::Encode(_)
+            | Error::FfmpegMissing
+            | Error::Ffmpeg { .. } => false,
+            #[cfg(feature = "window")]
+            Error::WindowOpen(_) | Error::WindowUpdate(_) => false,
+            _ => true,
+        }
+    }
+
+    /// A bad setting given at `origin`.
+    #[cfg(feature = "scripts")]
+    pub fn at(origin: &crate::config::Origin, message: impl Into<String>) -> Self {
+        Error::Setting {
+            origin: Some(origin.clone()),
+            message: message.into(),
+        }
+    }
 }
 
 /// A number as messages print it: plain for ordinary magnitudes, `1e308` rather than 309

@@ -197,11 +197,10 @@ fn solve(args: SolveArgs) -> Result<(), Failure> {
 
 /// An export's failure in the command line's words: the library names its options, the
 /// binary names its flags; bad input exits 2, the rest 1.
-fn export_failure(e: ikchain::export::ExportError) -> Failure {
-    use ikchain::export::ExportError as E;
+fn export_failure(e: ikchain::Error) -> Failure {
+    use ikchain::Error as E;
     match e {
-        E::Input(_) => input(anyhow!(e)),
-        E::Option { option, message } => input(anyhow!("--{option}: {message}")),
+        E::RenderOption { option, message } => input(anyhow!("--{option}: {message}")),
         E::Exists(p) => input(anyhow!(
             "{} exists; use --force to overwrite it",
             p.display()
@@ -215,6 +214,7 @@ fn export_failure(e: ikchain::export::ExportError) -> Failure {
             p.display()
         )),
         E::Interrupted => Failure::Interrupted,
+        e if e.is_bad_input() => input(anyhow!(e)),
         e => Failure::Runtime(anyhow!(e)),
     }
 }

@@ -9,21 +9,9 @@ use std::time::Instant;
 use glam::DVec2;
 use minifb::{Key as MKey, KeyRepeat, MouseButton, MouseMode, Window, WindowOptions};
 
+use crate::Error;
 use crate::app::{App, AppConfig, FPS, Input, Key, SaveResult};
 use crate::render::to_0rgb;
-
-/// The window could not be opened or updated.
-#[derive(Debug, thiserror::Error)]
-pub enum WindowError {
-    /// No display, or the windowing system refused.
-    #[error(
-        "cannot open a window ({0}); is there a display (DISPLAY set)? Without one, export headless with `ikchain render SCRIPT.toml -o OUT`"
-    )]
-    Open(String),
-    /// Showing a frame failed.
-    #[error("the window failed: {0}")]
-    Update(String),
-}
 
 fn map_key(k: MKey) -> Option<Key> {
     Some(match k {
@@ -75,10 +63,7 @@ fn map_key(k: MKey) -> Option<Key> {
 /// Opens the window and runs until Esc or the window closes; a running recording is saved on
 /// the way out (its result is returned). What the app says (saved files, modes, failures)
 /// goes to `log`, for the shell to print.
-pub fn run(
-    config: AppConfig,
-    mut log: impl FnMut(&str),
-) -> Result<Option<SaveResult>, WindowError> {
+pub fn run(config: AppConfig, mut log: impl FnMut(&str)) -> Result<Option<SaveResult>, Error> {
     let (w, h) = config.canvas;
     let mut window = Window::new(
         "ikchain - H for help",
@@ -86,7 +71,7 @@ pub fn run(
         h as usize,
         WindowOptions::default(),
     )
-    .map_err(|e| WindowError::Open(e.to_string()))?;
+    .map_err(|e| Error::WindowOpen(e.to_string()))?;
     window.set_target_fps(FPS as usize);
     // Ctrl-C or SIGTERM in the terminal ends the loop like closing the window, so a running
     // recording is saved (a handler may already be set when run twice in one process).
@@ -134,7 +119,7 @@ pub fn run(
             }
             to_0rgb(&rgba, &mut frame);
             if let Err(e) = window.update_with_buffer(&frame, w as usize, h as usize) {
-                result = Err(WindowError::Update(e.to_string()));
+                result = Err(Error::WindowUpdate(e.to_string()));
                 break;
             }
         }

@@ -20,8 +20,9 @@ use tiny_skia::PixmapMut;
 pub use keys::{Action, BINDINGS, Input, Key, MOUSE_HELP, action_for};
 pub use record::SaveResult;
 
+use crate::Error;
 use crate::chain::{Chain, Joint, Limits};
-use crate::config::{ChainSettings, ConfigError, SolverSettings, Val};
+use crate::config::{ChainSettings, SolverSettings, Val};
 use crate::render::{self, Renderer, Style};
 use crate::scene::Scene;
 use crate::solve::{SolveParams, SolverKind};
@@ -67,7 +68,7 @@ impl AppConfig {
         out_dir: PathBuf,
         hud: bool,
         compare: bool,
-    ) -> Result<Self, ConfigError> {
+    ) -> Result<Self, Error> {
         if chain.base.is_none() {
             chain.base = Some(Val::flag(
                 DVec2::new(canvas.0 as f64 / 2.0, canvas.1 as f64 / 2.0),

@@ -9,14 +9,15 @@ use glam::DVec2;
 use tiny_skia::PixmapMut;
 
 use super::{App, FPS};
+use crate::Error;
 use crate::chain::Chain;
-use crate::export::{AtomicFile, ExportError, write_png};
+use crate::export::{AtomicFile, write_png};
 use crate::render::Style;
 use crate::scene::Scene;
 use crate::solve::{SolveParams, SolverKind};
 
 /// A file the app wrote (screenshot or recording), or failed to.
-pub type SaveResult = Result<PathBuf, ExportError>;
+pub type SaveResult = Result<PathBuf, Error>;
 
 pub(super) struct Recording {
     path: PathBuf,
@@ -109,17 +110,17 @@ fn save_recording(r: &Recording, canvas: (u32, u32)) -> SaveResult {
         path: &r.path,
     }
     .to_toml()
-    .map_err(|e| ExportError::Encode(format!("recording: {e}")))?;
+    .map_err(|e| Error::Encode(format!("recording: {e}")))?;
     write_text(&r.path, &text)?;
     Ok(r.path.clone())
 }
 
-fn write_text(path: &Path, text: &str) -> Result<(), ExportError> {
+fn write_text(path: &Path, text: &str) -> Result<(), Error> {
     use std::io::Write;
     let (file, mut f) = AtomicFile::create(path, false)?;
     f.write_all(text.as_bytes())
         .and_then(|_| f.sync_all())
-        .map_err(|e| ExportError::Io {
+        .map_err(|e| Error::Io {
             path: path.to_path_buf(),
             error: e,
         })?;

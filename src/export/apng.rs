@@ -3,9 +3,9 @@
 use std::fs::File;
 use std::path::Path;
 
-use super::ExportError;
 use super::atomic::{AtomicFile, Pending, sync};
 use super::sink::FrameSink;
+use crate::Error;
 
 /// An animated PNG written frame by frame.
 pub(super) struct ApngSink {
@@ -21,17 +21,17 @@ impl ApngSink {
         fps: f64,
         frames: u64,
         force: bool,
-    ) -> Result<Self, ExportError> {
+    ) -> Result<Self, Error> {
         let (file, f) = AtomicFile::create(path, force)?;
         let mut enc = png::Encoder::new(f, w, h);
         enc.set_color(png::ColorType::Rgba);
         enc.set_depth(png::BitDepth::Eight);
         enc.set_compression(png::Compression::Fast);
         enc.set_filter(png::Filter::Up);
-        let enc_err = |e: png::EncodingError| ExportError::Encode(format!("APNG: {e}"));
+        let enc_err = |e: png::EncodingError| Error::Encode(format!("APNG: {e}"));
         if frames > 1 {
             let frames32 = u32::try_from(frames)
-                .map_err(|_| ExportError::Input(format!("too many frames for APNG: {frames}")))?;
+                .map_err(|_| Error::Input(format!("too many frames for APNG: {frames}")))?;
             enc.set_animated(frames32, 0).map_err(enc_err)?;
             let (num, den) = frame_delay(fps);
             enc.set_frame_delay(num, den).map_err(enc_err)?;
@@ -42,22 +42,22 @@ impl ApngSink {
 }
 
 impl FrameSink for ApngSink {
-    fn buffer(&mut self, len: usize) -> Result<Vec<u8>, ExportError> {
+    fn buffer(&mut self, len: usize) -> Result<Vec<u8>, Error> {
         Ok(vec![0; len])
     }
 
-    fn push(&mut self, k: u64, rgba: Vec<u8>) -> Result<Option<Vec<u8>>, ExportError> {
+    fn push(&mut self, k: u64, rgba: Vec<u8>) -> Result<Option<Vec<u8>>, Error> {
         self.writer
             .write_image_data(&rgba)
-            .map_err(|e| ExportError::Encode(format!("APNG frame {k}: {e}")))?;
+            .map_err(|e| Error::Encode(format!("APNG frame {k}: {e}")))?;
         Ok(Some(rgba))
     }
 
-    fn finish(self: Box<Self>) -> Result<Pending, ExportError> {
+    fn finish(self: Box<Self>) -> Result<Pending, Error> {
         let Self { writer, file } = *self;
         writer
             .finish()
-            .map_err(|e| ExportError::Encode(format!("APNG: {e}")))?;
+            .map_err(|e| Error::Encode(format!("APNG: {e}")))?;
         sync(file.temp_path())?;
         Ok(Pending::File(file))
     }

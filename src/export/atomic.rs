@@ -5,22 +5,23 @@
 use std::fs::{self, File};
 use std::path::{Path, PathBuf};
 
-use super::{ExportError, io};
+use super::io;
+use crate::Error;
 
 /// The temporary beside `path`: `.NAME.ikchain-PID.tmp` in the same folder (so the final
 /// rename stays on one file system). Stale temporaries that dead processes left in that folder
 /// (after a SIGKILL or a power cut) are removed on the way.
-fn temp_name(path: &Path) -> Result<PathBuf, ExportError> {
+fn temp_name(path: &Path) -> Result<PathBuf, Error> {
     let (parent, prefix) = temp_parts(path)?;
     Ok(parent.join(format!("{prefix}tmp")))
 }
 
 /// The folder a temporary for `path` goes in and its name's start, `.NAME.ikchain-PID.`;
 /// stale temporaries of dead processes in that folder are removed on the way.
-fn temp_parts(path: &Path) -> Result<(PathBuf, String), ExportError> {
+fn temp_parts(path: &Path) -> Result<(PathBuf, String), Error> {
     let name = path
         .file_name()
-        .ok_or_else(|| ExportError::Input(format!("{}: not a file name", path.display())))?;
+        .ok_or_else(|| Error::Input(format!("{}: not a file name", path.display())))?;
     let parent = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -31,7 +32,7 @@ fn temp_parts(path: &Path) -> Result<(PathBuf, String), ExportError> {
         } else {
             "does not exist"
         };
-        return Err(ExportError::Input(format!(
+        return Err(Error::Input(format!(
             "{}: the folder {} {why}",
             path.display(),
             parent.display()
@@ -85,24 +86,24 @@ fn remove_stale_temporaries(dir: &Path) {
 
 /// Checks that an existing `path` may be replaced with `force`: only a regular file (a device
 /// such as `/dev/full`, a FIFO or a socket is never replaced).
-fn replaceable(path: &Path, force: bool) -> Result<(), ExportError> {
+fn replaceable(path: &Path, force: bool) -> Result<(), Error> {
     let Ok(meta) = fs::metadata(path) else {
         return Ok(());
     };
     if meta.is_dir() {
-        return Err(ExportError::Input(format!(
+        return Err(Error::Input(format!(
             "{} is a folder; give a file name",
             path.display()
         )));
     }
     if !meta.is_file() {
-        return Err(ExportError::Input(format!(
+        return Err(Error::Input(format!(
             "{} is not a regular file (a device, FIFO or socket); ikchain never replaces one",
             path.display()
         )));
     }
     if !force {
-        return Err(ExportError::Exists(path.to_path_buf()));
+        return Err(Error::Exists(path.to_path_buf()));
     }
     Ok(())
 }
@@ -135,10 +136,10 @@ fn rename_noreplace(from: &Path, to: &Path) -> std::io::Result<()> {
 
 /// Moves a finished temporary to `to`, which must not exist: one that appeared while
 /// rendering is kept and reported.
-fn place_new(from: &Path, to: &Path) -> Result<(), ExportError> {
+fn place_new(from: &Path, to: &Path) -> Result<(), Error> {
     rename_noreplace(from, to).map_err(|e| {
         if e.kind() == std::io::ErrorKind::AlreadyExists {
-            ExportError::Appeared(to.to_path_buf())
+            Error::Appeared(to.to_path_buf())
         } else {
             io(to)(e)
         }
@@ -158,10 +159,10 @@ pub struct AtomicFile {
 impl AtomicFile {
     /// Checks that `path` may be written (absent, or a regular file with `force`) and creates
     /// the temporary file.
-    pub fn create(path: &Path, force: bool) -> Result<(Self, File), ExportError> {
+    pub fn create(path: &Path, force: bool) -> Result<(Self, File), Error> {
         replaceable(path, force)?;
         let (dir, prefix) = temp_parts(path)?;
-        let cannot = |e: std::io::Error| ExportError::Io {
+        let cannot = |e: std::io::Error| Error::Io {
             path: path.to_path_buf(),
             error: std::io::Error::new(e.kind(), format!("cannot write here: {e}")),
         };
@@ -195,7 +196,7 @@ impl AtomicFile {
     /// Moves the temporary to the final path. Without `force` nothing is replaced, not even
     /// a file that appeared there while this one was written (`persist_noclobber`); with it,
     /// only a regular file.
-    pub fn commit(self) -> Result<(), ExportError> {
+    pub fn commit(self) -> Result<(), Error> {
         let result = if self.force {
             replaceable(&self.path, true)?;
             self.temp.persist(&self.path)
@@ -204,7 +205,7 @@ impl AtomicFile {
         };
         result.map(|_| ()).map_err(|e| {
             if e.error.kind() == std::io::ErrorKind::AlreadyExists {
-                ExportError::Appeared(self.path.clone())
+                Error::Appeared(self.path.clone())
             } else {
                 io(&self.path)(e.error)
             }
@@ -230,7 +231,7 @@ fn is_frame_name(name: &str) -> bool {
 }
 
 impl AtomicDir {
-    pub(super) fn create(path: &Path, force: bool) -> Result<Self, ExportError> {
+    pub(super) fn create(path: &Path, force: bool) -> Result<Self, Error> {
         if path.exists() {
             if !path.is_dir() {
                 let what = if path.is_file() {
@@ -238,18 +239,18 @@ impl AtomicDir {
                 } else {
                     "not a folder (a device, FIFO or socket)"
                 };
-                return Err(ExportError::Input(format!(
+                return Err(Error::Input(format!(
                     "{} is {what}; a PNG sequence needs a folder (or name a .gif, .png, .mp4 or .webm)",
                     path.display()
                 )));
             }
             let non_empty = fs::read_dir(path).map_err(io(path))?.next().is_some();
             if non_empty && !force {
-                return Err(ExportError::NotEmpty(path.to_path_buf()));
+                return Err(Error::NotEmpty(path.to_path_buf()));
             }
         }
         let temp = temp_name(path)?;
-        fs::create_dir(&temp).map_err(|e| ExportError::Io {
+        fs::create_dir(&temp).map_err(|e| Error::Io {
             path: path.to_path_buf(),
             error: std::io::Error::new(e.kind(), format!("cannot write here: {e}")),
         })?;
@@ -268,7 +269,7 @@ impl AtomicDir {
 
     /// Moves the frames in. An existing folder keeps its other files; its old frames beyond
     /// the new count are removed so the sequence is exactly the new one.
-    pub(super) fn commit(mut self) -> Result<(), ExportError> {
+    pub(super) fn commit(mut self) -> Result<(), Error> {
         if !self.existed {
             // Nothing was there: nothing may be replaced now either.
             place_new(&self.temp, &self.path)?;
@@ -302,7 +303,7 @@ impl Drop for AtomicDir {
     }
 }
 
-pub(super) fn sync(path: &Path) -> Result<(), ExportError> {
+pub(super) fn sync(path: &Path) -> Result<(), Error> {
     File::open(path)
         .and_then(|f| f.sync_all())
         .map_err(io(path))
@@ -336,7 +337,7 @@ pub(super) enum Pending {
 }
 
 impl Pending {
-    pub(super) fn commit(self) -> Result<(), ExportError> {
+    pub(super) fn commit(self) -> Result<(), Error> {
         match self {
             Pending::File(f) => f.commit(),
             Pending::Dir(d) => d.commit(),

@@ -9,16 +9,16 @@ use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::thread::JoinHandle;
 
-use super::ExportError;
 use super::atomic::{AtomicFile, Pending, sync};
 use super::pool::{Workers, pool_size, threads};
 use super::sink::FrameSink;
+use crate::Error;
 
 /// A GIF being written. The encoders start once the first frame has given the palette.
 pub(super) struct GifSink {
     // Fields drop in order: the workers stop before the temporary file is removed.
     workers: Workers,
-    writer: Option<JoinHandle<Result<(), ExportError>>>,
+    writer: Option<JoinHandle<Result<(), Error>>>,
     file: AtomicFile,
     frames_tx: Option<Sender<(u64, gif::Frame<'static>)>>,
     palette: Option<Arc<Palette>>,
@@ -36,10 +36,10 @@ impl GifSink {
         fps: f64,
         frames: u64,
         force: bool,
-    ) -> Result<Self, ExportError> {
+    ) -> Result<Self, Error> {
         let (w, h) = size;
         if w > u16::MAX as u32 || h > u16::MAX as u32 {
-            return Err(ExportError::Input(format!(
+            return Err(Error::Input(format!(
                 "GIF frames are at most 65535 pixels wide and high (got {w}x{h})"
             )));
         }
@@ -79,20 +79,20 @@ impl GifSink {
             frame.delay = d;
             frame.make_lzw_pre_encoded();
             ftx2.send((k, frame))
-                .map_err(|_| ExportError::Encode("the GIF writer stopped".into()))
+                .map_err(|_| Error::Encode("the GIF writer stopped".into()))
         });
         self.frames_tx = Some(ftx);
         self.palette = Some(pal);
     }
 
     /// The writer's own error in place of the encoders' "the writer stopped".
-    fn writer_error_or(&mut self, e: ExportError) -> ExportError {
+    fn writer_error_or(&mut self, e: Error) -> Error {
         gif_writer_error(&mut self.writer, &mut self.frames_tx).unwrap_or(e)
     }
 }
 
 impl FrameSink for GifSink {
-    fn buffer(&mut self, len: usize) -> Result<Vec<u8>, ExportError> {
+    fn buffer(&mut self, len: usize) -> Result<Vec<u8>, Error> {
         if self.palette.is_none() {
             return Ok(vec![0; len]);
         }
@@ -102,7 +102,7 @@ impl FrameSink for GifSink {
         }
     }
 
-    fn push(&mut self, k: u64, rgba: Vec<u8>) -> Result<Option<Vec<u8>>, ExportError> {
+    fn push(&mut self, k: u64, rgba: Vec<u8>) -> Result<Option<Vec<u8>>, Error> {
         if self.palette.is_none() {
             self.start(&rgba);
         }
@@ -112,7 +112,7 @@ impl FrameSink for GifSink {
         Ok(None)
     }
 
-    fn finish(self: Box<Self>) -> Result<Pending, ExportError> {
+    fn finish(self: Box<Self>) -> Result<Pending, Error> {
         let Self {
             mut workers,
             mut writer,
@@ -173,15 +173,15 @@ impl Palette {
 /// The GIF writer thread's own error, if it stopped with one (a full disk, say): ends the
 /// frame channel and joins the thread. `None` if it finished cleanly.
 fn gif_writer_error(
-    writer: &mut Option<JoinHandle<Result<(), ExportError>>>,
+    writer: &mut Option<JoinHandle<Result<(), Error>>>,
     frames_tx: &mut Option<Sender<(u64, gif::Frame<'static>)>>,
-) -> Option<ExportError> {
+) -> Option<Error> {
     *frames_tx = None;
     let w = writer.take()?;
     match w.join() {
         Ok(Ok(())) => None,
         Ok(Err(e)) => Some(e),
-        Err(_) => Some(ExportError::Encode("the GIF writer panicked".into())),
+        Err(_) => Some(Error::Encode("the GIF writer panicked".into())),
     }
 }
 
@@ -192,8 +192,8 @@ fn gif_writer(
     palette: &[u8],
     total: u64,
     frames: Receiver<(u64, gif::Frame<'static>)>,
-) -> Result<(), ExportError> {
-    let enc_err = |e: gif::EncodingError| ExportError::Encode(format!("GIF: {e}"));
+) -> Result<(), Error> {
+    let enc_err = |e: gif::EncodingError| Error::Encode(format!("GIF: {e}"));
     let mut enc =
         gif::Encoder::new(BufWriter::with_capacity(1 << 16, f), w, h, palette).map_err(enc_err)?;
     enc.set_repeat(gif::Repeat::Infinite).map_err(enc_err)?;
@@ -208,12 +208,10 @@ fn gif_writer(
         }
     }
     if next != total {
-        return Err(ExportError::Encode(format!(
-            "GIF: frame {next} never arrived"
-        )));
+        return Err(Error::Encode(format!("GIF: frame {next} never arrived")));
     }
     enc.into_inner()
         .map_err(enc_err)?
         .flush()
-        .map_err(|e| ExportError::Encode(format!("GIF: {e}")))
+        .map_err(|e| Error::Encode(format!("GIF: {e}")))
 }

@@ -21,6 +21,8 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use crate::Error;
+
 pub use atomic::AtomicFile;
 pub use png_seq::write_png;
 pub use replay::{render_script, scene_of, scenes_of};
@@ -72,68 +74,15 @@ impl Format {
     }
 }
 
-/// Why an export failed.
-#[derive(Debug, thiserror::Error)]
-pub enum ExportError {
-    /// The options or the script cannot be rendered as asked (bad input).
-    #[error("{0}")]
-    Input(String),
-    /// A render option is out of range; `option` is the [`RenderOptions`] field.
-    #[error("{option}: {message}")]
-    Option {
-        /// The field of [`RenderOptions`] (`fps`, `frames`, `size`, `trace`).
-        option: &'static str,
-        /// What is wrong with it.
-        message: String,
-    },
-    /// The output exists and replacing it was not asked for (`force`).
-    #[error("{} exists and is not replaced without force", .0.display())]
-    Exists(PathBuf),
-    /// The output folder holds files and writing into it was not asked for (`force`).
-    #[error("{} is not empty; frames are written into it only with force", .0.display())]
-    NotEmpty(PathBuf),
-    /// Reading or writing a file failed.
-    #[error("{}: {error}", path.display())]
-    Io {
-        /// The file or folder.
-        path: PathBuf,
-        /// What the system said.
-        error: std::io::Error,
-    },
-    /// A file or folder appeared under the output's name while it was being written; it was
-    /// left as it is.
-    #[error("{} appeared while rendering; it was not replaced", .0.display())]
-    Appeared(PathBuf),
-    /// Ctrl-C or SIGTERM arrived; the temporaries were removed and nothing was written.
-    #[error("interrupted; nothing was written")]
-    Interrupted,
-    /// An encoder failed.
-    #[error("{0}")]
-    Encode(String),
-    /// ffmpeg is not installed.
-    #[error(
-        "ffmpeg was not found on PATH; install it (Debian/Ubuntu: `apt-get install ffmpeg`, macOS: `brew install ffmpeg`) or render to .gif or .apng instead"
-    )]
-    FfmpegMissing,
-    /// ffmpeg ran and failed.
-    #[error("ffmpeg failed ({status}):\n{stderr}")]
-    Ffmpeg {
-        /// Its exit status.
-        status: String,
-        /// What it printed.
-        stderr: String,
-    },
-}
-
-fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ExportError + '_ {
-    move |error| ExportError::Io {
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
+    move |error| Error::Io {
         path: path.to_path_buf(),
         error,
     }
 }
 
 /// Set by [`interrupt`]: a render in progress stops at the next frame, removes its
-/// temporaries and returns [`ExportError::Interrupted`].
+/// temporaries and returns [`Error::Interrupted`].
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 /// Asks a running render to stop (the binary calls this on Ctrl-C and SIGTERM).
@@ -141,9 +90,9 @@ pub fn interrupt() {
     INTERRUPTED.store(true, Ordering::SeqCst);
 }
 
-fn check_interrupt() -> Result<(), ExportError> {
+fn check_interrupt() -> Result<(), Error> {
     if INTERRUPTED.load(Ordering::SeqCst) {
-        Err(ExportError::Interrupted)
+        Err(Error::Interrupted)
     } else {
         Ok(())
     }

@@ -6,9 +6,10 @@ use std::io::BufWriter;
 use std::path::Path;
 
 use super::atomic::{AtomicDir, AtomicFile, Pending};
+use super::io;
 use super::pool::{Workers, pool_size, threads};
 use super::sink::FrameSink;
-use super::{ExportError, io};
+use crate::Error;
 
 /// Frames encoded by the pool into a temporary folder.
 pub(super) struct PngSequence {
@@ -25,7 +26,7 @@ impl PngSequence {
         (w, h): (u32, u32),
         first: u64,
         force: bool,
-    ) -> Result<Self, ExportError> {
+    ) -> Result<Self, Error> {
         let len = (w * h * 4) as usize;
         let n = threads();
         let dir = AtomicDir::create(path, force)?;
@@ -42,16 +43,16 @@ impl PngSequence {
 }
 
 impl FrameSink for PngSequence {
-    fn buffer(&mut self, _len: usize) -> Result<Vec<u8>, ExportError> {
+    fn buffer(&mut self, _len: usize) -> Result<Vec<u8>, Error> {
         self.workers.buffer()
     }
 
-    fn push(&mut self, k: u64, rgba: Vec<u8>) -> Result<Option<Vec<u8>>, ExportError> {
+    fn push(&mut self, k: u64, rgba: Vec<u8>) -> Result<Option<Vec<u8>>, Error> {
         self.workers.send(self.first + k, rgba)?;
         Ok(None)
     }
 
-    fn finish(mut self: Box<Self>) -> Result<Pending, ExportError> {
+    fn finish(mut self: Box<Self>) -> Result<Pending, Error> {
         self.workers.join()?;
         let Self { dir, .. } = *self;
         Ok(Pending::Dir(dir))
@@ -60,14 +61,14 @@ impl FrameSink for PngSequence {
 
 /// Writes one RGBA image as a PNG, atomically (a temporary beside it, renamed at the end);
 /// an existing file is only replaced with `force`.
-pub fn write_png(path: &Path, w: u32, h: u32, rgba: &[u8], force: bool) -> Result<(), ExportError> {
+pub fn write_png(path: &Path, w: u32, h: u32, rgba: &[u8], force: bool) -> Result<(), Error> {
     let (file, f) = AtomicFile::create(path, force)?;
     drop(f);
     encode_png(file.temp_path(), w, h, rgba)?;
     file.commit()
 }
 
-pub(super) fn encode_png(path: &Path, w: u32, h: u32, rgba: &[u8]) -> Result<(), ExportError> {
+pub(super) fn encode_png(path: &Path, w: u32, h: u32, rgba: &[u8]) -> Result<(), Error> {
     let file = File::create(path).map_err(io(path))?;
     let mut enc = png::Encoder::new(BufWriter::with_capacity(1 << 16, file), w, h);
     enc.set_color(png::ColorType::Rgba);
@@ -78,11 +79,11 @@ pub(super) fn encode_png(path: &Path, w: u32, h: u32, rgba: &[u8]) -> Result<(),
     enc.set_filter(png::Filter::Up);
     let mut writer = enc
         .write_header()
-        .map_err(|e| ExportError::Encode(format!("{}: {e}", path.display())))?;
+        .map_err(|e| Error::Encode(format!("{}: {e}", path.display())))?;
     writer
         .write_image_data(rgba)
-        .map_err(|e| ExportError::Encode(format!("{}: {e}", path.display())))?;
+        .map_err(|e| Error::Encode(format!("{}: {e}", path.display())))?;
     writer
         .finish()
-        .map_err(|e| ExportError::Encode(format!("{}: {e}", path.display())))
+        .map_err(|e| Error::Encode(format!("{}: {e}", path.display())))
 }

@@ -9,7 +9,8 @@ use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, bounded, unbounded};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-use super::{ExportError, check_interrupt};
+use super::check_interrupt;
+use crate::Error;
 
 type Job = (u64, Vec<u8>);
 
@@ -17,7 +18,7 @@ pub(super) struct Workers {
     tx: Option<Sender<Job>>,
     free: Receiver<Vec<u8>>,
     free_tx: Sender<Vec<u8>>,
-    handles: Vec<JoinHandle<Result<(), ExportError>>>,
+    handles: Vec<JoinHandle<Result<(), Error>>>,
     made: usize,
     max: usize,
     len: usize,
@@ -29,7 +30,7 @@ impl Workers {
     /// `max_buffers` frames exist at once.
     pub(super) fn spawn<F>(n: usize, len: usize, max_buffers: usize, work: F) -> Self
     where
-        F: Fn(u64, &[u8]) -> Result<(), ExportError> + Send + Sync + 'static,
+        F: Fn(u64, &[u8]) -> Result<(), Error> + Send + Sync + 'static,
     {
         let (tx, rx) = bounded::<Job>(max_buffers);
         let (free_tx, free) = unbounded();
@@ -67,7 +68,7 @@ impl Workers {
     }
 
     /// A buffer to render into: a returned one, a new one while under the cap, or wait.
-    pub(super) fn buffer(&mut self) -> Result<Vec<u8>, ExportError> {
+    pub(super) fn buffer(&mut self) -> Result<Vec<u8>, Error> {
         if let Ok(b) = self.free.try_recv() {
             return Ok(b);
         }
@@ -84,38 +85,38 @@ impl Workers {
                     return Err(self
                         .join()
                         .err()
-                        .unwrap_or_else(|| ExportError::Encode("the encoders stopped".into())));
+                        .unwrap_or_else(|| Error::Encode("the encoders stopped".into())));
                 }
             }
         }
     }
 
-    pub(super) fn send(&mut self, k: u64, buf: Vec<u8>) -> Result<(), ExportError> {
+    pub(super) fn send(&mut self, k: u64, buf: Vec<u8>) -> Result<(), Error> {
         if self.failed.load(Ordering::SeqCst) {
             return Err(self
                 .join()
                 .err()
-                .unwrap_or_else(|| ExportError::Encode("the encoders stopped".into())));
+                .unwrap_or_else(|| Error::Encode("the encoders stopped".into())));
         }
         let tx = self.tx.as_ref().expect("not finished");
         if tx.send((k, buf)).is_err() {
             return Err(self
                 .join()
                 .err()
-                .unwrap_or_else(|| ExportError::Encode("the encoders stopped".into())));
+                .unwrap_or_else(|| Error::Encode("the encoders stopped".into())));
         }
         Ok(())
     }
 
     /// Waits for every frame to be encoded; the first error wins.
-    pub(super) fn join(&mut self) -> Result<(), ExportError> {
+    pub(super) fn join(&mut self) -> Result<(), Error> {
         self.tx = None;
         let _ = &self.free_tx;
         let mut result = Ok(());
         for h in self.handles.drain(..) {
             let r = h
                 .join()
-                .unwrap_or_else(|_| Err(ExportError::Encode("an encoder thread panicked".into())));
+                .unwrap_or_else(|_| Err(Error::Encode("an encoder thread panicked".into())));
             if result.is_ok() {
                 result = r;
             }

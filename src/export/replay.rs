@@ -9,13 +9,14 @@ use tiny_skia::PixmapMut;
 
 use super::atomic::same_file;
 use super::trace::Trace;
-use super::{ExportError, Format, RenderOptions, RenderSummary, check_interrupt, sink};
+use super::{Format, RenderOptions, RenderSummary, check_interrupt, sink};
+use crate::Error;
 use crate::render::Renderer;
 use crate::scene::Scene;
 use crate::script::Script;
 
 /// The scenes of a script at frame 0: one, or one per solver in the comparison mode.
-pub fn scenes_of(script: &Script) -> Result<Vec<Scene>, ExportError> {
+pub fn scenes_of(script: &Script) -> Result<Vec<Scene>, Error> {
     let first = scene_of(script)?;
     if !script.solver.compare() {
         return Ok(vec![first]);
@@ -31,15 +32,15 @@ pub fn scenes_of(script: &Script) -> Result<Vec<Scene>, ExportError> {
 }
 
 /// The scene of a script at frame 0: its chain, solver and parameters.
-pub fn scene_of(script: &Script) -> Result<Scene, ExportError> {
+pub fn scene_of(script: &Script) -> Result<Scene, Error> {
     let chain = script
         .chain
         .build()
-        .map_err(|e| ExportError::Input(e.to_string()))?;
+        .map_err(|e| Error::Input(e.to_string()))?;
     let params = script
         .solver
         .params()
-        .map_err(|e| ExportError::Input(e.to_string()))?;
+        .map_err(|e| Error::Input(e.to_string()))?;
     Ok(Scene::new(chain, script.solver.kind(), params))
 }
 
@@ -49,14 +50,14 @@ pub fn render_script(
     script: &Script,
     opts: &RenderOptions,
     mut on_frame: impl FnMut(u64, u64),
-) -> Result<RenderSummary, ExportError> {
+) -> Result<RenderSummary, Error> {
     let start = Instant::now();
     let format = opts
         .format
         .unwrap_or_else(|| Format::from_path(&opts.output));
     let fps = opts.fps.unwrap_or(script.canvas.fps);
     if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
-        return Err(ExportError::Option {
+        return Err(Error::RenderOption {
             option: "fps",
             message: format!("must be in (0, 1000] (got {fps})"),
         });
@@ -66,13 +67,13 @@ pub fn render_script(
         None => (0, total),
         Some((a, b)) => {
             if a >= b {
-                return Err(ExportError::Option {
+                return Err(Error::RenderOption {
                     option: "frames",
                     message: format!("{a}..{b} is empty (the end is exclusive)"),
                 });
             }
             if a >= total {
-                return Err(ExportError::Option {
+                return Err(Error::RenderOption {
                     option: "frames",
                     message: format!(
                         "{a}..{b} starts after the last frame ({total} frames at {fps} fps)"
@@ -86,7 +87,7 @@ pub fn render_script(
     let mut size = opts.size.unwrap_or(canvas);
     let max = crate::limits::MAX_SIDE;
     if size.0 == 0 || size.1 == 0 || size.0 > max || size.1 > max {
-        return Err(ExportError::Option {
+        return Err(Error::RenderOption {
             option: "size",
             message: format!("{}x{} must be between 1x1 and {max}x{max}", size.0, size.1),
         });
@@ -99,7 +100,7 @@ pub fn render_script(
     if let Some(t) = &opts.trace
         && same_file(t, &opts.output)
     {
-        return Err(ExportError::Option {
+        return Err(Error::RenderOption {
             option: "trace",
             message: format!(
                 "{} is the output itself; give the trace another name",
@@ -131,7 +132,7 @@ pub fn render_script(
         check_interrupt()?;
         let target = script.target_at(k, fps).unwrap_or(DVec2::NAN);
         if !target.is_finite() {
-            return Err(ExportError::Input(format!(
+            return Err(Error::Input(format!(
                 "{}: [path]: the target of frame {k} is not a finite point ({}, {}); the path's numbers overflow",
                 script.file.display(),
                 target.x,
@@ -139,9 +140,9 @@ pub fn render_script(
             )));
         }
         for scene in &mut scenes {
-            scene.step(target).map_err(|e| {
-                ExportError::Input(format!("{}: frame {k}: {e}", script.file.display()))
-            })?;
+            scene
+                .step(target)
+                .map_err(|e| Error::Input(format!("{}: frame {k}: {e}", script.file.display())))?;
         }
         if k < a {
             continue;
@@ -157,7 +158,7 @@ pub fn render_script(
         };
         {
             let mut pm = PixmapMut::from_bytes(&mut buf, size.0, size.1)
-                .ok_or_else(|| ExportError::Input(format!("bad size {}x{}", size.0, size.1)))?;
+                .ok_or_else(|| Error::Input(format!("bad size {}x{}", size.0, size.1)))?;
             renderer.render_scenes(&scenes, canvas, &mut pm);
         }
         spare = sink.push(k - a, buf)?;

@@ -3,22 +3,23 @@
 
 use std::path::Path;
 
+use super::Format;
 use super::apng::ApngSink;
 use super::atomic::Pending;
 use super::gif::GifSink;
 use super::png_seq::PngSequence;
 use super::video::VideoSink;
-use super::{ExportError, Format};
+use crate::Error;
 
 /// An output the replay writes frames into.
 pub(super) trait FrameSink {
     /// A buffer of `len` bytes to render the next frame into (from the sink's pool when it
     /// has one, so memory stays bounded).
-    fn buffer(&mut self, len: usize) -> Result<Vec<u8>, ExportError>;
+    fn buffer(&mut self, len: usize) -> Result<Vec<u8>, Error>;
     /// Takes frame `k` (counted from the first one written); may hand the buffer back.
-    fn push(&mut self, k: u64, rgba: Vec<u8>) -> Result<Option<Vec<u8>>, ExportError>;
+    fn push(&mut self, k: u64, rgba: Vec<u8>) -> Result<Option<Vec<u8>>, Error>;
     /// Writes out everything; the output stays under its temporary name until committed.
-    fn finish(self: Box<Self>) -> Result<Pending, ExportError>;
+    fn finish(self: Box<Self>) -> Result<Pending, Error>;
 }
 
 /// The sink for `format` at `path`: `size` pixels, `fps`, frames numbered from `first`,
@@ -30,7 +31,7 @@ pub(super) fn open(
     fps: f64,
     (first, frames): (u64, u64),
     force: bool,
-) -> Result<Box<dyn FrameSink>, ExportError> {
+) -> Result<Box<dyn FrameSink>, Error> {
     Ok(match format {
         Format::Png => Box::new(PngSequence::create(path, size, first, force)?),
         Format::Gif => Box::new(GifSink::create(path, size, fps, frames, force)?),

@@ -6,7 +6,8 @@ use std::io::BufWriter;
 use std::path::Path;
 
 use super::atomic::AtomicFile;
-use super::{ExportError, io};
+use super::io;
+use crate::Error;
 use crate::scene::Scene;
 
 /// The `--trace` CSV being written.
@@ -24,7 +25,7 @@ impl Trace {
         segments: usize,
         compare: bool,
         force: bool,
-    ) -> Result<Self, ExportError> {
+    ) -> Result<Self, Error> {
         let (file, f) = AtomicFile::create(path, force)?;
         let mut csv = csv::Writer::from_writer(BufWriter::new(f));
         let mut header: Vec<String> = Vec::new();
@@ -47,7 +48,7 @@ impl Trace {
         );
         header.extend((0..segments).map(|i| format!("angle_{i}")));
         csv.write_record(&header)
-            .map_err(|e| ExportError::Encode(format!("{}: {e}", path.display())))?;
+            .map_err(|e| Error::Encode(format!("{}: {e}", path.display())))?;
         Ok(Self {
             file,
             csv,
@@ -56,7 +57,7 @@ impl Trace {
         })
     }
 
-    pub(super) fn write(&mut self, k: u64, scene: &Scene) -> Result<(), ExportError> {
+    pub(super) fn write(&mut self, k: u64, scene: &Scene) -> Result<(), Error> {
         let t = scene.target();
         let e = scene.chain().effector();
         let r = scene.last_report();
@@ -75,13 +76,13 @@ impl Trace {
         }
         self.csv
             .write_record(&self.row)
-            .map_err(|e| ExportError::Encode(format!("trace {}: {e}", self.file.path().display())))
+            .map_err(|e| Error::Encode(format!("trace {}: {e}", self.file.path().display())))
     }
 
     /// Writes out the rows; the file stays under its temporary name until committed.
-    pub(super) fn finish(self) -> Result<AtomicFile, ExportError> {
+    pub(super) fn finish(self) -> Result<AtomicFile, Error> {
         let path = self.file.path().to_path_buf();
-        let trace_err = |e: String| ExportError::Encode(format!("trace {}: {e}", path.display()));
+        let trace_err = |e: String| Error::Encode(format!("trace {}: {e}", path.display()));
         let inner = self
             .csv
             .into_inner()

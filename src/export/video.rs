@@ -15,7 +15,8 @@ use std::time::{Duration, Instant};
 use super::atomic::{AtomicFile, Pending, sync};
 use super::pool::Workers;
 use super::sink::FrameSink;
-use super::{ExportError, Format, INTERRUPTED};
+use super::{Format, INTERRUPTED};
+use crate::Error;
 
 /// A video being encoded by ffmpeg into the temporary file.
 pub(super) struct VideoSink {
@@ -32,7 +33,7 @@ impl VideoSink {
         (w, h): (u32, u32),
         fps: f64,
         force: bool,
-    ) -> Result<Self, ExportError> {
+    ) -> Result<Self, Error> {
         let (file, f) = AtomicFile::create(path, force)?;
         drop(f);
         let mut cmd = Command::new("ffmpeg");
@@ -65,9 +66,9 @@ impl VideoSink {
         let child = match cmd.spawn() {
             Ok(c) => c,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                return Err(ExportError::FfmpegMissing);
+                return Err(Error::FfmpegMissing);
             }
-            Err(e) => return Err(ExportError::Encode(format!("cannot start ffmpeg: {e}"))),
+            Err(e) => return Err(Error::Encode(format!("cannot start ffmpeg: {e}"))),
         };
         let (proc, stdin) = Ffmpeg::start(child, file.temp_path().to_path_buf());
         let watch = Arc::clone(&proc.watch);
@@ -76,7 +77,7 @@ impl VideoSink {
         let workers = Workers::spawn(1, len, 3, move |_, rgba| {
             let mut guard = stdin
                 .lock()
-                .map_err(|_| ExportError::Encode("ffmpeg writer panicked".into()))?;
+                .map_err(|_| Error::Encode("ffmpeg writer panicked".into()))?;
             let (pipe, yuv) = &mut *guard;
             yuv.convert(rgba)?;
             watch.progress();
@@ -88,7 +89,7 @@ impl VideoSink {
             if !ok {
                 // Close the pipe so ffmpeg ends; the caller collects what it said.
                 *pipe = None;
-                return Err(ExportError::Encode("ffmpeg stopped reading".into()));
+                return Err(Error::Encode("ffmpeg stopped reading".into()));
             }
             Ok(())
         });
@@ -101,12 +102,12 @@ impl VideoSink {
 }
 
 impl FrameSink for VideoSink {
-    fn buffer(&mut self, _len: usize) -> Result<Vec<u8>, ExportError> {
+    fn buffer(&mut self, _len: usize) -> Result<Vec<u8>, Error> {
         let proc = &mut self.proc;
         self.workers.buffer().map_err(|_| proc.failure())
     }
 
-    fn push(&mut self, k: u64, rgba: Vec<u8>) -> Result<Option<Vec<u8>>, ExportError> {
+    fn push(&mut self, k: u64, rgba: Vec<u8>) -> Result<Option<Vec<u8>>, Error> {
         if self.workers.send(k, rgba).is_err() {
             self.workers.join().ok();
             return Err(self.proc.failure());
@@ -114,7 +115,7 @@ impl FrameSink for VideoSink {
         Ok(None)
     }
 
-    fn finish(self: Box<Self>) -> Result<Pending, ExportError> {
+    fn finish(self: Box<Self>) -> Result<Pending, Error> {
         let Self {
             mut workers,
             mut proc,
@@ -261,9 +262,9 @@ impl Ffmpeg {
         status: Option<std::process::ExitStatus>,
         stderr: String,
         after_last_frame: bool,
-    ) -> ExportError {
+    ) -> Error {
         if INTERRUPTED.load(Ordering::SeqCst) {
-            return ExportError::Interrupted;
+            return Error::Interrupted;
         }
         if self.watch.stalled.load(Ordering::SeqCst) {
             let what = if after_last_frame {
@@ -276,25 +277,25 @@ impl Ffmpeg {
             } else {
                 format!("; it said:\n{stderr}")
             };
-            return ExportError::Encode(format!(
+            return Error::Encode(format!(
                 "ffmpeg made no progress for {} s ({what}) and was stopped{said}",
                 FFMPEG_STALL.as_secs()
             ));
         }
-        ExportError::Ffmpeg {
+        Error::Ffmpeg {
             status: status.map(|s| s.to_string()).unwrap_or_default(),
             stderr,
         }
     }
 
     /// Why ffmpeg stopped taking frames (after the writer thread has closed stdin).
-    fn failure(&mut self) -> ExportError {
+    fn failure(&mut self) -> Error {
         let (status, stderr) = self.wait();
         self.stopped(status, stderr, false)
     }
 
     /// After the last frame: ffmpeg must exit successfully and leave a non-empty file.
-    fn finish(&mut self, output: &Path) -> Result<(), ExportError> {
+    fn finish(&mut self, output: &Path) -> Result<(), Error> {
         let (status, stderr) = self.wait();
         let ok = status.is_some_and(|s| s.success());
         if !ok || INTERRUPTED.load(Ordering::SeqCst) || self.watch.stalled.load(Ordering::SeqCst) {
@@ -302,10 +303,10 @@ impl Ffmpeg {
         }
         match fs::metadata(output) {
             Ok(m) if m.len() > 0 => Ok(()),
-            Ok(_) => Err(ExportError::Encode(
+            Ok(_) => Err(Error::Encode(
                 "ffmpeg exited successfully but wrote an empty file".into(),
             )),
-            Err(_) => Err(ExportError::Encode(
+            Err(_) => Err(Error::Encode(
                 "ffmpeg exited successfully but wrote no file".into(),
             )),
         }
@@ -342,7 +343,7 @@ impl Yuv {
         }
     }
 
-    fn convert(&mut self, rgba: &[u8]) -> Result<(), ExportError> {
+    fn convert(&mut self, rgba: &[u8]) -> Result<(), Error> {
         yuvutils_rs::rgba_to_yuv420(
             &mut self.image,
             rgba,
@@ -351,7 +352,7 @@ impl Yuv {
             yuvutils_rs::YuvStandardMatrix::Bt709,
             yuvutils_rs::YuvConversionMode::Balanced,
         )
-        .map_err(|e| ExportError::Encode(format!("RGBA to YUV: {e}")))
+        .map_err(|e| Error::Encode(format!("RGBA to YUV: {e}")))
     }
 
     /// Writes the three planes in pieces of 1 MiB, calling `progress` after each piece.

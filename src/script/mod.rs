@@ -13,10 +13,8 @@ use toml::Spanned;
 mod samples;
 pub mod write;
 
-use crate::config::{
-    ChainSettings, ConfigError, Numbers, Origin, RawChain, RawSolver, SolverSettings, Source,
-};
-use crate::error::Num;
+use crate::config::{ChainSettings, Numbers, Origin, RawChain, RawSolver, SolverSettings, Source};
+use crate::error::{Error, Num};
 use crate::limits::{MAX_COORD, MAX_SIDE};
 use crate::style::{Rgb, Style};
 
@@ -315,11 +313,11 @@ impl Ctx<'_> {
         self.src.origin(s.span(), key)
     }
 
-    fn err<T>(&self, s: &Spanned<T>, key: &str, msg: impl Into<String>) -> ConfigError {
-        ConfigError::at(&self.origin(s, key), msg)
+    fn err<T>(&self, s: &Spanned<T>, key: &str, msg: impl Into<String>) -> Error {
+        Error::at(&self.origin(s, key), msg)
     }
 
-    fn finite(&self, s: &Spanned<f64>, key: &str) -> Result<f64, ConfigError> {
+    fn finite(&self, s: &Spanned<f64>, key: &str) -> Result<f64, Error> {
         let v = *s.get_ref();
         if v.is_finite() {
             Ok(v)
@@ -328,7 +326,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn positive(&self, s: &Spanned<f64>, key: &str) -> Result<f64, ConfigError> {
+    fn positive(&self, s: &Spanned<f64>, key: &str) -> Result<f64, Error> {
         let v = self.finite(s, key)?;
         if v > 0.0 {
             Ok(v)
@@ -338,7 +336,7 @@ impl Ctx<'_> {
     }
 
     /// A point or a pair of pixel sizes: two finite numbers, at most 1e12 in magnitude.
-    fn point(&self, s: &Spanned<Numbers<2>>, key: &str) -> Result<DVec2, ConfigError> {
+    fn point(&self, s: &Spanned<Numbers<2>>, key: &str) -> Result<DVec2, Error> {
         let Numbers([x, y]) = *s.get_ref();
         if !(x.is_finite() && y.is_finite()) {
             return Err(self.err(
@@ -362,7 +360,7 @@ impl Ctx<'_> {
     }
 
     /// A length in pixels: finite, > 0, at most 1e12.
-    fn length(&self, s: &Spanned<f64>, key: &str) -> Result<f64, ConfigError> {
+    fn length(&self, s: &Spanned<f64>, key: &str) -> Result<f64, Error> {
         let v = self.positive(s, key)?;
         if v > MAX_COORD {
             return Err(self.err(
@@ -380,16 +378,16 @@ impl Ctx<'_> {
         path: &Spanned<RawPath>,
         key: &str,
         what: &str,
-    ) -> Result<&'b Spanned<T>, ConfigError> {
+    ) -> Result<&'b Spanned<T>, Error> {
         v.as_ref()
             .ok_or_else(|| self.err(path, "path", format!("{what} needs `{key}`")))
     }
 }
 
 /// Parses a script's text; `src.path` names the file in errors.
-pub fn parse_script(src: &Source) -> Result<Script, ConfigError> {
+pub fn parse_script(src: &Source) -> Result<Script, Error> {
     let (text, mut found) = samples::extract(src.text)
-        .map_err(|m| ConfigError::at(&src.origin(m.at..m.at, "path.samples"), m.message))?;
+        .map_err(|m| Error::at(&src.origin(m.at..m.at, "path.samples"), m.message))?;
     let raw: RawScript = src.deserialize(&text)?;
     drop(text);
     let cx = Ctx {
@@ -436,7 +434,7 @@ pub fn parse_script(src: &Source) -> Result<Script, ConfigError> {
     solver.params()?;
 
     let Some(path) = raw.path else {
-        return Err(ConfigError {
+        return Err(Error::Setting {
             origin: None,
             message: format!(
                 "{}: missing [path] (keyframes `points`, a `shape`, or per-frame `samples`)",
@@ -455,7 +453,7 @@ pub fn parse_script(src: &Source) -> Result<Script, ConfigError> {
     })
 }
 
-fn dimension(cx: &Ctx, s: &Spanned<i64>, key: &str) -> Result<u32, ConfigError> {
+fn dimension(cx: &Ctx, s: &Spanned<i64>, key: &str) -> Result<u32, Error> {
     let v = *s.get_ref();
     if (1..=i64::from(MAX_SIDE)).contains(&v) {
         Ok(v as u32)
@@ -468,7 +466,7 @@ fn dimension(cx: &Ctx, s: &Spanned<i64>, key: &str) -> Result<u32, ConfigError> 
     }
 }
 
-fn parse_path(mut cx: Ctx, p: &Spanned<RawPath>) -> Result<TargetPath, ConfigError> {
+fn parse_path(mut cx: Ctx, p: &Spanned<RawPath>) -> Result<TargetPath, Error> {
     let r = p.get_ref();
     let kinds = [r.points.is_some(), r.shape.is_some(), r.samples.is_some()];
     let given = kinds.iter().filter(|k| **k).count();
@@ -518,7 +516,7 @@ fn parse_path(mut cx: Ctx, p: &Spanned<RawPath>) -> Result<TargetPath, ConfigErr
         (format!("shape {shape:?}"), fields)
     };
     if let Some((name, at)) = r.given().into_iter().find(|(n, _)| !allowed.contains(n)) {
-        return Err(ConfigError::at(
+        return Err(Error::at(
             &cx.src.origin(at..at, &format!("path.{name}")),
             format!(
                 "does not apply to {kind}; it takes only {}",
@@ -646,10 +644,10 @@ fn parse_path(mut cx: Ctx, p: &Spanned<RawPath>) -> Result<TargetPath, ConfigErr
         return Err(cx.err(dur, "path.duration", "duration x loops is over an hour"));
     }
     let what = format!("shape {:?}", shape_s.get_ref());
-    let center = || -> Result<DVec2, ConfigError> {
+    let center = || -> Result<DVec2, Error> {
         cx.point(cx.need(&r.center, p, "center", &what)?, "path.center")
     };
-    let radii = || -> Result<DVec2, ConfigError> {
+    let radii = || -> Result<DVec2, Error> {
         let s = cx.need(&r.radii, p, "radii", &what)?;
         let v = cx.point(s, "path.radii")?;
         if v.x < 0.0 || v.y < 0.0 {
@@ -705,20 +703,20 @@ fn parse_path(mut cx: Ctx, p: &Spanned<RawPath>) -> Result<TargetPath, ConfigErr
 }
 
 /// Reads and parses a script file; a missing file names its path.
-pub fn read_script(path: &Path) -> Result<Script, ConfigError> {
+pub fn read_script(path: &Path) -> Result<Script, Error> {
     let text = crate::config::read_input(path, "script")?;
     parse_script(&Source { path, text: &text })
 }
 
 /// Reads a targets CSV file (see [`parse_targets`]).
-pub fn read_targets(path: &Path) -> Result<Vec<DVec2>, ConfigError> {
+pub fn read_targets(path: &Path) -> Result<Vec<DVec2>, Error> {
     let text = crate::config::read_input(path, "targets file")?;
     parse_targets(&Source { path, text: &text })
 }
 
 /// Parses `x,y` lines: an optional `x,y` header, `#` comments and blank lines allowed. Every
 /// number must be finite and at most 1e12 pixels in magnitude; errors name file:line.
-pub fn parse_targets(src: &Source) -> Result<Vec<DVec2>, ConfigError> {
+pub fn parse_targets(src: &Source) -> Result<Vec<DVec2>, Error> {
     let path = src.path;
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
@@ -726,7 +724,7 @@ pub fn parse_targets(src: &Source) -> Result<Vec<DVec2>, ConfigError> {
         .trim(csv::Trim::All)
         .flexible(true)
         .from_reader(src.text.as_bytes());
-    let fail = |message: String| ConfigError {
+    let fail = |message: String| Error::Setting {
         origin: None,
         message,
     };
@@ -748,7 +746,7 @@ pub fn parse_targets(src: &Source) -> Result<Vec<DVec2>, ConfigError> {
         if i == 0 && record[0].eq_ignore_ascii_case("x") && record[1].eq_ignore_ascii_case("y") {
             continue;
         }
-        let num = |s: &str, name: &str| -> Result<f64, ConfigError> {
+        let num = |s: &str, name: &str| -> Result<f64, Error> {
             let v: f64 = s
                 .parse()
                 .map_err(|_| fail(format!("{}: {name} {s:?} is not a number", at())))?;
@@ -779,7 +777,7 @@ pub fn parse_targets(src: &Source) -> Result<Vec<DVec2>, ConfigError> {
 mod tests {
     use super::*;
 
-    fn parse(text: &str) -> Result<Script, ConfigError> {
+    fn parse(text: &str) -> Result<Script, Error> {
         parse_script(&Source {
             path: Path::new("s.toml"),
             text,
