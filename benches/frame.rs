@@ -16,11 +16,9 @@ fn frame(c: &mut Criterion) {
     for n in [100usize, 1000] {
         let chain = Chain::straight(DVec2::new(640.0, 360.0), n, 300.0 / n as f64).unwrap();
         let mut app = App::new(AppConfig {
-            limits_deg: vec![None; n],
             chain,
             kind: SolverKind::Gradient,
             params: SolveParams::default(),
-            probe_deg: 0.5,
             canvas: (w, h),
             out_dir: std::env::temp_dir(),
             style: Style::default(),

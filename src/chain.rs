@@ -10,6 +10,18 @@ use glam::DVec2;
 use crate::error::Error;
 use crate::limits::{MAX_ANGLE_DEG, MAX_COORD, MAX_SEGMENTS};
 
+/// `rad` in degrees, as the shortest decimal whose radians are `rad` bit for bit: the degrees
+/// a user gave come back exactly (45, not 45.00000000000001), so live edits in whole steps and
+/// the probe written into a recording stay the numbers the user sees, while the radians remain
+/// the one stored truth.
+pub(crate) fn shown_degrees(rad: f64) -> f64 {
+    let d = rad.to_degrees();
+    (0..17)
+        .filter_map(|digits| format!("{d:.digits$e}").parse::<f64>().ok())
+        .find(|r| r.to_radians() == rad)
+        .unwrap_or(d)
+}
+
 /// `a` reduced into (-pi, pi]: the remainder by one turn (exact in `f64`), moved down by a turn
 /// past a half. Always in range, even for huge `a` (where the direction is meaningless).
 #[inline]
@@ -408,6 +420,25 @@ pub(crate) fn walk(
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn shown_degrees_are_the_shortest_exact_ones() {
+        for d in [
+            45.0,
+            -40.0,
+            0.5,
+            1e-6,
+            1.234_567_890_12e-6,
+            359.9,
+            -360.0,
+            0.1,
+        ] {
+            let rad = f64::to_radians(d);
+            assert_eq!(super::shown_degrees(rad), d);
+        }
+        // A whole radian has no short decimal in degrees: all its digits.
+        assert_eq!(super::shown_degrees(1.0), 1f64.to_degrees());
+    }
+
     use super::*;
 
     #[test]

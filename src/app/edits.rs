@@ -43,16 +43,14 @@ impl App {
                 if n < MAX_LIVE_SEGMENTS {
                     self.stop_recording_because("the chain changed");
                     let len = self.scene.chain().joints()[n - 1].length;
-                    if self.scene.chain_mut().push(Joint::new(len, 0.0)).is_ok() {
-                        self.limits_deg.push(None);
-                    }
+                    // A chain below MAX_LIVE_SEGMENTS takes one more joint like its last.
+                    let _ = self.scene.chain_mut().push(Joint::new(len, 0.0));
                 }
             }
             Action::RemoveSegment => {
                 if n > 1 {
                     self.stop_recording_because("the chain changed");
                     self.scene.chain_mut().pop();
-                    self.limits_deg.pop();
                     if self.selected == Some(n - 1) {
                         self.selected = None;
                     }
@@ -175,8 +173,8 @@ impl App {
             Action::ProbeUp | Action::ProbeDown => {
                 self.solver_changed();
                 let f = if action == Action::ProbeUp { 2.0 } else { 0.5 };
-                self.probe_deg = (self.probe_deg * f).clamp(PROBE_RANGE_DEG.0, PROBE_RANGE_DEG.1);
-                p.probe = self.probe_deg.to_radians();
+                let deg = (self.probe_deg() * f).clamp(PROBE_RANGE_DEG.0, PROBE_RANGE_DEG.1);
+                p.probe = deg.to_radians();
             }
             Action::IterationsUp | Action::IterationsDown => {
                 self.solver_changed();

@@ -21,7 +21,7 @@ pub use keys::{Action, BINDINGS, Input, Key, MOUSE_HELP, action_for};
 pub use record::SaveResult;
 
 use crate::Error;
-use crate::chain::{Chain, Joint, Limits};
+use crate::chain::{Chain, Joint, Limits, shown_degrees};
 use crate::config::{ChainSettings, SolverSettings, Val};
 use crate::render::{self, Renderer, Style};
 use crate::scene::Scene;
@@ -40,14 +40,10 @@ pub const PICK_RADIUS: f64 = 14.0;
 pub struct AppConfig {
     /// The chain.
     pub chain: Chain,
-    /// Per-joint limits in degrees, as given (kept in degrees so recordings round-trip).
-    pub limits_deg: Vec<Option<(f64, f64)>>,
     /// The solver.
     pub kind: SolverKind,
     /// Its parameters.
     pub params: SolveParams,
-    /// The probe in degrees, as given.
-    pub probe_deg: f64,
     /// Canvas (window) size.
     pub canvas: (u32, u32),
     /// Where screenshots and recordings go.
@@ -60,7 +56,7 @@ pub struct AppConfig {
 
 impl AppConfig {
     /// The window's start from chain and solver settings (flags over a chain file): the base
-    /// defaults to the canvas centre, the probe and the limits stay in the degrees given.
+    /// defaults to the canvas centre.
     pub fn from_settings(
         mut chain: ChainSettings,
         solver: &SolverSettings,
@@ -77,26 +73,10 @@ impl AppConfig {
         }
         let built = chain.build()?;
         let params = solver.params()?;
-        // The window edits limits in the degrees given (or those of limits in radians).
-        let limits_deg: Vec<Option<(f64, f64)>> = match (&chain.limits, &chain.limits_rad) {
-            (Some(l), _) if l.value.len() == 1 => vec![l.value[0]; built.len()],
-            (Some(l), _) => l.value.clone(),
-            (None, Some(_)) => built
-                .joints()
-                .iter()
-                .map(|j| j.limits.map(|l| (l.min.to_degrees(), l.max.to_degrees())))
-                .collect(),
-            (None, None) => vec![None; built.len()],
-        };
         Ok(Self {
             chain: built,
-            limits_deg,
             kind: solver.kind(),
             params,
-            probe_deg: solver
-                .probe
-                .as_ref()
-                .map_or(params.probe.to_degrees(), |p| p.value),
             canvas,
             out_dir,
             compare: compare || solver.compare(),
@@ -115,8 +95,6 @@ pub struct App {
     renderer: Renderer,
     canvas: (u32, u32),
     target: DVec2,
-    limits_deg: Vec<Option<(f64, f64)>>,
-    probe_deg: f64,
     selected: Option<usize>,
     paused: bool,
     help: bool,
@@ -140,17 +118,13 @@ pub struct App {
 impl App {
     /// A new app at frame 0; the target starts at the effector.
     pub fn new(config: AppConfig) -> Self {
-        let mut params = config.params;
-        params.probe = config.probe_deg.to_radians();
-        let scene = Scene::new(config.chain, config.kind, params);
+        let scene = Scene::new(config.chain, config.kind, config.params);
         let target = scene.chain().effector();
         let mut app = Self {
             scene,
             renderer: Renderer::new(config.style),
             canvas: config.canvas,
             target,
-            limits_deg: config.limits_deg,
-            probe_deg: config.probe_deg,
             selected: None,
             paused: false,
             help: false,
@@ -218,14 +192,22 @@ impl App {
         self.help
     }
 
-    /// The limits of each joint in degrees.
-    pub fn limits_deg(&self) -> &[Option<(f64, f64)>] {
-        &self.limits_deg
+    /// The limits of each joint in degrees (the chain's radians, shown to 1e-9 degree).
+    pub fn limits_deg(&self) -> Vec<Option<(f64, f64)>> {
+        (0..self.scene.chain().len())
+            .map(|i| self.joint_limits_deg(i))
+            .collect()
     }
 
-    /// The probe in degrees.
+    fn joint_limits_deg(&self, i: usize) -> Option<(f64, f64)> {
+        self.scene.chain().joints()[i]
+            .limits
+            .map(|l| (shown_degrees(l.min), shown_degrees(l.max)))
+    }
+
+    /// The probe in degrees (the parameters' radians, shown to 1e-9 degree).
     pub fn probe_deg(&self) -> f64 {
-        self.probe_deg
+        shown_degrees(self.scene.params().probe)
     }
 
     /// Quit was asked for.
@@ -366,7 +348,7 @@ impl App {
     fn edit_joint(&mut self, i: usize, f: impl FnOnce(&mut Joint, &mut Option<(f64, f64)>)) {
         self.stop_recording_because("the chain changed");
         let mut j = self.scene.chain().joints()[i];
-        let mut lim = self.limits_deg[i];
+        let mut lim = self.joint_limits_deg(i);
         f(&mut j, &mut lim);
         // Limits beyond -360..360 degrees or wider than a turn are refused, as from a file.
         j.limits = match lim.map(|(a, b)| Limits::from_degrees(a, b)) {
@@ -375,7 +357,7 @@ impl App {
             Some(Err(e)) => return self.say(e.at_index(i).to_string()),
         };
         match self.scene.chain_mut().set_joint(i, j) {
-            Ok(()) => self.limits_deg[i] = lim,
+            Ok(()) => {}
             Err(e) => self.say(e.at_index(i).to_string()),
         }
     }
@@ -424,7 +406,7 @@ impl App {
                 index: i,
                 position: shown.chain().positions()[i],
                 joint: self.scene.chain().joints()[i],
-                limits_deg: self.limits_deg[i],
+                limits_deg: self.joint_limits_deg(i),
             });
         let help = self.help.then(|| {
             BINDINGS
@@ -447,7 +429,7 @@ impl App {
                 .zip(self.compare_micros.iter().copied())
                 .collect(),
             params: self.scene.params(),
-            probe_deg: self.probe_deg,
+            probe_deg: self.probe_deg(),
             recording: self.recording.as_ref().map(|r| r.samples.len()),
             paused: self.paused,
             message: self.message(),

@@ -25,8 +25,6 @@ pub struct Recording<'a> {
     pub kind: SolverKind,
     /// Its parameters.
     pub params: SolveParams,
-    /// The probe in degrees, as the user set it.
-    pub probe_deg: f64,
     /// What is drawn.
     pub style: Style,
     /// The comparison mode.
@@ -71,7 +69,7 @@ impl Recording<'_> {
                 solver: self.kind.name().into(),
                 mode: self.params.mode.name().into(),
                 tolerance: self.params.tolerance,
-                probe: self.probe_deg,
+                probe: crate::chain::shown_degrees(self.params.probe),
                 max_iterations: self.params.max_iterations,
                 limits: match self.params.limits {
                     LimitMode::Hard => "hard".into(),

@@ -10,11 +10,9 @@ use ikchain::{Chain, DVec2, SolveParams, SolverKind};
 fn app_in(dir: &Path, n: usize, len: f64) -> App {
     let chain = Chain::straight(DVec2::new(320.0, 240.0), n, len).unwrap();
     App::new(AppConfig {
-        limits_deg: vec![None; n],
         chain,
         kind: SolverKind::Gradient,
         params: SolveParams::default(),
-        probe_deg: 0.5,
         canvas: (640, 480),
         out_dir: dir.to_path_buf(),
         style: Style::default(),

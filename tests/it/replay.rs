@@ -37,11 +37,9 @@ fn replay_equals_live(compare: bool) {
     ];
     let chain = Chain::new(DVec2::new(150.0, 130.0), joints).unwrap();
     let mut app = App::new(AppConfig {
-        limits_deg: vec![None, Some((-70.0, 70.0)), None, None],
         chain,
         kind: SolverKind::Gradient,
         params: SolveParams::default(),
-        probe_deg: 0.5,
         canvas: (w, h),
         out_dir: dir.path().to_path_buf(),
         style: Style::default(),
