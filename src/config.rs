@@ -14,7 +14,7 @@ use toml::Spanned;
 
 use crate::chain::{Chain, Joint, Limits};
 use crate::error::{Error, Num};
-use crate::limits::{MAX_INPUT_BYTES, MAX_ITERATIONS, MAX_SEGMENTS, MIN_PROBE_DEG};
+use crate::limits::{MAX_INPUT_BYTES, MAX_SEGMENTS};
 use crate::solve::{GradientMode, LimitMode, SolveParams, SolverKind};
 
 /// Segments in the default chain.
@@ -366,41 +366,44 @@ impl SolverSettings {
     pub fn params(&self) -> Result<SolveParams, Error> {
         let mut p = SolveParams::default();
         if let Some(t) = &self.tolerance {
-            if !(t.value.is_finite() && t.value >= 0.0) {
-                return Err(Error::at(
-                    &t.origin,
-                    format!(
-                        "tolerance must be a finite number >= 0 pixels (got {})",
-                        Num(t.value)
-                    ),
-                ));
-            }
             p.tolerance = t.value;
         }
         if let Some(g) = &self.probe {
-            if !(g.value.is_finite() && g.value >= MIN_PROBE_DEG && g.value <= 90.0) {
-                return Err(Error::at(
-                    &g.origin,
-                    format!(
-                        "probe must be an angle from 1e-6 to 90 degrees; a smaller one cannot change err in f64 (got {})",
-                        Num(g.value)
-                    ),
-                ));
-            }
             p.probe = g.value.to_radians();
         }
         if let Some(m) = &self.max_iterations {
-            if m.value > MAX_ITERATIONS {
-                return Err(Error::at(
-                    &m.origin,
-                    format!(
-                        "max_iterations must be at most {MAX_ITERATIONS} (got {})",
-                        m.value
-                    ),
-                ));
-            }
             p.max_iterations = m.value;
         }
+        // The checks are SolveParams' own; the message names where the value was given, and
+        // the value as given (a probe of 5e-324 degrees is 0 in radians).
+        p.validate().map_err(|e| match e {
+            Error::BadParam {
+                name,
+                reason,
+                value,
+            } => match name {
+                "tolerance" => self
+                    .tolerance
+                    .as_ref()
+                    .map(|t| (&t.origin, Num(t.value).to_string())),
+                "probe" => self
+                    .probe
+                    .as_ref()
+                    .map(|g| (&g.origin, Num(g.value).to_string())),
+                _ => self
+                    .max_iterations
+                    .as_ref()
+                    .map(|m| (&m.origin, m.value.to_string())),
+            }
+            .map(|(origin, given)| Error::at(origin, format!("{name} {reason} (got {given})")))
+            // Only a value that was given can be out of range; keep the error if not.
+            .unwrap_or(Error::BadParam {
+                name,
+                reason,
+                value,
+            }),
+            e => e,
+        })?;
         if let Some(m) = &self.mode {
             p.mode = m.value;
         }

@@ -157,17 +157,17 @@ impl SolveParams {
             return Err(Error::BadParam {
                 name: "tolerance",
                 value: self.tolerance,
-                reason: "must be a finite number >= 0 (pixels)",
+                reason: "must be a finite number >= 0 pixels",
             });
         }
         if !(self.probe.is_finite()
             && self.probe >= MIN_PROBE_DEG.to_radians()
-            && self.probe <= std::f64::consts::FRAC_PI_2)
+            && self.probe <= 90f64.to_radians())
         {
             return Err(Error::BadParam {
                 name: "probe",
                 value: self.probe.to_degrees(),
-                reason: "must be an angle from 1e-6 to 90 degrees (a smaller one cannot change err)",
+                reason: "must be an angle from 1e-6 to 90 degrees; a smaller one cannot change err in f64",
             });
         }
         if self.max_iterations > MAX_ITERATIONS {
