@@ -128,7 +128,7 @@ pub struct Joint {
 /// The angle a joint keeps: an unlimited one reduced into (-pi, pi], a limited one inside its
 /// limits (see [`Limits::settle`]).
 #[inline]
-fn kept_angle(limits: Option<Limits>, angle: f64) -> f64 {
+pub(crate) fn kept_angle(limits: Option<Limits>, angle: f64) -> f64 {
     match limits {
         Some(l) => l.settle(angle),
         None => wrap(angle),
@@ -136,7 +136,7 @@ fn kept_angle(limits: Option<Limits>, angle: f64) -> f64 {
 }
 
 /// Checks that `angle` (radians, of joint `index`) is finite and small enough to reduce.
-fn check_angle(index: usize, angle: f64) -> Result<(), Error> {
+pub(crate) fn check_angle(index: usize, angle: f64) -> Result<(), Error> {
     if !angle.is_finite() {
         return Err(Error::NonFinite {
             what: format!("angle of joint {index}"),

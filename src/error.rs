@@ -85,6 +85,18 @@ pub enum Error {
         /// What the value must be.
         reason: &'static str,
     },
+    /// A skeleton that cannot be built: `bone` is the index of the offending bone in the order
+    /// given (None: the skeleton as a whole), `field` the field at fault.
+    #[error("{message}")]
+    BadSkeleton {
+        /// The bone, in the order given.
+        bone: Option<usize>,
+        /// `name`, `parent`, `length`, `angle`, `limits`, `stiffness`, `weight`, `effectors`
+        /// or `bone` (the list).
+        field: &'static str,
+        /// What is wrong.
+        message: String,
+    },
 
     // Settings read from flags and files.
     /// A bad setting: where it came from and what is wrong with it.

@@ -26,6 +26,7 @@ mod chain;
 mod error;
 pub mod limits;
 mod scene;
+pub mod skeleton;
 mod solve;
 pub mod style;
 
@@ -56,7 +57,9 @@ pub use limits::{
     MIN_PROBE_DEG,
 };
 pub use scene::{HISTORY, Scene};
+pub use skeleton::{BoneSpec, Effector, Skeleton};
 pub use solve::{
-    GradientMode, GradientSolver, LIMIT_WEIGHT, LimitMode, SolveParams, SolveReport, Solver,
-    SolverKind, objective_of, reference_gradient,
+    GradientMode, GradientSolver, LIMIT_WEIGHT, LimitMode, SkeletonReport, SkeletonSolver,
+    SolveParams, SolveReport, Solver, SolverKind, objective_of, reference_gradient,
+    reference_tree_gradient, tree_objective,
 };

@@ -12,6 +12,7 @@ mod dls;
 mod fabrik;
 mod gradient;
 mod objective;
+mod tree;
 mod trig;
 
 use glam::DVec2;
@@ -356,6 +357,8 @@ pub(crate) fn clamp_joint(j: &crate::chain::Joint, angle: f64) -> f64 {
 }
 
 pub(crate) use crate::chain::wrap;
+pub use tree::{SkeletonReport, SkeletonSolver, reference_tree_gradient, tree_objective};
+pub(crate) use trig::sin_cos;
 
 /// Settling rule shared by the position-based solvers: an iteration that brings the effector
 /// closer by less than this many pixels ends the solve.

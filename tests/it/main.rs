@@ -14,5 +14,6 @@ mod golden;
 mod properties;
 mod render_cli;
 mod replay;
+mod skeleton;
 mod solver;
 mod window;
