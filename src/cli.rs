@@ -240,13 +240,65 @@ pub struct SolveArgs {
     pub chain: ChainArgs,
     #[command(flatten)]
     pub solver: SolverArgs,
-    /// One target, pixels.
-    #[arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = parse_point,
+    /// A skeleton file (`[skeleton]` with `[[skeleton.bone]]` tables, and `[solver]`) instead
+    /// of a chain; the output is then one JSON object per frame with every effector.
+    #[arg(long, value_name = "FILE.toml")]
+    pub skeleton: Option<PathBuf>,
+    /// One target, pixels: `X,Y` for a chain; `NAME=X,Y` for an effector of a skeleton
+    /// (repeatable; an effector without one is free).
+    #[arg(long, value_name = "[NAME=]X,Y", allow_hyphen_values = true, value_parser = parse_target,
           conflicts_with = "targets", required_unless_present = "targets")]
-    pub target: Option<DVec2>,
-    /// A CSV file of `x,y` lines, solved in order, each from the previous result.
+    pub target: Vec<TargetArg>,
+    /// A CSV file solved in order, each from the previous result: `x,y` lines for a chain; a
+    /// header of `NAME.x,NAME.y` columns for a skeleton (an empty pair: free in that frame).
     #[arg(long, value_name = "FILE.csv")]
     pub targets: Option<PathBuf>,
+    /// An effector's weight in the skeleton's weighted least squares (repeatable; W > 0).
+    #[arg(long, value_name = "NAME=W", allow_hyphen_values = true, value_parser = parse_weight)]
+    pub weight: Vec<(String, f64)>,
+}
+
+/// A `--target`: a point, or an effector's name and a point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TargetArg {
+    /// The effector (None: the only effector of a chain).
+    pub name: Option<String>,
+    /// Where, pixels.
+    pub point: DVec2,
+}
+
+fn parse_target(s: &str) -> Result<TargetArg, String> {
+    match s.split_once('=') {
+        Some((name, p)) => {
+            let name = name.trim();
+            if !ikchain::skeleton::valid_name(name) {
+                return Err(format!(
+                    "{name:?} is not an effector name ([A-Za-z_][A-Za-z0-9_-]*)"
+                ));
+            }
+            Ok(TargetArg {
+                name: Some(name.to_string()),
+                point: parse_point(p).map_err(|e| format!("{name}: {e}"))?,
+            })
+        }
+        None => Ok(TargetArg {
+            name: None,
+            point: parse_point(s)?,
+        }),
+    }
+}
+
+fn parse_weight(s: &str) -> Result<(String, f64), String> {
+    let Some((name, w)) = s.split_once('=') else {
+        return Err(format!("expected NAME=W, got {s:?}"));
+    };
+    let name = name.trim().to_string();
+    let w: f64 = w
+        .trim()
+        .parse()
+        .map_err(|_| format!("{name}: {w:?} is not a number"))?;
+    ikchain::skeleton::check_weight(&name, w)?;
+    Ok((name, w))
 }
 
 fn parse_f64(s: &str) -> Result<f64, String> {
@@ -305,6 +357,23 @@ fn parse_limits(s: &str) -> Result<LimitList, String> {
 }
 
 impl ChainArgs {
+    /// The first chain flag given, as typed (they do not apply to a skeleton).
+    pub fn first_given(&self) -> Option<&'static str> {
+        [
+            (self.segments.is_some(), "--segments"),
+            (self.length.is_some(), "--length"),
+            (self.lengths.is_some(), "--lengths"),
+            (self.base.is_some(), "--base"),
+            (self.angles.is_some(), "--angles"),
+            (self.limits.is_some(), "--limits"),
+            (self.stiffness.is_some(), "--stiffness"),
+            (self.chain.is_some(), "--chain"),
+        ]
+        .into_iter()
+        .find(|g| g.0)
+        .map(|g| g.1)
+    }
+
     /// The flags as settings (only those given).
     pub fn settings(&self) -> ChainSettings {
         ChainSettings {

@@ -11,6 +11,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 mod samples;
+pub mod skeleton;
 pub mod write;
 
 use crate::config::{ChainSettings, Numbers, Origin, RawChain, RawSolver, SolverSettings, Source};

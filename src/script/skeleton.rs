@@ -1,0 +1,308 @@
+//! Skeleton files (`[skeleton]` with `[[skeleton.bone]]`, and `[solver]`) and skeleton target
+//! CSVs (`NAME.x,NAME.y` columns). Every error names file:line:col and the field, or
+//! file:line for a CSV.
+
+use std::path::Path;
+
+use glam::DVec2;
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::chain::{Joint, Limits};
+use crate::config::{Numbers, Origin, RawSolver, SolverSettings, Source, read_input};
+use crate::error::{Error, Num};
+use crate::limits::{MAX_ANGLE_DEG, MAX_COORD};
+use crate::skeleton::{BoneSpec, Skeleton};
+
+/// `[skeleton]` as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawSkeleton {
+    base: Option<Spanned<Numbers<2>>>,
+    effectors: Option<Spanned<Vec<String>>>,
+    #[serde(default)]
+    bone: Vec<Spanned<RawBone>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBone {
+    name: Spanned<String>,
+    parent: Option<Spanned<String>>,
+    length: Spanned<f64>,
+    angle: Option<Spanned<f64>>,
+    limits: Option<Spanned<Numbers<2>>>,
+    stiffness: Option<Spanned<f64>>,
+    weight: Option<Spanned<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SkeletonFile {
+    skeleton: Option<Spanned<RawSkeleton>>,
+    #[serde(default)]
+    solver: RawSolver,
+}
+
+impl RawSkeleton {
+    /// The skeleton, with every error at its file:line:col and field. `default_base` is used
+    /// when `base` is not given.
+    pub(crate) fn build(
+        &self,
+        src: &Source,
+        table: &str,
+        span: std::ops::Range<usize>,
+        default_base: DVec2,
+    ) -> Result<Skeleton, Error> {
+        let base = match &self.base {
+            Some(b) => DVec2::from(b.get_ref().0),
+            None => default_base,
+        };
+        let mut bones = Vec::with_capacity(self.bone.len());
+        for (k, b) in self.bone.iter().enumerate() {
+            let b = b.get_ref();
+            let key = |f: &str| format!("{table}.bone[{k}].{f}");
+            let angle = match &b.angle {
+                Some(a) => {
+                    let deg = *a.get_ref();
+                    if !deg.is_finite() || deg.abs() > MAX_ANGLE_DEG {
+                        return Err(Error::at(
+                            &src.origin(a.span(), &key("angle")),
+                            format!(
+                                "angle must be a finite number of degrees, at most 1e9 in magnitude (got {})",
+                                Num(deg)
+                            ),
+                        ));
+                    }
+                    // Reduced exactly in degrees first, as a chain's angles are.
+                    (deg % 360.0).to_radians()
+                }
+                None => 0.0,
+            };
+            let limits = match &b.limits {
+                Some(l) => {
+                    let [min, max] = l.get_ref().0;
+                    Some(Limits::from_degrees(min, max).map_err(|e| {
+                        Error::at(&src.origin(l.span(), &key("limits")), e.to_string())
+                    })?)
+                }
+                None => None,
+            };
+            bones.push(BoneSpec {
+                name: b.name.get_ref().clone(),
+                parent: b.parent.as_ref().map(|p| p.get_ref().clone()),
+                joint: Joint {
+                    length: *b.length.get_ref(),
+                    angle,
+                    limits,
+                    stiffness: b.stiffness.as_ref().map_or(0.0, |s| *s.get_ref()),
+                },
+                weight: b.weight.as_ref().map(|w| *w.get_ref()),
+            });
+        }
+        let effectors = self.effectors.as_ref().map(|e| e.get_ref().clone());
+        Skeleton::new(base, bones, effectors.as_deref()).map_err(|e| match e {
+            Error::BadSkeleton {
+                bone,
+                field,
+                message,
+            } => {
+                let origin = self.origin_of(src, table, &span, bone, field);
+                Error::at(&origin, message)
+            }
+            Error::NonFinite { .. } | Error::TooLarge { .. } if self.base.is_some() => {
+                let b = self.base.as_ref().map(|b| b.span()).unwrap_or(span.clone());
+                Error::at(&src.origin(b, &format!("{table}.base")), e.to_string())
+            }
+            e => Error::at(&src.origin(span.clone(), table), e.to_string()),
+        })
+    }
+
+    /// Where a skeleton error points: the bone's field, the effectors list, or the table.
+    fn origin_of(
+        &self,
+        src: &Source,
+        table: &str,
+        span: &std::ops::Range<usize>,
+        bone: Option<usize>,
+        field: &str,
+    ) -> Origin {
+        if let Some(k) = bone
+            && let Some(b) = self.bone.get(k)
+        {
+            let raw = b.get_ref();
+            let at = match field {
+                "name" => Some(raw.name.span()),
+                "parent" => raw.parent.as_ref().map(|p| p.span()),
+                "length" => Some(raw.length.span()),
+                "angle" => raw.angle.as_ref().map(|a| a.span()),
+                "limits" => raw.limits.as_ref().map(|l| l.span()),
+                "stiffness" => raw.stiffness.as_ref().map(|s| s.span()),
+                "weight" => raw.weight.as_ref().map(|w| w.span()),
+                _ => None,
+            }
+            .unwrap_or(b.span());
+            return src.origin(at, &format!("{table}.bone[{k}].{field}"));
+        }
+        match (field, &self.effectors) {
+            ("effectors", Some(e)) => src.origin(e.span(), &format!("{table}.effectors")),
+            ("bone", _) => src.origin(span.clone(), &format!("{table}.bone")),
+            _ => src.origin(span.clone(), table),
+        }
+    }
+}
+
+/// Parses a skeleton file's text: `[skeleton]` (required) and `[solver]`.
+pub fn parse_skeleton_file(src: &Source) -> Result<(Skeleton, SolverSettings), Error> {
+    let file: SkeletonFile = src.deserialize(src.text)?;
+    let Some(sk) = &file.skeleton else {
+        return Err(Error::Setting {
+            origin: None,
+            message: format!(
+                "{}: no [skeleton] table (a skeleton file has [skeleton] and [[skeleton.bone]] tables)",
+                src.path.display()
+            ),
+        });
+    };
+    let skeleton = sk
+        .get_ref()
+        .build(src, "skeleton", sk.span(), DVec2::ZERO)?;
+    Ok((skeleton, file.solver.settings(src, "solver")?))
+}
+
+/// Reads and parses a skeleton file from disk.
+pub fn read_skeleton_file(path: &Path) -> Result<(Skeleton, SolverSettings), Error> {
+    let text = read_input(path, "skeleton file")?;
+    parse_skeleton_file(&Source { path, text: &text })
+}
+
+/// Reads a skeleton targets CSV (see [`parse_skeleton_targets`]).
+pub fn read_skeleton_targets(path: &Path, sk: &Skeleton) -> Result<Vec<Vec<Option<DVec2>>>, Error> {
+    let text = read_input(path, "targets file")?;
+    parse_skeleton_targets(&Source { path, text: &text }, sk)
+}
+
+/// Parses a targets CSV for a skeleton: a header naming `NAME.x,NAME.y` columns (in any order;
+/// an effector without columns is free), then one row per frame; an empty pair of cells leaves
+/// that effector free in that frame. Rows give one target per effector in
+/// [`Skeleton::effectors`] order.
+pub fn parse_skeleton_targets(
+    src: &Source,
+    sk: &Skeleton,
+) -> Result<Vec<Vec<Option<DVec2>>>, Error> {
+    let path = src.path;
+    let fail = |message: String| Error::Setting {
+        origin: None,
+        message,
+    };
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .flexible(true)
+        .from_reader(src.text.as_bytes());
+    let mut records = reader.records();
+    let csv_err = |e: csv::Error| {
+        let line = e.position().map_or(0, |p| p.line());
+        fail(format!("{}:{line}: malformed CSV: {e}", path.display()))
+    };
+    let Some(header) = records.next() else {
+        return Err(fail(format!(
+            "{}: empty; a skeleton's targets file starts with a header of NAME.x,NAME.y columns",
+            path.display()
+        )));
+    };
+    let header = header.map_err(csv_err)?;
+    let hline = header.position().map_or(1, |p| p.line());
+    // For each column: (effector, 0 for x / 1 for y).
+    let mut columns = Vec::with_capacity(header.len());
+    let mut seen = vec![[false; 2]; sk.effectors().len()];
+    for cell in header.iter() {
+        let (name, axis) = match cell.rsplit_once('.') {
+            Some((n, "x")) => (n, 0),
+            Some((n, "y")) => (n, 1),
+            _ => {
+                return Err(fail(format!(
+                    "{}:{hline}: column {cell:?} is not NAME.x or NAME.y",
+                    path.display()
+                )));
+            }
+        };
+        let Some(e) = sk.effector_index(name) else {
+            let names = sk.effector_names().join(", ");
+            return Err(fail(format!(
+                "{}:{hline}: column {cell:?} names no effector (the effectors: {names})",
+                path.display()
+            )));
+        };
+        if seen[e][axis] {
+            return Err(fail(format!(
+                "{}:{hline}: column {cell:?} appears twice",
+                path.display()
+            )));
+        }
+        seen[e][axis] = true;
+        columns.push((e, axis));
+    }
+    for (e, s) in seen.iter().enumerate() {
+        if s[0] != s[1] {
+            let name = &sk.effectors()[e].name;
+            return Err(fail(format!(
+                "{}:{hline}: {name}.x and {name}.y come together (only one is given)",
+                path.display()
+            )));
+        }
+    }
+    let mut frames = Vec::new();
+    for record in records {
+        let record = record.map_err(csv_err)?;
+        let line = record.position().map_or(0, |p| p.line());
+        let at = || format!("{}:{line}", path.display());
+        if record.len() != columns.len() {
+            return Err(fail(format!(
+                "{}: expected {} fields as in the header, got {}",
+                at(),
+                columns.len(),
+                record.len()
+            )));
+        }
+        let mut cells = vec![[None::<f64>; 2]; sk.effectors().len()];
+        for (cell, &(e, axis)) in record.iter().zip(&columns) {
+            if cell.is_empty() {
+                continue;
+            }
+            let v: f64 = cell
+                .parse()
+                .map_err(|_| fail(format!("{}: {cell:?} is not a number", at())))?;
+            if !v.is_finite() || v.abs() > MAX_COORD {
+                return Err(fail(format!(
+                    "{}: {} must be a finite number of pixels, at most 1e12 in magnitude (got {cell})",
+                    at(),
+                    header
+                        .get(columns.iter().position(|c| *c == (e, axis)).unwrap_or(0))
+                        .unwrap_or("")
+                )));
+            }
+            cells[e][axis] = Some(v);
+        }
+        let mut row = Vec::with_capacity(cells.len());
+        for (e, c) in cells.iter().enumerate() {
+            row.push(match c {
+                [Some(x), Some(y)] => Some(DVec2::new(*x, *y)),
+                [None, None] => None,
+                _ => {
+                    let name = &sk.effectors()[e].name;
+                    return Err(fail(format!(
+                        "{}: {name}.x and {name}.y must both be given or both be empty",
+                        at()
+                    )));
+                }
+            });
+        }
+        frames.push(row);
+    }
+    if frames.is_empty() {
+        return Err(fail(format!("{}: no targets in the file", path.display())));
+    }
+    Ok(frames)
+}
