@@ -409,6 +409,11 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| input(anyhow!("--solver: {e}")))?
     };
+    if let Some(tree) = args.skeleton {
+        let rows = ikchain::bench::skeleton::run(tree, &solvers).map_err(|e| input(anyhow!(e)))?;
+        return ikchain::bench::skeleton::write(&rows, args.format, &mut std::io::stdout().lock())
+            .map_err(stdout_error);
+    }
     let limits = match &args.limits {
         None => None,
         Some(l) if l.len() == 1 => l[0],

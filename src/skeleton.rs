@@ -529,19 +529,22 @@ impl Fk {
         sin_cos: impl Fn(f64) -> (f64, f64),
     ) {
         let n = s.joints.len();
-        self.abs.clear();
-        self.start.clear();
-        self.tip.clear();
+        self.abs.resize(n, 0.0);
+        self.start.resize(n, DVec2::ZERO);
+        self.tip.resize(n, DVec2::ZERO);
+        let (abs, start, tip) = (&mut self.abs[..n], &mut self.start[..n], &mut self.tip[..n]);
+        let (angles, parents, joints) = (&angles[..n], &s.parent[..n], &s.joints[..n]);
         for c in 0..n {
-            let (p, a0) = match s.parent[c] {
-                Some(p) => (self.tip[p], self.abs[p]),
+            let (p, a0) = match parents[c] {
+                // Parents come first (`p < c`): already written.
+                Some(p) => (tip[p], abs[p]),
                 None => (s.base, 0.0),
             };
             let a = a0 + angles[c];
             let (sn, cs) = sin_cos(a);
-            self.abs.push(a);
-            self.start.push(p);
-            self.tip.push(p + s.joints[c].length * DVec2::new(cs, sn));
+            abs[c] = a;
+            start[c] = p;
+            tip[c] = p + joints[c].length * DVec2::new(cs, sn);
         }
     }
 }

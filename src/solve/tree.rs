@@ -103,6 +103,9 @@ pub struct SkeletonSolver {
     prev_grad: Vec<f64>,
     last_angles: Vec<f64>,
     pending: bool,
+    /// The gradient method's current `err`, and its count of steps that gained next to nothing.
+    obj: f64,
+    small: u8,
     total_w: f64,
     reach: f64,
     any_penalty: bool,
@@ -371,68 +374,61 @@ impl SkeletonSolver {
     }
 
     fn gradient(&mut self, sk: &Skeleton, params: &SolveParams) -> usize {
+        self.obj = self.err_of(self.sq_sum(&self.fk.tip), sk.joints(), &self.angles);
+        self.small = 0;
+        let mut iterations = 0;
+        while self.worst(&self.fk.tip) > params.tolerance && iterations < params.max_iterations {
+            iterations += 1;
+            if !self.gradient_step(sk, params) {
+                break;
+            }
+        }
+        iterations
+    }
+
+    /// One iteration of the gradient method from the current pose: the gradient, the
+    /// direction, the line search. False when the solve should end (no step lowers `err`, or
+    /// two steps in a row gained next to nothing).
+    fn gradient_step(&mut self, sk: &Skeleton, params: &SolveParams) -> bool {
         let hard = params.limits == LimitMode::Hard;
         let joints = sk.joints();
         let n = sk.len();
-        let mut obj = self.err_of(self.sq_sum(&self.fk.tip), joints, &self.angles);
-        let mut iterations = 0;
-        let mut small = 0;
-        while self.worst(&self.fk.tip) > params.tolerance && iterations < params.max_iterations {
-            iterations += 1;
-            let gmax = self.compute_gradient(sk, params.probe);
-            if !(gmax.is_finite() && gmax > 1e-15) {
-                break;
-            }
-            self.complete_pair();
-            self.last_angles.clone_from(&self.angles);
+        let gmax = self.compute_gradient(sk, params.probe);
+        if !(gmax.is_finite() && gmax > 1e-15) {
+            return false;
+        }
+        self.complete_pair();
+        self.last_angles.clone_from(&self.angles);
+        loop {
             self.lbfgs_direction(joints);
             let dmax = self.dir.iter().fold(0.0f64, |m, d| m.max(d.abs()));
-            // Linear model: angles - t dir moves effector k by t v_k, v_k = -perp(D e_k - P)
-            // with D, P the sums of dir_c and dir_c p_c along its path from the base.
-            self.path_d.clear();
-            self.path_p.clear();
-            for c in 0..n {
-                let (d0, p0) = match sk.parents()[c] {
-                    Some(p) => (self.path_d[p], self.path_p[p]),
-                    None => (0.0, DVec2::ZERO),
-                };
-                let d = self.dir[c];
-                self.path_d.push(d0 + d);
-                self.path_p.push(p0 + d * self.fk.start[c]);
-            }
-            let (mut num, mut den) = (0.0, 0.0);
-            for a in &self.act {
-                let e = self.fk.tip[a.bone];
-                let x = self.path_d[a.bone] * e - self.path_p[a.bone];
-                let v = -DVec2::new(-x.y, x.x);
-                num -= a.weight * (e - a.target).dot(v);
-                den += a.weight * v.length_squared();
-            }
-            // With curvature pairs the quasi-Newton step (t = 1) is the natural first try;
-            // without, the step that the linear model says lands on the targets.
-            let mut t = if !self.memory.is_empty() {
-                1.0
-            } else if den > 0.0 {
-                num / den
+            let quasi_newton = !self.memory.is_empty();
+            // The quasi-Newton step (t = 1) with curvature pairs, else the step that a linear
+            // model of the effectors says lands on the targets.
+            let lin = self.linear_model_step(sk, n);
+            let lin = if lin.is_finite() && lin > 0.0 {
+                lin
             } else {
                 f64::NAN
             };
+            let mut t = if quasi_newton { lin.min(1.0) } else { lin };
             if !(t.is_finite() && t > 0.0) {
                 t = 2.0 * self.last_step;
             }
             let cap = MAX_TURN / dmax;
             t = t.min(cap);
+            let before = self.obj;
             let mut moved = false;
-            let before = obj;
             for halving in 0..MAX_HALVINGS {
                 self.set_trial(sk, t, hard);
                 let o = self.err_of(self.sq_sum(&self.trial_fk.tip), joints, &self.trial);
-                if o < obj {
+                if o < self.obj {
                     self.accept_trial();
-                    obj = o;
+                    self.obj = o;
                     moved = true;
-                    // Taken at once: the step may be too short; double it while that pays.
-                    if halving == 0 {
+                    // A plain gradient step taken at once may be too short: double it while
+                    // that pays.
+                    if halving == 0 && !quasi_newton {
                         while 2.0 * t <= cap {
                             // From the pose before this iteration (`last_angles`).
                             std::mem::swap(&mut self.angles, &mut self.last_angles);
@@ -440,9 +436,9 @@ impl SkeletonSolver {
                             std::mem::swap(&mut self.angles, &mut self.last_angles);
                             let o2 =
                                 self.err_of(self.sq_sum(&self.trial_fk.tip), joints, &self.trial);
-                            if o2 < obj {
+                            if o2 < self.obj {
                                 self.accept_trial();
-                                obj = o2;
+                                self.obj = o2;
                                 t *= 2.0;
                             } else {
                                 break;
@@ -452,27 +448,55 @@ impl SkeletonSolver {
                     self.last_step = t;
                     break;
                 }
-                t *= 0.5;
+                // A rejected quasi-Newton step falls back to the linear model's, if shorter.
+                t = if halving == 0 && quasi_newton && lin < 0.5 * t {
+                    lin
+                } else {
+                    0.5 * t
+                };
             }
             if !moved {
-                if self.memory.is_empty() {
-                    break;
+                if !quasi_newton {
+                    return false;
                 }
                 // The curvature pairs led nowhere: forget them and try the plain gradient.
                 self.memory.clear();
                 continue;
             }
             self.remember();
-            if (before - obj) * self.reach < SETTLE_PX {
-                small += 1;
-                if small >= 2 {
-                    break;
-                }
-            } else {
-                small = 0;
+            if (before - self.obj) * self.reach < SETTLE_PX {
+                self.small += 1;
+                return self.small < 2;
             }
+            self.small = 0;
+            return true;
         }
-        iterations
+    }
+
+    /// The step `t` along `dir` that a linear model of the effectors says brings them nearest
+    /// their targets: `angles - t dir` moves effector k by `t v_k`, `v_k = -perp(D e_k - P)`
+    /// with `D`, `P` the sums of `dir_c` and `dir_c p_c` along its path from the base.
+    fn linear_model_step(&mut self, sk: &Skeleton, n: usize) -> f64 {
+        self.path_d.clear();
+        self.path_p.clear();
+        for c in 0..n {
+            let (d0, p0) = match sk.parents()[c] {
+                Some(p) => (self.path_d[p], self.path_p[p]),
+                None => (0.0, DVec2::ZERO),
+            };
+            let d = self.dir[c];
+            self.path_d.push(d0 + d);
+            self.path_p.push(p0 + d * self.fk.start[c]);
+        }
+        let (mut num, mut den) = (0.0, 0.0);
+        for a in &self.act {
+            let e = self.fk.tip[a.bone];
+            let x = self.path_d[a.bone] * e - self.path_p[a.bone];
+            let v = -DVec2::new(-x.y, x.x);
+            num -= a.weight * (e - a.target).dot(v);
+            den += a.weight * v.length_squared();
+        }
+        if den > 0.0 { num / den } else { f64::NAN }
     }
 
     /// The step direction (subtracted from the angles) into `dir`: the gradient scaled by
@@ -915,7 +939,7 @@ struct Anderson {
 }
 
 /// Curvature pairs the gradient solver remembers.
-const LBFGS_MEMORY: usize = 6;
+const LBFGS_MEMORY: usize = 4;
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
@@ -1148,26 +1172,35 @@ impl SkeletonSolver {
         Ok(self.grad.clone())
     }
 
-    /// One gradient iteration from the skeleton's current pose (for the per-iteration bench):
-    /// the gradient and one line search. Returns whether the pose moved.
-    pub fn gradient_iteration(
+    /// Loads the skeleton's pose and `targets` (one per effector, `None`: free) as the start of
+    /// a gradient solve whose iterations [`SkeletonSolver::gradient_iterate`] takes one by
+    /// one (for the per-iteration bench and tests); the skeleton is not changed.
+    pub fn prepare_gradient(
         &mut self,
-        sk: &mut Skeleton,
+        sk: &Skeleton,
         targets: &[Option<DVec2>],
-        params: &SolveParams,
-    ) -> Result<bool, Error> {
-        self.gradient_at(sk, targets, params.probe)?;
-        if self.act.is_empty() {
-            return Ok(false);
-        }
-        let one = SolveParams {
-            max_iterations: 1,
-            tolerance: 0.0,
-            ..*params
+    ) -> Result<(), Error> {
+        self.gradient_at(sk, targets, 0.0)?;
+        self.obj = if self.act.is_empty() {
+            0.0
+        } else {
+            self.err_of(self.sq_sum(&self.fk.tip), sk.joints(), &self.angles)
         };
-        let before = self.angles.clone();
-        self.gradient(sk, &one);
-        sk.write_angles(&self.angles);
-        Ok(self.angles != before)
+        self.small = 0;
+        Ok(())
+    }
+
+    /// One gradient iteration of the prepared solve; false when the solve would end there.
+    /// [`SkeletonSolver::prepared_angles`] holds the pose.
+    pub fn gradient_iterate(&mut self, sk: &Skeleton, params: &SolveParams) -> bool {
+        if self.act.is_empty() || self.angles.len() != sk.len() || self.range.len() != sk.len() {
+            return false;
+        }
+        self.gradient_step(sk, params)
+    }
+
+    /// The pose of the prepared gradient solve (canonical order, radians).
+    pub fn prepared_angles(&self) -> &[f64] {
+        &self.angles
     }
 }

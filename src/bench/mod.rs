@@ -7,6 +7,8 @@
 //! (stopping before the iteration limit) with the error within the tolerance of
 //! `distance - reach`, i.e. straight and pointing at it.
 
+pub mod skeleton;
+
 use std::time::Instant;
 
 use glam::DVec2;
@@ -189,7 +191,7 @@ pub fn targets(seed: u64, count: usize, reach: f64, lo: f64, hi: f64) -> Vec<DVe
         .collect()
 }
 
-fn percentile(sorted: &[f64], p: f64) -> f64 {
+pub(crate) fn percentile(sorted: &[f64], p: f64) -> f64 {
     if sorted.is_empty() {
         return f64::NAN;
     }
