@@ -15,5 +15,6 @@ mod properties;
 mod render_cli;
 mod replay;
 mod skeleton;
+mod skeleton_cli;
 mod solver;
 mod window;

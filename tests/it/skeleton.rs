@@ -356,15 +356,6 @@ fn reach_rates(trees: &[Tree]) -> Vec<(SolverKind, f64, f64)> {
                         ok += 1;
                         break;
                     }
-                    if frame + 1 == FRAMES && std::env::var("SKDEBUG").is_ok() {
-                        eprintln!(
-                            "{kind:?} n={} eff={} it={} err={:.4}",
-                            t.bones.len(),
-                            targets.len(),
-                            r.iterations,
-                            r.error
-                        );
-                    }
                 }
             }
             let n = trees.len() as f64;
@@ -459,6 +450,25 @@ proptest! {
                 prop_assert!(sk.angles().iter().all(|a| a.is_finite()));
                 prop_assert!(within_limits(&sk), "{kind:?}: limits broken");
             }
+            // Free effectors just follow: a bone with no target below it keeps its angle.
+            let ends = sk.subtree_ends();
+            for (c, &end) in ends.iter().enumerate() {
+                let pulled = sk
+                    .effectors()
+                    .iter()
+                    .zip(&targets)
+                    .any(|(e, t)| t.is_some() && (c..end).contains(&e.bone));
+                // (The gradient method's limit penalty, probed at +-0.5 degrees, pushes a joint
+                // within a probe of its limit inward, pulled or not, as on a chain.)
+                let near_limit = sk0.joints()[c].limits.is_some_and(|l| {
+                    let a = sk0.joints()[c].angle;
+                    a - l.min < 0.6f64.to_radians() || l.max - a < 0.6f64.to_radians()
+                });
+                let exempt = kind == SolverKind::Gradient && near_limit;
+                if !pulled && !exempt {
+                    prop_assert_eq!(sk.joints()[c].angle, sk0.joints()[c].angle, "{:?} bone {}", kind, c);
+                }
+            }
             // Bit-identical in the other order (targets are per effector, sorted by name in
             // both).
             prop_assert_eq!(sk.angles(), sk_rev.angles(), "{:?}", kind);
@@ -472,5 +482,44 @@ proptest! {
                 }
             }
         }
+    }
+}
+
+/// Conflicting targets: every solver settles on the same weighted least-squares compromise.
+#[test]
+fn conflicting_targets_settle_on_one_compromise() {
+    let mut bones = vec![
+        BoneSpec::new("trunk", None, 100.0, (-90f64).to_radians()),
+        BoneSpec::new("l1", Some("trunk"), 60.0, -0.5),
+        BoneSpec::new("l2", Some("l1"), 40.0, -0.3),
+        BoneSpec::new("r1", Some("trunk"), 60.0, 0.5),
+        BoneSpec::new("r2", Some("r1"), 40.0, 0.3),
+    ];
+    bones[4].weight = Some(3.0);
+    let base = DVec2::new(400.0, 500.0);
+    // Both out of reach, on either side: the trunk cannot serve both.
+    let targets = [
+        Some(DVec2::new(150.0, 300.0)),
+        Some(DVec2::new(700.0, 420.0)),
+    ];
+    let mut sums = Vec::new();
+    for &kind in SolverKind::ALL {
+        let mut sk = Skeleton::new(base, bones.clone(), None).unwrap();
+        let mut s = SkeletonSolver::new(kind);
+        let mut r = None;
+        for _ in 0..300 {
+            r = Some(s.solve(&mut sk, &targets, &SolveParams::default()).unwrap());
+        }
+        let r = r.unwrap();
+        let e = |i: usize| r.errors[i].unwrap();
+        // sum w d^2 with the weights 1 (l2) and 3 (r2).
+        sums.push((kind, e(0) * e(0) + 3.0 * e(1) * e(1)));
+    }
+    let best = sums.iter().map(|s| s.1).fold(f64::INFINITY, f64::min);
+    for (kind, s) in &sums {
+        assert!(
+            (s - best).abs() <= 1e-6 * best,
+            "{kind:?}: sum w d^2 {s} against the best {best}: {sums:?}"
+        );
     }
 }
