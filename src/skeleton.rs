@@ -8,6 +8,25 @@
 //! Effectors are sorted by name too. Every solver works in this order only, so the same bones
 //! listed in another order, or targets given in another order, give bit-identical results.
 //! What users see (angles, effectors) is reported in the order they gave.
+//!
+//! ```
+//! use ikchain::{BoneSpec, DVec2, Skeleton, SkeletonSolver, SolveParams, SolverKind};
+//!
+//! let bones = vec![
+//!     BoneSpec::new("trunk", None, 120.0, (-90f64).to_radians()),
+//!     BoneSpec::new("left", Some("trunk"), 80.0, (-40f64).to_radians()),
+//!     BoneSpec::new("right", Some("trunk"), 80.0, 40f64.to_radians()),
+//! ];
+//! let mut sk = Skeleton::new(DVec2::new(400.0, 500.0), bones, None)?;
+//! // One target per effector, in `effectors()` order (sorted by name); None leaves one free.
+//! let left = sk.effector_index("left").unwrap();
+//! let mut targets = vec![None; sk.effectors().len()];
+//! targets[left] = Some(DVec2::new(380.0, 320.0));
+//! let mut solver = SkeletonSolver::new(SolverKind::Dls);
+//! let report = solver.solve(&mut sk, &targets, &SolveParams::default())?;
+//! assert!(report.converged, "{report:?}");
+//! # Ok::<(), ikchain::Error>(())
+//! ```
 
 #![allow(clippy::needless_range_loop)] // index arithmetic over parallel per-bone arrays
 
