@@ -743,7 +743,12 @@ impl SkeletonSolver {
         while self.worst(&self.fk.tip) > params.tolerance && iterations < params.max_iterations {
             iterations += 1;
             self.fabrik_pass(sk);
+            self.cap_pass(sk);
             let mut new = self.sq_sum(&self.trial_fk.tip);
+            if new.is_nan() || new >= s2 {
+                // A full pass overshoots: part of the way, along the pass's change of angles.
+                new = self.fabrik_part_way(sk, s2);
+            }
             if new < s2 {
                 // trial <-> angles: `trial` holds the pose before the pass, as accelerate wants.
                 self.accept_trial();
@@ -766,6 +771,48 @@ impl SkeletonSolver {
             }
         }
         iterations
+    }
+
+    /// A pass (in `trial`) that turns some joint by more than [`MAX_TURN`] is scaled down to
+    /// that, as the gradient and DLS steps are: a large first pass jumps into another basin of
+    /// a multi-effector problem more often.
+    fn cap_pass(&mut self, sk: &Skeleton) {
+        let dmax = self
+            .trial
+            .iter()
+            .zip(&self.angles)
+            .fold(0.0f64, |m, (p, a)| m.max((p - a).abs()));
+        if dmax > MAX_TURN {
+            let f = MAX_TURN / dmax;
+            for ((p, &a), j) in self.trial.iter_mut().zip(&self.angles).zip(sk.joints()) {
+                *p = clamp_joint(j, a + f * (*p - a));
+            }
+            self.trial_fk.run(sk, &self.trial, sin_cos);
+        }
+    }
+
+    /// After a pass (in `trial`) that did not lower the sum `s2`: the poses a half, a quarter,
+    /// ... of the way from the current one toward it, into `trial`/`trial_fk`; the sum of the
+    /// first that is lower (or of the last tried).
+    fn fabrik_part_way(&mut self, sk: &Skeleton, s2: f64) -> f64 {
+        self.dir.clear();
+        self.dir
+            .extend(self.trial.iter().zip(&self.angles).map(|(p, a)| p - a));
+        let mut new = f64::NAN;
+        let mut f = 0.5;
+        for _ in 0..PART_WAY_HALVINGS {
+            self.trial.clear();
+            for ((&a, &d), j) in self.angles.iter().zip(&self.dir).zip(sk.joints()) {
+                self.trial.push(clamp_joint(j, a + f * d));
+            }
+            self.trial_fk.run(sk, &self.trial, sin_cos);
+            new = self.sq_sum(&self.trial_fk.tip);
+            if new < s2 {
+                break;
+            }
+            f *= 0.5;
+        }
+        new
     }
 
     // ---------------------------------------------------------------------------------------
@@ -937,6 +984,9 @@ struct Anderson {
     gram: Vec<f64>,
     coef: Vec<f64>,
 }
+
+/// Halvings of a FABRIK pass that overshoots.
+const PART_WAY_HALVINGS: usize = 4;
 
 /// Curvature pairs the gradient solver remembers.
 const LBFGS_MEMORY: usize = 4;

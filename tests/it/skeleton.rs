@@ -386,15 +386,10 @@ fn reachable_sets_are_reached() {
     );
     let best = rates.iter().map(|r| r.2).fold(0.0, f64::max);
     assert!(best >= 0.99, "best solver {best}: {rates:?}");
+    // Every solver at least 90% (FABRIK is exactly at the bar on this sample; see the README
+    // for larger ones).
     for (kind, _, r) in &rates {
-        // The bar is 0.90 for every solver. FABRIK reaches 0.8875 here (see the
-        // README); its assertion holds what it does, so that a regression still fails.
-        let bar = if *kind == SolverKind::Fabrik {
-            0.88
-        } else {
-            0.90
-        };
-        assert!(*r >= bar, "{kind:?} reached only {r}: {rates:?}");
+        assert!(*r >= 0.90, "{kind:?} reached only {r}: {rates:?}");
     }
 }
 
