@@ -9,18 +9,22 @@
 //!   Probing bone `i` rotates the effectors of its subtree about its joint; with squared
 //!   distances, per-subtree sums of `w`, `w e`, `w t`, `w e.t` and `w e x t` give each probe in
 //!   O(1), so one gradient is O(bones). Then a line search along the stiffness-scaled
-//!   gradient, from the step a linear model says lands on the targets, halving until `err`
-//!   falls. [`reference_tree_gradient`] is the O(n^2) form, kept to test against.
+//!   gradient corrected by L-BFGS curvature pairs, from `t = 1` (or the step a linear model
+//!   says lands on the targets, when shorter), halving until `err` falls.
+//!   [`reference_tree_gradient`] is the O(n^2) form, kept to test against.
+//!   CCD sweeps and FABRIK passes are Anderson-accelerated (see [`Anderson`]).
 //! - **CCD**: bones from the leaves up; at each joint the rotation that best brings the
 //!   weighted effectors of its subtree toward their targets, one `atan2` of weighted sums.
 //! - **FABRIK**: Aristidou and Lasenby's multiple-end-effector form: a forward pass from every
 //!   effector inward, a sub-base placed at the weighted centroid of the positions its branches
 //!   (and an effector on that bone's own tip, if any) propose, then the backward pass from the
 //!   base, turned into relative angles with limits and stiffness as for chains. The centroid is
-//!   not the least-squares compromise when targets conflict, so a pass that does not lower
-//!   `sum w d^2` is replaced by a CCD sweep: the solve then settles where the others do.
+//!   not the least-squares compromise when targets conflict, so a pass (capped at 0.5 rad per
+//!   joint) that does not lower `sum w d^2` is tried part of the way, and failing that replaced
+//!   by a CCD sweep: the solve then settles where the others do.
 //! - **DLS**: the stacked Jacobian (two rows per effector with a target, scaled by `sqrt w`),
-//!   `dq = W^-1 J^T (J W^-1 J^T + l^2 I)^-1 e`, adaptive damping, and a joint at a limit that
+//!   `dq = W^-1 J^T (J W^-1 J^T + l^2 I)^-1 e`, adaptive damping (from a tenth of the reach,
+//!   halved on success, x4 on failure), and a joint at a limit that
 //!   the step pushes further out dropped from the step, as for chains.
 //!
 //! Every solver accepts an iteration only if it lowers its objective, and stops when the gain
