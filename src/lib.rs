@@ -25,6 +25,7 @@
 mod chain;
 mod error;
 pub mod limits;
+pub mod lsystem;
 mod scene;
 pub mod skeleton;
 mod solve;
@@ -56,7 +57,7 @@ pub use limits::{
     MAX_ANGLE_DEG, MAX_COORD, MAX_INPUT_BYTES, MAX_ITERATIONS, MAX_SEGMENTS, MAX_SIDE,
     MIN_PROBE_DEG,
 };
-pub use scene::{HISTORY, Scene};
+pub use scene::{HISTORY, Scene, SkeletonScene};
 pub use skeleton::{BoneSpec, Effector, Skeleton};
 pub use solve::{
     GradientMode, GradientSolver, LIMIT_WEIGHT, LimitMode, SkeletonReport, SkeletonSolver,

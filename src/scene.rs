@@ -113,3 +113,101 @@ impl Scene {
         &self.history
     }
 }
+
+/// A skeleton's scene: the skeleton, its solver and parameters, one target per effector (in
+/// [`crate::Skeleton::effectors`] order, `None`: free), and the history of the largest error.
+#[derive(Debug, Clone)]
+pub struct SkeletonScene {
+    skeleton: crate::skeleton::Skeleton,
+    params: SolveParams,
+    solver: crate::solve::SkeletonSolver,
+    targets: Vec<Option<DVec2>>,
+    frame: u64,
+    last: crate::solve::SkeletonReport,
+    history: VecDeque<f64>,
+}
+
+impl SkeletonScene {
+    /// A scene at frame 0: every effector free.
+    pub fn new(skeleton: crate::skeleton::Skeleton, kind: SolverKind, params: SolveParams) -> Self {
+        let n = skeleton.effectors().len();
+        Self {
+            skeleton,
+            params,
+            solver: crate::solve::SkeletonSolver::new(kind),
+            targets: vec![None; n],
+            frame: 0,
+            last: crate::solve::SkeletonReport {
+                iterations: 0,
+                errors: vec![None; n],
+                error: 0.0,
+                converged: true,
+            },
+            history: VecDeque::with_capacity(HISTORY),
+        }
+    }
+
+    /// One frame: solve toward `targets` from the current pose.
+    pub fn step(
+        &mut self,
+        targets: &[Option<DVec2>],
+    ) -> Result<&crate::solve::SkeletonReport, Error> {
+        let report = self
+            .solver
+            .solve(&mut self.skeleton, targets, &self.params)?;
+        self.targets.clear();
+        self.targets.extend_from_slice(targets);
+        self.last = report;
+        self.frame += 1;
+        if self.history.len() == HISTORY {
+            self.history.pop_front();
+        }
+        self.history.push_back(self.last.error);
+        Ok(&self.last)
+    }
+
+    /// The skeleton.
+    pub fn skeleton(&self) -> &crate::skeleton::Skeleton {
+        &self.skeleton
+    }
+
+    /// The skeleton, to edit (its pose, weights).
+    pub fn skeleton_mut(&mut self) -> &mut crate::skeleton::Skeleton {
+        &mut self.skeleton
+    }
+
+    /// The targets of the last frame, per effector.
+    pub fn targets(&self) -> &[Option<DVec2>] {
+        &self.targets
+    }
+
+    /// The last frame's report.
+    pub fn last_report(&self) -> &crate::solve::SkeletonReport {
+        &self.last
+    }
+
+    /// Frames stepped.
+    pub fn frame(&self) -> u64 {
+        self.frame
+    }
+
+    /// The largest error of the last [`HISTORY`] frames.
+    pub fn history(&self) -> &VecDeque<f64> {
+        &self.history
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> SolveParams {
+        self.params
+    }
+
+    /// Which solver.
+    pub fn solver_kind(&self) -> SolverKind {
+        self.solver.kind()
+    }
+
+    /// Changes the solver (the pose stays).
+    pub fn set_solver(&mut self, kind: SolverKind) {
+        self.solver = crate::solve::SkeletonSolver::new(kind);
+    }
+}

@@ -18,6 +18,7 @@ use crate::config::{ChainSettings, Numbers, Origin, RawChain, RawSolver, SolverS
 use crate::error::{Error, Num};
 use crate::limits::{MAX_COORD, MAX_SIDE};
 use crate::style::{Rgb, Style};
+use skeleton::RawSkeleton;
 
 /// The canvas of a script: the scene's own coordinate space.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -123,21 +124,71 @@ pub struct Script {
     pub solver: SolverSettings,
     /// What to draw.
     pub style: Style,
-    /// The target path.
+    /// The target path (of a skeleton script: its first effector's, see `skeleton`).
     pub path: TargetPath,
+    /// A skeleton script: the skeleton and each effector's path (`[skeleton]` replaces
+    /// `[chain]`; `None` for a chain).
+    pub skeleton: Option<SkeletonScript>,
     /// The file it was read from (for messages).
     pub file: std::path::PathBuf,
 }
 
+/// The skeleton of a script and a path per effector.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SkeletonScript {
+    /// The skeleton at frame 0.
+    pub skeleton: crate::skeleton::Skeleton,
+    /// Per effector (in [`crate::Skeleton::effectors`] order): its path, `None` if free.
+    pub paths: Vec<Option<TargetPath>>,
+}
+
+impl SkeletonScript {
+    /// The targets of frame `k` at `fps`: each effector's path at that frame, a path that has
+    /// ended holding its last target; `None` for a free effector.
+    pub fn targets_at(&self, k: u64, fps: f64) -> Vec<Option<DVec2>> {
+        self.paths
+            .iter()
+            .map(|p| {
+                let p = p.as_ref()?;
+                let last = p.frame_count_at(fps).saturating_sub(1);
+                p.target_at(k.min(last), fps)
+            })
+            .collect()
+    }
+}
+
 impl Script {
-    /// Frames in the replay at the canvas fps (samples: one per sample).
+    /// Frames in the replay at the canvas fps (samples: one per sample; a skeleton's: its
+    /// longest path's).
     pub fn frame_count(&self) -> u64 {
         self.frame_count_at(self.canvas.fps)
     }
 
     /// Frames at `fps`.
     pub fn frame_count_at(&self, fps: f64) -> u64 {
-        match &self.path {
+        match &self.skeleton {
+            Some(sk) => sk
+                .paths
+                .iter()
+                .flatten()
+                .map(|p| p.frame_count_at(fps))
+                .max()
+                .unwrap_or(1),
+            None => self.path.frame_count_at(fps),
+        }
+    }
+
+    /// The target of frame `k` at `fps` (`k / fps` seconds in); `None` for a path without a
+    /// single key or sample (a parsed script always has one).
+    pub fn target_at(&self, k: u64, fps: f64) -> Option<DVec2> {
+        self.path.target_at(k, fps)
+    }
+}
+
+impl TargetPath {
+    /// Frames of this path at `fps` (samples: one per sample).
+    pub fn frame_count_at(&self, fps: f64) -> u64 {
+        match self {
             TargetPath::Samples(s) => s.len() as u64,
             TargetPath::Keyframes { points, .. } => {
                 let last = points.last().map_or(0.0, |p| p.0);
@@ -149,10 +200,9 @@ impl Script {
         }
     }
 
-    /// The target of frame `k` at `fps` (`k / fps` seconds in); `None` for a path without a
-    /// single key or sample (a parsed script always has one).
+    /// The target of frame `k` at `fps`; `None` for a path without a single key or sample.
     pub fn target_at(&self, k: u64, fps: f64) -> Option<DVec2> {
-        Some(match &self.path {
+        Some(match self {
             TargetPath::Samples(s) => *s.get((k as usize).min(s.len().checked_sub(1)?))?,
             TargetPath::Keyframes {
                 points,
@@ -225,16 +275,40 @@ fn shape_at(shape: &Shape, u: f64) -> DVec2 {
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawScript {
+struct RawScript<P> {
     #[serde(default)]
     canvas: RawCanvas,
-    #[serde(default)]
-    chain: RawChain,
+    chain: Option<Spanned<RawChain>>,
+    skeleton: Option<Spanned<RawSkeleton>>,
     #[serde(default)]
     solver: RawSolver,
     #[serde(default)]
     style: RawStyle,
-    path: Option<Spanned<RawPath>>,
+    /// `[path]` (`P` one table) or `[[path]]` (`P` a list of them): which one is read is
+    /// decided before, from the file's shape (the TOML crate's spans do not survive serde's
+    /// untagged enums).
+    path: Option<P>,
+}
+
+impl<P> RawScript<P> {
+    /// The paths apart from the rest.
+    fn split(
+        self,
+        paths: impl FnOnce(Option<P>) -> Vec<Spanned<RawPath>>,
+    ) -> (RawScript<()>, Vec<Spanned<RawPath>>) {
+        let list = paths(self.path);
+        (
+            RawScript {
+                canvas: self.canvas,
+                chain: self.chain,
+                skeleton: self.skeleton,
+                solver: self.solver,
+                style: self.style,
+                path: None,
+            },
+            list,
+        )
+    }
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -258,6 +332,8 @@ struct RawStyle {
 #[derive(Debug, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 struct RawPath {
+    /// The effector this path moves (a skeleton's; a chain's one path names none).
+    effector: Option<Spanned<String>>,
     // keyframes
     points: Option<Spanned<Vec<Numbers<3>>>>,
     interpolation: Option<Spanned<String>>,
@@ -389,12 +465,19 @@ impl Ctx<'_> {
 pub fn parse_script(src: &Source) -> Result<Script, Error> {
     let (text, mut found) = samples::extract(src.text)
         .map_err(|m| Error::at(&src.origin(m.at..m.at, "path.samples"), m.message))?;
-    let raw: RawScript = src.deserialize(&text)?;
-    drop(text);
-    let cx = Ctx {
-        src,
-        samples: found.pop().map(|f| f.samples),
+    // `[[path]]` tables make `path` a list.
+    let many = toml::from_str::<toml::Table>(&text)
+        .ok()
+        .is_some_and(|t| matches!(t.get("path"), Some(toml::Value::Array(_))));
+    let (raw, paths) = if many {
+        src.deserialize::<RawScript<Vec<Spanned<RawPath>>>>(&text)?
+            .split(|p| p.unwrap_or_default())
+    } else {
+        src.deserialize::<RawScript<Spanned<RawPath>>>(&text)?
+            .split(|p| p.into_iter().collect())
     };
+    drop(text);
+    let cx = Ctx { src, samples: None };
     let mut canvas = Canvas::default();
     if let Some(w) = &raw.canvas.width {
         canvas.width = dimension(&cx, w, "canvas.width")?;
@@ -428,28 +511,128 @@ pub fn parse_script(src: &Source) -> Result<Script, Error> {
     style.reach = rs.reach.unwrap_or(style.reach);
     style.limits = rs.limits.unwrap_or(style.limits);
 
-    let chain = raw.chain.settings(src, "chain");
     let solver = raw.solver.settings(src, "solver")?;
-    // Validate the chain and solver now, so a bad script fails before any rendering.
-    chain.build()?;
     solver.params()?;
-
-    let Some(path) = raw.path else {
+    if paths.is_empty() {
         return Err(Error::Setting {
             origin: None,
             message: format!(
-                "{}: missing [path] (keyframes `points`, a `shape`, or per-frame `samples`)",
+                "{}: missing [path] (keyframes `points`, a `shape`, or per-frame `samples`; a skeleton's [[path]] tables name their `effector`)",
                 src.path.display()
             ),
         });
+    }
+    // The samples read ahead, by the index of their [path] table.
+    let mut samples_of: Vec<Option<Vec<DVec2>>> = vec![None; paths.len()];
+    for f in found.drain(..) {
+        if let Some(slot) = samples_of.get_mut(f.table) {
+            *slot = Some(f.samples);
+        }
+    }
+    let ctx = |k: usize, samples_of: &mut Vec<Option<Vec<DVec2>>>| Ctx {
+        src,
+        samples: samples_of.get_mut(k).and_then(Option::take),
     };
-    let path = parse_path(cx, &path)?;
+
+    if let Some(sk) = &raw.skeleton {
+        if let Some(c) = &raw.chain {
+            return Err(Error::at(
+                &src.origin(c.span(), "chain"),
+                "a script has [chain] or [skeleton], not both",
+            ));
+        }
+        let canvas_centre = DVec2::new(canvas.width as f64 / 2.0, canvas.height as f64 / 2.0);
+        let skeleton = sk
+            .get_ref()
+            .build(src, "skeleton", sk.span(), canvas_centre)?;
+        let mut per: Vec<Option<TargetPath>> = vec![None; skeleton.effectors().len()];
+        let many = paths.len() > 1;
+        for (k, p) in paths.iter().enumerate() {
+            let key = if many {
+                format!("path[{k}]")
+            } else {
+                "path".to_string()
+            };
+            let e = match &p.get_ref().effector {
+                Some(name) => skeleton.effector_index(name.get_ref()).ok_or_else(|| {
+                    Error::at(
+                        &src.origin(name.span(), &format!("{key}.effector")),
+                        format!(
+                            "{:?} is no effector (the effectors: {})",
+                            name.get_ref(),
+                            skeleton.effector_names().join(", ")
+                        ),
+                    )
+                })?,
+                None if skeleton.effectors().len() == 1 && !many => 0,
+                None => {
+                    return Err(Error::at(
+                        &src.origin(p.span(), &key),
+                        format!(
+                            "name the effector this path moves (`effector = \"...\"`; the effectors: {})",
+                            skeleton.effector_names().join(", ")
+                        ),
+                    ));
+                }
+            };
+            if per[e].is_some() {
+                let at = p.get_ref().effector.as_ref().map_or(p.span(), |n| n.span());
+                return Err(Error::at(
+                    &src.origin(at, &format!("{key}.effector")),
+                    format!("two paths for effector {}", skeleton.effectors()[e].name),
+                ));
+            }
+            per[e] = Some(parse_path(ctx(k, &mut samples_of), p)?);
+        }
+        let first = per
+            .iter()
+            .flatten()
+            .next()
+            .cloned()
+            .ok_or_else(|| Error::Setting {
+                origin: None,
+                message: format!("{}: no path", src.path.display()),
+            })?;
+        return Ok(Script {
+            canvas,
+            chain: ChainSettings::default(),
+            solver,
+            style,
+            path: first,
+            skeleton: Some(SkeletonScript {
+                skeleton,
+                paths: per,
+            }),
+            file: src.path.to_path_buf(),
+        });
+    }
+
+    let chain = raw
+        .chain
+        .map(|c| c.into_inner().settings(src, "chain"))
+        .unwrap_or_default();
+    // Validate the chain now, so a bad script fails before any rendering.
+    chain.build()?;
+    if paths.len() > 1 {
+        return Err(Error::at(
+            &src.origin(paths[1].span(), "path[1]"),
+            "a chain has one effector: give one [path] (several [[path]] tables are for a [skeleton])",
+        ));
+    }
+    if let Some(e) = &paths[0].get_ref().effector {
+        return Err(Error::at(
+            &src.origin(e.span(), "path.effector"),
+            "a chain's path names no effector (effectors belong to a [skeleton])",
+        ));
+    }
+    let path = parse_path(ctx(0, &mut samples_of), &paths[0])?;
     Ok(Script {
         canvas,
         chain,
         solver,
         style,
         path,
+        skeleton: None,
         file: src.path.to_path_buf(),
     })
 }

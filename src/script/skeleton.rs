@@ -12,6 +12,7 @@ use crate::chain::{Joint, Limits};
 use crate::config::{Numbers, Origin, RawSolver, SolverSettings, Source, read_input};
 use crate::error::{Error, Num};
 use crate::limits::{MAX_ANGLE_DEG, MAX_COORD};
+use crate::lsystem::LSystem;
 use crate::skeleton::{BoneSpec, Skeleton};
 
 /// `[skeleton]` as written.
@@ -22,6 +23,128 @@ pub(crate) struct RawSkeleton {
     effectors: Option<Spanned<Vec<String>>>,
     #[serde(default)]
     bone: Vec<Spanned<RawBone>>,
+    lsystem: Option<Spanned<RawLsystem>>,
+}
+
+/// `[skeleton.lsystem]` as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLsystem {
+    axiom: Spanned<String>,
+    #[serde(default)]
+    rules: std::collections::BTreeMap<String, Spanned<String>>,
+    iterations: Option<Spanned<u32>>,
+    angle: Spanned<f64>,
+    length: Spanned<f64>,
+    length_scale: Option<Spanned<f64>>,
+    limits: Option<Spanned<Vec<Numbers<2>>>>,
+    stiffness: Option<Spanned<Vec<f64>>>,
+}
+
+impl RawLsystem {
+    /// The bones it grows, with errors at their fields.
+    fn bones(&self, src: &Source, table: &str) -> Result<Vec<BoneSpec>, Error> {
+        let key = |f: &str| format!("{table}.lsystem.{f}");
+        let at =
+            |s: std::ops::Range<usize>, f: &str, m: String| Error::at(&src.origin(s, &key(f)), m);
+        let finite_pos = |v: &Spanned<f64>, f: &str| -> Result<f64, Error> {
+            let x = *v.get_ref();
+            if x.is_finite() && x > 0.0 && x <= MAX_COORD {
+                Ok(x)
+            } else {
+                Err(at(
+                    v.span(),
+                    f,
+                    format!(
+                        "must be a finite number > 0 and at most 1e12 (got {})",
+                        Num(x)
+                    ),
+                ))
+            }
+        };
+        let mut rules = Vec::with_capacity(self.rules.len());
+        for (k, v) in &self.rules {
+            let mut c = k.chars();
+            match (c.next(), c.next()) {
+                (Some(sym), None) => rules.push((sym, v.get_ref().clone())),
+                _ => {
+                    return Err(at(
+                        v.span(),
+                        "rules",
+                        format!("the rule {k:?} must rewrite one symbol"),
+                    ));
+                }
+            }
+        }
+        let angle = *self.angle.get_ref();
+        if !angle.is_finite() || angle.abs() > 360.0 {
+            return Err(at(
+                self.angle.span(),
+                "angle",
+                format!(
+                    "must be a finite number of degrees within -360..360 (got {})",
+                    Num(angle)
+                ),
+            ));
+        }
+        let stiffness = match &self.stiffness {
+            Some(s) => {
+                if let Some(v) = s.get_ref().iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+                    return Err(at(
+                        s.span(),
+                        "stiffness",
+                        format!(
+                            "every stiffness must be a finite number >= 0 (got {})",
+                            Num(*v)
+                        ),
+                    ));
+                }
+                s.get_ref().clone()
+            }
+            None => Vec::new(),
+        };
+        let limits = match &self.limits {
+            Some(l) => {
+                let mut v = Vec::new();
+                for n in l.get_ref() {
+                    let [a, b] = n.0;
+                    Limits::from_degrees(a, b)
+                        .map_err(|e| at(l.span(), "limits", e.to_string()))?;
+                    v.push(Some((a, b)));
+                }
+                v
+            }
+            None => Vec::new(),
+        };
+        let system = LSystem {
+            axiom: self.axiom.get_ref().clone(),
+            rules,
+            iterations: self.iterations.as_ref().map_or(0, |i| *i.get_ref()),
+            angle,
+            length: finite_pos(&self.length, "length")?,
+            length_scale: match &self.length_scale {
+                Some(s) => finite_pos(s, "length_scale")?,
+                None => 1.0,
+            },
+            limits,
+            stiffness,
+        };
+        let span = self
+            .iterations
+            .as_ref()
+            .map_or(self.axiom.span(), |i| i.span());
+        system.bones().map_err(|m| {
+            at(
+                span,
+                if self.iterations.is_some() {
+                    "iterations"
+                } else {
+                    "axiom"
+                },
+                m,
+            )
+        })
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -58,6 +181,28 @@ impl RawSkeleton {
             Some(b) => DVec2::from(b.get_ref().0),
             None => default_base,
         };
+        if let Some(ls) = &self.lsystem {
+            if !self.bone.is_empty() {
+                return Err(Error::at(
+                    &src.origin(ls.span(), &format!("{table}.lsystem")),
+                    "give either [[skeleton.bone]] tables or [skeleton.lsystem], not both",
+                ));
+            }
+            let bones = ls.get_ref().bones(src, table)?;
+            let effectors = self.effectors.as_ref().map(|e| e.get_ref().clone());
+            return Skeleton::new(base, bones, effectors.as_deref()).map_err(|e| {
+                let origin = match (&e, &self.effectors) {
+                    (
+                        Error::BadSkeleton {
+                            field: "effectors", ..
+                        },
+                        Some(ef),
+                    ) => src.origin(ef.span(), &format!("{table}.effectors")),
+                    _ => src.origin(ls.span(), &format!("{table}.lsystem")),
+                };
+                Error::at(&origin, e.to_string())
+            });
+        }
         let mut bones = Vec::with_capacity(self.bone.len());
         for (k, b) in self.bone.iter().enumerate() {
             let b = b.get_ref();
