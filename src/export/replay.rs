@@ -12,8 +12,8 @@ use super::trace::Trace;
 use super::{Format, RenderOptions, RenderSummary, check_interrupt, sink};
 use crate::Error;
 use crate::render::Renderer;
-use crate::scene::Scene;
-use crate::script::Script;
+use crate::scene::{Scene, SkeletonScene};
+use crate::script::{Script, SkeletonScript};
 
 /// The scenes of a script at frame 0: one, or one per solver in the comparison mode.
 pub fn scenes_of(script: &Script) -> Result<Vec<Scene>, Error> {
@@ -42,6 +42,44 @@ pub fn scene_of(script: &Script) -> Result<Scene, Error> {
         .params()
         .map_err(|e| Error::Input(e.to_string()))?;
     Ok(Scene::new(chain, script.solver.kind(), params))
+}
+
+/// What a script moves: chains (one, or one per solver), or skeletons.
+enum Body {
+    Chain(Vec<Scene>),
+    Tree(Vec<SkeletonScene>),
+}
+
+/// The skeleton scenes of a skeleton script at frame 0: one, or one per solver.
+pub fn tree_scenes_of(script: &Script, sk: &SkeletonScript) -> Result<Vec<SkeletonScene>, Error> {
+    let params = script
+        .solver
+        .params()
+        .map_err(|e| Error::Input(e.to_string()))?;
+    let first = SkeletonScene::new(sk.skeleton.clone(), script.solver.kind(), params);
+    if !script.solver.compare() {
+        return Ok(vec![first]);
+    }
+    Ok(crate::solve::SolverKind::ALL
+        .iter()
+        .map(|&k| {
+            let mut s = first.clone();
+            s.set_solver(k);
+            s
+        })
+        .collect())
+}
+
+fn check_target(script: &Script, k: u64, target: DVec2) -> Result<(), Error> {
+    if target.is_finite() {
+        return Ok(());
+    }
+    Err(Error::Input(format!(
+        "{}: [path]: the target of frame {k} is not a finite point ({}, {}); the path's numbers overflow",
+        script.file.display(),
+        target.x,
+        target.y
+    )))
 }
 
 /// Replays `script` headless and writes its frames as `opts` says. `on_frame` is called after
@@ -108,16 +146,24 @@ pub fn render_script(
             ),
         });
     }
-    let mut scenes = scenes_of(script)?;
-    let compare = scenes.len() > 1;
-    let mut trace = match &opts.trace {
-        Some(p) => Some(Trace::create(
+    let mut body = match &script.skeleton {
+        Some(sk) => Body::Tree(tree_scenes_of(script, sk)?),
+        None => Body::Chain(scenes_of(script)?),
+    };
+    let mut trace = match (&opts.trace, &body) {
+        (Some(p), Body::Chain(scenes)) => Some(Trace::create(
             p,
             scenes[0].chain().len(),
-            compare,
+            scenes.len() > 1,
             opts.force,
         )?),
-        None => None,
+        (Some(p), Body::Tree(scenes)) => Some(Trace::create_tree(
+            p,
+            scenes[0].skeleton(),
+            scenes.len() > 1,
+            opts.force,
+        )?),
+        (None, _) => None,
     };
     let mut sink = sink::open(format, &opts.output, size, fps, (a, count), opts.force)?;
     let mut style = script.style;
@@ -130,26 +176,45 @@ pub fn render_script(
     let mut spare: Option<Vec<u8>> = None;
     for k in 0..b {
         check_interrupt()?;
-        let target = script.target_at(k, fps).unwrap_or(DVec2::NAN);
-        if !target.is_finite() {
-            return Err(Error::Input(format!(
-                "{}: [path]: the target of frame {k} is not a finite point ({}, {}); the path's numbers overflow",
-                script.file.display(),
-                target.x,
-                target.y
-            )));
-        }
-        for scene in &mut scenes {
-            scene
-                .step(target)
-                .map_err(|e| Error::Input(format!("{}: frame {k}: {e}", script.file.display())))?;
+        let frame_err =
+            |e: Error| Error::Input(format!("{}: frame {k}: {e}", script.file.display()));
+        match &mut body {
+            Body::Chain(scenes) => {
+                let target = script.target_at(k, fps).unwrap_or(DVec2::NAN);
+                check_target(script, k, target)?;
+                for scene in scenes.iter_mut() {
+                    scene.step(target).map_err(frame_err)?;
+                }
+            }
+            Body::Tree(scenes) => {
+                let targets = script
+                    .skeleton
+                    .as_ref()
+                    .map(|s| s.targets_at(k, fps))
+                    .unwrap_or_default();
+                for t in targets.iter().flatten() {
+                    check_target(script, k, *t)?;
+                }
+                for scene in scenes.iter_mut() {
+                    scene.step(&targets).map_err(frame_err)?;
+                }
+            }
         }
         if k < a {
             continue;
         }
         if let Some(t) = trace.as_mut() {
-            for scene in &scenes {
-                t.write(k, scene)?;
+            match &body {
+                Body::Chain(scenes) => {
+                    for scene in scenes {
+                        t.write(k, scene)?;
+                    }
+                }
+                Body::Tree(scenes) => {
+                    for scene in scenes {
+                        t.write_tree(k, scene)?;
+                    }
+                }
             }
         }
         let mut buf = match spare.take() {
@@ -159,7 +224,10 @@ pub fn render_script(
         {
             let mut pm = PixmapMut::from_bytes(&mut buf, size.0, size.1)
                 .ok_or_else(|| Error::Input(format!("bad size {}x{}", size.0, size.1)))?;
-            renderer.render_scenes(&scenes, canvas, &mut pm);
+            match &body {
+                Body::Chain(scenes) => renderer.render_scenes(scenes, canvas, &mut pm),
+                Body::Tree(scenes) => renderer.render_skeletons(scenes, canvas, &mut pm),
+            }
         }
         spare = sink.push(k - a, buf)?;
         on_frame(k - a + 1, count);

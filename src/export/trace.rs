@@ -57,6 +57,83 @@ impl Trace {
         })
     }
 
+    /// A skeleton's trace: per effector (in `effectors` order) `NAME.target_x, NAME.target_y,
+    /// NAME.effector_x, NAME.effector_y, NAME.error`, then `error` (the largest),
+    /// `iterations`, `converged` and every bone's angle in file order.
+    pub(super) fn create_tree(
+        path: &Path,
+        skeleton: &crate::skeleton::Skeleton,
+        compare: bool,
+        force: bool,
+    ) -> Result<Self, Error> {
+        let (file, f) = AtomicFile::create(path, force)?;
+        let mut csv = csv::Writer::from_writer(BufWriter::new(f));
+        let mut header: Vec<String> = Vec::new();
+        if compare {
+            header.push("solver".into());
+        }
+        header.push("frame".into());
+        for name in skeleton.effector_names() {
+            for col in ["target_x", "target_y", "effector_x", "effector_y", "error"] {
+                header.push(format!("{name}.{col}"));
+            }
+        }
+        header.extend(
+            ["error", "iterations", "converged"]
+                .iter()
+                .map(|s| s.to_string()),
+        );
+        header.extend((0..skeleton.len()).map(|i| format!("angle_{i}")));
+        csv.write_record(&header)
+            .map_err(|e| Error::Encode(format!("{}: {e}", path.display())))?;
+        Ok(Self {
+            file,
+            csv,
+            row: Vec::new(),
+            compare,
+        })
+    }
+
+    pub(super) fn write_tree(
+        &mut self,
+        k: u64,
+        scene: &crate::scene::SkeletonScene,
+    ) -> Result<(), Error> {
+        let sk = scene.skeleton();
+        let tips = sk.effector_positions();
+        let r = scene.last_report();
+        self.row.clear();
+        if self.compare {
+            self.row.push(scene.solver_kind().name().to_string());
+        }
+        self.row.push(k.to_string());
+        for &e in sk.user_order() {
+            match scene.targets().get(e).copied().flatten() {
+                Some(t) => {
+                    self.row.push(t.x.to_string());
+                    self.row.push(t.y.to_string());
+                }
+                None => {
+                    self.row.push(String::new());
+                    self.row.push(String::new());
+                }
+            }
+            self.row.push(tips[e].x.to_string());
+            self.row.push(tips[e].y.to_string());
+            self.row
+                .push(r.errors[e].map_or(String::new(), |d| d.to_string()));
+        }
+        self.row.push(r.error.to_string());
+        self.row.push(r.iterations.to_string());
+        self.row.push(r.converged.to_string());
+        for a in sk.angles_in_file_order() {
+            self.row.push(a.to_degrees().to_string());
+        }
+        self.csv
+            .write_record(&self.row)
+            .map_err(|e| Error::Encode(format!("trace {}: {e}", self.file.path().display())))
+    }
+
     pub(super) fn write(&mut self, k: u64, scene: &Scene) -> Result<(), Error> {
         let t = scene.target();
         let e = scene.chain().effector();

@@ -199,7 +199,7 @@ pub(super) fn panel(scene: &Scene, pixmap: &mut PixmapMut) {
 }
 
 /// A number in at most ~6 characters: 0.084, 12.3, 1.2e-5.
-fn short(v: f64) -> String {
+pub(super) fn short(v: f64) -> String {
     if !v.is_finite() {
         return format!("{v}");
     }
@@ -217,9 +217,41 @@ fn short(v: f64) -> String {
     }
 }
 
+/// What the error plot reads from a scene (a chain's or a skeleton's).
+pub(super) trait Plotted {
+    fn tolerance(&self) -> f64;
+    /// The error of the last frames (a skeleton's: the largest).
+    fn errors(&self) -> &std::collections::VecDeque<f64>;
+    fn solver_kind(&self) -> SolverKind;
+}
+
+impl Plotted for Scene {
+    fn tolerance(&self) -> f64 {
+        self.params().tolerance
+    }
+    fn errors(&self) -> &std::collections::VecDeque<f64> {
+        self.history()
+    }
+    fn solver_kind(&self) -> SolverKind {
+        Scene::solver_kind(self)
+    }
+}
+
+impl Plotted for crate::scene::SkeletonScene {
+    fn tolerance(&self) -> f64 {
+        self.params().tolerance
+    }
+    fn errors(&self) -> &std::collections::VecDeque<f64> {
+        self.history()
+    }
+    fn solver_kind(&self) -> SolverKind {
+        crate::scene::SkeletonScene::solver_kind(self)
+    }
+}
+
 /// The error of the last frames, log scale from 1e-3 to 1e3 px, in the bottom-left corner;
 /// a dashed line marks the tolerance.
-pub(super) fn plot(r: &mut Renderer, scenes: &[Scene], pixmap: &mut PixmapMut) {
+pub(super) fn plot<S: Plotted>(r: &mut Renderer, scenes: &[S], pixmap: &mut PixmapMut) {
     let scene = &scenes[0];
     let w = 184.0f32;
     let h = 64.0f32;
@@ -246,7 +278,7 @@ pub(super) fn plot(r: &mut Renderer, scenes: &[Scene], pixmap: &mut PixmapMut) {
             Color::from_rgba8(0x9a, 0xa0, 0xb0, 0x40),
         );
     }
-    let tol = scene.params().tolerance;
+    let tol = scene.tolerance();
     if tol > 0.0 {
         let y = to_y(tol);
         r.pb.move_to(inner.0, y);
@@ -264,9 +296,9 @@ pub(super) fn plot(r: &mut Renderer, scenes: &[Scene], pixmap: &mut PixmapMut) {
         }
     }
     for scene in scenes {
-        let hist = scene.history();
+        let hist = scene.errors();
         let color = if scenes.len() > 1 {
-            super::solver_color(scene.solver_kind())
+            super::solver_color(Plotted::solver_kind(scene))
         } else {
             GOOD
         };

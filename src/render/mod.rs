@@ -9,9 +9,11 @@
 
 mod hud;
 mod live;
+mod tree;
 
 pub(crate) use hud::{panel_color, panel_size, text_panel};
 pub use live::{LiveView, SelectedJoint, draw_live};
+pub use tree::{EFFECTOR_PALETTE, effector_color};
 
 use glam::DVec2;
 use tiny_skia::{

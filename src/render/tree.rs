@@ -1,0 +1,287 @@
+//! Skeletons drawn by the same renderer: each bone as a chain's segment (stiffness as colour and
+//! width, limit wedges at its joint, a red ring at a limit), every effector a disc in its own
+//! colour (a small palette, cycling in `effectors` order), every target a crosshair in its
+//! effector's colour with its name beside it when the HUD is on, and a HUD listing each
+//! effector's error.
+
+use tiny_skia::{PixmapMut, Transform};
+
+use super::hud::{self, fill_rect, short, text};
+use super::{
+    AT_LIMIT, BASE, Fit, JOINT, REACH, Renderer, Rgb, ToColor, WEDGE, solver_color, stiffness_color,
+};
+use crate::scene::SkeletonScene;
+use crate::solve::LimitMode;
+
+/// The effectors' colours, cycling in `effectors` order.
+pub const EFFECTOR_PALETTE: [Rgb; 8] = [
+    Rgb(0xff, 0x4f, 0x86),
+    Rgb(0x4f, 0xc3, 0xff),
+    Rgb(0xff, 0xc1, 0x4f),
+    Rgb(0x9d, 0x7b, 0xff),
+    Rgb(0x5a, 0xf0, 0xa8),
+    Rgb(0xff, 0x8a, 0x4f),
+    Rgb(0xf0, 0x6a, 0xff),
+    Rgb(0xc8, 0xf0, 0x5a),
+];
+
+/// The colour of the effector shown `k`-th (in `effectors` order).
+pub fn effector_color(k: usize) -> Rgb {
+    EFFECTOR_PALETTE[k % EFFECTOR_PALETTE.len()]
+}
+
+impl Renderer {
+    /// Draws skeleton scenes that follow the same targets (one, or one per solver in the
+    /// comparison mode) into `pixmap`; `canvas` is the scene's size in scene pixels.
+    pub fn render_skeletons(
+        &mut self,
+        scenes: &[SkeletonScene],
+        canvas: (u32, u32),
+        pixmap: &mut PixmapMut,
+    ) {
+        let fit = Fit::new(canvas, (pixmap.width(), pixmap.height()));
+        pixmap.fill(self.style.background.color(1.0));
+        let Some(first) = scenes.first() else { return };
+        let ts = Transform::from_row(
+            fit.scale as f32,
+            0.0,
+            0.0,
+            fit.scale as f32,
+            fit.offset.x as f32,
+            fit.offset.y as f32,
+        );
+        let px = 1.0 / fit.scale as f32;
+        let sk = first.skeleton();
+        let base = sk.base();
+        if self.style.reach {
+            self.circle(base, sk.reach() as f32);
+            self.stroke(pixmap, REACH.color(0.35), 1.0 * px, ts);
+        }
+        let compare = scenes.len() > 1;
+        for scene in scenes {
+            let tint = compare.then(|| solver_color(scene.solver_kind()));
+            self.draw_tree(scene, tint, px, ts, pixmap);
+        }
+        let b = 7.0 * px;
+        if let Some(rect) =
+            tiny_skia::Rect::from_xywh(base.x as f32 - b, base.y as f32 - b, 2.0 * b, 2.0 * b)
+        {
+            self.pb.push_rect(rect);
+            self.fill(pixmap, BASE.color(1.0), ts);
+        }
+        // Targets: a crosshair each, in its effector's colour.
+        let order = sk.user_order();
+        for (k, &e) in order.iter().enumerate() {
+            let Some(t) = first.targets().get(e).copied().flatten() else {
+                continue;
+            };
+            let (tx, ty) = (t.x as f32, t.y as f32);
+            let arm = 11.0 * px;
+            self.pb.push_circle(tx, ty, 7.0 * px);
+            self.pb.move_to(tx - arm, ty);
+            self.pb.line_to(tx - 3.0 * px, ty);
+            self.pb.move_to(tx + 3.0 * px, ty);
+            self.pb.line_to(tx + arm, ty);
+            self.pb.move_to(tx, ty - arm);
+            self.pb.line_to(tx, ty - 3.0 * px);
+            self.pb.move_to(tx, ty + 3.0 * px);
+            self.pb.line_to(tx, ty + arm);
+            self.stroke(pixmap, effector_color(k).color(1.0), 1.6 * px, ts);
+            if self.style.hud {
+                let o = fit.to_out(t);
+                text(
+                    pixmap,
+                    o.x as i32 + 10,
+                    o.y as i32 - 20,
+                    &sk.effectors()[e].name,
+                    effector_color(k),
+                );
+            }
+        }
+        if self.style.plot {
+            hud::plot(self, scenes, pixmap);
+        }
+        if self.style.hud {
+            panel(scenes, pixmap);
+        }
+    }
+
+    fn draw_tree(
+        &mut self,
+        scene: &SkeletonScene,
+        tint: Option<Rgb>,
+        px: f32,
+        ts: Transform,
+        pixmap: &mut PixmapMut,
+    ) {
+        let sk = scene.skeleton();
+        let (start, tip) = sk.positions();
+        let joints = sk.joints();
+        let n = joints.len();
+        let mean_len = (joints.iter().map(|j| j.length).sum::<f64>() / n as f64) as f32;
+        let width = (0.16 * mean_len).clamp(1.5 * px, 9.0 * px);
+        // Absolute angle of each bone's parent, for the wedges.
+        let mut abs = vec![0.0f64; n];
+        for c in 0..n {
+            abs[c] = sk.parents()[c].map_or(0.0, |p| abs[p]) + joints[c].angle;
+        }
+        if self.style.limits && tint.is_none() {
+            for c in 0..n {
+                if let Some(l) = joints[c].limits {
+                    let parent = sk.parents()[c].map_or(0.0, |p| abs[p]);
+                    let r = (0.55 * joints[c].length).clamp(6.0 * px as f64, 70.0 * px as f64);
+                    self.wedge(start[c], r, parent + l.min, parent + l.max);
+                    self.fill(pixmap, WEDGE.color(0.16), ts);
+                    self.wedge(start[c], r, parent + l.min, parent + l.max);
+                    self.stroke(pixmap, WEDGE.color(0.55), 1.0 * px, ts);
+                }
+            }
+        }
+        // Bones: one stroke per stiffness value (free bones together).
+        if let Some(c) = tint {
+            for b in 0..n {
+                self.pb.move_to(start[b].x as f32, start[b].y as f32);
+                self.pb.line_to(tip[b].x as f32, tip[b].y as f32);
+            }
+            self.stroke(pixmap, c.color(0.75), width, ts);
+        } else {
+            let mut done = vec![false; n];
+            for b in 0..n {
+                if done[b] {
+                    continue;
+                }
+                let s = joints[b].stiffness;
+                for k in b..n {
+                    if !done[k] && joints[k].stiffness == s {
+                        done[k] = true;
+                        self.pb.move_to(start[k].x as f32, start[k].y as f32);
+                        self.pb.line_to(tip[k].x as f32, tip[k].y as f32);
+                    }
+                }
+                let w = width * (1.0 + 0.6 * (s / (1.0 + s)) as f32);
+                self.stroke(pixmap, stiffness_color(s).color(1.0), w, ts);
+            }
+        }
+        let joint_r = (0.75 * width).max(1.6 * px);
+        if mean_len / px >= 7.0 {
+            for c in 0..n {
+                if sk.parents()[c].is_some() {
+                    self.pb
+                        .push_circle(start[c].x as f32, start[c].y as f32, joint_r);
+                }
+            }
+            let alpha = if tint.is_some() { 0.75 } else { 1.0 };
+            self.fill(pixmap, JOINT.color(alpha), ts);
+        }
+        if self.style.limits {
+            let mut any = false;
+            for c in 0..n {
+                if let Some(l) = joints[c].limits
+                    && (joints[c].angle <= l.min + 1e-9 || joints[c].angle >= l.max - 1e-9)
+                {
+                    self.pb
+                        .push_circle(start[c].x as f32, start[c].y as f32, joint_r + 2.5 * px);
+                    any = true;
+                }
+            }
+            if any {
+                self.stroke(pixmap, AT_LIMIT.color(1.0), 2.0 * px, ts);
+            }
+        }
+        // Effectors: a disc each in its colour (ringed in the solver's in the comparison mode).
+        for (k, &e) in sk.user_order().iter().enumerate() {
+            let p = tip[sk.effectors()[e].bone];
+            self.pb.push_circle(p.x as f32, p.y as f32, 5.0 * px);
+            self.fill(pixmap, effector_color(k).color(1.0), ts);
+            if let Some(c) = tint {
+                self.pb.push_circle(p.x as f32, p.y as f32, 6.5 * px);
+                self.stroke(pixmap, c.color(1.0), 1.5 * px, ts);
+            }
+        }
+    }
+}
+
+/// Most effector lines the HUD lists before its summary line.
+const HUD_EFFECTORS: usize = 9;
+
+/// The HUD of skeleton scenes: the solver (or each solver's iterations and worst error in the
+/// comparison mode), then each effector's error in `effectors` order (up to 9, then "and N
+/// more, worst E px"), and the frame.
+fn panel(scenes: &[SkeletonScene], pixmap: &mut PixmapMut) {
+    const TEXT: Rgb = Rgb(0xe8, 0xea, 0xf0);
+    const DIM: Rgb = Rgb(0x9a, 0xa0, 0xb0);
+    const GOOD: Rgb = Rgb(0xb8, 0xf0, 0x5a);
+    const BAD: Rgb = Rgb(0xff, 0xb0, 0x40);
+    let first = &scenes[0];
+    let sk = first.skeleton();
+    let r = first.last_report();
+    let mut lines: Vec<(Rgb, String)> = Vec::new();
+    if scenes.len() > 1 {
+        for s in scenes {
+            let rr = s.last_report();
+            lines.push((
+                solver_color(s.solver_kind()),
+                format!(
+                    "{:<8} it {:>3}  worst {} px",
+                    s.solver_kind().name(),
+                    rr.iterations,
+                    short(rr.error)
+                ),
+            ));
+        }
+    } else {
+        let limits = match first.params().limits {
+            LimitMode::Hard => "hard limits",
+            LimitMode::Soft => "soft limits",
+        };
+        lines.push((TEXT, format!("{}, {limits}", first.solver_kind().name())));
+        lines.push((
+            DIM,
+            format!(
+                "bones {}  effectors {}  iterations {}",
+                sk.len(),
+                sk.effectors().len(),
+                r.iterations
+            ),
+        ));
+    }
+    let order = sk.user_order();
+    for (k, &e) in order.iter().take(HUD_EFFECTORS).enumerate() {
+        let name = &sk.effectors()[e].name;
+        let line = match r.errors.get(e).copied().flatten() {
+            Some(d) => format!("{name}  {} px", short(d)),
+            None => format!("{name}  free"),
+        };
+        lines.push((effector_color(k), line));
+    }
+    if order.len() > HUD_EFFECTORS {
+        let rest = &order[HUD_EFFECTORS..];
+        let worst = rest
+            .iter()
+            .filter_map(|&e| r.errors.get(e).copied().flatten())
+            .fold(0.0f64, f64::max);
+        lines.push((
+            DIM,
+            format!("and {} more, worst {} px", rest.len(), short(worst)),
+        ));
+    }
+    lines.push((
+        if r.converged { GOOD } else { BAD },
+        format!(
+            "{}  frame {}",
+            if r.converged {
+                "converged"
+            } else {
+                "not converged"
+            },
+            first.frame()
+        ),
+    ));
+    let (w, h) = hud::panel_size(&lines, 6, 0, 0);
+    fill_rect(pixmap, 4.0, 4.0, w as f32, h as f32, hud::panel_color());
+    let mut y = 4 + 6;
+    for (c, l) in &lines {
+        text(pixmap, 4 + 6, y, l, *c);
+        y += hud::LINE_HEIGHT;
+    }
+}
