@@ -4,6 +4,8 @@
 //! effector's colour with its name beside it when the HUD is on, and a HUD listing each
 //! effector's error.
 
+#![allow(clippy::needless_range_loop)] // parallel per-bone arrays (start, tip, joints)
+
 use tiny_skia::{PixmapMut, Transform};
 
 use super::hud::{self, fill_rect, short, text};

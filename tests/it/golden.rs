@@ -162,6 +162,14 @@ cases! {
     fabrik_solver => "solver-fabrik",
     dls_solver => "solver-dls",
     comparison_of_every_solver => "compare",
+    skeleton_y_two_targets => "skeleton-y",
+    skeleton_double_y_four_targets => "skeleton-double-y",
+    skeleton_conflicting_targets => "skeleton-conflict",
+    skeleton_pinned_and_dragged => "skeleton-pinned",
+    lsystem_plant_at_rest => "lsystem-rest",
+    lsystem_plant_pulled => "lsystem-pulled",
+    skeleton_comparison => "skeleton-compare",
+    skeleton_limits_and_stiffness => "skeleton-limits",
 }
 
 #[test]
