@@ -16,5 +16,6 @@ mod render_cli;
 mod replay;
 mod skeleton;
 mod skeleton_cli;
+mod skeleton_scripts;
 mod solver;
 mod window;
