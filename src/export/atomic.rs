@@ -166,12 +166,16 @@ impl AtomicFile {
             path: path.to_path_buf(),
             error: std::io::Error::new(e.kind(), format!("cannot write here: {e}")),
         };
-        let temp = tempfile::Builder::new()
-            .prefix(&prefix)
-            .suffix(".tmp")
-            .rand_bytes(6)
-            .tempfile_in(&dir)
-            .map_err(cannot)?;
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(".tmp").rand_bytes(6);
+        // An output is an ordinary file: the mode a plain `File::create` gives (0666 less the
+        // umask), not a temporary's private 0600.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o666));
+        }
+        let temp = builder.tempfile_in(&dir).map_err(cannot)?;
         let file = temp.reopen().map_err(cannot)?;
         Ok((
             Self {

@@ -150,3 +150,37 @@ fn bad_skeleton_scripts_name_the_place() {
         );
     }
 }
+
+/// Outputs get an ordinary file's mode (0666 less the umask), as `File::create` gives, not a
+/// temporary file's private 0600.
+#[cfg(unix)]
+#[test]
+fn outputs_have_an_ordinary_files_mode() {
+    use std::os::unix::fs::PermissionsExt;
+    let d = tempfile::tempdir().unwrap();
+    let plain = d.path().join("plain");
+    std::fs::File::create(&plain).unwrap();
+    let expected = std::fs::metadata(&plain).unwrap().permissions().mode() & 0o777;
+    let o = ikchain(
+        d.path(),
+        &[
+            "render",
+            &example("y-tree.toml"),
+            "-o",
+            "y.gif",
+            "--trace",
+            "y.csv",
+            "--frames",
+            "0..2",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["y.gif", "y.csv"] {
+        let mode = std::fs::metadata(d.path().join(f))
+            .unwrap()
+            .permissions()
+            .mode()
+            & 0o777;
+        assert_eq!(mode, expected, "{f}: {mode:o} against {expected:o}");
+    }
+}
