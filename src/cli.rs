@@ -44,6 +44,10 @@ pub struct WindowArgs {
     /// Start in the comparison mode: every solver follows the mouse at once (X toggles it).
     #[arg(long)]
     pub compare: bool,
+    /// A skeleton instead of a chain: a skeleton file, or a script or chain file with a
+    /// `[skeleton]` table (`--chain FILE` with one works the same).
+    #[arg(long, value_name = "FILE.toml")]
+    pub skeleton: Option<PathBuf>,
 }
 
 /// The subcommands.

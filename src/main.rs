@@ -119,8 +119,64 @@ fn app_config(args: &WindowArgs) -> Result<ikchain::app::AppConfig, Failure> {
     .map_err(input)
 }
 
+/// The window's skeleton, when `--skeleton FILE` is given or `--chain FILE` holds `[skeleton]`.
+fn tree_config(args: &WindowArgs) -> Result<Option<ikchain::app::TreeConfig>, Failure> {
+    use ikchain::script::skeleton::{has_skeleton_table, read_skeleton_anywhere};
+    let path = match (&args.skeleton, &args.chain.chain) {
+        (Some(p), _) => p.clone(),
+        (None, Some(p)) if has_skeleton_table(p) => p.clone(),
+        _ => return Ok(None),
+    };
+    if let Some(flag) = args.chain.first_given().filter(|f| *f != "--chain") {
+        return Err(input(anyhow!(
+            "{flag} does not apply to a skeleton (bones, base and limits are in its file)"
+        )));
+    }
+    let canvas = args.size.unwrap_or((1280, 720));
+    let centre = ikchain::DVec2::new(canvas.0 as f64 / 2.0, canvas.1 as f64 / 2.0);
+    let (skeleton, file_solver) = read_skeleton_anywhere(&path, centre).map_err(input)?;
+    let ss = file_solver.overlaid(args.solver.settings());
+    let params = ss.params().map_err(input)?;
+    // An explicit `effectors` list is kept when bones are added: every leaf otherwise.
+    let names = skeleton.effector_names();
+    let leaves = (0..skeleton.len())
+        .filter(|&c| skeleton.subtree_ends()[c] == c + 1)
+        .count();
+    let all_leaves = names.len() == leaves
+        && skeleton
+            .effectors()
+            .iter()
+            .all(|e| skeleton.subtree_ends()[e.bone] == e.bone + 1);
+    Ok(Some(ikchain::app::TreeConfig {
+        effectors: (!all_leaves).then_some(names),
+        skeleton,
+        kind: ss.kind(),
+        params,
+        canvas,
+        out_dir: args.out_dir.clone().unwrap_or_else(|| ".".into()),
+        style: ikchain::render::Style {
+            hud: !args.no_hud,
+            plot: !args.no_hud,
+            ..ikchain::render::Style::default()
+        },
+        compare: args.compare || ss.compare(),
+    }))
+}
+
 #[cfg(feature = "window")]
 fn window(args: WindowArgs) -> Result<(), Failure> {
+    if let Some(config) = tree_config(&args)? {
+        if !config.out_dir.is_dir() {
+            return Err(input(anyhow!(
+                "--out-dir {}: not a folder",
+                config.out_dir.display()
+            )));
+        }
+        return match ikchain::window::run_skeleton(config, |m| eprintln!("ikchain: {m}")) {
+            Ok(_) => Ok(()),
+            Err(e) => Err(Failure::Runtime(anyhow!(e))),
+        };
+    }
     let config = app_config(&args)?;
     if !config.out_dir.is_dir() {
         return Err(input(anyhow!(
@@ -139,7 +195,9 @@ fn window(args: WindowArgs) -> Result<(), Failure> {
 
 #[cfg(not(feature = "window"))]
 fn window(args: WindowArgs) -> Result<(), Failure> {
-    let _ = app_config(&args)?;
+    if tree_config(&args)?.is_none() {
+        let _ = app_config(&args)?;
+    }
     Err(input(anyhow!(
         "this ikchain was built without the `window` feature; use `ikchain render` or `ikchain solve`"
     )))

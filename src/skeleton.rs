@@ -450,6 +450,48 @@ impl Skeleton {
         Ok(())
     }
 
+    /// Moves the base. A non-finite point is an error and leaves the skeleton unchanged.
+    pub fn set_base(&mut self, base: DVec2) -> Result<(), Error> {
+        check_point("base", base)?;
+        self.base = base;
+        Ok(())
+    }
+
+    /// Replaces bone `c`'s joint (canonical index; its length, angle, limits, stiffness),
+    /// checked as when built; an error leaves the skeleton unchanged.
+    pub fn set_joint(&mut self, c: usize, mut joint: Joint) -> Result<(), Error> {
+        let Some(name) = self.names.get(c) else {
+            return Err(bad(None, "bone", format!("no bone {c}")));
+        };
+        let spec = BoneSpec {
+            name: name.clone(),
+            parent: None,
+            joint,
+            weight: None,
+        };
+        check_bone(c, &spec)?;
+        joint.angle = kept_angle(joint.limits, joint.angle);
+        let old = self.joints[c].length;
+        self.joints[c] = joint;
+        if old != joint.length {
+            self.recompute_reach();
+        }
+        Ok(())
+    }
+
+    fn recompute_reach(&mut self) {
+        let n = self.joints.len();
+        let mut path = vec![0.0f64; n];
+        for c in 0..n {
+            path[c] = self.parent[c].map_or(0.0, |p| path[p]) + self.joints[c].length;
+        }
+        self.reach = self
+            .effectors
+            .iter()
+            .map(|e| path[e.bone])
+            .fold(0.0, f64::max);
+    }
+
     /// The longest base-to-effector path: `R` of the gradient solver's `err`.
     pub fn reach(&self) -> f64 {
         self.reach

@@ -10,7 +10,7 @@ use glam::DVec2;
 use minifb::{Key as MKey, KeyRepeat, MouseButton, MouseMode, Window, WindowOptions};
 
 use crate::Error;
-use crate::app::{App, AppConfig, FPS, Input, Key, SaveResult};
+use crate::app::{App, AppConfig, FPS, Input, Key, SaveResult, TreeApp, TreeConfig};
 use crate::render::to_0rgb;
 
 fn map_key(k: MKey) -> Option<Key> {
@@ -56,6 +56,16 @@ fn map_key(k: MKey) -> Option<Key> {
         MKey::X => Key::Char('x'),
         MKey::Y => Key::Char('y'),
         MKey::Z => Key::Char('z'),
+        MKey::Key1 | MKey::NumPad1 => Key::Char('1'),
+        MKey::Key2 | MKey::NumPad2 => Key::Char('2'),
+        MKey::Key3 | MKey::NumPad3 => Key::Char('3'),
+        MKey::Key4 | MKey::NumPad4 => Key::Char('4'),
+        MKey::Key5 | MKey::NumPad5 => Key::Char('5'),
+        MKey::Key6 | MKey::NumPad6 => Key::Char('6'),
+        MKey::Key7 | MKey::NumPad7 => Key::Char('7'),
+        MKey::Key8 | MKey::NumPad8 => Key::Char('8'),
+        MKey::Key9 | MKey::NumPad9 => Key::Char('9'),
+        MKey::Backspace => Key::Backspace,
         _ => return None,
     })
 }
@@ -63,8 +73,66 @@ fn map_key(k: MKey) -> Option<Key> {
 /// Opens the window and runs until Esc or the window closes; a running recording is saved on
 /// the way out (its result is returned). What the app says (saved files, modes, failures)
 /// goes to `log`, for the shell to print.
-pub fn run(config: AppConfig, mut log: impl FnMut(&str)) -> Result<Option<SaveResult>, Error> {
-    let (w, h) = config.canvas;
+pub fn run(config: AppConfig, log: impl FnMut(&str)) -> Result<Option<SaveResult>, Error> {
+    let canvas = config.canvas;
+    run_front(App::new(config), canvas, log)
+}
+
+/// The same window for a skeleton ([`TreeApp`]).
+pub fn run_skeleton(
+    config: TreeConfig,
+    log: impl FnMut(&str),
+) -> Result<Option<SaveResult>, Error> {
+    let canvas = config.canvas;
+    run_front(TreeApp::new(config), canvas, log)
+}
+
+/// What the window loop needs of an app.
+trait Front {
+    fn update(&mut self, input: &Input);
+    fn draw(&mut self, pixmap: &mut tiny_skia::PixmapMut);
+    fn take_log(&mut self) -> Vec<String>;
+    fn idle(&self) -> bool;
+    fn set_fps(&mut self, fps: f64);
+    fn quit_requested(&self) -> bool;
+    fn shutdown(&mut self) -> Option<SaveResult>;
+}
+
+macro_rules! front {
+    ($t:ty) => {
+        impl Front for $t {
+            fn update(&mut self, input: &Input) {
+                <$t>::update(self, input)
+            }
+            fn draw(&mut self, pixmap: &mut tiny_skia::PixmapMut) {
+                <$t>::draw(self, pixmap)
+            }
+            fn take_log(&mut self) -> Vec<String> {
+                <$t>::take_log(self)
+            }
+            fn idle(&self) -> bool {
+                <$t>::idle(self)
+            }
+            fn set_fps(&mut self, fps: f64) {
+                <$t>::set_fps(self, fps)
+            }
+            fn quit_requested(&self) -> bool {
+                <$t>::quit_requested(self)
+            }
+            fn shutdown(&mut self) -> Option<SaveResult> {
+                <$t>::shutdown(self)
+            }
+        }
+    };
+}
+front!(App);
+front!(TreeApp);
+
+fn run_front(
+    mut app: impl Front,
+    (w, h): (u32, u32),
+    mut log: impl FnMut(&str),
+) -> Result<Option<SaveResult>, Error> {
     let mut window = Window::new(
         "ikchain - H for help",
         w as usize,
@@ -80,7 +148,6 @@ pub fn run(config: AppConfig, mut log: impl FnMut(&str)) -> Result<Option<SaveRe
         let flag = Arc::clone(&interrupted);
         let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
     }
-    let mut app = App::new(config);
     let mut rgba = vec![0u8; (w * h * 4) as usize];
     let mut frame = vec![0u32; (w * h) as usize];
     let mut last = Instant::now();

@@ -24,6 +24,8 @@ pub enum Key {
     Escape,
     /// F1.
     F1,
+    /// Backspace.
+    Backspace,
 }
 
 /// What happened this frame, as plain data.

@@ -10,6 +10,7 @@
 mod edits;
 mod keys;
 mod record;
+pub mod tree;
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -19,6 +20,7 @@ use tiny_skia::PixmapMut;
 
 pub use keys::{Action, BINDINGS, Input, Key, MOUSE_HELP, action_for};
 pub use record::SaveResult;
+pub use tree::{TreeApp, TreeConfig};
 
 use crate::Error;
 use crate::chain::{Chain, Joint, Limits, shown_degrees};

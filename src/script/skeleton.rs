@@ -299,6 +299,47 @@ impl RawSkeleton {
 
 /// Parses a skeleton file's text: `[skeleton]` (required) and `[solver]`.
 pub fn parse_skeleton_file(src: &Source) -> Result<(Skeleton, SolverSettings), Error> {
+    parse_skeleton_file_at(src, DVec2::ZERO)
+}
+
+/// Whether the file at `path` is TOML with a `[skeleton]` table (a skeleton file, or a script
+/// or chain file holding one); false if it cannot be read or parsed.
+pub fn has_skeleton_table(path: &Path) -> bool {
+    read_input(path, "file")
+        .ok()
+        .and_then(|t| toml::from_str::<toml::Table>(&t).ok())
+        .is_some_and(|t| t.contains_key("skeleton"))
+}
+
+/// The skeleton and solver settings of a skeleton file, or of a script with `[skeleton]` (its
+/// paths are not used), for the window; a missing `base` is `default_base`.
+pub fn read_skeleton_anywhere(
+    path: &Path,
+    default_base: DVec2,
+) -> Result<(Skeleton, SolverSettings), Error> {
+    let text = read_input(path, "skeleton file")?;
+    let is_script = toml::from_str::<toml::Table>(&text)
+        .ok()
+        .is_some_and(|t| t.contains_key("path") || t.contains_key("canvas"));
+    let src = Source { path, text: &text };
+    if is_script {
+        let script = super::parse_script(&src)?;
+        match script.skeleton {
+            Some(sk) => Ok((sk.skeleton, script.solver)),
+            None => Err(Error::Setting {
+                origin: None,
+                message: format!("{}: the script has no [skeleton]", path.display()),
+            }),
+        }
+    } else {
+        parse_skeleton_file_at(&src, default_base)
+    }
+}
+
+fn parse_skeleton_file_at(
+    src: &Source,
+    default_base: DVec2,
+) -> Result<(Skeleton, SolverSettings), Error> {
     let file: SkeletonFile = src.deserialize(src.text)?;
     let Some(sk) = &file.skeleton else {
         return Err(Error::Setting {
@@ -311,7 +352,7 @@ pub fn parse_skeleton_file(src: &Source) -> Result<(Skeleton, SolverSettings), E
     };
     let skeleton = sk
         .get_ref()
-        .build(src, "skeleton", sk.span(), DVec2::ZERO)?;
+        .build(src, "skeleton", sk.span(), default_base)?;
     Ok((skeleton, file.solver.settings(src, "solver")?))
 }
 

@@ -18,4 +18,5 @@ mod skeleton;
 mod skeleton_cli;
 mod skeleton_scripts;
 mod solver;
+mod tree_app;
 mod window;

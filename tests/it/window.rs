@@ -57,11 +57,19 @@ fn grab(display: &str, x: i32, y: i32) -> Vec<u8> {
     o.stdout
 }
 
+/// The window tests take turns: keys go to the focused window, so two at once would steal them.
+static ONE_WINDOW: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// The centre of the effector-coloured pixels, and how many there are.
 fn effector_centre(rgb: &[u8]) -> Option<(f64, f64, usize)> {
+    colour_centre(rgb, EFFECTOR)
+}
+
+/// The centre of the pixels of `colour`, and how many there are.
+fn colour_centre(rgb: &[u8], colour: [u8; 3]) -> Option<(f64, f64, usize)> {
     let (mut sx, mut sy, mut n) = (0.0, 0.0, 0usize);
     for (i, px) in rgb.chunks_exact(3).enumerate() {
-        if px.iter().zip(EFFECTOR).all(|(a, b)| a.abs_diff(b) <= 24) {
+        if px.iter().zip(colour).all(|(a, b)| a.abs_diff(b) <= 24) {
             sx += (i as u32 % W) as f64;
             sy += (i as u32 / W) as f64;
             n += 1;
@@ -72,6 +80,7 @@ fn effector_centre(rgb: &[u8]) -> Option<(f64, f64, usize)> {
 
 #[test]
 fn effector_follows_the_pointer_in_a_real_window() {
+    let _turn = ONE_WINDOW.lock().unwrap_or_else(|e| e.into_inner());
     let under_ci = std::env::var_os("CI").is_some();
     let Some(display) = std::env::var("DISPLAY").ok().filter(|d| !d.is_empty()) else {
         assert!(!under_ci, "CI must run this test under a display (Xvfb)");
@@ -169,4 +178,135 @@ fn effector_follows_the_pointer_in_a_real_window() {
         std::thread::sleep(Duration::from_millis(50));
     };
     assert!(status.success(), "ikchain exited with {status}");
+}
+
+/// Holds a key for a few frames (minifb samples keys once per frame).
+fn press(key: &str) {
+    xdotool(&["keydown", key]);
+    std::thread::sleep(Duration::from_millis(150));
+    xdotool(&["keyup", key]);
+    std::thread::sleep(Duration::from_millis(100));
+}
+
+/// A skeleton in a real window: with the pointer away, `2` and a move to A pins nothing yet
+/// (effector 2 follows to A); then `1` and a move to B: effector 2 stays pinned at A and
+/// effector 1 follows to B.
+#[test]
+fn skeleton_effectors_are_chosen_by_number_and_pinned_in_a_real_window() {
+    let _turn = ONE_WINDOW.lock().unwrap_or_else(|e| e.into_inner());
+    let under_ci = std::env::var_os("CI").is_some();
+    let Some(display) = std::env::var("DISPLAY").ok().filter(|d| !d.is_empty()) else {
+        assert!(!under_ci, "CI must run this test under a display (Xvfb)");
+        eprintln!("skipped: no DISPLAY (run under Xvfb to test the real window)");
+        return;
+    };
+    if !(have("xdotool") && have("ffmpeg")) {
+        assert!(!under_ci, "CI needs xdotool and ffmpeg for the window test");
+        eprintln!("skipped: xdotool or ffmpeg missing");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("y.toml");
+    std::fs::write(
+        &file,
+        "[skeleton]\nbase = [200, 290]\n[[skeleton.bone]]\nname = \"trunk\"\nlength = 90\nangle = -90\n\
+         [[skeleton.bone]]\nname = \"left_arm\"\nparent = \"trunk\"\nlength = 45\nangle = -45\n\
+         [[skeleton.bone]]\nname = \"left\"\nparent = \"left_arm\"\nlength = 45\nangle = -20\n\
+         [[skeleton.bone]]\nname = \"right_arm\"\nparent = \"trunk\"\nlength = 45\nangle = 45\n\
+         [[skeleton.bone]]\nname = \"right\"\nparent = \"right_arm\"\nlength = 45\nangle = 20\n\
+         [solver]\nsolver = \"dls\"\n",
+    )
+    .unwrap();
+    let child = Command::new(crate::util::BIN)
+        .args([
+            "--skeleton",
+            file.to_str().unwrap(),
+            "--size",
+            &format!("{W}x{H}"),
+        ])
+        .args(["--no-hud", "--out-dir", dir.path().to_str().unwrap()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start ikchain");
+    let mut child = Kill(child);
+    let start = Instant::now();
+    let wid = loop {
+        let out = xdotool(&["search", "--name", "^ikchain"]);
+        if let Some(w) = out.lines().next() {
+            break w.trim().to_string();
+        }
+        if let Ok(Some(status)) = child.0.try_wait() {
+            panic!("ikchain exited early: {status}");
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(15),
+            "no ikchain window appeared"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    std::thread::sleep(Duration::from_millis(300));
+    let geo = xdotool(&["getwindowgeometry", "--shell", &wid]);
+    let field = |k: &str| -> i32 {
+        geo.lines()
+            .find_map(|l| l.strip_prefix(&format!("{k}=")))
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or_else(|| panic!("no {k} in {geo}"))
+    };
+    let (wx, wy) = (field("X"), field("Y"));
+    let mv = |x: i32, y: i32| {
+        xdotool(&[
+            "mousemove",
+            "--window",
+            &wid,
+            &x.to_string(),
+            &y.to_string(),
+        ]);
+    };
+    // The effectors' colours (render::EFFECTOR_PALETTE): left first, right second.
+    const FIRST: [u8; 3] = [0xff, 0x4f, 0x86];
+    const SECOND: [u8; 3] = [0x4f, 0xc3, 0xff];
+    let (a, b) = ((250, 150), (130, 160));
+    mv(20, 280);
+    std::thread::sleep(Duration::from_millis(200));
+    press("2");
+    mv(a.0, a.1);
+    std::thread::sleep(Duration::from_millis(600));
+    press("1");
+    mv(b.0, b.1);
+    let near = |c: Option<(f64, f64, usize)>, p: (i32, i32)| {
+        c.is_some_and(|(x, y, _)| (x - p.0 as f64).hypot(y - p.1 as f64) <= 3.0)
+    };
+    let mut found = (None, None);
+    for _ in 0..15 {
+        std::thread::sleep(Duration::from_millis(100));
+        let shot = grab(&display, wx, wy);
+        found = (colour_centre(&shot, SECOND), colour_centre(&shot, FIRST));
+        if near(found.0, a) && near(found.1, b) {
+            break;
+        }
+    }
+    assert!(
+        near(found.0, a),
+        "effector 2 at {:?}, its pin at {a:?}",
+        found.0
+    );
+    assert!(
+        near(found.1, b),
+        "effector 1 at {:?}, the pointer at {b:?}",
+        found.1
+    );
+    press("Escape");
+    let start = Instant::now();
+    loop {
+        if let Some(s) = child.0.try_wait().unwrap() {
+            assert!(s.success(), "ikchain exited with {s}");
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(5),
+            "Esc did not close the window"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
 }
