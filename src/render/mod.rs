@@ -115,6 +115,8 @@ pub struct Renderer {
     pub style: Style,
     pb: PathBuilder,
     positions: Vec<DVec2>,
+    /// Pre-drawn discs and crosshairs for large skeletons (see `tree.rs`).
+    sprites: tree::Sprites,
 }
 
 impl Renderer {
@@ -124,6 +126,7 @@ impl Renderer {
             style,
             pb: PathBuilder::new(),
             positions: Vec::new(),
+            sprites: tree::Sprites::default(),
         }
     }
 
@@ -322,13 +325,25 @@ impl Renderer {
     }
 
     fn stroke(&mut self, pixmap: &mut PixmapMut, color: Color, width: f32, ts: Transform) {
+        self.stroke_capped(pixmap, color, width, ts, LineCap::Round);
+    }
+
+    /// A stroke with the given caps (butt caps where discs cover the ends anyway are cheaper).
+    fn stroke_capped(
+        &mut self,
+        pixmap: &mut PixmapMut,
+        color: Color,
+        width: f32,
+        ts: Transform,
+        line_cap: LineCap,
+    ) {
         let Some(path) = self.take_path() else { return };
         let mut paint = Paint::default();
         paint.set_color(color);
         paint.anti_alias = true;
         let stroke = Stroke {
             width,
-            line_cap: LineCap::Round,
+            line_cap,
             line_join: LineJoin::Round,
             ..Stroke::default()
         };

@@ -15,6 +15,85 @@ use super::{
 use crate::scene::SkeletonScene;
 use crate::solve::LimitMode;
 
+/// Above this many discs (joints, effectors, targets) a skeleton's discs and crosshairs are
+/// stamped from pre-drawn sprites at whole output pixels instead of being filled as paths:
+/// the same look within half a pixel, at a fraction of the cost. Smaller skeletons (every
+/// golden) are drawn exactly.
+const SPRITES_ABOVE: usize = 64;
+
+/// Pre-drawn shapes, by kind, colour and size (output pixels).
+#[derive(Debug, Default)]
+pub(super) struct Sprites {
+    cache: Vec<((u8, u32, u32), tiny_skia::Pixmap)>,
+}
+
+impl Sprites {
+    /// The sprite of `kind` (0 a disc of radius `r`, 1 a crosshair) in `colour` (output px).
+    fn get(&mut self, kind: u8, colour: Rgb, alpha: f32, r: f32) -> Option<&tiny_skia::Pixmap> {
+        let rgba = u32::from_be_bytes([colour.0, colour.1, colour.2, (alpha * 255.0) as u8]);
+        let key = (kind, rgba, (r * 16.0).round() as u32);
+        if let Some(i) = self.cache.iter().position(|(k, _)| *k == key) {
+            return Some(&self.cache[i].1);
+        }
+        let reach = if kind == 0 { r } else { 11.0 };
+        let side = (2.0 * reach + 4.0).ceil() as u32 | 1;
+        let mut pm = tiny_skia::Pixmap::new(side, side)?;
+        let c = side as f32 / 2.0;
+        let mut pb = tiny_skia::PathBuilder::new();
+        let mut paint = tiny_skia::Paint::default();
+        paint.set_color(colour.color(alpha));
+        paint.anti_alias = true;
+        if kind == 0 {
+            pb.push_circle(c, c, r);
+            let path = pb.finish()?;
+            pm.fill_path(
+                &path,
+                &paint,
+                tiny_skia::FillRule::Winding,
+                Transform::identity(),
+                None,
+            );
+        } else {
+            pb.push_circle(c, c, 7.0);
+            for (a, b) in [(-11.0, -3.0), (3.0, 11.0)] {
+                pb.move_to(c + a, c);
+                pb.line_to(c + b, c);
+                pb.move_to(c, c + a);
+                pb.line_to(c, c + b);
+            }
+            let path = pb.finish()?;
+            let stroke = tiny_skia::Stroke {
+                width: 1.6,
+                line_cap: tiny_skia::LineCap::Round,
+                ..Default::default()
+            };
+            pm.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+        }
+        self.cache.push((key, pm));
+        self.cache.last().map(|(_, p)| p)
+    }
+}
+
+/// Stamps sprite `kind` centred at output point `o`.
+fn stamp(
+    r: &mut Renderer,
+    pixmap: &mut PixmapMut,
+    (kind, colour, alpha, size): (u8, Rgb, f32, f32),
+    o: glam::DVec2,
+) {
+    if let Some(sp) = r.sprites.get(kind, colour, alpha, size) {
+        let half = (sp.width() / 2) as i32;
+        pixmap.draw_pixmap(
+            o.x.round() as i32 - half,
+            o.y.round() as i32 - half,
+            sp.as_ref(),
+            &tiny_skia::PixmapPaint::default(),
+            Transform::identity(),
+            None,
+        );
+    }
+}
+
 /// The effectors' colours, cycling in `effectors` order.
 pub const EFFECTOR_PALETTE: [Rgb; 8] = [
     Rgb(0xff, 0x4f, 0x86),
@@ -71,24 +150,47 @@ impl Renderer {
             self.pb.push_rect(rect);
             self.fill(pixmap, BASE.color(1.0), ts);
         }
-        // Targets: a crosshair each, in its effector's colour.
+        // Targets: a crosshair each, in its effector's colour (one stroke per colour).
         let order = sk.user_order();
+        let sprites = sk.len() + order.len() > SPRITES_ABOVE;
+        if sprites {
+            for (k, &e) in order.iter().enumerate() {
+                if let Some(t) = first.targets().get(e).copied().flatten() {
+                    stamp(
+                        self,
+                        pixmap,
+                        (1, effector_color(k), 1.0, 11.0),
+                        fit.to_out(t),
+                    );
+                }
+            }
+        }
+        for colour in 0..EFFECTOR_PALETTE.len().min(order.len()) {
+            if sprites {
+                break;
+            }
+            for &e in order.iter().skip(colour).step_by(EFFECTOR_PALETTE.len()) {
+                let Some(t) = first.targets().get(e).copied().flatten() else {
+                    continue;
+                };
+                let (tx, ty) = (t.x as f32, t.y as f32);
+                let arm = 11.0 * px;
+                self.pb.push_circle(tx, ty, 7.0 * px);
+                self.pb.move_to(tx - arm, ty);
+                self.pb.line_to(tx - 3.0 * px, ty);
+                self.pb.move_to(tx + 3.0 * px, ty);
+                self.pb.line_to(tx + arm, ty);
+                self.pb.move_to(tx, ty - arm);
+                self.pb.line_to(tx, ty - 3.0 * px);
+                self.pb.move_to(tx, ty + 3.0 * px);
+                self.pb.line_to(tx, ty + arm);
+            }
+            self.stroke(pixmap, effector_color(colour).color(1.0), 1.6 * px, ts);
+        }
         for (k, &e) in order.iter().enumerate() {
             let Some(t) = first.targets().get(e).copied().flatten() else {
                 continue;
             };
-            let (tx, ty) = (t.x as f32, t.y as f32);
-            let arm = 11.0 * px;
-            self.pb.push_circle(tx, ty, 7.0 * px);
-            self.pb.move_to(tx - arm, ty);
-            self.pb.line_to(tx - 3.0 * px, ty);
-            self.pb.move_to(tx + 3.0 * px, ty);
-            self.pb.line_to(tx + arm, ty);
-            self.pb.move_to(tx, ty - arm);
-            self.pb.line_to(tx, ty - 3.0 * px);
-            self.pb.move_to(tx, ty + 3.0 * px);
-            self.pb.line_to(tx, ty + arm);
-            self.stroke(pixmap, effector_color(k).color(1.0), 1.6 * px, ts);
             if self.style.hud {
                 let o = fit.to_out(t);
                 text(
@@ -161,11 +263,31 @@ impl Renderer {
                     }
                 }
                 let w = width * (1.0 + 0.6 * (s / (1.0 + s)) as f32);
-                self.stroke(pixmap, stiffness_color(s).color(1.0), w, ts);
+                // A large skeleton's joints are stamped discs: butt caps are cheaper and hidden.
+                let cap = if n + sk.effectors().len() > SPRITES_ABOVE {
+                    tiny_skia::LineCap::Butt
+                } else {
+                    tiny_skia::LineCap::Round
+                };
+                self.stroke_capped(pixmap, stiffness_color(s).color(1.0), w, ts, cap);
             }
         }
         let joint_r = (0.75 * width).max(1.6 * px);
-        if mean_len / px >= 7.0 {
+        let sprites = n + sk.effectors().len() > SPRITES_ABOVE;
+        let out = |p: glam::DVec2| {
+            glam::DVec2::new(
+                ts.sx as f64 * p.x + ts.tx as f64,
+                ts.sy as f64 * p.y + ts.ty as f64,
+            )
+        };
+        if mean_len / px >= 7.0 && sprites {
+            let alpha = if tint.is_some() { 0.75 } else { 1.0 };
+            for c in 0..n {
+                if sk.parents()[c].is_some() {
+                    stamp(self, pixmap, (0, JOINT, alpha, joint_r / px), out(start[c]));
+                }
+            }
+        } else if mean_len / px >= 7.0 {
             for c in 0..n {
                 if sk.parents()[c].is_some() {
                     self.pb
@@ -191,14 +313,30 @@ impl Renderer {
             }
         }
         // Effectors: a disc each in its colour (ringed in the solver's in the comparison mode).
-        for (k, &e) in sk.user_order().iter().enumerate() {
-            let p = tip[sk.effectors()[e].bone];
-            self.pb.push_circle(p.x as f32, p.y as f32, 5.0 * px);
-            self.fill(pixmap, effector_color(k).color(1.0), ts);
-            if let Some(c) = tint {
-                self.pb.push_circle(p.x as f32, p.y as f32, 6.5 * px);
-                self.stroke(pixmap, c.color(1.0), 1.5 * px, ts);
+        // (One fill per colour.)
+        let order = sk.user_order();
+        if sprites {
+            for (k, &e) in order.iter().enumerate() {
+                let p = tip[sk.effectors()[e].bone];
+                stamp(self, pixmap, (0, effector_color(k), 1.0, 5.0), out(p));
             }
+        }
+        for colour in 0..EFFECTOR_PALETTE.len().min(order.len()) {
+            if sprites {
+                break;
+            }
+            for &e in order.iter().skip(colour).step_by(EFFECTOR_PALETTE.len()) {
+                let p = tip[sk.effectors()[e].bone];
+                self.pb.push_circle(p.x as f32, p.y as f32, 5.0 * px);
+            }
+            self.fill(pixmap, effector_color(colour).color(1.0), ts);
+        }
+        if let Some(c) = tint {
+            for &e in order {
+                let p = tip[sk.effectors()[e].bone];
+                self.pb.push_circle(p.x as f32, p.y as f32, 6.5 * px);
+            }
+            self.stroke(pixmap, c.color(1.0), 1.5 * px, ts);
         }
     }
 }
