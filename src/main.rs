@@ -173,6 +173,9 @@ fn window(args: WindowArgs) -> Result<(), Failure> {
             )));
         }
         return match ikchain::window::run_skeleton(config, |m| eprintln!("ikchain: {m}")) {
+            Ok(Some(Err(e))) => Err(Failure::Runtime(anyhow!(
+                "saving the recording failed: {e}"
+            ))),
             Ok(_) => Ok(()),
             Err(e) => Err(Failure::Runtime(anyhow!(e))),
         };

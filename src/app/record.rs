@@ -112,7 +112,7 @@ fn save_recording(r: &Recording, canvas: (u32, u32)) -> SaveResult {
     Ok(r.path.clone())
 }
 
-fn write_text(path: &Path, text: &str) -> Result<(), Error> {
+pub(super) fn write_text(path: &Path, text: &str) -> Result<(), Error> {
     use std::io::Write;
     let (file, mut f) = AtomicFile::create(path, false)?;
     f.write_all(text.as_bytes())

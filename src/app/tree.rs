@@ -8,6 +8,8 @@
 //! follows, and no effector follows the mouse until one is chosen); `Shift`+press on an
 //! effector pins it where it is now. `Tab` selects bones; the live edits of a chain work on the
 //! selected bone; `+` adds a bone at the selected bone's tip, `-` removes the selected leaf.
+//! `C` records: the skeleton and every effector's target per frame (pinned ones included, `[]`
+//! where free), a script that `ikchain render` replays to the same pixels.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -71,6 +73,18 @@ pub struct TreeApp {
     log: Vec<String>,
     last_input: Input,
     idle: bool,
+    recording: Option<TreeRecording>,
+}
+
+/// A running recording: the skeleton at its frame 0 and every frame's targets.
+struct TreeRecording {
+    path: PathBuf,
+    start: Skeleton,
+    kind: SolverKind,
+    params: SolveParams,
+    style: Style,
+    compare: bool,
+    frames: Vec<Vec<Option<DVec2>>>,
 }
 
 impl TreeApp {
@@ -111,6 +125,7 @@ impl TreeApp {
             log: Vec::new(),
             last_input: Input::default(),
             idle: false,
+            recording: None,
         };
         if config.compare {
             app.start_compare();
@@ -168,9 +183,83 @@ impl TreeApp {
         self.idle
     }
 
-    /// Called when the window closes.
+    /// Called when the window closes: a running recording is saved (and said in the log).
     pub fn shutdown(&mut self) -> Option<SaveResult> {
-        None
+        let r = self.finish_recording();
+        if let Some(Ok(p)) = &r {
+            self.log.push(format!("recording saved to {}", p.display()));
+        }
+        r
+    }
+
+    /// Whether a recording is running.
+    pub fn recording(&self) -> bool {
+        self.recording.is_some()
+    }
+
+    fn next_free(&self, stem: &str, ext: &str) -> PathBuf {
+        (1..10_000)
+            .map(|k| self.out_dir.join(format!("{stem}-{k:03}.{ext}")))
+            .find(|p| !p.exists())
+            .unwrap_or_else(|| self.out_dir.join(format!("{stem}.{ext}")))
+    }
+
+    fn start_recording(&mut self) {
+        let path = self.next_free("ikchain-recording", "toml");
+        // A fresh scene from the current pose: frame 0 and an empty plot, as the replay starts.
+        let skeleton = self.shown().skeleton().clone();
+        let (kind, params) = (self.scene.solver_kind(), self.scene.params());
+        let comparing = !self.compare.is_empty();
+        self.scene = SkeletonScene::new(skeleton.clone(), kind, params);
+        if comparing {
+            self.start_compare();
+        }
+        self.recording = Some(TreeRecording {
+            path: path.clone(),
+            start: skeleton,
+            kind,
+            params,
+            style: self.renderer.style,
+            compare: comparing,
+            frames: Vec::new(),
+        });
+        self.say(format!("recording to {}", path.display()));
+    }
+
+    /// Stops a running recording and saves it (None when none was running).
+    pub fn finish_recording(&mut self) -> Option<SaveResult> {
+        let r = self.recording.take()?;
+        let text = crate::script::write::SkeletonRecording {
+            canvas: self.canvas,
+            fps: FPS,
+            start: &r.start,
+            kind: r.kind,
+            params: r.params,
+            style: r.style,
+            compare: r.compare,
+            frames: &r.frames,
+            path: &r.path,
+        }
+        .to_toml()
+        .map_err(|e| crate::Error::Encode(format!("recording: {e}")));
+        let result = text
+            .and_then(|t| super::record::write_text(&r.path, &t))
+            .map(|()| r.path.clone());
+        if let Ok(p) = &result {
+            self.saved.push(p.clone());
+        }
+        Some(result)
+    }
+
+    fn stop_recording_because(&mut self, why: &str) {
+        match self.finish_recording() {
+            Some(Ok(p)) => self.say(format!(
+                "recording stopped ({why}) and saved to {}",
+                p.display()
+            )),
+            Some(Err(e)) => self.say(format!("recording stopped ({why}); saving failed: {e}")),
+            None => {}
+        }
     }
 
     fn say(&mut self, m: String) {
@@ -294,6 +383,7 @@ impl TreeApp {
             if let Some(m) = input.mouse
                 && m != self.scene.skeleton().base()
             {
+                self.stop_recording_because("the base moved");
                 let _ = self.scene.skeleton_mut().set_base(m);
                 for s in &mut self.compare {
                     let _ = s.skeleton_mut().set_base(m);
@@ -305,12 +395,16 @@ impl TreeApp {
         if !self.paused {
             let targets = self.target_list();
             let start = Instant::now();
+            let mut ok = true;
             if self.compare.is_empty() {
-                let _ = self.scene.step(&targets);
+                ok = self.scene.step(&targets).is_ok();
             } else {
                 for s in &mut self.compare {
-                    let _ = s.step(&targets);
+                    ok &= s.step(&targets).is_ok();
                 }
+            }
+            if ok && let Some(r) = &mut self.recording {
+                r.frames.push(targets);
             }
             self.solve_micros = start.elapsed().as_secs_f64() * 1e6;
         }
@@ -348,6 +442,7 @@ impl TreeApp {
 
     /// The skeleton rebuilt from edited specs (bones added or removed), keeping the pose.
     fn rebuild(&mut self, specs: Vec<BoneSpec>) {
+        self.stop_recording_because("the skeleton changed");
         let sk = self.scene.skeleton();
         let list = self.effectors.as_ref().map(|l| {
             l.iter()
@@ -378,6 +473,7 @@ impl TreeApp {
     }
 
     fn edit_bone(&mut self, c: usize, f: impl FnOnce(&mut Joint, &mut Option<(f64, f64)>)) {
+        self.stop_recording_because("the skeleton changed");
         let sk = self.scene.skeleton();
         let mut j = sk.joints()[c];
         let mut lim = j
@@ -514,6 +610,7 @@ impl TreeApp {
                 }
             }
             Action::NextSolver => {
+                self.stop_recording_because("the solver changed");
                 let kinds = SolverKind::ALL;
                 let i = kinds
                     .iter()
@@ -524,6 +621,7 @@ impl TreeApp {
                 self.say(format!("solver: {}", next.name()));
             }
             Action::ToggleCompare => {
+                self.stop_recording_because("the comparison mode changed");
                 if self.compare.is_empty() {
                     self.start_compare();
                 } else {
@@ -546,7 +644,15 @@ impl TreeApp {
                 Err(e) => self.say(format!("screenshot failed: {e}")),
             },
             Action::Record => {
-                self.say("recording a skeleton is not available yet".into());
+                if self.recording.is_some() {
+                    match self.finish_recording() {
+                        Some(Ok(p)) => self.say(format!("recording saved to {}", p.display())),
+                        Some(Err(e)) => self.say(format!("saving the recording failed: {e}")),
+                        None => {}
+                    }
+                } else {
+                    self.start_recording();
+                }
             }
             Action::Quit => self.quit = true,
             _ => {}
@@ -614,7 +720,7 @@ impl TreeApp {
             compare_micros: Vec::new(),
             params,
             probe_deg: shown_degrees(params.probe),
-            recording: None,
+            recording: self.recording.as_ref().map(|r| r.frames.len()),
             paused: self.paused,
             message: self.message.as_ref().map(|(m, _)| m.as_str()),
             help,

@@ -151,7 +151,9 @@ impl SkeletonScript {
             .map(|p| {
                 let p = p.as_ref()?;
                 let last = p.frame_count_at(fps).saturating_sub(1);
+                // A sample `[]` is a frame without a target.
                 p.target_at(k.min(last), fps)
+                    .filter(|t| !samples::is_free(*t))
             })
             .collect()
     }
@@ -626,6 +628,16 @@ pub fn parse_script(src: &Source) -> Result<Script, Error> {
         ));
     }
     let path = parse_path(ctx(0, &mut samples_of), &paths[0])?;
+    if let TargetPath::Samples(v) = &path
+        && let Some(k) = v.iter().position(|p| samples::is_free(*p))
+    {
+        return Err(Error::at(
+            &src.origin(paths[0].span(), "path.samples"),
+            format!(
+                "sample {k} is [] (no target): only a skeleton's effector may be free in a frame"
+            ),
+        ));
+    }
     Ok(Script {
         canvas,
         chain,
@@ -792,7 +804,8 @@ fn parse_path(mut cx: Ctx, p: &Spanned<RawPath>) -> Result<TargetPath, Error> {
             return Err(cx.err(samples, "path.samples", "needs at least one [x, y] sample"));
         }
         for (i, p) in out.iter().enumerate() {
-            if !(p.x.is_finite() && p.y.is_finite()) {
+            let given = !samples::is_free(*p);
+            if given && !p.is_finite() {
                 return Err(cx.err(
                     samples,
                     "path.samples",

@@ -37,6 +37,15 @@ pub(crate) struct Malformed {
     pub message: String,
 }
 
+/// The coordinates a sample `[]` (no target in that frame) is read as: a NaN with its own
+/// payload, which no number written in the file (`nan` included) can produce.
+pub(crate) const FREE: f64 = f64::from_bits(0x7ff8_0000_0000_f4ee);
+
+/// Whether a sample is `[]`.
+pub(crate) fn is_free(p: DVec2) -> bool {
+    p.x.to_bits() == FREE.to_bits()
+}
+
 /// The text with every `samples` array of a `[path]` table blanked, and those arrays read.
 pub(crate) fn extract(text: &str) -> Result<(Cow<'_, str>, Vec<Found>), Malformed> {
     let source = TomlSource::new(text);
@@ -206,6 +215,11 @@ where
             }
             TokenKind::RightSquareBracket if inside => {
                 inside = false;
+                if pair.is_empty() {
+                    // `[]`: no target in this frame (a skeleton's free effector).
+                    out.push(DVec2::splat(FREE));
+                    continue;
+                }
                 if pair.len() != 2 {
                     return Err(Malformed {
                         at: pair_start,

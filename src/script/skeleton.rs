@@ -154,7 +154,11 @@ struct RawBone {
     parent: Option<Spanned<String>>,
     length: Spanned<f64>,
     angle: Option<Spanned<f64>>,
+    /// The start angle in exact radians (what recordings write), instead of `angle`.
+    angle_rad: Option<Spanned<f64>>,
     limits: Option<Spanned<Numbers<2>>>,
+    /// Limits in exact radians (what recordings write), instead of `limits`.
+    limits_rad: Option<Spanned<Numbers<2>>>,
     stiffness: Option<Spanned<f64>>,
     weight: Option<Spanned<f64>>,
 }
@@ -207,8 +211,33 @@ impl RawSkeleton {
         for (k, b) in self.bone.iter().enumerate() {
             let b = b.get_ref();
             let key = |f: &str| format!("{table}.bone[{k}].{f}");
-            let angle = match &b.angle {
-                Some(a) => {
+            if let (Some(_), Some(r)) = (&b.angle, &b.angle_rad) {
+                return Err(Error::at(
+                    &src.origin(r.span(), &key("angle_rad")),
+                    "give angle (degrees) or angle_rad, not both",
+                ));
+            }
+            if let (Some(_), Some(r)) = (&b.limits, &b.limits_rad) {
+                return Err(Error::at(
+                    &src.origin(r.span(), &key("limits_rad")),
+                    "give limits (degrees) or limits_rad, not both",
+                ));
+            }
+            let angle = match (&b.angle, &b.angle_rad) {
+                (None, Some(r)) => {
+                    let v = *r.get_ref();
+                    if !v.is_finite() || v.abs() > MAX_ANGLE_DEG.to_radians() {
+                        return Err(Error::at(
+                            &src.origin(r.span(), &key("angle_rad")),
+                            format!(
+                                "angle_rad must be a finite number of radians, at most the equivalent of 1e9 degrees (got {})",
+                                Num(v)
+                            ),
+                        ));
+                    }
+                    v
+                }
+                (Some(a), _) => {
                     let deg = *a.get_ref();
                     if !deg.is_finite() || deg.abs() > MAX_ANGLE_DEG {
                         return Err(Error::at(
@@ -222,16 +251,22 @@ impl RawSkeleton {
                     // Reduced exactly in degrees first, as a chain's angles are.
                     (deg % 360.0).to_radians()
                 }
-                None => 0.0,
+                (None, None) => 0.0,
             };
-            let limits = match &b.limits {
-                Some(l) => {
+            let limits = match (&b.limits, &b.limits_rad) {
+                (Some(l), _) => {
                     let [min, max] = l.get_ref().0;
                     Some(Limits::from_degrees(min, max).map_err(|e| {
                         Error::at(&src.origin(l.span(), &key("limits")), e.to_string())
                     })?)
                 }
-                None => None,
+                (None, Some(l)) => {
+                    let [min, max] = l.get_ref().0;
+                    Some(Limits::new(min, max).map_err(|e| {
+                        Error::at(&src.origin(l.span(), &key("limits_rad")), e.to_string())
+                    })?)
+                }
+                (None, None) => None,
             };
             bones.push(BoneSpec {
                 name: b.name.get_ref().clone(),

@@ -151,3 +151,146 @@ struct RecStyle {
 struct RecPath {
     samples: Vec<[f64; 2]>,
 }
+
+/// A skeleton's recording: the start pose (exact radians), the solver settings, the style and,
+/// per frame, each effector's target (`None`: free in that frame, written as `[]`).
+#[derive(Debug, Clone, Copy)]
+pub struct SkeletonRecording<'a> {
+    /// The canvas size.
+    pub canvas: (u32, u32),
+    /// Frames per second.
+    pub fps: f64,
+    /// The skeleton at frame 0.
+    pub start: &'a crate::skeleton::Skeleton,
+    /// The solver.
+    pub kind: SolverKind,
+    /// Its parameters.
+    pub params: SolveParams,
+    /// What is drawn.
+    pub style: Style,
+    /// The comparison mode.
+    pub compare: bool,
+    /// Per frame, per effector in [`crate::Skeleton::effectors`] order.
+    pub frames: &'a [Vec<Option<DVec2>>],
+    /// Where it will be saved (named in the header comment).
+    pub path: &'a Path,
+}
+
+#[derive(Serialize)]
+struct SkRecFile {
+    canvas: RecCanvas,
+    skeleton: SkRecSkeleton,
+    solver: RecSolver,
+    style: RecStyle,
+    path: Vec<SkRecPath>,
+}
+
+#[derive(Serialize)]
+struct SkRecSkeleton {
+    base: [f64; 2],
+    effectors: Vec<String>,
+    bone: Vec<SkRecBone>,
+}
+
+#[derive(Serialize)]
+struct SkRecBone {
+    name: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    parent: Option<String>,
+    length: f64,
+    angle_rad: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    limits_rad: Option<[f64; 2]>,
+    stiffness: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    weight: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct SkRecPath {
+    effector: String,
+    samples: Vec<Vec<f64>>,
+}
+
+impl SkeletonRecording<'_> {
+    /// The script's text: `[canvas]`, `[skeleton]` with every bone in exact radians,
+    /// `[solver]`, `[style]` and one `[[path]]` per effector with per-frame `samples`
+    /// (`[]` where it was free).
+    pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
+        let sk = self.start;
+        let bg = self.style.background;
+        let bone = sk
+            .to_specs()
+            .into_iter()
+            .map(|b| SkRecBone {
+                name: b.name,
+                parent: b.parent,
+                length: b.joint.length,
+                angle_rad: b.joint.angle,
+                limits_rad: b.joint.limits.map(|l| [l.min, l.max]),
+                stiffness: b.joint.stiffness,
+                weight: b.weight,
+            })
+            .collect();
+        // A recording stopped before its first frame still replays: one frame, every effector
+        // on its own tip.
+        let tips: Vec<Option<DVec2>>;
+        let frames: &[Vec<Option<DVec2>>] = if self.frames.is_empty() {
+            tips = sk.effector_positions().into_iter().map(Some).collect();
+            std::slice::from_ref(&tips)
+        } else {
+            self.frames
+        };
+        let path = sk
+            .user_order()
+            .iter()
+            .map(|&e| SkRecPath {
+                effector: sk.effectors()[e].name.clone(),
+                samples: frames
+                    .iter()
+                    .map(|f| match f.get(e).copied().flatten() {
+                        Some(p) => vec![p.x, p.y],
+                        None => Vec::new(),
+                    })
+                    .collect(),
+            })
+            .collect();
+        let file = SkRecFile {
+            canvas: RecCanvas {
+                width: self.canvas.0,
+                height: self.canvas.1,
+                background: format!("#{:02x}{:02x}{:02x}", bg.0, bg.1, bg.2),
+                fps: self.fps,
+            },
+            skeleton: SkRecSkeleton {
+                base: [sk.base().x, sk.base().y],
+                effectors: sk.effector_names(),
+                bone,
+            },
+            solver: RecSolver {
+                solver: self.kind.name().into(),
+                mode: self.params.mode.name().into(),
+                tolerance: self.params.tolerance,
+                probe: crate::chain::shown_degrees(self.params.probe),
+                max_iterations: self.params.max_iterations,
+                limits: match self.params.limits {
+                    LimitMode::Hard => "hard".into(),
+                    LimitMode::Soft => "soft".into(),
+                },
+                compare: self.compare,
+            },
+            style: RecStyle {
+                hud: self.style.hud,
+                plot: self.style.plot,
+                reach: self.style.reach,
+                limits: self.style.limits,
+            },
+            path,
+        };
+        let text = toml::to_string(&file)?;
+        Ok(format!(
+            "# ikchain recording; replay with `ikchain render {} -o OUT`\n{text}",
+            self.path.display()
+        ))
+    }
+}

@@ -137,6 +137,8 @@ fn bad_skeleton_scripts_name_the_place() {
         ("big.toml", "[skeleton]\n[skeleton.lsystem]\naxiom = \"F\"\nrules = { F = \"FF\" }\niterations = 30\nangle = 20\nlength = 1\n[path]\npoints = [[0, 1, 1]]\n".into(), vec!["big.toml:5:14", "skeleton.lsystem.iterations", "at most 100000"]),
         ("rule.toml", "[skeleton]\n[skeleton.lsystem]\naxiom = \"F\"\nrules = { FF = \"F\" }\nangle = 20\nlength = 1\n[path]\npoints = [[0, 1, 1]]\n".into(), vec!["skeleton.lsystem.rules", "one symbol"]),
         ("mixed.toml", format!("{BASE}[skeleton.lsystem]\naxiom = \"F\"\nangle = 20\nlength = 1\n{LEFT}"), vec!["skeleton.lsystem", "not both"]),
+        ("free.toml", "[chain]\nsegments = 3\n[path]\nsamples = [[1, 2], []]\n".into(), vec!["free.toml:3:1", "sample 1 is []", "only a skeleton"]),
+        ("angles.toml", format!("{}{LEFT}", BASE.replace("angle = -90", "angle = -90\nangle_rad = 1")), vec!["skeleton.bone[0].angle_rad", "not both"]),
         ("badpath.toml", format!("{BASE}[[path]]\neffector = \"left\"\nshape = \"circle\"\n"), vec!["badpath.toml:15:1", "needs `duration`"]),
     ];
     for (name, body, needles) in cases {

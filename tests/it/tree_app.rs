@@ -171,3 +171,92 @@ fn bones_are_added_at_the_selected_tip_and_leaves_removed() {
     let after = app.scene().skeleton().joints()[0].length;
     assert!(after > before, "{before} -> {after}");
 }
+
+/// A recording of a skeleton with three effectors, one pinned, one freed and one free all
+/// along, replays through `ikchain render` to the same pixels, frame for frame.
+#[test]
+fn a_skeleton_recording_replays_identically() {
+    use crate::util::{BIN, decode_png};
+    let d = tempfile::tempdir().unwrap();
+    let bones = vec![
+        BoneSpec::new("trunk", None, 70.0, (-90f64).to_radians()),
+        BoneSpec::new("l1", Some("trunk"), 40.0, (-50f64).to_radians()),
+        BoneSpec::new("left", Some("l1"), 40.0, (-10f64).to_radians()),
+        BoneSpec::new("m1", Some("trunk"), 40.0, 0.0),
+        BoneSpec::new("mid", Some("m1"), 40.0, 0.1),
+        BoneSpec::new("r1", Some("trunk"), 40.0, 50f64.to_radians()),
+        BoneSpec::new("right", Some("r1"), 40.0, 10f64.to_radians()),
+    ];
+    let mut bones = bones;
+    bones[1].joint.limits = Some(ikchain::Limits::from_degrees(-80.0, -20.0).unwrap());
+    bones[4].joint.stiffness = 1.5;
+    let (w, h) = (320u32, 240u32);
+    let skeleton = Skeleton::new(DVec2::new(160.0, 220.0), bones, None).unwrap();
+    let mut app = TreeApp::new(TreeConfig {
+        skeleton,
+        effectors: None,
+        kind: SolverKind::Gradient,
+        params: SolveParams::default(),
+        canvas: (w, h),
+        out_dir: d.path().to_path_buf(),
+        style: Style::default(),
+        compare: false,
+    });
+    for k in 0..8 {
+        app.update(&at(110.0 + k as f64, 90.0));
+    }
+    let mut live = Vec::new();
+    let mut buf = vec![0u8; (w * h * 4) as usize];
+    for k in 0..45 {
+        let t = k as f64 * 0.12;
+        let keys = match k {
+            0 => vec![Key::Char('c')],
+            15 => vec![Key::Char('2')],
+            30 => vec![Key::Backspace],
+            _ => vec![],
+        };
+        let input = Input {
+            keys,
+            ..at(150.0 + 40.0 * t.cos(), 80.0 + 25.0 * t.sin())
+        };
+        app.update(&input);
+        let mut pm = tiny_skia::PixmapMut::from_bytes(&mut buf, w, h).unwrap();
+        app.draw_scene(&mut pm);
+        live.push(buf.clone());
+    }
+    assert!(app.recording());
+    let saved = app.shutdown().expect("a recording").unwrap();
+    let text = std::fs::read_to_string(&saved).unwrap();
+    assert!(
+        text.contains("[skeleton]") && text.contains("angle_rad"),
+        "{text}"
+    );
+    assert!(text.contains("effector = \"right\""), "{text}");
+    assert!(text.contains("[]"), "free frames are written as []: {text}");
+    let out = d.path().join("frames");
+    let o = std::process::Command::new(BIN)
+        .args([
+            "render",
+            saved.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut files: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), live.len());
+    for (k, (file, expected)) in files.iter().zip(&live).enumerate() {
+        let replayed = decode_png(file).2;
+        let differing = replayed
+            .chunks_exact(4)
+            .zip(expected.chunks_exact(4))
+            .filter(|(a, b)| a != b)
+            .count();
+        assert_eq!(differing, 0, "frame {k}: {differing} pixels differ");
+    }
+}
