@@ -260,3 +260,32 @@ fn a_skeleton_recording_replays_identically() {
         assert_eq!(differing, 0, "frame {k}: {differing} pixels differ");
     }
 }
+
+#[test]
+fn the_comparison_mode_runs_every_solver_on_the_same_targets() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app(d.path());
+    app.update(&Input {
+        keys: vec![Key::Char('x')],
+        ..at(150.0, 180.0)
+    });
+    assert_eq!(app.compare_scenes().len(), 4);
+    for _ in 0..40 {
+        app.update(&at(150.0, 180.0));
+    }
+    for s in app.compare_scenes() {
+        let sk = s.skeleton();
+        let left = sk.effector_positions()[sk.effector_index("left").unwrap()];
+        assert!(
+            (left - DVec2::new(150.0, 180.0)).length() < 0.5,
+            "{:?}: {left}",
+            s.solver_kind()
+        );
+        assert_eq!(s.targets(), app.compare_scenes()[0].targets());
+    }
+    app.update(&Input {
+        keys: vec![Key::Char('x')],
+        ..at(150.0, 180.0)
+    });
+    assert!(app.compare_scenes().is_empty());
+}
