@@ -35,6 +35,16 @@ fn stdout_error(e: std::io::Error) -> Failure {
     }
 }
 
+/// One JSON object and a newline to stdout; a closed pipe ends the program quietly.
+fn json_line(out: &mut impl Write, value: &impl serde::Serialize) -> Result<(), Failure> {
+    serde_json::to_writer(&mut *out, value)
+        .map_err(|e| match e.io_error_kind() {
+            Some(kind) => stdout_error(kind.into()),
+            None => Failure::Runtime(e.into()),
+        })
+        .and_then(|()| writeln!(out).map_err(stdout_error))
+}
+
 fn input(e: impl Into<anyhow::Error>) -> Failure {
     Failure::Input(e.into())
 }
@@ -271,12 +281,7 @@ fn solve(args: SolveArgs) -> Result<(), Failure> {
             converged: report.converged,
             micros,
         };
-        serde_json::to_writer(&mut out, &line)
-            .map_err(|e| match e.io_error_kind() {
-                Some(kind) => stdout_error(kind.into()),
-                None => Failure::Runtime(e.into()),
-            })
-            .and_then(|()| writeln!(out).map_err(stdout_error))?;
+        json_line(&mut out, &line)?;
     }
     out.flush().map_err(stdout_error)
 }
@@ -383,12 +388,7 @@ fn solve_skeleton(path: &std::path::Path, args: &SolveArgs) -> Result<(), Failur
             converged: report.converged,
             micros,
         };
-        serde_json::to_writer(&mut out, &line)
-            .map_err(|e| match e.io_error_kind() {
-                Some(kind) => stdout_error(kind.into()),
-                None => Failure::Runtime(e.into()),
-            })
-            .and_then(|()| writeln!(out).map_err(stdout_error))?;
+        json_line(&mut out, &line)?;
     }
     out.flush().map_err(stdout_error)
 }

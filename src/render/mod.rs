@@ -163,28 +163,10 @@ impl Renderer {
             self.draw_chain(scene, tint, px, ts, pixmap);
         }
 
-        // The base: an anchor square.
-        let b = 7.0 * px;
-        if let Some(rect) =
-            tiny_skia::Rect::from_xywh(base.x as f32 - b, base.y as f32 - b, 2.0 * b, 2.0 * b)
-        {
-            self.pb.push_rect(rect);
-            self.fill(pixmap, BASE.color(1.0), ts);
-        }
+        self.base_square(base, px, ts, pixmap);
 
         // The target: a crosshair.
-        let t = first.target();
-        let (tx, ty) = (t.x as f32, t.y as f32);
-        let arm = 11.0 * px;
-        self.pb.push_circle(tx, ty, 7.0 * px);
-        self.pb.move_to(tx - arm, ty);
-        self.pb.line_to(tx - 3.0 * px, ty);
-        self.pb.move_to(tx + 3.0 * px, ty);
-        self.pb.line_to(tx + arm, ty);
-        self.pb.move_to(tx, ty - arm);
-        self.pb.line_to(tx, ty - 3.0 * px);
-        self.pb.move_to(tx, ty + 3.0 * px);
-        self.pb.line_to(tx, ty + arm);
+        self.crosshair(first.target(), px);
         self.stroke(pixmap, TARGET.color(1.0), 1.6 * px, ts);
 
         if self.style.plot {
@@ -293,6 +275,32 @@ impl Renderer {
             self.pb.push_circle(e.x as f32, e.y as f32, 6.5 * px);
             self.stroke(pixmap, c.color(1.0), 1.5 * px, ts);
         }
+    }
+
+    /// The base: an anchor square.
+    fn base_square(&mut self, base: DVec2, px: f32, ts: Transform, pixmap: &mut PixmapMut) {
+        let b = 7.0 * px;
+        if let Some(rect) =
+            tiny_skia::Rect::from_xywh(base.x as f32 - b, base.y as f32 - b, 2.0 * b, 2.0 * b)
+        {
+            self.pb.push_rect(rect);
+            self.fill(pixmap, BASE.color(1.0), ts);
+        }
+    }
+
+    /// A target's crosshair (a ring and four arms) added to the path being built.
+    fn crosshair(&mut self, t: DVec2, px: f32) {
+        let (tx, ty) = (t.x as f32, t.y as f32);
+        let arm = 11.0 * px;
+        self.pb.push_circle(tx, ty, 7.0 * px);
+        self.pb.move_to(tx - arm, ty);
+        self.pb.line_to(tx - 3.0 * px, ty);
+        self.pb.move_to(tx + 3.0 * px, ty);
+        self.pb.line_to(tx + arm, ty);
+        self.pb.move_to(tx, ty - arm);
+        self.pb.line_to(tx, ty - 3.0 * px);
+        self.pb.move_to(tx, ty + 3.0 * px);
+        self.pb.line_to(tx, ty + arm);
     }
 
     fn circle(&mut self, c: DVec2, r: f32) {

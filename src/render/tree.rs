@@ -10,7 +10,7 @@ use tiny_skia::{PixmapMut, Transform};
 
 use super::hud::{self, fill_rect, short, text};
 use super::{
-    AT_LIMIT, BASE, Fit, JOINT, REACH, Renderer, Rgb, ToColor, WEDGE, solver_color, stiffness_color,
+    AT_LIMIT, Fit, JOINT, REACH, Renderer, Rgb, ToColor, WEDGE, solver_color, stiffness_color,
 };
 use crate::scene::SkeletonScene;
 use crate::solve::LimitMode;
@@ -143,13 +143,7 @@ impl Renderer {
             let tint = compare.then(|| solver_color(scene.solver_kind()));
             self.draw_tree(scene, tint, px, ts, pixmap);
         }
-        let b = 7.0 * px;
-        if let Some(rect) =
-            tiny_skia::Rect::from_xywh(base.x as f32 - b, base.y as f32 - b, 2.0 * b, 2.0 * b)
-        {
-            self.pb.push_rect(rect);
-            self.fill(pixmap, BASE.color(1.0), ts);
-        }
+        self.base_square(base, px, ts, pixmap);
         // Targets: a crosshair each, in its effector's colour (one stroke per colour).
         let order = sk.user_order();
         let sprites = sk.len() + order.len() > SPRITES_ABOVE;
@@ -173,17 +167,7 @@ impl Renderer {
                 let Some(t) = first.targets().get(e).copied().flatten() else {
                     continue;
                 };
-                let (tx, ty) = (t.x as f32, t.y as f32);
-                let arm = 11.0 * px;
-                self.pb.push_circle(tx, ty, 7.0 * px);
-                self.pb.move_to(tx - arm, ty);
-                self.pb.line_to(tx - 3.0 * px, ty);
-                self.pb.move_to(tx + 3.0 * px, ty);
-                self.pb.line_to(tx + arm, ty);
-                self.pb.move_to(tx, ty - arm);
-                self.pb.line_to(tx, ty - 3.0 * px);
-                self.pb.move_to(tx, ty + 3.0 * px);
-                self.pb.line_to(tx, ty + arm);
+                self.crosshair(t, px);
             }
             self.stroke(pixmap, effector_color(colour).color(1.0), 1.6 * px, ts);
         }

@@ -52,12 +52,7 @@ impl Recording<'_> {
         });
         let bg = self.style.background;
         let file = RecFile {
-            canvas: RecCanvas {
-                width: self.canvas.0,
-                height: self.canvas.1,
-                background: format!("#{:02x}{:02x}{:02x}", bg.0, bg.1, bg.2),
-                fps: self.fps,
-            },
+            canvas: RecCanvas::new(self.canvas, bg, self.fps),
             chain: RecChain {
                 lengths: joints.iter().map(|j| j.length).collect(),
                 base: [self.start.base().x, self.start.base().y],
@@ -65,24 +60,8 @@ impl Recording<'_> {
                 limits_rad,
                 stiffness: joints.iter().map(|j| j.stiffness).collect(),
             },
-            solver: RecSolver {
-                solver: self.kind.name().into(),
-                mode: self.params.mode.name().into(),
-                tolerance: self.params.tolerance,
-                probe: crate::chain::shown_degrees(self.params.probe),
-                max_iterations: self.params.max_iterations,
-                limits: match self.params.limits {
-                    LimitMode::Hard => "hard".into(),
-                    LimitMode::Soft => "soft".into(),
-                },
-                compare: self.compare,
-            },
-            style: RecStyle {
-                hud: self.style.hud,
-                plot: self.style.plot,
-                reach: self.style.reach,
-                limits: self.style.limits,
-            },
+            solver: RecSolver::new(self.kind, &self.params, self.compare),
+            style: RecStyle::new(&self.style),
             path: RecPath {
                 // A recording stopped before its first frame still replays: one sample, the
                 // effector where it stood.
@@ -137,6 +116,45 @@ struct RecSolver {
     max_iterations: usize,
     limits: String,
     compare: bool,
+}
+
+impl RecCanvas {
+    fn new((width, height): (u32, u32), bg: crate::style::Rgb, fps: f64) -> Self {
+        Self {
+            width,
+            height,
+            background: format!("#{:02x}{:02x}{:02x}", bg.0, bg.1, bg.2),
+            fps,
+        }
+    }
+}
+
+impl RecSolver {
+    fn new(kind: SolverKind, p: &SolveParams, compare: bool) -> Self {
+        Self {
+            solver: kind.name().into(),
+            mode: p.mode.name().into(),
+            tolerance: p.tolerance,
+            probe: crate::chain::shown_degrees(p.probe),
+            max_iterations: p.max_iterations,
+            limits: match p.limits {
+                LimitMode::Hard => "hard".into(),
+                LimitMode::Soft => "soft".into(),
+            },
+            compare,
+        }
+    }
+}
+
+impl RecStyle {
+    fn new(s: &Style) -> Self {
+        Self {
+            hud: s.hud,
+            plot: s.plot,
+            reach: s.reach,
+            limits: s.limits,
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -256,35 +274,14 @@ impl SkeletonRecording<'_> {
             })
             .collect();
         let file = SkRecFile {
-            canvas: RecCanvas {
-                width: self.canvas.0,
-                height: self.canvas.1,
-                background: format!("#{:02x}{:02x}{:02x}", bg.0, bg.1, bg.2),
-                fps: self.fps,
-            },
+            canvas: RecCanvas::new(self.canvas, bg, self.fps),
             skeleton: SkRecSkeleton {
                 base: [sk.base().x, sk.base().y],
                 effectors: sk.effector_names(),
                 bone,
             },
-            solver: RecSolver {
-                solver: self.kind.name().into(),
-                mode: self.params.mode.name().into(),
-                tolerance: self.params.tolerance,
-                probe: crate::chain::shown_degrees(self.params.probe),
-                max_iterations: self.params.max_iterations,
-                limits: match self.params.limits {
-                    LimitMode::Hard => "hard".into(),
-                    LimitMode::Soft => "soft".into(),
-                },
-                compare: self.compare,
-            },
-            style: RecStyle {
-                hud: self.style.hud,
-                plot: self.style.plot,
-                reach: self.style.reach,
-                limits: self.style.limits,
-            },
+            solver: RecSolver::new(self.kind, &self.params, self.compare),
+            style: RecStyle::new(&self.style),
             path,
         };
         let text = toml::to_string(&file)?;

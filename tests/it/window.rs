@@ -78,31 +78,23 @@ fn colour_centre(rgb: &[u8], colour: [u8; 3]) -> Option<(f64, f64, usize)> {
     (n > 0).then(|| (sx / n as f64, sy / n as f64, n))
 }
 
-#[test]
-fn effector_follows_the_pointer_in_a_real_window() {
-    let _turn = ONE_WINDOW.lock().unwrap_or_else(|e| e.into_inner());
+/// Starts `ikchain ARGS` under the display, waits for its window and returns the process, the
+/// window id, its position and the display; None (skipped) without a display or tools, which
+/// under CI is a failure.
+fn open_window(args: &[&str]) -> Option<(Kill, String, i32, i32, String)> {
     let under_ci = std::env::var_os("CI").is_some();
     let Some(display) = std::env::var("DISPLAY").ok().filter(|d| !d.is_empty()) else {
         assert!(!under_ci, "CI must run this test under a display (Xvfb)");
         eprintln!("skipped: no DISPLAY (run under Xvfb to test the real window)");
-        return;
+        return None;
     };
     if !(have("xdotool") && have("ffmpeg")) {
         assert!(!under_ci, "CI needs xdotool and ffmpeg for the window test");
         eprintln!("skipped: xdotool or ffmpeg missing");
-        return;
+        return None;
     }
-    let dir = tempfile::tempdir().unwrap();
     let child = Command::new(crate::util::BIN)
-        .args([
-            "--size",
-            &format!("{W}x{H}"),
-            "--segments",
-            "4",
-            "--length",
-            "40",
-        ])
-        .args(["--no-hud", "--out-dir", dir.path().to_str().unwrap()])
+        .args(args)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -131,8 +123,47 @@ fn effector_follows_the_pointer_in_a_real_window() {
             .and_then(|v| v.trim().parse().ok())
             .unwrap_or_else(|| panic!("no {k} in {geo}"))
     };
-    let (wx, wy) = (field("X"), field("Y"));
     assert_eq!((field("WIDTH"), field("HEIGHT")), (W as i32, H as i32));
+    Some((child, wid, field("X"), field("Y"), display))
+}
+
+/// Esc quits; the process must end with success within 5 s.
+fn quit(child: &mut Kill) {
+    press("Escape");
+    let start = Instant::now();
+    loop {
+        if let Some(s) = child.0.try_wait().unwrap() {
+            assert!(s.success(), "ikchain exited with {s}");
+            return;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(5),
+            "Esc did not close the window"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+#[test]
+fn effector_follows_the_pointer_in_a_real_window() {
+    let _turn = ONE_WINDOW.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let size = format!("{W}x{H}");
+    let out = dir.path().to_str().unwrap();
+    let args = [
+        "--size",
+        &size,
+        "--segments",
+        "4",
+        "--length",
+        "40",
+        "--no-hud",
+        "--out-dir",
+        out,
+    ];
+    let Some((mut child, wid, wx, wy, display)) = open_window(&args) else {
+        return;
+    };
     // The base is at the centre (200, 150); the reach is 160 px.
     // (The live panel covers the top right corner.)
     for (px, py) in [(280, 120), (130, 210), (300, 200), (100, 80)] {
@@ -162,22 +193,7 @@ fn effector_follows_the_pointer_in_a_real_window() {
             "effector drawn at ({cx:.1}, {cy:.1}) from {n} pixels, pointer at ({px}, {py}): {off:.1} px off"
         );
     }
-    // Esc quits (held for a few frames: minifb samples keys once per frame).
-    xdotool(&["keydown", "Escape"]);
-    std::thread::sleep(Duration::from_millis(150));
-    xdotool(&["keyup", "Escape"]);
-    let start = Instant::now();
-    let status = loop {
-        if let Some(s) = child.0.try_wait().unwrap() {
-            break s;
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(5),
-            "Esc did not close the window"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    };
-    assert!(status.success(), "ikchain exited with {status}");
+    quit(&mut child);
 }
 
 /// Holds a key for a few frames (minifb samples keys once per frame).
@@ -194,17 +210,6 @@ fn press(key: &str) {
 #[test]
 fn skeleton_effectors_are_chosen_by_number_and_pinned_in_a_real_window() {
     let _turn = ONE_WINDOW.lock().unwrap_or_else(|e| e.into_inner());
-    let under_ci = std::env::var_os("CI").is_some();
-    let Some(display) = std::env::var("DISPLAY").ok().filter(|d| !d.is_empty()) else {
-        assert!(!under_ci, "CI must run this test under a display (Xvfb)");
-        eprintln!("skipped: no DISPLAY (run under Xvfb to test the real window)");
-        return;
-    };
-    if !(have("xdotool") && have("ffmpeg")) {
-        assert!(!under_ci, "CI needs xdotool and ffmpeg for the window test");
-        eprintln!("skipped: xdotool or ffmpeg missing");
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("y.toml");
     std::fs::write(
@@ -217,43 +222,20 @@ fn skeleton_effectors_are_chosen_by_number_and_pinned_in_a_real_window() {
          [solver]\nsolver = \"dls\"\n",
     )
     .unwrap();
-    let child = Command::new(crate::util::BIN)
-        .args([
-            "--skeleton",
-            file.to_str().unwrap(),
-            "--size",
-            &format!("{W}x{H}"),
-        ])
-        .args(["--no-hud", "--out-dir", dir.path().to_str().unwrap()])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start ikchain");
-    let mut child = Kill(child);
-    let start = Instant::now();
-    let wid = loop {
-        let out = xdotool(&["search", "--name", "^ikchain"]);
-        if let Some(w) = out.lines().next() {
-            break w.trim().to_string();
-        }
-        if let Ok(Some(status)) = child.0.try_wait() {
-            panic!("ikchain exited early: {status}");
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(15),
-            "no ikchain window appeared"
-        );
-        std::thread::sleep(Duration::from_millis(100));
+    let size = format!("{W}x{H}");
+    let out = dir.path().to_str().unwrap();
+    let args = [
+        "--skeleton",
+        file.to_str().unwrap(),
+        "--size",
+        &size,
+        "--no-hud",
+        "--out-dir",
+        out,
+    ];
+    let Some((mut child, wid, wx, wy, display)) = open_window(&args) else {
+        return;
     };
-    std::thread::sleep(Duration::from_millis(300));
-    let geo = xdotool(&["getwindowgeometry", "--shell", &wid]);
-    let field = |k: &str| -> i32 {
-        geo.lines()
-            .find_map(|l| l.strip_prefix(&format!("{k}=")))
-            .and_then(|v| v.trim().parse().ok())
-            .unwrap_or_else(|| panic!("no {k} in {geo}"))
-    };
-    let (wx, wy) = (field("X"), field("Y"));
     let mv = |x: i32, y: i32| {
         xdotool(&[
             "mousemove",
@@ -296,17 +278,5 @@ fn skeleton_effectors_are_chosen_by_number_and_pinned_in_a_real_window() {
         "effector 1 at {:?}, the pointer at {b:?}",
         found.1
     );
-    press("Escape");
-    let start = Instant::now();
-    loop {
-        if let Some(s) = child.0.try_wait().unwrap() {
-            assert!(s.success(), "ikchain exited with {s}");
-            break;
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(5),
-            "Esc did not close the window"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    quit(&mut child);
 }
