@@ -38,6 +38,19 @@ pub fn script(data: &[u8]) {
         max_iterations: params.max_iterations.min(50),
         ..params
     };
+    if let Some(sk) = &script.skeleton {
+        let mut scene =
+            crate::scene::SkeletonScene::new(sk.skeleton.clone(), script.solver.kind(), params);
+        for k in 0..script.frame_count().min(4) {
+            let targets = sk.targets_at(k, script.canvas.fps);
+            for t in targets.iter().flatten() {
+                assert!(t.is_finite(), "frame {k}: target {t}");
+            }
+            let _ = scene.step(&targets);
+            check_skeleton(scene.skeleton(), &sk.skeleton);
+        }
+        return;
+    }
     let mut scene = Scene::new(chain, script.solver.kind(), params);
     let frames = script.frame_count().min(4);
     for k in 0..frames {
@@ -63,6 +76,86 @@ pub fn chain_file(data: &[u8]) {
             check_chain(&c);
         }
         let _ = solver.params();
+    }
+}
+
+/// A skeleton file's text (`[skeleton]`, `[[skeleton.bone]]` or `[skeleton.lsystem]`): parse
+/// it, and if it parses, solve toward targets near its tips with every solver, checking that
+/// nothing breaks (NaN, a limit, a length, the topology). Then a targets CSV of the rest of
+/// the bytes, read against it.
+pub fn skeleton_file(data: &[u8]) {
+    let (head, tail) = data.split_at(
+        data.len()
+            .min(data.iter().position(|&b| b == 0).unwrap_or(data.len())),
+    );
+    let Some(toml_text) = text(head) else { return };
+    let src = Source {
+        path: Path::new("fuzz.toml"),
+        text: toml_text,
+    };
+    let Ok((sk, solver)) = crate::script::skeleton::parse_skeleton_file(&src) else {
+        return;
+    };
+    if sk.len() > 2000 {
+        return;
+    }
+    let Ok(params) = solver.params() else { return };
+    let params = SolveParams {
+        max_iterations: params.max_iterations.min(30),
+        ..params
+    };
+    let tips = sk.effector_positions();
+    let targets: Vec<Option<DVec2>> = tips
+        .iter()
+        .enumerate()
+        .map(|(i, t)| (i % 3 != 2).then(|| *t + DVec2::new(7.0 * i as f64, -5.0)))
+        .collect();
+    for &kind in SolverKind::ALL {
+        let mut s = crate::solve::SkeletonSolver::new(kind);
+        let mut moved = sk.clone();
+        for _ in 0..2 {
+            let r = s
+                .solve(&mut moved, &targets, &params)
+                .unwrap_or_else(|e| panic!("{kind:?}: a valid skeleton solve failed: {e}"));
+            assert!(r.error.is_finite(), "{kind:?}: error {}", r.error);
+            check_skeleton(&moved, &sk);
+        }
+    }
+    if let Some(csv) = text(tail.get(1..).unwrap_or(&[])) {
+        let src = Source {
+            path: Path::new("fuzz.csv"),
+            text: csv,
+        };
+        if let Ok(frames) = crate::script::skeleton::parse_skeleton_targets(&src, &sk) {
+            for f in frames {
+                assert_eq!(f.len(), sk.effectors().len());
+                for t in f.iter().flatten() {
+                    assert!(
+                        t.is_finite() && t.x.abs() <= 1e12 && t.y.abs() <= 1e12,
+                        "{t}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// A solved skeleton: finite angles within one turn or their limits, lengths and the tree as
+/// they were.
+fn check_skeleton(s: &crate::skeleton::Skeleton, before: &crate::skeleton::Skeleton) {
+    assert_eq!(s.len(), before.len());
+    assert_eq!(s.parents(), before.parents());
+    for (j, j0) in s.joints().iter().zip(before.joints()) {
+        assert!(j.angle.is_finite(), "angle {}", j.angle);
+        assert_eq!(j.length, j0.length, "a length changed");
+        match j.limits {
+            Some(l) => assert!(l.contains(j.angle), "{} outside {l:?}", j.angle),
+            None => assert!(
+                j.angle.abs() <= std::f64::consts::PI + 1e-12,
+                "angle {}",
+                j.angle
+            ),
+        }
     }
 }
 

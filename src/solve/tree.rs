@@ -100,6 +100,8 @@ pub struct SkeletonSolver {
     step: Vec<f64>,
     free: Vec<bool>,
     anderson: Anderson,
+    /// Prefix sums of the targets' weights (in `act` order), for any subtree's total in O(1).
+    weight_prefix: Vec<f64>,
     /// L-BFGS pairs (step, change of gradient, 1 / their dot product).
     memory: std::collections::VecDeque<(Vec<f64>, Vec<f64>, f64)>,
     alpha: Vec<f64>,
@@ -242,6 +244,13 @@ impl SkeletonSolver {
             self.range.push((lo, hi));
         }
         self.total_w = self.act.iter().map(|a| a.weight).sum();
+        self.weight_prefix.clear();
+        self.weight_prefix.push(0.0);
+        let mut acc = 0.0;
+        for a in &self.act {
+            acc += a.weight;
+            self.weight_prefix.push(acc);
+        }
         self.reach = sk.reach();
         self.any_penalty = sk
             .joints()
@@ -701,7 +710,7 @@ impl SkeletonSolver {
             };
             self.fwd[2 * c] = q;
             self.fwd[2 * c + 1] = st;
-            let subtree_w: f64 = self.act[lo..hi].iter().map(|a| a.weight).sum();
+            let subtree_w = self.weight_prefix[hi] - self.weight_prefix[lo];
             if let Some(p) = parents[c] {
                 let ps = &mut self.sums[p];
                 ps.w += subtree_w;
@@ -828,6 +837,9 @@ impl SkeletonSolver {
         let n = sk.len();
         let m = 2 * self.act.len();
         let joints = sk.joints();
+        if m > MAX_DLS_ROWS {
+            return self.transpose_step(sk, l);
+        }
         // A = J W^-1 J^T + l^2 I, built per bone from its subtree's effectors.
         self.mat.clear();
         self.mat.resize(m * m, 0.0);
@@ -891,6 +903,42 @@ impl SkeletonSolver {
                     d += jk.x * self.rhs[2 * k] + jk.y * self.rhs[2 * k + 1];
                 }
                 d /= 1.0 + joints[c].stiffness;
+            }
+            smax = smax.max(d.abs());
+            self.step.push(d);
+        }
+        if !smax.is_finite() {
+            return false;
+        }
+        if smax > MAX_TURN {
+            let f = MAX_TURN / smax;
+            for d in &mut self.step {
+                *d *= f;
+            }
+        }
+        true
+    }
+
+    /// The step for more targets than the stacked system should hold ([`MAX_DLS_ROWS`]): the
+    /// damped Jacobian-transpose step `dq = W^-1 J^T e / (|J^T e|-scaled)`, the direction the
+    /// damped step tends to as the damping grows, sized by `l` as the damped step would be.
+    /// O(bones x subtree effectors), no matrix.
+    fn transpose_step(&mut self, sk: &Skeleton, l: f64) -> bool {
+        let n = sk.len();
+        let joints = sk.joints();
+        self.step.clear();
+        let mut smax = 0.0f64;
+        for c in 0..n {
+            let (lo, hi) = self.range[c];
+            let mut d = 0.0;
+            if lo < hi && self.free[c] {
+                let p = self.fk.start[c];
+                for a in &self.act[lo..hi] {
+                    let r = self.fk.tip[a.bone] - p;
+                    let e = a.target - self.fk.tip[a.bone];
+                    d += a.weight * DVec2::new(-r.y, r.x).dot(e);
+                }
+                d /= (1.0 + joints[c].stiffness) * l * l;
             }
             smax = smax.max(d.abs());
             self.step.push(d);
@@ -988,6 +1036,11 @@ struct Anderson {
     gram: Vec<f64>,
     coef: Vec<f64>,
 }
+
+/// Most rows (two per effector with a target) of DLS's stacked system; beyond, each step is
+/// the damped Jacobian transpose (no m x m matrix: a 100,000-effector skeleton would need
+/// 320 GB for it).
+const MAX_DLS_ROWS: usize = 512;
 
 /// Halvings of a FABRIK pass that overshoots.
 const PART_WAY_HALVINGS: usize = 4;

@@ -40,3 +40,8 @@ fn targets_csv_corpus() {
 fn solvers_corpus() {
     replay("solvers", ikchain::fuzzing::solvers);
 }
+
+#[test]
+fn skeleton_file_corpus() {
+    replay("skeleton_file", ikchain::fuzzing::skeleton_file);
+}

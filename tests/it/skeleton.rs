@@ -518,3 +518,29 @@ fn conflicting_targets_settle_on_one_compromise() {
         );
     }
 }
+
+/// Thousands of targeted effectors: DLS steps by the damped Jacobian transpose instead of
+/// building a 6,000 x 6,000 system, and every solver ends on the compromise.
+#[test]
+fn thousands_of_effectors_stay_cheap() {
+    let bones: Vec<BoneSpec> = (0..3000)
+        .map(|k| BoneSpec::new(&format!("b{k}"), None, 10.0, k as f64 * 0.12))
+        .collect();
+    let sk0 = Skeleton::new(DVec2::ZERO, bones, None).unwrap();
+    // Each target 5 px from the base: a bone of 10 px ends 5 px from it at best.
+    let targets: Vec<Option<DVec2>> = sk0
+        .effectors()
+        .iter()
+        .map(|e| {
+            let a = e.bone as f64;
+            Some(5.0 * DVec2::new(a.cos(), a.sin()))
+        })
+        .collect();
+    for &kind in SolverKind::ALL {
+        let mut sk = sk0.clone();
+        let r = SkeletonSolver::new(kind)
+            .solve(&mut sk, &targets, &SolveParams::default())
+            .unwrap();
+        assert!((r.error - 5.0).abs() < 1e-3, "{kind:?}: {}", r.error);
+    }
+}
