@@ -107,7 +107,12 @@ fn open_window(args: &[&str]) -> Option<(Kill, String, i32, i32, String)> {
             break w.trim().to_string();
         }
         if let Ok(Some(status)) = child.0.try_wait() {
-            panic!("ikchain exited early: {status}");
+            let mut err = String::new();
+            if let Some(mut e) = child.0.stderr.take() {
+                use std::io::Read;
+                let _ = e.read_to_string(&mut err);
+            }
+            panic!("ikchain exited early: {status}: {err}");
         }
         assert!(
             start.elapsed() < Duration::from_secs(15),
