@@ -93,13 +93,18 @@ fn open_window(args: &[&str]) -> Option<(Kill, String, i32, i32, String)> {
         eprintln!("skipped: xdotool or ffmpeg missing");
         return None;
     }
-    let child = Command::new(crate::util::BIN)
-        .args(args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start ikchain");
-    let mut child = Kill(child);
+    let spawn = || {
+        Kill(
+            Command::new(crate::util::BIN)
+                .args(args)
+                .stdout(Stdio::null())
+                .stderr(Stdio::piped())
+                .spawn()
+                .expect("start ikchain"),
+        )
+    };
+    let mut child = spawn();
+    let mut retried = false;
     let start = Instant::now();
     let wid = loop {
         let out = xdotool(&["search", "--name", "^ikchain"]);
@@ -111,6 +116,14 @@ fn open_window(args: &[&str]) -> Option<(Kill, String, i32, i32, String)> {
             if let Some(mut e) = child.0.stderr.take() {
                 use std::io::Read;
                 let _ = e.read_to_string(&mut err);
+            }
+            // The X server refusing a window once under load is the machine, not ikchain: one
+            // more try, said on stderr; a second refusal, or any other exit, fails.
+            if !retried && err.contains("cannot open a window") {
+                eprintln!("retrying once: ikchain exited early ({status}): {err}");
+                retried = true;
+                child = spawn();
+                continue;
             }
             panic!("ikchain exited early: {status}: {err}");
         }
