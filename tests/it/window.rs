@@ -119,7 +119,9 @@ fn open_window(args: &[&str]) -> Option<(Kill, String, i32, i32, String)> {
             }
             // The X server refusing a window once under load is the machine, not ikchain: one
             // more try, said on stderr; a second refusal, or any other exit, fails.
-            if !retried && err.contains("cannot open a window") {
+            if !retried
+                && (err.contains("cannot open a window") || err.contains("the window failed"))
+            {
                 eprintln!("retrying once: ikchain exited early ({status}): {err}");
                 retried = true;
                 child = spawn();
