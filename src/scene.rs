@@ -114,6 +114,18 @@ impl Scene {
     }
 }
 
+/// Copies of `first`, one per solver in [`SolverKind::ALL`] order (the comparison mode).
+pub(crate) fn one_per_solver<S: Clone>(first: &S, set: impl Fn(&mut S, SolverKind)) -> Vec<S> {
+    SolverKind::ALL
+        .iter()
+        .map(|&k| {
+            let mut s = first.clone();
+            set(&mut s, k);
+            s
+        })
+        .collect()
+}
+
 /// A skeleton's scene: the skeleton, its solver and parameters, one target per effector (in
 /// [`crate::Skeleton::effectors`] order, `None`: free), and the history of the largest error.
 #[derive(Debug, Clone)]

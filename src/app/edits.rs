@@ -27,6 +27,68 @@ const PROBE_RANGE_DEG: (f64, f64) = (1e-3, 45.0);
 /// `I`: the iteration limit doubles up to this.
 const MAX_LIVE_ITERATIONS: usize = 100_000;
 
+/// What `action` does to one joint (a chain's, or a skeleton's bone): its length, its limits
+/// in degrees, its stiffness. False if the action edits no single joint.
+pub(super) fn edit_joint_by(action: Action, j: &mut Joint, lim: &mut Option<(f64, f64)>) -> bool {
+    match action {
+        Action::Longer | Action::Shorter => {
+            let f = if action == Action::Longer {
+                GROW
+            } else {
+                1.0 / GROW
+            };
+            j.length = (j.length * f).clamp(MIN_LENGTH, MAX_LENGTH);
+        }
+        Action::ToggleLimits => {
+            *lim = match lim {
+                Some(_) => None,
+                None => {
+                    let a = j.angle.to_degrees().clamp(-180.0, 180.0).round();
+                    Some((a - NEW_LIMIT_HALF_DEG, a + NEW_LIMIT_HALF_DEG))
+                }
+            }
+        }
+        Action::WidenLimits | Action::NarrowLimits => {
+            let d = if action == Action::WidenLimits {
+                LIMIT_STEP_DEG
+            } else {
+                -LIMIT_STEP_DEG
+            };
+            if let Some((a, b)) = lim {
+                let (na, nb) = (*a - d, *b + d);
+                if nb - na >= 0.0 && nb - na <= 360.0 {
+                    *lim = Some((na, nb));
+                }
+            }
+        }
+        Action::ShiftLimitsLeft | Action::ShiftLimitsRight => {
+            let d = if action == Action::ShiftLimitsRight {
+                LIMIT_STEP_DEG
+            } else {
+                -LIMIT_STEP_DEG
+            };
+            if let Some((a, b)) = lim {
+                *lim = Some((*a + d, *b + d));
+            }
+        }
+        Action::Stiffer | Action::Softer => {
+            j.stiffness = if action == Action::Stiffer {
+                if j.stiffness == 0.0 {
+                    FIRST_STIFFNESS
+                } else {
+                    (j.stiffness * 2.0).min(MAX_STIFFNESS)
+                }
+            } else if j.stiffness <= FIRST_STIFFNESS {
+                0.0
+            } else {
+                j.stiffness / 2.0
+            };
+        }
+        _ => return false,
+    }
+    true
+}
+
 impl App {
     pub(super) fn apply_inner(&mut self, action: Action) {
         if !(self.edit_chain(action) || self.edit_params(action)) {
@@ -57,14 +119,14 @@ impl App {
                 }
             }
             Action::LongerAll | Action::ShorterAll => {
-                let f = if action == Action::LongerAll {
-                    GROW
+                let each = if action == Action::LongerAll {
+                    Action::Longer
                 } else {
-                    1.0 / GROW
+                    Action::Shorter
                 };
                 for i in 0..n {
-                    self.edit_joint(i, |j, _| {
-                        j.length = (j.length * f).clamp(MIN_LENGTH, MAX_LENGTH)
+                    self.edit_joint(i, |j, lim| {
+                        edit_joint_by(each, j, lim);
                     });
                 }
             }
@@ -74,76 +136,18 @@ impl App {
             Action::SelectPrev => {
                 self.selected = Some(sel.map_or(n - 1, |i| (i + n - 1) % n));
             }
-            Action::Longer | Action::Shorter => {
-                if let Some(i) = sel {
-                    let f = if action == Action::Longer {
-                        GROW
-                    } else {
-                        1.0 / GROW
-                    };
-                    self.edit_joint(i, |j, _| {
-                        j.length = (j.length * f).clamp(MIN_LENGTH, MAX_LENGTH)
-                    });
-                }
-            }
-            Action::ToggleLimits => {
+            Action::Longer
+            | Action::Shorter
+            | Action::ToggleLimits
+            | Action::WidenLimits
+            | Action::NarrowLimits
+            | Action::ShiftLimitsLeft
+            | Action::ShiftLimitsRight
+            | Action::Stiffer
+            | Action::Softer => {
                 if let Some(i) = sel {
                     self.edit_joint(i, |j, lim| {
-                        *lim = match lim {
-                            Some(_) => None,
-                            None => {
-                                let a = j.angle.to_degrees().clamp(-180.0, 180.0).round();
-                                Some((a - NEW_LIMIT_HALF_DEG, a + NEW_LIMIT_HALF_DEG))
-                            }
-                        }
-                    });
-                }
-            }
-            Action::WidenLimits | Action::NarrowLimits => {
-                if let Some(i) = sel {
-                    let d = if action == Action::WidenLimits {
-                        LIMIT_STEP_DEG
-                    } else {
-                        -LIMIT_STEP_DEG
-                    };
-                    self.edit_joint(i, |_, lim| {
-                        if let Some((a, b)) = lim {
-                            let (na, nb) = (*a - d, *b + d);
-                            if nb - na >= 0.0 && nb - na <= 360.0 {
-                                *lim = Some((na, nb));
-                            }
-                        }
-                    });
-                }
-            }
-            Action::ShiftLimitsLeft | Action::ShiftLimitsRight => {
-                if let Some(i) = sel {
-                    let d = if action == Action::ShiftLimitsRight {
-                        LIMIT_STEP_DEG
-                    } else {
-                        -LIMIT_STEP_DEG
-                    };
-                    self.edit_joint(i, |_, lim| {
-                        if let Some((a, b)) = lim {
-                            *lim = Some((*a + d, *b + d));
-                        }
-                    });
-                }
-            }
-            Action::Stiffer | Action::Softer => {
-                if let Some(i) = sel {
-                    self.edit_joint(i, |j, _| {
-                        j.stiffness = if action == Action::Stiffer {
-                            if j.stiffness == 0.0 {
-                                FIRST_STIFFNESS
-                            } else {
-                                (j.stiffness * 2.0).min(MAX_STIFFNESS)
-                            }
-                        } else if j.stiffness <= FIRST_STIFFNESS {
-                            0.0
-                        } else {
-                            j.stiffness / 2.0
-                        };
+                        edit_joint_by(action, j, lim);
                     });
                 }
             }

@@ -17,6 +17,7 @@ use std::time::Instant;
 use glam::DVec2;
 use tiny_skia::PixmapMut;
 
+use super::edits::edit_joint_by;
 use super::keys::{Action, BINDINGS, Input, Key, MOUSE_HELP, action_for};
 use super::record::SaveResult;
 use super::{FPS, PICK_RADIUS};
@@ -430,14 +431,7 @@ impl TreeApp {
     }
 
     fn start_compare(&mut self) {
-        self.compare = SolverKind::ALL
-            .iter()
-            .map(|&k| {
-                let mut s = self.scene.clone();
-                s.set_solver(k);
-                s
-            })
-            .collect();
+        self.compare = crate::scene::one_per_solver(&self.scene, SkeletonScene::set_solver);
     }
 
     /// The skeleton rebuilt from edited specs (bones added or removed), keeping the pose.
@@ -534,78 +528,29 @@ impl TreeApp {
             Action::SelectNext => self.selected = Some(sel.map_or(0, |c| (c + 1) % n)),
             Action::SelectPrev => self.selected = Some(sel.map_or(n - 1, |c| (c + n - 1) % n)),
             Action::LongerAll | Action::ShorterAll => {
-                let f = if action == Action::LongerAll {
-                    1.1
+                let each = if action == Action::LongerAll {
+                    Action::Longer
                 } else {
-                    1.0 / 1.1
+                    Action::Shorter
                 };
                 for c in 0..n {
-                    self.edit_bone(c, |j, _| j.length = (j.length * f).clamp(0.5, 1e5));
+                    self.edit_bone(c, |j, l| {
+                        edit_joint_by(each, j, l);
+                    });
                 }
             }
-            Action::Longer | Action::Shorter => {
-                if let Some(c) = sel {
-                    let f = if action == Action::Longer {
-                        1.1
-                    } else {
-                        1.0 / 1.1
-                    };
-                    self.edit_bone(c, |j, _| j.length = (j.length * f).clamp(0.5, 1e5));
-                }
-            }
-            Action::ToggleLimits => {
+            Action::Longer
+            | Action::Shorter
+            | Action::ToggleLimits
+            | Action::WidenLimits
+            | Action::NarrowLimits
+            | Action::ShiftLimitsLeft
+            | Action::ShiftLimitsRight
+            | Action::Stiffer
+            | Action::Softer => {
                 if let Some(c) = sel {
                     self.edit_bone(c, |j, l| {
-                        let a = shown_degrees(j.angle);
-                        *l = match l {
-                            Some(_) => None,
-                            None => Some((a - 45.0, a + 45.0)),
-                        };
-                    });
-                }
-            }
-            Action::WidenLimits | Action::NarrowLimits => {
-                if let Some(c) = sel {
-                    let d = if action == Action::WidenLimits {
-                        5.0
-                    } else {
-                        -5.0
-                    };
-                    self.edit_bone(c, |_, l| {
-                        if let Some((a, b)) = l
-                            && *b - *a + 2.0 * d >= 0.0
-                        {
-                            *l = Some((*a - d, *b + d));
-                        }
-                    });
-                }
-            }
-            Action::ShiftLimitsLeft | Action::ShiftLimitsRight => {
-                if let Some(c) = sel {
-                    let d = if action == Action::ShiftLimitsRight {
-                        5.0
-                    } else {
-                        -5.0
-                    };
-                    self.edit_bone(c, |_, l| {
-                        if let Some((a, b)) = l {
-                            *l = Some((*a + d, *b + d));
-                        }
-                    });
-                }
-            }
-            Action::Stiffer | Action::Softer => {
-                if let Some(c) = sel {
-                    let up = action == Action::Stiffer;
-                    self.edit_bone(c, |j, _| {
-                        let s = j.stiffness;
-                        j.stiffness = if up {
-                            if s > 0.0 { (s * 2.0).min(1024.0) } else { 0.5 }
-                        } else if s <= 0.5 {
-                            0.0
-                        } else {
-                            s / 2.0
-                        };
+                        edit_joint_by(action, j, l);
                     });
                 }
             }

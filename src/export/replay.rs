@@ -18,17 +18,11 @@ use crate::script::{Script, SkeletonScript};
 /// The scenes of a script at frame 0: one, or one per solver in the comparison mode.
 pub fn scenes_of(script: &Script) -> Result<Vec<Scene>, Error> {
     let first = scene_of(script)?;
-    if !script.solver.compare() {
-        return Ok(vec![first]);
-    }
-    Ok(crate::solve::SolverKind::ALL
-        .iter()
-        .map(|&k| {
-            let mut s = first.clone();
-            s.set_solver(k);
-            s
-        })
-        .collect())
+    Ok(if script.solver.compare() {
+        crate::scene::one_per_solver(&first, Scene::set_solver)
+    } else {
+        vec![first]
+    })
 }
 
 /// The scene of a script at frame 0: its chain, solver and parameters.
@@ -57,17 +51,11 @@ pub fn tree_scenes_of(script: &Script, sk: &SkeletonScript) -> Result<Vec<Skelet
         .params()
         .map_err(|e| Error::Input(e.to_string()))?;
     let first = SkeletonScene::new(sk.skeleton.clone(), script.solver.kind(), params);
-    if !script.solver.compare() {
-        return Ok(vec![first]);
-    }
-    Ok(crate::solve::SolverKind::ALL
-        .iter()
-        .map(|&k| {
-            let mut s = first.clone();
-            s.set_solver(k);
-            s
-        })
-        .collect())
+    Ok(if script.solver.compare() {
+        crate::scene::one_per_solver(&first, SkeletonScene::set_solver)
+    } else {
+        vec![first]
+    })
 }
 
 fn check_target(script: &Script, k: u64, target: DVec2) -> Result<(), Error> {

@@ -20,14 +20,26 @@ pub(super) struct Trace {
 }
 
 impl Trace {
+    /// The temporary file with its header written.
+    fn open(path: &Path, header: &[String], compare: bool, force: bool) -> Result<Self, Error> {
+        let (file, f) = AtomicFile::create(path, force)?;
+        let mut csv = csv::Writer::from_writer(BufWriter::new(f));
+        csv.write_record(header)
+            .map_err(|e| Error::Encode(format!("{}: {e}", path.display())))?;
+        Ok(Self {
+            file,
+            csv,
+            row: Vec::new(),
+            compare,
+        })
+    }
+
     pub(super) fn create(
         path: &Path,
         segments: usize,
         compare: bool,
         force: bool,
     ) -> Result<Self, Error> {
-        let (file, f) = AtomicFile::create(path, force)?;
-        let mut csv = csv::Writer::from_writer(BufWriter::new(f));
         let mut header: Vec<String> = Vec::new();
         if compare {
             header.push("solver".into());
@@ -47,14 +59,7 @@ impl Trace {
             .map(|s| s.to_string()),
         );
         header.extend((0..segments).map(|i| format!("angle_{i}")));
-        csv.write_record(&header)
-            .map_err(|e| Error::Encode(format!("{}: {e}", path.display())))?;
-        Ok(Self {
-            file,
-            csv,
-            row: Vec::new(),
-            compare,
-        })
+        Self::open(path, &header, compare, force)
     }
 
     /// A skeleton's trace: per effector (in `effectors` order) `NAME.target_x, NAME.target_y,
@@ -66,8 +71,6 @@ impl Trace {
         compare: bool,
         force: bool,
     ) -> Result<Self, Error> {
-        let (file, f) = AtomicFile::create(path, force)?;
-        let mut csv = csv::Writer::from_writer(BufWriter::new(f));
         let mut header: Vec<String> = Vec::new();
         if compare {
             header.push("solver".into());
@@ -84,14 +87,7 @@ impl Trace {
                 .map(|s| s.to_string()),
         );
         header.extend((0..skeleton.len()).map(|i| format!("angle_{i}")));
-        csv.write_record(&header)
-            .map_err(|e| Error::Encode(format!("{}: {e}", path.display())))?;
-        Ok(Self {
-            file,
-            csv,
-            row: Vec::new(),
-            compare,
-        })
+        Self::open(path, &header, compare, force)
     }
 
     pub(super) fn write_tree(

@@ -907,16 +907,7 @@ impl SkeletonSolver {
             smax = smax.max(d.abs());
             self.step.push(d);
         }
-        if !smax.is_finite() {
-            return false;
-        }
-        if smax > MAX_TURN {
-            let f = MAX_TURN / smax;
-            for d in &mut self.step {
-                *d *= f;
-            }
-        }
-        true
+        self.cap_step(smax)
     }
 
     /// The step for more targets than the stacked system should hold ([`MAX_DLS_ROWS`]): the
@@ -943,6 +934,12 @@ impl SkeletonSolver {
             smax = smax.max(d.abs());
             self.step.push(d);
         }
+        self.cap_step(smax)
+    }
+
+    /// `step` (whose largest turn is `smax`) scaled down to at most [`MAX_TURN`] on any joint;
+    /// false if it is not finite.
+    fn cap_step(&mut self, smax: f64) -> bool {
         if !smax.is_finite() {
             return false;
         }

@@ -4,7 +4,7 @@
 
 use std::process::Command;
 
-use crate::util::{BIN, decode_png};
+use crate::util::{BIN, assert_same_frames};
 use ikchain::app::{App, AppConfig, Input, Key};
 use ikchain::render::Style;
 use ikchain::{Chain, DVec2, Joint, Limits, SolveParams, SolverKind};
@@ -100,20 +100,6 @@ fn replay_equals_live(compare: bool) {
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let mut files: Vec<_> = std::fs::read_dir(&out)
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .collect();
-        files.sort();
-        assert_eq!(files.len(), live.len());
-        for (k, (file, expected)) in files.iter().zip(&live).enumerate() {
-            let replayed = decode_png(file).2;
-            let differing = replayed
-                .chunks_exact(4)
-                .zip(expected.chunks_exact(4))
-                .filter(|(a, b)| a != b)
-                .count();
-            assert_eq!(differing, 0, "{name} frame {k}: {differing} pixels differ");
-        }
+        assert_same_frames(&out, &live, name);
     }
 }

@@ -176,7 +176,7 @@ fn bones_are_added_at_the_selected_tip_and_leaves_removed() {
 /// along, replays through `ikchain render` to the same pixels, frame for frame.
 #[test]
 fn a_skeleton_recording_replays_identically() {
-    use crate::util::{BIN, decode_png};
+    use crate::util::BIN;
     let d = tempfile::tempdir().unwrap();
     let bones = vec![
         BoneSpec::new("trunk", None, 70.0, (-90f64).to_radians()),
@@ -244,21 +244,7 @@ fn a_skeleton_recording_replays_identically() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let mut files: Vec<_> = std::fs::read_dir(&out)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    files.sort();
-    assert_eq!(files.len(), live.len());
-    for (k, (file, expected)) in files.iter().zip(&live).enumerate() {
-        let replayed = decode_png(file).2;
-        let differing = replayed
-            .chunks_exact(4)
-            .zip(expected.chunks_exact(4))
-            .filter(|(a, b)| a != b)
-            .count();
-        assert_eq!(differing, 0, "frame {k}: {differing} pixels differ");
-    }
+    crate::util::assert_same_frames(&out, &live, "skeleton recording");
 }
 
 #[test]

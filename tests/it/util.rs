@@ -112,3 +112,23 @@ pub fn listing(dir: &Path) -> Vec<String> {
     v.sort();
     v
 }
+
+/// Asserts that the PNG frames in `dir` (in name order) are `live`'s RGBA buffers, byte for
+/// byte: a replay equals what the app drew.
+pub fn assert_same_frames(dir: &Path, live: &[Vec<u8>], name: &str) {
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), live.len(), "{name}: frame count");
+    for (k, (file, expected)) in files.iter().zip(live).enumerate() {
+        let replayed = decode_png(file).2;
+        let differing = replayed
+            .chunks_exact(4)
+            .zip(expected.chunks_exact(4))
+            .filter(|(a, b)| a != b)
+            .count();
+        assert_eq!(differing, 0, "{name} frame {k}: {differing} pixels differ");
+    }
+}
