@@ -59,8 +59,9 @@ pub use limits::{
 };
 pub use scene::{HISTORY, Scene, SkeletonScene};
 pub use skeleton::{BoneSpec, Effector, Skeleton};
+pub use solve::iterations;
 pub use solve::{
-    GradientMode, GradientSolver, LIMIT_WEIGHT, LimitMode, SkeletonReport, SkeletonSolver,
-    SolveParams, SolveReport, Solver, SolverKind, objective_of, reference_gradient,
+    GradientMode, GradientSolver, Iteration, LIMIT_WEIGHT, LimitMode, SkeletonReport,
+    SkeletonSolver, SolveParams, SolveReport, Solver, SolverKind, objective_of, reference_gradient,
     reference_tree_gradient, tree_objective,
 };

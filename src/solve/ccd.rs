@@ -8,6 +8,7 @@
 
 use glam::DVec2;
 
+use super::iterations::{CcdDetail, CcdTurn, Detail};
 use super::{Run, SETTLE_PX, SolveParams, SolveReport, clamp_joint, distance, forward};
 use crate::chain::Chain;
 
@@ -19,6 +20,33 @@ pub struct CcdSolver {
 }
 
 impl CcdSolver {
+    /// The sweep just taken, from the pose and positions at its start (when recording): each
+    /// joint's turn, its position and the effector's position just before it turned.
+    fn sweep_detail(&self) -> Detail {
+        let pos = &self.run.rec_pos;
+        let n = pos.len() - 1;
+        let mut e = pos[n];
+        let mut turns = Vec::with_capacity(n);
+        for i in (0..n).rev() {
+            let p = pos[i];
+            let turn = self.run.angles[i] - self.run.rec.prev[i];
+            turns.push(CcdTurn {
+                joint: i,
+                turn,
+                pivot: p,
+                effector: e,
+            });
+            let (s, c) = turn.sin_cos();
+            let a = e - p;
+            e = p + DVec2::new(c * a.x - s * a.y, s * a.x + c * a.y);
+        }
+        Detail::Ccd(CcdDetail {
+            turns,
+            contributions: Vec::new(),
+            accelerated: false,
+        })
+    }
+
     /// Solves from the chain's current pose and writes the result back (the caller,
     /// [`super::Solver::solve`], has checked the target and the parameters).
     pub(crate) fn solve(
@@ -33,6 +61,7 @@ impl CcdSolver {
         let mut iterations = 0;
         while dist > params.tolerance && iterations < params.max_iterations {
             iterations += 1;
+            self.run.mark();
             let mut e = self.run.pos[n];
             for i in (0..n).rev() {
                 let p = self.run.pos[i];
@@ -52,21 +81,25 @@ impl CcdSolver {
             forward(chain.base(), joints, &self.run.angles, &mut self.run.pos);
             let new_dist = distance(self.run.pos[n], target);
             self.run.record(new_dist);
+            let detail = self.run.rec.on.then(|| self.sweep_detail());
             if dist - new_dist < SETTLE_PX {
-                if new_dist > params.tolerance
-                    && self
-                        .run
-                        .unstick
-                        .kick(joints, &mut self.run.angles, new_dist)
-                {
-                    forward(chain.base(), joints, &self.run.angles, &mut self.run.pos);
+                if new_dist > params.tolerance && self.run.kick(chain, new_dist) {
                     dist = distance(self.run.pos[n], target);
+                    if let Some(d) = detail {
+                        self.run.log(chain, target, d);
+                    }
                     continue;
                 }
                 dist = new_dist;
+                if let Some(d) = detail {
+                    self.run.log(chain, target, d);
+                }
                 break;
             }
             dist = new_dist;
+            if let Some(d) = detail {
+                self.run.log(chain, target, d);
+            }
         }
         self.run
             .finish(chain, dist, target, iterations, params.tolerance)

@@ -9,6 +9,7 @@
 
 use glam::DVec2;
 
+use super::iterations::{Detail, DlsDetail};
 use super::{Run, SETTLE_PX, SolveParams, SolveReport, clamp_joint, distance, forward};
 use crate::chain::Chain;
 
@@ -27,6 +28,24 @@ pub struct DlsSolver {
 }
 
 impl DlsSolver {
+    /// The iteration just taken, from the positions at its start (when recording): each
+    /// joint's Jacobian column there, and the damping of the step.
+    fn detail(&self, damping: f64) -> Detail {
+        let pos = &self.run.rec_pos;
+        let e = pos[pos.len() - 1];
+        let columns = pos[..pos.len() - 1]
+            .iter()
+            .map(|&p| {
+                let r = e - p;
+                DVec2::new(-r.y, r.x)
+            })
+            .collect();
+        Detail::Dls(DlsDetail {
+            columns: vec![(0, columns)],
+            damping,
+        })
+    }
+
     /// Solves from the chain's current pose and writes the result back (the caller,
     /// [`super::Solver::solve`], has checked the target and the parameters).
     pub(crate) fn solve(
@@ -48,6 +67,8 @@ impl DlsSolver {
         let aim = super::nearest_reachable(base, super::annulus(joints), target);
         while dist > params.tolerance && iterations < params.max_iterations {
             iterations += 1;
+            self.run.mark();
+            let mut used_damping = damping;
             let e = self.run.pos[n];
             let err = aim - e;
             self.active.clear();
@@ -114,6 +135,7 @@ impl DlsSolver {
                 forward(base, joints, &self.trial, &mut self.trial_pos);
                 let new_dist = distance(self.trial_pos[n], target);
                 if new_dist < dist {
+                    used_damping = damping;
                     std::mem::swap(&mut self.run.angles, &mut self.trial);
                     std::mem::swap(&mut self.run.pos, &mut self.trial_pos);
                     damping = (damping * 0.5).max(min_damping);
@@ -125,16 +147,23 @@ impl DlsSolver {
                 damping *= 4.0;
             }
             self.run.record(dist);
+            let detail = self.run.rec.on.then(|| self.detail(used_damping));
             if !accepted {
-                if dist > params.tolerance
-                    && self.run.unstick.kick(joints, &mut self.run.angles, dist)
-                {
-                    forward(base, joints, &self.run.angles, &mut self.run.pos);
+                if dist > params.tolerance && self.run.kick(chain, dist) {
                     dist = distance(self.run.pos[n], target);
                     damping = 0.01 * reach;
+                    if let Some(d) = detail {
+                        self.run.log(chain, target, d);
+                    }
                     continue;
                 }
+                if let Some(d) = detail {
+                    self.run.log(chain, target, d);
+                }
                 break;
+            }
+            if let Some(d) = detail {
+                self.run.log(chain, target, d);
             }
         }
         self.run

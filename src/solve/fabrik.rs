@@ -11,6 +11,7 @@
 
 use glam::DVec2;
 
+use super::iterations::{Detail, FabrikDetail};
 use super::{Run, SETTLE_PX, SolveParams, SolveReport, clamp_joint, distance, forward, wrap};
 use crate::chain::Chain;
 
@@ -20,7 +21,6 @@ pub struct FabrikSolver {
     /// The pose, positions, fold and trace every position-based solver keeps.
     pub(crate) run: Run,
     fwd: Vec<DVec2>,
-    prev: Vec<f64>,
 }
 
 impl FabrikSolver {
@@ -39,8 +39,7 @@ impl FabrikSolver {
         let mut iterations = 0;
         while dist > params.tolerance && iterations < params.max_iterations {
             iterations += 1;
-            self.prev.clear();
-            self.prev.extend_from_slice(&self.run.angles);
+            self.run.mark();
             // Forward: from the target back toward the base.
             self.fwd.clear();
             self.fwd.extend_from_slice(&self.run.pos);
@@ -76,26 +75,38 @@ impl FabrikSolver {
             forward(base, joints, &self.run.angles, &mut self.run.pos);
             let new_dist = distance(self.run.pos[n], target);
             self.run.record(new_dist);
+            let detail = self.run.rec.on.then(|| {
+                Detail::Fabrik(FabrikDetail {
+                    forward: self.fwd.clone(),
+                    backward: self.run.pos.clone(),
+                    accepted: new_dist <= dist,
+                    sub_bases: Vec::new(),
+                })
+            });
             if new_dist > dist {
                 // With limits or stiffness a pass can overshoot: keep the better pose.
-                self.run.angles.copy_from_slice(&self.prev);
+                self.run.angles.copy_from_slice(&self.run.prev);
                 forward(base, joints, &self.run.angles, &mut self.run.pos);
             }
             if dist - new_dist < SETTLE_PX {
-                if dist.min(new_dist) > params.tolerance
-                    && self
-                        .run
-                        .unstick
-                        .kick(joints, &mut self.run.angles, dist.min(new_dist))
+                if dist.min(new_dist) > params.tolerance && self.run.kick(chain, dist.min(new_dist))
                 {
-                    forward(base, joints, &self.run.angles, &mut self.run.pos);
                     dist = distance(self.run.pos[n], target);
+                    if let Some(d) = detail {
+                        self.run.log(chain, target, d);
+                    }
                     continue;
                 }
                 dist = new_dist.min(dist);
+                if let Some(d) = detail {
+                    self.run.log(chain, target, d);
+                }
                 break;
             }
             dist = new_dist;
+            if let Some(d) = detail {
+                self.run.log(chain, target, d);
+            }
         }
         self.run
             .finish(chain, dist, target, iterations, params.tolerance)

@@ -19,6 +19,7 @@
 use glam::DVec2;
 
 use super::forward;
+use super::iterations::{Detail, GradientDetail, GradientMove, Recorder};
 use super::objective::joint_penalty;
 use super::{GradientMode, LimitMode, SolveParams, SolveReport};
 use crate::chain::{Chain, Joint};
@@ -61,6 +62,13 @@ pub struct GradientSolver {
     annulus: (f64, f64),
     obj: f64,
     last_step: f64,
+    /// The iterations of the last solve, when recording.
+    pub(crate) rec: Recorder,
+    /// The pose at the start of an iteration that took two moves.
+    iter_start: Vec<f64>,
+    /// How the last iteration moved, and its step along the search direction.
+    how: GradientMove,
+    scale: Option<f64>,
 }
 
 fn penalty(joints: &[Joint], start: &[f64], angles: &[f64]) -> f64 {
@@ -237,6 +245,32 @@ impl GradientSolver {
         self.grad_max = gmax;
     }
 
+    /// `[err(a + g e_i), err(a - g e_i)]` per joint at the prepared pose (for the iteration
+    /// trace): the effector rotated about each joint, as the gradient computes it, plus every
+    /// joint's penalty with joint i's probed.
+    fn probe_values(&mut self, chain: &Chain, probe: f64) -> Vec<[f64; 2]> {
+        self.ensure_prepared(chain);
+        let joints = chain.joints();
+        let total = penalty(joints, &self.start, &self.angles);
+        let e = self.pos[joints.len()];
+        let t = self.target;
+        let (sn, c) = probe.sin_cos();
+        joints
+            .iter()
+            .zip(&self.pos)
+            .zip(self.angles.iter().zip(&self.start))
+            .map(|((j, &p), (&a, &a0))| {
+                let r = e - p;
+                let rot = |s: f64| p + DVec2::new(c * r.x - s * r.y, s * r.x + c * r.y);
+                let here = joint_penalty(j, a0, a);
+                let at = |s: f64, da: f64| {
+                    (rot(s) - t).length() / self.reach + total - here + joint_penalty(j, a0, a + da)
+                };
+                [at(sn, probe), at(-sn, -probe)]
+            })
+            .collect()
+    }
+
     /// Forward kinematics of the trial angles and their objective; true if it beats the
     /// current one.
     fn evaluate_trial(&mut self, chain: &Chain) -> f64 {
@@ -288,6 +322,7 @@ impl GradientSolver {
                 let obj = self.evaluate_trial(chain);
                 if obj < self.obj {
                     self.accept_trial(obj);
+                    self.how = GradientMove::Fold;
                     return true;
                 }
                 t *= 0.5;
@@ -331,6 +366,7 @@ impl GradientSolver {
         self.set_trial(chain, 1.0, hard);
         let obj = self.evaluate_trial(chain);
         self.accept_trial(obj);
+        self.how = GradientMove::Unfold;
         true
     }
 
@@ -363,11 +399,36 @@ impl GradientSolver {
             let obj = self.evaluate_trial(chain);
             if obj < self.obj {
                 self.accept_trial(obj);
+                self.how = GradientMove::Straighten;
                 return true;
             }
             t *= 0.5;
         }
         false
+    }
+
+    /// After an iteration of two moves (a stalled step, then the chain straightened or a
+    /// segment unfolded): the pose re-expressed as one step from the iteration's start
+    /// (`iter_start`), as the iteration trace records it (see `super::rebase`). The same pose
+    /// but, in rare cases, for the last bits; the positions and `err` follow.
+    fn rebase(&mut self, chain: &Chain, hard: bool) {
+        self.trial.clear();
+        self.trial.extend(
+            self.iter_start
+                .iter()
+                .zip(&self.angles)
+                .zip(chain.joints())
+                .map(|((&p, &a), j)| {
+                    let x = p + (a - p);
+                    if hard { super::clamp_joint(j, x) } else { x }
+                }),
+        );
+        if self.trial != self.angles {
+            let obj = self.evaluate_trial(chain);
+            std::mem::swap(&mut self.angles, &mut self.trial);
+            std::mem::swap(&mut self.pos, &mut self.trial_pos);
+            self.obj = obj;
+        }
     }
 
     /// `dir` (subtracted) that turns segment `k` alone by `h`: joint k by +h, joint k+1 by -h.
@@ -385,6 +446,8 @@ impl GradientSolver {
     /// (the default mode has stalled at a local minimum, or the fold did not help).
     pub fn iterate(&mut self, chain: &Chain, params: &SolveParams) -> bool {
         let hard = params.limits == LimitMode::Hard;
+        self.how = GradientMove::None;
+        self.scale = None;
         self.compute_gradient(chain, params.probe);
         let gmax = self.grad_max;
         if !gmax.is_finite() {
@@ -406,6 +469,8 @@ impl GradientSolver {
                     return false;
                 }
                 self.accept_trial(obj);
+                self.how = GradientMove::Classic;
+                self.scale = Some(1.0);
                 true
             }
             GradientMode::Default => {
@@ -423,7 +488,16 @@ impl GradientSolver {
                     true
                 } else {
                     self.small_steps = 0;
-                    self.try_straighten(chain, hard) || self.try_unfold(chain, hard)
+                    if moved {
+                        // After an accepted step `trial` holds the pose before it: the start
+                        // of this iteration.
+                        self.iter_start.clone_from(&self.trial);
+                    }
+                    let more = self.try_straighten(chain, hard) || self.try_unfold(chain, hard);
+                    if more && moved {
+                        self.rebase(chain, hard);
+                    }
+                    more
                 }
             }
         }
@@ -475,6 +549,8 @@ impl GradientSolver {
             if obj < self.obj {
                 self.accept_trial(obj);
                 self.last_step = t;
+                self.how = GradientMove::LineSearch;
+                self.scale = Some(t);
                 return true;
             }
             t *= 0.5;
@@ -530,6 +606,8 @@ impl GradientSolver {
             let obj = self.evaluate_trial(chain);
             if obj < self.obj {
                 self.accept_trial(obj);
+                self.how = GradientMove::TwoDirections;
+                self.scale = Some(t);
                 ok = true;
                 break;
             }
@@ -552,12 +630,27 @@ impl GradientSolver {
         if let Some(t) = &mut self.trace {
             t.clear();
         }
+        self.rec.begin(&self.angles);
         while self.distance() > params.tolerance && iterations < params.max_iterations {
             iterations += 1;
+            let probes = self.rec.on.then(|| self.probe_values(chain, params.probe));
             let moved = self.iterate(chain, params);
             let d = self.distance();
             if let Some(t) = &mut self.trace {
                 t.push(d);
+            }
+            if let Some(probes) = probes {
+                let detail = Detail::Gradient(GradientDetail {
+                    gradient: self.grad.clone(),
+                    probes,
+                    probe: params.probe,
+                    how: self.how,
+                    step_scale: self.scale,
+                    contributions: Vec::new(),
+                });
+                let hard = params.limits == LimitMode::Hard;
+                self.rec
+                    .push(chain.joints(), hard, &self.angles, self.obj, d, detail);
             }
             if !moved {
                 break;

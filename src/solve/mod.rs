@@ -11,6 +11,7 @@ mod ccd;
 mod dls;
 mod fabrik;
 mod gradient;
+pub mod iterations;
 mod objective;
 mod tree;
 mod trig;
@@ -24,6 +25,7 @@ pub use ccd::CcdSolver;
 pub use dls::DlsSolver;
 pub use fabrik::FabrikSolver;
 pub use gradient::{GradientSolver, reference_gradient};
+pub use iterations::Iteration;
 pub use objective::{LIMIT_WEIGHT, objective_of};
 
 /// How the gradient solver takes its step.
@@ -233,6 +235,36 @@ impl Solver {
         t.as_deref().unwrap_or(&[])
     }
 
+    /// Records every iteration of each solve (see [`iterations`]): off by default, and free
+    /// when off.
+    pub fn set_recording(&mut self, on: bool) {
+        self.gradient.rec.on = on;
+        self.ccd.run.rec.on = on;
+        self.fabrik.run.rec.on = on;
+        self.dls.run.rec.on = on;
+        if !on {
+            self.gradient.rec.iterations.clear();
+            self.ccd.run.rec.iterations.clear();
+            self.fabrik.run.rec.iterations.clear();
+            self.dls.run.rec.iterations.clear();
+        }
+    }
+
+    /// Whether iterations are recorded.
+    pub fn recording(&self) -> bool {
+        self.gradient.rec.on
+    }
+
+    /// The iterations of the last solve, in order (empty unless recording).
+    pub fn iterations(&self) -> &[Iteration] {
+        match self.kind {
+            SolverKind::Gradient => &self.gradient.rec.iterations,
+            SolverKind::Ccd => &self.ccd.run.rec.iterations,
+            SolverKind::Fabrik => &self.fabrik.run.rec.iterations,
+            SolverKind::Dls => &self.dls.run.rec.iterations,
+        }
+    }
+
     /// Which solver this is.
     pub fn kind(&self) -> SolverKind {
         self.kind
@@ -414,6 +446,15 @@ impl Unstick {
     }
 }
 
+/// `angles` re-expressed as one step from `prev`: `clamp(prev + (angles - prev))` per joint.
+/// The same pose but, in rare cases, for the last bits; after it the iteration trace's step
+/// replays the pose exactly.
+pub(crate) fn rebase(joints: &[crate::chain::Joint], prev: &[f64], angles: &mut [f64]) {
+    for ((a, &p), j) in angles.iter_mut().zip(prev).zip(joints) {
+        *a = clamp_joint(j, p + (*a - p));
+    }
+}
+
 /// Forward kinematics of `angles` over `joints` from `base` into `pos` (`n + 1` points), with
 /// the solvers' fast `sin_cos`.
 #[inline]
@@ -442,6 +483,12 @@ pub(crate) struct Run {
     pub(crate) unstick: Unstick,
     /// Distance after every iteration of the last solve, when tracing.
     pub(crate) trace: Option<Vec<f64>>,
+    /// The iterations of the last solve, when recording.
+    pub(crate) rec: iterations::Recorder,
+    /// The joint positions at the start of the current iteration, when recording.
+    pub(crate) rec_pos: Vec<DVec2>,
+    /// The pose at the start of the current iteration.
+    pub(crate) prev: Vec<f64>,
 }
 
 impl Run {
@@ -454,7 +501,41 @@ impl Run {
         if let Some(t) = &mut self.trace {
             t.clear();
         }
+        self.rec.begin(&self.angles);
         distance(self.pos[chain.len()], target)
+    }
+
+    /// The start of an iteration: keeps its pose (and, when recording, its joint positions).
+    #[inline]
+    pub(crate) fn mark(&mut self) {
+        self.prev.clone_from(&self.angles);
+        if self.rec.on {
+            self.rec_pos.clone_from(&self.pos);
+        }
+    }
+
+    /// Folds a stuck chain (see [`Unstick::kick`]) at the end of an iteration whose own step
+    /// came first, and re-expresses the pose as one step from the iteration's start
+    /// (`clamp(prev + (angles - prev))`, the same pose but for the last bits in rare cases), so
+    /// that the iteration trace's single step per iteration replays it exactly. Updates the
+    /// positions; false if the fold was already used.
+    pub(crate) fn kick(&mut self, chain: &Chain, dist: f64) -> bool {
+        let joints = chain.joints();
+        if !self.unstick.kick(joints, &mut self.angles, dist) {
+            return false;
+        }
+        rebase(joints, &self.prev, &mut self.angles);
+        forward(chain.base(), joints, &self.angles, &mut self.pos);
+        true
+    }
+
+    /// Records the iteration that led to the current pose (call only when recording), with
+    /// `err` measured from the start of the solve.
+    pub(crate) fn log(&mut self, chain: &Chain, target: DVec2, detail: iterations::Detail) {
+        let err = objective_of(chain, &self.angles, &self.rec.start, target);
+        let px = distance(self.pos[chain.len()], target);
+        self.rec
+            .push(chain.joints(), true, &self.angles, err, px, detail);
     }
 
     /// Keeps `dist` as the distance after one more iteration (when tracing).
@@ -473,7 +554,17 @@ impl Run {
         iterations: usize,
         tolerance: f64,
     ) -> SolveReport {
-        self.unstick.restore_if_worse(&mut self.angles, dist);
+        if self.unstick.restore_if_worse(&mut self.angles, dist) {
+            // As one step from the last iteration's start, as for the fold.
+            rebase(chain.joints(), &self.prev, &mut self.angles);
+            if self.rec.on {
+                let err = objective_of(chain, &self.angles, &self.rec.start, target);
+                forward(chain.base(), chain.joints(), &self.angles, &mut self.pos);
+                let px = distance(self.pos[chain.len()], target);
+                self.rec
+                    .amend_last(chain.joints(), true, &self.angles, err, px);
+            }
+        }
         chain.write_angles(&self.angles);
         let error = distance(chain.effector(), target);
         SolveReport {

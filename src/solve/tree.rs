@@ -34,8 +34,11 @@
 
 #![allow(clippy::needless_range_loop)] // index arithmetic over parallel per-bone arrays
 
+mod explain;
+
 use glam::DVec2;
 
+use super::iterations::{Detail, Iteration, Recorder};
 use super::objective::joint_penalty;
 use super::{LimitMode, SETTLE_PX, SolveParams, Solver, SolverKind, clamp_joint, sin_cos, wrap};
 use crate::chain::{Chain, Joint};
@@ -71,6 +74,8 @@ struct Active {
     bone: usize,
     weight: f64,
     target: DVec2,
+    /// Its index in [`Skeleton::effectors`].
+    eff: usize,
 }
 
 /// A solver for skeletons, holding its scratch buffers (reuse it across solves).
@@ -116,6 +121,14 @@ pub struct SkeletonSolver {
     reach: f64,
     any_penalty: bool,
     last_step: f64,
+    /// The iterations of the last solve, when recording, and the pose, positions and sweep
+    /// they are built from.
+    rec: Recorder,
+    rec_fk: Fk,
+    rec_angles: Vec<f64>,
+    sweep_angles: Vec<f64>,
+    /// The last solve went to the chain solver (whose recording then holds its iterations).
+    delegated: bool,
 }
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -143,6 +156,32 @@ impl SkeletonSolver {
         self.kind
     }
 
+    /// Records every iteration of each solve (see [`crate::iterations`]; poses in canonical
+    /// order): off by default, and free when off.
+    pub fn set_recording(&mut self, on: bool) {
+        self.rec.on = on;
+        self.chain_solver.set_recording(on);
+        if !on {
+            self.rec.iterations.clear();
+        }
+    }
+
+    /// Whether iterations are recorded.
+    pub fn recording(&self) -> bool {
+        self.rec.on
+    }
+
+    /// The iterations of the last solve, in order (empty unless recording). A skeleton that is
+    /// one chain with one target at its end is solved by the chain solvers, and its
+    /// iterations are theirs.
+    pub fn iterations(&self) -> &[Iteration] {
+        if self.delegated {
+            self.chain_solver.iterations()
+        } else {
+            &self.rec.iterations
+        }
+    }
+
     /// Moves the skeleton from its current pose toward `targets`, one per effector in
     /// [`Skeleton::effectors`] order (`None`: free). A non-finite target, a list of another
     /// length or invalid parameters are an error and leave the skeleton unchanged.
@@ -168,7 +207,7 @@ impl SkeletonSolver {
         }
         let far = FAR * sk.reach().max(1.0);
         self.act.clear();
-        for (t, e) in targets.iter().zip(effs) {
+        for (i, (t, e)) in targets.iter().zip(effs).enumerate() {
             if let Some(t) = *t {
                 let d = t - sk.base();
                 let dist = d.x.hypot(d.y);
@@ -181,13 +220,17 @@ impl SkeletonSolver {
                     bone: e.bone,
                     weight: e.weight,
                     target,
+                    eff: i,
                 });
             }
         }
         self.act.sort_by_key(|a| a.bone);
         let mut iterations = 0;
+        self.delegated = false;
+        self.rec.iterations.clear();
         if !self.act.is_empty() {
             if sk.is_path() && self.act.len() == 1 && self.act[0].bone == sk.len() - 1 {
+                self.delegated = true;
                 let (iterations, error) = self.solve_as_chain(sk, params)?;
                 // The chain solver's own report (its effector, its rounding).
                 let mut r = report(sk, targets, iterations, params.tolerance);
@@ -260,6 +303,7 @@ impl SkeletonSolver {
         self.anderson.reset();
         self.memory.clear();
         self.pending = false;
+        self.rec.begin(&self.angles);
     }
 
     /// `sum w d^2` of a pose's tips.
@@ -387,9 +431,18 @@ impl SkeletonSolver {
         self.obj = self.err_of(self.sq_sum(&self.fk.tip), sk.joints(), &self.angles);
         self.small = 0;
         let mut iterations = 0;
+        let hard = params.limits == LimitMode::Hard;
         while self.worst(&self.fk.tip) > params.tolerance && iterations < params.max_iterations {
             iterations += 1;
-            if !self.gradient_step(sk, params) {
+            self.mark();
+            let before = self.obj;
+            let go_on = self.gradient_step(sk, params);
+            if self.rec.on {
+                let moved = self.obj < before;
+                let d = self.gradient_detail(sk, params.probe, moved);
+                self.log(sk, hard, d);
+            }
+            if !go_on {
                 break;
             }
         }
@@ -629,16 +682,29 @@ impl SkeletonSolver {
         let mut iterations = 0;
         while self.worst(&self.fk.tip) > params.tolerance && iterations < params.max_iterations {
             iterations += 1;
+            self.mark();
             self.trial.clone_from(&self.angles);
             self.ccd_sweep(sk);
+            if self.rec.on {
+                self.sweep_angles.clone_from(&self.angles);
+            }
             let mut new = self.sq_sum(&self.fk.tip);
             if new.is_nan() || new >= s2 {
                 // Rounding can make a settled sweep a hair worse: keep the pose before it.
                 self.angles.clone_from(&self.trial);
                 self.fk.run(sk, &self.angles, sin_cos);
+                if self.rec.on {
+                    let d = self.ccd_detail(sk, false);
+                    self.log(sk, true, d);
+                }
                 break;
             }
+            let swept = new;
             new = self.accelerate(sk, new);
+            if self.rec.on {
+                let d = self.ccd_detail(sk, new < swept);
+                self.log(sk, true, d);
+            }
             let gain = rms(s2, self.total_w) - rms(new, self.total_w);
             s2 = new;
             if gain < SETTLE_PX {
@@ -656,8 +722,10 @@ impl SkeletonSolver {
         let proposed = self.anderson.propose(&self.trial, &self.angles, &mut out);
         let mut kept = s2;
         if proposed {
-            for (o, j) in out.iter_mut().zip(sk.joints()) {
-                *o = clamp_joint(j, *o);
+            // As one step from the pose before the sweep, so that the iteration trace's step
+            // replays it exactly.
+            for ((o, &x), j) in out.iter_mut().zip(&self.trial).zip(sk.joints()) {
+                *o = clamp_joint(j, x + (*o - x));
             }
             self.trial_fk.run(sk, &out, sin_cos);
             let t = self.sq_sum(&self.trial_fk.tip);
@@ -755,7 +823,9 @@ impl SkeletonSolver {
         let mut iterations = 0;
         while self.worst(&self.fk.tip) > params.tolerance && iterations < params.max_iterations {
             iterations += 1;
+            self.mark();
             self.fabrik_pass(sk);
+            let mut detail = self.rec.on.then(|| self.fabrik_detail(sk));
             self.cap_pass(sk);
             let mut new = self.sq_sum(&self.trial_fk.tip);
             if new.is_nan() || new >= s2 {
@@ -766,6 +836,9 @@ impl SkeletonSolver {
                 // trial <-> angles: `trial` holds the pose before the pass, as accelerate wants.
                 self.accept_trial();
                 new = self.accelerate(sk, new);
+                if let Some(Detail::Fabrik(f)) = &mut detail {
+                    f.accepted = true;
+                }
             } else {
                 // The centroid is no least-squares compromise: a CCD sweep instead.
                 self.trial.clone_from(&self.angles);
@@ -774,8 +847,14 @@ impl SkeletonSolver {
                 if new.is_nan() || new >= s2 {
                     self.angles.clone_from(&self.trial);
                     self.fk.run(sk, &self.angles, sin_cos);
+                    if let Some(d) = detail {
+                        self.log(sk, true, d);
+                    }
                     break;
                 }
+            }
+            if let Some(d) = detail {
+                self.log(sk, true, d);
             }
             let gain = rms(s2, self.total_w) - rms(new, self.total_w);
             s2 = new;
@@ -966,14 +1045,15 @@ impl SkeletonSolver {
             && iterations < params.max_iterations
         {
             iterations += 1;
-            for _ in 0..12 {
+            self.mark();
+            'attempts: for _ in 0..12 {
                 // Drop joints at a limit that the step pushes further out, and solve again.
                 self.free.clear();
                 self.free.resize(n, true);
                 let mut ok = false;
                 for _ in 0..n.min(8) {
                     if !self.dls_step(sk, damping) {
-                        break 'outer;
+                        break 'attempts;
                     }
                     ok = true;
                     let mut dropped = false;
@@ -992,7 +1072,7 @@ impl SkeletonSolver {
                     }
                 }
                 if !ok {
-                    break 'outer;
+                    break 'attempts;
                 }
                 self.trial.clear();
                 for ((&a, &d), j) in self.angles.iter().zip(&self.step).zip(joints) {
@@ -1002,6 +1082,10 @@ impl SkeletonSolver {
                 let new = self.sq_sum(&self.trial_fk.tip);
                 if new < s2 {
                     self.accept_trial();
+                    if self.rec.on {
+                        let d = self.dls_detail(sk, damping);
+                        self.log(sk, true, d);
+                    }
                     damping = (damping * 0.5).max(min_damping);
                     let gain = rms(s2, self.total_w) - rms(new, self.total_w);
                     s2 = new;
@@ -1011,6 +1095,10 @@ impl SkeletonSolver {
                     continue 'outer;
                 }
                 damping *= 4.0;
+            }
+            if self.rec.on {
+                let d = self.dls_detail(sk, damping);
+                self.log(sk, true, d);
             }
             break;
         }
@@ -1271,12 +1359,13 @@ impl SkeletonSolver {
             });
         }
         self.act.clear();
-        for (t, e) in targets.iter().zip(sk.effectors()) {
+        for (i, (t, e)) in targets.iter().zip(sk.effectors()).enumerate() {
             if let Some(t) = *t {
                 self.act.push(Active {
                     bone: e.bone,
                     weight: e.weight,
                     target: t,
+                    eff: i,
                 });
             }
         }

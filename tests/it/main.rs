@@ -11,6 +11,7 @@ mod cli;
 mod faults;
 mod fuzz_corpus;
 mod golden;
+mod iterations;
 mod properties;
 mod render_cli;
 mod replay;

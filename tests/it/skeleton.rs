@@ -127,7 +127,7 @@ pub fn tree_with(stiff_joints: bool, limited_joints: bool) -> impl Strategy<Valu
         })
 }
 
-fn build(t: &Tree) -> Skeleton {
+pub fn build(t: &Tree) -> Skeleton {
     Skeleton::new(
         DVec2::new(500.0, 400.0),
         t.bones.clone(),
@@ -137,7 +137,7 @@ fn build(t: &Tree) -> Skeleton {
 }
 
 /// The targets of a reachable set: the effector tips of the start pose moved by `offsets`.
-fn reachable_targets(sk: &Skeleton, offsets_file: &[f64]) -> Vec<Option<DVec2>> {
+pub fn reachable_targets(sk: &Skeleton, offsets_file: &[f64]) -> Vec<Option<DVec2>> {
     let mut moved = sk.clone();
     let mut a = sk.angles();
     for (k, d) in offsets_file.iter().enumerate() {

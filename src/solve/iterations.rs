@@ -1,0 +1,291 @@
+//! What happens inside one solve, iteration by iteration: the pose after each iteration, the
+//! step that led there, `err`, and what the solver computed to take it (the gradient and its
+//! probe values, CCD's turns, FABRIK's two passes, DLS's Jacobian columns and damping).
+//!
+//! Recording is off by default. A solver whose recording is on keeps one [`Iteration`] per
+//! iteration of its last solve; off, it keeps nothing and pays one branch per iteration.
+//!
+//! The steps replay: starting from the pose at the start of the solve, `angles[i] =
+//! project(angles[i] + step[i])` for every recorded iteration in order, `project` being the
+//! clamp into the joint's limits ([`Iteration::replay`]), gives every recorded pose exactly
+//! (equal as numbers; a zero angle's sign may differ), and the last is the solve's final pose (a chain then keeps an unlimited joint's angle
+//! within one turn, see [`crate::chain::Chain`]). Where the solver's own arithmetic does not
+//! give such a step directly (an accepted fold, an accelerated sweep), the recorded step is the
+//! nearest float that does.
+
+use glam::DVec2;
+
+use crate::chain::Joint;
+
+/// One iteration of a solve, recorded after its step and any projection into limits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Iteration {
+    /// The relative angles after this iteration, radians (for a skeleton, in canonical order).
+    pub angles: Vec<f64>,
+    /// The change of each angle in this iteration (see the module docs for how it replays).
+    pub step: Vec<f64>,
+    /// The brief's `err` of the pose after this iteration (measured from the start of the solve).
+    pub err: f64,
+    /// Distance from the effector to the target after this iteration, pixels (for a skeleton,
+    /// the largest over the effectors with a target).
+    pub error_px: f64,
+    /// What the solver computed in this iteration.
+    pub detail: Detail,
+}
+
+/// What a solver computed in one iteration.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Detail {
+    /// The gradient method.
+    Gradient(GradientDetail),
+    /// Cyclic coordinate descent.
+    Ccd(CcdDetail),
+    /// FABRIK.
+    Fabrik(FabrikDetail),
+    /// Damped least squares.
+    Dls(DlsDetail),
+}
+
+/// How the gradient method moved in one iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GradientMove {
+    /// The listing's fixed step, `angles -= gradient` (the `classic` mode).
+    Classic,
+    /// A line search along the (stiffness-scaled, curvature-corrected) gradient.
+    LineSearch,
+    /// The step in the span of this gradient and the last step (chains).
+    TwoDirections,
+    /// The fold that unsticks a straight chain whose gradient vanishes.
+    Fold,
+    /// A folded segment turned out.
+    Unfold,
+    /// The chain straightened toward an unreachable target.
+    Straighten,
+    /// No step lowered `err`: the solve ends here.
+    #[default]
+    None,
+}
+
+impl GradientMove {
+    /// Its name in the iteration trace.
+    pub fn name(self) -> &'static str {
+        match self {
+            GradientMove::Classic => "classic",
+            GradientMove::LineSearch => "line-search",
+            GradientMove::TwoDirections => "two-directions",
+            GradientMove::Fold => "fold",
+            GradientMove::Unfold => "unfold",
+            GradientMove::Straighten => "straighten",
+            GradientMove::None => "none",
+        }
+    }
+}
+
+/// The gradient method's iteration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GradientDetail {
+    /// `err(a + g e_i) - err(a - g e_i)` per joint, at the pose before the step (the listing's
+    /// gradient: a difference, not divided by `2g`).
+    pub gradient: Vec<f64>,
+    /// `[err(a + g e_i), err(a - g e_i)]` per joint.
+    pub probes: Vec<[f64; 2]>,
+    /// The probe `g`, radians.
+    pub probe: f64,
+    /// How the step was taken.
+    pub how: GradientMove,
+    /// The accepted step length along the search direction (`angles - t dir`), when the move
+    /// was a line search or the classic step.
+    pub step_scale: Option<f64>,
+    /// Skeletons: per effector with a target (its index in
+    /// [`crate::Skeleton::effectors`]), its share of each joint's gradient; the shares of a
+    /// joint sum to its gradient less the penalties' part. Empty for a chain.
+    pub contributions: Vec<(usize, Vec<f64>)>,
+}
+
+/// One joint turned in a CCD sweep.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CcdTurn {
+    /// The joint (for a skeleton, the canonical bone index).
+    pub joint: usize,
+    /// Its turn, radians, after the limits.
+    pub turn: f64,
+    /// The joint's position when it was turned.
+    pub pivot: DVec2,
+    /// The effector's position just before the turn (a skeleton: the weighted centre of the
+    /// subtree's effectors with a target).
+    pub effector: DVec2,
+}
+
+/// CCD's iteration: one sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CcdDetail {
+    /// The joints in the order the sweep turned them (tip first).
+    pub turns: Vec<CcdTurn>,
+    /// Skeletons: per turn, each effector with a target in that joint's subtree (its index in
+    /// [`crate::Skeleton::effectors`]) and the turn it alone asks for; the turn taken combines
+    /// them. Empty for a chain.
+    pub contributions: Vec<Vec<(usize, f64)>>,
+    /// An acceleration of the sweeps (skeletons) moved the pose further than the sweep.
+    pub accelerated: bool,
+}
+
+/// FABRIK's iteration: a forward and a backward pass.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FabrikDetail {
+    /// The forward pass's positions: a chain's `n + 1` joints from the base end to the
+    /// effector (the last on the target); a skeleton's bones' proposed tips (canonical order,
+    /// NaN for a bone with no effector below it).
+    pub forward: Vec<DVec2>,
+    /// The backward pass's positions, before the solver decides whether to keep the pass: a
+    /// chain's `n + 1` joints, a skeleton's bone tips.
+    pub backward: Vec<DVec2>,
+    /// Whether the pass (or part of it) was kept; if not, the pose stayed (chains) or a CCD
+    /// sweep replaced it (skeletons).
+    pub accepted: bool,
+    /// Skeletons: each bone where branches meet, with the positions its branches (and an
+    /// effector on its own tip) propose for its tip and their weighted centroid, the sub-base.
+    pub sub_bases: Vec<SubBase>,
+}
+
+/// A sub-base of FABRIK's forward pass on a skeleton.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SubBase {
+    /// The bone (canonical) whose tip the branches meet at.
+    pub bone: usize,
+    /// Each proposal: the effector on this bone's tip whose target it is (its index in
+    /// [`crate::Skeleton::effectors`]), or `None` for a child bone's branch, and the position.
+    pub proposals: Vec<(Option<usize>, DVec2)>,
+    /// Their weighted centroid.
+    pub centroid: DVec2,
+}
+
+/// DLS's iteration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DlsDetail {
+    /// Per effector with a target (its index in [`crate::Skeleton::effectors`]; a chain's one
+    /// effector is 0), each joint's Jacobian column: how fast the effector moves, pixels per
+    /// radian, when that joint turns (zero for a joint not on its path), at the pose before the
+    /// step.
+    pub columns: Vec<(usize, Vec<DVec2>)>,
+    /// The damping of the accepted step, pixels.
+    pub damping: f64,
+}
+
+/// The step from `prev` to `new` that replays exactly: `project(prev + step) == new` (equal
+/// as numbers: the sign of a zero angle may differ), `project` the clamp into `joints`' limits when `hard`. The plain difference almost
+/// always does; otherwise the nearest float that does, searched a few units in the last place
+/// either way.
+pub(crate) fn exact_step(joints: &[Joint], hard: bool, prev: &[f64], new: &[f64]) -> Vec<f64> {
+    prev.iter()
+        .zip(new)
+        .zip(joints)
+        .map(|((&p, &n), j)| exact_one(j, hard, p, n))
+        .collect()
+}
+
+fn apply_one(j: &Joint, hard: bool, p: f64, s: f64) -> f64 {
+    let x = p + s;
+    if hard { super::clamp_joint(j, x) } else { x }
+}
+
+fn exact_one(j: &Joint, hard: bool, p: f64, n: f64) -> f64 {
+    let d = n - p;
+    if apply_one(j, hard, p, d) == n {
+        return d;
+    }
+    let (mut up, mut down) = (d, d);
+    for _ in 0..64 {
+        up = up.next_up();
+        down = down.next_down();
+        for s in [up, down] {
+            if apply_one(j, hard, p, s) == n {
+                return s;
+            }
+        }
+    }
+    d
+}
+
+impl Iteration {
+    /// Applies this iteration's step to `angles` (the pose before it): `angles[i] =
+    /// project(angles[i] + step[i])`, `project` the clamp into `joints`' limits when `hard`
+    /// (always, except the gradient method with soft limits).
+    pub fn replay(&self, joints: &[Joint], hard: bool, angles: &mut [f64]) {
+        for ((a, &s), j) in angles.iter_mut().zip(&self.step).zip(joints) {
+            *a = apply_one(j, hard, *a, s);
+        }
+    }
+}
+
+/// The recording a solver keeps: off, or on with the iterations of its last solve.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Recorder {
+    pub(crate) on: bool,
+    pub(crate) iterations: Vec<Iteration>,
+    /// The pose before the current iteration.
+    pub(crate) prev: Vec<f64>,
+    /// The pose at the start of the solve.
+    pub(crate) start: Vec<f64>,
+}
+
+impl Recorder {
+    pub(crate) fn begin(&mut self, angles: &[f64]) {
+        self.iterations.clear();
+        if self.on {
+            self.prev.clear();
+            self.prev.extend_from_slice(angles);
+            self.start.clear();
+            self.start.extend_from_slice(angles);
+        }
+    }
+
+    /// Records the iteration that led from the last recorded pose to `angles`.
+    pub(crate) fn push(
+        &mut self,
+        joints: &[Joint],
+        hard: bool,
+        angles: &[f64],
+        err: f64,
+        error_px: f64,
+        detail: Detail,
+    ) {
+        let step = exact_step(joints, hard, &self.prev, angles);
+        self.prev.clear();
+        self.prev.extend_from_slice(angles);
+        self.iterations.push(Iteration {
+            angles: angles.to_vec(),
+            step,
+            err,
+            error_px,
+            detail,
+        });
+    }
+
+    /// Rewrites the last record's pose (a fold undone at the end of a solve), keeping its
+    /// detail: its step is recomputed from the pose before it.
+    pub(crate) fn amend_last(
+        &mut self,
+        joints: &[Joint],
+        hard: bool,
+        angles: &[f64],
+        err: f64,
+        error_px: f64,
+    ) {
+        let n = self.iterations.len();
+        if n == 0 {
+            return;
+        }
+        let before = if n >= 2 {
+            self.iterations[n - 2].angles.clone()
+        } else {
+            self.start.clone()
+        };
+        let last = &mut self.iterations[n - 1];
+        last.step = exact_step(joints, hard, &before, angles);
+        last.angles = angles.to_vec();
+        last.err = err;
+        last.error_px = error_px;
+        self.prev.clear();
+        self.prev.extend_from_slice(angles);
+    }
+}

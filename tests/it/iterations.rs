@@ -1,0 +1,305 @@
+//! The iteration trace (`ikchain::iterations`): the recorded steps replay to the solve's poses
+//! bit for bit, one record per iteration, the gradient's probe values are `err` at the probe
+//! poses, and recording changes no solve.
+
+use ikchain::iterations::{Detail, Iteration};
+use ikchain::{
+    Chain, DVec2, GradientMode, Joint, LimitMode, Skeleton, SkeletonSolver, SolveParams, Solver,
+    SolverKind, objective_of,
+};
+use proptest::prelude::*;
+
+use crate::util::{cases, chain};
+
+fn kind() -> impl Strategy<Value = SolverKind> {
+    prop::sample::select(SolverKind::ALL.to_vec())
+}
+
+fn params() -> impl Strategy<Value = SolveParams> {
+    (any::<bool>(), any::<bool>(), 1usize..300).prop_map(|(classic, soft, max)| SolveParams {
+        mode: if classic {
+            GradientMode::Classic
+        } else {
+            GradientMode::Default
+        },
+        limits: if soft {
+            LimitMode::Soft
+        } else {
+            LimitMode::Hard
+        },
+        max_iterations: max,
+        ..SolveParams::default()
+    })
+}
+
+/// The chain's own reduction of an unlimited joint's angle into (-pi, pi].
+fn wrap(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let w = a.rem_euclid(t);
+    if w > std::f64::consts::PI { w - t } else { w }
+}
+
+/// Replays `iterations` from `start`: every recorded pose must come out bit for bit; returns
+/// the last.
+fn replay(joints: &[Joint], hard: bool, start: &[f64], iterations: &[Iteration]) -> Vec<f64> {
+    let mut a = start.to_vec();
+    for (k, it) in iterations.iter().enumerate() {
+        it.replay(joints, hard, &mut a);
+        let same = a == it.angles;
+        assert!(
+            same,
+            "iteration {}: replayed {:?}, recorded {:?}",
+            k + 1,
+            a,
+            it.angles
+        );
+    }
+    a
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// Equal as numbers, element by element (0.0 == -0.0, and nothing else is forgiven).
+fn same(a: &[f64], b: &[f64]) -> bool {
+    a == b
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(cases(600)))]
+
+    /// For each solver: applying the recorded steps in order reproduces the final pose exactly,
+    /// there is one record per iteration, and the same solve without recording ends in the same
+    /// pose.
+    #[test]
+    fn recorded_steps_replay_to_the_final_pose(
+        c in chain(), k in kind(), p in params(),
+        targets in prop::collection::vec((-900.0f64..900.0, -900.0f64..900.0), 1..4),
+    ) {
+        let mut recorded = Solver::new(k);
+        recorded.set_recording(true);
+        let mut plain = Solver::new(k);
+        let (mut c1, mut c2) = (c.clone(), c.clone());
+        for (tx, ty) in targets {
+            let t = DVec2::new(tx, ty);
+            let start = c1.angles();
+            let r = recorded.solve(&mut c1, t, &p).unwrap();
+            let r2 = plain.solve(&mut c2, t, &p).unwrap();
+            prop_assert_eq!(bits(&c1.angles()), bits(&c2.angles()), "recording changed the solve");
+            prop_assert_eq!(r, r2);
+            let its = recorded.iterations();
+            prop_assert_eq!(its.len(), r.iterations);
+            let hard = !(k == SolverKind::Gradient && p.limits == LimitMode::Soft);
+            let end = replay(c1.joints(), hard, &start, its);
+            let end: Vec<f64> = end.iter().zip(c1.joints())
+                .map(|(&a, j)| if j.limits.is_some() { a } else { wrap(a) })
+                .collect();
+            prop_assert!(same(&end, &c1.angles()), "replayed {:?}, solved {:?}", end, c1.angles());
+            for it in its {
+                prop_assert!(it.err.is_finite() && it.error_px.is_finite());
+                prop_assert_eq!(it.angles.len(), c1.len());
+                prop_assert_eq!(it.step.len(), c1.len());
+            }
+            if let Some(last) = its.last() {
+                // A fold undone at the end is amended into the last record; otherwise its
+                // distance is the solve's.
+                prop_assert!((last.error_px - r.error).abs() <= 1e-6 * (1.0 + r.error),
+                    "last record {} px, solve {} px", last.error_px, r.error);
+            }
+        }
+    }
+
+    /// The gradient's recorded probe values are `err` at the probe poses, and its gradient is
+    /// their difference.
+    #[test]
+    fn gradient_probes_are_err_at_the_probe_poses(
+        c in chain(), tx in -900.0f64..900.0, ty in -900.0f64..900.0,
+    ) {
+        let t = DVec2::new(tx, ty);
+        let p = SolveParams::default();
+        let mut s = Solver::new(SolverKind::Gradient);
+        s.set_recording(true);
+        let mut c1 = c.clone();
+        let mut before = c1.angles();
+        let start = before.clone();
+        s.solve(&mut c1, t, &p).unwrap();
+        for it in s.iterations() {
+            let Detail::Gradient(g) = &it.detail else {
+                panic!("a gradient solve recorded {:?}", it.detail);
+            };
+            prop_assert_eq!(g.probes.len(), c.len());
+            for (i, (pr, gi)) in g.probes.iter().zip(&g.gradient).enumerate() {
+                let mut a = before.clone();
+                a[i] += g.probe;
+                let plus = objective_of(&c, &a, &start, t);
+                a[i] = before[i] - g.probe;
+                let minus = objective_of(&c, &a, &start, t);
+                prop_assert!((pr[0] - plus).abs() <= 1e-9 * (1.0 + plus), "joint {}: {} vs {}", i, pr[0], plus);
+                prop_assert!((pr[1] - minus).abs() <= 1e-9 * (1.0 + minus), "joint {}: {} vs {}", i, pr[1], minus);
+                prop_assert!((gi - (pr[0] - pr[1])).abs() <= 1e-9 * (1.0 + gi.abs()));
+            }
+            let e = objective_of(&c, &it.angles, &start, t);
+            prop_assert!((it.err - e).abs() <= 1e-9 * (1.0 + e));
+            before = it.angles.clone();
+        }
+    }
+}
+
+/// The `limits` example's kind of chain: the trace shows each solver's own detail, and a
+/// solve that ends at once records nothing.
+#[test]
+fn each_solver_records_its_own_detail() {
+    let joints = vec![
+        Joint::new(100.0, 0.3),
+        Joint::new(80.0, 0.3),
+        Joint::new(60.0, 0.3),
+    ];
+    let c = Chain::new(DVec2::ZERO, joints).unwrap();
+    for &k in SolverKind::ALL {
+        let mut s = Solver::new(k);
+        s.set_recording(true);
+        let mut c1 = c.clone();
+        let r = s
+            .solve(&mut c1, DVec2::new(50.0, 150.0), &SolveParams::default())
+            .unwrap();
+        assert!(r.iterations > 0);
+        let first = &s.iterations()[0];
+        match (&first.detail, k) {
+            (Detail::Gradient(g), SolverKind::Gradient) => {
+                assert_eq!(g.gradient.len(), 3);
+                assert!(g.step_scale.is_some());
+            }
+            (Detail::Ccd(d), SolverKind::Ccd) => {
+                let joints: Vec<usize> = d.turns.iter().map(|t| t.joint).collect();
+                assert_eq!(joints, [2, 1, 0], "a sweep goes from the tip");
+                assert_eq!(d.turns[0].effector, c.effector());
+            }
+            (Detail::Fabrik(f), SolverKind::Fabrik) => {
+                assert_eq!(f.forward.len(), 4);
+                assert_eq!(
+                    f.forward[3],
+                    DVec2::new(50.0, 150.0),
+                    "the forward pass starts on the target"
+                );
+                assert_eq!(
+                    f.backward[0],
+                    DVec2::ZERO,
+                    "the backward pass starts at the base"
+                );
+            }
+            (Detail::Dls(d), SolverKind::Dls) => {
+                assert_eq!(d.columns.len(), 1);
+                assert_eq!(d.columns[0].1.len(), 3);
+                assert!(d.damping > 0.0);
+            }
+            (d, k) => panic!("{k:?} recorded {d:?}"),
+        }
+        // Already there: nothing to record.
+        let e = c1.effector();
+        let r = s.solve(&mut c1, e, &SolveParams::default()).unwrap();
+        assert_eq!(r.iterations, 0);
+        assert!(s.iterations().is_empty());
+    }
+    // Off by default.
+    let mut s = Solver::new(SolverKind::Gradient);
+    let mut c1 = c.clone();
+    s.solve(&mut c1, DVec2::new(50.0, 150.0), &SolveParams::default())
+        .unwrap();
+    assert!(s.iterations().is_empty());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(cases(150)))]
+
+    /// The same for skeletons, in every solver: the recorded steps (canonical order) replay to
+    /// every recorded pose and the final one, and recording changes nothing.
+    #[test]
+    fn skeleton_steps_replay_to_the_final_pose(
+        t in crate::skeleton::tree(), far in 0.0f64..2.0, soft in any::<bool>(),
+    ) {
+        let sk0 = crate::skeleton::build(&t);
+        let base = sk0.base();
+        let targets: Vec<Option<DVec2>> = crate::skeleton::reachable_targets(&sk0, &t.offsets)
+            .iter()
+            .enumerate()
+            .map(|(i, x)| if i % 3 == 2 { None } else { x.map(|p| base + (p - base) * (1.0 + far)) })
+            .collect();
+        let p = SolveParams {
+            limits: if soft { LimitMode::Soft } else { LimitMode::Hard },
+            ..SolveParams::default()
+        };
+        for &kind in SolverKind::ALL {
+            let (mut sk, mut plain_sk) = (sk0.clone(), sk0.clone());
+            let mut s = SkeletonSolver::new(kind);
+            s.set_recording(true);
+            let mut plain = SkeletonSolver::new(kind);
+            for _ in 0..2 {
+                let start = sk.angles();
+                let r = s.solve(&mut sk, &targets, &p).unwrap();
+                let r2 = plain.solve(&mut plain_sk, &targets, &p).unwrap();
+                prop_assert_eq!(&r, &r2);
+                prop_assert_eq!(bits(&sk.angles()), bits(&plain_sk.angles()), "{:?}: recording changed the solve", kind);
+                prop_assert_eq!(s.iterations().len(), r.iterations, "{:?}", kind);
+                let hard = !(kind == SolverKind::Gradient && soft);
+                let end = replay(sk.joints(), hard, &start, s.iterations());
+                let mut again = sk.clone();
+                again.set_angles(&end).unwrap();
+                prop_assert!(same(&again.angles(), &sk.angles()), "{:?}: replayed {:?}, solved {:?}", kind, again.angles(), sk.angles());
+            }
+        }
+    }
+}
+
+/// A Y's two effectors pull on the shared trunk: the gradient's per-effector shares at the
+/// trunk's joint sum to its gradient, CCD lists both effectors' asks, FABRIK a sub-base with
+/// both proposals, DLS one column set per effector.
+#[test]
+fn a_skeleton_records_per_effector_contributions() {
+    let bones = crate::skeleton::y_bones();
+    let sk0 = Skeleton::new(DVec2::new(400.0, 500.0), bones, None).unwrap();
+    let n_eff = sk0.effectors().len();
+    assert_eq!(n_eff, 2);
+    let targets: Vec<Option<DVec2>> = sk0
+        .effector_positions()
+        .iter()
+        .zip([DVec2::new(-60.0, 30.0), DVec2::new(50.0, 40.0)])
+        .map(|(&p, d)| Some(p + d))
+        .collect();
+    for &kind in SolverKind::ALL {
+        let mut sk = sk0.clone();
+        let mut s = SkeletonSolver::new(kind);
+        s.set_recording(true);
+        s.solve(&mut sk, &targets, &SolveParams::default()).unwrap();
+        let first = &s.iterations()[0];
+        match &first.detail {
+            Detail::Gradient(g) => {
+                assert_eq!(g.contributions.len(), 2);
+                let shares: f64 = g.contributions.iter().map(|(_, c)| c[0]).sum();
+                // Joint 0 (the trunk) has no penalty here: the shares are all of it.
+                assert!(
+                    (shares - g.gradient[0]).abs() < 1e-12,
+                    "{shares} vs {}",
+                    g.gradient[0]
+                );
+                assert!(g.contributions.iter().all(|(_, c)| c[0] != 0.0));
+            }
+            Detail::Ccd(c) => {
+                let trunk = c.turns.iter().position(|t| t.joint == 0).unwrap();
+                let asks: Vec<usize> = c.contributions[trunk].iter().map(|a| a.0).collect();
+                assert_eq!(asks, [0, 1]);
+            }
+            Detail::Fabrik(f) => {
+                assert_eq!(f.sub_bases.len(), 1, "{:?}", f.sub_bases);
+                assert_eq!(f.sub_bases[0].bone, 0);
+                assert_eq!(f.sub_bases[0].proposals.len(), 2);
+            }
+            Detail::Dls(d) => {
+                let effs: Vec<usize> = d.columns.iter().map(|c| c.0).collect();
+                assert_eq!(effs, [0, 1]);
+                // The trunk moves both effectors; each arm only its own.
+                assert!(d.columns.iter().all(|(_, c)| c[0] != DVec2::ZERO));
+            }
+        }
+    }
+}
