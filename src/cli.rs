@@ -264,6 +264,13 @@ pub struct SolveArgs {
     /// An effector's weight in the skeleton's weighted least squares (repeatable; W > 0).
     #[arg(long, value_name = "NAME=W", allow_hyphen_values = true, value_parser = parse_weight)]
     pub weight: Vec<(String, f64)>,
+    /// Also write every iteration of every solve to FILE, one JSON object per line (the pose,
+    /// err, the step, and what the solver computed; see the README's "Watching a solve").
+    #[arg(long, value_name = "FILE.jsonl")]
+    pub iterations: Option<PathBuf>,
+    /// Replace an existing --iterations file.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// A `--target`: a point, or an effector's name and a point.

@@ -2,6 +2,7 @@
 //! every failure to one exit-code policy (0 ok, 1 failed while running, 2 bad input).
 
 mod cli;
+mod iterations_json;
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -260,15 +261,20 @@ fn solve(args: SolveArgs) -> Result<(), Failure> {
         (None, None) => return Err(input(anyhow!("give --target X,Y or --targets FILE.csv"))),
     };
     let mut solver = Solver::new(kind);
+    let mut trace = IterationFile::create(&args)?;
+    solver.set_recording(trace.is_some());
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     let mut degrees = Vec::with_capacity(chain.len());
-    for target in targets {
+    for (k, target) in targets.into_iter().enumerate() {
         let start = Instant::now();
         let report = solver
             .solve(&mut chain, target, &params)
             .map_err(|e| input(anyhow!(e)))?;
         let micros = start.elapsed().as_secs_f64() * 1e6;
+        if let Some(t) = &mut trace {
+            t.write(&iterations_json::Body::Chain, k, kind, solver.iterations())?;
+        }
         degrees.clear();
         degrees.extend(chain.joints().iter().map(|j| j.angle.to_degrees()));
         let e = chain.effector();
@@ -283,7 +289,68 @@ fn solve(args: SolveArgs) -> Result<(), Failure> {
         };
         json_line(&mut out, &line)?;
     }
-    out.flush().map_err(stdout_error)
+    out.flush().map_err(stdout_error)?;
+    IterationFile::finish(trace)
+}
+
+/// A failure creating or landing the `--iterations` file, said with the flag.
+fn iterations_failure(e: ikchain::Error) -> Failure {
+    match export_failure(e) {
+        Failure::Input(a) => input(anyhow!("--iterations: {a}")),
+        Failure::Runtime(a) => Failure::Runtime(anyhow!("--iterations: {a}")),
+        f => f,
+    }
+}
+
+/// The `--iterations` file being written: a temporary beside it, moved into place when every
+/// solve is done (an error on the way leaves no file, and an existing one as it was).
+struct IterationFile {
+    file: ikchain::export::AtomicFile,
+    out: std::io::BufWriter<std::fs::File>,
+}
+
+impl IterationFile {
+    fn create(args: &SolveArgs) -> Result<Option<Self>, Failure> {
+        let Some(path) = &args.iterations else {
+            return Ok(None);
+        };
+        let (file, f) =
+            ikchain::export::AtomicFile::create(path, args.force).map_err(iterations_failure)?;
+        Ok(Some(Self {
+            file,
+            out: std::io::BufWriter::new(f),
+        }))
+    }
+
+    fn write(
+        &mut self,
+        body: &iterations_json::Body,
+        solve: usize,
+        kind: SolverKind,
+        its: &[ikchain::Iteration],
+    ) -> Result<(), Failure> {
+        for (i, it) in its.iter().enumerate() {
+            let v = iterations_json::iteration(body, solve, i + 1, kind, it);
+            serde_json::to_writer(&mut self.out, &v)
+                .map_err(std::io::Error::from)
+                .and_then(|()| writeln!(self.out))
+                .map_err(|e| self.failed(e))?;
+        }
+        Ok(())
+    }
+
+    fn failed(&self, e: std::io::Error) -> Failure {
+        Failure::Runtime(anyhow!("--iterations {}: {e}", self.file.path().display()))
+    }
+
+    fn finish(this: Option<Self>) -> Result<(), Failure> {
+        let Some(mut t) = this else {
+            return Ok(());
+        };
+        t.out.flush().map_err(|e| t.failed(e))?;
+        t.out.get_ref().sync_all().map_err(|e| t.failed(e))?;
+        t.file.commit().map_err(iterations_failure)
+    }
 }
 
 #[derive(serde::Serialize)]
@@ -351,16 +418,22 @@ fn solve_skeleton(path: &std::path::Path, args: &SolveArgs) -> Result<(), Failur
         }
     };
     let mut solver = ikchain::SkeletonSolver::new(ss.kind());
+    let mut trace = IterationFile::create(args)?;
+    solver.set_recording(trace.is_some());
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     let pair = |p: ikchain::DVec2| Value::from(vec![p.x, p.y]);
     let order: Vec<usize> = sk.user_order().to_vec();
-    for targets in frames {
+    for (k, targets) in frames.into_iter().enumerate() {
         let start = Instant::now();
         let report = solver
             .solve(&mut sk, &targets, &params)
             .map_err(|e| input(anyhow!(e)))?;
         let micros = start.elapsed().as_secs_f64() * 1e6;
+        if let Some(t) = &mut trace {
+            let body = iterations_json::Body::skeleton(&sk);
+            t.write(&body, k, ss.kind(), solver.iterations())?;
+        }
         let tips = sk.effector_positions();
         let (mut t_map, mut e_map, mut err_map) = (Map::new(), Map::new(), Map::new());
         for &e in &order {
@@ -390,7 +463,8 @@ fn solve_skeleton(path: &std::path::Path, args: &SolveArgs) -> Result<(), Failur
         };
         json_line(&mut out, &line)?;
     }
-    out.flush().map_err(stdout_error)
+    out.flush().map_err(stdout_error)?;
+    IterationFile::finish(trace)
 }
 
 /// An export's failure in the command line's words: the library names its options, the

@@ -1,0 +1,184 @@
+//! `ikchain solve --iterations FILE.jsonl`: one JSON object per iteration of every solve (see
+//! the README's "Watching a solve" for the fields).
+
+use ikchain::iterations::{Detail, Iteration};
+use ikchain::{DVec2, Skeleton, SolverKind};
+use serde_json::{Map, Value, json};
+
+/// A point as `[x, y]`, or `null` for a NaN (no position).
+fn point(p: DVec2) -> Value {
+    if p.is_nan() {
+        Value::Null
+    } else {
+        json!([p.x, p.y])
+    }
+}
+
+fn points(ps: &[DVec2]) -> Value {
+    Value::Array(ps.iter().map(|&p| point(p)).collect())
+}
+
+/// How per-joint values are listed: a chain's in joint order; a skeleton's in the order the
+/// bones were given, with bones and effectors named.
+pub enum Body<'a> {
+    Chain,
+    /// The skeleton and, per canonical bone, its index in the order given.
+    Skeleton(&'a Skeleton, Vec<usize>),
+}
+
+impl<'a> Body<'a> {
+    /// A skeleton's listing.
+    pub fn skeleton(sk: &'a Skeleton) -> Self {
+        let mut given = vec![0; sk.len()];
+        for k in 0..sk.len() {
+            given[sk.canonical(k)] = k;
+        }
+        Body::Skeleton(sk, given)
+    }
+
+    /// Per-joint values (canonical for a skeleton) in output order.
+    fn order<T: Copy>(&self, v: &[T]) -> Vec<T> {
+        match self {
+            Body::Chain => v.to_vec(),
+            Body::Skeleton(sk, _) => (0..v.len()).map(|k| v[sk.canonical(k)]).collect(),
+        }
+    }
+
+    /// A joint (canonical) as output: its index in output order.
+    fn joint(&self, c: usize) -> usize {
+        match self {
+            Body::Chain => c,
+            Body::Skeleton(_, given) => given[c],
+        }
+    }
+
+    fn bone_name(&self, c: usize) -> Value {
+        match self {
+            Body::Chain => Value::from(c),
+            Body::Skeleton(sk, _) => Value::from(sk.names()[c].clone()),
+        }
+    }
+
+    fn effector_name(&self, e: usize) -> String {
+        match self {
+            Body::Chain => "effector".into(),
+            Body::Skeleton(sk, _) => sk.effectors()[e].name.clone(),
+        }
+    }
+}
+
+/// One iteration as a JSON object: `solve` (0-based), `iteration` (1-based), `solver`,
+/// `angles_rad`, `err`, `error_px`, `step_rad`, then the solver's own fields.
+pub fn iteration(
+    body: &Body,
+    solve: usize,
+    number: usize,
+    kind: SolverKind,
+    it: &Iteration,
+) -> Value {
+    let mut m = Map::new();
+    m.insert("solve".into(), solve.into());
+    m.insert("iteration".into(), number.into());
+    m.insert("solver".into(), kind.name().into());
+    m.insert("angles_rad".into(), json!(body.order(&it.angles)));
+    m.insert("err".into(), json!(it.err));
+    m.insert("error_px".into(), json!(it.error_px));
+    m.insert("step_rad".into(), json!(body.order(&it.step)));
+    match &it.detail {
+        Detail::Gradient(g) => {
+            m.insert("gradient".into(), json!(body.order(&g.gradient)));
+            m.insert("probes".into(), json!(body.order(&g.probes)));
+            m.insert("probe_rad".into(), json!(g.probe));
+            m.insert("move".into(), g.how.name().into());
+            m.insert("step_scale".into(), json!(g.step_scale));
+            if !g.contributions.is_empty() {
+                let c: Map<String, Value> = g
+                    .contributions
+                    .iter()
+                    .map(|(e, v)| (body.effector_name(*e), json!(body.order(v))))
+                    .collect();
+                m.insert("contributions".into(), Value::Object(c));
+            }
+        }
+        Detail::Ccd(c) => {
+            let turns: Vec<Value> = c
+                .turns
+                .iter()
+                .enumerate()
+                .map(|(k, t)| {
+                    let mut o = Map::new();
+                    o.insert("joint".into(), body.joint(t.joint).into());
+                    if let Body::Skeleton(..) = body {
+                        o.insert("bone".into(), body.bone_name(t.joint));
+                    }
+                    o.insert("turn_rad".into(), json!(t.turn));
+                    o.insert("pivot".into(), point(t.pivot));
+                    o.insert("effector".into(), point(t.effector));
+                    if let Some(asks) = c.contributions.get(k) {
+                        let a: Map<String, Value> = asks
+                            .iter()
+                            .map(|&(e, x)| (body.effector_name(e), json!(x)))
+                            .collect();
+                        o.insert("contributions".into(), Value::Object(a));
+                    }
+                    Value::Object(o)
+                })
+                .collect();
+            m.insert("turns".into(), Value::Array(turns));
+            if let Body::Skeleton(..) = body {
+                m.insert("accelerated".into(), c.accelerated.into());
+            }
+        }
+        Detail::Fabrik(f) => {
+            let (fwd, bwd) = match body {
+                Body::Chain => (f.forward.clone(), f.backward.clone()),
+                Body::Skeleton(..) => (body.order(&f.forward), body.order(&f.backward)),
+            };
+            m.insert("forward".into(), points(&fwd));
+            m.insert("backward".into(), points(&bwd));
+            m.insert("accepted".into(), f.accepted.into());
+            if let Body::Skeleton(..) = body {
+                let subs: Vec<Value> = f
+                    .sub_bases
+                    .iter()
+                    .map(|s| {
+                        let props: Vec<Value> = s
+                            .proposals
+                            .iter()
+                            .map(|(e, p)| {
+                                json!({
+                                    "effector": e.map(|e| body.effector_name(e)),
+                                    "at": point(*p),
+                                })
+                            })
+                            .collect();
+                        json!({
+                            "bone": body.bone_name(s.bone),
+                            "proposals": props,
+                            "centroid": point(s.centroid),
+                        })
+                    })
+                    .collect();
+                m.insert("sub_bases".into(), Value::Array(subs));
+            }
+        }
+        Detail::Dls(d) => {
+            match body {
+                Body::Chain => {
+                    let cols = d.columns.first().map(|c| c.1.clone()).unwrap_or_default();
+                    m.insert("columns".into(), points(&cols));
+                }
+                Body::Skeleton(..) => {
+                    let c: Map<String, Value> = d
+                        .columns
+                        .iter()
+                        .map(|(e, v)| (body.effector_name(*e), points(&body.order(v))))
+                        .collect();
+                    m.insert("columns".into(), Value::Object(c));
+                }
+            }
+            m.insert("damping".into(), json!(d.damping));
+        }
+    }
+    Value::Object(m)
+}
