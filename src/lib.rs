@@ -24,6 +24,7 @@
 // The math: no feature, no dependency beyond glam and thiserror.
 mod chain;
 mod error;
+pub mod landscape;
 pub mod limits;
 pub mod lsystem;
 mod scene;

@@ -12,7 +12,7 @@ mod dls;
 mod fabrik;
 mod gradient;
 pub mod iterations;
-mod objective;
+pub(crate) mod objective;
 mod tree;
 mod trig;
 

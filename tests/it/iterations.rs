@@ -511,3 +511,74 @@ fn skeleton_trace_and_bad_outputs() {
     assert_eq!(std::fs::read(d.path().join("y.jsonl")).unwrap(), before);
     assert_eq!(listing(d.path()), ["bad.csv", "y.jsonl"]);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(cases(300)))]
+
+    /// The landscape's best sample, refined by a local search, is no worse than the solver's
+    /// end point (which lies on the slice), and every sample is `err` at its angles.
+    #[test]
+    fn the_landscape_minimum_is_no_worse_than_the_solve(
+        c in chain(), k in kind(), tx in -900.0f64..900.0, ty in -900.0f64..900.0,
+        pick in 0.0f64..1.0,
+    ) {
+        prop_assume!(c.len() >= 2);
+        let t = DVec2::new(tx, ty);
+        let mut c1 = c.clone();
+        let start = c1.angles();
+        Solver::new(k).solve(&mut c1, t, &SolveParams::default()).unwrap();
+        let end = c1.angles();
+        let end_err = objective_of(&c1, &end, &start, t);
+        let i = ((pick * (c.len() - 1) as f64) as usize).min(c.len() - 2);
+        let l = ikchain::landscape::chain_landscape(&c1, &start, t, (i, i + 1), 128).unwrap();
+        prop_assert_eq!(l.values.len(), 128 * 128);
+        let step = std::f64::consts::TAU / 128.0;
+        // Each basin's lowest sample and the 32 lowest samples, refined; the best of them.
+        let minima = l.local_minima();
+        prop_assert!(!minima.is_empty());
+        prop_assert_eq!(minima[0].2, l.best.2);
+        let refined = minima
+            .iter()
+            .chain(&l.lowest_samples(32))
+            .map(|m| ikchain::landscape::chain_refine(&c1, &start, t, (i, i + 1), (m.0, m.1), step).unwrap().2)
+            .fold(f64::INFINITY, f64::min);
+        prop_assert!(refined <= end_err + 1e-12, "refined {} > end {} ({:?})", refined, end_err, k);
+        prop_assert!(l.min <= l.max && l.best.2.is_finite());
+        // Samples are err at their angles.
+        for (row, col) in [(0usize, 0usize), (13, 50), (127, 127), (31, 100)] {
+            let mut a = end.clone();
+            (a[i], a[i + 1]) = l.angles_at(col, row);
+            let e = objective_of(&c1, &a, &start, t);
+            let v = l.values[row * 128 + col];
+            prop_assert!((v - e).abs() <= 1e-9 * (1.0 + e), "sample {} vs err {}", v, e);
+        }
+    }
+}
+
+/// The `landscape-limits` kind of chain: two joints, the elbow limited so that the target
+/// behind the base lies beyond a forbidden band; the landscape marks the band and its minimum
+/// is where the solver is stuck only if nothing better is allowed.
+#[test]
+fn a_limited_two_joint_landscape_hatches_the_forbidden_band() {
+    let mut j1 = Joint::new(120.0, 0.2);
+    j1.limits = Some(ikchain::Limits::from_degrees(-30.0, 120.0).unwrap());
+    let mut j2 = Joint::new(90.0, 0.4);
+    j2.limits = Some(ikchain::Limits::from_degrees(-45.0, 45.0).unwrap());
+    let c = Chain::new(DVec2::ZERO, vec![j1, j2]).unwrap();
+    let t = DVec2::new(-150.0, -60.0);
+    let l = ikchain::landscape::chain_landscape(&c, &c.angles(), t, (0, 1), 128).unwrap();
+    let forbidden = l.allowed.iter().filter(|a| !**a).count();
+    // Allowed: 150 of 360 degrees times 90 of 360.
+    let expect = 128 * 128
+        - (128.0f64 * 150.0 / 360.0).round() as usize * (128.0f64 * 90.0 / 360.0).round() as usize;
+    assert!(
+        forbidden.abs_diff(expect) <= 2 * 128,
+        "{forbidden} forbidden, about {expect} expected"
+    );
+    let (bx, by, _) = l.best;
+    assert!(
+        c.joints()[0].limits.unwrap().contains(bx) && c.joints()[1].limits.unwrap().contains(by)
+    );
+    // The held pose's own angles are on the axes.
+    assert!(l.at.0 >= l.x_range.0 && l.at.0 < l.x_range.1);
+}
