@@ -58,7 +58,7 @@ pub use limits::{
     MAX_ANGLE_DEG, MAX_COORD, MAX_INPUT_BYTES, MAX_ITERATIONS, MAX_SEGMENTS, MAX_SIDE,
     MIN_PROBE_DEG,
 };
-pub use scene::{HISTORY, Scene, SkeletonScene};
+pub use scene::{Explained, HISTORY, Scene, SkeletonScene};
 pub use skeleton::{BoneSpec, Effector, Skeleton};
 pub use solve::iterations;
 pub use solve::{

@@ -24,6 +24,35 @@ pub struct Scene {
     frame: u64,
     last: SolveReport,
     history: VecDeque<f64>,
+    /// The pose before the last solve that took iterations, and its target (empty once the
+    /// chain was edited since).
+    before: Vec<f64>,
+    explain_target: DVec2,
+    spare: Vec<f64>,
+}
+
+/// A scene's last solve, solved again with every iteration recorded (see
+/// [`crate::iterations`]): what the window's step mode and the iteration views draw.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Explained {
+    /// The pose before the solve.
+    pub start: Vec<f64>,
+    /// Its iterations.
+    pub iterations: Vec<crate::solve::Iteration>,
+    /// Its target.
+    pub target: DVec2,
+    /// Its solver.
+    pub kind: SolverKind,
+}
+
+impl Explained {
+    /// The pose after `k` iterations (0: the start; past the last: the last).
+    pub fn pose(&self, k: usize) -> &[f64] {
+        match k.min(self.iterations.len()) {
+            0 => &self.start,
+            k => &self.iterations[k - 1].angles,
+        }
+    }
 }
 
 impl Scene {
@@ -42,13 +71,28 @@ impl Scene {
                 converged: true,
             },
             history: VecDeque::with_capacity(HISTORY),
+            before: Vec::new(),
+            explain_target: DVec2::NAN,
+            spare: Vec::new(),
         }
     }
 
     /// Solves toward `target` from the current pose and advances the frame counter. A
     /// non-finite target is an error and changes nothing.
     pub fn step(&mut self, target: DVec2) -> Result<SolveReport, Error> {
-        let report = self.solver.solve(&mut self.chain, target, &self.params)?;
+        let mut before = std::mem::take(&mut self.spare);
+        self.chain.angles_into(&mut before);
+        let report = self.solver.solve(&mut self.chain, target, &self.params);
+        match report {
+            // The last solve that moved is the one to explain: later ones that took no
+            // iterations left the pose as it was.
+            Ok(r) if r.iterations > 0 => {
+                self.spare = std::mem::replace(&mut self.before, before);
+                self.explain_target = target;
+            }
+            _ => self.spare = before,
+        }
+        let report = report?;
         self.target = target;
         self.last = report;
         self.frame += 1;
@@ -67,7 +111,63 @@ impl Scene {
     /// The chain, to edit between frames (its own methods keep it valid; the history of
     /// solved frames is unchanged).
     pub fn chain_mut(&mut self) -> &mut Chain {
+        self.before.clear();
         &mut self.chain
+    }
+
+    /// The last solve that took iterations, again, from the pose before it, with every
+    /// iteration recorded (the solves after it took none, so it ends in the current pose);
+    /// `None` before any such solve or after an edit of the chain (or of the parameters or
+    /// the solver). Its last pose is the chain's (an unlimited joint's angle taken into one
+    /// turn).
+    pub fn explain_last(&self) -> Option<Explained> {
+        if self.before.len() != self.chain.len() {
+            return None;
+        }
+        let mut chain = self.chain.clone();
+        chain.write_angles(&self.before);
+        let mut solver = Solver::new(self.solver.kind());
+        solver.set_recording(true);
+        solver
+            .solve(&mut chain, self.explain_target, &self.params)
+            .ok()?;
+        Some(Explained {
+            start: self.before.clone(),
+            iterations: solver.iterations().to_vec(),
+            target: self.explain_target,
+            kind: self.solver.kind(),
+        })
+    }
+
+    /// The error landscape of the last solve's `err` over `joints`, the chain's other joints
+    /// held in the current pose, stiffness measured from the pose before the solve; `size`
+    /// samples per side.
+    pub fn landscape(
+        &self,
+        joints: (usize, usize),
+        size: usize,
+    ) -> Result<crate::landscape::Landscape, Error> {
+        let start = if self.before.len() == self.chain.len() {
+            self.before.clone()
+        } else {
+            self.chain.angles()
+        };
+        let target = if self.before.len() == self.chain.len() {
+            self.explain_target
+        } else {
+            self.target
+        };
+        crate::landscape::chain_landscape(&self.chain, &start, target, joints, size)
+    }
+
+    /// A copy of the scene with the chain in `angles` (a pose of one of its solve's
+    /// iterations), to draw; the history and the reports stay.
+    pub fn posed(&self, angles: &[f64]) -> Scene {
+        let mut s = self.clone();
+        if angles.len() == s.chain.len() && angles.iter().all(|a| a.is_finite()) {
+            s.chain.write_angles(angles);
+        }
+        s
     }
 
     /// The solver's parameters.
@@ -79,6 +179,9 @@ impl Scene {
     /// nothing.
     pub fn set_params(&mut self, params: SolveParams) -> Result<(), Error> {
         params.validate()?;
+        if params != self.params {
+            self.before.clear();
+        }
         self.params = params;
         Ok(())
     }
@@ -86,6 +189,7 @@ impl Scene {
     /// Switches the solver; the pose stays.
     pub fn set_solver(&mut self, kind: SolverKind) {
         self.solver = Solver::new(kind);
+        self.before.clear();
     }
 
     /// The solver kind.
@@ -137,6 +241,9 @@ pub struct SkeletonScene {
     frame: u64,
     last: crate::solve::SkeletonReport,
     history: VecDeque<f64>,
+    /// The pose before the last solve that took iterations (canonical), and its targets.
+    before: Vec<f64>,
+    explain_targets: Vec<Option<DVec2>>,
 }
 
 impl SkeletonScene {
@@ -156,6 +263,8 @@ impl SkeletonScene {
                 converged: true,
             },
             history: VecDeque::with_capacity(HISTORY),
+            before: Vec::new(),
+            explain_targets: Vec::new(),
         }
     }
 
@@ -164,9 +273,15 @@ impl SkeletonScene {
         &mut self,
         targets: &[Option<DVec2>],
     ) -> Result<&crate::solve::SkeletonReport, Error> {
+        let before = self.skeleton.angles();
         let report = self
             .solver
             .solve(&mut self.skeleton, targets, &self.params)?;
+        if report.iterations > 0 {
+            self.before = before;
+            self.explain_targets.clear();
+            self.explain_targets.extend_from_slice(targets);
+        }
         self.targets.clear();
         self.targets.extend_from_slice(targets);
         self.last = report;
@@ -185,7 +300,53 @@ impl SkeletonScene {
 
     /// The skeleton, to edit (its pose, weights).
     pub fn skeleton_mut(&mut self) -> &mut crate::skeleton::Skeleton {
+        self.before.clear();
         &mut self.skeleton
+    }
+
+    /// The last solve that took iterations, again, with every iteration recorded (poses in
+    /// canonical order); `None` before one or after an edit.
+    pub fn explain_last(&self) -> Option<Explained> {
+        if self.before.len() != self.skeleton.len() {
+            return None;
+        }
+        let mut sk = self.skeleton.clone();
+        sk.write_angles(&self.before);
+        let mut solver = crate::solve::SkeletonSolver::new(self.solver.kind());
+        solver.set_recording(true);
+        solver
+            .solve(&mut sk, &self.explain_targets, &self.params)
+            .ok()?;
+        Some(Explained {
+            start: self.before.clone(),
+            iterations: solver.iterations().to_vec(),
+            target: DVec2::NAN,
+            kind: self.solver.kind(),
+        })
+    }
+
+    /// The error landscape of the last solve's `err` over two bones (the second below the
+    /// first, canonical), the other bones held in the current pose.
+    pub fn landscape(
+        &self,
+        joints: (usize, usize),
+        size: usize,
+    ) -> Result<crate::landscape::Landscape, Error> {
+        let (start, targets) = if self.before.len() == self.skeleton.len() {
+            (self.before.clone(), self.explain_targets.clone())
+        } else {
+            (self.skeleton.angles(), self.targets.clone())
+        };
+        crate::landscape::skeleton_landscape(&self.skeleton, &start, &targets, joints, size)
+    }
+
+    /// A copy with the skeleton in `angles` (canonical), to draw.
+    pub fn posed(&self, angles: &[f64]) -> SkeletonScene {
+        let mut s = self.clone();
+        if angles.len() == s.skeleton.len() && angles.iter().all(|a| a.is_finite()) {
+            s.skeleton.write_angles(angles);
+        }
+        s
     }
 
     /// The targets of the last frame, per effector.
@@ -221,5 +382,6 @@ impl SkeletonScene {
     /// Changes the solver (the pose stays).
     pub fn set_solver(&mut self, kind: SolverKind) {
         self.solver = crate::solve::SkeletonSolver::new(kind);
+        self.before.clear();
     }
 }

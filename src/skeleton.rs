@@ -538,6 +538,13 @@ impl Skeleton {
         (fk.start, fk.tip)
     }
 
+    /// Each bone's start and tip positions in the pose `angles` (canonical order).
+    pub(crate) fn positions_of(&self, angles: &[f64]) -> (Vec<DVec2>, Vec<DVec2>) {
+        let mut fk = Fk::default();
+        fk.run(self, angles, f64::sin_cos);
+        (fk.start, fk.tip)
+    }
+
     /// The tips of the effectors (in [`Skeleton::effectors`] order).
     pub fn effector_positions(&self) -> Vec<DVec2> {
         let (_, tip) = self.positions();

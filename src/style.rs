@@ -30,6 +30,20 @@ pub struct Style {
     pub reach: bool,
     /// The limit wedges and limit markers.
     pub limits: bool,
+    /// Watching a solve: the earlier poses of each frame's solve as fading ghosts.
+    pub ghosts: bool,
+    /// The solver's own picture of the iteration shown (gradient arrows, CCD's turn, FABRIK's
+    /// passes, DLS's columns), with a caption.
+    pub explain: bool,
+    /// The error landscape panel of the joints chosen for it.
+    pub landscape: bool,
+}
+
+impl Style {
+    /// Whether any of the views of a solve's iterations is on.
+    pub fn watches_solves(&self) -> bool {
+        self.ghosts || self.explain || self.landscape
+    }
 }
 
 impl Default for Style {
@@ -40,6 +54,9 @@ impl Default for Style {
             plot: true,
             reach: true,
             limits: true,
+            ghosts: false,
+            explain: false,
+            landscape: false,
         }
     }
 }

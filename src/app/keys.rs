@@ -108,7 +108,13 @@ pub enum Action {
     ToggleHelp,
     /// Start or stop recording.
     Record,
-    /// Quit.
+    /// Step mode: freeze and show the next iteration of the last solve.
+    StepNext,
+    /// Step mode: back one iteration.
+    StepBack,
+    /// The error landscape panel on or off.
+    ToggleLandscape,
+    /// Quit (in step mode: leave it).
     Quit,
 }
 
@@ -252,7 +258,25 @@ pub const BINDINGS: &[(Key, bool, Action, &str)] = &[
         "H / F1  this help",
     ),
     (Key::F1, false, Action::ToggleHelp, ""),
-    (Key::Escape, false, Action::Quit, "Esc     quit"),
+    (
+        Key::Char('n'),
+        false,
+        Action::StepNext,
+        "N       step through the last solve (Shift: back)",
+    ),
+    (Key::Char('n'), true, Action::StepBack, ""),
+    (
+        Key::Char('e'),
+        false,
+        Action::ToggleLandscape,
+        "E       error landscape: selected joint and parent",
+    ),
+    (
+        Key::Escape,
+        false,
+        Action::Quit,
+        "Esc     quit (in step mode: leave it)",
+    ),
 ];
 
 /// Right mouse button: drag the base. Printed under the key list.

@@ -10,6 +10,7 @@
 mod edits;
 mod keys;
 mod record;
+mod stepping;
 pub mod tree;
 
 use std::path::PathBuf;
@@ -115,6 +116,8 @@ pub struct App {
     compare_micros: Vec<f64>,
     /// Messages not yet taken by the shell (see [`App::take_log`]).
     log: Vec<String>,
+    /// The step mode and the landscape panel.
+    watch: stepping::Watch,
 }
 
 impl App {
@@ -143,6 +146,7 @@ impl App {
             compare: Vec::new(),
             compare_micros: Vec::new(),
             log: Vec::new(),
+            watch: stepping::Watch::default(),
         };
         if config.compare {
             app.start_compare();
@@ -279,10 +283,12 @@ impl App {
                 self.stop_recording_because("the base moved");
                 let _ = self.scene.chain_mut().set_base(m);
             }
-        } else if let Some(m) = input.mouse {
+        } else if let Some(m) = input.mouse
+            && self.watch.stepping.is_none()
+        {
             self.target = m;
         }
-        if !self.paused {
+        if !self.paused && self.watch.stepping.is_none() {
             let start = Instant::now();
             let stepped = if self.compare.is_empty() {
                 self.scene.step(self.target).is_ok()
@@ -311,6 +317,7 @@ impl App {
             && !was_messaging
             && self.message.is_none()
             && (self.paused
+                || self.watch.stepping.is_some()
                 || self
                     .compare
                     .iter()
@@ -371,6 +378,9 @@ impl App {
     /// Applies one action. In the comparison mode an edit of the chain or the solver starts
     /// the comparison again from the first solver's pose.
     pub fn apply(&mut self, action: Action) {
+        if self.step_keys(action) {
+            return;
+        }
         let comparing = !self.compare.is_empty();
         if comparing {
             *self.scene.chain_mut() = self.compare[0].chain().clone();
@@ -388,6 +398,9 @@ impl App {
 
     /// The scene layer: exactly what `ikchain render` draws for the same frame.
     pub fn draw_scene(&mut self, pixmap: &mut PixmapMut) {
+        if self.draw_watched(pixmap) {
+            return;
+        }
         if self.compare.is_empty() {
             self.renderer.render(&self.scene, self.canvas, pixmap);
         } else {

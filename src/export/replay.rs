@@ -11,9 +11,10 @@ use super::atomic::same_file;
 use super::trace::Trace;
 use super::{Format, RenderOptions, RenderSummary, check_interrupt, sink};
 use crate::Error;
-use crate::render::Renderer;
-use crate::scene::{Scene, SkeletonScene};
-use crate::script::{Script, SkeletonScript};
+use crate::landscape::{Landscape, pair_for};
+use crate::render::{ExplainView, Renderer};
+use crate::scene::{Explained, Scene, SkeletonScene};
+use crate::script::{Script, SkeletonScript, Timeline};
 
 /// The scenes of a script at frame 0: one, or one per solver in the comparison mode.
 pub fn scenes_of(script: &Script) -> Result<Vec<Scene>, Error> {
@@ -58,6 +59,37 @@ pub fn tree_scenes_of(script: &Script, sk: &SkeletonScript) -> Result<Vec<Skelet
     })
 }
 
+/// Samples per side of a rendered landscape panel.
+const LANDSCAPE_SAMPLES: usize = 128;
+
+/// Steps every scene of `body` to solve `k` of `script`.
+fn step_solve(script: &Script, body: &mut Body, k: u64, fps: f64) -> Result<(), Error> {
+    let frame_err = |e: Error| Error::Input(format!("{}: frame {k}: {e}", script.file.display()));
+    match body {
+        Body::Chain(scenes) => {
+            let target = script.target_at(k, fps).unwrap_or(DVec2::NAN);
+            check_target(script, k, target)?;
+            for scene in scenes.iter_mut() {
+                scene.step(target).map_err(frame_err)?;
+            }
+        }
+        Body::Tree(scenes) => {
+            let targets = script
+                .skeleton
+                .as_ref()
+                .map(|s| s.targets_at(k, fps))
+                .unwrap_or_default();
+            for t in targets.iter().flatten() {
+                check_target(script, k, *t)?;
+            }
+            for scene in scenes.iter_mut() {
+                scene.step(&targets).map_err(frame_err)?;
+            }
+        }
+    }
+    Ok(())
+}
+
 fn check_target(script: &Script, k: u64, target: DVec2) -> Result<(), Error> {
     if target.is_finite() {
         return Ok(());
@@ -88,7 +120,44 @@ pub fn render_script(
             message: format!("must be in (0, 1000] (got {fps})"),
         });
     }
-    let total = script.frame_count_at(fps);
+    let solves = script.frame_count_at(fps);
+    let mut body = match &script.skeleton {
+        Some(sk) => Body::Tree(tree_scenes_of(script, sk)?),
+        None => Body::Chain(scenes_of(script)?),
+    };
+    let by_iteration = script.canvas.timeline == Timeline::Iterations;
+    let single = match &body {
+        Body::Chain(s) => s.len() == 1,
+        Body::Tree(s) => s.len() == 1,
+    };
+    if by_iteration && !single {
+        return Err(Error::Input(format!(
+            "{}: [canvas] timeline = \"iterations\" shows one solver's iterations; it does not combine with compare",
+            script.file.display()
+        )));
+    }
+    // The output frames: (solve, iteration shown) per frame, the iteration `None` for the
+    // pose the solve ends in.
+    let plan: Vec<(u64, Option<usize>)> = if by_iteration {
+        let mut copy = match &body {
+            Body::Chain(s) => Body::Chain(s.clone()),
+            Body::Tree(s) => Body::Tree(s.clone()),
+        };
+        let mut plan = Vec::new();
+        for k in 0..solves {
+            check_interrupt()?;
+            step_solve(script, &mut copy, k, fps)?;
+            let n = match &copy {
+                Body::Chain(s) => s[0].last_report().iterations,
+                Body::Tree(s) => s[0].last_report().iterations,
+            };
+            plan.extend((0..n.max(1)).map(|i| (k, Some((i + 1).min(n)))));
+        }
+        plan
+    } else {
+        (0..solves).map(|k| (k, None)).collect()
+    };
+    let total = plan.len() as u64;
     let (a, b) = match opts.frames {
         None => (0, total),
         Some((a, b)) => {
@@ -134,10 +203,6 @@ pub fn render_script(
             ),
         });
     }
-    let mut body = match &script.skeleton {
-        Some(sk) => Body::Tree(tree_scenes_of(script, sk)?),
-        None => Body::Chain(scenes_of(script)?),
-    };
     let mut trace = match (&opts.trace, &body) {
         (Some(p), Body::Chain(scenes)) => Some(Trace::create(
             p,
@@ -162,48 +227,37 @@ pub fn render_script(
     let mut renderer = Renderer::new(style);
     let len = (size.0 * size.1 * 4) as usize;
     let mut spare: Option<Vec<u8>> = None;
-    for k in 0..b {
+    let plan = &plan[..b as usize];
+    // The solves a frame needs are stepped in order; each solve's explanation once.
+    let mut stepped: Option<u64> = None;
+    let mut explained: Option<(Explained, Option<Landscape>)> = None;
+    let watch = style.watches_solves() || by_iteration;
+    for (o, &(k, shown)) in plan.iter().enumerate() {
+        let o = o as u64;
         check_interrupt()?;
-        let frame_err =
-            |e: Error| Error::Input(format!("{}: frame {k}: {e}", script.file.display()));
-        match &mut body {
-            Body::Chain(scenes) => {
-                let target = script.target_at(k, fps).unwrap_or(DVec2::NAN);
-                check_target(script, k, target)?;
-                for scene in scenes.iter_mut() {
-                    scene.step(target).map_err(frame_err)?;
-                }
-            }
-            Body::Tree(scenes) => {
-                let targets = script
-                    .skeleton
-                    .as_ref()
-                    .map(|s| s.targets_at(k, fps))
-                    .unwrap_or_default();
-                for t in targets.iter().flatten() {
-                    check_target(script, k, *t)?;
-                }
-                for scene in scenes.iter_mut() {
-                    scene.step(&targets).map_err(frame_err)?;
+        if stepped != Some(k) {
+            stepped = Some(k);
+            explained = None;
+            step_solve(script, &mut body, k, fps)?;
+            if o >= a
+                && let Some(t) = trace.as_mut()
+            {
+                match &body {
+                    Body::Chain(scenes) => {
+                        for scene in scenes {
+                            t.write(k, scene)?;
+                        }
+                    }
+                    Body::Tree(scenes) => {
+                        for scene in scenes {
+                            t.write_tree(k, scene)?;
+                        }
+                    }
                 }
             }
         }
-        if k < a {
+        if o < a {
             continue;
-        }
-        if let Some(t) = trace.as_mut() {
-            match &body {
-                Body::Chain(scenes) => {
-                    for scene in scenes {
-                        t.write(k, scene)?;
-                    }
-                }
-                Body::Tree(scenes) => {
-                    for scene in scenes {
-                        t.write_tree(k, scene)?;
-                    }
-                }
-            }
         }
         let mut buf = match spare.take() {
             Some(b) => b,
@@ -213,12 +267,76 @@ pub fn render_script(
             let mut pm = PixmapMut::from_bytes(&mut buf, size.0, size.1)
                 .ok_or_else(|| Error::Input(format!("bad size {}x{}", size.0, size.1)))?;
             match &body {
+                Body::Chain(scenes) if watch && scenes.len() == 1 => {
+                    let scene = &scenes[0];
+                    if explained.is_none() {
+                        explained = scene.explain_last().map(|ex| {
+                            let l = style
+                                .landscape
+                                .then(|| scene.landscape((0, 1), LANDSCAPE_SAMPLES).ok())
+                                .flatten();
+                            (ex, l)
+                        });
+                    }
+                    match &explained {
+                        // The solve of this frame took iterations: it is the one shown.
+                        Some((ex, l)) if scene.last_report().iterations > 0 => {
+                            let n = shown.unwrap_or(ex.iterations.len());
+                            let view = ExplainView {
+                                start: &ex.start,
+                                iterations: &ex.iterations,
+                                shown: n,
+                                kind: ex.kind,
+                                selected: None,
+                                ghosts: style.ghosts,
+                                explain: style.explain,
+                                landscape: l.as_ref(),
+                            };
+                            let posed = scene.posed(ex.pose(n));
+                            renderer.render_explained(&posed, &view, canvas, &mut pm);
+                        }
+                        _ => renderer.render_scenes(scenes, canvas, &mut pm),
+                    }
+                }
                 Body::Chain(scenes) => renderer.render_scenes(scenes, canvas, &mut pm),
+                Body::Tree(scenes) if watch && scenes.len() == 1 => {
+                    let scene = &scenes[0];
+                    if explained.is_none() {
+                        explained = scene.explain_last().map(|ex| {
+                            let parents = scene.skeleton().parents();
+                            let l = style
+                                .landscape
+                                .then(|| pair_for(parents, None))
+                                .flatten()
+                                .and_then(|pair| scene.landscape(pair, LANDSCAPE_SAMPLES).ok());
+                            (ex, l)
+                        });
+                    }
+                    match &explained {
+                        // The solve of this frame took iterations: it is the one shown.
+                        Some((ex, l)) if scene.last_report().iterations > 0 => {
+                            let n = shown.unwrap_or(ex.iterations.len());
+                            let view = ExplainView {
+                                start: &ex.start,
+                                iterations: &ex.iterations,
+                                shown: n,
+                                kind: ex.kind,
+                                selected: None,
+                                ghosts: style.ghosts,
+                                explain: style.explain,
+                                landscape: l.as_ref(),
+                            };
+                            let posed = scene.posed(ex.pose(n));
+                            renderer.render_skeleton_explained(&posed, &view, canvas, &mut pm);
+                        }
+                        _ => renderer.render_skeletons(scenes, canvas, &mut pm),
+                    }
+                }
                 Body::Tree(scenes) => renderer.render_skeletons(scenes, canvas, &mut pm),
             }
         }
-        spare = sink.push(k - a, buf)?;
-        on_frame(k - a + 1, count);
+        spare = sink.push(o - a, buf)?;
+        on_frame(o - a + 1, count);
     }
     // Both the output and the trace are written in full before either lands: a failure of
     // one (a full disk) leaves nothing under either name.

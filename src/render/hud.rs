@@ -119,7 +119,8 @@ pub fn panel_color() -> Color {
 }
 
 /// The text panel in the top-left corner.
-pub(super) fn panel(scene: &Scene, pixmap: &mut PixmapMut) {
+/// The HUD panel; returns its bottom edge, pixels.
+pub(super) fn panel(scene: &Scene, pixmap: &mut PixmapMut) -> i32 {
     let report = scene.last_report();
     let chain = &scene.chain();
     let max_stiff = chain
@@ -164,6 +165,7 @@ pub(super) fn panel(scene: &Scene, pixmap: &mut PixmapMut) {
         ),
     ];
     let legend = max_stiff > 0.0;
+    let bottom = 4 + panel_size(&lines, PAD, if legend { 26 } else { 0 }, legend as usize).1;
     let y = text_panel(
         pixmap,
         4,
@@ -196,6 +198,7 @@ pub(super) fn panel(scene: &Scene, pixmap: &mut PixmapMut) {
         let max_label = short(max_stiff);
         text(pixmap, x0 + bar + cw / 2, y, &max_label, DIM);
     }
+    bottom
 }
 
 /// A number in at most ~6 characters: 0.084, 12.3, 1.2e-5.

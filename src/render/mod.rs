@@ -7,10 +7,12 @@
 //! centred, never cropped. The HUD is drawn in output pixels. Paths and buffers are reused from
 //! frame to frame: nothing is allocated per segment per frame.
 
+mod explain;
 mod hud;
 mod live;
 mod tree;
 
+pub use explain::{ExplainView, LANDSCAPE_SIDE};
 pub(crate) use hud::{panel_color, panel_size, text_panel};
 pub use live::{LiveView, SelectedJoint, draw_live};
 pub use tree::{EFFECTOR_PALETTE, effector_color};
@@ -139,6 +141,29 @@ impl Renderer {
     /// over each other, each chain in its solver's colour, with one HUD line per solver. One
     /// scene is the plain picture of [`Renderer::render`].
     pub fn render_scenes(&mut self, scenes: &[Scene], canvas: (u32, u32), pixmap: &mut PixmapMut) {
+        self.render_inner(scenes, None, canvas, pixmap);
+    }
+
+    /// Draws `scene`, its chain in the pose of the iteration `view` shows, with the view's
+    /// ghosts, the solver's own picture of that iteration, its caption and the landscape
+    /// panel (see [`ExplainView`]).
+    pub fn render_explained(
+        &mut self,
+        scene: &Scene,
+        view: &ExplainView,
+        canvas: (u32, u32),
+        pixmap: &mut PixmapMut,
+    ) {
+        self.render_inner(std::slice::from_ref(scene), Some(view), canvas, pixmap);
+    }
+
+    fn render_inner(
+        &mut self,
+        scenes: &[Scene],
+        view: Option<&ExplainView>,
+        canvas: (u32, u32),
+        pixmap: &mut PixmapMut,
+    ) {
         let fit = Fit::new(canvas, (pixmap.width(), pixmap.height()));
         pixmap.fill(self.style.background.color(1.0));
         let Some(first) = scenes.first() else { return };
@@ -157,6 +182,9 @@ impl Renderer {
             self.circle(base, first.chain().reach() as f32);
             self.stroke(pixmap, REACH.color(0.35), 1.0 * px, ts);
         }
+        if let Some(v) = view {
+            self.draw_ghosts(first.chain(), v, px, ts, pixmap);
+        }
         let compare = scenes.len() > 1;
         for scene in scenes {
             let tint = compare.then(|| solver_color(scene.solver_kind()));
@@ -168,16 +196,23 @@ impl Renderer {
         // The target: a crosshair.
         self.crosshair(first.target(), px);
         self.stroke(pixmap, TARGET.color(1.0), 1.6 * px, ts);
+        if let Some(v) = view {
+            self.draw_explain(first.chain(), first.target(), v, px, ts, pixmap);
+        }
 
         if self.style.plot {
             hud::plot(self, scenes, pixmap);
         }
+        let mut hud_bottom = 0;
         if self.style.hud {
             if compare {
                 hud::compare_panel(scenes, pixmap);
             } else {
-                hud::panel(first, pixmap);
+                hud_bottom = hud::panel(first, pixmap);
             }
+        }
+        if let Some(v) = view {
+            explain::draw_overlay_panels(self, v, hud_bottom, pixmap);
         }
     }
 

@@ -120,6 +120,29 @@ impl Renderer {
         canvas: (u32, u32),
         pixmap: &mut PixmapMut,
     ) {
+        self.render_skeletons_inner(scenes, None, canvas, pixmap);
+    }
+
+    /// Draws `scene`, its skeleton in the pose of the iteration `view` shows, with the view's
+    /// ghosts, the solver's picture of that iteration (each effector's part in its colour,
+    /// their combination in white), the caption and the landscape panel.
+    pub fn render_skeleton_explained(
+        &mut self,
+        scene: &SkeletonScene,
+        view: &super::ExplainView,
+        canvas: (u32, u32),
+        pixmap: &mut PixmapMut,
+    ) {
+        self.render_skeletons_inner(std::slice::from_ref(scene), Some(view), canvas, pixmap);
+    }
+
+    fn render_skeletons_inner(
+        &mut self,
+        scenes: &[SkeletonScene],
+        view: Option<&super::ExplainView>,
+        canvas: (u32, u32),
+        pixmap: &mut PixmapMut,
+    ) {
         let fit = Fit::new(canvas, (pixmap.width(), pixmap.height()));
         pixmap.fill(self.style.background.color(1.0));
         let Some(first) = scenes.first() else { return };
@@ -137,6 +160,9 @@ impl Renderer {
         if self.style.reach {
             self.circle(base, sk.reach() as f32);
             self.stroke(pixmap, REACH.color(0.35), 1.0 * px, ts);
+        }
+        if let Some(v) = view {
+            self.draw_tree_ghosts(sk, v, px, ts, pixmap);
         }
         let compare = scenes.len() > 1;
         for scene in scenes {
@@ -186,11 +212,19 @@ impl Renderer {
                 );
             }
         }
+        if let Some(v) = view {
+            self.draw_tree_explain(sk, first.targets(), v, px, ts, pixmap);
+        }
         if self.style.plot {
             hud::plot(self, scenes, pixmap);
         }
-        if self.style.hud {
-            panel(scenes, pixmap);
+        let hud_bottom = if self.style.hud {
+            panel(scenes, pixmap)
+        } else {
+            0
+        };
+        if let Some(v) = view {
+            super::explain::draw_overlay_panels(self, v, hud_bottom, pixmap);
         }
     }
 
@@ -331,7 +365,8 @@ const HUD_EFFECTORS: usize = 9;
 /// The HUD of skeleton scenes: the solver (or each solver's iterations and worst error in the
 /// comparison mode), then each effector's error in `effectors` order (up to 9, then "and N
 /// more, worst E px"), and the frame.
-fn panel(scenes: &[SkeletonScene], pixmap: &mut PixmapMut) {
+/// The HUD panel; returns its bottom edge, pixels.
+fn panel(scenes: &[SkeletonScene], pixmap: &mut PixmapMut) -> i32 {
     const TEXT: Rgb = Rgb(0xe8, 0xea, 0xf0);
     const DIM: Rgb = Rgb(0x9a, 0xa0, 0xb0);
     const GOOD: Rgb = Rgb(0xb8, 0xf0, 0x5a);
@@ -408,4 +443,5 @@ fn panel(scenes: &[SkeletonScene], pixmap: &mut PixmapMut) {
         text(pixmap, 4 + 6, y, l, *c);
         y += hud::LINE_HEIGHT;
     }
+    4 + h
 }

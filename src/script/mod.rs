@@ -31,6 +31,19 @@ pub struct Canvas {
     pub background: Rgb,
     /// Frames per second.
     pub fps: f64,
+    /// One frame per solve, or one per iteration of each solve.
+    pub timeline: Timeline,
+}
+
+/// What one frame of a replay is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Timeline {
+    /// One frame per solve (per step of the target path), the pose it ends in.
+    #[default]
+    Solves,
+    /// One frame per iteration of each solve, the pose after it (a solve of no iterations:
+    /// one frame); `[style]`'s ghosts, explain and landscape show each iteration.
+    Iterations,
 }
 
 impl Default for Canvas {
@@ -40,6 +53,7 @@ impl Default for Canvas {
             height: 480,
             background: Style::default().background,
             fps: 30.0,
+            timeline: Timeline::Solves,
         }
     }
 }
@@ -320,6 +334,7 @@ struct RawCanvas {
     height: Option<Spanned<i64>>,
     background: Option<Spanned<String>>,
     fps: Option<Spanned<f64>>,
+    timeline: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -329,6 +344,9 @@ struct RawStyle {
     plot: Option<bool>,
     reach: Option<bool>,
     limits: Option<bool>,
+    ghosts: Option<bool>,
+    explain: Option<bool>,
+    landscape: Option<bool>,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -503,6 +521,19 @@ pub fn parse_script(src: &Source) -> Result<Script, Error> {
         }
         canvas.fps = v;
     }
+    if let Some(t) = &raw.canvas.timeline {
+        canvas.timeline = match t.get_ref().as_str() {
+            "solves" => Timeline::Solves,
+            "iterations" => Timeline::Iterations,
+            other => {
+                return Err(cx.err(
+                    t,
+                    "canvas.timeline",
+                    format!("expected \"solves\" or \"iterations\", got {other:?}"),
+                ));
+            }
+        };
+    }
     let mut style = Style {
         background: canvas.background,
         ..Style::default()
@@ -512,6 +543,9 @@ pub fn parse_script(src: &Source) -> Result<Script, Error> {
     style.plot = rs.plot.unwrap_or(style.plot);
     style.reach = rs.reach.unwrap_or(style.reach);
     style.limits = rs.limits.unwrap_or(style.limits);
+    style.ghosts = rs.ghosts.unwrap_or(style.ghosts);
+    style.explain = rs.explain.unwrap_or(style.explain);
+    style.landscape = rs.landscape.unwrap_or(style.landscape);
 
     let solver = raw.solver.settings(src, "solver")?;
     solver.params()?;

@@ -41,6 +41,9 @@ fn encode(path: &Path, img: &Image) {
 fn render_last_frame(name: &str, size: Option<(u32, u32)>) -> Image {
     let script = read_script(&root().join("golden").join(format!("{name}.toml")))
         .unwrap_or_else(|e| panic!("{name}: {e}"));
+    // One frame per solve: the last solve's. One per iteration: every frame, then the last
+    // (the count is known only after solving).
+    let by_iteration = script.canvas.timeline == ikchain::script::Timeline::Iterations;
     let last = script.frame_count() - 1;
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("frames");
@@ -49,12 +52,13 @@ fn render_last_frame(name: &str, size: Option<(u32, u32)>) -> Image {
         format: Some(Format::Png),
         size,
         fps: None,
-        frames: Some((last, last + 1)),
+        frames: (!by_iteration).then_some((last, last + 1)),
         trace: None,
         hud: true,
         force: false,
     };
-    render_script(&script, &opts, |_, _| {}).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let done = render_script(&script, &opts, |_, _| {}).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let last = if by_iteration { done.frames - 1 } else { last };
     decode(&out.join(format!("frame_{last:05}.png")))
 }
 
@@ -170,6 +174,12 @@ cases! {
     lsystem_plant_pulled => "lsystem-pulled",
     skeleton_comparison => "skeleton-compare",
     skeleton_limits_and_stiffness => "skeleton-limits",
+    watching_gradient_arrows_and_ghosts => "explain-gradient",
+    watching_ccd_turn => "explain-ccd",
+    watching_fabrik_passes => "explain-fabrik",
+    watching_dls_columns => "explain-dls",
+    landscape_of_a_limited_two_joint_chain => "landscape-limits",
+    watching_a_skeleton_per_effector => "explain-skeleton",
 }
 
 #[test]
