@@ -284,11 +284,11 @@ impl App {
                 let _ = self.scene.chain_mut().set_base(m);
             }
         } else if let Some(m) = input.mouse
-            && self.watch.stepping.is_none()
+            && !self.watch.frozen()
         {
             self.target = m;
         }
-        if !self.paused && self.watch.stepping.is_none() {
+        if !self.paused && !self.watch.frozen() {
             let start = Instant::now();
             let stepped = if self.compare.is_empty() {
                 self.scene.step(self.target).is_ok()
@@ -317,7 +317,7 @@ impl App {
             && !was_messaging
             && self.message.is_none()
             && (self.paused
-                || self.watch.stepping.is_some()
+                || self.watch.frozen()
                 || self
                     .compare
                     .iter()

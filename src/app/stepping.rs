@@ -9,7 +9,7 @@ use crate::render::ExplainView;
 use crate::scene::Explained;
 
 /// Samples per side of the window's landscape panel.
-const LANDSCAPE_SAMPLES: usize = 128;
+pub(super) const LANDSCAPE_SAMPLES: usize = 128;
 
 /// One solve being stepped through.
 pub(super) struct Stepping {
@@ -31,93 +31,165 @@ pub(super) struct Watch {
     pub(super) landscape_key: Option<(u64, (usize, usize))>,
 }
 
-impl App {
-    /// The step mode's keys: true if `action` was one of them (or was swallowed by it).
-    pub(super) fn step_keys(&mut self, action: Action) -> bool {
+/// What a step-mode key did.
+pub(super) enum StepKey {
+    /// Not a step-mode key: the app goes on with it (step mode left first, if on).
+    Pass,
+    /// Handled; say this, if anything.
+    Done(Option<String>),
+}
+
+impl Watch {
+    /// The step mode's keys, shared by the chain and the skeleton app; `explain` gives the
+    /// last solve that took iterations (`None`: there is none, or the comparison is on, with
+    /// the reason).
+    pub(super) fn key(
+        &mut self,
+        action: Action,
+        explain: impl FnOnce() -> Result<Explained, String>,
+    ) -> StepKey {
         match action {
-            Action::StepNext => {
-                match &mut self.watch.stepping {
+            Action::StepNext | Action::StepBack => {
+                let back = action == Action::StepBack;
+                match &mut self.stepping {
+                    Some(s) if back => s.shown = s.shown.saturating_sub(1),
                     Some(s) => {
                         s.shown += 1;
                         if s.shown > s.ex.iterations.len() {
-                            self.leave_stepping();
+                            return StepKey::Done(Some(self.leave()));
                         }
                     }
-                    None => self.enter_stepping(),
+                    None => return StepKey::Done(Some(self.enter(explain(), back))),
                 }
-                true
-            }
-            Action::StepBack => {
-                match &mut self.watch.stepping {
-                    Some(s) => s.shown = s.shown.saturating_sub(1),
-                    None => {
-                        // Shift+N outside step mode: into it at the last iteration.
-                        self.enter_stepping();
-                        if let Some(s) = &mut self.watch.stepping {
-                            s.shown = s.ex.iterations.len();
-                        }
-                    }
-                }
-                true
+                StepKey::Done(None)
             }
             Action::ToggleLandscape => {
-                self.watch.landscape_on = !self.watch.landscape_on;
-                self.watch.landscape_key = None;
-                if !self.watch.landscape_on {
-                    self.watch.landscape = None;
-                    self.watch.live = None;
+                self.landscape_on = !self.landscape_on;
+                self.landscape_key = None;
+                if !self.landscape_on {
+                    self.landscape = None;
+                    self.live = None;
                 }
-                true
+                StepKey::Done(None)
             }
-            Action::Quit if self.watch.stepping.is_some() => {
-                self.leave_stepping();
-                true
-            }
+            Action::Quit if self.stepping.is_some() => StepKey::Done(Some(self.leave())),
             // These work on the frozen picture.
             Action::SelectNext
             | Action::SelectPrev
             | Action::ToggleHelp
             | Action::ToggleHud
-            | Action::Screenshot => false,
+            | Action::Screenshot => StepKey::Pass,
             _ => {
                 // Anything else leaves step mode first, then does what it does.
-                if self.watch.stepping.is_some() {
-                    self.leave_stepping();
+                if self.stepping.is_some() {
+                    self.leave();
                 }
-                false
+                StepKey::Pass
             }
         }
     }
 
-    fn enter_stepping(&mut self) {
-        if !self.compare.is_empty() {
-            return self.say("step mode shows one solver's solve (X to leave the comparison)");
-        }
-        match self.scene.explain_last() {
-            None => self.say("no solve to step through yet"),
-            Some(ex) if ex.iterations.is_empty() => {
-                self.say("the last solve took no iterations (the effector was there)")
+    /// Into step mode at the first iteration (`at_end`: the last); what to say.
+    fn enter(&mut self, ex: Result<Explained, String>, at_end: bool) -> String {
+        match ex {
+            Err(why) => why,
+            Ok(ex) if ex.iterations.is_empty() => {
+                "the last solve took no iterations (the effector was there)".into()
             }
-            Some(ex) => {
-                self.watch.stepping = Some(Stepping { ex, shown: 1 });
-                self.watch.landscape_key = None;
-                self.say("step mode: N next, Shift+N back, Esc leaves");
+            Ok(ex) => {
+                let shown = if at_end { ex.iterations.len() } else { 1 };
+                self.stepping = Some(Stepping { ex, shown });
+                self.landscape_key = None;
+                "step mode: N next, Shift+N back, Esc leaves".into()
             }
         }
     }
 
-    fn leave_stepping(&mut self) {
-        self.watch.stepping = None;
-        self.watch.landscape_key = None;
-        self.say("step mode off");
+    fn leave(&mut self) -> String {
+        self.stepping = None;
+        self.landscape_key = None;
+        "step mode off".into()
+    }
+
+    /// Whether the live solve is frozen.
+    pub(super) fn frozen(&self) -> bool {
+        self.stepping.is_some()
+    }
+
+    /// `(shown, iterations)` in step mode.
+    pub(super) fn position(&self) -> Option<(usize, usize)> {
+        self.stepping
+            .as_ref()
+            .map(|s| (s.shown, s.ex.iterations.len()))
+    }
+
+    /// The explanation and the iteration to draw, if step mode or the landscape is on; with
+    /// whether the ghosts and the solver's picture go with it (step mode only).
+    pub(super) fn shown(&self) -> Option<(&Explained, usize, bool)> {
+        match (&self.stepping, &self.live) {
+            (Some(s), _) => Some((&s.ex, s.shown, true)),
+            (None, Some(ex)) if self.landscape_on && self.landscape.is_some() => {
+                Some((ex, ex.iterations.len(), false))
+            }
+            _ => None,
+        }
+    }
+
+    /// Keeps the landscape (and, outside step mode, the live explanation) for `key` (the
+    /// frame and the pair of joints), computing them only when it changed.
+    pub(super) fn refresh(
+        &mut self,
+        key: Option<(u64, (usize, usize))>,
+        explain: impl FnOnce() -> Option<Explained>,
+        landscape: impl FnOnce((usize, usize)) -> Option<Landscape>,
+    ) {
+        if !self.landscape_on {
+            return;
+        }
+        let Some(key) = key else {
+            self.landscape = None;
+            return;
+        };
+        if self.landscape_key == Some(key) && self.landscape.is_some() {
+            return;
+        }
+        if self.stepping.is_none() {
+            self.live = explain();
+        }
+        self.landscape = landscape(key.1);
+        self.landscape_key = Some(key);
+    }
+}
+
+impl App {
+    /// The step mode's keys: true if `action` was one of them.
+    pub(super) fn step_keys(&mut self, action: Action) -> bool {
+        let comparing = !self.compare.is_empty();
+        let scene = &self.scene;
+        let explain = || {
+            if comparing {
+                return Err(
+                    "step mode shows one solver's solve (X to leave the comparison)".into(),
+                );
+            }
+            scene
+                .explain_last()
+                .ok_or_else(|| "no solve to step through yet".to_string())
+        };
+        match self.watch.key(action, explain) {
+            StepKey::Pass => false,
+            StepKey::Done(said) => {
+                if let Some(m) = said {
+                    self.say(m);
+                }
+                true
+            }
+        }
     }
 
     /// Whether the live solve is frozen.
     pub fn stepping(&self) -> Option<(usize, usize)> {
-        self.watch
-            .stepping
-            .as_ref()
-            .map(|s| (s.shown, s.ex.iterations.len()))
+        self.watch.position()
     }
 
     /// Whether the landscape panel is on.
@@ -137,41 +209,25 @@ impl App {
         pair_for(&parents, self.selected.filter(|&s| s < n))
     }
 
-    /// After a frame's solve: the live explanation and landscape, if the panel is on.
-    pub(super) fn refresh_watch(&mut self) {
-        if !self.watch.landscape_on || !self.compare.is_empty() {
-            return;
-        }
-        let Some(pair) = self.landscape_pair() else {
-            self.watch.landscape = None;
-            return;
-        };
-        let key = (self.scene.frame(), pair);
-        if self.watch.landscape_key == Some(key) && self.watch.landscape.is_some() {
-            return;
-        }
-        if self.watch.stepping.is_none() {
-            self.watch.live = self.scene.explain_last();
-        }
-        self.watch.landscape = self.scene.landscape(pair, LANDSCAPE_SAMPLES).ok();
-        self.watch.landscape_key = Some(key);
-    }
-
     /// Draws the scene in step mode or with the landscape; false if neither is on.
     pub(super) fn draw_watched(&mut self, pixmap: &mut tiny_skia::PixmapMut) -> bool {
         if !self.compare.is_empty() {
             return false;
         }
-        self.refresh_watch();
+        let key = self.landscape_pair().map(|p| (self.scene.frame(), p));
+        let scene = &self.scene;
+        self.watch.refresh(
+            key,
+            || scene.explain_last(),
+            |pair| scene.landscape(pair, LANDSCAPE_SAMPLES).ok(),
+        );
         let landscape = self
             .watch
             .landscape
             .as_ref()
             .filter(|_| self.watch.landscape_on);
-        let (ex, shown, watching) = match (&self.watch.stepping, &self.watch.live) {
-            (Some(s), _) => (&s.ex, s.shown, true),
-            (None, Some(ex)) if landscape.is_some() => (ex, ex.iterations.len(), false),
-            _ => return false,
+        let Some((ex, shown, watching)) = self.watch.shown() else {
+            return false;
         };
         let view = ExplainView {
             start: &ex.start,

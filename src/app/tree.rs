@@ -75,6 +75,8 @@ pub struct TreeApp {
     last_input: Input,
     idle: bool,
     recording: Option<TreeRecording>,
+    /// The step mode and the landscape panel.
+    watch: super::stepping::Watch,
 }
 
 /// A running recording: the skeleton at its frame 0 and every frame's targets.
@@ -124,6 +126,7 @@ impl TreeApp {
             solve_micros: 0.0,
             saved: Vec::new(),
             log: Vec::new(),
+            watch: super::stepping::Watch::default(),
             last_input: Input::default(),
             idle: false,
             recording: None,
@@ -352,7 +355,9 @@ impl TreeApp {
                     }
                 }
                 _ => {
-                    if let Some(a) = action_for(key, input.shift) {
+                    if let Some(a) = action_for(key, input.shift)
+                        && !self.step_key(a)
+                    {
                         self.apply(a);
                     }
                 }
@@ -390,10 +395,12 @@ impl TreeApp {
                     let _ = s.skeleton_mut().set_base(m);
                 }
             }
-        } else if let (Some(m), Some(a)) = (input.mouse, self.active.clone()) {
+        } else if let (Some(m), Some(a)) = (input.mouse, self.active.clone())
+            && !self.watch.frozen()
+        {
             self.set_target(&a, Some(m));
         }
-        if !self.paused {
+        if !self.paused && !self.watch.frozen() {
             let targets = self.target_list();
             let start = Instant::now();
             let mut ok = true;
@@ -420,6 +427,7 @@ impl TreeApp {
             && !was_messaging
             && self.message.is_none()
             && (self.paused
+                || self.watch.frozen()
                 || self
                     .compare
                     .iter()
@@ -618,8 +626,90 @@ impl TreeApp {
         Ok(path)
     }
 
+    /// The step mode's keys (as the chain app's): true if `action` was one of them.
+    fn step_key(&mut self, action: Action) -> bool {
+        use super::stepping::StepKey;
+        let comparing = !self.compare.is_empty();
+        let scene = &self.scene;
+        let explain = || {
+            if comparing {
+                return Err(
+                    "step mode shows one solver's solve (X to leave the comparison)".into(),
+                );
+            }
+            scene
+                .explain_last()
+                .ok_or_else(|| "no solve to step through yet".to_string())
+        };
+        match self.watch.key(action, explain) {
+            StepKey::Pass => false,
+            StepKey::Done(said) => {
+                if let Some(m) = said {
+                    self.say(m);
+                }
+                true
+            }
+        }
+    }
+
+    /// `(iteration shown, iterations)` in step mode.
+    pub fn stepping(&self) -> Option<(usize, usize)> {
+        self.watch.position()
+    }
+
+    /// The landscape being shown (after a draw), for tests.
+    pub fn landscape(&self) -> Option<&crate::landscape::Landscape> {
+        self.watch.landscape.as_ref()
+    }
+
+    /// Step mode or the landscape: the skeleton in the iteration shown, with the views.
+    fn draw_watched(&mut self, pixmap: &mut PixmapMut) -> bool {
+        if !self.compare.is_empty() {
+            return false;
+        }
+        let sk = self.scene.skeleton();
+        let pair =
+            crate::landscape::pair_for(sk.parents(), self.selected.filter(|&c| c < sk.len()));
+        let key = pair.map(|p| (self.scene.frame(), p));
+        let scene = &self.scene;
+        self.watch.refresh(
+            key,
+            || scene.explain_last(),
+            |pair| {
+                scene
+                    .landscape(pair, super::stepping::LANDSCAPE_SAMPLES)
+                    .ok()
+            },
+        );
+        let landscape = self
+            .watch
+            .landscape
+            .as_ref()
+            .filter(|_| self.watch.landscape_on);
+        let Some((ex, shown, watching)) = self.watch.shown() else {
+            return false;
+        };
+        let view = render::ExplainView {
+            start: &ex.start,
+            iterations: &ex.iterations,
+            shown,
+            kind: ex.kind,
+            selected: self.selected,
+            ghosts: watching,
+            explain: watching,
+            landscape,
+        };
+        let posed = self.scene.posed(ex.pose(shown));
+        self.renderer
+            .render_skeleton_explained(&posed, &view, self.canvas, pixmap);
+        true
+    }
+
     /// The scene layer: exactly what `ikchain render` draws for the same frame.
     pub fn draw_scene(&mut self, pixmap: &mut PixmapMut) {
+        if self.draw_watched(pixmap) {
+            return;
+        }
         if self.compare.is_empty() {
             self.renderer
                 .render_skeletons(std::slice::from_ref(&self.scene), self.canvas, pixmap);

@@ -582,3 +582,34 @@ fn a_limited_two_joint_landscape_hatches_the_forbidden_band() {
     // The held pose's own angles are on the axes.
     assert!(l.at.0 >= l.x_range.0 && l.at.0 < l.x_range.1);
 }
+
+/// A scene's explanation of its last solve is that solve: solved again from the pose before
+/// it, its last recorded pose is the scene's pose, in every solver; the solves after it that
+/// took no iterations do not replace it; an edit of the chain ends it.
+#[test]
+fn a_scene_explains_its_last_solve_that_moved() {
+    for &k in SolverKind::ALL {
+        let chain = Chain::new(
+            DVec2::new(300.0, 300.0),
+            (0..5).map(|_| Joint::new(50.0, 0.2)).collect(),
+        )
+        .unwrap();
+        let mut scene = ikchain::Scene::new(chain, k, SolveParams::default());
+        assert!(scene.explain_last().is_none(), "nothing solved yet");
+        scene.step(DVec2::new(200.0, 180.0)).unwrap();
+        let n = scene.last_report().iterations;
+        scene.step(DVec2::new(200.0, 180.0)).unwrap();
+        let ex = scene.explain_last().unwrap();
+        assert_eq!(ex.iterations.len(), n, "{k:?}");
+        let mut last = ex.pose(n).to_vec();
+        for a in &mut last {
+            *a = wrap(*a);
+        }
+        assert!(same(&last, &scene.chain().angles()), "{k:?}");
+        scene.chain_mut().set_angles(&[0.0; 5]).unwrap();
+        assert!(
+            scene.explain_last().is_none(),
+            "{k:?}: an edit ends the explanation"
+        );
+    }
+}

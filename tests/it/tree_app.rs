@@ -275,3 +275,63 @@ fn the_comparison_mode_runs_every_solver_on_the_same_targets() {
     });
     assert!(app.compare_scenes().is_empty());
 }
+
+fn with_key(k: Key, shift: bool, x: f64, y: f64) -> Input {
+    Input {
+        mouse: Some(DVec2::new(x, y)),
+        shift,
+        keys: vec![k],
+        ..Input::default()
+    }
+}
+
+fn picture(app: &mut TreeApp) -> Vec<u8> {
+    let mut px = tiny_skia::Pixmap::new(400, 300).unwrap();
+    app.draw(&mut px.as_mut());
+    px.data().to_vec()
+}
+
+/// The skeleton window's step mode: N freezes and steps through the last solve that moved,
+/// Shift+N goes back, Esc leaves without quitting; E shows the landscape of the selected bone
+/// and its parent.
+#[test]
+fn step_mode_and_landscape_on_a_skeleton() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app(d.path());
+    // The first effector (left) is active and follows the mouse.
+    for _ in 0..3 {
+        app.update(&at(140.0, 150.0));
+    }
+    let frozen = app.scene().skeleton().angles();
+    let n = app.scene().explain_last().unwrap().iterations.len();
+    assert!(n >= 1);
+    app.update(&with_key(Key::Char('n'), false, 250.0, 200.0));
+    assert_eq!(app.stepping(), Some((1, n)));
+    let one = picture(&mut app);
+    app.update(&at(260.0, 210.0));
+    assert_eq!(
+        app.scene().skeleton().angles(),
+        frozen,
+        "frozen in step mode"
+    );
+    app.update(&with_key(Key::Char('n'), true, 260.0, 210.0));
+    assert_eq!(app.stepping(), Some((0, n)));
+    assert_ne!(
+        picture(&mut app),
+        one,
+        "the pose before the solve differs from iteration 1"
+    );
+    app.update(&with_key(Key::Char('e'), false, 260.0, 210.0));
+    picture(&mut app);
+    let l = app.landscape().expect("a landscape");
+    assert_eq!(
+        l.joints,
+        (0, 1),
+        "the first bone with a parent, and that parent"
+    );
+    app.update(&with_key(Key::Escape, false, 260.0, 210.0));
+    assert_eq!(app.stepping(), None);
+    assert!(!app.quit_requested());
+    app.update(&at(260.0, 210.0));
+    assert_ne!(app.scene().skeleton().angles(), frozen, "live again");
+}
