@@ -48,5 +48,74 @@ fn frame(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, frame);
+/// The same frame with the solve being watched at 100 segments (issue bar: at most 8 ms):
+/// step mode (N and Shift+N in turn, so the iteration shown changes every frame) with the
+/// landscape on; and live with the landscape on, the target moving, so that every frame
+/// solves, explains the solve again and samples a new landscape (128 x 128).
+fn watched(c: &mut Criterion) {
+    use ikchain::app::Key;
+    let (w, h) = (1280u32, 720u32);
+    let mut group = c.benchmark_group("window_frame_watched_1280x720");
+    for stepping in [true, false] {
+        let n = 100;
+        let chain = Chain::straight(DVec2::new(640.0, 360.0), n, 300.0 / n as f64).unwrap();
+        let mut app = App::new(AppConfig {
+            chain,
+            kind: SolverKind::Gradient,
+            params: SolveParams::default(),
+            canvas: (w, h),
+            out_dir: std::env::temp_dir(),
+            style: Style::default(),
+            compare: false,
+        });
+        let at = |k: u64| {
+            let a = k as f64 * 0.02;
+            Some(DVec2::new(640.0, 360.0) + 200.0 * DVec2::new(a.cos(), a.sin()))
+        };
+        for k in 0..30 {
+            app.update(&Input {
+                mouse: at(k),
+                ..Input::default()
+            });
+        }
+        let press = |k: Key, shift: bool| Input {
+            mouse: at(30),
+            shift,
+            keys: vec![k],
+            ..Input::default()
+        };
+        app.update(&press(Key::Char('e'), false));
+        if stepping {
+            app.update(&press(Key::Char('n'), false));
+            assert!(app.stepping().is_some());
+        }
+        let mut rgba = vec![0u8; (w * h * 4) as usize];
+        let mut out = vec![0u32; (w * h) as usize];
+        let mut k = 30u64;
+        let name = if stepping { "step_mode" } else { "live" };
+        group.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {
+            b.iter(|| {
+                k += 1;
+                let input = if stepping {
+                    press(Key::Char('n'), k.is_multiple_of(2))
+                } else {
+                    Input {
+                        mouse: at(k),
+                        ..Input::default()
+                    }
+                };
+                app.update(&input);
+                {
+                    let mut pm = tiny_skia::PixmapMut::from_bytes(&mut rgba, w, h).unwrap();
+                    app.draw(&mut pm);
+                }
+                to_0rgb(&rgba, &mut out);
+                black_box(out[0])
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, frame, watched);
 criterion_main!(benches);

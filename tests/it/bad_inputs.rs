@@ -641,6 +641,22 @@ fn cases() -> Vec<Case> {
             "boolean"
         ),
         script!(
+            concat!(
+                "[style]\nghosts = \"yes\"\n",
+                "[path]\nsamples = [[1, 2]]\n"
+            ),
+            "s.toml:2:10: style.ghosts",
+            "boolean"
+        ),
+        script!(
+            concat!(
+                "[canvas]\ntimeline = \"frames\"\n",
+                "[path]\nsamples = [[1, 2]]\n"
+            ),
+            "s.toml:2:12: canvas.timeline",
+            "\"solves\" or \"iterations\""
+        ),
+        script!(
             concat!("[chain]\nlength = 0\n", "[path]\nsamples = [[1, 2]]\n"),
             "s.toml:2:10: chain.length",
             "> 0"
