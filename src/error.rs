@@ -3,7 +3,7 @@
 //! behind a feature return exist only with that feature. Messages never spell a command-line
 //! flag: the binary adds that context.
 
-#[cfg(feature = "export")]
+#[cfg(feature = "app")]
 use std::path::PathBuf;
 
 use crate::limits::MAX_SEGMENTS;
@@ -132,7 +132,7 @@ pub enum Error {
     #[error("{} is not empty; frames are written into it only with force", .0.display())]
     NotEmpty(PathBuf),
     /// Reading or writing a file failed.
-    #[cfg(feature = "export")]
+    #[cfg(feature = "app")]
     #[error("{}: {error}", path.display())]
     Io {
         /// The file or folder.
@@ -150,7 +150,7 @@ pub enum Error {
     #[error("interrupted; nothing was written")]
     Interrupted,
     /// An encoder failed.
-    #[cfg(feature = "export")]
+    #[cfg(feature = "app")]
     #[error("{0}")]
     Encode(String),
     /// ffmpeg is not installed.
@@ -188,11 +188,11 @@ impl Error {
     /// window). The binary exits 2 for the first, 1 for the second.
     pub fn is_bad_input(&self) -> bool {
         match self {
+            #[cfg(feature = "app")]
+            Error::Io { .. } | Error::Encode(_) => false,
             #[cfg(feature = "export")]
-            Error::Io { .. }
-            | Error::Appeared(_)
+            Error::Appeared(_)
             | Error::Interrupted
-            | Error::Encode(_)
             | Error::FfmpegMissing
             | Error::Ffmpeg { .. } => false,
             #[cfg(feature = "window")]

@@ -33,7 +33,7 @@ mod solve;
 pub mod style;
 
 // The parts behind features (see Cargo.toml).
-#[cfg(feature = "export")]
+#[cfg(feature = "app")]
 pub mod app;
 #[cfg(feature = "bench")]
 pub mod bench;

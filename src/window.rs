@@ -87,13 +87,20 @@ pub fn run_skeleton(
     run_front(TreeApp::new(config), canvas, log)
 }
 
+/// Seconds since the first call: the window's clock, handed to the app (which reads none).
+fn seconds() -> f64 {
+    static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+    // Never 0, which means "no time" to the app.
+    1.0 + START.get_or_init(Instant::now).elapsed().as_secs_f64()
+}
+
 /// What the window loop needs of an app.
 trait Front {
     fn update(&mut self, input: &Input);
     fn draw(&mut self, pixmap: &mut tiny_skia::PixmapMut);
     fn take_log(&mut self) -> Vec<String>;
     fn idle(&self) -> bool;
-    fn set_fps(&mut self, fps: f64);
+    fn set_clock(&mut self, clock: fn() -> f64);
     fn quit_requested(&self) -> bool;
     fn shutdown(&mut self) -> Option<SaveResult>;
 }
@@ -113,8 +120,8 @@ macro_rules! front {
             fn idle(&self) -> bool {
                 <$t>::idle(self)
             }
-            fn set_fps(&mut self, fps: f64) {
-                <$t>::set_fps(self, fps)
+            fn set_clock(&mut self, clock: fn() -> f64) {
+                <$t>::set_clock(self, clock)
             }
             fn quit_requested(&self) -> bool {
                 <$t>::quit_requested(self)
@@ -150,8 +157,7 @@ fn run_front(
     }
     let mut rgba = vec![0u8; (w * h * 4) as usize];
     let mut frame = vec![0u32; (w * h) as usize];
-    let mut last = Instant::now();
-    let mut fps = FPS;
+    app.set_clock(seconds);
     let mut result = Ok(());
     let mut since_draw = 0u32;
     while window.is_open() && !app.quit_requested() && !interrupted.load(Ordering::SeqCst) {
@@ -168,6 +174,7 @@ fn run_front(
                 .into_iter()
                 .filter_map(map_key)
                 .collect(),
+            time: seconds(),
         };
         app.update(&input);
         for m in app.take_log() {
@@ -190,13 +197,6 @@ fn run_front(
                 break;
             }
         }
-        let now = Instant::now();
-        let dt = now.duration_since(last).as_secs_f64();
-        last = now;
-        if dt > 0.0 {
-            fps = 0.9 * fps + 0.1 / dt;
-        }
-        app.set_fps(fps);
     }
     let saved = app.shutdown();
     for m in app.take_log() {

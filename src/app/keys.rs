@@ -41,6 +41,21 @@ pub struct Input {
     pub shift: bool,
     /// Keys pressed this frame (with key repeat), in order.
     pub keys: Vec<Key>,
+    /// Seconds on the shell's clock at this frame (minifb's loop, a page's
+    /// `requestAnimationFrame`), for the frames-per-second figure; 0 for none. The app reads
+    /// no clock itself.
+    pub time: f64,
+}
+
+impl Input {
+    /// The same input but for the time: what decides whether a frame is idle.
+    pub fn same_as(&self, other: &Input) -> bool {
+        self.mouse == other.mouse
+            && self.left == other.left
+            && self.right == other.right
+            && self.shift == other.shift
+            && self.keys == other.keys
+    }
 }
 
 /// Everything a key can do.

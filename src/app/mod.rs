@@ -14,13 +14,12 @@ mod stepping;
 pub mod tree;
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use glam::DVec2;
 use tiny_skia::PixmapMut;
 
 pub use keys::{Action, BINDINGS, Input, Key, MOUSE_HELP, action_for};
-pub use record::SaveResult;
+pub use record::{Download, SaveResult};
 pub use tree::{TreeApp, TreeConfig};
 
 use crate::Error;
@@ -104,7 +103,7 @@ pub struct App {
     quit: bool,
     prev_left: bool,
     recording: Option<Recording>,
-    out_dir: PathBuf,
+    outbox: record::Outbox,
     message: Option<(String, u32)>,
     fps: f64,
     solve_micros: f64,
@@ -118,6 +117,10 @@ pub struct App {
     log: Vec<String>,
     /// The step mode and the landscape panel.
     watch: stepping::Watch,
+    /// The shell's clock, seconds, for the solve's time (none: 0).
+    clock: Option<fn() -> f64>,
+    /// The time of the last frame's input, for the frames per second.
+    last_time: f64,
 }
 
 impl App {
@@ -136,7 +139,7 @@ impl App {
             quit: false,
             prev_left: false,
             recording: None,
-            out_dir: config.out_dir,
+            outbox: record::Outbox::new(config.out_dir),
             message: None,
             fps: 0.0,
             solve_micros: 0.0,
@@ -147,11 +150,24 @@ impl App {
             compare_micros: Vec::new(),
             log: Vec::new(),
             watch: stepping::Watch::default(),
+            clock: None,
+            last_time: 0.0,
         };
         if config.compare {
             app.start_compare();
         }
         app
+    }
+
+    /// From now on screenshots and recordings are kept as downloads for the shell (a web
+    /// page), not written to the folder.
+    pub fn keep_downloads(&mut self) {
+        self.outbox.keep_downloads();
+    }
+
+    /// The downloads made since the last call.
+    pub fn take_downloads(&mut self) -> Vec<Download> {
+        self.outbox.take_downloads()
     }
 
     /// The comparison mode's scenes (empty when it is off).
@@ -241,6 +257,31 @@ impl App {
         self.fps = fps;
     }
 
+    /// The shell's clock (seconds, monotonic): the solve's time in the live panel is measured
+    /// with it. The app reads no clock of its own (a page has none it could read).
+    pub fn set_clock(&mut self, clock: fn() -> f64) {
+        self.clock = Some(clock);
+    }
+
+    fn now(&self) -> f64 {
+        self.clock.map_or(0.0, |c| c())
+    }
+
+    /// The frames per second from the inputs' times (smoothed), when they carry one.
+    fn frame_time(&mut self, time: f64) {
+        let dt = time - self.last_time;
+        if self.last_time > 0.0 && dt > 0.0 && dt.is_finite() {
+            self.fps = if self.fps > 0.0 {
+                0.9 * self.fps + 0.1 / dt
+            } else {
+                1.0 / dt
+            };
+        }
+        if time > 0.0 {
+            self.last_time = time;
+        }
+    }
+
     fn say(&mut self, m: impl Into<String>) {
         let m = m.into();
         self.log.push(m.clone());
@@ -289,22 +330,23 @@ impl App {
             self.target = m;
         }
         if !self.paused && !self.watch.frozen() {
-            let start = Instant::now();
+            let start = self.now();
             let stepped = if self.compare.is_empty() {
                 self.scene.step(self.target).is_ok()
             } else {
                 let mut ok = true;
+                let clock = self.clock;
                 for (s, t) in self.compare.iter_mut().zip(&mut self.compare_micros) {
-                    let t0 = Instant::now();
+                    let t0 = clock.map_or(0.0, |c| c());
                     ok &= s.step(self.target).is_ok();
-                    *t = t0.elapsed().as_secs_f64() * 1e6;
+                    *t = (clock.map_or(0.0, |c| c()) - t0) * 1e6;
                 }
                 ok
             };
             if stepped && let Some(r) = &mut self.recording {
                 r.samples.push(self.target);
             }
-            self.solve_micros = start.elapsed().as_secs_f64() * 1e6;
+            self.solve_micros = (self.now() - start) * 1e6;
         }
         if let Some((_, left)) = &mut self.message {
             *left = left.saturating_sub(1);
@@ -313,7 +355,7 @@ impl App {
             }
         }
         self.idle = input.keys.is_empty()
-            && *input == self.last_input
+            && input.same_as(&self.last_input)
             && !was_messaging
             && self.message.is_none()
             && (self.paused
@@ -323,6 +365,7 @@ impl App {
                     .iter()
                     .chain(std::iter::once(&self.scene))
                     .all(|s| s.last_report().iterations == 0));
+        self.frame_time(input.time);
         if self.last_input != *input {
             self.last_input = input.clone();
         }

@@ -11,13 +11,123 @@ use tiny_skia::PixmapMut;
 use super::{App, FPS};
 use crate::Error;
 use crate::chain::Chain;
-use crate::export::{AtomicFile, write_png};
 use crate::render::Style;
 use crate::scene::Scene;
 use crate::solve::{SolveParams, SolverKind};
 
 /// A file the app wrote (screenshot or recording), or failed to.
 pub type SaveResult = Result<PathBuf, Error>;
+
+/// A file the app made for the shell to hand over (a web page's download).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Download {
+    /// Its name, `ikchain-screenshot-001.png` and the like.
+    pub name: String,
+    /// Its bytes.
+    pub bytes: Vec<u8>,
+}
+
+/// Where screenshots and recordings go: files in a folder, never replacing one (with the
+/// `export` feature), or downloads the shell takes ([`super::App::take_downloads`]).
+#[derive(Debug)]
+pub(super) struct Outbox {
+    dir: PathBuf,
+    downloads: Option<Vec<Download>>,
+    made: u32,
+}
+
+impl Outbox {
+    pub(super) fn new(dir: PathBuf) -> Self {
+        Self {
+            dir,
+            // Without the file writer, everything is a download.
+            downloads: (!cfg!(feature = "export")).then(Vec::new),
+            made: 0,
+        }
+    }
+
+    /// From now on, files are downloads.
+    pub(super) fn keep_downloads(&mut self) {
+        self.downloads.get_or_insert_with(Vec::new);
+    }
+
+    pub(super) fn take_downloads(&mut self) -> Vec<Download> {
+        self.downloads
+            .as_mut()
+            .map(std::mem::take)
+            .unwrap_or_default()
+    }
+
+    /// The next free name `STEM-NNN.EXT`: in the folder, the first not taken; as downloads,
+    /// numbered in order.
+    pub(super) fn next_free(&mut self, stem: &str, ext: &str) -> PathBuf {
+        if self.downloads.is_some() {
+            self.made += 1;
+            return PathBuf::from(format!("{stem}-{:03}.{ext}", self.made));
+        }
+        (1..10_000)
+            .map(|k| self.dir.join(format!("{stem}-{k:03}.{ext}")))
+            .find(|p| !p.exists())
+            .unwrap_or_else(|| self.dir.join(format!("{stem}.{ext}")))
+    }
+
+    /// Writes `bytes` under `path` (never replacing a file), or keeps them as a download.
+    pub(super) fn write(&mut self, path: &Path, bytes: &[u8]) -> Result<(), Error> {
+        if let Some(d) = &mut self.downloads {
+            d.push(Download {
+                name: path.display().to_string(),
+                bytes: bytes.to_vec(),
+            });
+            return Ok(());
+        }
+        write_file(path, bytes)
+    }
+}
+
+#[cfg(feature = "export")]
+fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    use std::io::Write;
+    let (file, mut f) = crate::export::AtomicFile::create(path, false)?;
+    f.write_all(bytes)
+        .and_then(|_| f.sync_all())
+        .map_err(|e| Error::Io {
+            path: path.to_path_buf(),
+            error: e,
+        })?;
+    file.commit()
+}
+
+#[cfg(not(feature = "export"))]
+fn write_file(path: &Path, _bytes: &[u8]) -> Result<(), Error> {
+    Err(Error::Io {
+        path: path.to_path_buf(),
+        error: std::io::Error::new(
+            std::io::ErrorKind::Unsupported,
+            "this build writes no files (it has downloads)",
+        ),
+    })
+}
+
+/// A canvas as PNG bytes (RGBA, 8 bits).
+pub(super) fn png_bytes(w: u32, h: u32, rgba: &[u8]) -> Result<Vec<u8>, Error> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgba);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Fast);
+        let mut writer = enc
+            .write_header()
+            .map_err(|e| Error::Encode(format!("screenshot: {e}")))?;
+        writer
+            .write_image_data(rgba)
+            .map_err(|e| Error::Encode(format!("screenshot: {e}")))?;
+        writer
+            .finish()
+            .map_err(|e| Error::Encode(format!("screenshot: {e}")))?;
+    }
+    Ok(out)
+}
 
 pub(super) struct Recording {
     path: PathBuf,
@@ -30,15 +140,8 @@ pub(super) struct Recording {
 }
 
 impl App {
-    pub(super) fn next_free(&self, stem: &str, ext: &str) -> PathBuf {
-        (1..)
-            .map(|k| self.out_dir.join(format!("{stem}-{k:03}.{ext}")))
-            .find(|p| !p.exists())
-            .expect("a free name")
-    }
-
     pub(super) fn start_recording(&mut self) {
-        let path = self.next_free("ikchain-recording", "toml");
+        let path = self.outbox.next_free("ikchain-recording", "toml");
         // A fresh scene from the current pose: frame 0 and an empty plot, as the replay starts.
         let kind = self.scene.solver_kind();
         let params = self.scene.params();
@@ -65,7 +168,7 @@ impl App {
     /// Stops a running recording and saves it (None when none was running).
     pub fn finish_recording(&mut self) -> Option<SaveResult> {
         let r = self.recording.take()?;
-        let result = save_recording(&r, self.canvas);
+        let result = save_recording(&r, self.canvas, &mut self.outbox);
         if let Ok(p) = &result {
             self.saved.push(p.clone());
         }
@@ -82,19 +185,20 @@ impl App {
     }
 
     pub(super) fn screenshot(&mut self) -> SaveResult {
-        let path = self.next_free("ikchain-screenshot", "png");
+        let path = self.outbox.next_free("ikchain-screenshot", "png");
         let (w, h) = self.canvas;
         let mut buf = vec![0u8; (w * h * 4) as usize];
         {
             let mut pm = PixmapMut::from_bytes(&mut buf, w, h).expect("canvas size");
             self.draw_scene(&mut pm);
         }
-        write_png(&path, w, h, &buf, false)?;
+        let png = png_bytes(w, h, &buf)?;
+        self.outbox.write(&path, &png)?;
         Ok(path)
     }
 }
 
-fn save_recording(r: &Recording, canvas: (u32, u32)) -> SaveResult {
+fn save_recording(r: &Recording, canvas: (u32, u32), outbox: &mut Outbox) -> SaveResult {
     let text = crate::script::write::Recording {
         canvas,
         fps: FPS,
@@ -108,18 +212,6 @@ fn save_recording(r: &Recording, canvas: (u32, u32)) -> SaveResult {
     }
     .to_toml()
     .map_err(|e| Error::Encode(format!("recording: {e}")))?;
-    write_text(&r.path, &text)?;
+    outbox.write(&r.path, text.as_bytes())?;
     Ok(r.path.clone())
-}
-
-pub(super) fn write_text(path: &Path, text: &str) -> Result<(), Error> {
-    use std::io::Write;
-    let (file, mut f) = AtomicFile::create(path, false)?;
-    f.write_all(text.as_bytes())
-        .and_then(|_| f.sync_all())
-        .map_err(|e| Error::Io {
-            path: path.to_path_buf(),
-            error: e,
-        })?;
-    file.commit()
 }

@@ -12,7 +12,6 @@
 //! where free), a script that `ikchain render` replays to the same pixels.
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use glam::DVec2;
 use tiny_skia::PixmapMut;
@@ -66,7 +65,7 @@ pub struct TreeApp {
     help: bool,
     quit: bool,
     prev_left: bool,
-    out_dir: PathBuf,
+    outbox: super::record::Outbox,
     message: Option<(String, u32)>,
     fps: f64,
     solve_micros: f64,
@@ -77,6 +76,9 @@ pub struct TreeApp {
     recording: Option<TreeRecording>,
     /// The step mode and the landscape panel.
     watch: super::stepping::Watch,
+    /// The shell's clock, seconds (none: timings 0), and the last input's time.
+    clock: Option<fn() -> f64>,
+    last_time: f64,
 }
 
 /// A running recording: the skeleton at its frame 0 and every frame's targets.
@@ -120,13 +122,15 @@ impl TreeApp {
             help: false,
             quit: false,
             prev_left: false,
-            out_dir: config.out_dir,
+            outbox: super::record::Outbox::new(config.out_dir),
             message: None,
             fps: FPS,
             solve_micros: 0.0,
             saved: Vec::new(),
             log: Vec::new(),
             watch: super::stepping::Watch::default(),
+            clock: None,
+            last_time: 0.0,
             last_input: Input::default(),
             idle: false,
             recording: None,
@@ -201,15 +205,18 @@ impl TreeApp {
         self.recording.is_some()
     }
 
-    fn next_free(&self, stem: &str, ext: &str) -> PathBuf {
-        (1..10_000)
-            .map(|k| self.out_dir.join(format!("{stem}-{k:03}.{ext}")))
-            .find(|p| !p.exists())
-            .unwrap_or_else(|| self.out_dir.join(format!("{stem}.{ext}")))
+    /// From now on screenshots and recordings are downloads for the shell (a web page).
+    pub fn keep_downloads(&mut self) {
+        self.outbox.keep_downloads();
+    }
+
+    /// The downloads made since the last call.
+    pub fn take_downloads(&mut self) -> Vec<super::Download> {
+        self.outbox.take_downloads()
     }
 
     fn start_recording(&mut self) {
-        let path = self.next_free("ikchain-recording", "toml");
+        let path = self.outbox.next_free("ikchain-recording", "toml");
         // A fresh scene from the current pose: frame 0 and an empty plot, as the replay starts.
         let skeleton = self.shown().skeleton().clone();
         let (kind, params) = (self.scene.solver_kind(), self.scene.params());
@@ -247,7 +254,7 @@ impl TreeApp {
         .to_toml()
         .map_err(|e| crate::Error::Encode(format!("recording: {e}")));
         let result = text
-            .and_then(|t| super::record::write_text(&r.path, &t))
+            .and_then(|t| self.outbox.write(&r.path, t.as_bytes()))
             .map(|()| r.path.clone());
         if let Ok(p) = &result {
             self.saved.push(p.clone());
@@ -402,7 +409,7 @@ impl TreeApp {
         }
         if !self.paused && !self.watch.frozen() {
             let targets = self.target_list();
-            let start = Instant::now();
+            let start = self.now();
             let mut ok = true;
             if self.compare.is_empty() {
                 ok = self.scene.step(&targets).is_ok();
@@ -414,7 +421,7 @@ impl TreeApp {
             if ok && let Some(r) = &mut self.recording {
                 r.frames.push(targets);
             }
-            self.solve_micros = start.elapsed().as_secs_f64() * 1e6;
+            self.solve_micros = (self.now() - start) * 1e6;
         }
         if let Some((_, left)) = &mut self.message {
             *left = left.saturating_sub(1);
@@ -423,7 +430,7 @@ impl TreeApp {
             }
         }
         self.idle = input.keys.is_empty()
-            && *input == self.last_input
+            && input.same_as(&self.last_input)
             && !was_messaging
             && self.message.is_none()
             && (self.paused
@@ -433,6 +440,7 @@ impl TreeApp {
                     .iter()
                     .chain(std::iter::once(&self.scene))
                     .all(|s| s.last_report().iterations == 0));
+        self.frame_time(input.time);
         if self.last_input != *input {
             self.last_input = input.clone();
         }
@@ -613,17 +621,39 @@ impl TreeApp {
     }
 
     fn screenshot(&mut self) -> SaveResult {
-        let path = (1..)
-            .map(|k| self.out_dir.join(format!("ikchain-screenshot-{k:03}.png")))
-            .find(|p| !p.exists())
-            .unwrap_or_else(|| self.out_dir.join("ikchain-screenshot.png"));
+        let path = self.outbox.next_free("ikchain-screenshot", "png");
         let (w, h) = self.canvas;
         let mut buf = vec![0u8; (w * h * 4) as usize];
         if let Some(mut pm) = PixmapMut::from_bytes(&mut buf, w, h) {
             self.draw_scene(&mut pm);
         }
-        crate::export::write_png(&path, w, h, &buf, false)?;
+        let png = super::record::png_bytes(w, h, &buf)?;
+        self.outbox.write(&path, &png)?;
         Ok(path)
+    }
+
+    /// The shell's clock (seconds), for the solve's time; the app reads none of its own.
+    pub fn set_clock(&mut self, clock: fn() -> f64) {
+        self.clock = Some(clock);
+    }
+
+    fn now(&self) -> f64 {
+        self.clock.map_or(0.0, |c| c())
+    }
+
+    /// The frames per second from the inputs' times, when they carry one.
+    fn frame_time(&mut self, time: f64) {
+        let dt = time - self.last_time;
+        if self.last_time > 0.0 && dt > 0.0 && dt.is_finite() {
+            self.fps = if self.fps > 0.0 {
+                0.9 * self.fps + 0.1 / dt
+            } else {
+                1.0 / dt
+            };
+        }
+        if time > 0.0 {
+            self.last_time = time;
+        }
     }
 
     /// The step mode's keys (as the chain app's): true if `action` was one of them.
