@@ -18,13 +18,14 @@ pub use live::{LiveView, SelectedJoint, draw_live};
 pub use tree::{EFFECTOR_PALETTE, effector_color};
 
 use glam::DVec2;
-use tiny_skia::{
-    Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, PixmapMut, Stroke, Transform,
-};
+use tiny_skia::{Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Stroke, Transform};
 
 use crate::scene::Scene;
 
 pub use crate::style::{Rgb, Style};
+/// The pixmap the renderer draws into (tiny-skia's), re-exported so a front end needs no
+/// tiny-skia of its own.
+pub use tiny_skia::PixmapMut;
 
 /// A colour as tiny-skia paints it (the style data itself knows nothing of pixels).
 pub(crate) trait ToColor {

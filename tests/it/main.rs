@@ -20,4 +20,5 @@ mod skeleton_cli;
 mod skeleton_scripts;
 mod solver;
 mod tree_app;
+mod web;
 mod window;

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Builds ikchain's web page into web/dist/: index.html, ikchain.js and ikchain.wasm (the App
+# and renderer compiled for wasm32-unknown-unknown). Serve the folder with any static server:
+#   python3 -m http.server -d web/dist
+# Needs the target once: rustup target add wasm32-unknown-unknown
+set -euo pipefail
+cd "$(dirname "$0")"
+if ! cargo build --release --target wasm32-unknown-unknown --locked; then
+  echo "web/build.sh: cargo build failed (is the target installed? rustup target add wasm32-unknown-unknown)" >&2
+  exit 1
+fi
+rm -rf dist.tmp
+mkdir dist.tmp
+cp static/index.html static/ikchain.js dist.tmp/
+cp target/wasm32-unknown-unknown/release/ikchain_web.wasm dist.tmp/ikchain.wasm
+rm -rf dist
+mv dist.tmp dist
+echo "web/build.sh: wrote web/dist ($(wc -c < dist/ikchain.wasm) bytes of wasm)" >&2

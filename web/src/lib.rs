@@ -1,0 +1,386 @@
+//! ikchain in a web page: the same [`App`] (and, for a skeleton file, [`TreeApp`]) and the same
+//! renderer as the window, compiled to `wasm32-unknown-unknown`, behind a few raw `extern "C"`
+//! exports that `static/ikchain.js` calls every animation frame. No bindgen, no bundler: the
+//! page passes plain numbers in, and reads the pixels, texts and downloads straight out of
+//! the module's memory at the addresses these functions return.
+//!
+//! The page's clock arrives twice, as the app wants it: each frame's `time` (from
+//! `requestAnimationFrame`) in [`Input`], and `performance.now()` imported as `env.now` for
+//! the solve's timing.
+
+use std::cell::RefCell;
+use std::path::Path;
+
+use ikchain::DVec2;
+use ikchain::app::{App, AppConfig, Download, Input, Key, TreeApp, TreeConfig};
+use ikchain::config::{ChainSettings, SolverSettings, Source, parse_chain_file};
+
+#[cfg(target_arch = "wasm32")]
+#[link(wasm_import_module = "env")]
+unsafe extern "C" {
+    /// `performance.now()` in milliseconds.
+    fn now() -> f64;
+}
+
+/// Seconds on the page's clock.
+#[cfg(target_arch = "wasm32")]
+fn clock() -> f64 {
+    // SAFETY: `env.now` is the page's `() => performance.now()`: no arguments, a number back.
+    unsafe { now() / 1000.0 }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+fn clock() -> f64 {
+    0.0
+}
+
+/// The chain app or the skeleton app (a dropped skeleton file starts the second).
+enum Front {
+    Chain(Box<App>),
+    Tree(Box<TreeApp>),
+}
+
+macro_rules! both {
+    ($f:expr, $a:ident => $e:expr) => {
+        match $f {
+            Front::Chain($a) => $e,
+            Front::Tree($a) => $e,
+        }
+    };
+}
+
+/// Everything the page holds between calls.
+struct Page {
+    front: Front,
+    size: (u32, u32),
+    rgba: Vec<u8>,
+    keys: Vec<Key>,
+    /// Bytes the page writes in (a dropped file), and its name.
+    inbox: Vec<u8>,
+    inbox_name: Vec<u8>,
+    /// The last text handed out (a message, an error, a download's name).
+    text: Vec<u8>,
+    downloads: Vec<Download>,
+    messages: Vec<String>,
+}
+
+thread_local! {
+    static PAGE: RefCell<Option<Page>> = const { RefCell::new(None) };
+}
+
+fn with_page<T>(default: T, f: impl FnOnce(&mut Page) -> T) -> T {
+    PAGE.with(|p| p.borrow_mut().as_mut().map_or(default, f))
+}
+
+/// The window's default: 5 segments of 100 px, the base at the canvas's centre.
+fn default_app(size: (u32, u32)) -> Result<App, String> {
+    chain_app(ChainSettings::default(), SolverSettings::default(), size)
+}
+
+fn chain_app(cs: ChainSettings, ss: SolverSettings, size: (u32, u32)) -> Result<App, String> {
+    let config = AppConfig::from_settings(cs, &ss, size, ".".into(), true, false)
+        .map_err(|e| e.to_string())?;
+    let mut app = App::new(config);
+    app.keep_downloads();
+    app.set_clock(clock);
+    Ok(app)
+}
+
+fn tree_app(
+    skeleton: ikchain::Skeleton,
+    ss: SolverSettings,
+    size: (u32, u32),
+) -> Result<TreeApp, String> {
+    let params = ss.params().map_err(|e| e.to_string())?;
+    let mut app = TreeApp::new(TreeConfig {
+        skeleton,
+        effectors: None,
+        kind: ss.kind(),
+        params,
+        canvas: size,
+        out_dir: ".".into(),
+        style: ikchain::render::Style::default(),
+        compare: ss.compare(),
+    });
+    app.keep_downloads();
+    app.set_clock(clock);
+    Ok(app)
+}
+
+/// Starts the page's app on a canvas of `w` x `h` pixels (the window's default chain);
+/// 1 when it runs, 0 for a size out of range.
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_start(w: u32, h: u32) -> u32 {
+    let max = ikchain::MAX_SIDE;
+    if w == 0 || h == 0 || w > max || h > max {
+        return 0;
+    }
+    let Ok(app) = default_app((w, h)) else {
+        return 0;
+    };
+    PAGE.with(|p| {
+        *p.borrow_mut() = Some(Page {
+            front: Front::Chain(Box::new(app)),
+            size: (w, h),
+            rgba: vec![0; (w * h * 4) as usize],
+            keys: Vec::new(),
+            inbox: Vec::new(),
+            inbox_name: Vec::new(),
+            text: Vec::new(),
+            downloads: Vec::new(),
+            messages: Vec::new(),
+        })
+    });
+    1
+}
+
+/// The key with the page's code (see `static/ikchain.js`): 1 Tab, 2-5 the arrows (up, down,
+/// left, right), 6 Space, 7 Escape, 8 F1, 9 Backspace; 256 + a character's code point for a
+/// printable key (lowercase).
+fn key_of(code: u32) -> Option<Key> {
+    Some(match code {
+        1 => Key::Tab,
+        2 => Key::Up,
+        3 => Key::Down,
+        4 => Key::Left,
+        5 => Key::Right,
+        6 => Key::Space,
+        7 => Key::Escape,
+        8 => Key::F1,
+        9 => Key::Backspace,
+        c if c >= 256 => Key::Char(char::from_u32(c - 256)?.to_ascii_lowercase()),
+        _ => return None,
+    })
+}
+
+/// A key pressed since the last frame (it reaches the app with the next frame).
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_key(code: u32) {
+    with_page((), |p| {
+        if let Some(k) = key_of(code) {
+            p.keys.push(k);
+        }
+    })
+}
+
+/// One frame: the pointer at `(x, y)` in canvas pixels (`inside` 0 when it left the canvas),
+/// the buttons (bit 0 left, bit 1 right), Shift, the frame's time in seconds; the app updates
+/// and draws the whole picture (with the live panel). Returns bit 0: the app asked to quit,
+/// bit 1: downloads are waiting, bit 2: messages are waiting.
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_frame(
+    x: f64,
+    y: f64,
+    inside: u32,
+    buttons: u32,
+    shift: u32,
+    time: f64,
+) -> u32 {
+    with_page(0, |p| {
+        let input = Input {
+            mouse: (inside != 0 && x.is_finite() && y.is_finite()).then(|| DVec2::new(x, y)),
+            left: buttons & 1 != 0,
+            right: buttons & 2 != 0,
+            shift: shift != 0,
+            keys: std::mem::take(&mut p.keys),
+            time,
+        };
+        let (w, h) = p.size;
+        both!(&mut p.front, a => {
+            a.update(&input);
+            if let Some(mut pm) = tiny_skia_pixmap(&mut p.rgba, w, h) {
+                a.draw(&mut pm);
+            }
+            p.downloads.extend(a.take_downloads());
+            p.messages.extend(a.take_log());
+        });
+        let quit = both!(&p.front, a => a.quit_requested());
+        quit as u32
+            | ((!p.downloads.is_empty()) as u32) << 1
+            | ((!p.messages.is_empty()) as u32) << 2
+    })
+}
+
+/// Draws only the scene layer (what `ikchain render` draws; no live panel) into the pixels:
+/// what the page's test compares with the native app.
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_draw_scene() {
+    with_page((), |p| {
+        let (w, h) = p.size;
+        both!(&mut p.front, a => {
+            if let Some(mut pm) = tiny_skia_pixmap(&mut p.rgba, w, h) {
+                a.draw_scene(&mut pm);
+            }
+        });
+    })
+}
+
+fn tiny_skia_pixmap(rgba: &mut [u8], w: u32, h: u32) -> Option<ikchain::render::PixmapMut<'_>> {
+    ikchain::render::PixmapMut::from_bytes(rgba, w, h)
+}
+
+/// The address of the RGBA pixels (`width * height * 4` bytes, row by row).
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_pixels() -> usize {
+    with_page(0, |p| p.rgba.as_ptr() as usize)
+}
+
+/// The canvas width, pixels.
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_width() -> u32 {
+    with_page(0, |p| p.size.0)
+}
+
+/// The canvas height, pixels.
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_height() -> u32 {
+    with_page(0, |p| p.size.1)
+}
+
+/// Makes room for `len` bytes the page writes in (a dropped file's contents); their address.
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_inbox(len: usize) -> usize {
+    with_page(0, |p| {
+        p.inbox = vec![0; len];
+        p.inbox.as_ptr() as usize
+    })
+}
+
+/// The same for the file's name.
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_inbox_name(len: usize) -> usize {
+    with_page(0, |p| {
+        p.inbox_name = vec![0; len];
+        p.inbox_name.as_ptr() as usize
+    })
+}
+
+/// Loads the file in the inbox: a chain file (`[chain]`, `[solver]`), a script (its chain and
+/// solver), or a skeleton file (`[skeleton]`). 1 on success; 0 with the error (the command
+/// line's words: file, line, column, field) as the text ([`ik_text`], [`ik_text_len`]).
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_load() -> u32 {
+    with_page(0, |p| match load(p) {
+        Ok(()) => 1,
+        Err(e) => {
+            p.text = e.into_bytes();
+            0
+        }
+    })
+}
+
+fn load(p: &mut Page) -> Result<(), String> {
+    let name = String::from_utf8_lossy(&p.inbox_name).into_owned();
+    let path = Path::new(&name);
+    let text = std::str::from_utf8(&p.inbox)
+        .map_err(|e| format!("{name}: not UTF-8 text ({e})"))?
+        .to_string();
+    let src = Source { path, text: &text };
+    let size = p.size;
+    let has = |table: &str| text.lines().any(|l| l.trim_start().starts_with(table));
+    if has("[skeleton") {
+        let (sk, ss) =
+            ikchain::script::skeleton::parse_skeleton_file(&src).map_err(|e| e.to_string())?;
+        p.front = Front::Tree(Box::new(tree_app(sk, ss, size)?));
+    } else if has("[path]") || has("[[path]]") || has("[canvas]") {
+        let script = ikchain::script::parse_script(&src).map_err(|e| e.to_string())?;
+        if let Some(sk) = script.skeleton {
+            p.front = Front::Tree(Box::new(tree_app(sk.skeleton, script.solver, size)?));
+        } else {
+            p.front = Front::Chain(Box::new(chain_app(script.chain, script.solver, size)?));
+        }
+    } else {
+        let (cs, ss) = parse_chain_file(&src).map_err(|e| e.to_string())?;
+        p.front = Front::Chain(Box::new(chain_app(cs, ss, size)?));
+    }
+    p.messages.push(format!("loaded {name}"));
+    Ok(())
+}
+
+/// The address of the last text handed out (UTF-8).
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_text() -> usize {
+    with_page(0, |p| p.text.as_ptr() as usize)
+}
+
+/// Its length in bytes.
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_text_len() -> usize {
+    with_page(0, |p| p.text.len())
+}
+
+/// Takes the next message the app said (into the text); 0 when there is none.
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_next_message() -> u32 {
+    with_page(0, |p| {
+        if p.messages.is_empty() {
+            return 0;
+        }
+        p.text = p.messages.remove(0).into_bytes();
+        1
+    })
+}
+
+/// Downloads waiting (screenshots, recordings).
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_downloads() -> u32 {
+    with_page(0, |p| p.downloads.len() as u32)
+}
+
+/// Download `i`'s name, into the text; 0 if there is no such download.
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_download_name(i: u32) -> u32 {
+    with_page(0, |p| match p.downloads.get(i as usize) {
+        Some(d) => {
+            p.text = d.name.clone().into_bytes();
+            1
+        }
+        None => 0,
+    })
+}
+
+/// The address of download `i`'s bytes.
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_download_bytes(i: u32) -> usize {
+    with_page(0, |p| {
+        p.downloads
+            .get(i as usize)
+            .map_or(0, |d| d.bytes.as_ptr() as usize)
+    })
+}
+
+/// Their length.
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_download_len(i: u32) -> usize {
+    with_page(0, |p| {
+        p.downloads.get(i as usize).map_or(0, |d| d.bytes.len())
+    })
+}
+
+/// Forgets the downloads once the page has handed them over.
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_downloads_done() {
+    with_page((), |p| p.downloads.clear())
+}
+
+/// The solver's name, into the text (for the page's test).
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_solver() -> u32 {
+    with_page(0, |p| {
+        let k = match &p.front {
+            Front::Chain(a) => a.scene().solver_kind(),
+            Front::Tree(a) => a.scene().solver_kind(),
+        };
+        p.text = k.name().as_bytes().to_vec();
+        1
+    })
+}
+
+/// The joints of the chain (the segments), or a skeleton's bones: for the page's test.
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_joints() -> u32 {
+    with_page(0, |p| match &p.front {
+        Front::Chain(a) => a.scene().chain().len() as u32,
+        Front::Tree(a) => a.scene().skeleton().len() as u32,
+    })
+}

@@ -1,0 +1,159 @@
+// ikchain's page: loads ikchain.wasm (the app and renderer, compiled from Rust), feeds it the
+// pointer, the keys and each animation frame's time, and copies its pixels into the canvas.
+// Screenshots (P) and recordings (C) become downloads; a dropped file is loaded by the app.
+// No network access after the page and the module are served; no framework, no bundler.
+"use strict";
+
+(function () {
+  const canvas = document.getElementById("ikchain");
+  const message = document.getElementById("message");
+  const say = (text, isError) => {
+    message.textContent = text;
+    message.style.color = isError ? "#ff6b6b" : "#ffb040";
+  };
+
+  if (typeof WebAssembly !== "object" || typeof WebAssembly.instantiate !== "function") {
+    say("This browser has no WebAssembly, which ikchain needs to run here.", true);
+    return;
+  }
+
+  // ?size=WxH: the canvas's size in the app's pixels (default 1280x720).
+  const params = new URLSearchParams(location.search);
+  let [w, h] = [1280, 720];
+  const m = /^(\d{1,5})x(\d{1,5})$/.exec(params.get("size") || "");
+  if (m) {
+    [w, h] = [parseInt(m[1], 10), parseInt(m[2], 10)];
+  }
+  canvas.width = w;
+  canvas.height = h;
+  const ctx = canvas.getContext("2d");
+
+  // Keys as the app knows them (see web/src/lib.rs, key_of).
+  const special = { Tab: 1, ArrowUp: 2, ArrowDown: 3, ArrowLeft: 4, ArrowRight: 5, " ": 6,
+                    Escape: 7, F1: 8, Backspace: 9 };
+  const keyCode = (e) => {
+    if (e.key in special) return special[e.key];
+    if (e.key.length === 1) return 256 + e.key.toLowerCase().codePointAt(0);
+    return 0;
+  };
+
+  const state = { x: 0, y: 0, inside: 0, buttons: 0, shift: 0 };
+  // Pointer positions in canvas pixels, whatever CSS scaled the canvas to.
+  const toCanvas = (e) => {
+    const r = canvas.getBoundingClientRect();
+    // object-fit: contain leaves bars; the drawn area is the canvas's shape, centred.
+    const scale = Math.min(r.width / w, r.height / h);
+    const ox = r.left + (r.width - w * scale) / 2;
+    const oy = r.top + (r.height - h * scale) / 2;
+    return [(e.clientX - ox) / scale, (e.clientY - oy) / scale];
+  };
+  const track = (e) => {
+    [state.x, state.y] = toCanvas(e);
+    state.inside = state.x >= 0 && state.y >= 0 && state.x < w && state.y < h ? 1 : 0;
+    state.shift = e.shiftKey ? 1 : 0;
+  };
+
+  fetch("ikchain.wasm")
+    .then((r) => {
+      if (!r.ok) throw new Error("ikchain.wasm: " + r.status + " " + r.statusText);
+      return r.arrayBuffer();
+    })
+    .then((bytes) => WebAssembly.instantiate(bytes, { env: { now: () => performance.now() } }))
+    .then(({ instance }) => start(instance.exports))
+    .catch((e) => say("ikchain could not start: " + e.message, true));
+
+  function start(ik) {
+    if (!ik.ik_start(w, h)) {
+      say("ikchain could not start at " + w + "x" + h + " (sides from 1 to 16384).", true);
+      return;
+    }
+    const decoder = new TextDecoder();
+    const text = () => decoder.decode(new Uint8Array(ik.memory.buffer, ik.ik_text(), ik.ik_text_len()));
+    const bytesAt = (ptr, len) => new Uint8Array(ik.memory.buffer, ptr, len).slice();
+
+    canvas.addEventListener("pointermove", track);
+    canvas.addEventListener("pointerdown", (e) => {
+      track(e);
+      state.buttons = e.buttons & 3;
+      canvas.focus();
+      e.preventDefault();
+    });
+    window.addEventListener("pointerup", (e) => { state.buttons = e.buttons & 3; });
+    canvas.addEventListener("pointerleave", () => { state.inside = 0; });
+    canvas.addEventListener("contextmenu", (e) => e.preventDefault());
+    window.addEventListener("keydown", (e) => {
+      state.shift = e.shiftKey ? 1 : 0;
+      const code = keyCode(e);
+      if (code) {
+        ik.ik_key(code);
+        e.preventDefault();
+      }
+    });
+    window.addEventListener("keyup", (e) => { state.shift = e.shiftKey ? 1 : 0; });
+
+    // Drag and drop: the file's bytes and name into the module, which loads it.
+    const stage = document.getElementById("stage");
+    stage.addEventListener("dragover", (e) => { e.preventDefault(); stage.classList.add("drop"); });
+    stage.addEventListener("dragleave", () => stage.classList.remove("drop"));
+    stage.addEventListener("drop", (e) => {
+      e.preventDefault();
+      stage.classList.remove("drop");
+      const file = e.dataTransfer.files[0];
+      if (file) file.arrayBuffer().then((buf) => load(file.name, new Uint8Array(buf)));
+    });
+    function load(name, data) {
+      const nameBytes = new TextEncoder().encode(name);
+      new Uint8Array(ik.memory.buffer, ik.ik_inbox_name(nameBytes.length), nameBytes.length).set(nameBytes);
+      new Uint8Array(ik.memory.buffer, ik.ik_inbox(data.length), data.length).set(data);
+      if (ik.ik_load()) say("loaded " + name, false);
+      else say(text(), true);
+    }
+
+    function download(name, bytes) {
+      const type = name.endsWith(".png") ? "image/png" : "text/plain";
+      const url = URL.createObjectURL(new Blob([bytes], { type }));
+      const a = document.createElement("a");
+      a.href = url;
+      a.download = name;
+      document.body.appendChild(a);
+      a.click();
+      a.remove();
+      setTimeout(() => URL.revokeObjectURL(url), 10000);
+    }
+
+    // The page's own hooks, for its test and for the curious: the module and a frame timer.
+    const timing = { frames: [] };
+    window.ikchain = { exports: ik, load, timing, size: [w, h], frame: (t) => frame(t, true) };
+
+    // ?manual: no animation loop; the page's test calls window.ikchain.frame(t) itself.
+    const manual = params.has("manual");
+
+    function frame(t, once) {
+      const t0 = performance.now();
+      const flags = ik.ik_frame(state.x, state.y, state.inside, state.buttons, state.shift, t / 1000);
+      const pixels = new Uint8ClampedArray(ik.memory.buffer, ik.ik_pixels(), w * h * 4);
+      ctx.putImageData(new ImageData(pixels, w, h), 0, 0);
+      timing.frames.push(performance.now() - t0);
+      if (timing.frames.length > 2000) timing.frames.shift();
+      if (flags & 2) {
+        const n = ik.ik_downloads();
+        for (let i = 0; i < n; i++) {
+          ik.ik_download_name(i);
+          const name = text();
+          download(name, bytesAt(ik.ik_download_bytes(i), ik.ik_download_len(i)));
+        }
+        ik.ik_downloads_done();
+      }
+      if (flags & 4) {
+        while (ik.ik_next_message()) say(text(), false);
+      }
+      if (flags & 1) {
+        say("Esc: the app has stopped; reload the page to start again.", false);
+        return;
+      }
+      if (!once && !manual) requestAnimationFrame((t) => frame(t, false));
+    }
+    if (!manual) requestAnimationFrame((t) => frame(t, false));
+    canvas.focus();
+  }
+})();

@@ -1,0 +1,238 @@
+// The page's browser test, run by tests/it/web.rs (cargo test): headless Debian Chromium
+// driven by playwright-core (never a downloaded browser). Prints one JSON line of results and
+// exits non-zero on the first failed check.
+//
+// Environment: IKCHAIN_URL (the served web/dist), IKCHAIN_INPUTS (the fixed input sequence,
+// JSON), IKCHAIN_REFERENCE (the native app's scene layer for it, raw RGBA), IKCHAIN_OUT (a
+// folder for downloads and the screenshot), IKCHAIN_MAX_DIFF (allowed channel difference).
+import { chromium } from "playwright-core";
+import fs from "node:fs";
+import path from "node:path";
+import zlib from "node:zlib";
+
+const url = process.env.IKCHAIN_URL;
+const out = process.env.IKCHAIN_OUT;
+const results = {};
+const fail = (what) => {
+  console.log(JSON.stringify({ ...results, failed: what }));
+  process.exit(1);
+};
+const check = (ok, what) => {
+  if (!ok) fail(what);
+};
+
+const browser = await chromium.launch({
+  executablePath: process.env.IKCHAIN_CHROMIUM || "/usr/bin/chromium",
+  args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync"],
+});
+try {
+  const context = await browser.newContext({ viewport: { width: 1400, height: 860 }, acceptDownloads: true });
+  const page = await context.newPage();
+  const errors = [];
+  page.on("pageerror", (e) => errors.push(e.message));
+
+  // 1. The page runs: the pointer moves the effector.
+  await page.goto(url);
+  await page.waitForFunction(() => window.ikchain !== undefined, null, { timeout: 20000 });
+  const box = await page.locator("#ikchain").boundingBox();
+  const [cw, ch] = await page.evaluate(() => window.ikchain.size);
+  const client = (x, y) => [box.x + (x * box.width) / cw, box.y + (y * box.height) / ch];
+  const pixels = () => page.evaluate(() => {
+    const c = document.getElementById("ikchain");
+    return Array.from(c.getContext("2d").getImageData(0, 0, c.width, c.height).data);
+  });
+  // The effector is a green disc (#b8f05a): the centre of its pixels near where it should be.
+  const effectorNear = (px, x, y) => {
+    let [sx, sy, n] = [0, 0, 0];
+    for (let j = Math.max(0, y - 30); j < Math.min(ch, y + 30); j++) {
+      for (let i = Math.max(0, x - 30); i < Math.min(cw, x + 30); i++) {
+        const o = (j * cw + i) * 4;
+        if (Math.abs(px[o] - 0xb8) < 12 && Math.abs(px[o + 1] - 0xf0) < 12 && Math.abs(px[o + 2] - 0x5a) < 12) {
+          sx += i; sy += j; n++;
+        }
+      }
+    }
+    return n > 0 ? [sx / n, sy / n, n] : null;
+  };
+  results.effector = [];
+  for (const [x, y] of [[900, 260], [420, 200], [500, 560], [820, 470]]) {
+    const [px, py] = client(x, y);
+    await page.mouse.move(px, py, { steps: 8 });
+    await page.waitForTimeout(250);
+    const e = effectorNear(await pixels(), x, y);
+    check(e !== null, `no effector near ${x},${y}`);
+    const d = Math.hypot(e[0] - x, e[1] - y);
+    results.effector.push(Math.round(d * 100) / 100);
+    check(d <= 3, `effector ${d.toFixed(2)} px from the pointer at ${x},${y}`);
+  }
+
+  // 2. V: the next solver, named in the HUD (its top-left panel changes) and by the app.
+  const solver = () => page.evaluate(() => {
+    const ik = window.ikchain.exports;
+    ik.ik_solver();
+    return new TextDecoder().decode(new Uint8Array(ik.memory.buffer, ik.ik_text(), ik.ik_text_len()));
+  });
+  const hud = async () => (await pixels()).filter((_, k) => {
+    const p = k >> 2;
+    return p % cw < 300 && Math.floor(p / cw) < 30;
+  });
+  const before = await solver();
+  const hudBefore = await hud();
+  await page.keyboard.press("v");
+  await page.waitForTimeout(200);
+  const after = await solver();
+  results.solvers = [before, after];
+  check(before === "gradient" && after === "ccd", `V: ${before} -> ${after}`);
+  const hudAfter = await hud();
+  check(hudAfter.some((v, k) => v !== hudBefore[k]), "V: the HUD's first line did not change");
+
+  // 3. +: one more joint.
+  const joints = () => page.evaluate(() => window.ikchain.exports.ik_joints());
+  const j0 = await joints();
+  await page.keyboard.press("+");
+  await page.waitForTimeout(200);
+  const j1 = await joints();
+  results.joints = [j0, j1];
+  check(j1 === j0 + 1, `+: ${j0} -> ${j1} joints`);
+
+  // 4. P: a download whose PNG decodes to the canvas's size.
+  const [download] = await Promise.all([page.waitForEvent("download", { timeout: 10000 }), page.keyboard.press("p")]);
+  const file = path.join(out, download.suggestedFilename());
+  await download.saveAs(file);
+  const png = fs.readFileSync(file);
+  check(png.subarray(0, 8).equals(Buffer.from([137, 80, 78, 71, 13, 10, 26, 10])), "P: not a PNG");
+  const [pw, pngH] = [png.readUInt32BE(16), png.readUInt32BE(20)];
+  const idat = [];
+  for (let o = 8; o < png.length;) {
+    const len = png.readUInt32BE(o);
+    const type = png.toString("ascii", o + 4, o + 8);
+    if (type === "IDAT") idat.push(png.subarray(o + 8, o + 8 + len));
+    o += 12 + len;
+  }
+  const raw = zlib.inflateSync(Buffer.concat(idat));
+  results.download = { name: download.suggestedFilename(), size: [pw, pngH] };
+  check(pw === cw && pngH === ch && raw.length === pngH * (1 + pw * 4), "P: the PNG does not decode to the canvas");
+  await page.screenshot({ path: path.join(out, "page.png") });
+
+  // 4b. A chain file dropped on the page with an error: the command line's message, shown.
+  const bad = process.env.IKCHAIN_BAD_FILE;
+  if (bad) {
+    const body = fs.readFileSync(bad, "utf8");
+    await page.evaluate(([name, text]) => {
+      const dt = new DataTransfer();
+      dt.items.add(new File([text], name, { type: "text/plain" }));
+      document.getElementById("stage").dispatchEvent(new DragEvent("drop", { dataTransfer: dt, bubbles: true, cancelable: true }));
+    }, [path.basename(bad), body]);
+    await page.waitForFunction(() => document.getElementById("message").textContent.includes("chain"), null, { timeout: 5000 });
+    results.drop_message = await page.evaluate(() => document.getElementById("message").textContent);
+    // A good one loads.
+    await page.evaluate(() => {
+      const dt = new DataTransfer();
+      dt.items.add(new File(["[chain]\nsegments = 7\nlength = 40\n"], "seven.toml"));
+      document.getElementById("stage").dispatchEvent(new DragEvent("drop", { dataTransfer: dt, bubbles: true, cancelable: true }));
+    });
+    await page.waitForFunction(() => window.ikchain.exports.ik_joints() === 7, null, { timeout: 5000 });
+    results.dropped_joints = await joints();
+  }
+
+  // 5. The same pixels as native: the fixed inputs played into a page without its animation
+  // loop, then its scene layer against the native app's.
+  await page.goto(url + (url.includes("?") ? "&" : "?") + "manual");
+  await page.waitForFunction(() => window.ikchain !== undefined, null, { timeout: 20000 });
+  const inputs = JSON.parse(fs.readFileSync(process.env.IKCHAIN_INPUTS, "utf8"));
+  const scene = await page.evaluate((inputs) => {
+    const ik = window.ikchain.exports;
+    for (const f of inputs) {
+      for (const k of f.keys) ik.ik_key(k);
+      ik.ik_frame(f.x, f.y, 1, 0, 0, f.time);
+    }
+    ik.ik_draw_scene();
+    const [w, h] = window.ikchain.size;
+    return Array.from(new Uint8Array(ik.memory.buffer, ik.ik_pixels(), w * h * 4));
+  }, inputs);
+  const reference = fs.readFileSync(process.env.IKCHAIN_REFERENCE);
+  check(scene.length === reference.length, `scene layer: ${scene.length} bytes, native ${reference.length}`);
+  let [differing, largest] = [0, 0];
+  for (let k = 0; k < scene.length; k++) {
+    const d = Math.abs(scene[k] - reference[k]);
+    if (d > 0) differing++;
+    if (d > largest) largest = d;
+  }
+  results.same_pixels = { differing_bytes: differing, largest_difference: largest };
+  const allowed = parseInt(process.env.IKCHAIN_MAX_DIFF || "0", 10);
+  check(largest <= allowed, `scene layer differs from native by up to ${largest} (allowed ${allowed}) in ${differing} bytes`);
+
+  // 5b. C: a recording, downloaded; its scene layer at the last recorded frame is kept, for
+  // `ikchain render` to replay (compared by tests/it/web.rs).
+  await page.goto(url + (url.includes("?") ? "&" : "?") + "manual");
+  await page.waitForFunction(() => window.ikchain !== undefined, null, { timeout: 20000 });
+  const recorded = await page.evaluate(() => {
+    const ik = window.ikchain.exports;
+    const c = 256 + "c".codePointAt(0);
+    ik.ik_frame(640, 300, 1, 0, 0, 1);
+    ik.ik_key(c);
+    for (let k = 0; k < 40; k++) {
+      const a = k * 0.07;
+      ik.ik_frame(640 + 220 * Math.cos(a), 360 + 160 * Math.sin(2 * a), 1, 0, 0, 1 + (k + 1) / 60);
+    }
+    ik.ik_draw_scene();
+    const [w, h] = window.ikchain.size;
+    const px = Array.from(new Uint8Array(ik.memory.buffer, ik.ik_pixels(), w * h * 4));
+    ik.ik_key(c);
+    return px;
+  });
+  fs.writeFileSync(path.join(out, "recorded.rgba"), Buffer.from(recorded));
+  const [recording] = await Promise.all([
+    page.waitForEvent("download", { timeout: 10000 }),
+    page.evaluate(() => window.ikchain.frame(2000)),
+  ]);
+  await recording.saveAs(path.join(out, "recording.toml"));
+  results.recording = recording.suggestedFilename();
+
+  // 5c. ?size=WxH: the canvas keeps that size.
+  await page.goto(url + (url.includes("?") ? "&" : "?") + "size=800x600&manual");
+  await page.waitForFunction(() => window.ikchain !== undefined, null, { timeout: 20000 });
+  results.size_param = await page.evaluate(() => {
+    const c = document.getElementById("ikchain");
+    const ik = window.ikchain.exports;
+    return [c.width, c.height, ik.ik_width(), ik.ik_height()];
+  });
+  check(results.size_param.join() === "800,600,800,600", `?size=800x600: ${results.size_param}`);
+
+  // 5d. Without WebAssembly the page says so.
+  const bare = await context.newPage();
+  await bare.addInitScript(() => { delete window.WebAssembly; });
+  await bare.goto(url);
+  results.no_wasm = await bare.evaluate(() => document.getElementById("message").textContent);
+  check(results.no_wasm.includes("no WebAssembly"), `without WebAssembly: "${results.no_wasm}"`);
+  await bare.close();
+
+  // 6. The frame time at 100 segments, 1280x720 (reported, not judged here: a benchmark).
+  await page.goto(url + (url.includes("?") ? "&" : "?") + "manual");
+  await page.waitForFunction(() => window.ikchain !== undefined, null, { timeout: 20000 });
+  results.frame_ms_100_segments = await page.evaluate(() => {
+    const ik = window.ikchain.exports;
+    const text = "[chain]\nsegments = 100\nlength = 3\n";
+    window.ikchain.load("bench.toml", new TextEncoder().encode(text));
+    const c = document.getElementById("ikchain");
+    const ctx = c.getContext("2d");
+    const [w, h] = window.ikchain.size;
+    const times = [];
+    for (let k = 0; k < 600; k++) {
+      const a = k * 0.02;
+      const t0 = performance.now();
+      ik.ik_frame(640 + 200 * Math.cos(a), 360 + 200 * Math.sin(a), 1, 0, 0, 1 + k / 60);
+      const px = new Uint8ClampedArray(ik.memory.buffer, ik.ik_pixels(), w * h * 4);
+      ctx.putImageData(new ImageData(px, w, h), 0, 0);
+      times.push(performance.now() - t0);
+    }
+    times.sort((a, b) => a - b);
+    return { median: times[300], p90: times[540] };
+  });
+  results.wasm_bytes = (await (await fetch(new URL("ikchain.wasm", url))).arrayBuffer()).byteLength;
+  check(errors.length === 0, "page errors: " + errors.join("; "));
+  console.log(JSON.stringify(results));
+} finally {
+  await browser.close();
+}
