@@ -5,7 +5,8 @@
 # Needs the target once: rustup target add wasm32-unknown-unknown
 set -euo pipefail
 cd "$(dirname "$0")"
-if ! cargo build --release --target wasm32-unknown-unknown --locked; then
+# Its own target folder, whatever CARGO_TARGET_DIR says (the copy below reads it).
+if ! cargo build --release --target wasm32-unknown-unknown --locked --target-dir target; then
   echo "web/build.sh: cargo build failed (is the target installed? rustup target add wasm32-unknown-unknown)" >&2
   exit 1
 fi
