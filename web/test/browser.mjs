@@ -67,6 +67,31 @@ try {
     check(d <= 3, `effector ${d.toFixed(2)} px from the pointer at ${x},${y}`);
   }
 
+  // 1b. Scaled by CSS to a smaller browser window (letterboxed: the canvas keeps its shape),
+  // the pointer still lands where it points in canvas pixels.
+  await page.setViewportSize({ width: 900, height: 420 });
+  await page.waitForTimeout(200);
+  const content = await page.evaluate(() => {
+    const r = document.getElementById("ikchain").getBoundingClientRect();
+    const [w, h] = window.ikchain.size;
+    const scale = Math.min(r.width / w, r.height / h);
+    return { x: r.left + (r.width - w * scale) / 2, y: r.top + (r.height - h * scale) / 2, scale };
+  });
+  results.scaled = { scale: Math.round(content.scale * 1000) / 1000, effector: [] };
+  check(content.scale < 0.9, `the canvas was not scaled down (${content.scale})`);
+  for (const [x, y] of [[700, 250], [520, 420]]) {
+    await page.mouse.move(content.x + x * content.scale, content.y + y * content.scale, { steps: 8 });
+    await page.waitForTimeout(250);
+    const e = effectorNear(await pixels(), x, y);
+    check(e !== null, `scaled: no effector near ${x},${y}`);
+    const d = Math.hypot(e[0] - x, e[1] - y);
+    results.scaled.effector.push(Math.round(d * 100) / 100);
+    // A CSS pixel is 1/scale canvas pixels: the pointer's own rounding.
+    check(d <= 3 + 1 / content.scale, `scaled: effector ${d.toFixed(2)} px from the pointer at ${x},${y}`);
+  }
+  await page.setViewportSize({ width: 1400, height: 860 });
+  await page.waitForTimeout(200);
+
   // 2. V: the next solver, named in the HUD (its top-left panel changes) and by the app.
   const solver = () => page.evaluate(() => {
     const ik = window.ikchain.exports;
