@@ -212,6 +212,10 @@ fn the_page_runs_the_app_in_headless_chromium() {
         .env("IKCHAIN_OUT", dir.path())
         .env("IKCHAIN_MAX_DIFF", MAX_DIFF.to_string())
         .env("IKCHAIN_BAD_FILE", &bad)
+        .env(
+            "IKCHAIN_SKELETON_FILE",
+            root().join("examples/skeletons/y.toml"),
+        )
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -228,6 +232,10 @@ fn the_page_runs_the_app_in_headless_chromium() {
         "the page's error is the CLI's"
     );
     assert_eq!(results["dropped_joints"], 7);
+    assert_eq!(
+        results["skeleton_bones"], 3,
+        "a dropped skeleton file runs the skeleton app"
+    );
 
     // The page's recording (C) replays in `ikchain render` to the scene layer the page drew at
     // its last recorded frame, byte for byte.

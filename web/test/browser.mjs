@@ -159,6 +159,22 @@ try {
     });
     await page.waitForFunction(() => window.ikchain.exports.ik_joints() === 7, null, { timeout: 5000 });
     results.dropped_joints = await joints();
+    // A skeleton file starts the skeleton app (its bones counted).
+    const skeleton = process.env.IKCHAIN_SKELETON_FILE;
+    if (skeleton) {
+      const text = fs.readFileSync(skeleton, "utf8");
+      await page.evaluate(([name, text]) => {
+        const dt = new DataTransfer();
+        dt.items.add(new File([text], name));
+        document.getElementById("stage").dispatchEvent(new DragEvent("drop", { dataTransfer: dt, bubbles: true, cancelable: true }));
+      }, [path.basename(skeleton), text]);
+      await page.waitForFunction(() => document.getElementById("message").textContent.startsWith("loaded"), null, { timeout: 5000 });
+      results.skeleton_bones = await joints();
+      const [px, py] = client(500, 330);
+      await page.mouse.move(px, py, { steps: 5 });
+      await page.waitForTimeout(200);
+      await page.screenshot({ path: path.join(out, "skeleton.png") });
+    }
   }
 
   // 5. The same pixels as native: the fixed inputs played into a page without its animation
