@@ -32,9 +32,18 @@ try {
   const errors = [];
   page.on("pageerror", (e) => errors.push(e.message));
 
+  // Each step that needs a fresh page opens its own URL (a new document, never the old one).
+  let visits = 0;
+  const open = async (query) => {
+    visits++;
+    const sep = url.includes("?") ? "&" : "?";
+    await page.goto(url + sep + (query ? query + "&" : "") + "visit=" + visits);
+    await page.waitForFunction((n) => window.ikchain !== undefined && window.ikchain.exports !== undefined
+      && new URLSearchParams(location.search).get("visit") === String(n), visits, { timeout: 20000 });
+  };
+
   // 1. The page runs: the pointer moves the effector.
-  await page.goto(url);
-  await page.waitForFunction(() => window.ikchain !== undefined, null, { timeout: 20000 });
+  await open("");
   const box = await page.locator("#ikchain").boundingBox();
   const [cw, ch] = await page.evaluate(() => window.ikchain.size);
   const client = (x, y) => [box.x + (x * box.width) / cw, box.y + (y * box.height) / ch];
@@ -179,8 +188,7 @@ try {
 
   // 5. The same pixels as native: the fixed inputs played into a page without its animation
   // loop, then its scene layer against the native app's.
-  await page.goto(url + (url.includes("?") ? "&" : "?") + "manual");
-  await page.waitForFunction(() => window.ikchain !== undefined, null, { timeout: 20000 });
+  await open("manual");
   const inputs = JSON.parse(fs.readFileSync(process.env.IKCHAIN_INPUTS, "utf8"));
   const scene = await page.evaluate((inputs) => {
     const ik = window.ikchain.exports;
@@ -206,8 +214,7 @@ try {
 
   // 5b. C: a recording, downloaded; its scene layer at the last recorded frame is kept, for
   // `ikchain render` to replay (compared by tests/it/web.rs).
-  await page.goto(url + (url.includes("?") ? "&" : "?") + "manual");
-  await page.waitForFunction(() => window.ikchain !== undefined, null, { timeout: 20000 });
+  await open("manual");
   const recorded = await page.evaluate(() => {
     const ik = window.ikchain.exports;
     const c = 256 + "c".codePointAt(0);
@@ -232,8 +239,7 @@ try {
   results.recording = recording.suggestedFilename();
 
   // 5c. ?size=WxH: the canvas keeps that size.
-  await page.goto(url + (url.includes("?") ? "&" : "?") + "size=800x600&manual");
-  await page.waitForFunction(() => window.ikchain !== undefined, null, { timeout: 20000 });
+  await open("size=800x600&manual");
   results.size_param = await page.evaluate(() => {
     const c = document.getElementById("ikchain");
     const ik = window.ikchain.exports;
@@ -250,8 +256,7 @@ try {
   await bare.close();
 
   // 6. The frame time at 100 segments, 1280x720 (reported, not judged here: a benchmark).
-  await page.goto(url + (url.includes("?") ? "&" : "?") + "manual");
-  await page.waitForFunction(() => window.ikchain !== undefined, null, { timeout: 20000 });
+  await open("manual");
   results.frame_ms_100_segments = await page.evaluate(() => {
     const ik = window.ikchain.exports;
     const text = "[chain]\nsegments = 100\nlength = 3\n";
