@@ -220,6 +220,7 @@ fn the_page_runs_the_app_in_headless_chromium() {
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     eprintln!("web: {stdout}");
+    eprintln!("web: steps:\n{}", String::from_utf8_lossy(&out.stderr));
     assert!(
         out.status.success(),
         "the browser test failed: {stdout}\n{}",

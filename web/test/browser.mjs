@@ -11,6 +11,9 @@ import path from "node:path";
 import zlib from "node:zlib";
 
 const url = process.env.IKCHAIN_URL;
+// Each step's time on stderr (the test shows it), to see where a slow run spends it.
+const began = Date.now();
+const stamp = (what) => console.error(`${((Date.now() - began) / 1000).toFixed(1)} s: ${what}`);
 const out = process.env.IKCHAIN_OUT;
 const results = {};
 const fail = (what) => {
@@ -47,35 +50,40 @@ try {
   const box = await page.locator("#ikchain").boundingBox();
   const [cw, ch] = await page.evaluate(() => window.ikchain.size);
   const client = (x, y) => [box.x + (x * box.width) / cw, box.y + (y * box.height) / ch];
-  const pixels = () => page.evaluate(() => {
+  // The effector is a green disc (#b8f05a): the centre of its pixels near where it should be,
+  // found in the page (only the numbers come back).
+  const effectorAt = (x, y) => page.evaluate(([x, y]) => {
     const c = document.getElementById("ikchain");
-    return Array.from(c.getContext("2d").getImageData(0, 0, c.width, c.height).data);
-  });
-  // The effector is a green disc (#b8f05a): the centre of its pixels near where it should be.
-  const effectorNear = (px, x, y) => {
+    const x0 = Math.max(0, x - 30), y0 = Math.max(0, y - 30);
+    const w = Math.min(c.width, x + 30) - x0, h = Math.min(c.height, y + 30) - y0;
+    const d = c.getContext("2d").getImageData(x0, y0, w, h).data;
     let [sx, sy, n] = [0, 0, 0];
-    for (let j = Math.max(0, y - 30); j < Math.min(ch, y + 30); j++) {
-      for (let i = Math.max(0, x - 30); i < Math.min(cw, x + 30); i++) {
-        const o = (j * cw + i) * 4;
-        if (Math.abs(px[o] - 0xb8) < 12 && Math.abs(px[o + 1] - 0xf0) < 12 && Math.abs(px[o + 2] - 0x5a) < 12) {
-          sx += i; sy += j; n++;
+    for (let j = 0; j < h; j++) {
+      for (let i = 0; i < w; i++) {
+        const o = (j * w + i) * 4;
+        if (Math.abs(d[o] - 0xb8) < 12 && Math.abs(d[o + 1] - 0xf0) < 12 && Math.abs(d[o + 2] - 0x5a) < 12) {
+          sx += x0 + i; sy += y0 + j; n++;
         }
       }
     }
     return n > 0 ? [sx / n, sy / n, n] : null;
-  };
+  }, [x, y]);
+  // Bytes out of the page as base64 (a JSON array of millions of numbers takes seconds).
+  const base64 = "(u8) => { let s = ''; for (let k = 0; k < u8.length; k += 0x8000) " +
+    "s += String.fromCharCode.apply(null, u8.subarray(k, k + 0x8000)); return btoa(s); }";
   results.effector = [];
   for (const [x, y] of [[900, 260], [420, 200], [500, 560], [820, 470]]) {
     const [px, py] = client(x, y);
     await page.mouse.move(px, py, { steps: 8 });
     await page.waitForTimeout(250);
-    const e = effectorNear(await pixels(), x, y);
+    const e = await effectorAt(x, y);
     check(e !== null, `no effector near ${x},${y}`);
     const d = Math.hypot(e[0] - x, e[1] - y);
     results.effector.push(Math.round(d * 100) / 100);
     check(d <= 3, `effector ${d.toFixed(2)} px from the pointer at ${x},${y}`);
   }
 
+  stamp("1b.");
   // 1b. Scaled by CSS to a smaller browser window (letterboxed: the canvas keeps its shape),
   // the pointer still lands where it points in canvas pixels.
   await page.setViewportSize({ width: 900, height: 420 });
@@ -91,7 +99,7 @@ try {
   for (const [x, y] of [[700, 250], [520, 420]]) {
     await page.mouse.move(content.x + x * content.scale, content.y + y * content.scale, { steps: 8 });
     await page.waitForTimeout(250);
-    const e = effectorNear(await pixels(), x, y);
+    const e = await effectorAt(x, y);
     check(e !== null, `scaled: no effector near ${x},${y}`);
     const d = Math.hypot(e[0] - x, e[1] - y);
     results.scaled.effector.push(Math.round(d * 100) / 100);
@@ -101,16 +109,15 @@ try {
   await page.setViewportSize({ width: 1400, height: 860 });
   await page.waitForTimeout(200);
 
+  stamp("2. V");
   // 2. V: the next solver, named in the HUD (its top-left panel changes) and by the app.
   const solver = () => page.evaluate(() => {
     const ik = window.ikchain.exports;
     ik.ik_solver();
     return new TextDecoder().decode(new Uint8Array(ik.memory.buffer, ik.ik_text(), ik.ik_text_len()));
   });
-  const hud = async () => (await pixels()).filter((_, k) => {
-    const p = k >> 2;
-    return p % cw < 300 && Math.floor(p / cw) < 30;
-  });
+  const hud = () => page.evaluate(() =>
+    Array.from(document.getElementById("ikchain").getContext("2d").getImageData(0, 0, 300, 30).data));
   const before = await solver();
   const hudBefore = await hud();
   await page.keyboard.press("v");
@@ -121,6 +128,7 @@ try {
   const hudAfter = await hud();
   check(hudAfter.some((v, k) => v !== hudBefore[k]), "V: the HUD's first line did not change");
 
+  stamp("3. +");
   // 3. +: one more joint.
   const joints = () => page.evaluate(() => window.ikchain.exports.ik_joints());
   const j0 = await joints();
@@ -130,6 +138,7 @@ try {
   results.joints = [j0, j1];
   check(j1 === j0 + 1, `+: ${j0} -> ${j1} joints`);
 
+  stamp("4. P");
   // 4. P: a download whose PNG decodes to the canvas's size.
   const [download] = await Promise.all([page.waitForEvent("download", { timeout: 10000 }), page.keyboard.press("p")]);
   const file = path.join(out, download.suggestedFilename());
@@ -149,6 +158,7 @@ try {
   check(pw === cw && pngH === ch && raw.length === pngH * (1 + pw * 4), "P: the PNG does not decode to the canvas");
   await page.screenshot({ path: path.join(out, "page.png") });
 
+  stamp("4b.");
   // 4b. A chain file dropped on the page with an error: the command line's message, shown.
   const bad = process.env.IKCHAIN_BAD_FILE;
   if (bad) {
@@ -186,11 +196,13 @@ try {
     }
   }
 
+  stamp("5. The same");
   // 5. The same pixels as native: the fixed inputs played into a page without its animation
   // loop, then its scene layer against the native app's.
   await open("manual");
   const inputs = JSON.parse(fs.readFileSync(process.env.IKCHAIN_INPUTS, "utf8"));
-  const scene = await page.evaluate((inputs) => {
+  const scene = Buffer.from(await page.evaluate(([inputs, base64]) => {
+    const b64 = eval(base64);
     const ik = window.ikchain.exports;
     for (const f of inputs) {
       for (const k of f.keys) ik.ik_key(k);
@@ -198,8 +210,8 @@ try {
     }
     ik.ik_draw_scene();
     const [w, h] = window.ikchain.size;
-    return Array.from(new Uint8Array(ik.memory.buffer, ik.ik_pixels(), w * h * 4));
-  }, inputs);
+    return b64(new Uint8Array(ik.memory.buffer, ik.ik_pixels(), w * h * 4));
+  }, [inputs, base64]), "base64");
   const reference = fs.readFileSync(process.env.IKCHAIN_REFERENCE);
   check(scene.length === reference.length, `scene layer: ${scene.length} bytes, native ${reference.length}`);
   let [differing, largest] = [0, 0];
@@ -212,10 +224,12 @@ try {
   const allowed = parseInt(process.env.IKCHAIN_MAX_DIFF || "0", 10);
   check(largest <= allowed, `scene layer differs from native by up to ${largest} (allowed ${allowed}) in ${differing} bytes`);
 
+  stamp("5b.");
   // 5b. C: a recording, downloaded; its scene layer at the last recorded frame is kept, for
   // `ikchain render` to replay (compared by tests/it/web.rs).
   await open("manual");
-  const recorded = await page.evaluate(() => {
+  const recorded = Buffer.from(await page.evaluate((base64) => {
+    const b64 = eval(base64);
     const ik = window.ikchain.exports;
     const c = 256 + "c".codePointAt(0);
     ik.ik_frame(640, 300, 1, 0, 0, 1);
@@ -226,11 +240,11 @@ try {
     }
     ik.ik_draw_scene();
     const [w, h] = window.ikchain.size;
-    const px = Array.from(new Uint8Array(ik.memory.buffer, ik.ik_pixels(), w * h * 4));
+    const px = b64(new Uint8Array(ik.memory.buffer, ik.ik_pixels(), w * h * 4));
     ik.ik_key(c);
     return px;
-  });
-  fs.writeFileSync(path.join(out, "recorded.rgba"), Buffer.from(recorded));
+  }, base64), "base64");
+  fs.writeFileSync(path.join(out, "recorded.rgba"), recorded);
   const [recording] = await Promise.all([
     page.waitForEvent("download", { timeout: 10000 }),
     page.evaluate(() => window.ikchain.frame(2000)),
@@ -238,6 +252,7 @@ try {
   await recording.saveAs(path.join(out, "recording.toml"));
   results.recording = recording.suggestedFilename();
 
+  stamp("5c.");
   // 5c. ?size=WxH: the canvas keeps that size.
   await open("size=800x600&manual");
   results.size_param = await page.evaluate(() => {
@@ -247,6 +262,7 @@ try {
   });
   check(results.size_param.join() === "800,600,800,600", `?size=800x600: ${results.size_param}`);
 
+  stamp("5d.");
   // 5d. Without WebAssembly the page says so.
   const bare = await context.newPage();
   await bare.addInitScript(() => { delete window.WebAssembly; });
@@ -255,6 +271,7 @@ try {
   check(results.no_wasm.includes("no WebAssembly"), `without WebAssembly: "${results.no_wasm}"`);
   await bare.close();
 
+  stamp("6. The frame");
   // 6. The frame time at 100 segments, 1280x720 (reported, not judged here: a benchmark).
   await open("manual");
   results.frame_ms_100_segments = await page.evaluate(() => {
