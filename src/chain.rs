@@ -14,6 +14,7 @@ use crate::limits::{MAX_ANGLE_DEG, MAX_COORD, MAX_SEGMENTS};
 /// a user gave come back exactly (45, not 45.00000000000001), so live edits in whole steps and
 /// the probe written into a recording stay the numbers the user sees, while the radians remain
 /// the one stored truth.
+#[cfg(feature = "scripts")]
 pub(crate) fn shown_degrees(rad: f64) -> f64 {
     let d = rad.to_degrees();
     (0..17)
@@ -421,6 +422,7 @@ pub(crate) fn walk(
 #[cfg(test)]
 mod tests {
     #[test]
+    #[cfg(feature = "scripts")]
     fn shown_degrees_are_the_shortest_exact_ones() {
         for d in [
             45.0,

@@ -219,6 +219,7 @@ impl Scene {
 }
 
 /// Copies of `first`, one per solver in [`SolverKind::ALL`] order (the comparison mode).
+#[cfg(feature = "app")]
 pub(crate) fn one_per_solver<S: Clone>(first: &S, set: impl Fn(&mut S, SolverKind)) -> Vec<S> {
     SolverKind::ALL
         .iter()

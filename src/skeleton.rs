@@ -539,6 +539,7 @@ impl Skeleton {
     }
 
     /// Each bone's start and tip positions in the pose `angles` (canonical order).
+    #[cfg(feature = "render")]
     pub(crate) fn positions_of(&self, angles: &[f64]) -> (Vec<DVec2>, Vec<DVec2>) {
         let mut fk = Fk::default();
         fk.run(self, angles, f64::sin_cos);
