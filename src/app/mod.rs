@@ -117,10 +117,42 @@ pub struct App {
     log: Vec<String>,
     /// The step mode and the landscape panel.
     watch: stepping::Watch,
-    /// The shell's clock, seconds, for the solve's time (none: 0).
-    clock: Option<fn() -> f64>,
-    /// The time of the last frame's input, for the frames per second.
+    /// The shell's clock and the last input's time.
+    clock: ShellClock,
+}
+
+/// What the app knows of time, all of it from the shell: the clock it may hand over (for the
+/// solve's timing) and the last input's time (for the frames per second). Shared by both apps.
+#[derive(Debug, Default, Clone, Copy)]
+pub(super) struct ShellClock {
+    shell: Option<fn() -> f64>,
     last_time: f64,
+}
+
+impl ShellClock {
+    pub(super) fn set(&mut self, clock: fn() -> f64) {
+        self.shell = Some(clock);
+    }
+
+    /// Seconds on the shell's clock (0 without one).
+    pub(super) fn now(&self) -> f64 {
+        self.shell.map_or(0.0, |c| c())
+    }
+
+    /// A frame's input time: `fps` smoothed from the time since the last, when both carry one.
+    pub(super) fn frame(&mut self, time: f64, fps: &mut f64) {
+        let dt = time - self.last_time;
+        if self.last_time > 0.0 && dt > 0.0 && dt.is_finite() {
+            *fps = if *fps > 0.0 {
+                0.9 * *fps + 0.1 / dt
+            } else {
+                1.0 / dt
+            };
+        }
+        if time > 0.0 {
+            self.last_time = time;
+        }
+    }
 }
 
 impl App {
@@ -150,8 +182,7 @@ impl App {
             compare_micros: Vec::new(),
             log: Vec::new(),
             watch: stepping::Watch::default(),
-            clock: None,
-            last_time: 0.0,
+            clock: ShellClock::default(),
         };
         if config.compare {
             app.start_compare();
@@ -260,26 +291,7 @@ impl App {
     /// The shell's clock (seconds, monotonic): the solve's time in the live panel is measured
     /// with it. The app reads no clock of its own (a page has none it could read).
     pub fn set_clock(&mut self, clock: fn() -> f64) {
-        self.clock = Some(clock);
-    }
-
-    fn now(&self) -> f64 {
-        self.clock.map_or(0.0, |c| c())
-    }
-
-    /// The frames per second from the inputs' times (smoothed), when they carry one.
-    fn frame_time(&mut self, time: f64) {
-        let dt = time - self.last_time;
-        if self.last_time > 0.0 && dt > 0.0 && dt.is_finite() {
-            self.fps = if self.fps > 0.0 {
-                0.9 * self.fps + 0.1 / dt
-            } else {
-                1.0 / dt
-            };
-        }
-        if time > 0.0 {
-            self.last_time = time;
-        }
+        self.clock.set(clock);
     }
 
     fn say(&mut self, m: impl Into<String>) {
@@ -330,23 +342,23 @@ impl App {
             self.target = m;
         }
         if !self.paused && !self.watch.frozen() {
-            let start = self.now();
+            let start = self.clock.now();
             let stepped = if self.compare.is_empty() {
                 self.scene.step(self.target).is_ok()
             } else {
                 let mut ok = true;
                 let clock = self.clock;
                 for (s, t) in self.compare.iter_mut().zip(&mut self.compare_micros) {
-                    let t0 = clock.map_or(0.0, |c| c());
+                    let t0 = clock.now();
                     ok &= s.step(self.target).is_ok();
-                    *t = (clock.map_or(0.0, |c| c()) - t0) * 1e6;
+                    *t = (clock.now() - t0) * 1e6;
                 }
                 ok
             };
             if stepped && let Some(r) = &mut self.recording {
                 r.samples.push(self.target);
             }
-            self.solve_micros = (self.now() - start) * 1e6;
+            self.solve_micros = (self.clock.now() - start) * 1e6;
         }
         if let Some((_, left)) = &mut self.message {
             *left = left.saturating_sub(1);
@@ -365,7 +377,7 @@ impl App {
                     .iter()
                     .chain(std::iter::once(&self.scene))
                     .all(|s| s.last_report().iterations == 0));
-        self.frame_time(input.time);
+        self.clock.frame(input.time, &mut self.fps);
         if self.last_input != *input {
             self.last_input = input.clone();
         }

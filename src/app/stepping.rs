@@ -31,23 +31,17 @@ pub(super) struct Watch {
     pub(super) landscape_key: Option<(u64, (usize, usize))>,
 }
 
-/// What a step-mode key did.
-pub(super) enum StepKey {
-    /// Not a step-mode key: the app goes on with it (step mode left first, if on).
-    Pass,
-    /// Handled; say this, if anything.
-    Done(Option<String>),
-}
-
 impl Watch {
-    /// The step mode's keys, shared by the chain and the skeleton app; `explain` gives the
-    /// last solve that took iterations (`None`: there is none, or the comparison is on, with
-    /// the reason).
+    /// The step mode's keys, shared by the chain and the skeleton app (`comparing`: the
+    /// comparison mode is on; `explain`: the last solve that took iterations). Whether the
+    /// key was one of them (if not, the app goes on with it, step mode left first), and what
+    /// to say.
     pub(super) fn key(
         &mut self,
         action: Action,
-        explain: impl FnOnce() -> Result<Explained, String>,
-    ) -> StepKey {
+        comparing: bool,
+        explain: impl FnOnce() -> Option<Explained>,
+    ) -> (bool, Option<String>) {
         match action {
             Action::StepNext | Action::StepBack => {
                 let back = action == Action::StepBack;
@@ -56,12 +50,16 @@ impl Watch {
                     Some(s) => {
                         s.shown += 1;
                         if s.shown > s.ex.iterations.len() {
-                            return StepKey::Done(Some(self.leave()));
+                            return (true, Some(self.leave()));
                         }
                     }
-                    None => return StepKey::Done(Some(self.enter(explain(), back))),
+                    None if comparing => {
+                        let why = "step mode shows one solver's solve (X to leave the comparison)";
+                        return (true, Some(why.into()));
+                    }
+                    None => return (true, Some(self.enter(explain(), back))),
                 }
-                StepKey::Done(None)
+                (true, None)
             }
             Action::ToggleLandscape => {
                 self.landscape_on = !self.landscape_on;
@@ -70,33 +68,33 @@ impl Watch {
                     self.landscape = None;
                     self.live = None;
                 }
-                StepKey::Done(None)
+                (true, None)
             }
-            Action::Quit if self.stepping.is_some() => StepKey::Done(Some(self.leave())),
+            Action::Quit if self.stepping.is_some() => (true, Some(self.leave())),
             // These work on the frozen picture.
             Action::SelectNext
             | Action::SelectPrev
             | Action::ToggleHelp
             | Action::ToggleHud
-            | Action::Screenshot => StepKey::Pass,
+            | Action::Screenshot => (false, None),
             _ => {
                 // Anything else leaves step mode first, then does what it does.
                 if self.stepping.is_some() {
                     self.leave();
                 }
-                StepKey::Pass
+                (false, None)
             }
         }
     }
 
     /// Into step mode at the first iteration (`at_end`: the last); what to say.
-    fn enter(&mut self, ex: Result<Explained, String>, at_end: bool) -> String {
+    fn enter(&mut self, ex: Option<Explained>, at_end: bool) -> String {
         match ex {
-            Err(why) => why,
-            Ok(ex) if ex.iterations.is_empty() => {
+            None => "no solve to step through yet".into(),
+            Some(ex) if ex.iterations.is_empty() => {
                 "the last solve took no iterations (the effector was there)".into()
             }
-            Ok(ex) => {
+            Some(ex) => {
                 let shown = if at_end { ex.iterations.len() } else { 1 };
                 self.stepping = Some(Stepping { ex, shown });
                 self.landscape_key = None;
@@ -123,16 +121,27 @@ impl Watch {
             .map(|s| (s.shown, s.ex.iterations.len()))
     }
 
-    /// The explanation and the iteration to draw, if step mode or the landscape is on; with
-    /// whether the ghosts and the solver's picture go with it (step mode only).
-    pub(super) fn shown(&self) -> Option<(&Explained, usize, bool)> {
-        match (&self.stepping, &self.live) {
-            (Some(s), _) => Some((&s.ex, s.shown, true)),
-            (None, Some(ex)) if self.landscape_on && self.landscape.is_some() => {
-                Some((ex, ex.iterations.len(), false))
-            }
-            _ => None,
-        }
+    /// What to draw, if step mode or the landscape is on: the view of the solve (the ghosts and
+    /// the solver's picture in step mode only; `selected` the joint whose probe poses are
+    /// drawn) and the pose to draw the body in.
+    pub(super) fn view(&self, selected: Option<usize>) -> Option<(ExplainView<'_>, &[f64])> {
+        let landscape = self.landscape.as_ref().filter(|_| self.landscape_on);
+        let (ex, shown, watching) = match (&self.stepping, &self.live) {
+            (Some(s), _) => (&s.ex, s.shown, true),
+            (None, Some(ex)) if landscape.is_some() => (ex, ex.iterations.len(), false),
+            _ => return None,
+        };
+        let view = ExplainView {
+            start: &ex.start,
+            iterations: &ex.iterations,
+            shown,
+            kind: ex.kind,
+            selected,
+            ghosts: watching,
+            explain: watching,
+            landscape,
+        };
+        Some((view, ex.pose(shown)))
     }
 
     /// Keeps the landscape (and, outside step mode, the live explanation) for `key` (the
@@ -164,27 +173,14 @@ impl Watch {
 impl App {
     /// The step mode's keys: true if `action` was one of them.
     pub(super) fn step_keys(&mut self, action: Action) -> bool {
-        let comparing = !self.compare.is_empty();
         let scene = &self.scene;
-        let explain = || {
-            if comparing {
-                return Err(
-                    "step mode shows one solver's solve (X to leave the comparison)".into(),
-                );
-            }
-            scene
-                .explain_last()
-                .ok_or_else(|| "no solve to step through yet".to_string())
-        };
-        match self.watch.key(action, explain) {
-            StepKey::Pass => false,
-            StepKey::Done(said) => {
-                if let Some(m) = said {
-                    self.say(m);
-                }
-                true
-            }
+        let (done, said) = self
+            .watch
+            .key(action, !self.compare.is_empty(), || scene.explain_last());
+        if let Some(m) = said {
+            self.say(m);
         }
+        done
     }
 
     /// Whether the live solve is frozen.
@@ -221,25 +217,10 @@ impl App {
             || scene.explain_last(),
             |pair| scene.landscape(pair, LANDSCAPE_SAMPLES).ok(),
         );
-        let landscape = self
-            .watch
-            .landscape
-            .as_ref()
-            .filter(|_| self.watch.landscape_on);
-        let Some((ex, shown, watching)) = self.watch.shown() else {
+        let Some((view, pose)) = self.watch.view(self.selected) else {
             return false;
         };
-        let view = ExplainView {
-            start: &ex.start,
-            iterations: &ex.iterations,
-            shown,
-            kind: ex.kind,
-            selected: self.selected,
-            ghosts: watching,
-            explain: watching,
-            landscape,
-        };
-        let posed = self.scene.posed(ex.pose(shown));
+        let posed = self.scene.posed(pose);
         self.renderer
             .render_explained(&posed, &view, self.canvas, pixmap);
         true

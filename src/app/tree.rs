@@ -76,9 +76,8 @@ pub struct TreeApp {
     recording: Option<TreeRecording>,
     /// The step mode and the landscape panel.
     watch: super::stepping::Watch,
-    /// The shell's clock, seconds (none: timings 0), and the last input's time.
-    clock: Option<fn() -> f64>,
-    last_time: f64,
+    /// The shell's clock and the last input's time.
+    clock: super::ShellClock,
 }
 
 /// A running recording: the skeleton at its frame 0 and every frame's targets.
@@ -129,8 +128,7 @@ impl TreeApp {
             saved: Vec::new(),
             log: Vec::new(),
             watch: super::stepping::Watch::default(),
-            clock: None,
-            last_time: 0.0,
+            clock: super::ShellClock::default(),
             last_input: Input::default(),
             idle: false,
             recording: None,
@@ -409,7 +407,7 @@ impl TreeApp {
         }
         if !self.paused && !self.watch.frozen() {
             let targets = self.target_list();
-            let start = self.now();
+            let start = self.clock.now();
             let mut ok = true;
             if self.compare.is_empty() {
                 ok = self.scene.step(&targets).is_ok();
@@ -421,7 +419,7 @@ impl TreeApp {
             if ok && let Some(r) = &mut self.recording {
                 r.frames.push(targets);
             }
-            self.solve_micros = (self.now() - start) * 1e6;
+            self.solve_micros = (self.clock.now() - start) * 1e6;
         }
         if let Some((_, left)) = &mut self.message {
             *left = left.saturating_sub(1);
@@ -440,7 +438,7 @@ impl TreeApp {
                     .iter()
                     .chain(std::iter::once(&self.scene))
                     .all(|s| s.last_report().iterations == 0));
-        self.frame_time(input.time);
+        self.clock.frame(input.time, &mut self.fps);
         if self.last_input != *input {
             self.last_input = input.clone();
         }
@@ -634,52 +632,19 @@ impl TreeApp {
 
     /// The shell's clock (seconds), for the solve's time; the app reads none of its own.
     pub fn set_clock(&mut self, clock: fn() -> f64) {
-        self.clock = Some(clock);
-    }
-
-    fn now(&self) -> f64 {
-        self.clock.map_or(0.0, |c| c())
-    }
-
-    /// The frames per second from the inputs' times, when they carry one.
-    fn frame_time(&mut self, time: f64) {
-        let dt = time - self.last_time;
-        if self.last_time > 0.0 && dt > 0.0 && dt.is_finite() {
-            self.fps = if self.fps > 0.0 {
-                0.9 * self.fps + 0.1 / dt
-            } else {
-                1.0 / dt
-            };
-        }
-        if time > 0.0 {
-            self.last_time = time;
-        }
+        self.clock.set(clock);
     }
 
     /// The step mode's keys (as the chain app's): true if `action` was one of them.
     fn step_key(&mut self, action: Action) -> bool {
-        use super::stepping::StepKey;
-        let comparing = !self.compare.is_empty();
         let scene = &self.scene;
-        let explain = || {
-            if comparing {
-                return Err(
-                    "step mode shows one solver's solve (X to leave the comparison)".into(),
-                );
-            }
-            scene
-                .explain_last()
-                .ok_or_else(|| "no solve to step through yet".to_string())
-        };
-        match self.watch.key(action, explain) {
-            StepKey::Pass => false,
-            StepKey::Done(said) => {
-                if let Some(m) = said {
-                    self.say(m);
-                }
-                true
-            }
+        let (done, said) = self
+            .watch
+            .key(action, !self.compare.is_empty(), || scene.explain_last());
+        if let Some(m) = said {
+            self.say(m);
         }
+        done
     }
 
     /// `(iteration shown, iterations)` in step mode.
@@ -711,25 +676,10 @@ impl TreeApp {
                     .ok()
             },
         );
-        let landscape = self
-            .watch
-            .landscape
-            .as_ref()
-            .filter(|_| self.watch.landscape_on);
-        let Some((ex, shown, watching)) = self.watch.shown() else {
+        let Some((view, pose)) = self.watch.view(self.selected) else {
             return false;
         };
-        let view = render::ExplainView {
-            start: &ex.start,
-            iterations: &ex.iterations,
-            shown,
-            kind: ex.kind,
-            selected: self.selected,
-            ghosts: watching,
-            explain: watching,
-            landscape,
-        };
-        let posed = self.scene.posed(ex.pose(shown));
+        let posed = self.scene.posed(pose);
         self.renderer
             .render_skeleton_explained(&posed, &view, self.canvas, pixmap);
         true

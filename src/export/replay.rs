@@ -59,6 +59,28 @@ pub fn tree_scenes_of(script: &Script, sk: &SkeletonScript) -> Result<Vec<Skelet
     })
 }
 
+/// A frame's view of its solve in a script: the iteration `shown` (None: the last) with the
+/// style's ghosts, explanation and landscape; and the pose to draw the body in.
+fn script_view<'a>(
+    ex: &'a Explained,
+    landscape: Option<&'a Landscape>,
+    shown: Option<usize>,
+    style: &crate::render::Style,
+) -> (ExplainView<'a>, &'a [f64]) {
+    let n = shown.unwrap_or(ex.iterations.len());
+    let view = ExplainView {
+        start: &ex.start,
+        iterations: &ex.iterations,
+        shown: n,
+        kind: ex.kind,
+        selected: None,
+        ghosts: style.ghosts,
+        explain: style.explain,
+        landscape,
+    };
+    (view, ex.pose(n))
+}
+
 /// Samples per side of a rendered landscape panel.
 const LANDSCAPE_SAMPLES: usize = 128;
 
@@ -281,18 +303,8 @@ pub fn render_script(
                     match &explained {
                         // The solve of this frame took iterations: it is the one shown.
                         Some((ex, l)) if scene.last_report().iterations > 0 => {
-                            let n = shown.unwrap_or(ex.iterations.len());
-                            let view = ExplainView {
-                                start: &ex.start,
-                                iterations: &ex.iterations,
-                                shown: n,
-                                kind: ex.kind,
-                                selected: None,
-                                ghosts: style.ghosts,
-                                explain: style.explain,
-                                landscape: l.as_ref(),
-                            };
-                            let posed = scene.posed(ex.pose(n));
+                            let (view, pose) = script_view(ex, l.as_ref(), shown, &style);
+                            let posed = scene.posed(pose);
                             renderer.render_explained(&posed, &view, canvas, &mut pm);
                         }
                         _ => renderer.render_scenes(scenes, canvas, &mut pm),
@@ -315,18 +327,8 @@ pub fn render_script(
                     match &explained {
                         // The solve of this frame took iterations: it is the one shown.
                         Some((ex, l)) if scene.last_report().iterations > 0 => {
-                            let n = shown.unwrap_or(ex.iterations.len());
-                            let view = ExplainView {
-                                start: &ex.start,
-                                iterations: &ex.iterations,
-                                shown: n,
-                                kind: ex.kind,
-                                selected: None,
-                                ghosts: style.ghosts,
-                                explain: style.explain,
-                                landscape: l.as_ref(),
-                            };
-                            let posed = scene.posed(ex.pose(n));
+                            let (view, pose) = script_view(ex, l.as_ref(), shown, &style);
+                            let posed = scene.posed(pose);
                             renderer.render_skeleton_explained(&posed, &view, canvas, &mut pm);
                         }
                         _ => renderer.render_skeletons(scenes, canvas, &mut pm),

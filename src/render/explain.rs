@@ -54,6 +54,18 @@ pub struct ExplainView<'a> {
 }
 
 impl ExplainView<'_> {
+    /// The ghosts drawn: the poses after the latest iterations before the one shown.
+    fn ghosts(&self) -> std::ops::Range<usize> {
+        self.shown.saturating_sub(MAX_GHOSTS)..self.shown
+    }
+
+    /// The opacity of the ghost of pose `k`: the newest (the pose before the shown one) the
+    /// most opaque.
+    fn ghost_alpha(&self, k: usize) -> f32 {
+        let age = (self.shown - k) as f32;
+        (0.55 / age.sqrt()).max(0.06)
+    }
+
     /// The pose after `k` iterations (0: the start).
     pub fn pose(&self, k: usize) -> &[f64] {
         if k == 0 {
@@ -89,15 +101,11 @@ impl Renderer {
         if !view.ghosts || view.shown == 0 {
             return;
         }
-        let first = view.shown.saturating_sub(MAX_GHOSTS);
         let mut pos = Vec::new();
-        for k in first..view.shown {
+        for k in view.ghosts() {
             posed(chain, view.pose(k), &mut pos);
             self.polyline(&pos);
-            // The newest ghost (the pose before the shown one) is the most opaque.
-            let age = (view.shown - k) as f32;
-            let alpha = (0.55 / age.sqrt()).max(0.06);
-            self.stroke(pixmap, GHOST.color(alpha), 1.5 * px, ts);
+            self.stroke(pixmap, GHOST.color(view.ghost_alpha(k)), 1.5 * px, ts);
         }
     }
 
@@ -528,8 +536,7 @@ impl Renderer {
         if !view.ghosts || view.shown == 0 {
             return;
         }
-        let first = view.shown.saturating_sub(MAX_GHOSTS);
-        for k in first..view.shown {
+        for k in view.ghosts() {
             let pose = view.pose(k);
             if pose.len() != sk.len() {
                 continue;
@@ -539,9 +546,7 @@ impl Renderer {
                 self.pb.move_to(s.x as f32, s.y as f32);
                 self.pb.line_to(t.x as f32, t.y as f32);
             }
-            let age = (view.shown - k) as f32;
-            let alpha = (0.55 / age.sqrt()).max(0.06);
-            self.stroke(pixmap, GHOST.color(alpha), 1.5 * px, ts);
+            self.stroke(pixmap, GHOST.color(view.ghost_alpha(k)), 1.5 * px, ts);
         }
     }
 

@@ -271,21 +271,11 @@ impl Recorder {
         err: f64,
         error_px: f64,
     ) {
-        let n = self.iterations.len();
-        if n == 0 {
+        let Some(last) = self.iterations.pop() else {
             return;
-        }
-        let before = if n >= 2 {
-            self.iterations[n - 2].angles.clone()
-        } else {
-            self.start.clone()
         };
-        let last = &mut self.iterations[n - 1];
-        last.step = exact_step(joints, hard, &before, angles);
-        last.angles = angles.to_vec();
-        last.err = err;
-        last.error_px = error_px;
-        self.prev.clear();
-        self.prev.extend_from_slice(angles);
+        self.prev
+            .clone_from(self.iterations.last().map_or(&self.start, |it| &it.angles));
+        self.push(joints, hard, angles, err, error_px, last.detail);
     }
 }
