@@ -45,3 +45,101 @@ for extra in "--mode classic" "--soft-limits --limits -30:30" "--probe 2 --toler
   echo "solve gradient $extra $h"
 done
 echo "bench $("$bin" bench --targets 200 --format csv | cut -d, -f1-5,8 | sha256sum | cut -c1-16)"
+
+# Skeletons: every solver on a three-effector tree and on a one-bone path, per frame; the
+# iteration traces (chain and skeleton); the help texts (clap's enums and messages).
+cat > "$out/tree.toml" <<'TOML'
+[skeleton]
+base = [400, 520]
+effectors = ["left_hand", "right_hand", "head"]
+[[skeleton.bone]]
+name = "spine"
+length = 150
+angle = -90
+limits = [-110, -70]
+stiffness = 3
+[[skeleton.bone]]
+name = "head"
+parent = "spine"
+length = 40
+weight = 0.5
+[[skeleton.bone]]
+name = "left_upper"
+parent = "spine"
+length = 85
+angle = -100
+[[skeleton.bone]]
+name = "left_fore"
+parent = "left_upper"
+length = 75
+angle = -30
+limits = [-150, 0]
+[[skeleton.bone]]
+name = "left_hand"
+parent = "left_fore"
+length = 20
+[[skeleton.bone]]
+name = "right_upper"
+parent = "spine"
+length = 85
+angle = 100
+[[skeleton.bone]]
+name = "right_hand"
+parent = "right_upper"
+length = 90
+angle = 30
+stiffness = 1
+TOML
+printf 'left_hand.x,left_hand.y,right_hand.x,right_hand.y\n' > "$out/s.csv"
+for i in $(seq 0 59); do
+  awk -v i="$i" 'BEGIN { a = i * 0.105; printf "%.6f,%.6f,%.6f,%.6f\n", 300 + 60 * cos(a), 300 + 60 * sin(a), 500 + 50 * sin(2 * a), 300 + 70 * cos(a) }'
+done >> "$out/s.csv"
+printf '5000,0,,\n,,-3,2\n' >> "$out/s.csv"
+for solver in gradient ccd fabrik dls; do
+  for extra in "" "--soft-limits" "--weight left_hand=4"; do
+    # shellcheck disable=SC2086
+    h=$("$bin" solve --skeleton "$out/tree.toml" --solver "$solver" $extra --targets "$out/s.csv" | untimed | sha256sum | cut -c1-16)
+    echo "solve --skeleton tree $solver ${extra:-plain} $h"
+  done
+  h=$("$bin" solve --skeleton examples/skeletons/y.toml --solver "$solver" --target left=380,320 --target right=520,330 | untimed | sha256sum | cut -c1-16)
+  echo "solve --skeleton y $solver $h"
+  "$bin" solve --solver "$solver" --limits -90:90 --targets "$out/t.csv" --iterations "$out/it-$solver.jsonl" >/dev/null
+  echo "solve --iterations chain $solver $(hash_file "$out/it-$solver.jsonl")"
+  "$bin" solve --skeleton "$out/tree.toml" --solver "$solver" --targets "$out/s.csv" --iterations "$out/sk-$solver.jsonl" >/dev/null
+  echo "solve --iterations skeleton $solver $(hash_file "$out/sk-$solver.jsonl")"
+done
+for cmd in "" window solve render bench; do
+  # shellcheck disable=SC2086
+  echo "help ${cmd:-top} $("$bin" $cmd --help | sha256sum | cut -c1-16)"
+done
+echo "bad solver $("$bin" solve --solver grad 2>&1 | sha256sum | cut -c1-16)"
+# A skeleton that is one chain with its effector at the end (solved by the chain solvers).
+cat > "$out/path.toml" <<'TOML'
+[skeleton]
+base = [0, 0]
+[[skeleton.bone]]
+name = "a"
+length = 100
+angle = 10
+limits = [-30, 30]
+[[skeleton.bone]]
+name = "b"
+parent = "a"
+length = 80
+angle = 20
+limits = [-30, 30]
+[[skeleton.bone]]
+name = "c"
+parent = "b"
+length = 60
+stiffness = 1
+TOML
+printf 'c.x,c.y\n' > "$out/p.csv"
+tail -n +2 "$out/t.csv" | sed -n '1~4p' >> "$out/p.csv"
+for solver in gradient ccd fabrik dls; do
+  for extra in "" "--soft-limits"; do
+    # shellcheck disable=SC2086
+    h=$("$bin" solve --skeleton "$out/path.toml" --solver "$solver" $extra --targets "$out/p.csv" | untimed | sha256sum | cut -c1-16)
+    echo "solve --skeleton path $solver ${extra:-plain} $h"
+  done
+done
