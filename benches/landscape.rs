@@ -22,7 +22,7 @@ fn chain(n: usize) -> Chain {
             j
         })
         .collect();
-    Chain::new(DVec2::new(640.0, 360.0), joints).unwrap()
+    Chain::from_joints(DVec2::new(640.0, 360.0), joints).unwrap()
 }
 
 fn landscape(c: &mut Criterion) {

@@ -17,7 +17,7 @@ fn scene(n: usize, limits: bool) -> Scene {
             ..Joint::new(len, 0.05)
         })
         .collect();
-    let chain = Chain::new(DVec2::new(640.0, 360.0), joints).unwrap();
+    let chain = Chain::from_joints(DVec2::new(640.0, 360.0), joints).unwrap();
     let mut s = Scene::new(chain, SolverKind::Gradient, SolveParams::default());
     for k in 0..120 {
         let a = k as f64 * 0.05;

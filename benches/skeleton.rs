@@ -5,7 +5,7 @@
 //! Run: `cargo bench --bench skeleton`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ikchain::skeleton::BoneSpec;
+use ikchain::BoneSpec;
 use ikchain::{DVec2, Skeleton, SkeletonSolver, SolveParams, SolverKind};
 use std::hint::black_box;
 

@@ -39,7 +39,7 @@ fn chain() -> Chain {
             stiffness: if i % 4 == 2 { 1.5 } else { 0.0 },
         })
         .collect();
-    Chain::new(DVec2::new(640.0, 360.0), joints).unwrap()
+    Chain::from_joints(DVec2::new(640.0, 360.0), joints).unwrap()
 }
 
 fn main() {

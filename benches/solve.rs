@@ -13,7 +13,7 @@ fn chain(n: usize) -> Chain {
     let joints = (0..n)
         .map(|i| Joint::new(len, if i == 0 { 0.3 } else { 3.0 / n as f64 }))
         .collect();
-    Chain::new(DVec2::new(640.0, 360.0), joints).unwrap()
+    Chain::from_joints(DVec2::new(640.0, 360.0), joints).unwrap()
 }
 
 fn iteration(c: &mut Criterion) {

@@ -286,7 +286,7 @@ fn parse_target(s: &str) -> Result<TargetArg, String> {
     match s.split_once('=') {
         Some((name, p)) => {
             let name = name.trim();
-            if !ikchain::skeleton::valid_name(name) {
+            if !ikchain::valid_name(name) {
                 return Err(format!(
                     "{name:?} is not an effector name ([A-Za-z_][A-Za-z0-9_-]*)"
                 ));
@@ -312,7 +312,7 @@ fn parse_weight(s: &str) -> Result<(String, f64), String> {
         .trim()
         .parse()
         .map_err(|_| format!("{name}: {w:?} is not a number"))?;
-    ikchain::skeleton::check_weight(&name, w)?;
+    ikchain::check_weight(&name, w)?;
     Ok((name, w))
 }
 

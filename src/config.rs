@@ -12,9 +12,9 @@ use glam::DVec2;
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::chain::{Chain, Joint, Limits};
 use crate::error::{Error, Num};
 use crate::limits::{MAX_INPUT_BYTES, MAX_SEGMENTS};
+use crate::model::{Chain, Joint, Limits};
 use crate::solve::{GradientMode, LimitMode, SolveParams, SolverKind};
 
 /// Segments in the default chain.
@@ -300,7 +300,7 @@ impl ChainSettings {
             }
             joints.push(joint);
         }
-        Chain::new(base, joints).map_err(|e| {
+        Chain::from_joints(base, joints).map_err(|e| {
             let origin = match &e {
                 Error::BadLength { .. } => self
                     .lengths

@@ -8,8 +8,8 @@ use std::path::Path;
 
 use glam::DVec2;
 
-use crate::chain::{Chain, Joint, Limits};
 use crate::config::{Source, parse_chain_file};
+use crate::model::{Chain, Joint, Limits};
 use crate::scene::Scene;
 use crate::solve::{GradientMode, LimitMode, SolveParams, Solver, SolverKind};
 
@@ -142,7 +142,7 @@ pub fn skeleton_file(data: &[u8]) {
 
 /// A solved skeleton: finite angles within one turn or their limits, lengths and the tree as
 /// they were.
-fn check_skeleton(s: &crate::skeleton::Skeleton, before: &crate::skeleton::Skeleton) {
+fn check_skeleton(s: &crate::model::Skeleton, before: &crate::model::Skeleton) {
     assert_eq!(s.len(), before.len());
     assert_eq!(s.parents(), before.parents());
     for (j, j0) in s.joints().iter().zip(before.joints()) {
@@ -246,7 +246,7 @@ pub fn solvers(data: &[u8]) {
         });
     }
     let base = DVec2::new(r.within(-1e4, 1e4), r.within(-1e4, 1e4));
-    let Ok(chain) = Chain::new(base, joints) else {
+    let Ok(chain) = Chain::from_joints(base, joints) else {
         return;
     };
     check_chain(&chain);

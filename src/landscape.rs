@@ -9,9 +9,9 @@
 
 use glam::DVec2;
 
-use crate::chain::{Chain, Joint};
 use crate::error::Error;
-use crate::skeleton::Skeleton;
+use crate::model::Skeleton;
+use crate::model::{Chain, Joint};
 use crate::solve::objective::joint_penalty;
 
 /// Most samples per side.
@@ -296,7 +296,7 @@ fn chain_slice<'a>(
             got: start.len(),
         });
     }
-    crate::chain::check_point("target", target)?;
+    crate::model::check_point("target", target)?;
     let (i, j) = (joints.0.min(joints.1), joints.0.max(joints.1));
     let pos = chain.positions();
     let js = chain.joints();
@@ -369,12 +369,12 @@ fn skeleton_slice<'a>(
             got: targets.len(),
         });
     }
-    let (starts, tips) = sk.positions();
+    let (starts, tips) = sk.bone_positions();
     let now = sk.angles();
     let (mut by_first, mut by_both, mut fixed, mut total_w) = (Vec::new(), Vec::new(), 0.0, 0.0);
     for (e, t) in sk.effectors().iter().zip(targets) {
         let Some(t) = *t else { continue };
-        crate::chain::check_point(&format!("target of {}", e.name), t)?;
+        crate::model::check_point(&format!("target of {}", e.name), t)?;
         let p = tips[e.bone];
         total_w += e.weight;
         if (j..ends[j]).contains(&e.bone) {

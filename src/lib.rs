@@ -22,13 +22,12 @@
 #![forbid(unsafe_code)]
 
 // The math: no feature, no dependency beyond glam and thiserror.
-mod chain;
 mod error;
 pub mod landscape;
 pub mod limits;
 pub mod lsystem;
+mod model;
 mod scene;
-pub mod skeleton;
 mod solve;
 pub mod style;
 
@@ -51,15 +50,16 @@ pub mod script;
 #[cfg(feature = "window")]
 pub mod window;
 
-pub use chain::{Chain, Joint, Limits, effector_of};
 pub use error::{Error, Num};
 pub use glam::DVec2;
 pub use limits::{
     MAX_ANGLE_DEG, MAX_COORD, MAX_INPUT_BYTES, MAX_ITERATIONS, MAX_SEGMENTS, MAX_SIDE,
     MIN_PROBE_DEG,
 };
+pub use model::{
+    BoneSpec, Chain, Effector, Joint, Limits, Skeleton, check_weight, effector_of, valid_name,
+};
 pub use scene::{Explained, HISTORY, Scene, SkeletonScene};
-pub use skeleton::{BoneSpec, Effector, Skeleton};
 pub use solve::iterations;
 pub use solve::{
     GradientMode, GradientSolver, Iteration, LIMIT_WEIGHT, LimitMode, SkeletonReport,

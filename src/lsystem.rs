@@ -7,9 +7,9 @@
 
 use std::collections::HashMap;
 
-use crate::chain::{Joint, Limits};
 use crate::limits::MAX_SEGMENTS;
-use crate::skeleton::BoneSpec;
+use crate::model::BoneSpec;
+use crate::model::{Joint, Limits};
 
 /// The description of a plant.
 #[derive(Debug, Clone, PartialEq)]
@@ -127,7 +127,7 @@ impl LSystem {
                     let pick = |v: &[f64]| v.get(level).or(v.last()).copied();
                     let mut joint = Joint::new(
                         self.length * self.length_scale.powi(level as i32),
-                        crate::chain::wrap(angle),
+                        crate::model::wrap(angle),
                     );
                     if let Some(Some((a, b))) = self.limits.get(level).or(self.limits.last()) {
                         joint.limits = Some(

@@ -7,8 +7,8 @@ use std::collections::VecDeque;
 
 use glam::DVec2;
 
-use crate::chain::Chain;
 use crate::error::Error;
+use crate::model::Chain;
 use crate::solve::{SolveParams, SolveReport, Solver, SolverKind};
 
 /// Frames of error history kept for the plot.
@@ -235,7 +235,7 @@ pub(crate) fn one_per_solver<S: Clone>(first: &S, set: impl Fn(&mut S, SolverKin
 /// [`crate::Skeleton::effectors`] order, `None`: free), and the history of the largest error.
 #[derive(Debug, Clone)]
 pub struct SkeletonScene {
-    skeleton: crate::skeleton::Skeleton,
+    skeleton: crate::model::Skeleton,
     params: SolveParams,
     solver: crate::solve::SkeletonSolver,
     targets: Vec<Option<DVec2>>,
@@ -249,7 +249,7 @@ pub struct SkeletonScene {
 
 impl SkeletonScene {
     /// A scene at frame 0: every effector free.
-    pub fn new(skeleton: crate::skeleton::Skeleton, kind: SolverKind, params: SolveParams) -> Self {
+    pub fn new(skeleton: crate::model::Skeleton, kind: SolverKind, params: SolveParams) -> Self {
         let n = skeleton.effectors().len();
         Self {
             skeleton,
@@ -295,12 +295,12 @@ impl SkeletonScene {
     }
 
     /// The skeleton.
-    pub fn skeleton(&self) -> &crate::skeleton::Skeleton {
+    pub fn skeleton(&self) -> &crate::model::Skeleton {
         &self.skeleton
     }
 
     /// The skeleton, to edit (its pose, weights).
-    pub fn skeleton_mut(&mut self) -> &mut crate::skeleton::Skeleton {
+    pub fn skeleton_mut(&mut self) -> &mut crate::model::Skeleton {
         self.before.clear();
         &mut self.skeleton
     }
@@ -312,7 +312,7 @@ impl SkeletonScene {
             return None;
         }
         let mut sk = self.skeleton.clone();
-        sk.write_angles(&self.before);
+        sk.write_settled(&self.before);
         let mut solver = crate::solve::SkeletonSolver::new(self.solver.kind());
         solver.set_recording(true);
         solver
@@ -345,7 +345,7 @@ impl SkeletonScene {
     pub fn posed(&self, angles: &[f64]) -> SkeletonScene {
         let mut s = self.clone();
         if angles.len() == s.skeleton.len() && angles.iter().all(|a| a.is_finite()) {
-            s.skeleton.write_angles(angles);
+            s.skeleton.write_settled(angles);
         }
         s
     }

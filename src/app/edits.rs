@@ -4,7 +4,7 @@
 //! an edit takes is a named constant.
 
 use super::{Action, App, MAX_LIVE_SEGMENTS};
-use crate::chain::Joint;
+use crate::model::Joint;
 use crate::solve::{GradientMode, LimitMode, SolverKind};
 
 /// `]`, `[`, Up, Down: a length times or divided by this.

@@ -23,8 +23,8 @@ pub use record::{Download, SaveResult};
 pub use tree::{TreeApp, TreeConfig};
 
 use crate::Error;
-use crate::chain::{Chain, Joint, Limits, shown_degrees};
 use crate::config::{ChainSettings, SolverSettings, Val};
+use crate::model::{Chain, Joint, Limits, shown_degrees};
 use crate::render::{self, Renderer, Style};
 use crate::scene::Scene;
 use crate::solve::{SolveParams, SolverKind};

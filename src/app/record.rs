@@ -10,7 +10,7 @@ use tiny_skia::PixmapMut;
 
 use super::{App, FPS};
 use crate::Error;
-use crate::chain::Chain;
+use crate::model::Chain;
 use crate::render::Style;
 use crate::scene::Scene;
 use crate::solve::{SolveParams, SolverKind};

@@ -20,10 +20,10 @@ use super::edits::edit_joint_by;
 use super::keys::{Action, BINDINGS, Input, Key, MOUSE_HELP, action_for};
 use super::record::SaveResult;
 use super::{FPS, PICK_RADIUS};
-use crate::chain::{Joint, Limits, shown_degrees};
+use crate::model::{BoneSpec, Skeleton};
+use crate::model::{Joint, Limits, shown_degrees};
 use crate::render::{self, Renderer, Style};
 use crate::scene::SkeletonScene;
-use crate::skeleton::{BoneSpec, Skeleton};
 use crate::solve::{SolveParams, SolverKind};
 
 /// A press this close (canvas pixels) to an effector grabs it.
@@ -332,7 +332,7 @@ impl TreeApp {
     }
 
     fn pick_bone(&self, m: DVec2) -> Option<usize> {
-        let (start, _) = self.shown().skeleton().positions();
+        let (start, _) = self.shown().skeleton().bone_positions();
         start
             .iter()
             .enumerate()
@@ -705,7 +705,7 @@ impl TreeApp {
         let shown = self.shown();
         let sk = shown.skeleton();
         let selected = self.selected.filter(|&c| c < sk.len()).map(|c| {
-            let (start, _) = sk.positions();
+            let (start, _) = sk.bone_positions();
             let j = sk.joints()[c];
             render::SelectedJoint {
                 index: c,

@@ -16,8 +16,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_core::{Rng, SeedableRng};
 use serde::Serialize;
 
-use crate::chain::{Chain, Joint, Limits};
 use crate::error::Error;
+use crate::model::{Chain, Joint, Limits};
 use crate::solve::{SolveParams, Solver, SolverKind};
 
 /// What to run.
@@ -209,7 +209,7 @@ pub fn run(cfg: &BenchConfig) -> Result<BenchResult, Error> {
         limits,
         ..Joint::new(cfg.length, 0.0)
     };
-    let straight = Chain::new(DVec2::ZERO, vec![joint; cfg.segments])?;
+    let straight = Chain::from_joints(DVec2::ZERO, vec![joint; cfg.segments])?;
     let reach = straight.reach();
     let params = SolveParams {
         tolerance: cfg.tolerance,

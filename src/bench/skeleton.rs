@@ -19,7 +19,7 @@ use serde::Serialize;
 
 use super::{OutputFormat, percentile};
 use crate::error::Error;
-use crate::skeleton::{BoneSpec, Skeleton};
+use crate::model::{BoneSpec, Skeleton};
 use crate::solve::{SkeletonSolver, SolveParams, SolverKind};
 
 /// The protocol's trees.
@@ -67,7 +67,7 @@ fn bones_between(list: &[(&str, Option<&str>, Pt, Pt)]) -> Vec<BoneSpec> {
             let a = d.y.atan2(d.x);
             abs.insert(name, a);
             let rel = a - parent.map_or(0.0, |p| abs[p]);
-            BoneSpec::new(name, parent, d.length(), crate::chain::wrap(rel))
+            BoneSpec::new(name, parent, d.length(), crate::model::wrap(rel))
         })
         .collect()
 }
@@ -220,7 +220,7 @@ impl Protocol {
                     canon[pose.canonical(k)] = *a;
                 }
                 let _ = pose.set_angles(&canon);
-                let (_, tips) = pose.positions();
+                let (_, tips) = pose.bone_positions();
                 sk.effectors()
                     .iter()
                     .map(|e| {

@@ -67,7 +67,7 @@ impl Trace {
     /// `iterations`, `converged` and every bone's angle in file order.
     pub(super) fn create_tree(
         path: &Path,
-        skeleton: &crate::skeleton::Skeleton,
+        skeleton: &crate::model::Skeleton,
         compare: bool,
         force: bool,
     ) -> Result<Self, Error> {

@@ -11,9 +11,9 @@ use tiny_skia::{Color, FilterQuality, Pixmap, PixmapMut, PixmapPaint, Transform}
 
 use super::hud::{char_width, fill_rect, short, text};
 use super::{Renderer, Rgb, ToColor};
-use crate::chain::Chain;
 use crate::landscape::Landscape;
-use crate::skeleton::Skeleton;
+use crate::model::Chain;
+use crate::model::Skeleton;
 use crate::solve::SolverKind;
 use crate::solve::iterations::{Detail, GradientMove, Iteration};
 
@@ -85,7 +85,7 @@ fn posed(chain: &Chain, angles: &[f64], out: &mut Vec<DVec2>) {
         .iter()
         .zip(angles)
         .map(|(j, &a)| (j.length, a));
-    crate::chain::walk(chain.base(), segments, f64::sin_cos, |p| out.push(p));
+    crate::model::walk(chain.base(), segments, f64::sin_cos, |p| out.push(p));
 }
 
 impl Renderer {

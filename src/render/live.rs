@@ -7,7 +7,7 @@ use glam::DVec2;
 use tiny_skia::PixmapMut;
 
 use super::{Fit, Rgb, ToColor, panel_color, panel_size, solver_color, text_panel};
-use crate::chain::Joint;
+use crate::model::Joint;
 use crate::solve::{SolveParams, SolverKind};
 
 const DIM: Rgb = Rgb(0x9a, 0xa0, 0xb0);

@@ -237,7 +237,7 @@ impl Renderer {
         pixmap: &mut PixmapMut,
     ) {
         let sk = scene.skeleton();
-        let (start, tip) = sk.positions();
+        let (start, tip) = sk.bone_positions();
         let joints = sk.joints();
         let n = joints.len();
         let mean_len = (joints.iter().map(|j| j.length).sum::<f64>() / n as f64) as f32;

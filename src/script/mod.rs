@@ -151,7 +151,7 @@ pub struct Script {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SkeletonScript {
     /// The skeleton at frame 0.
-    pub skeleton: crate::skeleton::Skeleton,
+    pub skeleton: crate::model::Skeleton,
     /// Per effector (in [`crate::Skeleton::effectors`] order): its path, `None` if free.
     pub paths: Vec<Option<TargetPath>>,
 }

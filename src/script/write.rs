@@ -7,7 +7,7 @@ use std::path::Path;
 use glam::DVec2;
 use serde::Serialize;
 
-use crate::chain::Chain;
+use crate::model::Chain;
 use crate::solve::{LimitMode, SolveParams, SolverKind};
 use crate::style::Style;
 
@@ -135,7 +135,7 @@ impl RecSolver {
             solver: kind.name().into(),
             mode: p.mode.name().into(),
             tolerance: p.tolerance,
-            probe: crate::chain::shown_degrees(p.probe),
+            probe: crate::model::shown_degrees(p.probe),
             max_iterations: p.max_iterations,
             limits: match p.limits {
                 LimitMode::Hard => "hard".into(),
@@ -179,7 +179,7 @@ pub struct SkeletonRecording<'a> {
     /// Frames per second.
     pub fps: f64,
     /// The skeleton at frame 0.
-    pub start: &'a crate::skeleton::Skeleton,
+    pub start: &'a crate::model::Skeleton,
     /// The solver.
     pub kind: SolverKind,
     /// Its parameters.

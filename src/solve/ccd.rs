@@ -10,7 +10,7 @@ use glam::DVec2;
 
 use super::iterations::{CcdDetail, CcdTurn, Detail};
 use super::{Run, SETTLE_PX, SolveParams, SolveReport, clamp_joint, distance, forward};
-use crate::chain::Chain;
+use crate::model::Chain;
 
 /// Scratch state of the CCD solver.
 #[derive(Debug, Clone, Default)]

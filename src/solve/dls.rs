@@ -11,7 +11,7 @@ use glam::DVec2;
 
 use super::iterations::{Detail, DlsDetail};
 use super::{Run, SETTLE_PX, SolveParams, SolveReport, clamp_joint, distance, forward};
-use crate::chain::Chain;
+use crate::model::Chain;
 
 /// Largest turn of one joint in one step, radians.
 const MAX_TURN: f64 = 1.0;

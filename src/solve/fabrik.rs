@@ -13,7 +13,7 @@ use glam::DVec2;
 
 use super::iterations::{Detail, FabrikDetail};
 use super::{Run, SETTLE_PX, SolveParams, SolveReport, clamp_joint, distance, forward, wrap};
-use crate::chain::Chain;
+use crate::model::Chain;
 
 /// Scratch state of the FABRIK solver.
 #[derive(Debug, Clone, Default)]

@@ -22,7 +22,7 @@ use super::forward;
 use super::iterations::{Detail, GradientDetail, GradientMove, Recorder};
 use super::objective::joint_penalty;
 use super::{GradientMode, LimitMode, SolveParams, SolveReport};
-use crate::chain::{Chain, Joint};
+use crate::model::{Chain, Joint};
 
 /// Below this (in units of the chain's length per probe) every gradient component counts as zero.
 const ZERO_GRADIENT: f64 = 1e-13;

@@ -18,8 +18,8 @@ mod trig;
 
 use glam::DVec2;
 
-use crate::chain::Chain;
 use crate::error::Error;
+use crate::model::Chain;
 
 pub use ccd::CcdSolver;
 pub use dls::DlsSolver;
@@ -278,7 +278,7 @@ impl Solver {
         target: DVec2,
         params: &SolveParams,
     ) -> Result<SolveReport, Error> {
-        crate::chain::check_point("target", target)?;
+        crate::model::check_point("target", target)?;
         params.validate()?;
         let proxy = proxy_target(chain, target);
         let mut report = match self.kind {
@@ -316,7 +316,7 @@ fn proxy_target(chain: &Chain, target: DVec2) -> DVec2 {
 /// The distances from the base that the effector of a chain with these joints can reach:
 /// `(inner, outer)`, the outer the reach, the inner the longest segment minus the rest (0 when
 /// that is negative).
-pub(crate) fn annulus(joints: &[crate::chain::Joint]) -> (f64, f64) {
+pub(crate) fn annulus(joints: &[crate::model::Joint]) -> (f64, f64) {
     let (mut reach, mut longest) = (0.0f64, 0.0f64);
     for j in joints {
         reach += j.length;
@@ -351,7 +351,7 @@ pub(crate) fn distance(a: DVec2, b: DVec2) -> f64 {
 /// FABRIK paper's section 5.4): per joint, the change of relative angle that bends the first
 /// half of the length one way and the second half the other, so that the effector does not move
 /// sideways to first order but comes closer along the line. Unit amplitude, into `out`.
-pub(crate) fn fold_bend(joints: &[crate::chain::Joint], out: &mut Vec<f64>) {
+pub(crate) fn fold_bend(joints: &[crate::model::Joint], out: &mut Vec<f64>) {
     let reach: f64 = joints.iter().map(|j| j.length).sum();
     let half = 0.5 * reach;
     let mut s = 0.0;
@@ -381,14 +381,14 @@ pub(crate) fn fold_bend(joints: &[crate::chain::Joint], out: &mut Vec<f64>) {
 
 /// `angle` projected into the joint's limits.
 #[inline]
-pub(crate) fn clamp_joint(j: &crate::chain::Joint, angle: f64) -> f64 {
+pub(crate) fn clamp_joint(j: &crate::model::Joint, angle: f64) -> f64 {
     match j.limits {
         Some(l) => l.clamp(angle),
         None => angle,
     }
 }
 
-pub(crate) use crate::chain::wrap;
+pub(crate) use crate::model::wrap;
 pub use tree::{SkeletonReport, SkeletonSolver, reference_tree_gradient, tree_objective};
 pub(crate) use trig::sin_cos;
 
@@ -417,7 +417,7 @@ impl Unstick {
     /// fold was already used in this solve.
     pub(crate) fn kick(
         &mut self,
-        joints: &[crate::chain::Joint],
+        joints: &[crate::model::Joint],
         angles: &mut [f64],
         dist: f64,
     ) -> bool {
@@ -449,7 +449,7 @@ impl Unstick {
 /// `angles` re-expressed as one step from `prev`: `clamp(prev + (angles - prev))` per joint.
 /// The same pose but, in rare cases, for the last bits; after it the iteration trace's step
 /// replays the pose exactly.
-pub(crate) fn rebase(joints: &[crate::chain::Joint], prev: &[f64], angles: &mut [f64]) {
+pub(crate) fn rebase(joints: &[crate::model::Joint], prev: &[f64], angles: &mut [f64]) {
     for ((a, &p), j) in angles.iter_mut().zip(prev).zip(joints) {
         *a = clamp_joint(j, p + (*a - p));
     }
@@ -460,14 +460,14 @@ pub(crate) fn rebase(joints: &[crate::chain::Joint], prev: &[f64], angles: &mut 
 #[inline]
 pub(crate) fn forward(
     base: DVec2,
-    joints: &[crate::chain::Joint],
+    joints: &[crate::model::Joint],
     angles: &[f64],
     pos: &mut Vec<DVec2>,
 ) {
     pos.clear();
     pos.push(base);
     let segments = joints.iter().zip(angles).map(|(j, &a)| (j.length, a));
-    crate::chain::walk(base, segments, trig::sin_cos, |p| pos.push(p));
+    crate::model::walk(base, segments, trig::sin_cos, |p| pos.push(p));
 }
 
 /// What every position-based solver (CCD, FABRIK, DLS) keeps from one solve to the next and

@@ -8,7 +8,7 @@
 
 use glam::DVec2;
 
-use crate::chain::{Chain, Joint, effector_of};
+use crate::model::{Chain, Joint, effector_of};
 
 /// Weight of the squared excess (radians) past a limit. With soft limits a pull of the whole
 /// chain's length on one joint passes its limit by about `1 / (2 * LIMIT_WEIGHT)` radians.

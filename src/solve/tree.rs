@@ -41,9 +41,9 @@ use glam::DVec2;
 use super::iterations::{Detail, Iteration, Recorder};
 use super::objective::joint_penalty;
 use super::{LimitMode, SETTLE_PX, SolveParams, Solver, SolverKind, clamp_joint, sin_cos, wrap};
-use crate::chain::{Chain, Joint};
 use crate::error::Error;
-use crate::skeleton::{Fk, Skeleton};
+use crate::model::{Chain, Joint};
+use crate::model::{Fk, Skeleton};
 
 /// Largest turn of one joint in one step of the gradient and DLS solvers, radians.
 const MAX_TURN: f64 = 0.5;
@@ -202,7 +202,7 @@ impl SkeletonSolver {
         }
         for (t, e) in targets.iter().zip(effs) {
             if let Some(t) = t {
-                crate::chain::check_point(&format!("target of {}", e.name), *t)?;
+                crate::model::check_point(&format!("target of {}", e.name), *t)?;
             }
         }
         let far = FAR * sk.reach().max(1.0);
@@ -249,7 +249,7 @@ impl SkeletonSolver {
                     SolverKind::Dls => self.dls(sk, params),
                 };
                 if self.angles.iter().all(|a| a.is_finite()) {
-                    sk.write_angles(&self.angles);
+                    sk.write_settled(&self.angles);
                 }
             }
         }
@@ -261,13 +261,13 @@ impl SkeletonSolver {
         sk: &mut Skeleton,
         params: &SolveParams,
     ) -> Result<(usize, f64), Error> {
-        let mut chain = Chain::new(sk.base(), sk.joints().to_vec())?;
+        let mut chain = Chain::from_joints(sk.base(), sk.joints().to_vec())?;
         let target = self.act[0].target;
         if self.chain_solver.kind() != self.kind {
             self.chain_solver = Solver::new(self.kind);
         }
         let r = self.chain_solver.solve(&mut chain, target, params)?;
-        sk.write_angles(&chain.angles());
+        sk.write_settled(&chain.angles());
         Ok((r.iterations, r.error))
     }
 

@@ -46,7 +46,7 @@ proptest! {
         k in kind(),
     ) {
         let joints: Vec<Joint> = lengths.iter().map(|&l| Joint::new(l, 0.3)).collect();
-        let mut c = Chain::new(DVec2::ZERO, joints).unwrap();
+        let mut c = Chain::from_joints(DVec2::ZERO, joints).unwrap();
         let reach = c.reach();
         let longest = lengths.iter().cloned().fold(0.0, f64::max);
         let inner = (2.0 * longest - reach).max(0.0);
@@ -69,7 +69,7 @@ proptest! {
         k in kind(),
     ) {
         let joints: Vec<Joint> = lengths.iter().zip(&angles).map(|(&l, &a)| Joint::new(l, a)).collect();
-        let mut c = Chain::new(DVec2::new(10.0, 20.0), joints).unwrap();
+        let mut c = Chain::from_joints(DVec2::new(10.0, 20.0), joints).unwrap();
         let reach = c.reach();
         let t = c.base() + beyond * reach * DVec2::new(dir.cos(), dir.sin());
         let p = SolveParams { max_iterations: 5000, ..Default::default() };
@@ -142,7 +142,7 @@ fn every_solver_moves_a_stiff_joint_less() {
 fn every_solver_starts_from_the_current_pose() {
     // Already on the target: no iteration, nothing moves.
     for &k in SolverKind::ALL {
-        let mut c = Chain::new(
+        let mut c = Chain::from_joints(
             DVec2::ZERO,
             vec![Joint::new(100.0, 0.4), Joint::new(80.0, -0.7)],
         )
@@ -184,7 +184,7 @@ fn angles_stay_within_one_turn_after_the_target_circles_the_base_50_times() {
 fn start_angles_are_reduced_into_one_turn_keeping_the_pose() {
     let raw = [7.0 * TAU + 0.25, -3.0 * TAU - 0.5, PI, -PI];
     let joints: Vec<Joint> = raw.iter().map(|&a| Joint::new(10.0, a)).collect();
-    let c = Chain::new(DVec2::ZERO, joints).unwrap();
+    let c = Chain::from_joints(DVec2::ZERO, joints).unwrap();
     let expect = [0.25, -0.5, PI, PI];
     for (j, e) in c.joints().iter().zip(expect) {
         assert!((j.angle - e).abs() < 1e-12, "{} != {e}", j.angle);
@@ -192,5 +192,5 @@ fn start_angles_are_reduced_into_one_turn_keeping_the_pose() {
     let unreduced = ikchain::effector_of(DVec2::ZERO, [10.0; 4], &raw);
     assert!((c.effector() - unreduced).length() < 1e-9);
     // Beyond 1e9 degrees a radian angle cannot be reduced meaningfully: an error.
-    assert!(Chain::new(DVec2::ZERO, vec![Joint::new(1.0, 1e300)]).is_err());
+    assert!(Chain::from_joints(DVec2::ZERO, vec![Joint::new(1.0, 1e300)]).is_err());
 }

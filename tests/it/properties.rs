@@ -88,7 +88,7 @@ proptest! {
         frac in 0.1f64..0.9,
     ) {
         let joints: Vec<Joint> = lengths.iter().zip(&angles).map(|(&l, &a)| Joint::new(l, a)).collect();
-        let mut c = Chain::new(DVec2::new(40.0, -20.0), joints).unwrap();
+        let mut c = Chain::from_joints(DVec2::new(40.0, -20.0), joints).unwrap();
         let reach = c.reach();
         let longest = lengths.iter().cloned().fold(0.0, f64::max);
         // The reachable annulus: from max(0, 2 * longest - reach) to reach. Well inside it.

@@ -35,7 +35,7 @@ fn replay_equals_live(compare: bool) {
         },
         Joint::new(20.0, 0.1),
     ];
-    let chain = Chain::new(DVec2::new(150.0, 130.0), joints).unwrap();
+    let chain = Chain::from_joints(DVec2::new(150.0, 130.0), joints).unwrap();
     let mut app = App::new(AppConfig {
         chain,
         kind: SolverKind::Gradient,

@@ -1,7 +1,7 @@
 //! Skeletons in the library: building (canonical order, errors), forward kinematics, the O(n)
 //! gradient against its O(n^2) reference, and every solver's properties over random trees.
 
-use ikchain::skeleton::BoneSpec;
+use ikchain::BoneSpec;
 use ikchain::{
     DVec2, Error, Joint, Limits, SkeletonSolver, SolveParams, SolverKind, reference_tree_gradient,
 };
@@ -163,7 +163,7 @@ fn canonical_order_puts_parents_first_and_sorts_by_name() {
     let names: Vec<&str> = sk.effectors().iter().map(|e| e.name.as_str()).collect();
     assert_eq!(names, ["left", "right"]);
     // The tips: the trunk points up from the base, 120 px.
-    let (start, tip) = sk.positions();
+    let (start, tip) = sk.bone_positions();
     assert!((tip[0] - DVec2::new(400.0, 380.0)).length() < 1e-9);
     assert_eq!(start[1], tip[0]);
     // A bone before its parent in the file, and the effectors listed by the user.
@@ -303,7 +303,7 @@ fn a_one_branch_skeleton_is_solved_as_the_chain() {
     for &kind in SolverKind::ALL {
         let mut sk = Skeleton::new(base, bones.clone(), None).unwrap();
         let js: Vec<Joint> = joints.iter().map(|&(l, a)| Joint::new(l, a)).collect();
-        let mut chain = ikchain::Chain::new(base, js).unwrap();
+        let mut chain = ikchain::Chain::from_joints(base, js).unwrap();
         let r1 = SkeletonSolver::new(kind)
             .solve(&mut sk, &[Some(target)], &SolveParams::default())
             .unwrap();
@@ -499,7 +499,7 @@ proptest! {
             // both).
             prop_assert_eq!(sk.angles(), sk_rev.angles(), "{:?}", kind);
             // Lengths exact: every bone's start is its parent's tip, `length` away from its tip.
-            let (start, tip) = sk.positions();
+            let (start, tip) = sk.bone_positions();
             for (c, j) in sk.joints().iter().enumerate() {
                 let l = (tip[c] - start[c]).length();
                 prop_assert!((l - j.length).abs() <= 1e-9 * j.length.max(1.0));

@@ -41,7 +41,7 @@ fn bent_chain(n: usize) -> Chain {
             j
         })
         .collect();
-    Chain::new(DVec2::new(13.0, -7.0), joints).unwrap()
+    Chain::from_joints(DVec2::new(13.0, -7.0), joints).unwrap()
 }
 
 #[test]
@@ -109,7 +109,7 @@ fn diagonal_straight_chain_on_its_line_still_moves() {
     let joints = std::iter::once(Joint::new(60.0, a))
         .chain((0..6).map(|_| Joint::new(60.0, 0.0)))
         .collect();
-    let mut c = Chain::new(DVec2::new(10.0, 10.0), joints).unwrap();
+    let mut c = Chain::from_joints(DVec2::new(10.0, 10.0), joints).unwrap();
     let t = DVec2::new(10.0, 10.0) + 150.0 * DVec2::new(a.cos(), a.sin());
     let r = follow(&mut c, t, &SolveParams::default(), 5);
     assert!(r.converged, "{r:?}");
@@ -133,7 +133,7 @@ fn single_segment_on_its_line() {
 
 #[test]
 fn unreachable_target_ends_straight_pointing_at_it_and_stays_still() {
-    let mut c = Chain::new(
+    let mut c = Chain::from_joints(
         DVec2::new(50.0, 60.0),
         vec![
             Joint::new(100.0, 0.4),
@@ -244,7 +244,7 @@ fn hard_limits_hold_and_soft_limits_pass_a_little() {
                 ..Joint::new(50.0, 0.0)
             })
             .collect();
-        Chain::new(DVec2::ZERO, joints).unwrap()
+        Chain::from_joints(DVec2::ZERO, joints).unwrap()
     };
     // Behind the base: needs far more than 4 x 20 degrees of curl.
     let t = DVec2::new(-50.0, 60.0);
@@ -330,7 +330,7 @@ fn start_pose_outside_limits_gives_best_effort_not_error() {
         limits: Some(Limits::from_degrees(-10.0, 10.0).unwrap()),
         ..Joint::new(100.0, 1.5)
     };
-    let mut c = Chain::new(DVec2::ZERO, vec![j, Joint::new(100.0, 0.0)]).unwrap();
+    let mut c = Chain::from_joints(DVec2::ZERO, vec![j, Joint::new(100.0, 0.0)]).unwrap();
     let r = follow(&mut c, DVec2::new(100.0, 100.0), &SolveParams::default(), 5);
     assert!(r.error.is_finite());
     assert!(c.angles()[0].abs() <= 10f64.to_radians() + 1e-12);
@@ -356,7 +356,7 @@ fn classic_mode_with_a_large_stiffness_times_probe_does_not_diverge() {
             ..Joint::new(230.0, 2.0 - 0.1 * i as f64)
         })
         .collect();
-    let mut c = Chain::new(DVec2::ZERO, joints).unwrap();
+    let mut c = Chain::from_joints(DVec2::ZERO, joints).unwrap();
     let p = SolveParams {
         mode: GradientMode::Classic,
         probe: 7.3f64.to_radians(),

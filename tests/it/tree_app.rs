@@ -1,9 +1,9 @@
 //! The skeleton app without a window: the active effector, number keys, presses that grab or
 //! pin, Backspace, and the bone edits.
 
+use ikchain::BoneSpec;
 use ikchain::app::{Input, Key, TreeApp, TreeConfig};
 use ikchain::render::Style;
-use ikchain::skeleton::BoneSpec;
 use ikchain::{DVec2, Skeleton, SolveParams, SolverKind};
 
 fn app(dir: &std::path::Path) -> TreeApp {

@@ -91,7 +91,7 @@ pub fn chain() -> impl Strategy<Value = Chain> {
         -500.0f64..500.0,
         -500.0f64..500.0,
     )
-        .prop_map(|(j, x, y)| Chain::new(DVec2::new(x, y), j).unwrap())
+        .prop_map(|(j, x, y)| Chain::from_joints(DVec2::new(x, y), j).unwrap())
 }
 
 /// Cases per property: `default` (what CI runs), or `PROPTEST_CASES` from the environment for

@@ -8,7 +8,7 @@ use super::super::iterations::{
 };
 use super::super::objective::joint_penalty;
 use super::SkeletonSolver;
-use crate::skeleton::Skeleton;
+use crate::model::Skeleton;
 
 impl SkeletonSolver {
     /// Keeps the pose and positions at the start of an iteration (when recording).

@@ -1,38 +1,12 @@
-//! Skeletons: trees of bones with several effectors. A bone is a [`Joint`] (length, angle
-//! relative to its parent, limits, stiffness) with a name and a parent; its tip may be an
-//! effector, which a target pulls with a weight.
-//!
-//! When a skeleton is built its bones are stored in a *canonical* order: depth first from the
-//! base, children sorted by name. A parent comes before its children and every subtree is a
-//! contiguous range, so forward kinematics is one pass and subtree sums are one reverse pass.
-//! Effectors are sorted by name too. Every solver works in this order only, so the same bones
-//! listed in another order, or targets given in another order, give bit-identical results.
-//! What users see (angles, effectors) is reported in the order they gave.
-//!
-//! ```
-//! use ikchain::{BoneSpec, DVec2, Skeleton, SkeletonSolver, SolveParams, SolverKind};
-//!
-//! let bones = vec![
-//!     BoneSpec::new("trunk", None, 120.0, (-90f64).to_radians()),
-//!     BoneSpec::new("left", Some("trunk"), 80.0, (-40f64).to_radians()),
-//!     BoneSpec::new("right", Some("trunk"), 80.0, 40f64.to_radians()),
-//! ];
-//! let mut sk = Skeleton::new(DVec2::new(400.0, 500.0), bones, None)?;
-//! // One target per effector, in `effectors()` order (sorted by name); None leaves one free.
-//! let left = sk.effector_index("left").unwrap();
-//! let mut targets = vec![None; sk.effectors().len()];
-//! targets[left] = Some(DVec2::new(380.0, 320.0));
-//! let mut solver = SkeletonSolver::new(SolverKind::Dls);
-//! let report = solver.solve(&mut sk, &targets, &SolveParams::default())?;
-//! assert!(report.converged, "{report:?}");
-//! # Ok::<(), ikchain::Error>(())
-//! ```
+//! Building a skeleton from bones as a user gives them (names, parents in any order): the
+//! checks of every field, the canonical order (depth first, children by name), the effectors.
 
 #![allow(clippy::needless_range_loop)] // index arithmetic over parallel per-bone arrays
 
 use glam::DVec2;
 
-use crate::chain::{Joint, Limits, check_angle, check_point, kept_angle};
+use super::joint::{Joint, Limits, check_angle, check_point, kept_angle};
+use super::skeleton::{Effector, Skeleton};
 use crate::error::{Error, Num};
 use crate::limits::{MAX_COORD, MAX_SEGMENTS};
 
@@ -62,40 +36,6 @@ impl BoneSpec {
     }
 }
 
-/// A bone's tip that a target can pull.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Effector {
-    /// The bone's name.
-    pub name: String,
-    /// The bone, canonical index.
-    pub bone: usize,
-    /// Its weight in `sum w_k d_k^2` (> 0).
-    pub weight: f64,
-}
-
-/// A base point and a tree of bones (see the module docs).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Skeleton {
-    base: DVec2,
-    /// Canonical order.
-    joints: Vec<Joint>,
-    names: Vec<String>,
-    parent: Vec<Option<usize>>,
-    /// End (exclusive) of each bone's subtree, which starts at the bone.
-    end: Vec<usize>,
-    /// Canonical index of the bone given `k`-th in the file.
-    canon: Vec<usize>,
-    /// Sorted by name.
-    effectors: Vec<Effector>,
-    /// The effectors in the user's order (the `effectors` list, or the leaves in file order):
-    /// indices into `effectors`.
-    user_order: Vec<usize>,
-    /// Effector index at each bone's tip, if any.
-    effector_at: Vec<Option<usize>>,
-    /// The longest base-to-effector path, pixels.
-    reach: f64,
-}
-
 /// Whether `name` matches `[A-Za-z_][A-Za-z0-9_-]*`.
 pub fn valid_name(name: &str) -> bool {
     let mut c = name.chars();
@@ -103,7 +43,7 @@ pub fn valid_name(name: &str) -> bool {
         && c.all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-')
 }
 
-fn bad(bone: Option<usize>, field: &'static str, message: String) -> Error {
+pub(super) fn bad(bone: Option<usize>, field: &'static str, message: String) -> Error {
     Error::BadSkeleton {
         bone,
         field,
@@ -112,7 +52,7 @@ fn bad(bone: Option<usize>, field: &'static str, message: String) -> Error {
 }
 
 /// Checks one bone's own numbers (index `k` in the file).
-fn check_bone(k: usize, b: &BoneSpec) -> Result<(), Error> {
+pub(super) fn check_bone(k: usize, b: &BoneSpec) -> Result<(), Error> {
     let j = &b.joint;
     let name = &b.name;
     if !(j.length.is_finite() && j.length > 0.0 && j.length <= MAX_COORD) {
@@ -377,243 +317,9 @@ impl Skeleton {
             user_order,
             effector_at,
             reach,
-        })
-    }
-
-    /// The base point.
-    pub fn base(&self) -> DVec2 {
-        self.base
-    }
-
-    /// Number of bones (always >= 1).
-    #[allow(clippy::len_without_is_empty)]
-    pub fn len(&self) -> usize {
-        self.joints.len()
-    }
-
-    /// The bones' joints in canonical order.
-    pub fn joints(&self) -> &[Joint] {
-        &self.joints
-    }
-
-    /// Bone names in canonical order.
-    pub fn names(&self) -> &[String] {
-        &self.names
-    }
-
-    /// Each bone's parent (canonical index), in canonical order.
-    pub fn parents(&self) -> &[Option<usize>] {
-        &self.parent
-    }
-
-    /// The end (exclusive) of each bone's subtree `[i, end[i])`, in canonical order.
-    pub fn subtree_ends(&self) -> &[usize] {
-        &self.end
-    }
-
-    /// Canonical index of the bone given `k`-th.
-    pub fn canonical(&self, k: usize) -> usize {
-        self.canon[k]
-    }
-
-    /// The effectors, sorted by name (the order every solver uses and targets are given in).
-    pub fn effectors(&self) -> &[Effector] {
-        &self.effectors
-    }
-
-    /// The effectors in the user's order, as indices into [`Skeleton::effectors`].
-    pub fn user_order(&self) -> &[usize] {
-        &self.user_order
-    }
-
-    /// The effector at bone `c`'s tip (canonical), if any.
-    pub fn effector_at(&self, c: usize) -> Option<usize> {
-        self.effector_at[c]
-    }
-
-    /// Index into [`Skeleton::effectors`] of the effector called `name`.
-    pub fn effector_index(&self, name: &str) -> Option<usize> {
-        self.effectors
-            .binary_search_by(|e| e.name.as_str().cmp(name))
-            .ok()
-    }
-
-    /// Sets effector `e`'s weight (finite, > 0, at most 1e12).
-    pub fn set_weight(&mut self, e: usize, w: f64) -> Result<(), Error> {
-        let eff = self.effectors.get(e).ok_or_else(|| Error::CountMismatch {
-            what: "effector index".into(),
-            expected: self.effectors.len(),
-            got: e,
-        })?;
-        check_weight(&eff.name, w).map_err(|m| bad(None, "weight", m))?;
-        self.effectors[e].weight = w;
-        Ok(())
-    }
-
-    /// Moves the base. A non-finite point is an error and leaves the skeleton unchanged.
-    pub fn set_base(&mut self, base: DVec2) -> Result<(), Error> {
-        check_point("base", base)?;
-        self.base = base;
-        Ok(())
-    }
-
-    /// Replaces bone `c`'s joint (canonical index; its length, angle, limits, stiffness),
-    /// checked as when built; an error leaves the skeleton unchanged.
-    pub fn set_joint(&mut self, c: usize, mut joint: Joint) -> Result<(), Error> {
-        let Some(name) = self.names.get(c) else {
-            return Err(bad(None, "bone", format!("no bone {c}")));
-        };
-        let spec = BoneSpec {
-            name: name.clone(),
-            parent: None,
-            joint,
-            weight: None,
-        };
-        check_bone(c, &spec)?;
-        joint.angle = kept_angle(joint.limits, joint.angle);
-        let old = self.joints[c].length;
-        self.joints[c] = joint;
-        if old != joint.length {
-            self.recompute_reach();
+            path: false,
+            numbered: false,
         }
-        Ok(())
-    }
-
-    fn recompute_reach(&mut self) {
-        let n = self.joints.len();
-        let mut path = vec![0.0f64; n];
-        for c in 0..n {
-            path[c] = self.parent[c].map_or(0.0, |p| path[p]) + self.joints[c].length;
-        }
-        self.reach = self
-            .effectors
-            .iter()
-            .map(|e| path[e.bone])
-            .fold(0.0, f64::max);
-    }
-
-    /// The longest base-to-effector path: `R` of the gradient solver's `err`.
-    pub fn reach(&self) -> f64 {
-        self.reach
-    }
-
-    /// Relative angles in canonical order, radians.
-    pub fn angles(&self) -> Vec<f64> {
-        self.joints.iter().map(|j| j.angle).collect()
-    }
-
-    /// Relative angles in the order the bones were given, radians.
-    pub fn angles_in_file_order(&self) -> Vec<f64> {
-        self.canon.iter().map(|&c| self.joints[c].angle).collect()
-    }
-
-    /// Writes solved angles (canonical order), keeping each as a chain does.
-    pub(crate) fn write_angles(&mut self, angles: &[f64]) {
-        for (j, &a) in self.joints.iter_mut().zip(angles) {
-            j.angle = kept_angle(j.limits, a);
-        }
-    }
-
-    /// Sets the relative angles in canonical order (reduced and projected as a chain's).
-    pub fn set_angles(&mut self, angles: &[f64]) -> Result<(), Error> {
-        if angles.len() != self.joints.len() {
-            return Err(Error::CountMismatch {
-                what: "angles".into(),
-                expected: self.joints.len(),
-                got: angles.len(),
-            });
-        }
-        for (c, &a) in angles.iter().enumerate() {
-            check_angle(c, a)?;
-        }
-        self.write_angles(angles);
-        Ok(())
-    }
-
-    /// Each bone's start and tip positions, canonical order.
-    pub fn positions(&self) -> (Vec<DVec2>, Vec<DVec2>) {
-        // With the standard library's sin_cos, as a chain's positions are.
-        let mut fk = Fk::default();
-        fk.run(self, &self.angles(), f64::sin_cos);
-        (fk.start, fk.tip)
-    }
-
-    /// Each bone's start and tip positions in the pose `angles` (canonical order).
-    #[cfg(feature = "render")]
-    pub(crate) fn positions_of(&self, angles: &[f64]) -> (Vec<DVec2>, Vec<DVec2>) {
-        let mut fk = Fk::default();
-        fk.run(self, angles, f64::sin_cos);
-        (fk.start, fk.tip)
-    }
-
-    /// The tips of the effectors (in [`Skeleton::effectors`] order).
-    pub fn effector_positions(&self) -> Vec<DVec2> {
-        let (_, tip) = self.positions();
-        self.effectors.iter().map(|e| tip[e.bone]).collect()
-    }
-
-    /// The bones as specs in the order they were given (with their current angles).
-    pub fn to_specs(&self) -> Vec<BoneSpec> {
-        self.canon
-            .iter()
-            .map(|&c| BoneSpec {
-                name: self.names[c].clone(),
-                parent: self.parent[c].map(|p| self.names[p].clone()),
-                joint: self.joints[c],
-                weight: self.effector_at[c].map(|e| self.effectors[e].weight),
-            })
-            .collect()
-    }
-
-    /// The effectors' names in the user's order.
-    pub fn effector_names(&self) -> Vec<String> {
-        self.user_order
-            .iter()
-            .map(|&e| self.effectors[e].name.clone())
-            .collect()
-    }
-
-    /// Whether the skeleton is one serial chain: one bone on the base, every bone at most one
-    /// child (in canonical order, bone `c`'s parent is `c - 1`).
-    pub fn is_path(&self) -> bool {
-        (1..self.joints.len()).all(|c| self.parent[c] == Some(c - 1))
-    }
-}
-
-/// Forward kinematics of a tree in canonical order, into reusable buffers: each bone's
-/// absolute angle, start (its parent's tip, or the base) and tip. O(bones).
-#[derive(Debug, Clone, Default)]
-pub(crate) struct Fk {
-    pub(crate) abs: Vec<f64>,
-    pub(crate) start: Vec<DVec2>,
-    pub(crate) tip: Vec<DVec2>,
-}
-
-impl Fk {
-    #[inline]
-    pub(crate) fn run(
-        &mut self,
-        s: &Skeleton,
-        angles: &[f64],
-        sin_cos: impl Fn(f64) -> (f64, f64),
-    ) {
-        let n = s.joints.len();
-        self.abs.resize(n, 0.0);
-        self.start.resize(n, DVec2::ZERO);
-        self.tip.resize(n, DVec2::ZERO);
-        let (abs, start, tip) = (&mut self.abs[..n], &mut self.start[..n], &mut self.tip[..n]);
-        let (angles, parents, joints) = (&angles[..n], &s.parent[..n], &s.joints[..n]);
-        for c in 0..n {
-            let (p, a0) = match parents[c] {
-                // Parents come first (`p < c`): already written.
-                Some(p) => (tip[p], abs[p]),
-                None => (s.base, 0.0),
-            };
-            let a = a0 + angles[c];
-            let (sn, cs) = sin_cos(a);
-            abs[c] = a;
-            start[c] = p;
-            tip[c] = p + joints[c].length * DVec2::new(cs, sn);
-        }
+        .with_shape())
     }
 }

@@ -1,0 +1,22 @@
+//! The model: a body of bones. A base point and a tree of bones (name, parent, length, angle
+//! relative to the parent, limits, stiffness), some of whose tips are effectors with weights.
+//! A chain is the skeleton whose bones are one branch, built by [`Skeleton::from_joints`] or
+//! [`Skeleton::straight`]; [`Chain`] is another name for the same type. Forward kinematics,
+//! angles, limits and their checks are written once, here; nothing here draws or reads files.
+
+mod build;
+mod chain;
+mod joint;
+mod skeleton;
+
+pub use build::{BoneSpec, check_weight, valid_name};
+#[cfg(feature = "scripts")]
+pub(crate) use joint::shown_degrees;
+pub use joint::{Joint, Limits, effector_of};
+pub(crate) use joint::{check_point, walk, wrap};
+pub(crate) use skeleton::Fk;
+pub use skeleton::{Effector, Skeleton};
+
+/// A chain: the [`Skeleton`] whose bones are one branch from the base, its one effector at the
+/// last tip (see [`Skeleton::from_joints`]).
+pub type Chain = Skeleton;
