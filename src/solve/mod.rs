@@ -13,7 +13,7 @@ mod fabrik;
 mod gradient;
 pub mod iterations;
 pub(crate) mod objective;
-mod tree;
+mod skeleton;
 mod trig;
 
 use glam::DVec2;
@@ -389,7 +389,7 @@ pub(crate) fn clamp_joint(j: &crate::model::Joint, angle: f64) -> f64 {
 }
 
 pub(crate) use crate::model::wrap;
-pub use tree::{SkeletonReport, SkeletonSolver, reference_tree_gradient, tree_objective};
+pub use skeleton::{SkeletonReport, SkeletonSolver, reference_tree_gradient, tree_objective};
 pub(crate) use trig::sin_cos;
 
 /// Settling rule shared by the position-based solvers: an iteration that brings the effector

@@ -1,0 +1,246 @@
+//! Damped least squares on a skeleton's stacked Jacobian, with adaptive damping; beyond
+//! `MAX_DLS_ROWS` rows, the damped Jacobian transpose.
+
+#![allow(clippy::needless_range_loop)] // index arithmetic over parallel per-bone arrays
+
+use super::*;
+
+/// Most rows (two per effector with a target) of DLS's stacked system; beyond, each step is
+/// the damped Jacobian transpose (no m x m matrix: a 100,000-effector skeleton would need
+/// 320 GB for it).
+const MAX_DLS_ROWS: usize = 512;
+
+impl SkeletonSolver {
+    /// The damped least-squares step for damping `l` into `step`, over the joints not `free`d
+    /// of the step (`free[c]` false: dropped at a limit).
+    pub(super) fn dls_step(&mut self, sk: &Skeleton, l: f64) -> bool {
+        let n = sk.len();
+        let m = 2 * self.act.len();
+        let joints = sk.joints();
+        if m > MAX_DLS_ROWS {
+            return self.transpose_step(sk, l);
+        }
+        // A = J W^-1 J^T + l^2 I, built per bone from its subtree's effectors.
+        self.mat.clear();
+        self.mat.resize(m * m, 0.0);
+        self.jac.clear();
+        self.jac.resize(self.act.len(), DVec2::ZERO);
+        for c in 0..n {
+            let (lo, hi) = self.range[c];
+            if lo == hi || !self.free[c] {
+                continue;
+            }
+            let wi = 1.0 / (1.0 + joints[c].stiffness);
+            let p = self.fk.start[c];
+            for k in lo..hi {
+                let r = self.fk.tip[self.act[k].bone] - p;
+                self.jac[k] = self.act[k].weight.sqrt() * DVec2::new(-r.y, r.x);
+            }
+            for k in lo..hi {
+                let jk = self.jac[k] * wi;
+                for q in k..hi {
+                    let jq = self.jac[q];
+                    let (r0, r1) = (2 * k, 2 * k + 1);
+                    let (c0, c1) = (2 * q, 2 * q + 1);
+                    self.mat[r0 * m + c0] += jk.x * jq.x;
+                    self.mat[r0 * m + c1] += jk.x * jq.y;
+                    self.mat[r1 * m + c0] += jk.y * jq.x;
+                    self.mat[r1 * m + c1] += jk.y * jq.y;
+                }
+            }
+        }
+        // Mirror the upper block triangle, add the damping.
+        for r in 0..m {
+            for c in 0..r {
+                // Entries with c < r in the same 2x2 block were set; below-block ones mirror.
+                if c / 2 < r / 2 {
+                    self.mat[r * m + c] = self.mat[c * m + r];
+                }
+            }
+            self.mat[r * m + r] += l * l;
+        }
+        self.rhs.clear();
+        for a in &self.act {
+            let e = a.weight.sqrt() * (a.target - self.fk.tip[a.bone]);
+            self.rhs.push(e.x);
+            self.rhs.push(e.y);
+        }
+        if !cholesky_solve(&mut self.mat, m, &mut self.rhs) {
+            return false;
+        }
+        // dq_c = W^-1 J_c^T y over the subtree's rows.
+        self.step.clear();
+        let mut smax = 0.0f64;
+        for c in 0..n {
+            let (lo, hi) = self.range[c];
+            let mut d = 0.0;
+            if lo < hi && self.free[c] {
+                let p = self.fk.start[c];
+                for k in lo..hi {
+                    let a = &self.act[k];
+                    let r = self.fk.tip[a.bone] - p;
+                    let jk = a.weight.sqrt() * DVec2::new(-r.y, r.x);
+                    d += jk.x * self.rhs[2 * k] + jk.y * self.rhs[2 * k + 1];
+                }
+                d /= 1.0 + joints[c].stiffness;
+            }
+            smax = smax.max(d.abs());
+            self.step.push(d);
+        }
+        self.cap_step(smax)
+    }
+
+    /// The step for more targets than the stacked system should hold ([`MAX_DLS_ROWS`]): the
+    /// damped Jacobian-transpose step `dq = W^-1 J^T e / (|J^T e|-scaled)`, the direction the
+    /// damped step tends to as the damping grows, sized by `l` as the damped step would be.
+    /// O(bones x subtree effectors), no matrix.
+    pub(super) fn transpose_step(&mut self, sk: &Skeleton, l: f64) -> bool {
+        let n = sk.len();
+        let joints = sk.joints();
+        self.step.clear();
+        let mut smax = 0.0f64;
+        for c in 0..n {
+            let (lo, hi) = self.range[c];
+            let mut d = 0.0;
+            if lo < hi && self.free[c] {
+                let p = self.fk.start[c];
+                for a in &self.act[lo..hi] {
+                    let r = self.fk.tip[a.bone] - p;
+                    let e = a.target - self.fk.tip[a.bone];
+                    d += a.weight * DVec2::new(-r.y, r.x).dot(e);
+                }
+                d /= (1.0 + joints[c].stiffness) * l * l;
+            }
+            smax = smax.max(d.abs());
+            self.step.push(d);
+        }
+        self.cap_step(smax)
+    }
+
+    /// `step` (whose largest turn is `smax`) scaled down to at most [`MAX_TURN`] on any joint;
+    /// false if it is not finite.
+    pub(super) fn cap_step(&mut self, smax: f64) -> bool {
+        if !smax.is_finite() {
+            return false;
+        }
+        if smax > MAX_TURN {
+            let f = MAX_TURN / smax;
+            for d in &mut self.step {
+                *d *= f;
+            }
+        }
+        true
+    }
+
+    pub(super) fn dls(&mut self, sk: &Skeleton, params: &SolveParams) -> usize {
+        let joints = sk.joints();
+        let n = sk.len();
+        let min_damping = 1e-6 * self.reach;
+        // A cautious start (a tenth of the reach): from a far pose, an undamped Gauss-Newton
+        // step jumps into another basin of the multi-effector problem more often (over 2,000
+        // random trees, 0.01 reached 98.2% of reachable sets, 0.1 reaches 99.85%).
+        let mut damping = 0.1 * self.reach;
+        let mut s2 = self.sq_sum(&self.fk.tip);
+        let mut iterations = 0;
+        'outer: while self.worst(&self.fk.tip) > params.tolerance
+            && iterations < params.max_iterations
+        {
+            iterations += 1;
+            self.mark();
+            'attempts: for _ in 0..12 {
+                // Drop joints at a limit that the step pushes further out, and solve again.
+                self.free.clear();
+                self.free.resize(n, true);
+                let mut ok = false;
+                for _ in 0..n.min(8) {
+                    if !self.dls_step(sk, damping) {
+                        break 'attempts;
+                    }
+                    ok = true;
+                    let mut dropped = false;
+                    for c in 0..n {
+                        if let (true, Some(l)) = (self.free[c], joints[c].limits) {
+                            let a = self.angles[c];
+                            let d = self.step[c];
+                            if (a >= l.max && d > 0.0) || (a <= l.min && d < 0.0) {
+                                self.free[c] = false;
+                                dropped = true;
+                            }
+                        }
+                    }
+                    if !dropped {
+                        break;
+                    }
+                }
+                if !ok {
+                    break 'attempts;
+                }
+                self.trial.clear();
+                for ((&a, &d), j) in self.angles.iter().zip(&self.step).zip(joints) {
+                    self.trial.push(clamp_joint(j, a + d));
+                }
+                self.trial_fk.run(sk, &self.trial, sin_cos);
+                let new = self.sq_sum(&self.trial_fk.tip);
+                if new < s2 {
+                    self.accept_trial();
+                    if self.rec.on {
+                        let d = self.dls_detail(sk, damping);
+                        self.log(sk, true, d);
+                    }
+                    damping = (damping * 0.5).max(min_damping);
+                    let gain = rms(s2, self.total_w) - rms(new, self.total_w);
+                    s2 = new;
+                    if gain < SETTLE_PX {
+                        break 'outer;
+                    }
+                    continue 'outer;
+                }
+                damping *= 4.0;
+            }
+            if self.rec.on {
+                let d = self.dls_detail(sk, damping);
+                self.log(sk, true, d);
+            }
+            break;
+        }
+        iterations
+    }
+}
+
+/// Solves `a x = b` for a symmetric positive definite `m x m` matrix `a` (row-major) in place:
+/// `b` becomes `x`. False if `a` is not positive definite (or not finite).
+pub(super) fn cholesky_solve(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
+    for j in 0..m {
+        let mut d = a[j * m + j];
+        for k in 0..j {
+            d -= a[j * m + k] * a[j * m + k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * m + j] = d;
+        for i in j + 1..m {
+            let mut s = a[i * m + j];
+            for k in 0..j {
+                s -= a[i * m + k] * a[j * m + k];
+            }
+            a[i * m + j] = s / d;
+        }
+    }
+    for i in 0..m {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= a[i * m + k] * b[k];
+        }
+        b[i] = s / a[i * m + i];
+    }
+    for i in (0..m).rev() {
+        let mut s = b[i];
+        for k in i + 1..m {
+            s -= a[k * m + i] * b[k];
+        }
+        b[i] = s / a[i * m + i];
+    }
+    true
+}

@@ -1,0 +1,370 @@
+//! The four solvers on skeletons: every effector with a target at once, as one weighted
+//! least-squares problem, `minimise sum_k w_k |e_k - t_k|^2` (plus, for the gradient method,
+//! the limit and stiffness penalties of `err`). Each works in the skeleton's canonical order
+//! (see [`crate::Skeleton`]), so the result never depends on the order bones or targets were
+//! given in.
+//!
+//! - **gradient** (the brief's method): `err = sqrt(sum w d^2 / sum w) / R + penalties`, `R`
+//!   the longest base-to-effector path (for one effector exactly the chain's `d / reach`).
+//!   Probing bone `i` rotates the effectors of its subtree about its joint; with squared
+//!   distances, per-subtree sums of `w`, `w e`, `w t`, `w e.t` and `w e x t` give each probe in
+//!   O(1), so one gradient is O(bones). Then a line search along the stiffness-scaled
+//!   gradient corrected by L-BFGS curvature pairs, from `t = 1` (or the step a linear model
+//!   says lands on the targets, when shorter), halving until `err` falls.
+//!   [`reference_tree_gradient`] is the O(n^2) form, kept to test against.
+//!   CCD sweeps and FABRIK passes are Anderson-accelerated (see [`Anderson`]).
+//! - **CCD**: bones from the leaves up; at each joint the rotation that best brings the
+//!   weighted effectors of its subtree toward their targets, one `atan2` of weighted sums.
+//! - **FABRIK**: Aristidou and Lasenby's multiple-end-effector form: a forward pass from every
+//!   effector inward, a sub-base placed at the weighted centroid of the positions its branches
+//!   (and an effector on that bone's own tip, if any) propose, then the backward pass from the
+//!   base, turned into relative angles with limits and stiffness as for chains. The centroid is
+//!   not the least-squares compromise when targets conflict, so a pass (capped at 0.5 rad per
+//!   joint) that does not lower `sum w d^2` is tried part of the way, and failing that replaced
+//!   by a CCD sweep: the solve then settles where the others do.
+//! - **DLS**: the stacked Jacobian (two rows per effector with a target, scaled by `sqrt w`),
+//!   `dq = W^-1 J^T (J W^-1 J^T + l^2 I)^-1 e`, adaptive damping (from a tenth of the reach,
+//!   halved on success, x4 on failure), and a joint at a limit that
+//!   the step pushes further out dropped from the step, as for chains.
+//!
+//! Every solver accepts an iteration only if it lowers its objective, and stops when the gain
+//! is below a nanometre's worth of pixels, so with targets held still the pose stays still.
+//! A skeleton that is one serial chain with its only effector at the end is solved by the chain
+//! solvers themselves: the special case gives today's results bit for bit.
+
+#![allow(clippy::needless_range_loop)] // index arithmetic over parallel per-bone arrays
+
+mod anderson;
+mod ccd;
+mod dls;
+mod explain;
+mod fabrik;
+mod gradient;
+mod reference;
+
+use anderson::{Anderson, dot};
+use dls::cholesky_solve;
+use gradient::rms;
+pub use reference::{reference_tree_gradient, tree_objective};
+
+use glam::DVec2;
+
+use super::iterations::{Detail, Iteration, Recorder};
+use super::objective::joint_penalty;
+use super::{LimitMode, SETTLE_PX, SolveParams, Solver, SolverKind, clamp_joint, sin_cos, wrap};
+use crate::error::Error;
+use crate::model::{Chain, Joint};
+use crate::model::{Fk, Skeleton};
+
+/// Largest turn of one joint in one step of the gradient and DLS solvers, radians.
+const MAX_TURN: f64 = 0.5;
+/// Halvings of the gradient's step before its line search gives up.
+const MAX_HALVINGS: usize = 40;
+/// How far beyond the reach a target may lie before it is replaced by a stand-in on the ray
+/// from the base (as for chains).
+const FAR: f64 = 1e6;
+
+/// What one skeleton solve did.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SkeletonReport {
+    /// Iterations taken.
+    pub iterations: usize,
+    /// Per effector (in [`Skeleton::effectors`] order): its distance to its target, pixels, or
+    /// `None` for a free effector.
+    pub errors: Vec<Option<f64>>,
+    /// The largest error of an effector with a target (0 with no target).
+    pub error: f64,
+    /// Every effector with a target is within the tolerance.
+    pub converged: bool,
+}
+
+/// One effector with a target, as the solvers see it.
+#[derive(Debug, Clone, Copy)]
+struct Active {
+    /// Its bone (canonical); the list is sorted by bone, so a subtree's effectors are a range.
+    bone: usize,
+    weight: f64,
+    target: DVec2,
+    /// Its index in [`Skeleton::effectors`].
+    eff: usize,
+}
+
+/// A solver for skeletons, holding its scratch buffers (reuse it across solves).
+#[derive(Debug, Clone, Default)]
+pub struct SkeletonSolver {
+    kind: SolverKind,
+    chain_solver: Solver,
+    act: Vec<Active>,
+    /// Range of `act` in each bone's subtree.
+    range: Vec<(usize, usize)>,
+    angles: Vec<f64>,
+    start: Vec<f64>,
+    trial: Vec<f64>,
+    fk: Fk,
+    trial_fk: Fk,
+    grad: Vec<f64>,
+    dir: Vec<f64>,
+    /// Per bone: subtree sums for the gradient, and path sums for its linear model.
+    sums: Vec<Sums>,
+    path_d: Vec<f64>,
+    path_p: Vec<DVec2>,
+    eff: Vec<DVec2>,
+    fwd: Vec<DVec2>,
+    jac: Vec<DVec2>,
+    mat: Vec<f64>,
+    rhs: Vec<f64>,
+    step: Vec<f64>,
+    free: Vec<bool>,
+    anderson: Anderson,
+    /// Prefix sums of the targets' weights (in `act` order), for any subtree's total in O(1).
+    weight_prefix: Vec<f64>,
+    /// L-BFGS pairs (step, change of gradient, 1 / their dot product).
+    memory: std::collections::VecDeque<(Vec<f64>, Vec<f64>, f64)>,
+    alpha: Vec<f64>,
+    prev_angles: Vec<f64>,
+    prev_grad: Vec<f64>,
+    last_angles: Vec<f64>,
+    pending: bool,
+    /// The gradient method's current `err`, and its count of steps that gained next to nothing.
+    obj: f64,
+    small: u8,
+    total_w: f64,
+    reach: f64,
+    any_penalty: bool,
+    last_step: f64,
+    /// The iterations of the last solve, when recording, and the pose, positions and sweep
+    /// they are built from.
+    rec: Recorder,
+    rec_fk: Fk,
+    rec_angles: Vec<f64>,
+    sweep_angles: Vec<f64>,
+    /// The last solve went to the chain solver (whose recording then holds its iterations).
+    delegated: bool,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Sums {
+    w: f64,
+    we: DVec2,
+    wt: DVec2,
+    wet: f64,
+    wext: f64,
+    wd2: f64,
+}
+
+impl SkeletonSolver {
+    /// A solver of the given kind.
+    pub fn new(kind: SolverKind) -> Self {
+        Self {
+            kind,
+            chain_solver: Solver::new(kind),
+            ..Self::default()
+        }
+    }
+
+    /// Which solver this is.
+    pub fn kind(&self) -> SolverKind {
+        self.kind
+    }
+
+    /// Records every iteration of each solve (see [`crate::iterations`]; poses in canonical
+    /// order): off by default, and free when off.
+    pub fn set_recording(&mut self, on: bool) {
+        self.rec.on = on;
+        self.chain_solver.set_recording(on);
+        if !on {
+            self.rec.iterations.clear();
+        }
+    }
+
+    /// Whether iterations are recorded.
+    pub fn recording(&self) -> bool {
+        self.rec.on
+    }
+
+    /// The iterations of the last solve, in order (empty unless recording). A skeleton that is
+    /// one chain with one target at its end is solved by the chain solvers, and its
+    /// iterations are theirs.
+    pub fn iterations(&self) -> &[Iteration] {
+        if self.delegated {
+            self.chain_solver.iterations()
+        } else {
+            &self.rec.iterations
+        }
+    }
+
+    /// Moves the skeleton from its current pose toward `targets`, one per effector in
+    /// [`Skeleton::effectors`] order (`None`: free). A non-finite target, a list of another
+    /// length or invalid parameters are an error and leave the skeleton unchanged.
+    pub fn solve(
+        &mut self,
+        sk: &mut Skeleton,
+        targets: &[Option<DVec2>],
+        params: &SolveParams,
+    ) -> Result<SkeletonReport, Error> {
+        params.validate()?;
+        let effs = sk.effectors();
+        if targets.len() != effs.len() {
+            return Err(Error::CountMismatch {
+                what: "targets (one per effector, None for a free one)".into(),
+                expected: effs.len(),
+                got: targets.len(),
+            });
+        }
+        for (t, e) in targets.iter().zip(effs) {
+            if let Some(t) = t {
+                crate::model::check_point(&format!("target of {}", e.name), *t)?;
+            }
+        }
+        let far = FAR * sk.reach().max(1.0);
+        self.act.clear();
+        for (i, (t, e)) in targets.iter().zip(effs).enumerate() {
+            if let Some(t) = *t {
+                let d = t - sk.base();
+                let dist = d.x.hypot(d.y);
+                let target = if dist > far {
+                    sk.base() + d * (far / dist)
+                } else {
+                    t
+                };
+                self.act.push(Active {
+                    bone: e.bone,
+                    weight: e.weight,
+                    target,
+                    eff: i,
+                });
+            }
+        }
+        self.act.sort_by_key(|a| a.bone);
+        let mut iterations = 0;
+        self.delegated = false;
+        self.rec.iterations.clear();
+        if !self.act.is_empty() {
+            if sk.is_path() && self.act.len() == 1 && self.act[0].bone == sk.len() - 1 {
+                self.delegated = true;
+                let (iterations, error) = self.solve_as_chain(sk, params)?;
+                // The chain solver's own report (its effector, its rounding).
+                let mut r = report(sk, targets, iterations, params.tolerance);
+                for e in r.errors.iter_mut().flatten() {
+                    *e = error;
+                }
+                r.error = error;
+                r.converged = error <= params.tolerance;
+                return Ok(r);
+            } else {
+                self.begin(sk);
+                iterations = match self.kind {
+                    SolverKind::Gradient => self.gradient(sk, params),
+                    SolverKind::Ccd => self.ccd_solve(sk, params),
+                    SolverKind::Fabrik => self.fabrik(sk, params),
+                    SolverKind::Dls => self.dls(sk, params),
+                };
+                if self.angles.iter().all(|a| a.is_finite()) {
+                    sk.write_settled(&self.angles);
+                }
+            }
+        }
+        Ok(report(sk, targets, iterations, params.tolerance))
+    }
+
+    fn solve_as_chain(
+        &mut self,
+        sk: &mut Skeleton,
+        params: &SolveParams,
+    ) -> Result<(usize, f64), Error> {
+        let mut chain = Chain::from_joints(sk.base(), sk.joints().to_vec())?;
+        let target = self.act[0].target;
+        if self.chain_solver.kind() != self.kind {
+            self.chain_solver = Solver::new(self.kind);
+        }
+        let r = self.chain_solver.solve(&mut chain, target, params)?;
+        sk.write_settled(&chain.angles());
+        Ok((r.iterations, r.error))
+    }
+
+    fn begin(&mut self, sk: &Skeleton) {
+        let n = sk.len();
+        self.angles.clear();
+        self.angles.extend(sk.joints().iter().map(|j| j.angle));
+        self.start.clear();
+        self.start.extend_from_slice(&self.angles);
+        self.fk.run(sk, &self.angles, sin_cos);
+        // The range of `act` (sorted by bone) inside each subtree [c, end[c]).
+        let ends = sk.subtree_ends();
+        self.range.clear();
+        for c in 0..n {
+            let lo = self.act.partition_point(|a| a.bone < c);
+            let hi = self.act.partition_point(|a| a.bone < ends[c]);
+            self.range.push((lo, hi));
+        }
+        self.total_w = self.act.iter().map(|a| a.weight).sum();
+        self.weight_prefix.clear();
+        self.weight_prefix.push(0.0);
+        let mut acc = 0.0;
+        for a in &self.act {
+            acc += a.weight;
+            self.weight_prefix.push(acc);
+        }
+        self.reach = sk.reach();
+        self.any_penalty = sk
+            .joints()
+            .iter()
+            .any(|j| j.limits.is_some() || j.stiffness > 0.0);
+        self.last_step = 1.0;
+        self.anderson.reset();
+        self.memory.clear();
+        self.pending = false;
+        self.rec.begin(&self.angles);
+    }
+
+    /// `sum w d^2` of a pose's tips.
+    fn sq_sum(&self, tip: &[DVec2]) -> f64 {
+        self.act
+            .iter()
+            .map(|a| a.weight * (tip[a.bone] - a.target).length_squared())
+            .sum()
+    }
+
+    /// Largest distance of an effector with a target.
+    fn worst(&self, tip: &[DVec2]) -> f64 {
+        self.act
+            .iter()
+            .map(|a| (tip[a.bone] - a.target).length())
+            .fold(0.0, f64::max)
+    }
+
+    fn err_of(&self, s2: f64, joints: &[Joint], angles: &[f64]) -> f64 {
+        let d = (s2.max(0.0) / self.total_w).sqrt() / self.reach;
+        if self.any_penalty {
+            d + joints
+                .iter()
+                .zip(&self.start)
+                .zip(angles)
+                .map(|((j, &a0), &a)| joint_penalty(j, a0, a))
+                .sum::<f64>()
+        } else {
+            d
+        }
+    }
+}
+
+fn report(
+    sk: &Skeleton,
+    targets: &[Option<DVec2>],
+    iterations: usize,
+    tolerance: f64,
+) -> SkeletonReport {
+    let tips = sk.effector_positions();
+    let errors: Vec<Option<f64>> = tips
+        .iter()
+        .zip(targets)
+        .map(|(e, t)| t.map(|t| super::distance(*e, t)))
+        .collect();
+    let error = errors.iter().flatten().fold(0.0, |m: f64, &e| m.max(e));
+    SkeletonReport {
+        iterations,
+        converged: errors.iter().flatten().all(|&e| e <= tolerance),
+        errors,
+        error,
+    }
+}
