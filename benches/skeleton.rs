@@ -6,7 +6,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ikchain::BoneSpec;
-use ikchain::{DVec2, Skeleton, SkeletonSolver, SolveParams, SolverKind};
+use ikchain::{DVec2, Skeleton, SolveParams, Solver, SolverKind};
 use std::hint::black_box;
 
 /// The bench's tree and its effectors' targets.
@@ -57,7 +57,7 @@ fn iteration(c: &mut Criterion) {
     assert_eq!(sk0.len(), 1000);
     assert_eq!(sk0.effectors().len(), 100);
     let params = SolveParams::default();
-    let mut solver = SkeletonSolver::new(SolverKind::Gradient);
+    let mut solver = Solver::new(SolverKind::Gradient);
     solver.prepare_gradient(&sk0, &targets).unwrap();
     let mut k = 0u64;
     let mut ok = true;

@@ -111,11 +111,11 @@ pub fn skeleton_file(data: &[u8]) {
         .map(|(i, t)| (i % 3 != 2).then(|| *t + DVec2::new(7.0 * i as f64, -5.0)))
         .collect();
     for &kind in SolverKind::ALL {
-        let mut s = crate::solve::SkeletonSolver::new(kind);
+        let mut s = crate::solve::Solver::new(kind);
         let mut moved = sk.clone();
         for _ in 0..2 {
             let r = s
-                .solve(&mut moved, &targets, &params)
+                .solve_all(&mut moved, &targets, &params)
                 .unwrap_or_else(|e| panic!("{kind:?}: a valid skeleton solve failed: {e}"));
             assert!(r.error.is_finite(), "{kind:?}: error {}", r.error);
             check_skeleton(&moved, &sk);

@@ -62,7 +62,7 @@ pub use model::{
 pub use scene::{Explained, HISTORY, Scene, SkeletonScene};
 pub use solve::iterations;
 pub use solve::{
-    GradientMode, GradientSolver, Iteration, LIMIT_WEIGHT, LimitMode, SkeletonReport,
-    SkeletonSolver, SolveParams, SolveReport, Solver, SolverKind, objective_of, reference_gradient,
-    reference_tree_gradient, tree_objective,
+    GradientMode, GradientSolver, Iteration, LIMIT_WEIGHT, LimitMode, SolveParams, SolveReport,
+    Solver, SolverKind, objective_of, reference_gradient, reference_skeleton_gradient,
+    skeleton_objective,
 };

@@ -417,7 +417,7 @@ fn solve_skeleton(path: &std::path::Path, args: &SolveArgs) -> Result<(), Failur
             vec![row]
         }
     };
-    let mut solver = ikchain::SkeletonSolver::new(ss.kind());
+    let mut solver = ikchain::Solver::new(ss.kind());
     let mut trace = IterationFile::create(args)?;
     solver.set_recording(trace.is_some());
     let stdout = std::io::stdout();
@@ -427,7 +427,7 @@ fn solve_skeleton(path: &std::path::Path, args: &SolveArgs) -> Result<(), Failur
     for (k, targets) in frames.into_iter().enumerate() {
         let start = Instant::now();
         let report = solver
-            .solve(&mut sk, &targets, &params)
+            .solve_all(&mut sk, &targets, &params)
             .map_err(|e| input(anyhow!(e)))?;
         let micros = start.elapsed().as_secs_f64() * 1e6;
         if let Some(t) = &mut trace {

@@ -69,6 +69,7 @@ impl Scene {
                 iterations: 0,
                 error: 0.0,
                 converged: true,
+                errors: vec![Some(0.0)],
             },
             history: VecDeque::with_capacity(HISTORY),
             before: Vec::new(),
@@ -79,14 +80,14 @@ impl Scene {
 
     /// Solves toward `target` from the current pose and advances the frame counter. A
     /// non-finite target is an error and changes nothing.
-    pub fn step(&mut self, target: DVec2) -> Result<SolveReport, Error> {
+    pub fn step(&mut self, target: DVec2) -> Result<&SolveReport, Error> {
         let mut before = std::mem::take(&mut self.spare);
         self.chain.angles_into(&mut before);
         let report = self.solver.solve(&mut self.chain, target, &self.params);
         match report {
             // The last solve that moved is the one to explain: later ones that took no
             // iterations left the pose as it was.
-            Ok(r) if r.iterations > 0 => {
+            Ok(ref r) if r.iterations > 0 => {
                 self.spare = std::mem::replace(&mut self.before, before);
                 self.explain_target = target;
             }
@@ -94,13 +95,13 @@ impl Scene {
         }
         let report = report?;
         self.target = target;
-        self.last = report;
         self.frame += 1;
         if self.history.len() == HISTORY {
             self.history.pop_front();
         }
         self.history.push_back(report.error);
-        Ok(report)
+        self.last = report;
+        Ok(&self.last)
     }
 
     /// The chain in its current pose.
@@ -208,8 +209,8 @@ impl Scene {
     }
 
     /// What the last solve did.
-    pub fn last_report(&self) -> SolveReport {
-        self.last
+    pub fn last_report(&self) -> &SolveReport {
+        &self.last
     }
 
     /// The error (pixels) of the last frames, oldest first, at most [`HISTORY`].
@@ -237,10 +238,10 @@ pub(crate) fn one_per_solver<S: Clone>(first: &S, set: impl Fn(&mut S, SolverKin
 pub struct SkeletonScene {
     skeleton: crate::model::Skeleton,
     params: SolveParams,
-    solver: crate::solve::SkeletonSolver,
+    solver: crate::solve::Solver,
     targets: Vec<Option<DVec2>>,
     frame: u64,
-    last: crate::solve::SkeletonReport,
+    last: crate::solve::SolveReport,
     history: VecDeque<f64>,
     /// The pose before the last solve that took iterations (canonical), and its targets.
     before: Vec<f64>,
@@ -254,10 +255,10 @@ impl SkeletonScene {
         Self {
             skeleton,
             params,
-            solver: crate::solve::SkeletonSolver::new(kind),
+            solver: crate::solve::Solver::new(kind),
             targets: vec![None; n],
             frame: 0,
-            last: crate::solve::SkeletonReport {
+            last: crate::solve::SolveReport {
                 iterations: 0,
                 errors: vec![None; n],
                 error: 0.0,
@@ -270,14 +271,11 @@ impl SkeletonScene {
     }
 
     /// One frame: solve toward `targets` from the current pose.
-    pub fn step(
-        &mut self,
-        targets: &[Option<DVec2>],
-    ) -> Result<&crate::solve::SkeletonReport, Error> {
+    pub fn step(&mut self, targets: &[Option<DVec2>]) -> Result<&crate::solve::SolveReport, Error> {
         let before = self.skeleton.angles();
         let report = self
             .solver
-            .solve(&mut self.skeleton, targets, &self.params)?;
+            .solve_all(&mut self.skeleton, targets, &self.params)?;
         if report.iterations > 0 {
             self.before = before;
             self.explain_targets.clear();
@@ -313,10 +311,10 @@ impl SkeletonScene {
         }
         let mut sk = self.skeleton.clone();
         sk.write_settled(&self.before);
-        let mut solver = crate::solve::SkeletonSolver::new(self.solver.kind());
+        let mut solver = crate::solve::Solver::new(self.solver.kind());
         solver.set_recording(true);
         solver
-            .solve(&mut sk, &self.explain_targets, &self.params)
+            .solve_all(&mut sk, &self.explain_targets, &self.params)
             .ok()?;
         Some(Explained {
             start: self.before.clone(),
@@ -356,7 +354,7 @@ impl SkeletonScene {
     }
 
     /// The last frame's report.
-    pub fn last_report(&self) -> &crate::solve::SkeletonReport {
+    pub fn last_report(&self) -> &crate::solve::SolveReport {
         &self.last
     }
 
@@ -382,7 +380,7 @@ impl SkeletonScene {
 
     /// Changes the solver (the pose stays).
     pub fn set_solver(&mut self, kind: SolverKind) {
-        self.solver = crate::solve::SkeletonSolver::new(kind);
+        self.solver = crate::solve::Solver::new(kind);
         self.before.clear();
     }
 }

@@ -20,7 +20,7 @@ use serde::Serialize;
 use super::{OutputFormat, percentile};
 use crate::error::Error;
 use crate::model::{BoneSpec, Skeleton};
-use crate::solve::{SkeletonSolver, SolveParams, SolverKind};
+use crate::solve::{SolveParams, Solver, SolverKind};
 
 /// The protocol's trees.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -291,7 +291,7 @@ pub fn run(tree: Tree, solvers: &[SolverKind]) -> Result<Vec<SkeletonRow>, Error
     for &kind in solvers {
         let mut proto = Protocol::new(tree)?;
         let mut sk = skeleton(&proto, false)?;
-        let mut solver = SkeletonSolver::new(kind);
+        let mut solver = Solver::new(kind);
         let (mut sum_err, mut n_err, mut max_err) = (0.0, 0usize, 0.0f64);
         let mut iterations = 0usize;
         let mut micros = Vec::with_capacity(SCORED);
@@ -299,7 +299,7 @@ pub fn run(tree: Tree, solvers: &[SolverKind]) -> Result<Vec<SkeletonRow>, Error
         for k in 0..WARMUP + SCORED {
             let targets = proto.targets(&sk, k as f64 * T_STEP);
             let start = Instant::now();
-            let r = solver.solve(&mut sk, &targets, &params)?;
+            let r = solver.solve_all(&mut sk, &targets, &params)?;
             let us = start.elapsed().as_secs_f64() * 1e6;
             if k >= WARMUP {
                 micros.push(us);
@@ -317,7 +317,7 @@ pub fn run(tree: Tree, solvers: &[SolverKind]) -> Result<Vec<SkeletonRow>, Error
         let mut jitter = 0.0;
         let mut prev = sk.angles();
         for k in 0..HELD {
-            solver.solve(&mut sk, &last, &params)?;
+            solver.solve_all(&mut sk, &last, &params)?;
             let now = sk.angles();
             if k >= HELD - 100 {
                 jitter += now
@@ -333,10 +333,10 @@ pub fn run(tree: Tree, solvers: &[SolverKind]) -> Result<Vec<SkeletonRow>, Error
         // Order dependence: the same run with bones and effectors listed in reverse.
         let mut rev_proto = Protocol::new(tree)?;
         let mut rev = skeleton(&rev_proto, true)?;
-        let mut rev_solver = SkeletonSolver::new(kind);
+        let mut rev_solver = Solver::new(kind);
         for k in 0..WARMUP + SCORED {
             let targets = rev_proto.targets(&rev, k as f64 * T_STEP);
-            rev_solver.solve(&mut rev, &targets, &params)?;
+            rev_solver.solve_all(&mut rev, &targets, &params)?;
         }
         // Compare bone by bone, by name (both are in canonical order, so index by index).
         let order = end_pose
@@ -371,11 +371,11 @@ pub fn run(tree: Tree, solvers: &[SolverKind]) -> Result<Vec<SkeletonRow>, Error
 fn pin_drift(kind: SolverKind, params: &SolveParams) -> Result<(f64, f64), Error> {
     let mut proto = Protocol::new(Tree::DoubleY)?;
     let mut sk = skeleton(&proto, false)?;
-    let mut solver = SkeletonSolver::new(kind);
+    let mut solver = Solver::new(kind);
     let mut pinned = Vec::new();
     for k in 0..WARMUP {
         pinned = proto.targets(&sk, k as f64 * T_STEP);
-        solver.solve(&mut sk, &pinned, params)?;
+        solver.solve_all(&mut sk, &pinned, params)?;
     }
     let ra = sk.effector_index("ra").unwrap_or(0);
     // ra's reach: its path length from the base.
@@ -390,7 +390,7 @@ fn pin_drift(kind: SolverKind, params: &SolveParams) -> Result<(f64, f64), Error
         let moving = proto.targets(&sk, k as f64 * T_STEP);
         let mut targets = pinned.clone();
         targets[ra] = moving[ra];
-        let r = solver.solve(&mut sk, &targets, params)?;
+        let r = solver.solve_all(&mut sk, &targets, params)?;
         let in_reach = moving[ra].is_some_and(|t| (t - sk.base()).length() <= path);
         for (e, err) in r.errors.iter().enumerate() {
             if e == ra {

@@ -10,7 +10,7 @@
 //! What users see (angles, effectors) is reported in the order they gave.
 //!
 //! ```
-//! use ikchain::{BoneSpec, DVec2, Skeleton, SkeletonSolver, SolveParams, SolverKind};
+//! use ikchain::{BoneSpec, DVec2, Skeleton, Solver, SolveParams, SolverKind};
 //!
 //! let bones = vec![
 //!     BoneSpec::new("trunk", None, 120.0, (-90f64).to_radians()),
@@ -22,8 +22,8 @@
 //! let left = sk.effector_index("left").unwrap();
 //! let mut targets = vec![None; sk.effectors().len()];
 //! targets[left] = Some(DVec2::new(380.0, 320.0));
-//! let mut solver = SkeletonSolver::new(SolverKind::Dls);
-//! let report = solver.solve(&mut sk, &targets, &SolveParams::default())?;
+//! let mut solver = Solver::new(SolverKind::Dls);
+//! let report = solver.solve_all(&mut sk, &targets, &SolveParams::default())?;
 //! assert!(report.converged, "{report:?}");
 //! # Ok::<(), ikchain::Error>(())
 //! ```
@@ -212,6 +212,14 @@ impl Skeleton {
     pub(crate) fn write_settled(&mut self, angles: &[f64]) {
         for (j, &a) in self.joints.iter_mut().zip(angles) {
             j.angle = kept_angle(j.limits, a);
+        }
+    }
+
+    /// Every angle kept again as when built (an unlimited one reduced into (-pi, pi], a limited
+    /// one settled into its limits): the pose a chain built from these joints would hold.
+    pub(crate) fn rekeep(&mut self) {
+        for j in &mut self.joints {
+            j.angle = kept_angle(j.limits, j.angle);
         }
     }
 

@@ -664,6 +664,7 @@ impl GradientSolver {
             iterations,
             error,
             converged: error <= params.tolerance,
+            errors: Vec::new(),
         }
     }
 }

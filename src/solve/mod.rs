@@ -19,7 +19,7 @@ mod trig;
 use glam::DVec2;
 
 use crate::error::Error;
-use crate::model::Chain;
+use crate::model::{Chain, Skeleton};
 
 pub use ccd::CcdSolver;
 pub use dls::DlsSolver;
@@ -185,17 +185,24 @@ impl SolveParams {
 }
 
 /// What one solve did.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct SolveReport {
-    /// Iterations taken (0 when the effector already was within tolerance).
+    /// Iterations taken (0 when every effector already was within tolerance).
     pub iterations: usize,
-    /// Final distance from the effector to the target, pixels.
+    /// The largest distance of an effector with a target to its target, pixels (0 with no
+    /// target); a chain's: its effector's.
     pub error: f64,
-    /// `error <= tolerance`.
+    /// Every effector with a target is within the tolerance.
     pub converged: bool,
+    /// Per effector (in [`crate::Skeleton::effectors`] order): its distance to its target,
+    /// pixels, or `None` for a free effector.
+    pub errors: Vec<Option<f64>>,
 }
 
-/// A solver of any kind, holding its scratch buffers so that solving allocates nothing once warm.
+/// A solver of any kind for any body, holding its scratch buffers so that solving allocates
+/// little once warm. A body that is one serial chain whose only target is at its end is solved
+/// by the chain solvers (their fast paths); any other by the general ones, every effector with
+/// a target at once. The body's shape chooses, never the caller.
 #[derive(Debug, Clone, Default)]
 pub struct Solver {
     kind: SolverKind,
@@ -203,6 +210,9 @@ pub struct Solver {
     ccd: CcdSolver,
     fabrik: FabrikSolver,
     dls: DlsSolver,
+    general: skeleton::General,
+    /// The last solve went to the general solvers (whose recording then holds its iterations).
+    general_last: bool,
 }
 
 impl Solver {
@@ -238,6 +248,10 @@ impl Solver {
     /// Records every iteration of each solve (see [`iterations`]): off by default, and free
     /// when off.
     pub fn set_recording(&mut self, on: bool) {
+        self.general.rec.on = on;
+        if !on {
+            self.general.rec.iterations.clear();
+        }
         self.gradient.rec.on = on;
         self.ccd.run.rec.on = on;
         self.fabrik.run.rec.on = on;
@@ -257,6 +271,9 @@ impl Solver {
 
     /// The iterations of the last solve, in order (empty unless recording).
     pub fn iterations(&self) -> &[Iteration] {
+        if self.general_last {
+            return &self.general.rec.iterations;
+        }
         match self.kind {
             SolverKind::Gradient => &self.gradient.rec.iterations,
             SolverKind::Ccd => &self.ccd.run.rec.iterations,
@@ -270,11 +287,73 @@ impl Solver {
         self.kind
     }
 
-    /// Moves `chain` from its current pose toward `target`. A non-finite target or invalid
-    /// parameters are an error and leave the chain unchanged.
+    /// Moves `body` from its current pose toward `target`, the target of its first effector
+    /// (a chain's only one; any others are free). A non-finite target or invalid parameters
+    /// are an error and leave the body unchanged.
     pub fn solve(
         &mut self,
-        chain: &mut Chain,
+        body: &mut Skeleton,
+        target: DVec2,
+        params: &SolveParams,
+    ) -> Result<SolveReport, Error> {
+        if !body.is_chain() {
+            let mut targets = vec![None; body.effectors().len()];
+            targets[0] = Some(target);
+            return self.solve_all(body, &targets, params);
+        }
+        self.general_last = false;
+        let mut report = self.solve_chain(body, target, params)?;
+        report.errors = vec![Some(report.error)];
+        Ok(report)
+    }
+
+    /// Moves `body` from its current pose toward `targets`, one per effector in
+    /// [`Skeleton::effectors`] order (`None`: free), as one problem. A non-finite target, a
+    /// list of another length or invalid parameters are an error and leave the body unchanged.
+    pub fn solve_all(
+        &mut self,
+        body: &mut Skeleton,
+        targets: &[Option<DVec2>],
+        params: &SolveParams,
+    ) -> Result<SolveReport, Error> {
+        params.validate()?;
+        self.general.load(body, targets)?;
+        self.general_last = true;
+        let mut iterations = 0;
+        if self.general.any() {
+            if let Some(target) = self.general.chain_target(body) {
+                self.general_last = false;
+                if !body.is_chain() {
+                    body.rekeep();
+                }
+                let r = self.solve_chain(body, target, params)?;
+                if !body.is_chain() {
+                    let solved = body.angles();
+                    body.write_settled(&solved);
+                }
+                // The chain solver's own report (its effector, its rounding).
+                let mut report = skeleton::report(body, targets, r.iterations, params.tolerance);
+                for e in report.errors.iter_mut().flatten() {
+                    *e = r.error;
+                }
+                report.error = r.error;
+                report.converged = r.error <= params.tolerance;
+                return Ok(report);
+            }
+            iterations = self.general.run(self.kind, body, params);
+        }
+        Ok(skeleton::report(
+            body,
+            targets,
+            iterations,
+            params.tolerance,
+        ))
+    }
+
+    /// A chain's solve by the chain solvers; `errors` left empty.
+    fn solve_chain(
+        &mut self,
+        chain: &mut Skeleton,
         target: DVec2,
         params: &SolveParams,
     ) -> Result<SolveReport, Error> {
@@ -292,6 +371,42 @@ impl Solver {
             report.converged = report.error <= params.tolerance;
         }
         Ok(report)
+    }
+
+    /// The O(n) gradient of the general gradient solver's `err` at the body's current pose
+    /// toward `targets` (the start pose being the current one); for tests and benches.
+    #[doc(hidden)]
+    pub fn gradient_at(
+        &mut self,
+        body: &Skeleton,
+        targets: &[Option<DVec2>],
+        probe: f64,
+    ) -> Result<Vec<f64>, Error> {
+        self.general.gradient_at(body, targets, probe)
+    }
+
+    /// Loads the body's pose and `targets` as the start of a general gradient solve whose
+    /// iterations [`Solver::gradient_iterate`] takes one by one (for the per-iteration bench
+    /// and tests); the body is not changed.
+    #[doc(hidden)]
+    pub fn prepare_gradient(
+        &mut self,
+        body: &Skeleton,
+        targets: &[Option<DVec2>],
+    ) -> Result<(), Error> {
+        self.general.prepare_gradient(body, targets)
+    }
+
+    /// One iteration of the prepared gradient solve; false when the solve would end there.
+    #[doc(hidden)]
+    pub fn gradient_iterate(&mut self, body: &Skeleton, params: &SolveParams) -> bool {
+        self.general.gradient_iterate(body, params)
+    }
+
+    /// The pose of the prepared gradient solve (canonical order, radians).
+    #[doc(hidden)]
+    pub fn prepared_angles(&self) -> &[f64] {
+        self.general.prepared_angles()
     }
 }
 
@@ -389,7 +504,7 @@ pub(crate) fn clamp_joint(j: &crate::model::Joint, angle: f64) -> f64 {
 }
 
 pub(crate) use crate::model::wrap;
-pub use skeleton::{SkeletonReport, SkeletonSolver, reference_tree_gradient, tree_objective};
+pub use skeleton::{reference_skeleton_gradient, skeleton_objective};
 pub(crate) use trig::sin_cos;
 
 /// Settling rule shared by the position-based solvers: an iteration that brings the effector
@@ -571,6 +686,7 @@ impl Run {
             iterations,
             error,
             converged: error <= tolerance,
+            errors: Vec::new(),
         }
     }
 }

@@ -4,8 +4,8 @@
 
 use ikchain::iterations::{Detail, Iteration};
 use ikchain::{
-    Chain, DVec2, GradientMode, Joint, LimitMode, Skeleton, SkeletonSolver, SolveParams, Solver,
-    SolverKind, objective_of,
+    Chain, DVec2, GradientMode, Joint, LimitMode, Skeleton, SolveParams, Solver, SolverKind,
+    objective_of,
 };
 use proptest::prelude::*;
 
@@ -87,7 +87,7 @@ proptest! {
             let r = recorded.solve(&mut c1, t, &p).unwrap();
             let r2 = plain.solve(&mut c2, t, &p).unwrap();
             prop_assert_eq!(bits(&c1.angles()), bits(&c2.angles()), "recording changed the solve");
-            prop_assert_eq!(r, r2);
+            prop_assert_eq!(&r, &r2);
             let its = recorded.iterations();
             prop_assert_eq!(its.len(), r.iterations);
             let hard = !(k == SolverKind::Gradient && p.limits == LimitMode::Soft);
@@ -231,13 +231,13 @@ proptest! {
         };
         for &kind in SolverKind::ALL {
             let (mut sk, mut plain_sk) = (sk0.clone(), sk0.clone());
-            let mut s = SkeletonSolver::new(kind);
+            let mut s = Solver::new(kind);
             s.set_recording(true);
-            let mut plain = SkeletonSolver::new(kind);
+            let mut plain = Solver::new(kind);
             for _ in 0..2 {
                 let start = sk.angles();
-                let r = s.solve(&mut sk, &targets, &p).unwrap();
-                let r2 = plain.solve(&mut plain_sk, &targets, &p).unwrap();
+                let r = s.solve_all(&mut sk, &targets, &p).unwrap();
+                let r2 = plain.solve_all(&mut plain_sk, &targets, &p).unwrap();
                 prop_assert_eq!(&r, &r2);
                 prop_assert_eq!(bits(&sk.angles()), bits(&plain_sk.angles()), "{:?}: recording changed the solve", kind);
                 prop_assert_eq!(s.iterations().len(), r.iterations, "{:?}", kind);
@@ -268,9 +268,10 @@ fn a_skeleton_records_per_effector_contributions() {
         .collect();
     for &kind in SolverKind::ALL {
         let mut sk = sk0.clone();
-        let mut s = SkeletonSolver::new(kind);
+        let mut s = Solver::new(kind);
         s.set_recording(true);
-        s.solve(&mut sk, &targets, &SolveParams::default()).unwrap();
+        s.solve_all(&mut sk, &targets, &SolveParams::default())
+            .unwrap();
         let first = &s.iterations()[0];
         match &first.detail {
             Detail::Gradient(g) => {

@@ -3,9 +3,9 @@
 
 use ikchain::BoneSpec;
 use ikchain::{
-    DVec2, Error, Joint, Limits, SkeletonSolver, SolveParams, SolverKind, reference_tree_gradient,
+    DVec2, Error, Joint, Limits, SolveParams, Solver, SolverKind, reference_skeleton_gradient,
 };
-use ikchain::{Skeleton, tree_objective};
+use ikchain::{Skeleton, skeleton_objective};
 use proptest::prelude::*;
 
 use crate::util::cases;
@@ -266,7 +266,7 @@ fn a_hundred_thousand_bone_chain_builds_without_overflowing_the_stack() {
 fn every_solver_reaches_the_example_targets() {
     for &kind in SolverKind::ALL {
         let mut sk = y();
-        let mut s = SkeletonSolver::new(kind);
+        let mut s = Solver::new(kind);
         // The tips of another pose within the limits: reachable together.
         let mut posed = y();
         posed
@@ -278,9 +278,13 @@ fn every_solver_reaches_the_example_targets() {
             .unwrap();
         let tips = posed.effector_positions();
         let targets = [Some(tips[0]), Some(tips[1])];
-        let mut r = s.solve(&mut sk, &targets, &SolveParams::default()).unwrap();
+        let mut r = s
+            .solve_all(&mut sk, &targets, &SolveParams::default())
+            .unwrap();
         for _ in 0..10 {
-            r = s.solve(&mut sk, &targets, &SolveParams::default()).unwrap();
+            r = s
+                .solve_all(&mut sk, &targets, &SolveParams::default())
+                .unwrap();
         }
         assert!(r.converged, "{kind:?}: {r:?}");
         assert!(within_limits(&sk));
@@ -304,8 +308,8 @@ fn a_one_branch_skeleton_is_solved_as_the_chain() {
         let mut sk = Skeleton::new(base, bones.clone(), None).unwrap();
         let js: Vec<Joint> = joints.iter().map(|&(l, a)| Joint::new(l, a)).collect();
         let mut chain = ikchain::Chain::from_joints(base, js).unwrap();
-        let r1 = SkeletonSolver::new(kind)
-            .solve(&mut sk, &[Some(target)], &SolveParams::default())
+        let r1 = Solver::new(kind)
+            .solve_all(&mut sk, &[Some(target)], &SolveParams::default())
             .unwrap();
         let r2 = ikchain::Solver::new(kind)
             .solve(&mut chain, target, &SolveParams::default())
@@ -320,18 +324,21 @@ fn a_one_branch_skeleton_is_solved_as_the_chain() {
 fn free_effectors_and_no_targets() {
     let mut sk = y();
     let before = sk.angles();
-    let r = SkeletonSolver::new(SolverKind::Dls)
-        .solve(&mut sk, &[None, None], &SolveParams::default())
+    let r = Solver::new(SolverKind::Dls)
+        .solve_all(&mut sk, &[None, None], &SolveParams::default())
         .unwrap();
     assert_eq!(r.error, 0.0);
     assert!(r.converged);
     assert_eq!(r.errors, [None, None]);
     assert_eq!(sk.angles(), before);
     // Wrong count, NaN target: errors, the skeleton unchanged.
-    let mut s = SkeletonSolver::new(SolverKind::Ccd);
-    assert!(s.solve(&mut sk, &[None], &SolveParams::default()).is_err());
+    let mut s = Solver::new(SolverKind::Ccd);
     assert!(
-        s.solve(&mut sk, &[Some(DVec2::NAN), None], &SolveParams::default())
+        s.solve_all(&mut sk, &[None], &SolveParams::default())
+            .is_err()
+    );
+    assert!(
+        s.solve_all(&mut sk, &[Some(DVec2::NAN), None], &SolveParams::default())
             .is_err()
     );
     assert_eq!(sk.angles(), before);
@@ -350,9 +357,11 @@ fn reach_rates(trees: &[Tree]) -> Vec<(SolverKind, f64, f64)> {
             for t in trees {
                 let mut sk = build(t);
                 let targets = reachable_targets(&sk, &t.offsets);
-                let mut s = SkeletonSolver::new(kind);
+                let mut s = Solver::new(kind);
                 for frame in 0..FRAMES {
-                    let r = s.solve(&mut sk, &targets, &SolveParams::default()).unwrap();
+                    let r = s
+                        .solve_all(&mut sk, &targets, &SolveParams::default())
+                        .unwrap();
                     if r.converged {
                         first += (frame == 0) as usize;
                         ok += 1;
@@ -438,16 +447,16 @@ proptest! {
             .map(|(i, x)| if i % 3 == 2 { None } else { *x })
             .collect();
         let probe = probe_deg.to_radians();
-        let fast = SkeletonSolver::new(SolverKind::Gradient)
+        let fast = Solver::new(SolverKind::Gradient)
             .gradient_at(&sk, &targets, probe)
             .unwrap();
         let a = sk.angles();
-        let slow = reference_tree_gradient(&sk, &a, &a, &targets, probe);
+        let slow = reference_skeleton_gradient(&sk, &a, &a, &targets, probe);
         for (f, s) in fast.iter().zip(&slow) {
             prop_assert!((f - s).abs() <= 1e-9, "{f} vs {s}");
         }
         // And the objective is finite.
-        prop_assert!(tree_objective(&sk, &a, &a, &targets).is_finite());
+        prop_assert!(skeleton_objective(&sk, &a, &a, &targets).is_finite());
     }
 
     #[test]
@@ -467,11 +476,11 @@ proptest! {
         for &kind in SolverKind::ALL {
             let mut sk = sk0.clone();
             let mut sk_rev = Skeleton::new(base, rev.clone(), rev_eff.as_deref()).unwrap();
-            let mut s = SkeletonSolver::new(kind);
-            let mut s_rev = SkeletonSolver::new(kind);
+            let mut s = Solver::new(kind);
+            let mut s_rev = Solver::new(kind);
             for _ in 0..3 {
-                let r = s.solve(&mut sk, &targets, &SolveParams::default()).unwrap();
-                s_rev.solve(&mut sk_rev, &targets, &SolveParams::default()).unwrap();
+                let r = s.solve_all(&mut sk, &targets, &SolveParams::default()).unwrap();
+                s_rev.solve_all(&mut sk_rev, &targets, &SolveParams::default()).unwrap();
                 prop_assert!(r.error.is_finite(), "{kind:?}");
                 prop_assert!(sk.angles().iter().all(|a| a.is_finite()));
                 prop_assert!(within_limits(&sk), "{kind:?}: limits broken");
@@ -531,10 +540,13 @@ fn conflicting_targets_settle_on_one_compromise() {
     let mut sums = Vec::new();
     for &kind in SolverKind::ALL {
         let mut sk = Skeleton::new(base, bones.clone(), None).unwrap();
-        let mut s = SkeletonSolver::new(kind);
+        let mut s = Solver::new(kind);
         let mut r = None;
         for _ in 0..300 {
-            r = Some(s.solve(&mut sk, &targets, &SolveParams::default()).unwrap());
+            r = Some(
+                s.solve_all(&mut sk, &targets, &SolveParams::default())
+                    .unwrap(),
+            );
         }
         let r = r.unwrap();
         let e = |i: usize| r.errors[i].unwrap();
@@ -569,8 +581,8 @@ fn thousands_of_effectors_stay_cheap() {
         .collect();
     for &kind in SolverKind::ALL {
         let mut sk = sk0.clone();
-        let r = SkeletonSolver::new(kind)
-            .solve(&mut sk, &targets, &SolveParams::default())
+        let r = Solver::new(kind)
+            .solve_all(&mut sk, &targets, &SolveParams::default())
             .unwrap();
         assert!((r.error - 5.0).abs() < 1e-3, "{kind:?}: {}", r.error);
     }

@@ -10,7 +10,7 @@ use super::*;
 /// 320 GB for it).
 const MAX_DLS_ROWS: usize = 512;
 
-impl SkeletonSolver {
+impl General {
     /// The damped least-squares step for damping `l` into `step`, over the joints not `free`d
     /// of the step (`free[c]` false: dropped at a limit).
     pub(super) fn dls_step(&mut self, sk: &Skeleton, l: f64) -> bool {

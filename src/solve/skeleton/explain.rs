@@ -7,10 +7,10 @@ use super::super::iterations::{
     CcdDetail, CcdTurn, Detail, DlsDetail, FabrikDetail, GradientDetail, GradientMove, SubBase,
 };
 use super::super::objective::joint_penalty;
-use super::SkeletonSolver;
+use super::General;
 use crate::model::Skeleton;
 
-impl SkeletonSolver {
+impl General {
     /// Keeps the pose and positions at the start of an iteration (when recording).
     pub(super) fn mark(&mut self) {
         if self.rec.on {

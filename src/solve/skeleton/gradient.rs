@@ -8,7 +8,7 @@ use super::*;
 /// Curvature pairs the gradient solver remembers.
 const LBFGS_MEMORY: usize = 4;
 
-impl SkeletonSolver {
+impl General {
     /// The O(n) gradient at the current pose into `grad`; its largest magnitude.
     pub(super) fn compute_gradient(&mut self, sk: &Skeleton, probe: f64) -> f64 {
         let n = sk.len();

@@ -11,7 +11,7 @@
 //!   O(1), so one gradient is O(bones). Then a line search along the stiffness-scaled
 //!   gradient corrected by L-BFGS curvature pairs, from `t = 1` (or the step a linear model
 //!   says lands on the targets, when shorter), halving until `err` falls.
-//!   [`reference_tree_gradient`] is the O(n^2) form, kept to test against.
+//!   [`reference_skeleton_gradient`] is the O(n^2) form, kept to test against.
 //!   CCD sweeps and FABRIK passes are Anderson-accelerated (see [`Anderson`]).
 //! - **CCD**: bones from the leaves up; at each joint the rotation that best brings the
 //!   weighted effectors of its subtree toward their targets, one `atan2` of weighted sums.
@@ -45,15 +45,17 @@ mod reference;
 use anderson::{Anderson, dot};
 use dls::cholesky_solve;
 use gradient::rms;
-pub use reference::{reference_tree_gradient, tree_objective};
+pub use reference::{reference_skeleton_gradient, skeleton_objective};
 
 use glam::DVec2;
 
-use super::iterations::{Detail, Iteration, Recorder};
+use super::iterations::{Detail, Recorder};
 use super::objective::joint_penalty;
-use super::{LimitMode, SETTLE_PX, SolveParams, Solver, SolverKind, clamp_joint, sin_cos, wrap};
+use super::{
+    LimitMode, SETTLE_PX, SolveParams, SolveReport, SolverKind, clamp_joint, sin_cos, wrap,
+};
 use crate::error::Error;
-use crate::model::{Chain, Joint};
+use crate::model::Joint;
 use crate::model::{Fk, Skeleton};
 
 /// Largest turn of one joint in one step of the gradient and DLS solvers, radians.
@@ -63,20 +65,6 @@ const MAX_HALVINGS: usize = 40;
 /// How far beyond the reach a target may lie before it is replaced by a stand-in on the ray
 /// from the base (as for chains).
 const FAR: f64 = 1e6;
-
-/// What one skeleton solve did.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct SkeletonReport {
-    /// Iterations taken.
-    pub iterations: usize,
-    /// Per effector (in [`Skeleton::effectors`] order): its distance to its target, pixels, or
-    /// `None` for a free effector.
-    pub errors: Vec<Option<f64>>,
-    /// The largest error of an effector with a target (0 with no target).
-    pub error: f64,
-    /// Every effector with a target is within the tolerance.
-    pub converged: bool,
-}
 
 /// One effector with a target, as the solvers see it.
 #[derive(Debug, Clone, Copy)]
@@ -89,11 +77,10 @@ struct Active {
     eff: usize,
 }
 
-/// A solver for skeletons, holding its scratch buffers (reuse it across solves).
+/// The solvers for any skeleton, all its targets at once, with their scratch buffers; the
+/// inside of [`Solver`] beside the chain solvers.
 #[derive(Debug, Clone, Default)]
-pub struct SkeletonSolver {
-    kind: SolverKind,
-    chain_solver: Solver,
+pub(crate) struct General {
     act: Vec<Active>,
     /// Range of `act` in each bone's subtree.
     range: Vec<(usize, usize)>,
@@ -134,12 +121,10 @@ pub struct SkeletonSolver {
     last_step: f64,
     /// The iterations of the last solve, when recording, and the pose, positions and sweep
     /// they are built from.
-    rec: Recorder,
+    pub(crate) rec: Recorder,
     rec_fk: Fk,
     rec_angles: Vec<f64>,
     sweep_angles: Vec<f64>,
-    /// The last solve went to the chain solver (whose recording then holds its iterations).
-    delegated: bool,
 }
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -152,57 +137,11 @@ struct Sums {
     wd2: f64,
 }
 
-impl SkeletonSolver {
-    /// A solver of the given kind.
-    pub fn new(kind: SolverKind) -> Self {
-        Self {
-            kind,
-            chain_solver: Solver::new(kind),
-            ..Self::default()
-        }
-    }
-
-    /// Which solver this is.
-    pub fn kind(&self) -> SolverKind {
-        self.kind
-    }
-
-    /// Records every iteration of each solve (see [`crate::iterations`]; poses in canonical
-    /// order): off by default, and free when off.
-    pub fn set_recording(&mut self, on: bool) {
-        self.rec.on = on;
-        self.chain_solver.set_recording(on);
-        if !on {
-            self.rec.iterations.clear();
-        }
-    }
-
-    /// Whether iterations are recorded.
-    pub fn recording(&self) -> bool {
-        self.rec.on
-    }
-
-    /// The iterations of the last solve, in order (empty unless recording). A skeleton that is
-    /// one chain with one target at its end is solved by the chain solvers, and its
-    /// iterations are theirs.
-    pub fn iterations(&self) -> &[Iteration] {
-        if self.delegated {
-            self.chain_solver.iterations()
-        } else {
-            &self.rec.iterations
-        }
-    }
-
-    /// Moves the skeleton from its current pose toward `targets`, one per effector in
-    /// [`Skeleton::effectors`] order (`None`: free). A non-finite target, a list of another
-    /// length or invalid parameters are an error and leave the skeleton unchanged.
-    pub fn solve(
-        &mut self,
-        sk: &mut Skeleton,
-        targets: &[Option<DVec2>],
-        params: &SolveParams,
-    ) -> Result<SkeletonReport, Error> {
-        params.validate()?;
+impl General {
+    /// Checks `targets` (one per effector in [`Skeleton::effectors`] order, `None`: free) and
+    /// loads those given, sorted by bone, a target beyond `FAR` reaches replaced by a stand-in
+    /// on the ray from the base. An error changes nothing that a solve reads.
+    pub(crate) fn load(&mut self, sk: &Skeleton, targets: &[Option<DVec2>]) -> Result<(), Error> {
         let effs = sk.effectors();
         if targets.len() != effs.len() {
             return Err(Error::CountMismatch {
@@ -236,50 +175,41 @@ impl SkeletonSolver {
             }
         }
         self.act.sort_by_key(|a| a.bone);
-        let mut iterations = 0;
-        self.delegated = false;
         self.rec.iterations.clear();
-        if !self.act.is_empty() {
-            if sk.is_path() && self.act.len() == 1 && self.act[0].bone == sk.len() - 1 {
-                self.delegated = true;
-                let (iterations, error) = self.solve_as_chain(sk, params)?;
-                // The chain solver's own report (its effector, its rounding).
-                let mut r = report(sk, targets, iterations, params.tolerance);
-                for e in r.errors.iter_mut().flatten() {
-                    *e = error;
-                }
-                r.error = error;
-                r.converged = error <= params.tolerance;
-                return Ok(r);
-            } else {
-                self.begin(sk);
-                iterations = match self.kind {
-                    SolverKind::Gradient => self.gradient(sk, params),
-                    SolverKind::Ccd => self.ccd_solve(sk, params),
-                    SolverKind::Fabrik => self.fabrik(sk, params),
-                    SolverKind::Dls => self.dls(sk, params),
-                };
-                if self.angles.iter().all(|a| a.is_finite()) {
-                    sk.write_settled(&self.angles);
-                }
-            }
-        }
-        Ok(report(sk, targets, iterations, params.tolerance))
+        Ok(())
     }
 
-    fn solve_as_chain(
+    /// Whether any target was loaded.
+    pub(crate) fn any(&self) -> bool {
+        !self.act.is_empty()
+    }
+
+    /// The loaded target, when the skeleton is one serial chain whose only target is at its
+    /// end: the case the chain solvers solve.
+    pub(crate) fn chain_target(&self, sk: &Skeleton) -> Option<DVec2> {
+        (sk.is_path() && self.act.len() == 1 && self.act[0].bone == sk.len() - 1)
+            .then(|| self.act[0].target)
+    }
+
+    /// Solves the loaded targets (at least one) with `kind` from the skeleton's pose and
+    /// writes the pose back (settled, see [`Skeleton::write_settled`]). The iterations.
+    pub(crate) fn run(
         &mut self,
+        kind: SolverKind,
         sk: &mut Skeleton,
         params: &SolveParams,
-    ) -> Result<(usize, f64), Error> {
-        let mut chain = Chain::from_joints(sk.base(), sk.joints().to_vec())?;
-        let target = self.act[0].target;
-        if self.chain_solver.kind() != self.kind {
-            self.chain_solver = Solver::new(self.kind);
+    ) -> usize {
+        self.begin(sk);
+        let iterations = match kind {
+            SolverKind::Gradient => self.gradient(sk, params),
+            SolverKind::Ccd => self.ccd_solve(sk, params),
+            SolverKind::Fabrik => self.fabrik(sk, params),
+            SolverKind::Dls => self.dls(sk, params),
+        };
+        if self.angles.iter().all(|a| a.is_finite()) {
+            sk.write_settled(&self.angles);
         }
-        let r = self.chain_solver.solve(&mut chain, target, params)?;
-        sk.write_settled(&chain.angles());
-        Ok((r.iterations, r.error))
+        iterations
     }
 
     fn begin(&mut self, sk: &Skeleton) {
@@ -348,12 +278,12 @@ impl SkeletonSolver {
     }
 }
 
-fn report(
+pub(crate) fn report(
     sk: &Skeleton,
     targets: &[Option<DVec2>],
     iterations: usize,
     tolerance: f64,
-) -> SkeletonReport {
+) -> SolveReport {
     let tips = sk.effector_positions();
     let errors: Vec<Option<f64>> = tips
         .iter()
@@ -361,7 +291,7 @@ fn report(
         .map(|(e, t)| t.map(|t| super::distance(*e, t)))
         .collect();
     let error = errors.iter().flatten().fold(0.0, |m: f64, &e| m.max(e));
-    SkeletonReport {
+    SolveReport {
         iterations,
         converged: errors.iter().flatten().all(|&e| e <= tolerance),
         errors,

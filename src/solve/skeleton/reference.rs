@@ -6,7 +6,7 @@ use super::*;
 /// The gradient method's `err` for arbitrary angles (canonical order), with `start` the pose
 /// at the start of the solve and one target per effector (`None`: free). The reference form:
 /// forward kinematics from scratch.
-pub fn tree_objective(
+pub fn skeleton_objective(
     sk: &Skeleton,
     angles: &[f64],
     start: &[f64],
@@ -34,7 +34,7 @@ pub fn tree_objective(
 
 /// The gradient method's gradient in its naive O(n^2) form: for each bone, `err` with its angle
 /// `± probe`, each by forward kinematics from scratch. The O(n) solver is tested against it.
-pub fn reference_tree_gradient(
+pub fn reference_skeleton_gradient(
     sk: &Skeleton,
     angles: &[f64],
     start: &[f64],
@@ -45,19 +45,19 @@ pub fn reference_tree_gradient(
     (0..angles.len())
         .map(|i| {
             a[i] = angles[i] + probe;
-            let plus = tree_objective(sk, &a, start, targets);
+            let plus = skeleton_objective(sk, &a, start, targets);
             a[i] = angles[i] - probe;
-            let minus = tree_objective(sk, &a, start, targets);
+            let minus = skeleton_objective(sk, &a, start, targets);
             a[i] = angles[i];
             plus - minus
         })
         .collect()
 }
 
-impl SkeletonSolver {
+impl General {
     /// The O(n) gradient of `err` at the skeleton's current pose toward `targets` (the start
     /// pose being the current one), as the gradient solver computes it; for tests and benches.
-    pub fn gradient_at(
+    pub(crate) fn gradient_at(
         &mut self,
         sk: &Skeleton,
         targets: &[Option<DVec2>],
@@ -91,9 +91,9 @@ impl SkeletonSolver {
     }
 
     /// Loads the skeleton's pose and `targets` (one per effector, `None`: free) as the start of
-    /// a gradient solve whose iterations [`SkeletonSolver::gradient_iterate`] takes one by
+    /// a gradient solve whose iterations [`Solver::gradient_iterate`] takes one by
     /// one (for the per-iteration bench and tests); the skeleton is not changed.
-    pub fn prepare_gradient(
+    pub(crate) fn prepare_gradient(
         &mut self,
         sk: &Skeleton,
         targets: &[Option<DVec2>],
@@ -109,8 +109,8 @@ impl SkeletonSolver {
     }
 
     /// One gradient iteration of the prepared solve; false when the solve would end there.
-    /// [`SkeletonSolver::prepared_angles`] holds the pose.
-    pub fn gradient_iterate(&mut self, sk: &Skeleton, params: &SolveParams) -> bool {
+    /// [`Solver::prepared_angles`] holds the pose.
+    pub(crate) fn gradient_iterate(&mut self, sk: &Skeleton, params: &SolveParams) -> bool {
         if self.act.is_empty() || self.angles.len() != sk.len() || self.range.len() != sk.len() {
             return false;
         }
@@ -118,7 +118,7 @@ impl SkeletonSolver {
     }
 
     /// The pose of the prepared gradient solve (canonical order, radians).
-    pub fn prepared_angles(&self) -> &[f64] {
+    pub(crate) fn prepared_angles(&self) -> &[f64] {
         &self.angles
     }
 }
