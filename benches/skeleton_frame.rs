@@ -8,7 +8,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use ikchain::lsystem::LSystem;
 use ikchain::render::{Renderer, Style, to_0rgb};
-use ikchain::{DVec2, Skeleton, SkeletonScene, SolveParams, SolverKind};
+use ikchain::{DVec2, Scene, Skeleton, SolveParams, SolverKind};
 use std::hint::black_box;
 
 fn plant() -> Skeleton {
@@ -66,7 +66,7 @@ fn frame(c: &mut Criterion) {
         / a.len() as f64;
     eprintln!("targets move {speed:.2} px per frame on average");
     let frames: Vec<Vec<Option<DVec2>>> = (0..2000).map(|k| targets(&rest, k)).collect();
-    let mut scene = SkeletonScene::new(rest.clone(), SolverKind::Gradient, SolveParams::default());
+    let mut scene = Scene::new(rest.clone(), SolverKind::Gradient, SolveParams::default());
     let mut renderer = Renderer::new(Style::default());
     let mut rgba = vec![0u8; (w * h * 4) as usize];
     let mut out = vec![0u32; (w * h) as usize];
@@ -76,7 +76,7 @@ fn frame(c: &mut Criterion) {
         |bch| {
             bch.iter(|| {
                 k += 1;
-                scene.step(&frames[k % frames.len()]).unwrap();
+                scene.step_all(&frames[k % frames.len()]).unwrap();
                 {
                     let mut pm = tiny_skia::PixmapMut::from_bytes(&mut rgba, w, h).unwrap();
                     renderer.render_skeletons(std::slice::from_ref(&scene), (w, h), &mut pm);
@@ -93,12 +93,17 @@ fn parts(c: &mut Criterion) {
     let (w, h) = (1280u32, 720u32);
     let rest = plant();
     let frames: Vec<Vec<Option<DVec2>>> = (0..2000).map(|k| targets(&rest, k)).collect();
-    let mut scene = SkeletonScene::new(rest.clone(), SolverKind::Gradient, SolveParams::default());
+    let mut scene = Scene::new(rest.clone(), SolverKind::Gradient, SolveParams::default());
     let mut k = 0usize;
     c.bench_function("skeleton_frame_parts/solve", |bch| {
         bch.iter(|| {
             k += 1;
-            black_box(scene.step(&frames[k % frames.len()]).unwrap().iterations)
+            black_box(
+                scene
+                    .step_all(&frames[k % frames.len()])
+                    .unwrap()
+                    .iterations,
+            )
         })
     });
     let mut renderer = Renderer::new(Style::default());

@@ -79,7 +79,7 @@ fn main() {
             if r < reach {
                 worst = worst.max(report.error);
             }
-            for (i, (j, &l)) in scene.chain().joints().iter().zip(&lengths).enumerate() {
+            for (i, (j, &l)) in scene.body().joints().iter().zip(&lengths).enumerate() {
                 assert!(j.angle.is_finite(), "{kind:?} step {k}: angle_{i} NaN");
                 assert_eq!(j.length, l, "{kind:?} step {k}: length_{i} changed");
                 match j.limits {

@@ -39,15 +39,14 @@ pub fn script(data: &[u8]) {
         ..params
     };
     if let Some(sk) = &script.skeleton {
-        let mut scene =
-            crate::scene::SkeletonScene::new(sk.skeleton.clone(), script.solver.kind(), params);
+        let mut scene = crate::scene::Scene::new(sk.skeleton.clone(), script.solver.kind(), params);
         for k in 0..script.frame_count().min(4) {
             let targets = sk.targets_at(k, script.canvas.fps);
             for t in targets.iter().flatten() {
                 assert!(t.is_finite(), "frame {k}: target {t}");
             }
-            let _ = scene.step(&targets);
-            check_skeleton(scene.skeleton(), &sk.skeleton);
+            let _ = scene.step_all(&targets);
+            check_skeleton(scene.body(), &sk.skeleton);
         }
         return;
     }
@@ -60,7 +59,7 @@ pub fn script(data: &[u8]) {
         assert!(t.is_finite(), "frame {k}: target {t}");
         // A smooth path may overshoot the coordinate bound a little: an error, not a panic.
         let _ = scene.step(t);
-        check_chain(scene.chain());
+        check_chain(scene.body());
     }
 }
 

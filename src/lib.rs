@@ -59,7 +59,7 @@ pub use limits::{
 pub use model::{
     BoneSpec, Chain, Effector, Joint, Limits, Skeleton, check_weight, effector_of, valid_name,
 };
-pub use scene::{Explained, HISTORY, Scene, SkeletonScene};
+pub use scene::{Explained, HISTORY, Scene};
 pub use solve::iterations;
 pub use solve::{
     GradientMode, GradientSolver, Iteration, LIMIT_WEIGHT, LimitMode, SolveParams, SolveReport,

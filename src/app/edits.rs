@@ -98,21 +98,21 @@ impl App {
 
     /// Segments, lengths, limits, stiffness, the pose and the selection. False if `action` is not one of them.
     fn edit_chain(&mut self, action: Action) -> bool {
-        let n = self.scene.chain().len();
+        let n = self.scene.body().len();
         let sel = self.selected.filter(|&i| i < n);
         match action {
             Action::AddSegment => {
                 if n < MAX_LIVE_SEGMENTS {
                     self.stop_recording_because("the chain changed");
-                    let len = self.scene.chain().joints()[n - 1].length;
+                    let len = self.scene.body().joints()[n - 1].length;
                     // A chain below MAX_LIVE_SEGMENTS takes one more joint like its last.
-                    let _ = self.scene.chain_mut().push(Joint::new(len, 0.0));
+                    let _ = self.scene.body_mut().push(Joint::new(len, 0.0));
                 }
             }
             Action::RemoveSegment => {
                 if n > 1 {
                     self.stop_recording_because("the chain changed");
-                    self.scene.chain_mut().pop();
+                    self.scene.body_mut().pop();
                     if self.selected == Some(n - 1) {
                         self.selected = None;
                     }
@@ -154,7 +154,7 @@ impl App {
             Action::ResetPose => {
                 self.stop_recording_because("the pose was reset");
                 let zeros = vec![0.0; n];
-                let _ = self.scene.chain_mut().set_angles(&zeros);
+                let _ = self.scene.body_mut().set_angles(&zeros);
             }
             _ => return false,
         }

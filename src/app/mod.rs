@@ -159,7 +159,7 @@ impl App {
     /// A new app at frame 0; the target starts at the effector.
     pub fn new(config: AppConfig) -> Self {
         let scene = Scene::new(config.chain, config.kind, config.params);
-        let target = scene.chain().effector();
+        let target = scene.body().effector();
         let mut app = Self {
             scene,
             renderer: Renderer::new(config.style),
@@ -210,7 +210,7 @@ impl App {
     fn start_compare(&mut self) {
         self.compare = SolverKind::ALL
             .iter()
-            .map(|&k| Scene::new(self.scene.chain().clone(), k, self.scene.params()))
+            .map(|&k| Scene::new(self.scene.body().clone(), k, self.scene.params()))
             .collect();
         self.compare_micros = vec![0.0; self.compare.len()];
     }
@@ -247,13 +247,13 @@ impl App {
 
     /// The limits of each joint in degrees (the chain's radians, shown to 1e-9 degree).
     pub fn limits_deg(&self) -> Vec<Option<(f64, f64)>> {
-        (0..self.scene.chain().len())
+        (0..self.scene.body().len())
             .map(|i| self.joint_limits_deg(i))
             .collect()
     }
 
     fn joint_limits_deg(&self, i: usize) -> Option<(f64, f64)> {
-        self.scene.chain().joints()[i]
+        self.scene.body().joints()[i]
             .limits
             .map(|l| (shown_degrees(l.min), shown_degrees(l.max)))
     }
@@ -331,10 +331,10 @@ impl App {
         self.prev_left = input.left;
         if input.right {
             if let Some(m) = input.mouse
-                && m != self.scene.chain().base()
+                && m != self.scene.body().base()
             {
                 self.stop_recording_because("the base moved");
-                let _ = self.scene.chain_mut().set_base(m);
+                let _ = self.scene.body_mut().set_base(m);
             }
         } else if let Some(m) = input.mouse
             && !self.watch.frozen()
@@ -384,7 +384,7 @@ impl App {
     }
 
     fn pick(&self, m: DVec2) -> Option<usize> {
-        let chain = &self.compare.first().unwrap_or(&self.scene).chain();
+        let chain = &self.compare.first().unwrap_or(&self.scene).body();
         let pos = chain.positions();
         pos[..chain.len()]
             .iter()
@@ -411,7 +411,7 @@ impl App {
 
     fn edit_joint(&mut self, i: usize, f: impl FnOnce(&mut Joint, &mut Option<(f64, f64)>)) {
         self.stop_recording_because("the chain changed");
-        let mut j = self.scene.chain().joints()[i];
+        let mut j = self.scene.body().joints()[i];
         let mut lim = self.joint_limits_deg(i);
         f(&mut j, &mut lim);
         // Limits beyond -360..360 degrees or wider than a turn are refused, as from a file.
@@ -420,7 +420,7 @@ impl App {
             Some(Ok(l)) => Some(l),
             Some(Err(e)) => return self.say(e.at_index(i).to_string()),
         };
-        match self.scene.chain_mut().set_joint(i, j) {
+        match self.scene.body_mut().set_joint(i, j) {
             Ok(()) => {}
             Err(e) => self.say(e.at_index(i).to_string()),
         }
@@ -438,14 +438,14 @@ impl App {
         }
         let comparing = !self.compare.is_empty();
         if comparing {
-            *self.scene.chain_mut() = self.compare[0].chain().clone();
+            *self.scene.body_mut() = self.compare[0].body().clone();
         }
         // Only the comparison needs to know whether the action changed anything.
-        let before = comparing.then(|| (self.scene.chain().clone(), self.scene.params()));
+        let before = comparing.then(|| (self.scene.body().clone(), self.scene.params()));
         self.apply_inner(action);
         if let Some((chain, params)) = before
             && !self.compare.is_empty()
-            && (*self.scene.chain() != chain || self.scene.params() != params)
+            && (*self.scene.body() != chain || self.scene.params() != params)
         {
             self.start_compare();
         }
@@ -471,11 +471,11 @@ impl App {
         let shown = self.compare.first().unwrap_or(&self.scene);
         let selected = self
             .selected
-            .filter(|&i| i < shown.chain().len() && i < self.scene.chain().len())
+            .filter(|&i| i < shown.body().len() && i < self.scene.body().len())
             .map(|i| render::SelectedJoint {
                 index: i,
-                position: shown.chain().positions()[i],
-                joint: self.scene.chain().joints()[i],
+                position: shown.body().positions()[i],
+                joint: self.scene.body().joints()[i],
                 limits_deg: self.joint_limits_deg(i),
             });
         let help = self.help.then(|| {

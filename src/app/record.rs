@@ -147,15 +147,15 @@ impl App {
         let params = self.scene.params();
         let comparing = !self.compare.is_empty();
         if comparing {
-            *self.scene.chain_mut() = self.compare[0].chain().clone();
+            *self.scene.body_mut() = self.compare[0].body().clone();
         }
-        self.scene = Scene::new(self.scene.chain().clone(), kind, params);
+        self.scene = Scene::new(self.scene.body().clone(), kind, params);
         if comparing {
             self.start_compare();
         }
         self.recording = Some(Recording {
             path: path.clone(),
-            start: self.scene.chain().clone(),
+            start: self.scene.body().clone(),
             kind,
             params,
             style: self.renderer.style,

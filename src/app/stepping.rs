@@ -200,7 +200,7 @@ impl App {
 
     /// The pair of joints the landscape shows.
     fn landscape_pair(&self) -> Option<(usize, usize)> {
-        let n = self.scene.chain().len();
+        let n = self.scene.body().len();
         let parents: Vec<Option<usize>> = (0..n).map(|i| i.checked_sub(1)).collect();
         pair_for(&parents, self.selected.filter(|&s| s < n))
     }

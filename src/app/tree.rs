@@ -23,7 +23,7 @@ use super::{FPS, PICK_RADIUS};
 use crate::model::{BoneSpec, Skeleton};
 use crate::model::{Joint, Limits, shown_degrees};
 use crate::render::{self, Renderer, Style};
-use crate::scene::SkeletonScene;
+use crate::scene::Scene;
 use crate::solve::{SolveParams, SolverKind};
 
 /// A press this close (canvas pixels) to an effector grabs it.
@@ -52,8 +52,8 @@ pub struct TreeConfig {
 
 /// The interactive skeleton app.
 pub struct TreeApp {
-    scene: SkeletonScene,
-    compare: Vec<SkeletonScene>,
+    scene: Scene,
+    compare: Vec<Scene>,
     effectors: Option<Vec<String>>,
     renderer: Renderer,
     canvas: (u32, u32),
@@ -94,8 +94,8 @@ struct TreeRecording {
 impl TreeApp {
     /// A new app at frame 0: the first effector active, on its own tip; the others free.
     pub fn new(config: TreeConfig) -> Self {
-        let scene = SkeletonScene::new(config.skeleton, config.kind, config.params);
-        let sk = scene.skeleton();
+        let scene = Scene::new(config.skeleton, config.kind, config.params);
+        let sk = scene.body();
         let tips = sk.effector_positions();
         let names = sk.effector_names();
         let active = names.first().cloned();
@@ -140,12 +140,12 @@ impl TreeApp {
     }
 
     /// The scene (the first solver's in the comparison mode is [`TreeApp::compare_scenes`]).
-    pub fn scene(&self) -> &SkeletonScene {
+    pub fn scene(&self) -> &Scene {
         &self.scene
     }
 
     /// The comparison mode's scenes (empty when off).
-    pub fn compare_scenes(&self) -> &[SkeletonScene] {
+    pub fn compare_scenes(&self) -> &[Scene] {
         &self.compare
     }
 
@@ -216,10 +216,10 @@ impl TreeApp {
     fn start_recording(&mut self) {
         let path = self.outbox.next_free("ikchain-recording", "toml");
         // A fresh scene from the current pose: frame 0 and an empty plot, as the replay starts.
-        let skeleton = self.shown().skeleton().clone();
+        let skeleton = self.shown().body().clone();
         let (kind, params) = (self.scene.solver_kind(), self.scene.params());
         let comparing = !self.compare.is_empty();
-        self.scene = SkeletonScene::new(skeleton.clone(), kind, params);
+        self.scene = Scene::new(skeleton.clone(), kind, params);
         if comparing {
             self.start_compare();
         }
@@ -276,13 +276,13 @@ impl TreeApp {
         self.message = Some((m, (3.0 * FPS) as u32));
     }
 
-    fn shown(&self) -> &SkeletonScene {
+    fn shown(&self) -> &Scene {
         self.compare.first().unwrap_or(&self.scene)
     }
 
     /// The targets in the skeleton's effector order.
     fn target_list(&self) -> Vec<Option<DVec2>> {
-        let sk = self.scene.skeleton();
+        let sk = self.scene.body();
         let mut v = vec![None; sk.effectors().len()];
         for (name, t) in &self.targets {
             if let Some(e) = sk.effector_index(name) {
@@ -309,7 +309,7 @@ impl TreeApp {
     fn activate(&mut self, name: String) {
         if self.target_of(&name).is_none() {
             // A free effector starts where it is.
-            let sk = self.shown().skeleton();
+            let sk = self.shown().body();
             if let Some(e) = sk.effector_index(&name) {
                 let tip = sk.effector_positions()[e];
                 self.set_target(&name, Some(tip));
@@ -320,7 +320,7 @@ impl TreeApp {
 
     /// The effector (name) within [`GRAB_RADIUS`] of `m`, nearest first.
     fn effector_near(&self, m: DVec2) -> Option<String> {
-        let sk = self.shown().skeleton();
+        let sk = self.shown().body();
         let tips = sk.effector_positions();
         sk.effectors()
             .iter()
@@ -332,7 +332,7 @@ impl TreeApp {
     }
 
     fn pick_bone(&self, m: DVec2) -> Option<usize> {
-        let (start, _) = self.shown().skeleton().bone_positions();
+        let (start, _) = self.shown().body().bone_positions();
         start
             .iter()
             .enumerate()
@@ -375,7 +375,7 @@ impl TreeApp {
             match self.effector_near(m) {
                 Some(name) if input.shift => {
                     // Pin it where it is now.
-                    let sk = self.shown().skeleton();
+                    let sk = self.shown().body();
                     if let Some(e) = sk.effector_index(&name) {
                         let tip = sk.effector_positions()[e];
                         self.set_target(&name, Some(tip));
@@ -392,12 +392,12 @@ impl TreeApp {
         self.prev_left = input.left;
         if input.right {
             if let Some(m) = input.mouse
-                && m != self.scene.skeleton().base()
+                && m != self.scene.body().base()
             {
                 self.stop_recording_because("the base moved");
-                let _ = self.scene.skeleton_mut().set_base(m);
+                let _ = self.scene.body_mut().set_base(m);
                 for s in &mut self.compare {
-                    let _ = s.skeleton_mut().set_base(m);
+                    let _ = s.body_mut().set_base(m);
                 }
             }
         } else if let (Some(m), Some(a)) = (input.mouse, self.active.clone())
@@ -410,10 +410,10 @@ impl TreeApp {
             let start = self.clock.now();
             let mut ok = true;
             if self.compare.is_empty() {
-                ok = self.scene.step(&targets).is_ok();
+                ok = self.scene.step_all(&targets).is_ok();
             } else {
                 for s in &mut self.compare {
-                    ok &= s.step(&targets).is_ok();
+                    ok &= s.step_all(&targets).is_ok();
                 }
             }
             if ok && let Some(r) = &mut self.recording {
@@ -445,13 +445,13 @@ impl TreeApp {
     }
 
     fn start_compare(&mut self) {
-        self.compare = crate::scene::one_per_solver(&self.scene, SkeletonScene::set_solver);
+        self.compare = crate::scene::one_per_solver(&self.scene, Scene::set_solver);
     }
 
     /// The skeleton rebuilt from edited specs (bones added or removed), keeping the pose.
     fn rebuild(&mut self, specs: Vec<BoneSpec>) {
         self.stop_recording_because("the skeleton changed");
-        let sk = self.scene.skeleton();
+        let sk = self.scene.body();
         let list = self.effectors.as_ref().map(|l| {
             l.iter()
                 .filter(|n| specs.iter().any(|b| &b.name == *n))
@@ -471,7 +471,7 @@ impl TreeApp {
                 if self.active.as_ref().is_some_and(|a| !names.contains(a)) {
                     self.active = None;
                 }
-                self.scene = SkeletonScene::new(new, kind, params);
+                self.scene = Scene::new(new, kind, params);
                 if !self.compare.is_empty() {
                     self.start_compare();
                 }
@@ -482,7 +482,7 @@ impl TreeApp {
 
     fn edit_bone(&mut self, c: usize, f: impl FnOnce(&mut Joint, &mut Option<(f64, f64)>)) {
         self.stop_recording_because("the skeleton changed");
-        let sk = self.scene.skeleton();
+        let sk = self.scene.body();
         let mut j = sk.joints()[c];
         let mut lim = j
             .limits
@@ -493,21 +493,21 @@ impl TreeApp {
             Some(Ok(l)) => Some(l),
             Some(Err(e)) => return self.say(e.to_string()),
         };
-        if let Err(e) = self.scene.skeleton_mut().set_joint(c, j) {
+        if let Err(e) = self.scene.body_mut().set_joint(c, j) {
             return self.say(e.to_string());
         }
         for s in &mut self.compare {
-            let _ = s.skeleton_mut().set_joint(c, j);
+            let _ = s.body_mut().set_joint(c, j);
         }
     }
 
     /// Applies one action (the chain app's keys, on the selected bone).
     pub fn apply(&mut self, action: Action) {
-        let n = self.scene.skeleton().len();
+        let n = self.scene.body().len();
         let sel = self.selected.filter(|&c| c < n);
         match action {
             Action::AddSegment => {
-                let sk = self.scene.skeleton();
+                let sk = self.scene.body();
                 // At the selected bone's tip, or at the first effector's.
                 let at = sel.or_else(|| sk.effectors().first().map(|e| e.bone));
                 if let Some(c) = at {
@@ -523,7 +523,7 @@ impl TreeApp {
                 }
             }
             Action::RemoveSegment => {
-                let sk = self.scene.skeleton();
+                let sk = self.scene.body();
                 match sel {
                     Some(c) if sk.subtree_ends()[c] == c + 1 && n > 1 => {
                         let name = sk.names()[c].clone();
@@ -662,10 +662,10 @@ impl TreeApp {
         if !self.compare.is_empty() {
             return false;
         }
-        let sk = self.scene.skeleton();
+        let sk = self.scene.body();
         let pair =
             crate::landscape::pair_for(sk.parents(), self.selected.filter(|&c| c < sk.len()));
-        let key = pair.map(|p| (self.scene.frame(), p));
+        let key = pair.map(|p| (self.scene.frames_stepped(), p));
         let scene = &self.scene;
         self.watch.refresh(
             key,
@@ -703,7 +703,7 @@ impl TreeApp {
     pub fn draw(&mut self, pixmap: &mut PixmapMut) {
         self.draw_scene(pixmap);
         let shown = self.shown();
-        let sk = shown.skeleton();
+        let sk = shown.body();
         let selected = self.selected.filter(|&c| c < sk.len()).map(|c| {
             let (start, _) = sk.bone_positions();
             let j = sk.joints()[c];

@@ -13,7 +13,7 @@ use super::{Format, RenderOptions, RenderSummary, check_interrupt, sink};
 use crate::Error;
 use crate::landscape::{Landscape, pair_for};
 use crate::render::{ExplainView, Renderer};
-use crate::scene::{Explained, Scene, SkeletonScene};
+use crate::scene::{Explained, Scene};
 use crate::script::{Script, SkeletonScript, Timeline};
 
 /// The scenes of a script at frame 0: one, or one per solver in the comparison mode.
@@ -42,18 +42,18 @@ pub fn scene_of(script: &Script) -> Result<Scene, Error> {
 /// What a script moves: chains (one, or one per solver), or skeletons.
 enum Body {
     Chain(Vec<Scene>),
-    Tree(Vec<SkeletonScene>),
+    Tree(Vec<Scene>),
 }
 
 /// The skeleton scenes of a skeleton script at frame 0: one, or one per solver.
-pub fn tree_scenes_of(script: &Script, sk: &SkeletonScript) -> Result<Vec<SkeletonScene>, Error> {
+pub fn tree_scenes_of(script: &Script, sk: &SkeletonScript) -> Result<Vec<Scene>, Error> {
     let params = script
         .solver
         .params()
         .map_err(|e| Error::Input(e.to_string()))?;
-    let first = SkeletonScene::new(sk.skeleton.clone(), script.solver.kind(), params);
+    let first = Scene::new(sk.skeleton.clone(), script.solver.kind(), params);
     Ok(if script.solver.compare() {
-        crate::scene::one_per_solver(&first, SkeletonScene::set_solver)
+        crate::scene::one_per_solver(&first, Scene::set_solver)
     } else {
         vec![first]
     })
@@ -105,7 +105,7 @@ fn step_solve(script: &Script, body: &mut Body, k: u64, fps: f64) -> Result<(), 
                 check_target(script, k, *t)?;
             }
             for scene in scenes.iter_mut() {
-                scene.step(&targets).map_err(frame_err)?;
+                scene.step_all(&targets).map_err(frame_err)?;
             }
         }
     }
@@ -228,13 +228,13 @@ pub fn render_script(
     let mut trace = match (&opts.trace, &body) {
         (Some(p), Body::Chain(scenes)) => Some(Trace::create(
             p,
-            scenes[0].chain().len(),
+            scenes[0].body().len(),
             scenes.len() > 1,
             opts.force,
         )?),
         (Some(p), Body::Tree(scenes)) => Some(Trace::create_tree(
             p,
-            scenes[0].skeleton(),
+            scenes[0].body(),
             scenes.len() > 1,
             opts.force,
         )?),
@@ -315,7 +315,7 @@ pub fn render_script(
                     let scene = &scenes[0];
                     if explained.is_none() {
                         explained = scene.explain_last().map(|ex| {
-                            let parents = scene.skeleton().parents();
+                            let parents = scene.body().parents();
                             let l = style
                                 .landscape
                                 .then(|| pair_for(parents, None))

@@ -90,12 +90,8 @@ impl Trace {
         Self::open(path, &header, compare, force)
     }
 
-    pub(super) fn write_tree(
-        &mut self,
-        k: u64,
-        scene: &crate::scene::SkeletonScene,
-    ) -> Result<(), Error> {
-        let sk = scene.skeleton();
+    pub(super) fn write_tree(&mut self, k: u64, scene: &crate::scene::Scene) -> Result<(), Error> {
+        let sk = scene.body();
         let tips = sk.effector_positions();
         let r = scene.last_report();
         self.row.clear();
@@ -132,7 +128,7 @@ impl Trace {
 
     pub(super) fn write(&mut self, k: u64, scene: &Scene) -> Result<(), Error> {
         let t = scene.target();
-        let e = scene.chain().effector();
+        let e = scene.body().effector();
         let r = scene.last_report();
         self.row.clear();
         if self.compare {
@@ -144,7 +140,7 @@ impl Trace {
         }
         self.row.push(r.iterations.to_string());
         self.row.push(r.converged.to_string());
-        for j in scene.chain().joints() {
+        for j in scene.body().joints() {
             self.row.push(j.angle.to_degrees().to_string());
         }
         self.csv

@@ -215,6 +215,16 @@ impl Skeleton {
         }
     }
 
+    /// Writes a pose a solver produced or recorded: a chain's as the chain solvers write it
+    /// ([`Skeleton::write_angles`]), a skeleton's settled ([`Skeleton::write_settled`]).
+    pub(crate) fn write_solved(&mut self, angles: &[f64]) {
+        if self.numbered {
+            self.write_angles(angles);
+        } else {
+            self.write_settled(angles);
+        }
+    }
+
     /// Every angle kept again as when built (an unlimited one reduced into (-pi, pi], a limited
     /// one settled into its limits): the pose a chain built from these joints would hold.
     pub(crate) fn rekeep(&mut self) {

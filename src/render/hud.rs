@@ -122,7 +122,7 @@ pub fn panel_color() -> Color {
 /// The HUD panel; returns its bottom edge, pixels.
 pub(super) fn panel(scene: &Scene, pixmap: &mut PixmapMut) -> i32 {
     let report = scene.last_report();
-    let chain = &scene.chain();
+    let chain = &scene.body();
     let max_stiff = chain
         .joints()
         .iter()
@@ -220,41 +220,9 @@ pub(super) fn short(v: f64) -> String {
     }
 }
 
-/// What the error plot reads from a scene (a chain's or a skeleton's).
-pub(super) trait Plotted {
-    fn tolerance(&self) -> f64;
-    /// The error of the last frames (a skeleton's: the largest).
-    fn errors(&self) -> &std::collections::VecDeque<f64>;
-    fn solver_kind(&self) -> SolverKind;
-}
-
-impl Plotted for Scene {
-    fn tolerance(&self) -> f64 {
-        self.params().tolerance
-    }
-    fn errors(&self) -> &std::collections::VecDeque<f64> {
-        self.history()
-    }
-    fn solver_kind(&self) -> SolverKind {
-        Scene::solver_kind(self)
-    }
-}
-
-impl Plotted for crate::scene::SkeletonScene {
-    fn tolerance(&self) -> f64 {
-        self.params().tolerance
-    }
-    fn errors(&self) -> &std::collections::VecDeque<f64> {
-        self.history()
-    }
-    fn solver_kind(&self) -> SolverKind {
-        crate::scene::SkeletonScene::solver_kind(self)
-    }
-}
-
 /// The error of the last frames, log scale from 1e-3 to 1e3 px, in the bottom-left corner;
 /// a dashed line marks the tolerance.
-pub(super) fn plot<S: Plotted>(r: &mut Renderer, scenes: &[S], pixmap: &mut PixmapMut) {
+pub(super) fn plot(r: &mut Renderer, scenes: &[Scene], pixmap: &mut PixmapMut) {
     let scene = &scenes[0];
     let w = 184.0f32;
     let h = 64.0f32;
@@ -281,7 +249,7 @@ pub(super) fn plot<S: Plotted>(r: &mut Renderer, scenes: &[S], pixmap: &mut Pixm
             Color::from_rgba8(0x9a, 0xa0, 0xb0, 0x40),
         );
     }
-    let tol = scene.tolerance();
+    let tol = scene.params().tolerance;
     if tol > 0.0 {
         let y = to_y(tol);
         r.pb.move_to(inner.0, y);
@@ -299,9 +267,9 @@ pub(super) fn plot<S: Plotted>(r: &mut Renderer, scenes: &[S], pixmap: &mut Pixm
         }
     }
     for scene in scenes {
-        let hist = scene.errors();
+        let hist = scene.history();
         let color = if scenes.len() > 1 {
-            super::solver_color(Plotted::solver_kind(scene))
+            super::solver_color(scene.solver_kind())
         } else {
             GOOD
         };
@@ -341,7 +309,7 @@ pub(super) fn compare_panel(scenes: &[Scene], pixmap: &mut PixmapMut) {
         format!(
             "{} solvers, one target  segments {}",
             scenes.len(),
-            first.chain().len()
+            first.body().len()
         ),
     ));
     for s in scenes {

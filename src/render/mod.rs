@@ -178,13 +178,13 @@ impl Renderer {
         );
         // Scene lengths that should look the same at every output size are divided by this.
         let px = 1.0 / fit.scale as f32;
-        let base = first.chain().base();
+        let base = first.body().base();
         if self.style.reach {
-            self.circle(base, first.chain().reach() as f32);
+            self.circle(base, first.body().reach() as f32);
             self.stroke(pixmap, REACH.color(0.35), 1.0 * px, ts);
         }
         if let Some(v) = view {
-            self.draw_ghosts(first.chain(), v, px, ts, pixmap);
+            self.draw_ghosts(first.body(), v, px, ts, pixmap);
         }
         let compare = scenes.len() > 1;
         for scene in scenes {
@@ -198,7 +198,7 @@ impl Renderer {
         self.crosshair(first.target(), px);
         self.stroke(pixmap, TARGET.color(1.0), 1.6 * px, ts);
         if let Some(v) = view {
-            self.draw_explain(first.chain(), first.target(), v, px, ts, pixmap);
+            self.draw_explain(first.body(), first.target(), v, px, ts, pixmap);
         }
 
         if self.style.plot {
@@ -227,7 +227,7 @@ impl Renderer {
         ts: Transform,
         pixmap: &mut PixmapMut,
     ) {
-        let chain = &scene.chain();
+        let chain = &scene.body();
         chain.positions_into(&mut self.positions);
         let n = chain.len();
         let reach = chain.reach();

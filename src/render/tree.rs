@@ -12,7 +12,7 @@ use super::hud::{self, fill_rect, short, text};
 use super::{
     AT_LIMIT, Fit, JOINT, REACH, Renderer, Rgb, ToColor, WEDGE, solver_color, stiffness_color,
 };
-use crate::scene::SkeletonScene;
+use crate::scene::Scene;
 use crate::solve::LimitMode;
 
 /// Above this many discs (joints, effectors, targets) a skeleton's discs and crosshairs are
@@ -116,7 +116,7 @@ impl Renderer {
     /// comparison mode) into `pixmap`; `canvas` is the scene's size in scene pixels.
     pub fn render_skeletons(
         &mut self,
-        scenes: &[SkeletonScene],
+        scenes: &[Scene],
         canvas: (u32, u32),
         pixmap: &mut PixmapMut,
     ) {
@@ -128,7 +128,7 @@ impl Renderer {
     /// their combination in white), the caption and the landscape panel.
     pub fn render_skeleton_explained(
         &mut self,
-        scene: &SkeletonScene,
+        scene: &Scene,
         view: &super::ExplainView,
         canvas: (u32, u32),
         pixmap: &mut PixmapMut,
@@ -138,7 +138,7 @@ impl Renderer {
 
     fn render_skeletons_inner(
         &mut self,
-        scenes: &[SkeletonScene],
+        scenes: &[Scene],
         view: Option<&super::ExplainView>,
         canvas: (u32, u32),
         pixmap: &mut PixmapMut,
@@ -155,7 +155,7 @@ impl Renderer {
             fit.offset.y as f32,
         );
         let px = 1.0 / fit.scale as f32;
-        let sk = first.skeleton();
+        let sk = first.body();
         let base = sk.base();
         if self.style.reach {
             self.circle(base, sk.reach() as f32);
@@ -230,13 +230,13 @@ impl Renderer {
 
     fn draw_tree(
         &mut self,
-        scene: &SkeletonScene,
+        scene: &Scene,
         tint: Option<Rgb>,
         px: f32,
         ts: Transform,
         pixmap: &mut PixmapMut,
     ) {
-        let sk = scene.skeleton();
+        let sk = scene.body();
         let (start, tip) = sk.bone_positions();
         let joints = sk.joints();
         let n = joints.len();
@@ -366,13 +366,13 @@ const HUD_EFFECTORS: usize = 9;
 /// comparison mode), then each effector's error in `effectors` order (up to 9, then "and N
 /// more, worst E px"), and the frame.
 /// The HUD panel; returns its bottom edge, pixels.
-fn panel(scenes: &[SkeletonScene], pixmap: &mut PixmapMut) -> i32 {
+fn panel(scenes: &[Scene], pixmap: &mut PixmapMut) -> i32 {
     const TEXT: Rgb = Rgb(0xe8, 0xea, 0xf0);
     const DIM: Rgb = Rgb(0x9a, 0xa0, 0xb0);
     const GOOD: Rgb = Rgb(0xb8, 0xf0, 0x5a);
     const BAD: Rgb = Rgb(0xff, 0xb0, 0x40);
     let first = &scenes[0];
-    let sk = first.skeleton();
+    let sk = first.body();
     let r = first.last_report();
     let mut lines: Vec<(Rgb, String)> = Vec::new();
     if scenes.len() > 1 {
@@ -433,7 +433,7 @@ fn panel(scenes: &[SkeletonScene], pixmap: &mut PixmapMut) -> i32 {
             } else {
                 "not converged"
             },
-            first.frame()
+            first.frames_stepped()
         ),
     ));
     let (w, h) = hud::panel_size(&lines, 6, 0, 0);

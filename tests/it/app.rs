@@ -38,7 +38,7 @@ fn key(k: Key) -> Input {
 fn effector_follows_the_mouse_and_the_whole_chain_moves() {
     let d = tempfile::tempdir().unwrap();
     let mut app = app_in(d.path(), 5, 60.0);
-    let before = app.scene().chain().angles();
+    let before = app.scene().body().angles();
     let path = [
         (450.0, 200.0),
         (430.0, 150.0),
@@ -51,13 +51,13 @@ fn effector_follows_the_mouse_and_the_whole_chain_moves() {
         for _ in 0..3 {
             app.update(&mouse(x, y));
         }
-        let e = app.scene().chain().effector();
+        let e = app.scene().body().effector();
         assert!(
             (e - DVec2::new(x, y)).length() <= 0.1,
             "effector {e} vs mouse {x},{y}"
         );
     }
-    let after = app.scene().chain().angles();
+    let after = app.scene().body().angles();
     let moved = before
         .iter()
         .zip(&after)
@@ -74,7 +74,7 @@ fn mouse_leaving_the_window_keeps_the_last_target() {
     app.update(&Input::default());
     app.update(&Input::default());
     assert_eq!(app.target(), DVec2::new(400.0, 200.0));
-    assert!((app.scene().chain().effector() - DVec2::new(400.0, 200.0)).length() <= 0.1);
+    assert!((app.scene().body().effector() - DVec2::new(400.0, 200.0)).length() <= 0.1);
 }
 
 #[test]
@@ -83,22 +83,22 @@ fn add_and_remove_segments_up_to_a_thousand_and_down_to_one() {
     let mut app = app_in(d.path(), 5, 10.0);
     app.update(&key(Key::Char('+')));
     app.update(&key(Key::Char('=')));
-    assert_eq!(app.scene().chain().len(), 7);
+    assert_eq!(app.scene().body().len(), 7);
     for _ in 0..995 {
         app.apply(Action::AddSegment);
     }
-    assert_eq!(app.scene().chain().len(), 1002);
+    assert_eq!(app.scene().body().len(), 1002);
     assert_eq!(app.limits_deg().len(), 1002);
     app.update(&mouse(500.0, 100.0));
-    assert!(app.scene().chain().angles().iter().all(|a| a.is_finite()));
+    assert!(app.scene().body().angles().iter().all(|a| a.is_finite()));
     for _ in 0..2000 {
         app.update(&key(Key::Char('-')));
     }
-    assert_eq!(app.scene().chain().len(), 1);
+    assert_eq!(app.scene().body().len(), 1);
     for _ in 0..(MAX_LIVE_SEGMENTS + 10) {
         app.apply(Action::AddSegment);
     }
-    assert_eq!(app.scene().chain().len(), MAX_LIVE_SEGMENTS);
+    assert_eq!(app.scene().body().len(), MAX_LIVE_SEGMENTS);
 }
 
 #[test]
@@ -108,7 +108,7 @@ fn lengthen_and_shorten_all_and_one() {
     app.update(&key(Key::Char(']')));
     assert!(
         app.scene()
-            .chain()
+            .body()
             .joints()
             .iter()
             .all(|j| (j.length - 110.0).abs() < 1e-9)
@@ -116,7 +116,7 @@ fn lengthen_and_shorten_all_and_one() {
     app.update(&key(Key::Char('[')));
     assert!(
         app.scene()
-            .chain()
+            .body()
             .joints()
             .iter()
             .all(|j| (j.length - 100.0).abs() < 1e-9)
@@ -127,7 +127,7 @@ fn lengthen_and_shorten_all_and_one() {
     app.update(&key(Key::Up));
     let l: Vec<f64> = app
         .scene()
-        .chain()
+        .body()
         .joints()
         .iter()
         .map(|j| j.length)
@@ -139,7 +139,7 @@ fn lengthen_and_shorten_all_and_one() {
     );
     app.update(&key(Key::Down));
     app.update(&key(Key::Down));
-    assert!(app.scene().chain().joints()[1].length < 100.0);
+    assert!(app.scene().body().joints()[1].length < 100.0);
 }
 
 #[test]
@@ -158,7 +158,7 @@ fn tab_cycles_and_shift_tab_goes_back_and_clicks_select() {
     app.update(&back);
     assert_eq!(app.selected(), Some(2));
     // Click near joint 1 (straight chain: at base + 100 px), with the target far away.
-    let j1 = app.scene().chain().positions()[1];
+    let j1 = app.scene().body().positions()[1];
     let click = Input {
         mouse: Some(j1 + DVec2::new(3.0, -4.0)),
         left: true,
@@ -190,7 +190,7 @@ fn limits_and_stiffness_of_the_selected_joint() {
     app.update(&key(Key::Tab)); // joint 1
     app.update(&key(Key::Char('l')));
     assert_eq!(app.limits_deg()[1], Some((-45.0, 45.0)));
-    assert!(app.scene().chain().joints()[1].limits.is_some());
+    assert!(app.scene().body().joints()[1].limits.is_some());
     app.update(&key(Key::Char(',')));
     assert_eq!(app.limits_deg()[1], Some((-40.0, 40.0)));
     app.update(&key(Key::Char('.')));
@@ -205,17 +205,17 @@ fn limits_and_stiffness_of_the_selected_joint() {
     for _ in 0..30 {
         app.update(&mouse(250.0, 400.0));
     }
-    let a = app.scene().chain().joints()[1].angle.to_degrees();
+    let a = app.scene().body().joints()[1].angle.to_degrees();
     assert!((-55.0 - 1e-9..=45.0 + 1e-9).contains(&a), "{a}");
     app.update(&key(Key::Char('k')));
     app.update(&key(Key::Char('k')));
-    assert_eq!(app.scene().chain().joints()[1].stiffness, 1.0);
+    assert_eq!(app.scene().body().joints()[1].stiffness, 1.0);
     app.update(&key(Key::Char('j')));
     app.update(&key(Key::Char('j')));
-    assert_eq!(app.scene().chain().joints()[1].stiffness, 0.0);
+    assert_eq!(app.scene().body().joints()[1].stiffness, 0.0);
     app.update(&key(Key::Char('l')));
     assert_eq!(app.limits_deg()[1], None);
-    assert!(app.scene().chain().joints()[1].limits.is_none());
+    assert!(app.scene().body().joints()[1].limits.is_none());
 }
 
 #[test]
@@ -228,14 +228,14 @@ fn right_drag_moves_the_base_and_reset_straightens() {
         ..mouse(100.0, 100.0)
     };
     app.update(&drag);
-    assert_eq!(app.scene().chain().base(), DVec2::new(100.0, 100.0));
+    assert_eq!(app.scene().body().base(), DVec2::new(100.0, 100.0));
     // While dragging, the target stays where it was.
     assert_eq!(app.target(), DVec2::new(400.0, 300.0));
     app.update(&key(Key::Char('r')));
     // Reset, then one solve toward the old target: not straight any more, but it was reset.
     app.apply(Action::Pause);
     app.apply(Action::ResetPose);
-    assert!(app.scene().chain().angles().iter().all(|a| *a == 0.0));
+    assert!(app.scene().body().angles().iter().all(|a| *a == 0.0));
 }
 
 #[test]
@@ -277,12 +277,12 @@ fn pause_stops_solving_and_help_and_quit() {
     let mut app = app_in(d.path(), 3, 50.0);
     app.update(&key(Key::Space));
     assert!(app.paused());
-    let before = app.scene().chain().angles();
+    let before = app.scene().body().angles();
     app.update(&mouse(300.0, 400.0));
-    assert_eq!(app.scene().chain().angles(), before);
+    assert_eq!(app.scene().body().angles(), before);
     app.update(&key(Key::Space));
     app.update(&mouse(300.0, 400.0));
-    assert_ne!(app.scene().chain().angles(), before);
+    assert_ne!(app.scene().body().angles(), before);
     app.update(&key(Key::Char('h')));
     assert!(app.help_shown());
     app.update(&key(Key::F1));
@@ -307,7 +307,7 @@ fn recording_saves_samples_and_the_start_pose() {
     let d = tempfile::tempdir().unwrap();
     let mut app = app_in(d.path(), 4, 50.0);
     app.update(&mouse(400.0, 200.0));
-    let start_angles = app.scene().chain().angles();
+    let start_angles = app.scene().body().angles();
     app.update(&key(Key::Char('c')));
     assert!(app.recording());
     // The frame that pressed C already solved once (and was recorded): the start pose is the
@@ -417,7 +417,7 @@ fn comparison_mode_runs_every_solver_on_the_same_target() {
     }
     for s in app.compare_scenes() {
         assert!(
-            (s.chain().effector() - DVec2::new(450.0, 200.0)).length() <= 0.1,
+            (s.body().effector() - DVec2::new(450.0, 200.0)).length() <= 0.1,
             "{:?} did not follow",
             s.solver_kind()
         );
@@ -430,9 +430,9 @@ fn comparison_mode_runs_every_solver_on_the_same_target() {
     assert_eq!(kinds, SolverKind::ALL);
     // An edit restarts the comparison from the first solver's pose, for every solver.
     app.apply(Action::AddSegment);
-    let first = app.compare_scenes()[0].chain().clone();
+    let first = app.compare_scenes()[0].body().clone();
     assert_eq!(first.len(), 6);
-    assert!(app.compare_scenes().iter().all(|s| *s.chain() == first));
+    assert!(app.compare_scenes().iter().all(|s| *s.body() == first));
     app.update(&key(Key::Char('v')));
     assert_eq!(
         app.compare_scenes().len(),
@@ -441,7 +441,7 @@ fn comparison_mode_runs_every_solver_on_the_same_target() {
     );
     app.update(&key(Key::Char('x')));
     assert!(app.compare_scenes().is_empty());
-    assert_eq!(app.scene().chain().len(), 6);
+    assert_eq!(app.scene().body().len(), 6);
 }
 
 #[test]
@@ -456,7 +456,7 @@ fn limits_shifted_or_widened_past_a_turn_stop_at_the_bound_and_stay_consistent()
     }
     let (lo, hi) = app.limits_deg()[0].unwrap();
     assert!(hi <= 360.0 && hi > 350.0, "{lo}:{hi}");
-    let l = app.scene().chain().joints()[0].limits.unwrap();
+    let l = app.scene().body().joints()[0].limits.unwrap();
     assert!((l.min.to_degrees() - lo).abs() < 1e-9 && (l.max.to_degrees() - hi).abs() < 1e-9);
     // Widening: at most one turn wide.
     for _ in 0..200 {
@@ -464,7 +464,7 @@ fn limits_shifted_or_widened_past_a_turn_stop_at_the_bound_and_stay_consistent()
     }
     let (lo, hi) = app.limits_deg()[0].unwrap();
     assert!(hi - lo <= 360.0, "{lo}:{hi}");
-    let l = app.scene().chain().joints()[0].limits.unwrap();
+    let l = app.scene().body().joints()[0].limits.unwrap();
     assert!((l.min.to_degrees() - lo).abs() < 1e-9 && (l.max.to_degrees() - hi).abs() < 1e-9);
     assert!(app.message().is_some_and(|m| m.contains("one turn")));
 }
@@ -492,7 +492,7 @@ fn step_mode_freezes_and_steps_through_the_last_solve() {
     let d = tempfile::tempdir().unwrap();
     let mut app = app_in(d.path(), 5, 60.0);
     app.update(&mouse(420.0, 120.0));
-    let frozen = app.scene().chain().angles();
+    let frozen = app.scene().body().angles();
     let total = app.scene().last_report().iterations;
     assert!(
         total >= 2,
@@ -502,7 +502,7 @@ fn step_mode_freezes_and_steps_through_the_last_solve() {
     assert_eq!(app.stepping(), Some((1, total)));
     // Frozen: the mouse moved, nothing was solved.
     app.update(&mouse(150.0, 350.0));
-    assert_eq!(app.scene().chain().angles(), frozen);
+    assert_eq!(app.scene().body().angles(), frozen);
     let first = draw(&mut app);
     app.update(&keys_with(Key::Char('n'), false, (150.0, 350.0)));
     assert_eq!(app.stepping(), Some((2, total)));
@@ -517,7 +517,7 @@ fn step_mode_freezes_and_steps_through_the_last_solve() {
     assert!(!app.quit_requested());
     // Live again: the chain follows the mouse.
     app.update(&mouse(150.0, 350.0));
-    assert_ne!(app.scene().chain().angles(), frozen);
+    assert_ne!(app.scene().body().angles(), frozen);
     // N past the last iteration leaves.
     app.update(&mouse(430.0, 300.0));
     let n = app.scene().last_report().iterations;

@@ -606,8 +606,8 @@ fn a_scene_explains_its_last_solve_that_moved() {
         for a in &mut last {
             *a = wrap(*a);
         }
-        assert!(same(&last, &scene.chain().angles()), "{k:?}");
-        scene.chain_mut().set_angles(&[0.0; 5]).unwrap();
+        assert!(same(&last, &scene.body().angles()), "{k:?}");
+        scene.body_mut().set_angles(&[0.0; 5]).unwrap();
         assert!(
             scene.explain_last().is_none(),
             "{k:?}: an edit ends the explanation"

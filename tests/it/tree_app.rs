@@ -36,7 +36,7 @@ fn at(x: f64, y: f64) -> Input {
 }
 
 fn tip(app: &TreeApp, name: &str) -> DVec2 {
-    let sk = app.scene().skeleton();
+    let sk = app.scene().body();
     sk.effector_positions()[sk.effector_index(name).unwrap()]
 }
 
@@ -125,7 +125,7 @@ fn bones_are_added_at_the_selected_tip_and_leaves_removed() {
     let select = |app: &mut TreeApp, name: &str| {
         let c = app
             .scene()
-            .skeleton()
+            .body()
             .names()
             .iter()
             .position(|n| n == name)
@@ -146,7 +146,7 @@ fn bones_are_added_at_the_selected_tip_and_leaves_removed() {
         keys: vec![Key::Char('+')],
         ..at(150.0, 200.0)
     });
-    let sk = app.scene().skeleton();
+    let sk = app.scene().body();
     assert_eq!(sk.len(), 6);
     assert_eq!(sk.effector_names(), ["left", "right_0"]);
     // Remove the new leaf: back to five bones; a bone with children is not removed.
@@ -155,20 +155,20 @@ fn bones_are_added_at_the_selected_tip_and_leaves_removed() {
         keys: vec![Key::Char('-')],
         ..at(150.0, 200.0)
     });
-    assert_eq!(app.scene().skeleton().len(), 5);
+    assert_eq!(app.scene().body().len(), 5);
     select(&mut app, "trunk");
     app.update(&Input {
         keys: vec![Key::Char('-')],
         ..at(150.0, 200.0)
     });
-    assert_eq!(app.scene().skeleton().len(), 5);
+    assert_eq!(app.scene().body().len(), 5);
     // The selected bone 10% longer.
-    let before = app.scene().skeleton().joints()[0].length;
+    let before = app.scene().body().joints()[0].length;
     app.update(&Input {
         keys: vec![Key::Up],
         ..at(150.0, 200.0)
     });
-    let after = app.scene().skeleton().joints()[0].length;
+    let after = app.scene().body().joints()[0].length;
     assert!(after > before, "{before} -> {after}");
 }
 
@@ -260,7 +260,7 @@ fn the_comparison_mode_runs_every_solver_on_the_same_targets() {
         app.update(&at(150.0, 180.0));
     }
     for s in app.compare_scenes() {
-        let sk = s.skeleton();
+        let sk = s.body();
         let left = sk.effector_positions()[sk.effector_index("left").unwrap()];
         assert!(
             (left - DVec2::new(150.0, 180.0)).length() < 0.5,
@@ -302,18 +302,14 @@ fn step_mode_and_landscape_on_a_skeleton() {
     for _ in 0..3 {
         app.update(&at(140.0, 150.0));
     }
-    let frozen = app.scene().skeleton().angles();
+    let frozen = app.scene().body().angles();
     let n = app.scene().explain_last().unwrap().iterations.len();
     assert!(n >= 1);
     app.update(&with_key(Key::Char('n'), false, 250.0, 200.0));
     assert_eq!(app.stepping(), Some((1, n)));
     let one = picture(&mut app);
     app.update(&at(260.0, 210.0));
-    assert_eq!(
-        app.scene().skeleton().angles(),
-        frozen,
-        "frozen in step mode"
-    );
+    assert_eq!(app.scene().body().angles(), frozen, "frozen in step mode");
     app.update(&with_key(Key::Char('n'), true, 260.0, 210.0));
     assert_eq!(app.stepping(), Some((0, n)));
     assert_ne!(
@@ -333,5 +329,5 @@ fn step_mode_and_landscape_on_a_skeleton() {
     assert_eq!(app.stepping(), None);
     assert!(!app.quit_requested());
     app.update(&at(260.0, 210.0));
-    assert_ne!(app.scene().skeleton().angles(), frozen, "live again");
+    assert_ne!(app.scene().body().angles(), frozen, "live again");
 }

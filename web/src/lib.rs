@@ -380,7 +380,7 @@ pub extern "C" fn ik_solver() -> u32 {
 #[unsafe(no_mangle)]
 pub extern "C" fn ik_joints() -> u32 {
     with_page(0, |p| match &p.front {
-        Front::Chain(a) => a.scene().chain().len() as u32,
-        Front::Tree(a) => a.scene().skeleton().len() as u32,
+        Front::Chain(a) => a.scene().body().len() as u32,
+        Front::Tree(a) => a.scene().body().len() as u32,
     })
 }
