@@ -284,6 +284,17 @@ impl Skeleton {
             .collect()
     }
 
+    /// The `effectors` list a file would need to give these effectors: `None` when they are
+    /// every leaf (the default), else their names in the user's order. An explicit list is
+    /// kept when bones are added; the default grows with the leaves.
+    pub fn effector_list(&self) -> Option<Vec<String>> {
+        let leaf = |c: usize| self.end[c] == c + 1;
+        let leaves = (0..self.joints.len()).filter(|&c| leaf(c)).count();
+        let all_leaves =
+            self.effectors.len() == leaves && self.effectors.iter().all(|e| leaf(e.bone));
+        (!all_leaves).then(|| self.effector_names())
+    }
+
     /// The effectors' names in the user's order.
     pub fn effector_names(&self) -> Vec<String> {
         self.user_order

@@ -1,0 +1,65 @@
+//! `ikchain bench`: the solvers compared on the FABRIK paper's protocol (chains) or on the
+//! plant (skeletons).
+
+use anyhow::anyhow;
+use ikchain::SolverKind;
+
+use super::flags::BenchArgs;
+use super::{Failure, export_failure, input, stdout_error};
+
+pub(super) fn bench(args: BenchArgs) -> Result<(), Failure> {
+    use ikchain::bench::{BenchConfig, run};
+    let solvers = if args.solver == "all" {
+        SolverKind::ALL.to_vec()
+    } else {
+        args.solver
+            .split(',')
+            .map(|s| s.trim().parse::<SolverKind>())
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| input(anyhow!("--solver: {e}")))?
+    };
+    if let Some(tree) = args.skeleton {
+        let rows = ikchain::bench::skeleton::run(tree, &solvers).map_err(|e| input(anyhow!(e)))?;
+        return ikchain::bench::skeleton::write(&rows, args.format, &mut std::io::stdout().lock())
+            .map_err(stdout_error);
+    }
+    let limits = match &args.limits {
+        None => None,
+        Some(l) if l.len() == 1 => l[0],
+        Some(_) => {
+            return Err(input(anyhow!("--limits: give one MIN:MAX for every joint")));
+        }
+    };
+    if let Some(p) = &args.plot
+        && p.exists()
+        && !args.force
+    {
+        return Err(input(anyhow!(
+            "{} exists; use --force to overwrite it",
+            p.display()
+        )));
+    }
+    let cfg = BenchConfig {
+        segments: args.segments,
+        length: args.length,
+        targets: args.targets,
+        seed: args.seed,
+        tolerance: args.tolerance,
+        solvers,
+        limits,
+        max_iterations: args.max_iterations,
+        traces: if args.plot.is_some() { 200 } else { 0 },
+    };
+    // The library names its fields; the command line names its flags.
+    cfg.check()
+        .map_err(|e| input(anyhow!("--{}: {}", e.field.replace('_', "-"), e.message)))?;
+    let result = run(&cfg).map_err(|e| input(anyhow!(e)))?;
+    result
+        .write(&cfg, args.format, &mut std::io::stdout().lock())
+        .map_err(stdout_error)?;
+    if let Some(p) = &args.plot {
+        ikchain::bench::plot(&result, cfg.tolerance, p, args.force).map_err(export_failure)?;
+        eprintln!("ikchain: wrote {}", p.display());
+    }
+    Ok(())
+}
