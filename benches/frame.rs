@@ -16,7 +16,8 @@ fn frame(c: &mut Criterion) {
     for n in [100usize, 1000] {
         let chain = Chain::straight(DVec2::new(640.0, 360.0), n, 300.0 / n as f64).unwrap();
         let mut app = App::new(AppConfig {
-            chain,
+            body: chain,
+            effectors: None,
             kind: SolverKind::Gradient,
             params: SolveParams::default(),
             canvas: (w, h),
@@ -60,7 +61,8 @@ fn watched(c: &mut Criterion) {
         let n = 100;
         let chain = Chain::straight(DVec2::new(640.0, 360.0), n, 300.0 / n as f64).unwrap();
         let mut app = App::new(AppConfig {
-            chain,
+            body: chain,
+            effectors: None,
             kind: SolverKind::Gradient,
             params: SolveParams::default(),
             canvas: (w, h),

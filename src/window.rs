@@ -10,7 +10,7 @@ use glam::DVec2;
 use minifb::{Key as MKey, KeyRepeat, MouseButton, MouseMode, Window, WindowOptions};
 
 use crate::Error;
-use crate::app::{App, AppConfig, FPS, Input, Key, SaveResult, TreeApp, TreeConfig};
+use crate::app::{App, AppConfig, FPS, Input, Key, SaveResult};
 use crate::render::to_0rgb;
 
 fn map_key(k: MKey) -> Option<Key> {
@@ -70,76 +70,12 @@ fn map_key(k: MKey) -> Option<Key> {
     })
 }
 
-/// Opens the window and runs until Esc or the window closes; a running recording is saved on
-/// the way out (its result is returned). What the app says (saved files, modes, failures)
-/// goes to `log`, for the shell to print.
-pub fn run(config: AppConfig, log: impl FnMut(&str)) -> Result<Option<SaveResult>, Error> {
-    let canvas = config.canvas;
-    run_front(App::new(config), canvas, log)
-}
-
-/// The same window for a skeleton ([`TreeApp`]).
-pub fn run_skeleton(
-    config: TreeConfig,
-    log: impl FnMut(&str),
-) -> Result<Option<SaveResult>, Error> {
-    let canvas = config.canvas;
-    run_front(TreeApp::new(config), canvas, log)
-}
-
-/// Seconds since the first call: the window's clock, handed to the app (which reads none).
-fn seconds() -> f64 {
-    static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
-    // Never 0, which means "no time" to the app.
-    1.0 + START.get_or_init(Instant::now).elapsed().as_secs_f64()
-}
-
-/// What the window loop needs of an app.
-trait Front {
-    fn update(&mut self, input: &Input);
-    fn draw(&mut self, pixmap: &mut tiny_skia::PixmapMut);
-    fn take_log(&mut self) -> Vec<String>;
-    fn idle(&self) -> bool;
-    fn set_clock(&mut self, clock: fn() -> f64);
-    fn quit_requested(&self) -> bool;
-    fn shutdown(&mut self) -> Option<SaveResult>;
-}
-
-macro_rules! front {
-    ($t:ty) => {
-        impl Front for $t {
-            fn update(&mut self, input: &Input) {
-                <$t>::update(self, input)
-            }
-            fn draw(&mut self, pixmap: &mut tiny_skia::PixmapMut) {
-                <$t>::draw(self, pixmap)
-            }
-            fn take_log(&mut self) -> Vec<String> {
-                <$t>::take_log(self)
-            }
-            fn idle(&self) -> bool {
-                <$t>::idle(self)
-            }
-            fn set_clock(&mut self, clock: fn() -> f64) {
-                <$t>::set_clock(self, clock)
-            }
-            fn quit_requested(&self) -> bool {
-                <$t>::quit_requested(self)
-            }
-            fn shutdown(&mut self) -> Option<SaveResult> {
-                <$t>::shutdown(self)
-            }
-        }
-    };
-}
-front!(App);
-front!(TreeApp);
-
-fn run_front(
-    mut app: impl Front,
-    (w, h): (u32, u32),
-    mut log: impl FnMut(&str),
-) -> Result<Option<SaveResult>, Error> {
+/// Opens the window on the app's body (a chain or a skeleton) and runs until Esc or the
+/// window closes; a running recording is saved on the way out (its result is returned). What
+/// the app says (saved files, modes, failures) goes to `log`, for the shell to print.
+pub fn run(config: AppConfig, mut log: impl FnMut(&str)) -> Result<Option<SaveResult>, Error> {
+    let (w, h) = config.canvas;
+    let mut app = App::new(config);
     let mut window = Window::new(
         "ikchain - H for help",
         w as usize,
@@ -203,4 +139,11 @@ fn run_front(
         log(&m);
     }
     result.map(|()| saved)
+}
+
+/// Seconds since the first call: the window's clock, handed to the app (which reads none).
+fn seconds() -> f64 {
+    static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+    // Never 0, which means "no time" to the app.
+    1.0 + START.get_or_init(Instant::now).elapsed().as_secs_f64()
 }

@@ -1,10 +1,10 @@
-//! What each action does to the app, in three groups: edits of the chain (segments, lengths,
-//! limits, stiffness, the pose, the selection), edits of the solver's parameters, and toggles
-//! of the app itself (pause, HUD, help, comparison, screenshot, recording, quit). Every step
-//! an edit takes is a named constant.
+//! What each action does to a chain's app, in three groups: edits of the chain (segments,
+//! lengths, limits, stiffness, the pose, the selection), edits of the solver's parameters, and
+//! toggles of the app itself (pause, HUD, help, comparison, screenshot, recording, quit); a
+//! skeleton's in `bones.rs`. Every step an edit takes is a named constant.
 
 use super::{Action, App, MAX_LIVE_SEGMENTS};
-use crate::model::Joint;
+use crate::model::{Joint, Limits};
 use crate::solve::{GradientMode, LimitMode, SolverKind};
 
 /// `]`, `[`, Up, Down: a length times or divided by this.
@@ -90,7 +90,48 @@ pub(super) fn edit_joint_by(action: Action, j: &mut Joint, lim: &mut Option<(f64
 }
 
 impl App {
-    pub(super) fn apply_inner(&mut self, action: Action) {
+    /// Applies one action. In a chain's comparison mode an edit of the chain or the solver
+    /// starts the comparison again from the first solver's pose.
+    pub fn apply(&mut self, action: Action) {
+        if !self.is_chain() {
+            return self.apply_to_skeleton(action);
+        }
+        if self.step_keys(action) {
+            return;
+        }
+        let comparing = !self.compare.is_empty();
+        if comparing {
+            *self.scene.body_mut() = self.compare[0].body().clone();
+        }
+        // Only the comparison needs to know whether the action changed anything.
+        let before = comparing.then(|| (self.scene.body().clone(), self.scene.params()));
+        self.apply_inner(action);
+        if let Some((chain, params)) = before
+            && !self.compare.is_empty()
+            && (*self.scene.body() != chain || self.scene.params() != params)
+        {
+            self.start_compare();
+        }
+    }
+
+    fn edit_joint(&mut self, i: usize, f: impl FnOnce(&mut Joint, &mut Option<(f64, f64)>)) {
+        self.stop_recording_because("the chain changed");
+        let mut j = self.scene.body().joints()[i];
+        let mut lim = self.joint_limits_deg(i);
+        f(&mut j, &mut lim);
+        // Limits beyond -360..360 degrees or wider than a turn are refused, as from a file.
+        j.limits = match lim.map(|(a, b)| Limits::from_degrees(a, b)) {
+            None => None,
+            Some(Ok(l)) => Some(l),
+            Some(Err(e)) => return self.say(e.at_index(i).to_string()),
+        };
+        match self.scene.body_mut().set_joint(i, j) {
+            Ok(()) => {}
+            Err(e) => self.say(e.at_index(i).to_string()),
+        }
+    }
+
+    fn apply_inner(&mut self, action: Action) {
         if !(self.edit_chain(action) || self.edit_params(action)) {
             self.toggle(action);
         }
@@ -228,7 +269,7 @@ impl App {
     }
 
     /// Pause, HUD, help, comparison, screenshot, recording, quit. False if `action` is not one of them.
-    fn toggle(&mut self, action: Action) -> bool {
+    pub(super) fn toggle(&mut self, action: Action) -> bool {
         match action {
             Action::ToggleCompare => {
                 self.stop_recording_because("the comparison mode changed");

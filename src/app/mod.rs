@@ -1,31 +1,42 @@
 //! The interactive app without its window: input arrives as plain data ([`Input`]: the mouse in
 //! canvas pixels, its buttons, the keys pressed this frame), [`App::update`] applies it to the
 //! scene (edit, solve, record), and [`App::draw`] paints through the one renderer. The minifb
-//! window in `window.rs` is glue around this, so tests drive the whole app without a display.
+//! window in `window.rs` and the web page are glue around this one type, so tests drive the
+//! whole app without a display.
+//!
+//! A chain's effector follows the mouse. A skeleton has one **active** effector that follows
+//! it: a left press within [`GRAB_RADIUS`] of another effector makes that one active and pins
+//! the one left behind where its target was; a press elsewhere selects a bone's joint. `1`-`9`
+//! make effector N active (in `effectors` order), pinning the previous one the same way.
+//! `Backspace` frees the active effector (it just follows, and no effector follows the mouse
+//! until one is chosen); `Shift`+press on an effector pins it where it is now. On a skeleton
+//! the live edits work on the selected bone; `+` adds a bone at the selected bone's tip, `-`
+//! removes the selected leaf.
 //!
 //! A recording starts a fresh scene (frame 0, empty plot) from the current pose and writes a
-//! script with per-frame `samples` and the exact start pose; `ikchain render` on it draws the
+//! script with per-frame targets and the exact start pose; `ikchain render` on it draws the
 //! same scene layer, pixel for pixel, as the window drew.
 
+mod bones;
+mod draw;
 mod edits;
+mod follow;
 mod keys;
 mod record;
 mod stepping;
-pub mod tree;
 
 use std::path::PathBuf;
 
 use glam::DVec2;
-use tiny_skia::PixmapMut;
 
+pub use follow::SKELETON_HELP;
 pub use keys::{Action, BINDINGS, Input, Key, MOUSE_HELP, action_for};
 pub use record::{Download, SaveResult};
-pub use tree::{TreeApp, TreeConfig};
 
 use crate::Error;
 use crate::config::{ChainSettings, SolverSettings, Val};
-use crate::model::{Chain, Joint, Limits, shown_degrees};
-use crate::render::{self, Renderer, Style};
+use crate::model::{Skeleton, shown_degrees};
+use crate::render::{Renderer, Style};
 use crate::scene::Scene;
 use crate::solve::{SolveParams, SolverKind};
 use record::Recording;
@@ -36,12 +47,17 @@ pub const MAX_LIVE_SEGMENTS: usize = 5000;
 pub const FPS: f64 = 60.0;
 /// A click this close (canvas pixels) to a joint selects it.
 pub const PICK_RADIUS: f64 = 14.0;
+/// A press this close (canvas pixels) to a skeleton's effector grabs it.
+pub const GRAB_RADIUS: f64 = 20.0;
 
 /// How the app starts.
 #[derive(Debug, Clone)]
 pub struct AppConfig {
-    /// The chain.
-    pub chain: Chain,
+    /// The body: a chain (its effector follows the mouse) or a skeleton.
+    pub body: Skeleton,
+    /// A skeleton's `effectors` list as its file gave it (None: every leaf), kept when bones
+    /// are added; None for a chain.
+    pub effectors: Option<Vec<String>>,
     /// The solver.
     pub kind: SolverKind,
     /// Its parameters.
@@ -76,7 +92,8 @@ impl AppConfig {
         let built = chain.build()?;
         let params = solver.params()?;
         Ok(Self {
-            chain: built,
+            body: built,
+            effectors: None,
             kind: solver.kind(),
             params,
             canvas,
@@ -91,12 +108,18 @@ impl AppConfig {
     }
 }
 
-/// The interactive app: scene, selection, live settings, recording.
+/// The interactive app: scene, targets, selection, live settings, recording.
 pub struct App {
     scene: Scene,
     renderer: Renderer,
     canvas: (u32, u32),
+    /// A chain's target (it follows the mouse).
     target: DVec2,
+    /// A skeleton's targets by effector name, in `effectors` order (None: free), the active
+    /// effector, and the `effectors` list its file gave.
+    targets: Vec<(String, Option<DVec2>)>,
+    active: Option<String>,
+    effectors: Option<Vec<String>>,
     selected: Option<usize>,
     paused: bool,
     help: bool,
@@ -122,25 +145,25 @@ pub struct App {
 }
 
 /// What the app knows of time, all of it from the shell: the clock it may hand over (for the
-/// solve's timing) and the last input's time (for the frames per second). Shared by both apps.
+/// solve's timing) and the last input's time (for the frames per second).
 #[derive(Debug, Default, Clone, Copy)]
-pub(super) struct ShellClock {
+struct ShellClock {
     shell: Option<fn() -> f64>,
     last_time: f64,
 }
 
 impl ShellClock {
-    pub(super) fn set(&mut self, clock: fn() -> f64) {
+    fn set(&mut self, clock: fn() -> f64) {
         self.shell = Some(clock);
     }
 
     /// Seconds on the shell's clock (0 without one).
-    pub(super) fn now(&self) -> f64 {
+    fn now(&self) -> f64 {
         self.shell.map_or(0.0, |c| c())
     }
 
     /// A frame's input time: `fps` smoothed from the time since the last, when both carry one.
-    pub(super) fn frame(&mut self, time: f64, fps: &mut f64) {
+    fn frame(&mut self, time: f64, fps: &mut f64) {
         let dt = time - self.last_time;
         if self.last_time > 0.0 && dt > 0.0 && dt.is_finite() {
             *fps = if *fps > 0.0 {
@@ -156,15 +179,26 @@ impl ShellClock {
 }
 
 impl App {
-    /// A new app at frame 0; the target starts at the effector.
+    /// A new app at frame 0: a chain's target at its effector; a skeleton's first effector
+    /// active, on its own tip, the others free.
     pub fn new(config: AppConfig) -> Self {
-        let scene = Scene::new(config.chain, config.kind, config.params);
-        let target = scene.body().effector();
+        let scene = Scene::new(config.body, config.kind, config.params);
+        let body = scene.body();
+        let target = body.effector();
+        let chain = body.is_chain();
+        let (targets, active) = if chain {
+            (Vec::new(), None)
+        } else {
+            follow::first_targets(body)
+        };
         let mut app = Self {
             scene,
             renderer: Renderer::new(config.style),
             canvas: config.canvas,
             target,
+            targets,
+            active,
+            effectors: config.effectors,
             selected: None,
             paused: false,
             help: false,
@@ -173,7 +207,7 @@ impl App {
             recording: None,
             outbox: record::Outbox::new(config.out_dir),
             message: None,
-            fps: 0.0,
+            fps: if chain { 0.0 } else { FPS },
             solve_micros: 0.0,
             saved: Vec::new(),
             last_input: Input::default(),
@@ -188,6 +222,11 @@ impl App {
             app.start_compare();
         }
         app
+    }
+
+    /// Whether the body is a chain (its one effector follows the mouse).
+    fn is_chain(&self) -> bool {
+        self.scene.body().is_chain()
     }
 
     /// From now on screenshots and recordings are kept as downloads for the shell (a web
@@ -206,18 +245,29 @@ impl App {
         &self.compare
     }
 
-    /// One scene per solver, all from the current chain and parameters.
+    /// One scene per solver: a chain's all new from the current chain and parameters, a
+    /// skeleton's copies of the scene (history and targets kept), each with its solver.
     fn start_compare(&mut self) {
-        self.compare = SolverKind::ALL
-            .iter()
-            .map(|&k| Scene::new(self.scene.body().clone(), k, self.scene.params()))
-            .collect();
-        self.compare_micros = vec![0.0; self.compare.len()];
+        if self.is_chain() {
+            self.compare = SolverKind::ALL
+                .iter()
+                .map(|&k| Scene::new(self.scene.body().clone(), k, self.scene.params()))
+                .collect();
+            self.compare_micros = vec![0.0; self.compare.len()];
+        } else {
+            self.compare = crate::scene::one_per_solver(&self.scene, Scene::set_solver);
+        }
     }
 
-    /// The scene (chain, solver, last report).
+    /// The scene (body, solver, last report; the first solver's in the comparison mode is
+    /// [`App::compare_scenes`]).
     pub fn scene(&self) -> &Scene {
         &self.scene
+    }
+
+    /// The scene drawn: the first solver's in the comparison mode.
+    fn shown(&self) -> &Scene {
+        self.compare.first().unwrap_or(&self.scene)
     }
 
     /// The canvas size.
@@ -225,7 +275,7 @@ impl App {
         self.canvas
     }
 
-    /// The selected joint.
+    /// The selected joint (a skeleton's bone, canonical index).
     pub fn selected(&self) -> Option<usize> {
         self.selected
     }
@@ -245,7 +295,7 @@ impl App {
         self.help
     }
 
-    /// The limits of each joint in degrees (the chain's radians, shown to 1e-9 degree).
+    /// The limits of each joint in degrees (the body's radians, shown to 1e-9 degree).
     pub fn limits_deg(&self) -> Vec<Option<(f64, f64)>> {
         (0..self.scene.body().len())
             .map(|i| self.joint_limits_deg(i))
@@ -268,9 +318,19 @@ impl App {
         self.quit
     }
 
-    /// The current target.
+    /// A chain's target.
     pub fn target(&self) -> DVec2 {
         self.target
+    }
+
+    /// A skeleton's active effector's name.
+    pub fn active(&self) -> Option<&str> {
+        self.active.as_deref()
+    }
+
+    /// A skeleton's targets by effector name, in `effectors` order (None: free).
+    pub fn targets(&self) -> &[(String, Option<DVec2>)] {
+        &self.targets
     }
 
     /// The status line, if one is showing.
@@ -313,52 +373,16 @@ impl App {
         self.idle
     }
 
-    /// One frame: keys, mouse, then (unless paused) one solve toward the target.
+    /// One frame: keys, mouse, then (unless paused) one solve toward the target(s).
     pub fn update(&mut self, input: &Input) {
         let was_messaging = self.message.is_some();
-        for &key in &input.keys {
-            if let Some(a) = action_for(key, input.shift) {
-                self.apply(a);
-            }
-        }
-        // Left press near a joint selects it; elsewhere it clears the selection.
-        if input.left
-            && !self.prev_left
-            && let Some(m) = input.mouse
-        {
-            self.selected = self.pick(m);
-        }
-        self.prev_left = input.left;
-        if input.right {
-            if let Some(m) = input.mouse
-                && m != self.scene.body().base()
-            {
-                self.stop_recording_because("the base moved");
-                let _ = self.scene.body_mut().set_base(m);
-            }
-        } else if let Some(m) = input.mouse
-            && !self.watch.frozen()
-        {
-            self.target = m;
+        if self.is_chain() {
+            self.chain_input(input);
+        } else {
+            self.skeleton_input(input);
         }
         if !self.paused && !self.watch.frozen() {
-            let start = self.clock.now();
-            let stepped = if self.compare.is_empty() {
-                self.scene.step(self.target).is_ok()
-            } else {
-                let mut ok = true;
-                let clock = self.clock;
-                for (s, t) in self.compare.iter_mut().zip(&mut self.compare_micros) {
-                    let t0 = clock.now();
-                    ok &= s.step(self.target).is_ok();
-                    *t = (clock.now() - t0) * 1e6;
-                }
-                ok
-            };
-            if stepped && let Some(r) = &mut self.recording {
-                r.samples.push(self.target);
-            }
-            self.solve_micros = (self.clock.now() - start) * 1e6;
+            self.solve_frame();
         }
         if let Some((_, left)) = &mut self.message {
             *left = left.saturating_sub(1);
@@ -383,10 +407,10 @@ impl App {
         }
     }
 
+    /// The bone whose joint lies within [`PICK_RADIUS`] of `m`, nearest first.
     fn pick(&self, m: DVec2) -> Option<usize> {
-        let chain = &self.compare.first().unwrap_or(&self.scene).body();
-        let pos = chain.positions();
-        pos[..chain.len()]
+        let (start, _) = self.shown().body().bone_positions();
+        start
             .iter()
             .enumerate()
             .map(|(i, p)| (i, (*p - m).length()))
@@ -396,115 +420,17 @@ impl App {
     }
 
     fn stop_recording_because(&mut self, why: &str) {
-        if self.recording.is_some() {
-            let r = self.finish_recording();
-            match r {
-                Some(Ok(p)) => self.say(format!(
-                    "recording stopped ({why}) and saved to {}",
-                    p.display()
-                )),
-                Some(Err(e)) => self.say(format!("recording stopped ({why}); saving failed: {e}")),
-                None => {}
-            }
-        }
-    }
-
-    fn edit_joint(&mut self, i: usize, f: impl FnOnce(&mut Joint, &mut Option<(f64, f64)>)) {
-        self.stop_recording_because("the chain changed");
-        let mut j = self.scene.body().joints()[i];
-        let mut lim = self.joint_limits_deg(i);
-        f(&mut j, &mut lim);
-        // Limits beyond -360..360 degrees or wider than a turn are refused, as from a file.
-        j.limits = match lim.map(|(a, b)| Limits::from_degrees(a, b)) {
-            None => None,
-            Some(Ok(l)) => Some(l),
-            Some(Err(e)) => return self.say(e.at_index(i).to_string()),
-        };
-        match self.scene.body_mut().set_joint(i, j) {
-            Ok(()) => {}
-            Err(e) => self.say(e.at_index(i).to_string()),
+        match self.finish_recording() {
+            Some(Ok(p)) => self.say(format!(
+                "recording stopped ({why}) and saved to {}",
+                p.display()
+            )),
+            Some(Err(e)) => self.say(format!("recording stopped ({why}); saving failed: {e}")),
+            None => {}
         }
     }
 
     fn solver_changed(&mut self) {
         self.stop_recording_because("the solver changed");
-    }
-
-    /// Applies one action. In the comparison mode an edit of the chain or the solver starts
-    /// the comparison again from the first solver's pose.
-    pub fn apply(&mut self, action: Action) {
-        if self.step_keys(action) {
-            return;
-        }
-        let comparing = !self.compare.is_empty();
-        if comparing {
-            *self.scene.body_mut() = self.compare[0].body().clone();
-        }
-        // Only the comparison needs to know whether the action changed anything.
-        let before = comparing.then(|| (self.scene.body().clone(), self.scene.params()));
-        self.apply_inner(action);
-        if let Some((chain, params)) = before
-            && !self.compare.is_empty()
-            && (*self.scene.body() != chain || self.scene.params() != params)
-        {
-            self.start_compare();
-        }
-    }
-
-    /// The scene layer: exactly what `ikchain render` draws for the same frame.
-    pub fn draw_scene(&mut self, pixmap: &mut PixmapMut) {
-        if self.draw_watched(pixmap) {
-            return;
-        }
-        if self.compare.is_empty() {
-            self.renderer.render(&self.scene, self.canvas, pixmap);
-        } else {
-            self.renderer
-                .render_scenes(&self.compare, self.canvas, pixmap);
-        }
-    }
-
-    /// The whole window: the scene layer, then what only the live window shows (selection,
-    /// frames per second and solve time, recording, messages, help).
-    pub fn draw(&mut self, pixmap: &mut PixmapMut) {
-        self.draw_scene(pixmap);
-        let shown = self.compare.first().unwrap_or(&self.scene);
-        let selected = self
-            .selected
-            .filter(|&i| i < shown.body().len() && i < self.scene.body().len())
-            .map(|i| render::SelectedJoint {
-                index: i,
-                position: shown.body().positions()[i],
-                joint: self.scene.body().joints()[i],
-                limits_deg: self.joint_limits_deg(i),
-            });
-        let help = self.help.then(|| {
-            BINDINGS
-                .iter()
-                .map(|b| b.3)
-                .filter(|s| !s.is_empty())
-                .chain(std::iter::once(""))
-                .chain(MOUSE_HELP.iter().copied())
-                .collect()
-        });
-        let view = render::LiveView {
-            canvas: self.canvas,
-            selected,
-            fps: self.fps,
-            solve_micros: self.solve_micros,
-            compare_micros: self
-                .compare
-                .iter()
-                .map(|s| s.solver_kind())
-                .zip(self.compare_micros.iter().copied())
-                .collect(),
-            params: self.scene.params(),
-            probe_deg: self.probe_deg(),
-            recording: self.recording.as_ref().map(|r| r.samples.len()),
-            paused: self.paused,
-            message: self.message(),
-            help,
-        };
-        render::draw_live(pixmap, &view);
     }
 }

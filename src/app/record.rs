@@ -10,7 +10,7 @@ use tiny_skia::PixmapMut;
 
 use super::{App, FPS};
 use crate::Error;
-use crate::model::Chain;
+use crate::model::Skeleton;
 use crate::render::Style;
 use crate::scene::Scene;
 use crate::solve::{SolveParams, SolverKind};
@@ -129,14 +129,15 @@ pub(super) fn png_bytes(w: u32, h: u32, rgba: &[u8]) -> Result<Vec<u8>, Error> {
     Ok(out)
 }
 
+/// A running recording: the body at its frame 0 and every frame's targets (a chain's one).
 pub(super) struct Recording {
     path: PathBuf,
-    start: Chain,
+    start: Skeleton,
     kind: SolverKind,
     params: SolveParams,
     style: Style,
     compare: bool,
-    pub(super) samples: Vec<DVec2>,
+    pub(super) frames: Vec<Vec<Option<DVec2>>>,
 }
 
 impl App {
@@ -160,7 +161,7 @@ impl App {
             params,
             style: self.renderer.style,
             compare: comparing,
-            samples: Vec::new(),
+            frames: Vec::new(),
         });
         self.say(format!("recording to {}", path.display()));
     }
@@ -188,8 +189,7 @@ impl App {
         let path = self.outbox.next_free("ikchain-screenshot", "png");
         let (w, h) = self.canvas;
         let mut buf = vec![0u8; (w * h * 4) as usize];
-        {
-            let mut pm = PixmapMut::from_bytes(&mut buf, w, h).expect("canvas size");
+        if let Some(mut pm) = PixmapMut::from_bytes(&mut buf, w, h) {
             self.draw_scene(&mut pm);
         }
         let png = png_bytes(w, h, &buf)?;
@@ -207,7 +207,7 @@ fn save_recording(r: &Recording, canvas: (u32, u32), outbox: &mut Outbox) -> Sav
         params: r.params,
         style: r.style,
         compare: r.compare,
-        samples: &r.samples,
+        frames: &r.frames,
         path: &r.path,
     }
     .to_toml()

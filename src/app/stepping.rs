@@ -200,9 +200,8 @@ impl App {
 
     /// The pair of joints the landscape shows.
     fn landscape_pair(&self) -> Option<(usize, usize)> {
-        let n = self.scene.body().len();
-        let parents: Vec<Option<usize>> = (0..n).map(|i| i.checked_sub(1)).collect();
-        pair_for(&parents, self.selected.filter(|&s| s < n))
+        let body = self.scene.body();
+        pair_for(body.parents(), self.selected.filter(|&s| s < body.len()))
     }
 
     /// Draws the scene in step mode or with the landscape; false if neither is on.
@@ -210,7 +209,12 @@ impl App {
         if !self.compare.is_empty() {
             return false;
         }
-        let key = self.landscape_pair().map(|p| (self.scene.frame(), p));
+        let frame = if self.is_chain() {
+            self.scene.frame()
+        } else {
+            self.scene.frames_stepped()
+        };
+        let key = self.landscape_pair().map(|p| (frame, p));
         let scene = &self.scene;
         self.watch.refresh(
             key,
@@ -221,8 +225,13 @@ impl App {
             return false;
         };
         let posed = self.scene.posed(pose);
-        self.renderer
-            .render_explained(&posed, &view, self.canvas, pixmap);
+        if posed.body().is_chain() {
+            self.renderer
+                .render_explained(&posed, &view, self.canvas, pixmap);
+        } else {
+            self.renderer
+                .render_skeleton_explained(&posed, &view, self.canvas, pixmap);
+        }
         true
     }
 }

@@ -2,15 +2,20 @@
 //! the window run.
 
 use anyhow::anyhow;
+use ikchain::app::AppConfig;
 
 use super::flags::WindowArgs;
 use super::settings::merged;
 use super::{Failure, input};
 
-/// The window's starting configuration (the base defaults to the canvas centre).
-pub(super) fn app_config(args: &WindowArgs) -> Result<ikchain::app::AppConfig, Failure> {
+/// The window's starting configuration: a skeleton's when `--skeleton FILE` is given or
+/// `--chain FILE` holds `[skeleton]`, else a chain's (its base defaults to the canvas centre).
+pub(super) fn app_config(args: &WindowArgs) -> Result<AppConfig, Failure> {
+    if let Some(config) = skeleton_config(args)? {
+        return Ok(config);
+    }
     let (cs, ss) = merged(&args.chain, &args.solver)?;
-    ikchain::app::AppConfig::from_settings(
+    AppConfig::from_settings(
         cs,
         &ss,
         args.size.unwrap_or((1280, 720)),
@@ -22,7 +27,7 @@ pub(super) fn app_config(args: &WindowArgs) -> Result<ikchain::app::AppConfig, F
 }
 
 /// The window's skeleton, when `--skeleton FILE` is given or `--chain FILE` holds `[skeleton]`.
-pub(super) fn tree_config(args: &WindowArgs) -> Result<Option<ikchain::app::TreeConfig>, Failure> {
+fn skeleton_config(args: &WindowArgs) -> Result<Option<AppConfig>, Failure> {
     use ikchain::script::skeleton::{has_skeleton_table, read_skeleton_anywhere};
     let path = match (&args.skeleton, &args.chain.chain) {
         (Some(p), _) => p.clone(),
@@ -39,9 +44,9 @@ pub(super) fn tree_config(args: &WindowArgs) -> Result<Option<ikchain::app::Tree
     let (skeleton, file_solver) = read_skeleton_anywhere(&path, centre).map_err(input)?;
     let ss = file_solver.overlaid(args.solver.settings());
     let params = ss.params().map_err(input)?;
-    Ok(Some(ikchain::app::TreeConfig {
+    Ok(Some(AppConfig {
         effectors: skeleton.effector_list(),
-        skeleton,
+        body: skeleton,
         kind: ss.kind(),
         params,
         canvas,
@@ -57,19 +62,14 @@ pub(super) fn tree_config(args: &WindowArgs) -> Result<Option<ikchain::app::Tree
 
 #[cfg(feature = "window")]
 pub(super) fn window(args: WindowArgs) -> Result<(), Failure> {
-    let say = |m: &str| eprintln!("ikchain: {m}");
-    let ran = match tree_config(&args)? {
-        Some(config) => {
-            out_dir(&config.out_dir)?;
-            ikchain::window::run_skeleton(config, say)
-        }
-        None => {
-            let config = app_config(&args)?;
-            out_dir(&config.out_dir)?;
-            ikchain::window::run(config, say)
-        }
-    };
-    match ran {
+    let config = app_config(&args)?;
+    if !config.out_dir.is_dir() {
+        return Err(input(anyhow!(
+            "--out-dir {}: not a folder",
+            config.out_dir.display()
+        )));
+    }
+    match ikchain::window::run(config, |m| eprintln!("ikchain: {m}")) {
         Ok(Some(Err(e))) => Err(Failure::Runtime(anyhow!(
             "saving the recording failed: {e}"
         ))),
@@ -78,21 +78,9 @@ pub(super) fn window(args: WindowArgs) -> Result<(), Failure> {
     }
 }
 
-/// Screenshots and recordings need their folder.
-#[cfg(feature = "window")]
-fn out_dir(dir: &std::path::Path) -> Result<(), Failure> {
-    if dir.is_dir() {
-        Ok(())
-    } else {
-        Err(input(anyhow!("--out-dir {}: not a folder", dir.display())))
-    }
-}
-
 #[cfg(not(feature = "window"))]
 pub(super) fn window(args: WindowArgs) -> Result<(), Failure> {
-    if tree_config(&args)?.is_none() {
-        let _ = app_config(&args)?;
-    }
+    let _ = app_config(&args)?;
     Err(input(anyhow!(
         "this ikchain was built without the `window` feature; use `ikchain render` or `ikchain solve`"
     )))

@@ -7,20 +7,22 @@ use std::path::Path;
 use glam::DVec2;
 use serde::Serialize;
 
-use crate::model::Chain;
+use crate::model::Skeleton;
 use crate::solve::{LimitMode, SolveParams, SolverKind};
 use crate::style::Style;
 
-/// A recording as the window holds it: the start pose (exact radians), the chain, the solver
-/// settings, the style and one target per frame.
+/// A recording as the window holds it: the body at frame 0 (exact radians), the solver
+/// settings, the style and, per frame, each effector's target (`None`: free in that frame). A
+/// chain's is written with `[chain]` and one `[path]`, a skeleton's with `[skeleton]` and one
+/// `[[path]]` per effector.
 #[derive(Debug, Clone, Copy)]
 pub struct Recording<'a> {
     /// The canvas size.
     pub canvas: (u32, u32),
     /// Frames per second.
     pub fps: f64,
-    /// The chain at frame 0.
-    pub start: &'a Chain,
+    /// The body at frame 0.
+    pub start: &'a Skeleton,
     /// The solver.
     pub kind: SolverKind,
     /// Its parameters.
@@ -29,16 +31,29 @@ pub struct Recording<'a> {
     pub style: Style,
     /// The comparison mode.
     pub compare: bool,
-    /// The target of every frame.
-    pub samples: &'a [DVec2],
+    /// Per frame, per effector in [`crate::Skeleton::effectors`] order (a chain's: its one).
+    pub frames: &'a [Vec<Option<DVec2>>],
     /// Where it will be saved (named in the header comment).
     pub path: &'a Path,
 }
 
 impl Recording<'_> {
-    /// The script's text: `[canvas]`, `[chain]` with `angles_rad`, `[solver]`, `[style]` and
-    /// `[path]` with per-frame `samples`; limits as `limits_rad`.
+    /// The script's text (see [`Recording`]).
     pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
+        let text = if self.start.is_chain() {
+            toml::to_string(&self.chain_file())?
+        } else {
+            toml::to_string(&self.skeleton_file())?
+        };
+        Ok(format!(
+            "# ikchain recording; replay with `ikchain render {} -o OUT`\n{text}",
+            self.path.display()
+        ))
+    }
+
+    /// A chain's: `[canvas]`, `[chain]` with `angles_rad`, `[solver]`, `[style]` and `[path]`
+    /// with per-frame `samples`; limits as `limits_rad`.
+    fn chain_file(&self) -> RecFile {
         let joints = self.start.joints();
         // The chain's own radians, bit for bit, as the angles.
         let limits_rad = joints.iter().any(|j| j.limits.is_some()).then(|| {
@@ -50,9 +65,19 @@ impl Recording<'_> {
                 })
                 .collect()
         });
-        let bg = self.style.background;
-        let file = RecFile {
-            canvas: RecCanvas::new(self.canvas, bg, self.fps),
+        let samples = self
+            .frames
+            .iter()
+            .filter_map(|f| f.first().copied().flatten());
+        let mut samples: Vec<[f64; 2]> = samples.map(|p| [p.x, p.y]).collect();
+        if samples.is_empty() {
+            // A recording stopped before its first frame still replays: one sample, the
+            // effector where it stood.
+            let e = self.start.effector();
+            samples.push([e.x, e.y]);
+        }
+        RecFile {
+            canvas: RecCanvas::new(self.canvas, self.style.background, self.fps),
             chain: RecChain {
                 lengths: joints.iter().map(|j| j.length).collect(),
                 base: [self.start.base().x, self.start.base().y],
@@ -62,21 +87,8 @@ impl Recording<'_> {
             },
             solver: RecSolver::new(self.kind, &self.params, self.compare),
             style: RecStyle::new(&self.style),
-            path: RecPath {
-                // A recording stopped before its first frame still replays: one sample, the
-                // effector where it stood.
-                samples: if self.samples.is_empty() {
-                    vec![[self.start.effector().x, self.start.effector().y]]
-                } else {
-                    self.samples.iter().map(|p| [p.x, p.y]).collect()
-                },
-            },
-        };
-        let text = toml::to_string(&file)?;
-        Ok(format!(
-            "# ikchain recording; replay with `ikchain render {} -o OUT`\n{text}",
-            self.path.display()
-        ))
+            path: RecPath { samples },
+        }
     }
 }
 
@@ -170,30 +182,6 @@ struct RecPath {
     samples: Vec<[f64; 2]>,
 }
 
-/// A skeleton's recording: the start pose (exact radians), the solver settings, the style and,
-/// per frame, each effector's target (`None`: free in that frame, written as `[]`).
-#[derive(Debug, Clone, Copy)]
-pub struct SkeletonRecording<'a> {
-    /// The canvas size.
-    pub canvas: (u32, u32),
-    /// Frames per second.
-    pub fps: f64,
-    /// The skeleton at frame 0.
-    pub start: &'a crate::model::Skeleton,
-    /// The solver.
-    pub kind: SolverKind,
-    /// Its parameters.
-    pub params: SolveParams,
-    /// What is drawn.
-    pub style: Style,
-    /// The comparison mode.
-    pub compare: bool,
-    /// Per frame, per effector in [`crate::Skeleton::effectors`] order.
-    pub frames: &'a [Vec<Option<DVec2>>],
-    /// Where it will be saved (named in the header comment).
-    pub path: &'a Path,
-}
-
 #[derive(Serialize)]
 struct SkRecFile {
     canvas: RecCanvas,
@@ -230,11 +218,11 @@ struct SkRecPath {
     samples: Vec<Vec<f64>>,
 }
 
-impl SkeletonRecording<'_> {
-    /// The script's text: `[canvas]`, `[skeleton]` with every bone in exact radians,
-    /// `[solver]`, `[style]` and one `[[path]]` per effector with per-frame `samples`
-    /// (`[]` where it was free).
-    pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
+impl Recording<'_> {
+    /// A skeleton's: `[canvas]`, `[skeleton]` with every bone in exact radians, `[solver]`,
+    /// `[style]` and one `[[path]]` per effector with per-frame `samples` (`[]` where it was
+    /// free).
+    fn skeleton_file(&self) -> SkRecFile {
         let sk = self.start;
         let bg = self.style.background;
         let bone = sk
@@ -273,7 +261,7 @@ impl SkeletonRecording<'_> {
                     .collect(),
             })
             .collect();
-        let file = SkRecFile {
+        SkRecFile {
             canvas: RecCanvas::new(self.canvas, bg, self.fps),
             skeleton: SkRecSkeleton {
                 base: [sk.base().x, sk.base().y],
@@ -283,11 +271,6 @@ impl SkeletonRecording<'_> {
             solver: RecSolver::new(self.kind, &self.params, self.compare),
             style: RecStyle::new(&self.style),
             path,
-        };
-        let text = toml::to_string(&file)?;
-        Ok(format!(
-            "# ikchain recording; replay with `ikchain render {} -o OUT`\n{text}",
-            self.path.display()
-        ))
+        }
     }
 }

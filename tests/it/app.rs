@@ -10,7 +10,8 @@ use ikchain::{Chain, DVec2, SolveParams, SolverKind};
 fn app_in(dir: &Path, n: usize, len: f64) -> App {
     let chain = Chain::straight(DVec2::new(320.0, 240.0), n, len).unwrap();
     App::new(AppConfig {
-        chain,
+        body: chain,
+        effectors: None,
         kind: SolverKind::Gradient,
         params: SolveParams::default(),
         canvas: (640, 480),

@@ -37,7 +37,8 @@ fn replay_equals_live(compare: bool) {
     ];
     let chain = Chain::from_joints(DVec2::new(150.0, 130.0), joints).unwrap();
     let mut app = App::new(AppConfig {
-        chain,
+        body: chain,
+        effectors: None,
         kind: SolverKind::Gradient,
         params: SolveParams::default(),
         canvas: (w, h),

@@ -2,11 +2,11 @@
 //! pin, Backspace, and the bone edits.
 
 use ikchain::BoneSpec;
-use ikchain::app::{Input, Key, TreeApp, TreeConfig};
+use ikchain::app::{App, AppConfig, Input, Key};
 use ikchain::render::Style;
 use ikchain::{DVec2, Skeleton, SolveParams, SolverKind};
 
-fn app(dir: &std::path::Path) -> TreeApp {
+fn app(dir: &std::path::Path) -> App {
     // Two bones per branch: both hands can reach their targets together.
     let bones = vec![
         BoneSpec::new("trunk", None, 90.0, (-90f64).to_radians()),
@@ -16,8 +16,8 @@ fn app(dir: &std::path::Path) -> TreeApp {
         BoneSpec::new("right", Some("right_arm"), 45.0, 20f64.to_radians()),
     ];
     let skeleton = Skeleton::new(DVec2::new(200.0, 290.0), bones, None).unwrap();
-    TreeApp::new(TreeConfig {
-        skeleton,
+    App::new(AppConfig {
+        body: skeleton,
         effectors: None,
         kind: SolverKind::Dls,
         params: SolveParams::default(),
@@ -35,12 +35,12 @@ fn at(x: f64, y: f64) -> Input {
     }
 }
 
-fn tip(app: &TreeApp, name: &str) -> DVec2 {
+fn tip(app: &App, name: &str) -> DVec2 {
     let sk = app.scene().body();
     sk.effector_positions()[sk.effector_index(name).unwrap()]
 }
 
-fn target(app: &TreeApp, name: &str) -> Option<DVec2> {
+fn target(app: &App, name: &str) -> Option<DVec2> {
     app.targets()
         .iter()
         .find(|(n, _)| n == name)
@@ -122,7 +122,7 @@ fn presses_grab_an_effector_or_pin_it_with_shift() {
 fn bones_are_added_at_the_selected_tip_and_leaves_removed() {
     let d = tempfile::tempdir().unwrap();
     let mut app = app(d.path());
-    let select = |app: &mut TreeApp, name: &str| {
+    let select = |app: &mut App, name: &str| {
         let c = app
             .scene()
             .body()
@@ -192,8 +192,8 @@ fn a_skeleton_recording_replays_identically() {
     bones[4].joint.stiffness = 1.5;
     let (w, h) = (320u32, 240u32);
     let skeleton = Skeleton::new(DVec2::new(160.0, 220.0), bones, None).unwrap();
-    let mut app = TreeApp::new(TreeConfig {
-        skeleton,
+    let mut app = App::new(AppConfig {
+        body: skeleton,
         effectors: None,
         kind: SolverKind::Gradient,
         params: SolveParams::default(),
@@ -285,7 +285,7 @@ fn with_key(k: Key, shift: bool, x: f64, y: f64) -> Input {
     }
 }
 
-fn picture(app: &mut TreeApp) -> Vec<u8> {
+fn picture(app: &mut App) -> Vec<u8> {
     let mut px = tiny_skia::Pixmap::new(400, 300).unwrap();
     app.draw(&mut px.as_mut());
     px.data().to_vec()

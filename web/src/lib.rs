@@ -1,5 +1,5 @@
-//! ikchain in a web page: the same [`App`] (and, for a skeleton file, [`TreeApp`]) and the same
-//! renderer as the window, compiled to `wasm32-unknown-unknown`, behind a few raw `extern "C"`
+//! ikchain in a web page: the same [`App`] (a chain's or, for a skeleton file, a skeleton's)
+//! and the same renderer as the window, compiled to `wasm32-unknown-unknown`, behind a few raw `extern "C"`
 //! exports that `static/ikchain.js` calls every animation frame. No bindgen, no bundler: the
 //! page passes plain numbers in, and reads the pixels, texts and downloads straight out of
 //! the module's memory at the addresses these functions return.
@@ -12,7 +12,7 @@ use std::cell::RefCell;
 use std::path::Path;
 
 use ikchain::DVec2;
-use ikchain::app::{App, AppConfig, Download, Input, Key, TreeApp, TreeConfig};
+use ikchain::app::{App, AppConfig, Download, Input, Key};
 use ikchain::config::{ChainSettings, SolverSettings, Source, parse_chain_file};
 
 #[cfg(target_arch = "wasm32")]
@@ -34,24 +34,10 @@ fn clock() -> f64 {
     0.0
 }
 
-/// The chain app or the skeleton app (a dropped skeleton file starts the second).
-enum Front {
-    Chain(Box<App>),
-    Tree(Box<TreeApp>),
-}
-
-macro_rules! both {
-    ($f:expr, $a:ident => $e:expr) => {
-        match $f {
-            Front::Chain($a) => $e,
-            Front::Tree($a) => $e,
-        }
-    };
-}
-
 /// Everything the page holds between calls.
 struct Page {
-    front: Front,
+    /// The app (a dropped file starts a new one).
+    app: Box<App>,
     size: (u32, u32),
     rgba: Vec<u8>,
     keys: Vec<Key>,
@@ -86,14 +72,14 @@ fn chain_app(cs: ChainSettings, ss: SolverSettings, size: (u32, u32)) -> Result<
     Ok(app)
 }
 
-fn tree_app(
+fn skeleton_app(
     skeleton: ikchain::Skeleton,
     ss: SolverSettings,
     size: (u32, u32),
-) -> Result<TreeApp, String> {
+) -> Result<App, String> {
     let params = ss.params().map_err(|e| e.to_string())?;
-    let mut app = TreeApp::new(TreeConfig {
-        skeleton,
+    let mut app = App::new(AppConfig {
+        body: skeleton,
         effectors: None,
         kind: ss.kind(),
         params,
@@ -120,7 +106,7 @@ pub extern "C" fn ik_start(w: u32, h: u32) -> u32 {
     };
     PAGE.with(|p| {
         *p.borrow_mut() = Some(Page {
-            front: Front::Chain(Box::new(app)),
+            app: Box::new(app),
             size: (w, h),
             rgba: vec![0; (w * h * 4) as usize],
             keys: Vec::new(),
@@ -186,15 +172,14 @@ pub extern "C" fn ik_frame(
             time,
         };
         let (w, h) = p.size;
-        both!(&mut p.front, a => {
-            a.update(&input);
-            if let Some(mut pm) = tiny_skia_pixmap(&mut p.rgba, w, h) {
-                a.draw(&mut pm);
-            }
-            p.downloads.extend(a.take_downloads());
-            p.messages.extend(a.take_log());
-        });
-        let quit = both!(&p.front, a => a.quit_requested());
+        let a = &mut p.app;
+        a.update(&input);
+        if let Some(mut pm) = tiny_skia_pixmap(&mut p.rgba, w, h) {
+            a.draw(&mut pm);
+        }
+        p.downloads.extend(a.take_downloads());
+        p.messages.extend(a.take_log());
+        let quit = a.quit_requested();
         quit as u32
             | ((!p.downloads.is_empty()) as u32) << 1
             | ((!p.messages.is_empty()) as u32) << 2
@@ -207,11 +192,9 @@ pub extern "C" fn ik_frame(
 pub extern "C" fn ik_draw_scene() {
     with_page((), |p| {
         let (w, h) = p.size;
-        both!(&mut p.front, a => {
-            if let Some(mut pm) = tiny_skia_pixmap(&mut p.rgba, w, h) {
-                a.draw_scene(&mut pm);
-            }
-        });
+        if let Some(mut pm) = tiny_skia_pixmap(&mut p.rgba, w, h) {
+            p.app.draw_scene(&mut pm);
+        }
     })
 }
 
@@ -281,17 +264,17 @@ fn load(p: &mut Page) -> Result<(), String> {
     if has("[skeleton") {
         let (sk, ss) =
             ikchain::script::skeleton::parse_skeleton_file(&src).map_err(|e| e.to_string())?;
-        p.front = Front::Tree(Box::new(tree_app(sk, ss, size)?));
+        p.app = Box::new(skeleton_app(sk, ss, size)?);
     } else if has("[path]") || has("[[path]]") || has("[canvas]") {
         let script = ikchain::script::parse_script(&src).map_err(|e| e.to_string())?;
         if let Some(sk) = script.skeleton {
-            p.front = Front::Tree(Box::new(tree_app(sk.skeleton, script.solver, size)?));
+            p.app = Box::new(skeleton_app(sk.skeleton, script.solver, size)?);
         } else {
-            p.front = Front::Chain(Box::new(chain_app(script.chain, script.solver, size)?));
+            p.app = Box::new(chain_app(script.chain, script.solver, size)?);
         }
     } else {
         let (cs, ss) = parse_chain_file(&src).map_err(|e| e.to_string())?;
-        p.front = Front::Chain(Box::new(chain_app(cs, ss, size)?));
+        p.app = Box::new(chain_app(cs, ss, size)?);
     }
     p.messages.push(format!("loaded {name}"));
     Ok(())
@@ -367,10 +350,7 @@ pub extern "C" fn ik_downloads_done() {
 #[unsafe(no_mangle)]
 pub extern "C" fn ik_solver() -> u32 {
     with_page(0, |p| {
-        let k = match &p.front {
-            Front::Chain(a) => a.scene().solver_kind(),
-            Front::Tree(a) => a.scene().solver_kind(),
-        };
+        let k = p.app.scene().solver_kind();
         p.text = k.name().as_bytes().to_vec();
         1
     })
@@ -379,8 +359,5 @@ pub extern "C" fn ik_solver() -> u32 {
 /// The joints of the chain (the segments), or a skeleton's bones: for the page's test.
 #[unsafe(no_mangle)]
 pub extern "C" fn ik_joints() -> u32 {
-    with_page(0, |p| match &p.front {
-        Front::Chain(a) => a.scene().body().len() as u32,
-        Front::Tree(a) => a.scene().body().len() as u32,
-    })
+    with_page(0, |p| p.app.scene().body().len() as u32)
 }

@@ -1,0 +1,163 @@
+//! What each action does to a skeleton's app: bones added at the selected bone's tip or a leaf
+//! removed (the skeleton rebuilt, the pose and targets kept by name), the chain's live edits
+//! on the selected bone, and the toggles.
+
+use super::edits::edit_joint_by;
+use super::{Action, App};
+use crate::model::{BoneSpec, Joint, Limits, Skeleton, shown_degrees};
+use crate::scene::Scene;
+use crate::solve::SolverKind;
+
+impl App {
+    /// The skeleton rebuilt from edited specs (bones added or removed), keeping the pose.
+    fn rebuild(&mut self, specs: Vec<BoneSpec>) {
+        self.stop_recording_because("the skeleton changed");
+        let sk = self.scene.body();
+        let list = self.effectors.as_ref().map(|l| {
+            l.iter()
+                .filter(|n| specs.iter().any(|b| &b.name == *n))
+                .cloned()
+                .collect::<Vec<_>>()
+        });
+        match Skeleton::new(sk.base(), specs, list.as_deref()) {
+            Ok(new) => {
+                let kind = self.scene.solver_kind();
+                let params = self.scene.params();
+                let names = new.effector_names();
+                // Targets by name: kept for effectors that stay, free for new ones.
+                self.targets = names
+                    .iter()
+                    .map(|n| (n.clone(), self.target_of(n)))
+                    .collect();
+                if self.active.as_ref().is_some_and(|a| !names.contains(a)) {
+                    self.active = None;
+                }
+                self.scene = Scene::new(new, kind, params);
+                if !self.compare.is_empty() {
+                    self.start_compare();
+                }
+            }
+            Err(e) => self.say(e.to_string()),
+        }
+    }
+
+    fn edit_bone(&mut self, c: usize, f: impl FnOnce(&mut Joint, &mut Option<(f64, f64)>)) {
+        self.stop_recording_because("the skeleton changed");
+        let sk = self.scene.body();
+        let mut j = sk.joints()[c];
+        let mut lim = j
+            .limits
+            .map(|l| (shown_degrees(l.min), shown_degrees(l.max)));
+        f(&mut j, &mut lim);
+        j.limits = match lim.map(|(a, b)| Limits::from_degrees(a, b)) {
+            None => None,
+            Some(Ok(l)) => Some(l),
+            Some(Err(e)) => return self.say(e.to_string()),
+        };
+        if let Err(e) = self.scene.body_mut().set_joint(c, j) {
+            return self.say(e.to_string());
+        }
+        for s in &mut self.compare {
+            let _ = s.body_mut().set_joint(c, j);
+        }
+    }
+
+    /// Applies one action to a skeleton (the chain's keys, on the selected bone).
+    pub(super) fn apply_to_skeleton(&mut self, action: Action) {
+        let n = self.scene.body().len();
+        let sel = self.selected.filter(|&c| c < n);
+        match action {
+            Action::AddSegment => {
+                let sk = self.scene.body();
+                // At the selected bone's tip, or at the first effector's.
+                let at = sel.or_else(|| sk.effectors().first().map(|e| e.bone));
+                if let Some(c) = at {
+                    let mut specs = sk.to_specs();
+                    let parent = sk.names()[c].clone();
+                    let name = (0..)
+                        .map(|k| format!("{parent}_{k}"))
+                        .find(|n| specs.iter().all(|b| &b.name != n))
+                        .unwrap_or_default();
+                    let len = sk.joints()[c].length;
+                    specs.push(BoneSpec::new(&name, Some(&parent), len, 0.0));
+                    self.rebuild(specs);
+                }
+            }
+            Action::RemoveSegment => {
+                let sk = self.scene.body();
+                match sel {
+                    Some(c) if sk.subtree_ends()[c] == c + 1 && n > 1 => {
+                        let name = sk.names()[c].clone();
+                        let specs: Vec<BoneSpec> = sk
+                            .to_specs()
+                            .into_iter()
+                            .filter(|b| b.name != name)
+                            .collect();
+                        self.selected = None;
+                        self.rebuild(specs);
+                    }
+                    Some(_) => self.say("select a leaf bone to remove it"),
+                    None => self.say("select a bone (Tab, or click its joint) first"),
+                }
+            }
+            Action::SelectNext => self.selected = Some(sel.map_or(0, |c| (c + 1) % n)),
+            Action::SelectPrev => self.selected = Some(sel.map_or(n - 1, |c| (c + n - 1) % n)),
+            Action::LongerAll | Action::ShorterAll => {
+                let each = if action == Action::LongerAll {
+                    Action::Longer
+                } else {
+                    Action::Shorter
+                };
+                for c in 0..n {
+                    self.edit_bone(c, |j, l| {
+                        edit_joint_by(each, j, l);
+                    });
+                }
+            }
+            Action::Longer
+            | Action::Shorter
+            | Action::ToggleLimits
+            | Action::WidenLimits
+            | Action::NarrowLimits
+            | Action::ShiftLimitsLeft
+            | Action::ShiftLimitsRight
+            | Action::Stiffer
+            | Action::Softer => {
+                if let Some(c) = sel {
+                    self.edit_bone(c, |j, l| {
+                        edit_joint_by(action, j, l);
+                    });
+                }
+            }
+            Action::NextSolver => {
+                self.stop_recording_because("the solver changed");
+                let kinds = SolverKind::ALL;
+                let i = kinds
+                    .iter()
+                    .position(|&k| k == self.scene.solver_kind())
+                    .unwrap_or(0);
+                let next = kinds[(i + 1) % kinds.len()];
+                self.scene.set_solver(next);
+                self.say(format!("solver: {}", next.name()));
+            }
+            Action::ToggleCompare => {
+                self.stop_recording_because("the comparison mode changed");
+                if self.compare.is_empty() {
+                    self.start_compare();
+                } else {
+                    self.scene = self.compare[0].clone();
+                    self.compare.clear();
+                }
+            }
+            Action::Pause
+            | Action::ToggleHud
+            | Action::ToggleHelp
+            | Action::Screenshot
+            | Action::Record
+            | Action::Quit => {
+                self.toggle(action);
+            }
+            _ => {}
+        }
+    }
+}

@@ -1,0 +1,89 @@
+//! What the app draws: the scene layer (exactly what `ikchain render` draws for the same frame)
+//! and, over it, what only the live window shows (selection, timings, recording, messages,
+//! help).
+
+use tiny_skia::PixmapMut;
+
+use super::App;
+use super::follow::SKELETON_HELP;
+use super::keys::{BINDINGS, MOUSE_HELP};
+use crate::model::shown_degrees;
+use crate::render;
+
+impl App {
+    /// The scene layer: exactly what `ikchain render` draws for the same frame.
+    pub fn draw_scene(&mut self, pixmap: &mut PixmapMut) {
+        if self.draw_watched(pixmap) {
+            return;
+        }
+        let scenes = if self.compare.is_empty() {
+            std::slice::from_ref(&self.scene)
+        } else {
+            &self.compare[..]
+        };
+        if self.scene.body().is_chain() {
+            self.renderer.render_scenes(scenes, self.canvas, pixmap);
+        } else {
+            self.renderer.render_skeletons(scenes, self.canvas, pixmap);
+        }
+    }
+
+    /// The whole window: the scene layer, then what only the live window shows (selection,
+    /// frames per second and solve time, recording, messages, help).
+    pub fn draw(&mut self, pixmap: &mut PixmapMut) {
+        self.draw_scene(pixmap);
+        let chain = self.is_chain();
+        let shown = self.shown();
+        let selected = self
+            .selected
+            .filter(|&i| i < shown.body().len() && i < self.scene.body().len())
+            .map(|i| {
+                let (start, _) = shown.body().bone_positions();
+                // A chain's edits land in the scene, a skeleton's in every scene shown.
+                let of = if chain { &self.scene } else { shown };
+                let joint = of.body().joints()[i];
+                render::SelectedJoint {
+                    index: i,
+                    position: start[i],
+                    joint,
+                    limits_deg: joint
+                        .limits
+                        .map(|l| (shown_degrees(l.min), shown_degrees(l.max))),
+                }
+            });
+        let help = self.help.then(|| {
+            let skeleton = if chain { &[][..] } else { SKELETON_HELP };
+            BINDINGS
+                .iter()
+                .map(|b| b.3)
+                .filter(|s| !s.is_empty())
+                .chain(std::iter::once(""))
+                .chain(MOUSE_HELP.iter().copied())
+                .chain(skeleton.iter().copied())
+                .collect()
+        });
+        let compare_micros = if chain {
+            self.compare
+                .iter()
+                .map(|s| s.solver_kind())
+                .zip(self.compare_micros.iter().copied())
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let view = render::LiveView {
+            canvas: self.canvas,
+            selected,
+            fps: self.fps,
+            solve_micros: self.solve_micros,
+            compare_micros,
+            params: self.scene.params(),
+            probe_deg: self.probe_deg(),
+            recording: self.recording.as_ref().map(|r| r.frames.len()),
+            paused: self.paused,
+            message: self.message(),
+            help,
+        };
+        render::draw_live(pixmap, &view);
+    }
+}

@@ -1,0 +1,217 @@
+//! What follows the mouse: a chain's one target, or a skeleton's active effector among pinned
+//! and free ones; the keys and presses that choose them, and the frame's solve toward them.
+
+use glam::DVec2;
+
+use super::keys::{Input, Key, action_for};
+use super::{App, GRAB_RADIUS};
+use crate::model::Skeleton;
+
+/// The skeleton's own keys, added to the help.
+pub const SKELETON_HELP: &[&str] = &[
+    "1-9     make effector N active (it follows the mouse)",
+    "click   near an effector: make it active, pin the last",
+    "Shift+click an effector: pin it where it is",
+    "Bksp    free the active effector",
+];
+
+/// A skeleton's targets at the start: the first effector active, on its own tip; the others
+/// free.
+pub(super) fn first_targets(sk: &Skeleton) -> (Vec<(String, Option<DVec2>)>, Option<String>) {
+    let tips = sk.effector_positions();
+    let names = sk.effector_names();
+    let active = names.first().cloned();
+    let targets = names
+        .iter()
+        .map(|n| {
+            let t = (Some(n) == active.as_ref())
+                .then(|| sk.effector_index(n).map(|e| tips[e]))
+                .flatten();
+            (n.clone(), t)
+        })
+        .collect();
+    (targets, active)
+}
+
+impl App {
+    /// A chain's keys and mouse: a left press selects the joint under it (or clears the
+    /// selection), the right button moves the base, else the target follows the pointer.
+    pub(super) fn chain_input(&mut self, input: &Input) {
+        for &key in &input.keys {
+            if let Some(a) = action_for(key, input.shift) {
+                self.apply(a);
+            }
+        }
+        if input.left
+            && !self.prev_left
+            && let Some(m) = input.mouse
+        {
+            self.selected = self.pick(m);
+        }
+        self.prev_left = input.left;
+        if input.right {
+            if let Some(m) = input.mouse
+                && m != self.scene.body().base()
+            {
+                self.stop_recording_because("the base moved");
+                let _ = self.scene.body_mut().set_base(m);
+            }
+        } else if let Some(m) = input.mouse
+            && !self.watch.frozen()
+        {
+            self.target = m;
+        }
+    }
+
+    /// A skeleton's keys and mouse (see the module docs of `app`).
+    pub(super) fn skeleton_input(&mut self, input: &Input) {
+        for &key in &input.keys {
+            match key {
+                Key::Char(c @ '1'..='9') => {
+                    let n = c as usize - '1' as usize;
+                    if let Some((name, _)) = self.targets.get(n) {
+                        let name = name.clone();
+                        self.activate(name);
+                    }
+                }
+                Key::Backspace => {
+                    if let Some(a) = self.active.take() {
+                        self.set_target(&a, None);
+                    }
+                }
+                _ => {
+                    if let Some(a) = action_for(key, input.shift)
+                        && !self.step_keys(a)
+                    {
+                        self.apply(a);
+                    }
+                }
+            }
+        }
+        if input.left
+            && !self.prev_left
+            && let Some(m) = input.mouse
+        {
+            match self.effector_near(m) {
+                Some(name) if input.shift => {
+                    // Pin it where it is now.
+                    let sk = self.shown().body();
+                    if let Some(e) = sk.effector_index(&name) {
+                        let tip = sk.effector_positions()[e];
+                        self.set_target(&name, Some(tip));
+                        if self.active.as_deref() == Some(name.as_str()) {
+                            self.active = None;
+                        }
+                    }
+                }
+                Some(name) if self.active.as_deref() != Some(name.as_str()) => self.activate(name),
+                Some(_) => {}
+                None => self.selected = self.pick(m),
+            }
+        }
+        self.prev_left = input.left;
+        if input.right {
+            if let Some(m) = input.mouse
+                && m != self.scene.body().base()
+            {
+                self.stop_recording_because("the base moved");
+                let _ = self.scene.body_mut().set_base(m);
+                for s in &mut self.compare {
+                    let _ = s.body_mut().set_base(m);
+                }
+            }
+        } else if let (Some(m), Some(a)) = (input.mouse, self.active.clone())
+            && !self.watch.frozen()
+        {
+            self.set_target(&a, Some(m));
+        }
+    }
+
+    /// One solve of every scene toward the targets (timed on the shell's clock), kept by a
+    /// running recording.
+    pub(super) fn solve_frame(&mut self) {
+        let start = self.clock.now();
+        if self.is_chain() {
+            let stepped = if self.compare.is_empty() {
+                self.scene.step(self.target).is_ok()
+            } else {
+                let mut ok = true;
+                let clock = self.clock;
+                for (s, t) in self.compare.iter_mut().zip(&mut self.compare_micros) {
+                    let t0 = clock.now();
+                    ok &= s.step(self.target).is_ok();
+                    *t = (clock.now() - t0) * 1e6;
+                }
+                ok
+            };
+            if stepped && let Some(r) = &mut self.recording {
+                r.frames.push(vec![Some(self.target)]);
+            }
+        } else {
+            let targets = self.target_list();
+            let mut ok = true;
+            if self.compare.is_empty() {
+                ok = self.scene.step_all(&targets).is_ok();
+            } else {
+                for s in &mut self.compare {
+                    ok &= s.step_all(&targets).is_ok();
+                }
+            }
+            if ok && let Some(r) = &mut self.recording {
+                r.frames.push(targets);
+            }
+        }
+        self.solve_micros = (self.clock.now() - start) * 1e6;
+    }
+
+    /// The targets in the skeleton's effector order.
+    fn target_list(&self) -> Vec<Option<DVec2>> {
+        let sk = self.scene.body();
+        let mut v = vec![None; sk.effectors().len()];
+        for (name, t) in &self.targets {
+            if let Some(e) = sk.effector_index(name) {
+                v[e] = *t;
+            }
+        }
+        v
+    }
+
+    fn set_target(&mut self, name: &str, t: Option<DVec2>) {
+        if let Some(slot) = self.targets.iter_mut().find(|(n, _)| n == name) {
+            slot.1 = t;
+        }
+    }
+
+    pub(super) fn target_of(&self, name: &str) -> Option<DVec2> {
+        self.targets
+            .iter()
+            .find(|(n, _)| n == name)
+            .and_then(|(_, t)| *t)
+    }
+
+    /// Makes `name` active; the one left behind keeps (is pinned at) its target.
+    fn activate(&mut self, name: String) {
+        if self.target_of(&name).is_none() {
+            // A free effector starts where it is.
+            let sk = self.shown().body();
+            if let Some(e) = sk.effector_index(&name) {
+                let tip = sk.effector_positions()[e];
+                self.set_target(&name, Some(tip));
+            }
+        }
+        self.active = Some(name);
+    }
+
+    /// The effector (name) within [`GRAB_RADIUS`] of `m`, nearest first.
+    fn effector_near(&self, m: DVec2) -> Option<String> {
+        let sk = self.shown().body();
+        let tips = sk.effector_positions();
+        sk.effectors()
+            .iter()
+            .zip(&tips)
+            .map(|(e, p)| (e.name.clone(), (*p - m).length()))
+            .filter(|(_, d)| *d <= GRAB_RADIUS)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(n, _)| n)
+    }
+}
