@@ -79,7 +79,7 @@ fn frame(c: &mut Criterion) {
                 scene.step_all(&frames[k % frames.len()]).unwrap();
                 {
                     let mut pm = tiny_skia::PixmapMut::from_bytes(&mut rgba, w, h).unwrap();
-                    renderer.render_skeletons(std::slice::from_ref(&scene), (w, h), &mut pm);
+                    renderer.render(&scene, (w, h), &mut pm);
                 }
                 to_0rgb(&rgba, &mut out);
                 black_box(out[0])
@@ -111,7 +111,7 @@ fn parts(c: &mut Criterion) {
     c.bench_function("skeleton_frame_parts/render", |bch| {
         bch.iter(|| {
             let mut pm = tiny_skia::PixmapMut::from_bytes(&mut rgba, w, h).unwrap();
-            renderer.render_skeletons(std::slice::from_ref(&scene), (w, h), &mut pm);
+            renderer.render(&scene, (w, h), &mut pm);
             black_box(rgba[0])
         })
     });

@@ -21,11 +21,7 @@ impl App {
         } else {
             &self.compare[..]
         };
-        if self.scene.body().is_chain() {
-            self.renderer.render_scenes(scenes, self.canvas, pixmap);
-        } else {
-            self.renderer.render_skeletons(scenes, self.canvas, pixmap);
-        }
+        self.renderer.render_scenes(scenes, self.canvas, pixmap);
     }
 
     /// The whole window: the scene layer, then what only the live window shows (selection,

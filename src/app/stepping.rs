@@ -225,13 +225,8 @@ impl App {
             return false;
         };
         let posed = self.scene.posed(pose);
-        if posed.body().is_chain() {
-            self.renderer
-                .render_explained(&posed, &view, self.canvas, pixmap);
-        } else {
-            self.renderer
-                .render_skeleton_explained(&posed, &view, self.canvas, pixmap);
-        }
+        self.renderer
+            .render_explained(&posed, &view, self.canvas, pixmap);
         true
     }
 }

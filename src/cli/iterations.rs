@@ -40,7 +40,7 @@ impl IterationFile {
 
     pub(super) fn write(
         &mut self,
-        body: &iterations_json::Body,
+        body: &iterations_json::Listing,
         solve: usize,
         kind: SolverKind,
         its: &[ikchain::Iteration],

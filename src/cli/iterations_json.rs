@@ -18,51 +18,52 @@ fn points(ps: &[DVec2]) -> Value {
     Value::Array(ps.iter().map(|&p| point(p)).collect())
 }
 
-/// How per-joint values are listed: a chain's in joint order; a skeleton's in the order the
-/// bones were given, with bones and effectors named.
-pub enum Body<'a> {
-    Chain,
-    /// The skeleton and, per canonical bone, its index in the order given.
-    Skeleton(&'a Skeleton, Vec<usize>),
+/// How per-joint values are listed: a chain's in joint order, by index; a skeleton's in the
+/// order the bones were given, with bones and effectors named.
+pub struct Listing<'a> {
+    body: &'a Skeleton,
+    /// Per canonical bone, its index in the order given.
+    given: Vec<usize>,
 }
 
-impl<'a> Body<'a> {
-    /// A skeleton's listing.
-    pub fn skeleton(sk: &'a Skeleton) -> Self {
-        let mut given = vec![0; sk.len()];
-        for k in 0..sk.len() {
-            given[sk.canonical(k)] = k;
+impl<'a> Listing<'a> {
+    /// The listing of `body`'s values.
+    pub fn new(body: &'a Skeleton) -> Self {
+        let mut given = vec![0; body.len()];
+        for k in 0..body.len() {
+            given[body.canonical(k)] = k;
         }
-        Body::Skeleton(sk, given)
+        Self { body, given }
     }
 
-    /// Per-joint values (canonical for a skeleton) in output order.
+    /// Per-joint values (canonical) in output order.
     fn order<T: Copy>(&self, v: &[T]) -> Vec<T> {
-        match self {
-            Body::Chain => v.to_vec(),
-            Body::Skeleton(sk, _) => (0..v.len()).map(|k| v[sk.canonical(k)]).collect(),
-        }
+        (0..v.len()).map(|k| v[self.body.canonical(k)]).collect()
     }
 
     /// A joint (canonical) as output: its index in output order.
     fn joint(&self, c: usize) -> usize {
-        match self {
-            Body::Chain => c,
-            Body::Skeleton(_, given) => given[c],
-        }
+        self.given[c]
+    }
+
+    /// A skeleton's listing names bones and effectors and adds its own fields.
+    fn named(&self) -> bool {
+        !self.body.is_chain()
     }
 
     fn bone_name(&self, c: usize) -> Value {
-        match self {
-            Body::Chain => Value::from(c),
-            Body::Skeleton(sk, _) => Value::from(sk.names()[c].clone()),
+        if self.body.is_chain() {
+            Value::from(c)
+        } else {
+            Value::from(self.body.names()[c].clone())
         }
     }
 
     fn effector_name(&self, e: usize) -> String {
-        match self {
-            Body::Chain => "effector".into(),
-            Body::Skeleton(sk, _) => sk.effectors()[e].name.clone(),
+        if self.body.is_chain() {
+            "effector".into()
+        } else {
+            self.body.effectors()[e].name.clone()
         }
     }
 }
@@ -70,7 +71,7 @@ impl<'a> Body<'a> {
 /// One iteration as a JSON object: `solve` (0-based), `iteration` (1-based), `solver`,
 /// `angles_rad`, `err`, `error_px`, `step_rad`, then the solver's own fields.
 pub fn iteration(
-    body: &Body,
+    body: &Listing,
     solve: usize,
     number: usize,
     kind: SolverKind,
@@ -108,7 +109,7 @@ pub fn iteration(
                 .map(|(k, t)| {
                     let mut o = Map::new();
                     o.insert("joint".into(), body.joint(t.joint).into());
-                    if let Body::Skeleton(..) = body {
+                    if body.named() {
                         o.insert("bone".into(), body.bone_name(t.joint));
                     }
                     o.insert("turn_rad".into(), json!(t.turn));
@@ -125,19 +126,20 @@ pub fn iteration(
                 })
                 .collect();
             m.insert("turns".into(), Value::Array(turns));
-            if let Body::Skeleton(..) = body {
+            if body.named() {
                 m.insert("accelerated".into(), c.accelerated.into());
             }
         }
         Detail::Fabrik(f) => {
-            let (fwd, bwd) = match body {
-                Body::Chain => (f.forward.clone(), f.backward.clone()),
-                Body::Skeleton(..) => (body.order(&f.forward), body.order(&f.backward)),
+            let (fwd, bwd) = if body.named() {
+                (body.order(&f.forward), body.order(&f.backward))
+            } else {
+                (f.forward.clone(), f.backward.clone())
             };
             m.insert("forward".into(), points(&fwd));
             m.insert("backward".into(), points(&bwd));
             m.insert("accepted".into(), f.accepted.into());
-            if let Body::Skeleton(..) = body {
+            if body.named() {
                 let subs: Vec<Value> = f
                     .sub_bases
                     .iter()
@@ -163,19 +165,16 @@ pub fn iteration(
             }
         }
         Detail::Dls(d) => {
-            match body {
-                Body::Chain => {
-                    let cols = d.columns.first().map(|c| c.1.clone()).unwrap_or_default();
-                    m.insert("columns".into(), points(&cols));
-                }
-                Body::Skeleton(..) => {
-                    let c: Map<String, Value> = d
-                        .columns
-                        .iter()
-                        .map(|(e, v)| (body.effector_name(*e), points(&body.order(v))))
-                        .collect();
-                    m.insert("columns".into(), Value::Object(c));
-                }
+            if body.named() {
+                let c: Map<String, Value> = d
+                    .columns
+                    .iter()
+                    .map(|(e, v)| (body.effector_name(*e), points(&body.order(v))))
+                    .collect();
+                m.insert("columns".into(), Value::Object(c));
+            } else {
+                let cols = d.columns.first().map(|c| c.1.clone()).unwrap_or_default();
+                m.insert("columns".into(), points(&cols));
             }
             m.insert("damping".into(), json!(d.damping));
         }

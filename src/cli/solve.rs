@@ -69,7 +69,12 @@ pub(super) fn solve(args: SolveArgs) -> Result<(), Failure> {
             .map_err(|e| input(anyhow!(e)))?;
         let micros = start.elapsed().as_secs_f64() * 1e6;
         if let Some(t) = &mut trace {
-            t.write(&iterations_json::Body::Chain, k, kind, solver.iterations())?;
+            t.write(
+                &iterations_json::Listing::new(&chain),
+                k,
+                kind,
+                solver.iterations(),
+            )?;
         }
         degrees.clear();
         degrees.extend(chain.joints().iter().map(|j| j.angle.to_degrees()));
@@ -167,7 +172,7 @@ pub(super) fn solve_skeleton(path: &std::path::Path, args: &SolveArgs) -> Result
             .map_err(|e| input(anyhow!(e)))?;
         let micros = start.elapsed().as_secs_f64() * 1e6;
         if let Some(t) = &mut trace {
-            let body = iterations_json::Body::skeleton(&sk);
+            let body = iterations_json::Listing::new(&sk);
             t.write(&body, k, ss.kind(), solver.iterations())?;
         }
         let tips = sk.effector_positions();

@@ -14,7 +14,7 @@ use crate::Error;
 use crate::landscape::{Landscape, pair_for};
 use crate::render::{ExplainView, Renderer};
 use crate::scene::{Explained, Scene};
-use crate::script::{Script, SkeletonScript, Timeline};
+use crate::script::{Script, Timeline};
 
 /// The scenes of a script at frame 0: one, or one per solver in the comparison mode.
 pub fn scenes_of(script: &Script) -> Result<Vec<Scene>, Error> {
@@ -26,37 +26,21 @@ pub fn scenes_of(script: &Script) -> Result<Vec<Scene>, Error> {
     })
 }
 
-/// The scene of a script at frame 0: its chain, solver and parameters.
+/// The scene of a script at frame 0: its body (a skeleton's, or its chain), solver and
+/// parameters.
 pub fn scene_of(script: &Script) -> Result<Scene, Error> {
-    let chain = script
-        .chain
-        .build()
-        .map_err(|e| Error::Input(e.to_string()))?;
     let params = script
         .solver
         .params()
         .map_err(|e| Error::Input(e.to_string()))?;
-    Ok(Scene::new(chain, script.solver.kind(), params))
-}
-
-/// What a script moves: chains (one, or one per solver), or skeletons.
-enum Body {
-    Chain(Vec<Scene>),
-    Tree(Vec<Scene>),
-}
-
-/// The skeleton scenes of a skeleton script at frame 0: one, or one per solver.
-pub fn tree_scenes_of(script: &Script, sk: &SkeletonScript) -> Result<Vec<Scene>, Error> {
-    let params = script
-        .solver
-        .params()
-        .map_err(|e| Error::Input(e.to_string()))?;
-    let first = Scene::new(sk.skeleton.clone(), script.solver.kind(), params);
-    Ok(if script.solver.compare() {
-        crate::scene::one_per_solver(&first, Scene::set_solver)
-    } else {
-        vec![first]
-    })
+    let body = match &script.skeleton {
+        Some(sk) => sk.skeleton.clone(),
+        None => script
+            .chain
+            .build()
+            .map_err(|e| Error::Input(e.to_string()))?,
+    };
+    Ok(Scene::new(body, script.solver.kind(), params))
 }
 
 /// A frame's view of its solve in a script: the iteration `shown` (None: the last) with the
@@ -84,23 +68,20 @@ fn script_view<'a>(
 /// Samples per side of a rendered landscape panel.
 const LANDSCAPE_SAMPLES: usize = 128;
 
-/// Steps every scene of `body` to solve `k` of `script`.
-fn step_solve(script: &Script, body: &mut Body, k: u64, fps: f64) -> Result<(), Error> {
+/// Steps every scene to solve `k` of `script`: a chain toward its path's target, a skeleton
+/// toward each effector's.
+fn step_solve(script: &Script, scenes: &mut [Scene], k: u64, fps: f64) -> Result<(), Error> {
     let frame_err = |e: Error| Error::Input(format!("{}: frame {k}: {e}", script.file.display()));
-    match body {
-        Body::Chain(scenes) => {
+    match &script.skeleton {
+        None => {
             let target = script.target_at(k, fps).unwrap_or(DVec2::NAN);
             check_target(script, k, target)?;
             for scene in scenes.iter_mut() {
                 scene.step(target).map_err(frame_err)?;
             }
         }
-        Body::Tree(scenes) => {
-            let targets = script
-                .skeleton
-                .as_ref()
-                .map(|s| s.targets_at(k, fps))
-                .unwrap_or_default();
+        Some(sk) => {
+            let targets = sk.targets_at(k, fps);
             for t in targets.iter().flatten() {
                 check_target(script, k, *t)?;
             }
@@ -143,16 +124,9 @@ pub fn render_script(
         });
     }
     let solves = script.frame_count_at(fps);
-    let mut body = match &script.skeleton {
-        Some(sk) => Body::Tree(tree_scenes_of(script, sk)?),
-        None => Body::Chain(scenes_of(script)?),
-    };
+    let mut scenes = scenes_of(script)?;
     let by_iteration = script.canvas.timeline == Timeline::Iterations;
-    let single = match &body {
-        Body::Chain(s) => s.len() == 1,
-        Body::Tree(s) => s.len() == 1,
-    };
-    if by_iteration && !single {
+    if by_iteration && scenes.len() != 1 {
         return Err(Error::Input(format!(
             "{}: [canvas] timeline = \"iterations\" shows one solver's iterations; it does not combine with compare",
             script.file.display()
@@ -161,18 +135,12 @@ pub fn render_script(
     // The output frames: (solve, iteration shown) per frame, the iteration `None` for the
     // pose the solve ends in.
     let plan: Vec<(u64, Option<usize>)> = if by_iteration {
-        let mut copy = match &body {
-            Body::Chain(s) => Body::Chain(s.clone()),
-            Body::Tree(s) => Body::Tree(s.clone()),
-        };
+        let mut copy = scenes.clone();
         let mut plan = Vec::new();
         for k in 0..solves {
             check_interrupt()?;
             step_solve(script, &mut copy, k, fps)?;
-            let n = match &copy {
-                Body::Chain(s) => s[0].last_report().iterations,
-                Body::Tree(s) => s[0].last_report().iterations,
-            };
+            let n = copy[0].last_report().iterations;
             plan.extend((0..n.max(1)).map(|i| (k, Some((i + 1).min(n)))));
         }
         plan
@@ -225,20 +193,14 @@ pub fn render_script(
             ),
         });
     }
-    let mut trace = match (&opts.trace, &body) {
-        (Some(p), Body::Chain(scenes)) => Some(Trace::create(
-            p,
-            scenes[0].body().len(),
-            scenes.len() > 1,
-            opts.force,
-        )?),
-        (Some(p), Body::Tree(scenes)) => Some(Trace::create_tree(
+    let mut trace = match &opts.trace {
+        Some(p) => Some(Trace::create(
             p,
             scenes[0].body(),
             scenes.len() > 1,
             opts.force,
         )?),
-        (None, _) => None,
+        None => None,
     };
     let mut sink = sink::open(format, &opts.output, size, fps, (a, count), opts.force)?;
     let mut style = script.style;
@@ -260,21 +222,12 @@ pub fn render_script(
         if stepped != Some(k) {
             stepped = Some(k);
             explained = None;
-            step_solve(script, &mut body, k, fps)?;
+            step_solve(script, &mut scenes, k, fps)?;
             if o >= a
                 && let Some(t) = trace.as_mut()
             {
-                match &body {
-                    Body::Chain(scenes) => {
-                        for scene in scenes {
-                            t.write(k, scene)?;
-                        }
-                    }
-                    Body::Tree(scenes) => {
-                        for scene in scenes {
-                            t.write_tree(k, scene)?;
-                        }
-                    }
+                for scene in &scenes {
+                    t.write(k, scene)?;
                 }
             }
         }
@@ -288,53 +241,30 @@ pub fn render_script(
         {
             let mut pm = PixmapMut::from_bytes(&mut buf, size.0, size.1)
                 .ok_or_else(|| Error::Input(format!("bad size {}x{}", size.0, size.1)))?;
-            match &body {
-                Body::Chain(scenes) if watch && scenes.len() == 1 => {
-                    let scene = &scenes[0];
-                    if explained.is_none() {
-                        explained = scene.explain_last().map(|ex| {
-                            let l = style
-                                .landscape
-                                .then(|| scene.landscape((0, 1), LANDSCAPE_SAMPLES).ok())
-                                .flatten();
-                            (ex, l)
-                        });
-                    }
-                    match &explained {
-                        // The solve of this frame took iterations: it is the one shown.
-                        Some((ex, l)) if scene.last_report().iterations > 0 => {
-                            let (view, pose) = script_view(ex, l.as_ref(), shown, &style);
-                            let posed = scene.posed(pose);
-                            renderer.render_explained(&posed, &view, canvas, &mut pm);
-                        }
-                        _ => renderer.render_scenes(scenes, canvas, &mut pm),
-                    }
+            if watch && scenes.len() == 1 {
+                let scene = &scenes[0];
+                if explained.is_none() {
+                    explained = scene.explain_last().map(|ex| {
+                        let parents = scene.body().parents();
+                        let l = style
+                            .landscape
+                            .then(|| pair_for(parents, None))
+                            .flatten()
+                            .and_then(|pair| scene.landscape(pair, LANDSCAPE_SAMPLES).ok());
+                        (ex, l)
+                    });
                 }
-                Body::Chain(scenes) => renderer.render_scenes(scenes, canvas, &mut pm),
-                Body::Tree(scenes) if watch && scenes.len() == 1 => {
-                    let scene = &scenes[0];
-                    if explained.is_none() {
-                        explained = scene.explain_last().map(|ex| {
-                            let parents = scene.body().parents();
-                            let l = style
-                                .landscape
-                                .then(|| pair_for(parents, None))
-                                .flatten()
-                                .and_then(|pair| scene.landscape(pair, LANDSCAPE_SAMPLES).ok());
-                            (ex, l)
-                        });
+                match &explained {
+                    // The solve of this frame took iterations: it is the one shown.
+                    Some((ex, l)) if scene.last_report().iterations > 0 => {
+                        let (view, pose) = script_view(ex, l.as_ref(), shown, &style);
+                        let posed = scene.posed(pose);
+                        renderer.render_explained(&posed, &view, canvas, &mut pm);
                     }
-                    match &explained {
-                        // The solve of this frame took iterations: it is the one shown.
-                        Some((ex, l)) if scene.last_report().iterations > 0 => {
-                            let (view, pose) = script_view(ex, l.as_ref(), shown, &style);
-                            let posed = scene.posed(pose);
-                            renderer.render_skeleton_explained(&posed, &view, canvas, &mut pm);
-                        }
-                        _ => renderer.render_skeletons(scenes, canvas, &mut pm),
-                    }
+                    _ => renderer.render_scenes(&scenes, canvas, &mut pm),
                 }
-                Body::Tree(scenes) => renderer.render_skeletons(scenes, canvas, &mut pm),
+            } else {
+                renderer.render_scenes(&scenes, canvas, &mut pm);
             }
         }
         spare = sink.push(o - a, buf)?;

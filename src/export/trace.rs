@@ -8,6 +8,7 @@ use std::path::Path;
 use super::atomic::AtomicFile;
 use super::io;
 use crate::Error;
+use crate::model::Skeleton;
 use crate::scene::Scene;
 
 /// The `--trace` CSV being written.
@@ -17,11 +18,18 @@ pub(super) struct Trace {
     row: Vec<String>,
     /// The comparison mode: a leading `solver` column, one row per solver per frame.
     compare: bool,
+    /// A chain's columns (one target, one effector), not a skeleton's per-effector ones.
+    chain: bool,
 }
 
 impl Trace {
     /// The temporary file with its header written.
-    fn open(path: &Path, header: &[String], compare: bool, force: bool) -> Result<Self, Error> {
+    fn open(
+        path: &Path,
+        header: &[String],
+        (compare, chain): (bool, bool),
+        force: bool,
+    ) -> Result<Self, Error> {
         let (file, f) = AtomicFile::create(path, force)?;
         let mut csv = csv::Writer::from_writer(BufWriter::new(f));
         csv.write_record(header)
@@ -31,15 +39,31 @@ impl Trace {
             csv,
             row: Vec::new(),
             compare,
+            chain,
         })
     }
 
+    /// The temporary file with the header of `body`'s trace: a chain's (see
+    /// [`Trace::chain_header`]) or a skeleton's (see [`Trace::skeleton_header`]), whatever its
+    /// effector count.
     pub(super) fn create(
         path: &Path,
-        segments: usize,
+        body: &Skeleton,
         compare: bool,
         force: bool,
     ) -> Result<Self, Error> {
+        let chain = body.is_chain();
+        let header = if chain {
+            Self::chain_header(body.len(), compare)
+        } else {
+            Self::skeleton_header(body, compare)
+        };
+        Self::open(path, &header, (compare, chain), force)
+    }
+
+    /// A chain's trace: `frame, target_x, target_y, effector_x, effector_y, error,
+    /// iterations, converged` and every joint's angle.
+    fn chain_header(segments: usize, compare: bool) -> Vec<String> {
         let mut header: Vec<String> = Vec::new();
         if compare {
             header.push("solver".into());
@@ -59,18 +83,13 @@ impl Trace {
             .map(|s| s.to_string()),
         );
         header.extend((0..segments).map(|i| format!("angle_{i}")));
-        Self::open(path, &header, compare, force)
+        header
     }
 
     /// A skeleton's trace: per effector (in `effectors` order) `NAME.target_x, NAME.target_y,
     /// NAME.effector_x, NAME.effector_y, NAME.error`, then `error` (the largest),
     /// `iterations`, `converged` and every bone's angle in file order.
-    pub(super) fn create_tree(
-        path: &Path,
-        skeleton: &crate::model::Skeleton,
-        compare: bool,
-        force: bool,
-    ) -> Result<Self, Error> {
+    fn skeleton_header(skeleton: &Skeleton, compare: bool) -> Vec<String> {
         let mut header: Vec<String> = Vec::new();
         if compare {
             header.push("solver".into());
@@ -87,10 +106,19 @@ impl Trace {
                 .map(|s| s.to_string()),
         );
         header.extend((0..skeleton.len()).map(|i| format!("angle_{i}")));
-        Self::open(path, &header, compare, force)
+        header
     }
 
-    pub(super) fn write_tree(&mut self, k: u64, scene: &crate::scene::Scene) -> Result<(), Error> {
+    /// One row of `scene` after solve `k`, in the columns of the header.
+    pub(super) fn write(&mut self, k: u64, scene: &Scene) -> Result<(), Error> {
+        if self.chain {
+            self.write_chain(k, scene)
+        } else {
+            self.write_skeleton(k, scene)
+        }
+    }
+
+    fn write_skeleton(&mut self, k: u64, scene: &Scene) -> Result<(), Error> {
         let sk = scene.body();
         let tips = sk.effector_positions();
         let r = scene.last_report();
@@ -126,7 +154,7 @@ impl Trace {
             .map_err(|e| Error::Encode(format!("trace {}: {e}", self.file.path().display())))
     }
 
-    pub(super) fn write(&mut self, k: u64, scene: &Scene) -> Result<(), Error> {
+    fn write_chain(&mut self, k: u64, scene: &Scene) -> Result<(), Error> {
         let t = scene.target();
         let e = scene.body().effector();
         let r = scene.last_report();

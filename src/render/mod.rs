@@ -138,16 +138,17 @@ impl Renderer {
         self.render_scenes(std::slice::from_ref(scene), canvas, pixmap);
     }
 
-    /// Draws several scenes that follow the same target (the comparison mode: one solver each)
-    /// over each other, each chain in its solver's colour, with one HUD line per solver. One
-    /// scene is the plain picture of [`Renderer::render`].
+    /// Draws several scenes that follow the same targets (the comparison mode: one solver
+    /// each) over each other, each body in its solver's colour, with one HUD line per solver.
+    /// One scene is the plain picture of [`Renderer::render`].
     pub fn render_scenes(&mut self, scenes: &[Scene], canvas: (u32, u32), pixmap: &mut PixmapMut) {
-        self.render_inner(scenes, None, canvas, pixmap);
+        self.render_any(scenes, None, canvas, pixmap);
     }
 
-    /// Draws `scene`, its chain in the pose of the iteration `view` shows, with the view's
-    /// ghosts, the solver's own picture of that iteration, its caption and the landscape
-    /// panel (see [`ExplainView`]).
+    /// Draws `scene`, its body in the pose of the iteration `view` shows, with the view's
+    /// ghosts, the solver's own picture of that iteration (on a skeleton each effector's part
+    /// in its colour, their combination in white), its caption and the landscape panel (see
+    /// [`ExplainView`]).
     pub fn render_explained(
         &mut self,
         scene: &Scene,
@@ -155,10 +156,26 @@ impl Renderer {
         canvas: (u32, u32),
         pixmap: &mut PixmapMut,
     ) {
-        self.render_inner(std::slice::from_ref(scene), Some(view), canvas, pixmap);
+        self.render_any(std::slice::from_ref(scene), Some(view), canvas, pixmap);
     }
 
-    fn render_inner(
+    /// The one entry: a chain's picture (segments in runs of equal stiffness, one effector,
+    /// its target's crosshair, the chain's HUD) or a skeleton's (`tree.rs`: bones, an effector
+    /// colour each, a crosshair and name per target, the per-effector HUD).
+    fn render_any(
+        &mut self,
+        scenes: &[Scene],
+        view: Option<&ExplainView>,
+        canvas: (u32, u32),
+        pixmap: &mut PixmapMut,
+    ) {
+        match scenes.first() {
+            Some(s) if !s.body().is_chain() => self.render_skeletons(scenes, view, canvas, pixmap),
+            _ => self.render_chains(scenes, view, canvas, pixmap),
+        }
+    }
+
+    fn render_chains(
         &mut self,
         scenes: &[Scene],
         view: Option<&ExplainView>,

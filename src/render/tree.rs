@@ -113,30 +113,9 @@ pub fn effector_color(k: usize) -> Rgb {
 
 impl Renderer {
     /// Draws skeleton scenes that follow the same targets (one, or one per solver in the
-    /// comparison mode) into `pixmap`; `canvas` is the scene's size in scene pixels.
-    pub fn render_skeletons(
-        &mut self,
-        scenes: &[Scene],
-        canvas: (u32, u32),
-        pixmap: &mut PixmapMut,
-    ) {
-        self.render_skeletons_inner(scenes, None, canvas, pixmap);
-    }
-
-    /// Draws `scene`, its skeleton in the pose of the iteration `view` shows, with the view's
-    /// ghosts, the solver's picture of that iteration (each effector's part in its colour,
-    /// their combination in white), the caption and the landscape panel.
-    pub fn render_skeleton_explained(
-        &mut self,
-        scene: &Scene,
-        view: &super::ExplainView,
-        canvas: (u32, u32),
-        pixmap: &mut PixmapMut,
-    ) {
-        self.render_skeletons_inner(std::slice::from_ref(scene), Some(view), canvas, pixmap);
-    }
-
-    fn render_skeletons_inner(
+    /// comparison mode), with `view`'s picture of a solve if given (see
+    /// [`Renderer::render_explained`]).
+    pub(super) fn render_skeletons(
         &mut self,
         scenes: &[Scene],
         view: Option<&super::ExplainView>,

@@ -10,9 +10,12 @@ use glam::DVec2;
 use serde::Deserialize;
 use toml::Spanned;
 
+mod kind;
 mod samples;
 pub mod skeleton;
 pub mod write;
+
+pub use kind::{FileKind, kind_of};
 
 use crate::config::{ChainSettings, Numbers, Origin, RawChain, RawSolver, SolverSettings, Source};
 use crate::error::{Error, Num};

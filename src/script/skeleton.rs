@@ -340,10 +340,9 @@ pub fn parse_skeleton_file(src: &Source) -> Result<(Skeleton, SolverSettings), E
 /// Whether the file at `path` is TOML with a `[skeleton]` table (a skeleton file, or a script
 /// or chain file holding one); false if it cannot be read or parsed.
 pub fn has_skeleton_table(path: &Path) -> bool {
-    read_input(path, "file")
-        .ok()
-        .and_then(|t| toml::from_str::<toml::Table>(&t).ok())
-        .is_some_and(|t| t.contains_key("skeleton"))
+    read_input(path, "file").ok().is_some_and(|t| {
+        toml::from_str::<toml::Table>(&t).is_ok() && super::kind_of(&t).has_skeleton()
+    })
 }
 
 /// The skeleton and solver settings of a skeleton file, or of a script with `[skeleton]` (its
@@ -353,11 +352,8 @@ pub fn read_skeleton_anywhere(
     default_base: DVec2,
 ) -> Result<(Skeleton, SolverSettings), Error> {
     let text = read_input(path, "skeleton file")?;
-    let is_script = toml::from_str::<toml::Table>(&text)
-        .ok()
-        .is_some_and(|t| t.contains_key("path") || t.contains_key("canvas"));
     let src = Source { path, text: &text };
-    if is_script {
+    if matches!(super::kind_of(&text), super::FileKind::Script { .. }) {
         let script = super::parse_script(&src)?;
         match script.skeleton {
             Some(sk) => Ok((sk.skeleton, script.solver)),

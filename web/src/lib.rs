@@ -260,21 +260,24 @@ fn load(p: &mut Page) -> Result<(), String> {
         .to_string();
     let src = Source { path, text: &text };
     let size = p.size;
-    let has = |table: &str| text.lines().any(|l| l.trim_start().starts_with(table));
-    if has("[skeleton") {
-        let (sk, ss) =
-            ikchain::script::skeleton::parse_skeleton_file(&src).map_err(|e| e.to_string())?;
-        p.app = Box::new(skeleton_app(sk, ss, size)?);
-    } else if has("[path]") || has("[[path]]") || has("[canvas]") {
-        let script = ikchain::script::parse_script(&src).map_err(|e| e.to_string())?;
-        if let Some(sk) = script.skeleton {
-            p.app = Box::new(skeleton_app(sk.skeleton, script.solver, size)?);
-        } else {
-            p.app = Box::new(chain_app(script.chain, script.solver, size)?);
+    use ikchain::script::{FileKind, kind_of};
+    match kind_of(&text) {
+        FileKind::Skeleton => {
+            let (sk, ss) =
+                ikchain::script::skeleton::parse_skeleton_file(&src).map_err(|e| e.to_string())?;
+            p.app = Box::new(skeleton_app(sk, ss, size)?);
         }
-    } else {
-        let (cs, ss) = parse_chain_file(&src).map_err(|e| e.to_string())?;
-        p.app = Box::new(chain_app(cs, ss, size)?);
+        FileKind::Script { .. } => {
+            let script = ikchain::script::parse_script(&src).map_err(|e| e.to_string())?;
+            p.app = Box::new(match script.skeleton {
+                Some(sk) => skeleton_app(sk.skeleton, script.solver, size)?,
+                None => chain_app(script.chain, script.solver, size)?,
+            });
+        }
+        FileKind::Chain => {
+            let (cs, ss) = parse_chain_file(&src).map_err(|e| e.to_string())?;
+            p.app = Box::new(chain_app(cs, ss, size)?);
+        }
     }
     p.messages.push(format!("loaded {name}"));
     Ok(())

@@ -12,7 +12,7 @@
 use glam::DVec2;
 
 use super::iterations::{Detail, FabrikDetail};
-use super::{Run, SETTLE_PX, SolveParams, SolveReport, clamp_joint, distance, forward, wrap};
+use super::{Run, SETTLE_PX, SolveParams, SolveReport, clamp_joint, distance, forward, trig, wrap};
 use crate::model::Chain;
 
 /// Scratch state of the FABRIK solver.
@@ -69,7 +69,7 @@ impl FabrikSolver {
                 let rel = clamp_joint(j, old + (rel - old) / (1.0 + j.stiffness));
                 self.run.angles[i] = rel;
                 parent += rel;
-                let (s, c) = super::trig::sin_cos(parent);
+                let (s, c) = trig::sin_cos(parent);
                 p += j.length * DVec2::new(c, s);
             }
             forward(base, joints, &self.run.angles, &mut self.run.pos);

@@ -1,0 +1,174 @@
+//! What a solve is asked and answers: the solver kinds and the gradient's and the limits'
+//! modes, the parameters of one solve and its report.
+
+use crate::error::Error;
+use crate::limits::{MAX_ITERATIONS, MIN_PROBE_DEG};
+
+/// How the gradient solver takes its step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+pub enum GradientMode {
+    /// The brief's listing verbatim: `angles -= gradient`, fixed step.
+    Classic,
+    /// Step control: a line search that never lets the objective grow within a solve, with the
+    /// step scaled per joint by `1 / (1 + stiffness)`.
+    #[default]
+    Default,
+}
+
+impl GradientMode {
+    /// The name users type (`classic`, `default`).
+    pub fn name(self) -> &'static str {
+        match self {
+            GradientMode::Classic => "classic",
+            GradientMode::Default => "default",
+        }
+    }
+}
+
+impl std::str::FromStr for GradientMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "classic" => Ok(Self::Classic),
+            "default" => Ok(Self::Default),
+            _ => Err(format!("unknown mode {s:?} (expected classic or default)")),
+        }
+    }
+}
+
+/// Whether limits are enforced after every update or only through the objective's penalty.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LimitMode {
+    /// Every angle is projected into its `[min, max]` after every update (and the penalty stays).
+    #[default]
+    Hard,
+    /// Only the penalty: angles may pass a limit a little when the target pulls them.
+    Soft,
+}
+
+/// Which solver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+pub enum SolverKind {
+    /// Finite-difference gradient descent of the brief (Hugo Elias).
+    #[default]
+    Gradient,
+    /// Cyclic coordinate descent, from the tip.
+    Ccd,
+    /// FABRIK (Aristidou and Lasenby 2011).
+    Fabrik,
+    /// Jacobian damped least squares with adaptive damping.
+    Dls,
+}
+
+impl SolverKind {
+    /// Every solver, in display order.
+    pub const ALL: &'static [SolverKind] = &[
+        SolverKind::Gradient,
+        SolverKind::Ccd,
+        SolverKind::Fabrik,
+        SolverKind::Dls,
+    ];
+
+    /// The name users type.
+    pub fn name(self) -> &'static str {
+        match self {
+            SolverKind::Gradient => "gradient",
+            SolverKind::Ccd => "ccd",
+            SolverKind::Fabrik => "fabrik",
+            SolverKind::Dls => "dls",
+        }
+    }
+}
+
+impl std::str::FromStr for SolverKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        SolverKind::ALL
+            .iter()
+            .copied()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<_> = SolverKind::ALL.iter().map(|k| k.name()).collect();
+                format!(
+                    "unknown solver {s:?} (expected one of: {})",
+                    names.join(", ")
+                )
+            })
+    }
+}
+
+/// Parameters of one solve. Units: pixels and radians.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolveParams {
+    /// `d` of the brief: stop when the effector is within this many pixels of the target.
+    pub tolerance: f64,
+    /// `g` of the brief: the finite-difference probe, radians.
+    pub probe: f64,
+    /// Most iterations per solve.
+    pub max_iterations: usize,
+    /// Step rule of the gradient solver.
+    pub mode: GradientMode,
+    /// Hard or soft limits.
+    pub limits: LimitMode,
+}
+
+impl Default for SolveParams {
+    fn default() -> Self {
+        Self {
+            tolerance: 0.1,
+            probe: 0.5f64.to_radians(),
+            max_iterations: 200,
+            mode: GradientMode::Default,
+            limits: LimitMode::Hard,
+        }
+    }
+}
+
+impl SolveParams {
+    /// Checks every field: tolerance finite and >= 0, probe finite in
+    /// [[`MIN_PROBE_DEG`], 90] degrees, at most [`MAX_ITERATIONS`] iterations.
+    pub fn validate(&self) -> Result<(), Error> {
+        if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
+            return Err(Error::BadParam {
+                name: "tolerance",
+                value: self.tolerance,
+                reason: "must be a finite number >= 0 pixels",
+            });
+        }
+        if !(self.probe.is_finite()
+            && self.probe >= MIN_PROBE_DEG.to_radians()
+            && self.probe <= 90f64.to_radians())
+        {
+            return Err(Error::BadParam {
+                name: "probe",
+                value: self.probe.to_degrees(),
+                reason: "must be an angle from 1e-6 to 90 degrees; a smaller one cannot change err in f64",
+            });
+        }
+        if self.max_iterations > MAX_ITERATIONS {
+            return Err(Error::BadParam {
+                name: "max_iterations",
+                value: self.max_iterations as f64,
+                reason: "must be at most 1000000",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// What one solve did.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SolveReport {
+    /// Iterations taken (0 when every effector already was within tolerance).
+    pub iterations: usize,
+    /// The largest distance of an effector with a target to its target, pixels (0 with no
+    /// target); a chain's: its effector's.
+    pub error: f64,
+    /// Every effector with a target is within the tolerance.
+    pub converged: bool,
+    /// Per effector (in [`crate::Skeleton::effectors`] order): its distance to its target,
+    /// pixels, or `None` for a free effector.
+    pub errors: Vec<Option<f64>>,
+}
