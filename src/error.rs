@@ -3,7 +3,7 @@
 //! behind a feature return exist only with that feature. Messages never spell a command-line
 //! flag: the binary adds that context.
 
-#[cfg(feature = "app")]
+#[cfg(feature = "scripts")]
 use std::path::PathBuf;
 
 use crate::limits::MAX_SEGMENTS;
@@ -104,7 +104,7 @@ pub enum Error {
     #[error("{}{message}", match .origin { Some(o) => format!("{o}: "), None => String::new() })]
     Setting {
         /// Where the offending value was given (None: no single place, e.g. a missing field).
-        origin: Option<crate::config::Origin>,
+        origin: Option<Origin>,
         /// What is wrong.
         message: String,
     },
@@ -203,7 +203,7 @@ impl Error {
 
     /// A bad setting given at `origin`.
     #[cfg(feature = "scripts")]
-    pub fn at(origin: &crate::config::Origin, message: impl Into<String>) -> Self {
+    pub fn at(origin: &Origin, message: impl Into<String>) -> Self {
         Error::Setting {
             origin: Some(origin.clone()),
             message: message.into(),
@@ -249,6 +249,40 @@ impl Error {
                 max,
             },
             e => e,
+        }
+    }
+}
+
+/// Where a setting came from (a flag or a file's field), for messages that name it.
+#[cfg(feature = "scripts")]
+#[derive(Debug, Clone, PartialEq)]
+pub enum Origin {
+    /// A command-line flag, spelled as typed (`--lengths`).
+    Flag(&'static str),
+    /// A field of a file.
+    File {
+        /// The file.
+        path: PathBuf,
+        /// Line, from 1.
+        line: usize,
+        /// Column, from 1.
+        column: usize,
+        /// The dotted key (`chain.lengths`).
+        key: String,
+    },
+}
+
+#[cfg(feature = "scripts")]
+impl std::fmt::Display for Origin {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Origin::Flag(name) => write!(f, "{name}"),
+            Origin::File {
+                path,
+                line,
+                column,
+                key,
+            } => write!(f, "{}:{line}:{column}: {key}", path.display()),
         }
     }
 }

@@ -8,9 +8,9 @@ use std::path::Path;
 
 use glam::DVec2;
 
-use crate::config::{Source, parse_chain_file};
 use crate::model::{Chain, Joint, Limits};
 use crate::scene::Scene;
+use crate::settings::{Source, parse_chain_file};
 use crate::solve::{GradientMode, LimitMode, SolveParams, Solver, SolverKind};
 
 fn text(data: &[u8]) -> Option<&str> {

@@ -36,8 +36,6 @@ pub mod style;
 pub mod app;
 #[cfg(feature = "bench")]
 pub mod bench;
-#[cfg(feature = "scripts")]
-pub mod config;
 #[cfg(feature = "export")]
 pub mod export;
 #[cfg(feature = "scripts")]
@@ -47,6 +45,8 @@ pub mod fuzzing;
 pub mod render;
 #[cfg(feature = "scripts")]
 pub mod script;
+#[cfg(feature = "scripts")]
+pub mod settings;
 #[cfg(feature = "window")]
 pub mod window;
 

@@ -34,10 +34,10 @@ pub use keys::{Action, BINDINGS, Input, Key, MOUSE_HELP, action_for};
 pub use record::{Download, SaveResult};
 
 use crate::Error;
-use crate::config::{ChainSettings, SolverSettings, Val};
 use crate::model::{Skeleton, shown_degrees};
 use crate::render::{Renderer, Style};
 use crate::scene::Scene;
+use crate::settings::{ChainSettings, SolverSettings, Val};
 use crate::solve::{SolveParams, SolverKind};
 use record::Recording;
 

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
-use ikchain::config::{ChainSettings, LimitList, SolverSettings, Val};
+use ikchain::settings::{ChainSettings, LimitList, SolverSettings, Val};
 use ikchain::{DVec2, GradientMode, LimitMode, SolverKind};
 
 /// A 2D inverse-kinematics chain whose effector follows the mouse. Without a subcommand it opens

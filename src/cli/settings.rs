@@ -2,7 +2,7 @@
 
 use super::flags::{ChainArgs, SolverArgs};
 use super::{Failure, input};
-use ikchain::config::{ChainSettings, SolverSettings, read_chain_file};
+use ikchain::settings::{ChainSettings, SolverSettings, read_chain_file};
 use ikchain::{Chain, SolveParams, SolverKind};
 
 /// The settings from `--chain FILE` overlaid by the flags.

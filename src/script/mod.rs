@@ -17,9 +17,11 @@ pub mod write;
 
 pub use kind::{FileKind, kind_of};
 
-use crate::config::{ChainSettings, Numbers, Origin, RawChain, RawSolver, SolverSettings, Source};
 use crate::error::{Error, Num};
 use crate::limits::{MAX_COORD, MAX_SIDE};
+use crate::settings::{
+    ChainSettings, Numbers, Origin, RawChain, RawSolver, SolverSettings, Source,
+};
 use crate::style::{Rgb, Style};
 use skeleton::RawSkeleton;
 
@@ -938,13 +940,13 @@ fn parse_path(mut cx: Ctx, p: &Spanned<RawPath>) -> Result<TargetPath, Error> {
 
 /// Reads and parses a script file; a missing file names its path.
 pub fn read_script(path: &Path) -> Result<Script, Error> {
-    let text = crate::config::read_input(path, "script")?;
+    let text = crate::settings::read_input(path, "script")?;
     parse_script(&Source { path, text: &text })
 }
 
 /// Reads a targets CSV file (see [`parse_targets`]).
 pub fn read_targets(path: &Path) -> Result<Vec<DVec2>, Error> {
-    let text = crate::config::read_input(path, "targets file")?;
+    let text = crate::settings::read_input(path, "targets file")?;
     parse_targets(&Source { path, text: &text })
 }
 

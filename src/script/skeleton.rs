@@ -8,12 +8,12 @@ use glam::DVec2;
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::config::{Numbers, Origin, RawSolver, SolverSettings, Source, read_input};
 use crate::error::{Error, Num};
 use crate::limits::{MAX_ANGLE_DEG, MAX_COORD};
 use crate::lsystem::LSystem;
 use crate::model::{BoneSpec, Skeleton};
 use crate::model::{Joint, Limits};
+use crate::settings::{Numbers, Origin, RawSolver, SolverSettings, Source, read_input};
 
 /// `[skeleton]` as written.
 #[derive(Debug, Deserialize)]

@@ -10,7 +10,7 @@ use std::process::{Child, Command, Stdio};
 
 use ikchain::DVec2;
 use ikchain::app::{App, AppConfig, Input, Key};
-use ikchain::config::{ChainSettings, SolverSettings};
+use ikchain::settings::{ChainSettings, SolverSettings};
 
 use crate::util::root;
 

@@ -13,7 +13,7 @@ use std::path::Path;
 
 use ikchain::DVec2;
 use ikchain::app::{App, AppConfig, Download, Input, Key};
-use ikchain::config::{ChainSettings, SolverSettings, Source, parse_chain_file};
+use ikchain::settings::{ChainSettings, SolverSettings, Source, parse_chain_file};
 
 #[cfg(target_arch = "wasm32")]
 #[link(wasm_import_module = "env")]

@@ -1,0 +1,254 @@
+//! The chain as the user described it, and its validation into a [`Chain`].
+
+use glam::DVec2;
+
+use super::{Origin, Val, overlay};
+use crate::error::Error;
+use crate::limits::MAX_SEGMENTS;
+use crate::model::{Chain, Joint, Limits};
+
+/// Segments in the default chain.
+pub const DEFAULT_SEGMENTS: usize = 5;
+/// Length of each default segment, pixels.
+pub const DEFAULT_LENGTH: f64 = 100.0;
+
+/// Per-joint limits as given: one entry for all joints, or one per joint (`None`: free).
+pub type LimitList = Vec<Option<(f64, f64)>>;
+
+/// The chain as the user described it, before validation. Degrees and pixels.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ChainSettings {
+    /// Number of segments.
+    pub segments: Option<Val<usize>>,
+    /// One length for every segment.
+    pub length: Option<Val<f64>>,
+    /// A length per segment.
+    pub lengths: Option<Val<Vec<f64>>>,
+    /// The base point.
+    pub base: Option<Val<DVec2>>,
+    /// Start angles, degrees, relative to the parent.
+    pub angles: Option<Val<Vec<f64>>>,
+    /// Start angles in radians, taken bit for bit (recordings write these so that a replay
+    /// starts from exactly the recorded pose; degrees would round).
+    pub angles_rad: Option<Val<Vec<f64>>>,
+    /// Limits in degrees: one pair for all, or one per joint.
+    pub limits: Option<Val<LimitList>>,
+    /// Limits in radians, taken bit for bit (recordings write these, as `angles_rad`).
+    pub limits_rad: Option<Val<LimitList>>,
+    /// Stiffness: one for all, or one per joint.
+    pub stiffness: Option<Val<Vec<f64>>>,
+}
+
+impl ChainSettings {
+    /// `self` with every field that `top` sets replaced by `top`'s. Setting `length` drops a
+    /// `lengths` from below and the other way round (a flag overrides a file's choice).
+    pub fn overlaid(mut self, top: ChainSettings) -> Self {
+        if top.length.is_some() {
+            self.lengths = None;
+        }
+        if top.lengths.is_some() {
+            self.length = None;
+        }
+        if top.angles.is_some() {
+            self.angles_rad = None;
+        }
+        if top.angles_rad.is_some() {
+            self.angles = None;
+        }
+        if top.limits.is_some() {
+            self.limits_rad = None;
+        }
+        if top.limits_rad.is_some() {
+            self.limits = None;
+        }
+        overlay(&mut self.segments, top.segments);
+        overlay(&mut self.length, top.length);
+        overlay(&mut self.lengths, top.lengths);
+        overlay(&mut self.base, top.base);
+        overlay(&mut self.angles, top.angles);
+        overlay(&mut self.angles_rad, top.angles_rad);
+        overlay(&mut self.limits, top.limits);
+        overlay(&mut self.limits_rad, top.limits_rad);
+        overlay(&mut self.stiffness, top.stiffness);
+        self
+    }
+
+    /// The number of segments these settings describe: explicit (`segments`), or the length of
+    /// a per-joint `lengths` or `angles` list, or the default. Per-joint `limits` and
+    /// `stiffness` lists never set the count; they must agree with it (one entry means every
+    /// joint).
+    pub fn segment_count(&self) -> Result<usize, Error> {
+        if let (Some(a), Some(b)) = (&self.length, &self.lengths) {
+            return Err(Error::at(
+                &b.origin,
+                format!("contradicts the single length given at {}", a.origin),
+            ));
+        }
+        if let (Some(a), Some(b)) = (&self.limits, &self.limits_rad) {
+            return Err(Error::at(
+                &b.origin,
+                format!(
+                    "give limits or limits_rad, not both (limits at {})",
+                    a.origin
+                ),
+            ));
+        }
+        if let (Some(a), Some(b)) = (&self.angles, &self.angles_rad) {
+            return Err(Error::at(
+                &b.origin,
+                format!(
+                    "give angles or angles_rad, not both (angles at {})",
+                    a.origin
+                ),
+            ));
+        }
+        let mut n: Option<(usize, Origin)> =
+            self.segments.as_ref().map(|s| (s.value, s.origin.clone()));
+        let mut check = |len: usize, origin: &Origin, what: &str| match &n {
+            Some((count, o)) if *count != len => Err(Error::at(
+                origin,
+                format!("{len} {what} given, but {count} segments at {o}"),
+            )),
+            Some(_) => Ok(()),
+            None => {
+                n = Some((len, origin.clone()));
+                Ok(())
+            }
+        };
+        if let Some(l) = &self.lengths {
+            check(l.value.len(), &l.origin, "lengths")?;
+        }
+        if let Some(a) = &self.angles {
+            check(a.value.len(), &a.origin, "angles")?;
+        }
+        if let Some(a) = &self.angles_rad {
+            check(a.value.len(), &a.origin, "angles")?;
+        }
+        let (count, origin) = match &n {
+            Some((c, o)) => (*c, Some(o.clone())),
+            None => (DEFAULT_SEGMENTS, None),
+        };
+        if count == 0 {
+            return Err(Error::Setting {
+                origin,
+                message: "a chain needs at least one segment (got 0)".into(),
+            });
+        }
+        if count > MAX_SEGMENTS {
+            return Err(Error::Setting {
+                origin,
+                message: format!("a chain has at most {MAX_SEGMENTS} segments (got {count})"),
+            });
+        }
+        let per_joint = |len: usize, origin: &Origin, what: &str| {
+            if len == 1 || len == count {
+                return Ok(());
+            }
+            let from = match &n {
+                Some((_, o)) => format!("at {o}"),
+                None => "by default".into(),
+            };
+            Err(Error::at(
+                origin,
+                format!(
+                    "{len} {what} given, but the chain has {count} segments ({from}); give one for every joint or one per joint"
+                ),
+            ))
+        };
+        if let Some(l) = self.limits.as_ref().or(self.limits_rad.as_ref()) {
+            per_joint(l.value.len(), &l.origin, "limits")?;
+        }
+        if let Some(s) = &self.stiffness {
+            per_joint(s.value.len(), &s.origin, "stiffness values")?;
+        }
+        Ok(count)
+    }
+
+    /// Validates and builds the chain. The checks are [`Chain::new`]'s own; an error is
+    /// reported at the flag or file field that gave the value at fault.
+    pub fn build(&self) -> Result<Chain, Error> {
+        let n = self.segment_count()?;
+        let base = self.base.as_ref().map(|b| b.value).unwrap_or(DVec2::ZERO);
+        let per_joint = |list: &Vec<f64>, i: usize| if list.len() == 1 { list[0] } else { list[i] };
+        let mut joints = Vec::with_capacity(n);
+        for i in 0..n {
+            let length = match (&self.lengths, &self.length) {
+                (Some(l), _) => l.value[i],
+                (None, Some(l)) => l.value,
+                (None, None) => DEFAULT_LENGTH,
+            };
+            let mut joint = Joint::new(length, 0.0);
+            if let Some(a) = &self.angles {
+                let deg = a.value[i];
+                // Exact: the remainder of a double by 360 is exact, so any finite angle in
+                // degrees keeps its direction (a non-finite one stays so, for the check).
+                joint.angle = if deg.is_finite() {
+                    (deg % 360.0).to_radians()
+                } else {
+                    deg
+                };
+            }
+            if let Some(a) = &self.angles_rad {
+                joint.angle = a.value[i];
+            }
+            let limits = (self.limits.as_ref().map(|l| (l, false)))
+                .or(self.limits_rad.as_ref().map(|l| (l, true)));
+            if let Some((l, in_radians)) = limits {
+                let entry = if l.value.len() == 1 {
+                    l.value[0]
+                } else {
+                    l.value[i]
+                };
+                if let Some((min, max)) = entry {
+                    let made = if in_radians {
+                        Limits::new(min, max)
+                    } else {
+                        Limits::from_degrees(min, max)
+                    };
+                    joint.limits =
+                        Some(made.map_err(|e| Error::at(&l.origin, e.at_index(i).to_string()))?);
+                }
+            }
+            if let Some(s) = &self.stiffness {
+                joint.stiffness = per_joint(&s.value, i);
+            }
+            joints.push(joint);
+        }
+        Chain::from_joints(base, joints).map_err(|e| {
+            let origin = match &e {
+                Error::BadLength { .. } => self
+                    .lengths
+                    .as_ref()
+                    .map(|l| &l.origin)
+                    .or(self.length.as_ref().map(|l| &l.origin)),
+                Error::TooLarge { what, .. } if what.starts_with("the reach") => self
+                    .lengths
+                    .as_ref()
+                    .map(|l| &l.origin)
+                    .or(self.length.as_ref().map(|l| &l.origin)),
+                Error::BadStiffness { .. } => self.stiffness.as_ref().map(|s| &s.origin),
+                Error::BadLimits { .. } => self
+                    .limits
+                    .as_ref()
+                    .or(self.limits_rad.as_ref())
+                    .map(|l| &l.origin),
+                Error::NonFinite { what } | Error::TooLarge { what, .. }
+                    if what.starts_with("angle") =>
+                {
+                    self.angles
+                        .as_ref()
+                        .map(|a| &a.origin)
+                        .or(self.angles_rad.as_ref().map(|a| &a.origin))
+                }
+                Error::NonFinite { .. } | Error::TooLarge { .. } => {
+                    self.base.as_ref().map(|b| &b.origin)
+                }
+                _ => None,
+            };
+            Error::Setting {
+                origin: origin.cloned(),
+                message: e.to_string(),
+            }
+        })
+    }
+}

@@ -1,0 +1,388 @@
+//! `[chain]` and `[solver]` as written in a file, their spans turned into origins, and the
+//! readers of chain files (regular files of at most [`MAX_INPUT_BYTES`]).
+
+use std::fmt;
+use std::path::Path;
+
+use glam::DVec2;
+use serde::Deserialize;
+use toml::Spanned;
+
+use super::{ChainSettings, LimitList, Origin, SolverSettings, Val};
+use crate::error::Error;
+use crate::limits::MAX_INPUT_BYTES;
+use crate::solve::LimitMode;
+
+/// `[chain]` as written in a file.
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawChain {
+    segments: Option<Spanned<usize>>,
+    length: Option<Spanned<f64>>,
+    lengths: Option<Spanned<Vec<f64>>>,
+    base: Option<Spanned<Numbers<2>>>,
+    angles: Option<Spanned<Vec<f64>>>,
+    angles_rad: Option<Spanned<Vec<f64>>>,
+    limits: Option<Spanned<RawLimits>>,
+    limits_rad: Option<Spanned<RawLimits>>,
+    stiffness: Option<Spanned<OneOrMany>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(
+    untagged,
+    expecting = "expected [min, max] in degrees for every joint, or a list with [min, max] or \"none\" per joint"
+)]
+enum RawLimits {
+    One(Numbers<2>),
+    Many(Vec<RawLimit>),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(untagged, expecting = "expected [min, max] in degrees or \"none\"")]
+enum RawLimit {
+    Range(Numbers<2>),
+    Free(FreeWord),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum FreeWord {
+    None,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(
+    untagged,
+    expecting = "expected a number for every joint, or a list of numbers, one per joint"
+)]
+enum OneOrMany {
+    One(f64),
+    Many(Vec<f64>),
+}
+
+/// `[solver]` as written in a file.
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawSolver {
+    solver: Option<Spanned<String>>,
+    mode: Option<Spanned<String>>,
+    tolerance: Option<Spanned<f64>>,
+    probe: Option<Spanned<f64>>,
+    max_iterations: Option<Spanned<usize>>,
+    limits: Option<Spanned<String>>,
+    compare: Option<Spanned<bool>>,
+}
+
+/// A file's text, to turn byte offsets into line and column.
+#[derive(Debug, Clone)]
+pub struct Source<'a> {
+    /// The file's path as the user gave it.
+    pub path: &'a Path,
+    /// Its contents.
+    pub text: &'a str,
+}
+
+impl Source<'_> {
+    /// Line and column (from 1) of byte `offset`.
+    pub fn line_col(&self, offset: usize) -> (usize, usize) {
+        let before = &self.text[..offset.min(self.text.len())];
+        let line = before.matches('\n').count() + 1;
+        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        (line, column)
+    }
+
+    /// The origin of a spanned value at `key`.
+    pub fn origin(&self, span: std::ops::Range<usize>, key: &str) -> Origin {
+        let (line, column) = self.line_col(span.start);
+        Origin::File {
+            path: self.path.to_path_buf(),
+            line,
+            column,
+            key: key.to_string(),
+        }
+    }
+
+    /// A TOML syntax or type error, with its line and column, the dotted field it is in
+    /// (when known) and the message in plain words.
+    pub fn toml_error(&self, e: &toml::de::Error, field: Option<&str>) -> Error {
+        let (line, column) = e.span().map(|s| self.line_col(s.start)).unwrap_or((1, 1));
+        let field = field.map(|f| format!("{f}: ")).unwrap_or_default();
+        Error::Setting {
+            origin: None,
+            message: format!(
+                "{}:{line}:{column}: {field}{}",
+                self.path.display(),
+                plain_words(e.message().trim())
+            ),
+        }
+    }
+
+    /// Deserializes `text` (this file's text, or a copy of the same length with parts
+    /// blanked) as TOML. Every error names file:line:col and the dotted field.
+    pub(crate) fn deserialize<'de, T: Deserialize<'de>>(&self, text: &'de str) -> Result<T, Error> {
+        let de = toml::de::Deserializer::parse(text).map_err(|e| self.toml_error(&e, None))?;
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let field = field_path(e.path());
+            self.toml_error(e.inner(), (!field.is_empty()).then_some(field.as_str()))
+        })
+    }
+}
+
+/// The dotted field of a deserialization path (`chain.limits[2]`), leaving out the inner
+/// parts of `toml::Spanned`.
+fn field_path(path: &serde_path_to_error::Path) -> String {
+    use serde_path_to_error::Segment;
+    let mut out = String::new();
+    for seg in path.iter() {
+        match seg {
+            Segment::Map { key } if key.starts_with("$__") => {}
+            Segment::Map { key } | Segment::Enum { variant: key } => {
+                if !out.is_empty() {
+                    out.push('.');
+                }
+                out.push_str(key);
+            }
+            Segment::Seq { index } => out.push_str(&format!("[{index}]")),
+            Segment::Unknown => {}
+        }
+    }
+    out
+}
+
+/// serde's messages speak Rust (`expected usize`, `a sequence`); say it in a user's words.
+fn plain_words(message: &str) -> String {
+    let mut m = message.to_string();
+    for (rust, words) in [
+        ("expected usize", "expected a whole number >= 0"),
+        ("expected u64", "expected a whole number >= 0"),
+        ("expected u32", "expected a whole number >= 0"),
+        ("expected u16", "expected a whole number >= 0"),
+        ("expected u8", "expected a whole number >= 0"),
+        ("expected i64", "expected a whole number"),
+        ("expected i32", "expected a whole number"),
+        ("expected f64", "expected a number"),
+        ("expected f32", "expected a number"),
+        ("expected a sequence", "expected a list"),
+        ("invalid type: sequence", "invalid type: list"),
+        ("invalid type: map", "invalid type: table"),
+        ("invalid type: floating point", "invalid type: number"),
+        ("invalid type: integer", "invalid type: whole number"),
+        ("invalid value: integer", "invalid value: whole number"),
+        ("expected struct", "expected a table"),
+    ] {
+        m = m.replace(rust, words);
+    }
+    m
+}
+
+/// Exactly `N` numbers written as a TOML array (`[x, y]`, `[t, x, y]`). serde's fixed-size
+/// arrays read the first `N` and drop the rest silently; this says how many there were.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Numbers<const N: usize>(pub [f64; N]);
+
+impl<'de, const N: usize> Deserialize<'de> for Numbers<N> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Exactly<const N: usize>;
+        impl<'de, const N: usize> serde::de::Visitor<'de> for Exactly<N> {
+            type Value = Numbers<N>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                write!(f, "a list of {N} numbers")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Self::Value, A::Error> {
+                let mut out = [0.0; N];
+                let mut n = 0usize;
+                while let Some(v) = seq.next_element::<f64>()? {
+                    if n < N {
+                        out[n] = v;
+                    }
+                    n += 1;
+                }
+                if n != N {
+                    return Err(serde::de::Error::custom(format!(
+                        "expected a list of {N} numbers, got {n}"
+                    )));
+                }
+                Ok(Numbers(out))
+            }
+        }
+        d.deserialize_seq(Exactly::<N>)
+    }
+}
+
+fn spanned<T, U>(src: &Source, s: Spanned<T>, key: &str, f: impl FnOnce(T) -> U) -> Val<U> {
+    let span = s.span();
+    Val {
+        origin: src.origin(span, key),
+        value: f(s.into_inner()),
+    }
+}
+
+/// Limits as written (one pair, or a pair or "none" per joint) as a list.
+fn limit_list(v: RawLimits) -> LimitList {
+    match v {
+        RawLimits::One(Numbers([a, b])) => vec![Some((a, b))],
+        RawLimits::Many(list) => list
+            .into_iter()
+            .map(|l| match l {
+                RawLimit::Range(Numbers([a, b])) => Some((a, b)),
+                RawLimit::Free(FreeWord::None) => None,
+            })
+            .collect(),
+    }
+}
+
+impl RawChain {
+    pub(crate) fn settings(self, src: &Source, table: &str) -> ChainSettings {
+        let k = |f: &str| format!("{table}.{f}");
+        ChainSettings {
+            segments: self
+                .segments
+                .map(|s| spanned(src, s, &k("segments"), |v| v)),
+            length: self.length.map(|s| spanned(src, s, &k("length"), |v| v)),
+            lengths: self.lengths.map(|s| spanned(src, s, &k("lengths"), |v| v)),
+            base: self
+                .base
+                .map(|s| spanned(src, s, &k("base"), |Numbers([x, y])| DVec2::new(x, y))),
+            angles: self.angles.map(|s| spanned(src, s, &k("angles"), |v| v)),
+            angles_rad: self
+                .angles_rad
+                .map(|s| spanned(src, s, &k("angles_rad"), |v| v)),
+            limits: self
+                .limits
+                .map(|s| spanned(src, s, &k("limits"), limit_list)),
+            limits_rad: self
+                .limits_rad
+                .map(|s| spanned(src, s, &k("limits_rad"), limit_list)),
+            stiffness: self.stiffness.map(|s| {
+                spanned(src, s, &k("stiffness"), |v| match v {
+                    OneOrMany::One(x) => vec![x],
+                    OneOrMany::Many(v) => v,
+                })
+            }),
+        }
+    }
+}
+
+impl RawSolver {
+    pub(crate) fn settings(self, src: &Source, table: &str) -> Result<SolverSettings, Error> {
+        let k = |f: &str| format!("{table}.{f}");
+        fn parsed<T: std::str::FromStr<Err = String>>(
+            src: &Source,
+            s: Option<Spanned<String>>,
+            key: String,
+        ) -> Result<Option<Val<T>>, Error> {
+            let Some(s) = s else { return Ok(None) };
+            let origin = src.origin(s.span(), &key);
+            let value = s
+                .into_inner()
+                .parse::<T>()
+                .map_err(|e| Error::at(&origin, e))?;
+            Ok(Some(Val { value, origin }))
+        }
+        let limit_mode = match self.limits {
+            None => None,
+            Some(s) => {
+                let origin = src.origin(s.span(), &k("limits"));
+                let value = match s.as_ref().as_str() {
+                    "hard" => LimitMode::Hard,
+                    "soft" => LimitMode::Soft,
+                    other => {
+                        return Err(Error::at(
+                            &origin,
+                            format!("unknown limit mode {other:?} (expected hard or soft)"),
+                        ));
+                    }
+                };
+                Some(Val { value, origin })
+            }
+        };
+        Ok(SolverSettings {
+            solver: parsed(src, self.solver, k("solver"))?,
+            mode: parsed(src, self.mode, k("mode"))?,
+            tolerance: self
+                .tolerance
+                .map(|s| spanned(src, s, &k("tolerance"), |v| v)),
+            probe: self.probe.map(|s| spanned(src, s, &k("probe"), |v| v)),
+            max_iterations: self
+                .max_iterations
+                .map(|s| spanned(src, s, &k("max_iterations"), |v| v)),
+            limit_mode,
+            compare: self.compare.map(|s| spanned(src, s, &k("compare"), |v| v)),
+        })
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ChainFile {
+    #[serde(default)]
+    chain: RawChain,
+    #[serde(default)]
+    solver: RawSolver,
+}
+
+/// Reads a chain file's text: `[chain]` and `[solver]` tables, nothing else.
+pub fn parse_chain_file(src: &Source) -> Result<(ChainSettings, SolverSettings), Error> {
+    let file: ChainFile = src.deserialize(src.text)?;
+    Ok((
+        file.chain.settings(src, "chain"),
+        file.solver.settings(src, "solver")?,
+    ))
+}
+
+/// Reads and parses a chain file from disk; a missing or unreadable file names the path.
+pub fn read_chain_file(path: &Path) -> Result<(ChainSettings, SolverSettings), Error> {
+    let text = read_input(path, "chain file")?;
+    parse_chain_file(&Source { path, text: &text })
+}
+
+/// Reads a text file that the user gave as input. Only a regular file of at most
+/// [`MAX_INPUT_BYTES`] is read: a folder, a FIFO (which would block), a device (which could
+/// stream forever) or a larger file is refused at once, before anything is read.
+pub fn read_input(path: &Path, what: &str) -> Result<String, Error> {
+    use std::io::Read;
+    let fail = |why: String| Error::Setting {
+        origin: None,
+        message: format!("cannot read {what} {}: {why}", path.display()),
+    };
+    let meta = std::fs::metadata(path).map_err(|e| fail(e.to_string()))?;
+    if meta.is_dir() {
+        return Err(fail("it is a folder, not a file".into()));
+    }
+    if !meta.is_file() {
+        return Err(fail(
+            "not a regular file (a FIFO, socket or device); give a file".into(),
+        ));
+    }
+    if meta.len() > MAX_INPUT_BYTES {
+        return Err(fail(format!(
+            "it is {} MiB; at most 256 MiB is read",
+            meta.len() >> 20
+        )));
+    }
+    let file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    file.take(MAX_INPUT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| fail(e.to_string()))?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        return Err(fail("it grew past 256 MiB while being read".into()));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let text = String::from_utf8_lossy(&e.as_bytes()[..at]);
+        let src = Source { path, text: &text };
+        let (line, column) = src.line_col(at);
+        Error::Setting {
+            origin: None,
+            message: format!(
+                "{}:{line}:{column}: not UTF-8 text (byte {at})",
+                path.display()
+            ),
+        }
+    })
+}
