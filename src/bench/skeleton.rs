@@ -25,7 +25,7 @@ use crate::solve::{SolveParams, Solver, SolverKind};
 /// The protocol's trees.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
-pub enum Tree {
+pub enum BenchSkeleton {
     /// Buss and Kim's Y: 7 bones, 2 effectors.
     Y,
     /// Buss and Kim's double Y: 16 bones, 4 effectors.
@@ -34,13 +34,13 @@ pub enum Tree {
     Plant,
 }
 
-impl Tree {
+impl BenchSkeleton {
     /// The name users type.
     pub fn name(self) -> &'static str {
         match self {
-            Tree::Y => "y",
-            Tree::DoubleY => "double-y",
-            Tree::Plant => "plant",
+            BenchSkeleton::Y => "y",
+            BenchSkeleton::DoubleY => "double-y",
+            BenchSkeleton::Plant => "plant",
         }
     }
 }
@@ -72,7 +72,7 @@ fn bones_between(list: &[(&str, Option<&str>, Pt, Pt)]) -> Vec<BoneSpec> {
         .collect()
 }
 
-fn y_tree() -> Vec<BoneSpec> {
+fn y_bones() -> Vec<BoneSpec> {
     bones_between(&[
         ("trunk", None, (0.0, -0.5), (0.0, 0.4)),
         ("a1", Some("trunk"), (0.0, 0.4), (0.5, 1.0)),
@@ -84,7 +84,7 @@ fn y_tree() -> Vec<BoneSpec> {
     ])
 }
 
-fn double_y_tree() -> Vec<BoneSpec> {
+fn double_y_bones() -> Vec<BoneSpec> {
     let r = FRAC_1_SQRT_2;
     let h = 3f64.sqrt() / 2.0;
     let p0 = (0.0, -1.5);
@@ -126,7 +126,7 @@ fn double_y_tree() -> Vec<BoneSpec> {
 }
 
 /// The plant in name order (depth first, `l` before `r`): which is also its canonical order.
-fn plant_tree() -> Vec<BoneSpec> {
+fn plant_bones() -> Vec<BoneSpec> {
     fn grow(
         out: &mut Vec<BoneSpec>,
         name: String,
@@ -163,21 +163,21 @@ struct Protocol {
 }
 
 impl Protocol {
-    fn new(tree: Tree) -> Result<Self, Error> {
+    fn new(tree: BenchSkeleton) -> Result<Self, Error> {
         Ok(match tree {
-            Tree::Y => Protocol {
+            BenchSkeleton::Y => Protocol {
                 base: canvas(0.0, -0.5),
-                bones: y_tree(),
+                bones: y_bones(),
                 pose: None,
             },
-            Tree::DoubleY => Protocol {
+            BenchSkeleton::DoubleY => Protocol {
                 base: canvas(0.0, -1.5),
-                bones: double_y_tree(),
+                bones: double_y_bones(),
                 pose: None,
             },
-            Tree::Plant => {
+            BenchSkeleton::Plant => {
                 let base = DVec2::new(400.0, 560.0);
-                let bones = plant_tree();
+                let bones = plant_bones();
                 Protocol {
                     base,
                     pose: Some(Skeleton::new(base, bones.clone(), None)?),
@@ -285,7 +285,7 @@ fn turn_diff(a: f64, b: f64) -> f64 {
 }
 
 /// Runs the protocol on `tree` for each solver.
-pub fn run(tree: Tree, solvers: &[SolverKind]) -> Result<Vec<SkeletonRow>, Error> {
+pub fn run(tree: BenchSkeleton, solvers: &[SolverKind]) -> Result<Vec<SkeletonRow>, Error> {
     let params = SolveParams::default();
     let mut rows = Vec::new();
     for &kind in solvers {
@@ -344,7 +344,7 @@ pub fn run(tree: Tree, solvers: &[SolverKind]) -> Result<Vec<SkeletonRow>, Error
             .zip(rev.angles())
             .map(|(a, b)| turn_diff(*a, b))
             .fold(0.0, f64::max);
-        let pin = if tree == Tree::DoubleY {
+        let pin = if tree == BenchSkeleton::DoubleY {
             Some(pin_drift(kind, &params)?)
         } else {
             None
@@ -369,7 +369,7 @@ pub fn run(tree: Tree, solvers: &[SolverKind]) -> Result<Vec<SkeletonRow>, Error
 
 /// Pin drift on `double-y`: (while `ra` is in reach, while it is not).
 fn pin_drift(kind: SolverKind, params: &SolveParams) -> Result<(f64, f64), Error> {
-    let mut proto = Protocol::new(Tree::DoubleY)?;
+    let mut proto = Protocol::new(BenchSkeleton::DoubleY)?;
     let mut sk = skeleton(&proto, false)?;
     let mut solver = Solver::new(kind);
     let mut pinned = Vec::new();

@@ -102,7 +102,7 @@ pub struct BenchArgs {
     /// Run the multi-effector protocol on one of its trees instead (Buss and Kim's Y and
     /// double Y, and a 31-bone plant), with the solve defaults; see the README.
     #[arg(long, value_enum, value_name = "TREE", conflicts_with_all = ["plot", "limits"])]
-    pub skeleton: Option<ikchain::bench::skeleton::Tree>,
+    pub skeleton: Option<ikchain::bench::skeleton::BenchSkeleton>,
 }
 
 /// `ikchain render`.

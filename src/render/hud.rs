@@ -2,6 +2,7 @@
 //! small log-scale plot of the error over the last frames. Text comes from a bitmap font
 //! carried by a crate (Noto Sans Mono), never a system font, so pictures match on every machine.
 
+use super::palette::*;
 use noto_sans_mono_bitmap::{FontWeight, RasterHeight, get_raster, get_raster_width};
 use tiny_skia::{Color, Paint, PixmapMut, Rect, Transform};
 
@@ -15,10 +16,6 @@ const WEIGHT: FontWeight = FontWeight::Regular;
 pub const LINE_HEIGHT: i32 = 17;
 const LINE: i32 = LINE_HEIGHT;
 const PAD: i32 = 6;
-const TEXT: Rgb = Rgb(0xe8, 0xea, 0xf0);
-const DIM: Rgb = Rgb(0x9a, 0xa0, 0xb0);
-const GOOD: Rgb = Rgb(0xb8, 0xf0, 0x5a);
-const BAD: Rgb = Rgb(0xff, 0xb0, 0x40);
 
 /// Width of one character, pixels.
 pub fn char_width() -> i32 {

@@ -3,17 +3,13 @@
 //! selected joint, the status line, and the help overlay. The app hands over plain data
 //! ([`LiveView`]); the drawing, with the HUD's colours and text, is here.
 
+use super::palette::*;
 use glam::DVec2;
 use tiny_skia::PixmapMut;
 
 use super::{Fit, Rgb, ToColor, panel_color, panel_size, solver_color, text_panel};
 use crate::model::Joint;
 use crate::solve::{SolveParams, SolverKind};
-
-const DIM: Rgb = Rgb(0x9a, 0xa0, 0xb0);
-const HIGHLIGHT: Rgb = Rgb(0xff, 0xd0, 0x60);
-const RECORDING: Rgb = Rgb(0xff, 0x4f, 0x4f);
-const TEXT: Rgb = Rgb(0xe8, 0xea, 0xf0);
 
 /// The selected joint, as the live panel shows it.
 #[derive(Debug, Clone, Copy)]

@@ -9,13 +9,17 @@
 
 mod explain;
 mod hud;
+mod landscape_panel;
 mod live;
-mod tree;
+mod palette;
+mod skeleton;
+mod skeleton_explain;
 
 pub use explain::{ExplainView, LANDSCAPE_SIDE};
 pub(crate) use hud::{panel_color, panel_size, text_panel};
 pub use live::{LiveView, SelectedJoint, draw_live};
-pub use tree::{EFFECTOR_PALETTE, effector_color};
+use palette::*;
+pub use palette::{EFFECTOR_PALETTE, effector_color, solver_color, stiffness_color};
 
 use glam::DVec2;
 use tiny_skia::{Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Stroke, Transform};
@@ -49,38 +53,6 @@ pub fn to_0rgb(rgba: &[u8], out: &mut [u32]) {
     for (px, o) in rgba.chunks_exact(4).zip(out.iter_mut()) {
         *o = (px[0] as u32) << 16 | (px[1] as u32) << 8 | px[2] as u32;
     }
-}
-
-const SEGMENT: Rgb = Rgb(0x8a, 0xb4, 0xf8);
-const STIFF: Rgb = Rgb(0xf5, 0x8a, 0x3c);
-const JOINT: Rgb = Rgb(0xe8, 0xea, 0xf0);
-const BASE: Rgb = Rgb(0x9a, 0xa0, 0xb0);
-const EFFECTOR: Rgb = Rgb(0xb8, 0xf0, 0x5a);
-const TARGET: Rgb = Rgb(0xff, 0x4f, 0x86);
-const WEDGE: Rgb = Rgb(0x4c, 0xc9, 0x9a);
-const AT_LIMIT: Rgb = Rgb(0xff, 0x3b, 0x3b);
-const REACH: Rgb = Rgb(0x7a, 0x80, 0x95);
-
-/// Each solver's colour in the comparison mode.
-pub fn solver_color(kind: crate::solve::SolverKind) -> Rgb {
-    use crate::solve::SolverKind;
-    match kind {
-        SolverKind::Gradient => Rgb(0x6a, 0xa8, 0xff),
-        SolverKind::Ccd => Rgb(0xff, 0x9a, 0x3c),
-        SolverKind::Fabrik => Rgb(0x4c, 0xd9, 0x8a),
-        SolverKind::Dls => Rgb(0xd0, 0x7c, 0xff),
-    }
-}
-
-/// The colour of a segment of the given stiffness: blue when free, orange when stiff.
-pub fn stiffness_color(stiffness: f64) -> Rgb {
-    let t = (stiffness / (1.0 + stiffness)).clamp(0.0, 1.0) as f32;
-    let mix = |a: u8, b: u8| (a as f32 + (b as f32 - a as f32) * t).round() as u8;
-    Rgb(
-        mix(SEGMENT.0, STIFF.0),
-        mix(SEGMENT.1, STIFF.1),
-        mix(SEGMENT.2, STIFF.2),
-    )
 }
 
 /// Where the scene's canvas lands in the output: `out = scene * scale + offset`.
@@ -119,7 +91,7 @@ pub struct Renderer {
     pb: PathBuilder,
     positions: Vec<DVec2>,
     /// Pre-drawn discs and crosshairs for large skeletons (see `tree.rs`).
-    sprites: tree::Sprites,
+    sprites: skeleton::Sprites,
 }
 
 impl Renderer {
@@ -129,7 +101,7 @@ impl Renderer {
             style,
             pb: PathBuilder::new(),
             positions: Vec::new(),
-            sprites: tree::Sprites::default(),
+            sprites: skeleton::Sprites::default(),
         }
     }
 

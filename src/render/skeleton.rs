@@ -6,6 +6,7 @@
 
 #![allow(clippy::needless_range_loop)] // parallel per-bone arrays (start, tip, joints)
 
+use super::palette::*;
 use tiny_skia::{PixmapMut, Transform};
 
 use super::hud::{self, fill_rect, short, text};
@@ -94,23 +95,6 @@ fn stamp(
     }
 }
 
-/// The effectors' colours, cycling in `effectors` order.
-pub const EFFECTOR_PALETTE: [Rgb; 8] = [
-    Rgb(0xff, 0x4f, 0x86),
-    Rgb(0x4f, 0xc3, 0xff),
-    Rgb(0xff, 0xc1, 0x4f),
-    Rgb(0x9d, 0x7b, 0xff),
-    Rgb(0x5a, 0xf0, 0xa8),
-    Rgb(0xff, 0x8a, 0x4f),
-    Rgb(0xf0, 0x6a, 0xff),
-    Rgb(0xc8, 0xf0, 0x5a),
-];
-
-/// The colour of the effector shown `k`-th (in `effectors` order).
-pub fn effector_color(k: usize) -> Rgb {
-    EFFECTOR_PALETTE[k % EFFECTOR_PALETTE.len()]
-}
-
 impl Renderer {
     /// Draws skeleton scenes that follow the same targets (one, or one per solver in the
     /// comparison mode), with `view`'s picture of a solve if given (see
@@ -141,12 +125,12 @@ impl Renderer {
             self.stroke(pixmap, REACH.color(0.35), 1.0 * px, ts);
         }
         if let Some(v) = view {
-            self.draw_tree_ghosts(sk, v, px, ts, pixmap);
+            self.draw_skeleton_ghosts(sk, v, px, ts, pixmap);
         }
         let compare = scenes.len() > 1;
         for scene in scenes {
             let tint = compare.then(|| solver_color(scene.solver_kind()));
-            self.draw_tree(scene, tint, px, ts, pixmap);
+            self.draw_skeleton(scene, tint, px, ts, pixmap);
         }
         self.base_square(base, px, ts, pixmap);
         // Targets: a crosshair each, in its effector's colour (one stroke per colour).
@@ -192,7 +176,7 @@ impl Renderer {
             }
         }
         if let Some(v) = view {
-            self.draw_tree_explain(sk, first.targets(), v, px, ts, pixmap);
+            self.draw_skeleton_explain(sk, first.targets(), v, px, ts, pixmap);
         }
         if self.style.plot {
             hud::plot(self, scenes, pixmap);
@@ -207,7 +191,7 @@ impl Renderer {
         }
     }
 
-    fn draw_tree(
+    fn draw_skeleton(
         &mut self,
         scene: &Scene,
         tint: Option<Rgb>,
@@ -346,10 +330,6 @@ const HUD_EFFECTORS: usize = 9;
 /// more, worst E px"), and the frame.
 /// The HUD panel; returns its bottom edge, pixels.
 fn panel(scenes: &[Scene], pixmap: &mut PixmapMut) -> i32 {
-    const TEXT: Rgb = Rgb(0xe8, 0xea, 0xf0);
-    const DIM: Rgb = Rgb(0x9a, 0xa0, 0xb0);
-    const GOOD: Rgb = Rgb(0xb8, 0xf0, 0x5a);
-    const BAD: Rgb = Rgb(0xff, 0xb0, 0x40);
     let first = &scenes[0];
     let sk = first.body();
     let r = first.last_report();
