@@ -17,7 +17,7 @@ pub enum Error {
     #[error("a chain needs at least one segment (got 0)")]
     NoSegments,
     /// A segment length is not a finite number > 0.
-    #[error("length of segment {index} must be a finite number > 0 and at most 1e12 pixels (got {})", Num(*.value))]
+    #[error("length of segment {index} must be a finite number > 0 and at most {} pixels (got {})", Num(crate::limits::MAX_COORD), Num(*.value))]
     BadLength {
         /// Index of the segment, from 0 at the base.
         index: usize,
@@ -83,7 +83,7 @@ pub enum Error {
         /// The rejected value.
         value: f64,
         /// What the value must be.
-        reason: &'static str,
+        reason: String,
     },
     /// A skeleton that cannot be built: `bone` is the index of the offending bone in the order
     /// given (None: the skeleton as a whole), `field` the field at fault.

@@ -135,7 +135,7 @@ impl Slice<'_> {
             return Err(Error::BadParam {
                 name: "landscape samples",
                 value: size as f64,
-                reason: "must be from 2 to 1024 per side",
+                reason: "must be from 2 to 1024 per side".into(),
             });
         }
         let xr = axis(self.joints[0], self.now[0]);
@@ -265,7 +265,7 @@ fn check_pair(n: usize, joints: (usize, usize)) -> Result<(), Error> {
         return Err(Error::BadParam {
             name: "landscape joints",
             value: joints.0.max(joints.1) as f64,
-            reason: "must be two different joints of the chain",
+            reason: "must be two different joints of the chain".into(),
         });
     }
     Ok(())
@@ -359,7 +359,7 @@ fn skeleton_slice<'a>(
         return Err(Error::BadParam {
             name: "landscape joints",
             value: j as f64,
-            reason: "the second bone must lie below the first",
+            reason: "the second bone must lie below the first".into(),
         });
     }
     if targets.len() != sk.effectors().len() || start.len() != n {

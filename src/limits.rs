@@ -23,6 +23,9 @@ pub const MIN_PROBE_DEG: f64 = 1e-6;
 /// which can hover near a target without ever reaching the tolerance.
 pub const MAX_ITERATIONS: usize = 1_000_000;
 
+/// Largest weight of an effector (so weighted sums stay finite).
+pub const MAX_WEIGHT: f64 = 1e12;
+
 /// Largest width or height of a canvas, a window or an output frame, pixels (a 16384x16384
 /// RGBA frame is 1 GiB).
 pub const MAX_SIDE: u32 = 16_384;

@@ -87,7 +87,8 @@ impl BenchConfig {
             return bad(
                 "length",
                 format!(
-                    "must be > 0 with the reach (segments x length) at most 1e12 pixels (got {})",
+                    "must be > 0 with the reach (segments x length) at most {} pixels (got {})",
+                    crate::Num(crate::limits::MAX_COORD),
                     crate::Num(self.length)
                 ),
             );
@@ -133,7 +134,6 @@ impl BenchConfig {
 
 /// How `ikchain bench` prints its rows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum OutputFormat {
     /// An aligned text table with a heading line.
     #[default]

@@ -24,7 +24,6 @@ use crate::solve::{SolveParams, Solver, SolverKind};
 
 /// The protocol's trees.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum BenchSkeleton {
     /// Buss and Kim's Y: 7 bones, 2 effectors.
     Y,

@@ -18,10 +18,14 @@ pub(super) fn bench(args: BenchArgs) -> Result<(), Failure> {
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| input(anyhow!("--solver: {e}")))?
     };
-    if let Some(tree) = args.skeleton {
+    if let Some(tree) = args.skeleton.map(Into::into) {
         let rows = ikchain::bench::skeleton::run(tree, &solvers).map_err(|e| input(anyhow!(e)))?;
-        return ikchain::bench::skeleton::write(&rows, args.format, &mut std::io::stdout().lock())
-            .map_err(stdout_error);
+        return ikchain::bench::skeleton::write(
+            &rows,
+            args.format.into(),
+            &mut std::io::stdout().lock(),
+        )
+        .map_err(stdout_error);
     }
     let limits = match &args.limits {
         None => None,
@@ -55,7 +59,7 @@ pub(super) fn bench(args: BenchArgs) -> Result<(), Failure> {
         .map_err(|e| input(anyhow!("--{}: {}", e.field.replace('_', "-"), e.message)))?;
     let result = run(&cfg).map_err(|e| input(anyhow!(e)))?;
     result
-        .write(&cfg, args.format, &mut std::io::stdout().lock())
+        .write(&cfg, args.format.into(), &mut std::io::stdout().lock())
         .map_err(stdout_error)?;
     if let Some(p) = &args.plot {
         ikchain::bench::plot(&result, cfg.tolerance, p, args.force).map_err(export_failure)?;

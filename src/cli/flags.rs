@@ -4,8 +4,10 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
+
+use super::enums::{FormatArg, ModeArg, SkeletonArg, SolverArg, TableArg};
 use ikchain::settings::{ChainSettings, LimitList, SolverSettings, Val};
-use ikchain::{DVec2, GradientMode, LimitMode, SolverKind};
+use ikchain::{DVec2, LimitMode};
 
 /// A 2D inverse-kinematics chain whose effector follows the mouse. Without a subcommand it opens
 /// the window (the same as `ikchain window`).
@@ -91,8 +93,8 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 10_000, allow_hyphen_values = true, value_parser = parse_count)]
     pub max_iterations: usize,
     /// Output format.
-    #[arg(long, value_enum, default_value_t = ikchain::bench::OutputFormat::Table)]
-    pub format: ikchain::bench::OutputFormat,
+    #[arg(long, value_enum, default_value_t = TableArg::Table)]
+    pub format: TableArg,
     /// Draw the median error against the iteration per solver (log scale) into a PNG.
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
@@ -102,7 +104,7 @@ pub struct BenchArgs {
     /// Run the multi-effector protocol on one of its trees instead (Buss and Kim's Y and
     /// double Y, and a 31-bone plant), with the solve defaults; see the README.
     #[arg(long, value_enum, value_name = "TREE", conflicts_with_all = ["plot", "limits"])]
-    pub skeleton: Option<ikchain::bench::skeleton::BenchSkeleton>,
+    pub skeleton: Option<SkeletonArg>,
 }
 
 /// `ikchain render`.
@@ -115,7 +117,7 @@ pub struct RenderArgs {
     pub output: PathBuf,
     /// Output format (default: from OUT's extension; a folder for anything else).
     #[arg(long, value_enum)]
-    pub format: Option<ikchain::export::Format>,
+    pub format: Option<FormatArg>,
     /// Output size; the scene is scaled to fit, centred (default: the script's canvas).
     #[arg(long, value_name = "WxH", allow_hyphen_values = true, value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
@@ -223,10 +225,10 @@ pub struct ChainArgs {
 pub struct SolverArgs {
     /// Solver.
     #[arg(long, value_enum)]
-    pub solver: Option<SolverKind>,
+    pub solver: Option<SolverArg>,
     /// Step rule of the gradient solver: classic (the brief's listing) or default.
     #[arg(long, value_enum)]
-    pub mode: Option<GradientMode>,
+    pub mode: Option<ModeArg>,
     /// `d`: stop within this many pixels of the target (default 0.1).
     #[arg(long, value_name = "D", allow_hyphen_values = true, value_parser = parse_f64)]
     pub tolerance: Option<f64>,
@@ -338,7 +340,8 @@ fn parse_point(s: &str) -> Result<DVec2, String> {
     let v = parse_list(s)?;
     match v[..] {
         [x, y] if x.abs().max(y.abs()) > ikchain::MAX_COORD => Err(format!(
-            "must be at most 1e12 pixels in magnitude (got {},{})",
+            "must be at most {} pixels in magnitude (got {},{})",
+            ikchain::Num(ikchain::MAX_COORD),
             ikchain::Num(x),
             ikchain::Num(y)
         )),
@@ -409,8 +412,8 @@ impl SolverArgs {
     /// The flags as settings (only those given).
     pub fn settings(&self) -> SolverSettings {
         SolverSettings {
-            solver: self.solver.map(|v| Val::flag(v, "--solver")),
-            mode: self.mode.map(|v| Val::flag(v, "--mode")),
+            solver: self.solver.map(|v| Val::flag(v.into(), "--solver")),
+            mode: self.mode.map(|v| Val::flag(v.into(), "--mode")),
             tolerance: self.tolerance.map(|v| Val::flag(v, "--tolerance")),
             probe: self.probe.map(|v| Val::flag(v, "--probe")),
             max_iterations: self

@@ -11,7 +11,7 @@ pub(super) fn render(args: RenderArgs) -> Result<(), Failure> {
     let _ = ctrlc::set_handler(ikchain::export::interrupt);
     let opts = RenderOptions {
         output: args.output.clone(),
-        format: args.format,
+        format: args.format.map(Into::into),
         size: args.size,
         fps: args.fps,
         frames: args.frames,

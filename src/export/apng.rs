@@ -3,8 +3,8 @@
 use std::fs::File;
 use std::path::Path;
 
+use super::FrameSink;
 use super::atomic::{AtomicFile, Pending, sync};
-use super::sink::FrameSink;
 use crate::Error;
 
 /// An animated PNG written frame by frame.

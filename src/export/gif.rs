@@ -9,9 +9,9 @@ use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::thread::JoinHandle;
 
+use super::FrameSink;
 use super::atomic::{AtomicFile, Pending, sync};
 use super::pool::{Workers, pool_size, threads};
-use super::sink::FrameSink;
 use crate::Error;
 
 /// A GIF being written. The encoders start once the first frame has given the palette.

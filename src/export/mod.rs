@@ -13,7 +13,6 @@ mod gif;
 mod png_seq;
 mod pool;
 mod replay;
-mod sink;
 mod trace;
 mod video;
 
@@ -30,7 +29,6 @@ pub use video::FFMPEG_STALL;
 
 /// Output formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Format {
     /// A folder of `frame_00000.png`, ...
     Png,
@@ -145,4 +143,35 @@ impl fmt::Display for RenderSummary {
             self.frames as f64 / self.seconds.max(1e-9)
         )
     }
+}
+
+/// The sink for `format` at `path`: `size` pixels, `fps`, frames numbered from `first`,
+/// `frames` of them.
+fn open_sink(
+    format: Format,
+    path: &Path,
+    size: (u32, u32),
+    fps: f64,
+    (first, frames): (u64, u64),
+    force: bool,
+) -> Result<Box<dyn FrameSink>, Error> {
+    Ok(match format {
+        Format::Png => Box::new(png_seq::PngSequence::create(path, size, first, force)?),
+        Format::Gif => Box::new(gif::GifSink::create(path, size, fps, frames, force)?),
+        Format::Apng => Box::new(apng::ApngSink::create(path, size, fps, frames, force)?),
+        Format::Mp4 | Format::Webm => {
+            Box::new(video::VideoSink::create(format, path, size, fps, force)?)
+        }
+    })
+}
+
+/// An output the replay writes frames into.
+trait FrameSink {
+    /// A buffer of `len` bytes to render the next frame into (from the sink's pool when it
+    /// has one, so memory stays bounded).
+    fn buffer(&mut self, len: usize) -> Result<Vec<u8>, Error>;
+    /// Takes frame `k` (counted from the first one written); may hand the buffer back.
+    fn push(&mut self, k: u64, rgba: Vec<u8>) -> Result<Option<Vec<u8>>, Error>;
+    /// Writes out everything; the output stays under its temporary name until committed.
+    fn finish(self: Box<Self>) -> Result<atomic::Pending, Error>;
 }

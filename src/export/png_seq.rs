@@ -5,10 +5,10 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
 
+use super::FrameSink;
 use super::atomic::{AtomicDir, AtomicFile, Pending};
 use super::io;
 use super::pool::{Workers, pool_size, threads};
-use super::sink::FrameSink;
 use crate::Error;
 
 /// Frames encoded by the pool into a temporary folder.

@@ -9,7 +9,7 @@ use tiny_skia::PixmapMut;
 
 use super::atomic::same_file;
 use super::trace::Trace;
-use super::{Format, RenderOptions, RenderSummary, check_interrupt, sink};
+use super::{Format, RenderOptions, RenderSummary, check_interrupt};
 use crate::Error;
 use crate::landscape::{Landscape, pair_for};
 use crate::render::{ExplainView, Renderer};
@@ -202,7 +202,7 @@ pub fn render_script(
         )?),
         None => None,
     };
-    let mut sink = sink::open(format, &opts.output, size, fps, (a, count), opts.force)?;
+    let mut sink = super::open_sink(format, &opts.output, size, fps, (a, count), opts.force)?;
     let mut style = script.style;
     if !opts.hud {
         style.hud = false;

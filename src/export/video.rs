@@ -12,9 +12,9 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use super::FrameSink;
 use super::atomic::{AtomicFile, Pending, sync};
 use super::pool::Workers;
-use super::sink::FrameSink;
 use super::{Format, INTERRUPTED};
 use crate::Error;
 

@@ -8,7 +8,7 @@ use glam::DVec2;
 use super::joint::{Joint, Limits, check_angle, check_point, kept_angle};
 use super::skeleton::{Effector, Skeleton};
 use crate::error::{Error, Num};
-use crate::limits::{MAX_COORD, MAX_SEGMENTS};
+use crate::limits::{MAX_COORD, MAX_SEGMENTS, MAX_WEIGHT};
 
 /// One bone as a user gives it: names, not indices, and the parent may come later.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,7 +60,8 @@ pub(super) fn check_bone(k: usize, b: &BoneSpec) -> Result<(), Error> {
             Some(k),
             "length",
             format!(
-                "length of bone {name} must be a finite number > 0 and at most 1e12 pixels (got {})",
+                "length of bone {name} must be a finite number > 0 and at most {} pixels (got {})",
+                Num(MAX_COORD),
                 Num(j.length)
             ),
         ));
@@ -97,11 +98,12 @@ pub(super) fn check_bone(k: usize, b: &BoneSpec) -> Result<(), Error> {
 
 /// An effector's weight must be finite and > 0 (and at most 1e12, so sums stay finite).
 pub fn check_weight(name: &str, w: f64) -> Result<(), String> {
-    if w.is_finite() && w > 0.0 && w <= 1e12 {
+    if w.is_finite() && w > 0.0 && w <= MAX_WEIGHT {
         Ok(())
     } else {
         Err(format!(
-            "weight of effector {name} must be a finite number > 0 and at most 1e12 (got {})",
+            "weight of effector {name} must be a finite number > 0 and at most {} (got {})",
+            Num(MAX_WEIGHT),
             Num(w)
         ))
     }
@@ -303,7 +305,10 @@ impl Skeleton {
             return Err(bad(
                 None,
                 "length",
-                "a path from the base is longer than 1e12 pixels".into(),
+                format!(
+                    "a path from the base is longer than {} pixels",
+                    Num(MAX_COORD)
+                ),
             ));
         }
         Ok(Self {

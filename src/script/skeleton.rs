@@ -56,7 +56,8 @@ impl RawLsystem {
                     v.span(),
                     f,
                     format!(
-                        "must be a finite number > 0 and at most 1e12 (got {})",
+                        "must be a finite number > 0 and at most {} (got {})",
+                        Num(crate::limits::MAX_WEIGHT),
                         Num(x)
                     ),
                 ))
@@ -493,11 +494,12 @@ pub fn parse_skeleton_targets(
                 .map_err(|_| fail(format!("{}: {cell:?} is not a number", at())))?;
             if !v.is_finite() || v.abs() > MAX_COORD {
                 return Err(fail(format!(
-                    "{}: {} must be a finite number of pixels, at most 1e12 in magnitude (got {cell})",
+                    "{}: {} must be a finite number of pixels, at most {} in magnitude (got {cell})",
                     at(),
                     header
                         .get(columns.iter().position(|c| *c == (e, axis)).unwrap_or(0))
-                        .unwrap_or("")
+                        .unwrap_or(""),
+                    Num(MAX_COORD)
                 )));
             }
             cells[e][axis] = Some(v);

@@ -58,9 +58,10 @@ pub fn parse_targets(src: &Source) -> Result<Vec<DVec2>, Error> {
             }
             if v.abs() > MAX_COORD {
                 return Err(fail(format!(
-                    "{}: {name} {} must be at most 1e12 pixels in magnitude",
+                    "{}: {name} {} must be at most {} pixels in magnitude",
                     at(),
-                    Num(v)
+                    Num(v),
+                    Num(MAX_COORD)
                 )));
             }
             Ok(v)

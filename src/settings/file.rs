@@ -360,8 +360,9 @@ pub fn read_input(path: &Path, what: &str) -> Result<String, Error> {
     }
     if meta.len() > MAX_INPUT_BYTES {
         return Err(fail(format!(
-            "it is {} MiB; at most 256 MiB is read",
-            meta.len() >> 20
+            "it is {} MiB; at most {} MiB is read",
+            meta.len() >> 20,
+            MAX_INPUT_BYTES >> 20
         )));
     }
     let file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
@@ -370,7 +371,10 @@ pub fn read_input(path: &Path, what: &str) -> Result<String, Error> {
         .read_to_end(&mut bytes)
         .map_err(|e| fail(e.to_string()))?;
     if bytes.len() as u64 > MAX_INPUT_BYTES {
-        return Err(fail("it grew past 256 MiB while being read".into()));
+        return Err(fail(format!(
+            "it grew past {} MiB while being read",
+            MAX_INPUT_BYTES >> 20
+        )));
     }
     String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();

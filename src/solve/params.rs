@@ -6,7 +6,6 @@ use crate::limits::{MAX_ITERATIONS, MIN_PROBE_DEG};
 
 /// How the gradient solver takes its step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum GradientMode {
     /// The brief's listing verbatim: `angles -= gradient`, fixed step.
     Classic,
@@ -49,7 +48,6 @@ pub enum LimitMode {
 
 /// Which solver.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum SolverKind {
     /// Finite-difference gradient descent of the brief (Hugo Elias).
     #[default]
@@ -134,7 +132,7 @@ impl SolveParams {
             return Err(Error::BadParam {
                 name: "tolerance",
                 value: self.tolerance,
-                reason: "must be a finite number >= 0 pixels",
+                reason: "must be a finite number >= 0 pixels".into(),
             });
         }
         if !(self.probe.is_finite()
@@ -144,14 +142,17 @@ impl SolveParams {
             return Err(Error::BadParam {
                 name: "probe",
                 value: self.probe.to_degrees(),
-                reason: "must be an angle from 1e-6 to 90 degrees; a smaller one cannot change err in f64",
+                reason: format!(
+                    "must be an angle from {} to 90 degrees; a smaller one cannot change err in f64",
+                    crate::error::Num(MIN_PROBE_DEG)
+                ),
             });
         }
         if self.max_iterations > MAX_ITERATIONS {
             return Err(Error::BadParam {
                 name: "max_iterations",
                 value: self.max_iterations as f64,
-                reason: "must be at most 1000000",
+                reason: format!("must be at most {MAX_ITERATIONS}"),
             });
         }
         Ok(())

@@ -174,7 +174,8 @@ impl Ctx<'_> {
                 s,
                 key,
                 format!(
-                    "must be at most 1e12 pixels in magnitude (got [{}, {}])",
+                    "must be at most {} pixels in magnitude (got [{}, {}])",
+                    Num(MAX_COORD),
                     Num(x),
                     Num(y)
                 ),
@@ -190,7 +191,7 @@ impl Ctx<'_> {
             return Err(self.err(
                 s,
                 key,
-                format!("must be at most 1e12 pixels (got {})", Num(v)),
+                format!("must be at most {} pixels (got {})", Num(MAX_COORD), Num(v)),
             ));
         }
         Ok(v)

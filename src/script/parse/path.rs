@@ -90,9 +90,10 @@ pub(super) fn parse_path(mut cx: Ctx, p: &Spanned<RawPath>) -> Result<TargetPath
                     points,
                     key,
                     format!(
-                        "key {i}: the point [{}, {}] must be at most 1e12 pixels in magnitude",
+                        "key {i}: the point [{}, {}] must be at most {} pixels in magnitude",
                         Num(x),
-                        Num(y)
+                        Num(y),
+                        Num(MAX_COORD)
                     ),
                 ));
             }
@@ -162,9 +163,10 @@ pub(super) fn parse_path(mut cx: Ctx, p: &Spanned<RawPath>) -> Result<TargetPath
                     samples,
                     "path.samples",
                     format!(
-                        "sample {i}: [{}, {}] must be at most 1e12 pixels in magnitude",
+                        "sample {i}: [{}, {}] must be at most {} pixels in magnitude",
                         Num(p.x),
-                        Num(p.y)
+                        Num(p.y),
+                        Num(MAX_COORD)
                     ),
                 ));
             }
