@@ -27,6 +27,8 @@ pub mod landscape;
 pub mod limits;
 pub mod lsystem;
 mod model;
+#[cfg(feature = "app")]
+mod png;
 mod scene;
 mod solve;
 pub mod style;

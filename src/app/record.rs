@@ -109,23 +109,10 @@ fn write_file(path: &Path, _bytes: &[u8]) -> Result<(), Error> {
 }
 
 /// A canvas as PNG bytes (RGBA, 8 bits).
-pub(super) fn png_bytes(w: u32, h: u32, rgba: &[u8]) -> Result<Vec<u8>, Error> {
+fn png_bytes(w: u32, h: u32, rgba: &[u8]) -> Result<Vec<u8>, Error> {
     let mut out = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut out, w, h);
-        enc.set_color(png::ColorType::Rgba);
-        enc.set_depth(png::BitDepth::Eight);
-        enc.set_compression(png::Compression::Fast);
-        let mut writer = enc
-            .write_header()
-            .map_err(|e| Error::Encode(format!("screenshot: {e}")))?;
-        writer
-            .write_image_data(rgba)
-            .map_err(|e| Error::Encode(format!("screenshot: {e}")))?;
-        writer
-            .finish()
-            .map_err(|e| Error::Encode(format!("screenshot: {e}")))?;
-    }
+    crate::png::encode(&mut out, w, h, rgba)
+        .map_err(|e| Error::Encode(format!("screenshot: {e}")))?;
     Ok(out)
 }
 

@@ -5,11 +5,8 @@
 
 use super::{Action, App};
 use crate::landscape::{Landscape, pair_for};
-use crate::render::ExplainView;
+use crate::render::{ExplainView, LANDSCAPE_SAMPLES};
 use crate::scene::Explained;
-
-/// Samples per side of the window's landscape panel.
-pub(super) const LANDSCAPE_SAMPLES: usize = 128;
 
 /// One solve being stepped through.
 pub(super) struct Stepping {

@@ -8,14 +8,6 @@ use std::path::{Path, PathBuf};
 use super::io;
 use crate::Error;
 
-/// The temporary beside `path`: `.NAME.ikchain-PID.tmp` in the same folder (so the final
-/// rename stays on one file system). Stale temporaries that dead processes left in that folder
-/// (after a SIGKILL or a power cut) are removed on the way.
-fn temp_name(path: &Path) -> Result<PathBuf, Error> {
-    let (parent, prefix) = temp_parts(path)?;
-    Ok(parent.join(format!("{prefix}tmp")))
-}
-
 /// The folder a temporary for `path` goes in and its name's start, `.NAME.ikchain-PID.`;
 /// stale temporaries of dead processes in that folder are removed on the way.
 fn temp_parts(path: &Path) -> Result<(PathBuf, String), Error> {
@@ -221,10 +213,10 @@ impl AtomicFile {
 #[derive(Debug)]
 pub(super) struct AtomicDir {
     path: PathBuf,
-    temp: PathBuf,
+    /// Removed when dropped uncommitted.
+    temp: tempfile::TempDir,
     /// The folder was there at the start (so `force` was given, or it was empty).
     existed: bool,
-    committed: bool,
 }
 
 fn is_frame_name(name: &str) -> bool {
@@ -253,34 +245,41 @@ impl AtomicDir {
                 return Err(Error::NotEmpty(path.to_path_buf()));
             }
         }
-        let temp = temp_name(path)?;
-        fs::create_dir(&temp).map_err(|e| Error::Io {
-            path: path.to_path_buf(),
-            error: std::io::Error::new(e.kind(), format!("cannot write here: {e}")),
-        })?;
+        let (dir, prefix) = temp_parts(path)?;
+        let temp = tempfile::Builder::new()
+            .prefix(&prefix)
+            .suffix(".tmp")
+            .rand_bytes(6)
+            .tempdir_in(&dir)
+            .map_err(|e| Error::Io {
+                path: path.to_path_buf(),
+                error: std::io::Error::new(e.kind(), format!("cannot write here: {e}")),
+            })?;
         Ok(Self {
             existed: path.exists(),
             path: path.to_path_buf(),
             temp,
-            committed: false,
         })
     }
 
     /// The temporary folder the frames are written into.
     pub(super) fn temp_path(&self) -> &Path {
-        &self.temp
+        self.temp.path()
     }
 
     /// Moves the frames in. An existing folder keeps its other files; its old frames beyond
     /// the new count are removed so the sequence is exactly the new one.
-    pub(super) fn commit(mut self) -> Result<(), Error> {
+    pub(super) fn commit(self) -> Result<(), Error> {
+        let temp = self.temp.path();
         if !self.existed {
             // Nothing was there: nothing may be replaced now either.
-            place_new(&self.temp, &self.path)?;
+            place_new(temp, &self.path)?;
+            // Moved: nothing is left to remove.
+            let _ = self.temp.keep();
         } else {
             let mut new = std::collections::HashSet::new();
-            for entry in fs::read_dir(&self.temp).map_err(io(&self.temp))? {
-                let entry = entry.map_err(io(&self.temp))?;
+            for entry in fs::read_dir(temp).map_err(io(temp))? {
+                let entry = entry.map_err(io(temp))?;
                 let name = entry.file_name();
                 fs::rename(entry.path(), self.path.join(&name)).map_err(io(&self.path))?;
                 new.insert(name);
@@ -292,18 +291,8 @@ impl AtomicDir {
                     fs::remove_file(entry.path()).map_err(io(&self.path))?;
                 }
             }
-            let _ = fs::remove_dir(&self.temp);
         }
-        self.committed = true;
         Ok(())
-    }
-}
-
-impl Drop for AtomicDir {
-    fn drop(&mut self) {
-        if !self.committed {
-            let _ = fs::remove_dir_all(&self.temp);
-        }
     }
 }
 
@@ -313,13 +302,11 @@ pub(super) fn sync(path: &Path) -> Result<(), Error> {
         .map_err(io(path))
 }
 
-/// Whether two paths name the same file: the same inode when both exist, else the same
-/// absolute path (the folder resolved, the file name compared as given).
+/// Whether two paths name the same file: the same file when both exist (`same-file`), else
+/// the same absolute path (the folder resolved, the file name compared as given).
 pub(super) fn same_file(a: &Path, b: &Path) -> bool {
-    #[cfg(unix)]
-    if let (Ok(x), Ok(y)) = (fs::metadata(a), fs::metadata(b)) {
-        use std::os::unix::fs::MetadataExt;
-        return x.dev() == y.dev() && x.ino() == y.ino();
+    if let Ok(same) = same_file::is_same_file(a, b) {
+        return same;
     }
     let absolute = |p: &Path| -> Option<PathBuf> {
         let parent = match p.parent() {

@@ -70,20 +70,6 @@ pub fn write_png(path: &Path, w: u32, h: u32, rgba: &[u8], force: bool) -> Resul
 
 pub(super) fn encode_png(path: &Path, w: u32, h: u32, rgba: &[u8]) -> Result<(), Error> {
     let file = File::create(path).map_err(io(path))?;
-    let mut enc = png::Encoder::new(BufWriter::with_capacity(1 << 16, file), w, h);
-    enc.set_color(png::ColorType::Rgba);
-    enc.set_depth(png::BitDepth::Eight);
-    enc.set_compression(png::Compression::Fast);
-    // One filter for every row: Up turns our mostly flat frames into zeros for fdeflate, at a
-    // fraction of the adaptive filter's cost.
-    enc.set_filter(png::Filter::Up);
-    let mut writer = enc
-        .write_header()
-        .map_err(|e| Error::Encode(format!("{}: {e}", path.display())))?;
-    writer
-        .write_image_data(rgba)
-        .map_err(|e| Error::Encode(format!("{}: {e}", path.display())))?;
-    writer
-        .finish()
+    crate::png::encode(BufWriter::with_capacity(1 << 16, file), w, h, rgba)
         .map_err(|e| Error::Encode(format!("{}: {e}", path.display())))
 }

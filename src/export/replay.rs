@@ -12,7 +12,7 @@ use super::trace::Trace;
 use super::{Format, RenderOptions, RenderSummary, check_interrupt};
 use crate::Error;
 use crate::landscape::{Landscape, pair_for};
-use crate::render::{ExplainView, Renderer};
+use crate::render::{ExplainView, LANDSCAPE_SAMPLES, Renderer};
 use crate::scene::{Explained, Scene};
 use crate::script::{Script, Timeline};
 
@@ -64,9 +64,6 @@ fn script_view<'a>(
     };
     (view, ex.pose(n))
 }
-
-/// Samples per side of a rendered landscape panel.
-const LANDSCAPE_SAMPLES: usize = 128;
 
 /// Steps every scene to solve `k` of `script`: a chain toward its path's target, a skeleton
 /// toward each effector's.

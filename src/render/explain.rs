@@ -20,6 +20,8 @@ use crate::solve::iterations::{Detail, GradientMove, Iteration};
 
 /// Side of the landscape panel's heatmap, output pixels.
 pub const LANDSCAPE_SIDE: u32 = 256;
+/// Samples per side of the landscape a panel shows (the window's and a rendered script's).
+pub const LANDSCAPE_SAMPLES: usize = 128;
 /// Most ghosts drawn (the latest; older ones fade out anyway).
 const MAX_GHOSTS: usize = 60;
 

@@ -15,7 +15,7 @@ mod palette;
 mod skeleton;
 mod skeleton_explain;
 
-pub use explain::{ExplainView, LANDSCAPE_SIDE};
+pub use explain::{ExplainView, LANDSCAPE_SAMPLES, LANDSCAPE_SIDE};
 pub(crate) use hud::{panel_color, panel_size, text_panel};
 pub use live::{LiveView, SelectedJoint, draw_live};
 use palette::*;

@@ -413,12 +413,7 @@ pub fn parse_skeleton_targets(
         origin: None,
         message,
     };
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .comment(Some(b'#'))
-        .trim(csv::Trim::All)
-        .flexible(true)
-        .from_reader(src.text.as_bytes());
+    let mut reader = super::targets::csv_reader(src.text);
     let mut records = reader.records();
     let csv_err = |e: csv::Error| {
         let line = e.position().map_or(0, |p| p.line());

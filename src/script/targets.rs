@@ -14,16 +14,22 @@ pub fn read_targets(path: &Path) -> Result<Vec<DVec2>, Error> {
     parse_targets(&Source { path, text: &text })
 }
 
-/// Parses `x,y` lines: an optional `x,y` header, `#` comments and blank lines allowed. Every
-/// number must be finite and at most 1e12 pixels in magnitude; errors name file:line.
-pub fn parse_targets(src: &Source) -> Result<Vec<DVec2>, Error> {
-    let path = src.path;
-    let mut reader = csv::ReaderBuilder::new()
+/// The one CSV dialect ikchain reads (targets files, a chain's and a skeleton's): rows read as
+/// records (a header is told by the caller), `#` comments, cells trimmed, rows of any length.
+pub(super) fn csv_reader(text: &str) -> csv::Reader<&[u8]> {
+    csv::ReaderBuilder::new()
         .has_headers(false)
         .comment(Some(b'#'))
         .trim(csv::Trim::All)
         .flexible(true)
-        .from_reader(src.text.as_bytes());
+        .from_reader(text.as_bytes())
+}
+
+/// Parses `x,y` lines: an optional `x,y` header, `#` comments and blank lines allowed. Every
+/// number must be finite and at most 1e12 pixels in magnitude; errors name file:line.
+pub fn parse_targets(src: &Source) -> Result<Vec<DVec2>, Error> {
+    let path = src.path;
+    let mut reader = csv_reader(src.text);
     let fail = |message: String| Error::Setting {
         origin: None,
         message,

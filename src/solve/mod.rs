@@ -238,6 +238,23 @@ impl Solver {
     }
 }
 
+/// How far beyond its reach (in reaches from the base) a target may lie before the solvers aim
+/// at a stand-in on the same ray: the best pose (straight, pointing at the target) is the
+/// same, and squares stay finite.
+pub(crate) const FAR: f64 = 1e6;
+
+/// `target`, or for a target more than `far` pixels from `base`, the point on the ray from the
+/// base toward it at `far`: the one far-target stand-in of every solver.
+pub(crate) fn stand_in(base: DVec2, far: f64, target: DVec2) -> DVec2 {
+    let d = target - base;
+    let dist = d.x.hypot(d.y);
+    if dist > far {
+        base + d * (far / dist)
+    } else {
+        target
+    }
+}
+
 /// Distance without overflow for far-apart points.
 pub(crate) fn distance(a: DVec2, b: DVec2) -> f64 {
     let d = a - b;

@@ -10,29 +10,16 @@ pub(super) mod gradient;
 
 use glam::DVec2;
 
-use super::{SolveReport, distance, iterations, objective_of};
+use super::{FAR, SolveReport, distance, iterations, objective_of, stand_in};
 use crate::model::{Chain, Joint};
 
 pub(super) use super::{
     GradientMode, LimitMode, SETTLE_PX, SolveParams, clamp_joint, objective, trig, wrap,
 };
 
-/// How far beyond its reach a target may lie before the solvers aim at a stand-in on the same
-/// ray: the best pose (straight, pointing at the target) is the same, and squares stay finite.
-const FAR: f64 = 1e6;
-
-/// `target`, or for a target more than `FAR` reaches from the base, the point on the ray from
-/// the base toward it at `FAR` reaches.
+/// `target`, or for a target more than [`FAR`] reaches from the base, its stand-in.
 pub(super) fn proxy_target(chain: &Chain, target: DVec2) -> DVec2 {
-    let base = chain.base();
-    let d = target - base;
-    let dist = d.x.hypot(d.y);
-    let far = FAR * chain.reach();
-    if dist > far {
-        base + d * (far / dist)
-    } else {
-        target
-    }
+    stand_in(chain.base(), FAR * chain.reach(), target)
 }
 
 /// The distances from the base that the effector of a chain with these joints can reach:

@@ -62,9 +62,6 @@ use crate::model::{Fk, Skeleton};
 const MAX_TURN: f64 = 0.5;
 /// Halvings of the gradient's step before its line search gives up.
 const MAX_HALVINGS: usize = 40;
-/// How far beyond the reach a target may lie before it is replaced by a stand-in on the ray
-/// from the base (as for chains).
-const FAR: f64 = 1e6;
 
 /// One effector with a target, as the solvers see it.
 #[derive(Debug, Clone, Copy)]
@@ -155,17 +152,11 @@ impl General {
                 crate::model::check_point(&format!("target of {}", e.name), *t)?;
             }
         }
-        let far = FAR * sk.reach().max(1.0);
+        let far = super::FAR * sk.reach().max(1.0);
         self.act.clear();
         for (i, (t, e)) in targets.iter().zip(effs).enumerate() {
             if let Some(t) = *t {
-                let d = t - sk.base();
-                let dist = d.x.hypot(d.y);
-                let target = if dist > far {
-                    sk.base() + d * (far / dist)
-                } else {
-                    t
-                };
+                let target = super::stand_in(sk.base(), far, t);
                 self.act.push(Active {
                     bone: e.bone,
                     weight: e.weight,
