@@ -5,8 +5,9 @@
 //! Run: `cargo bench --bench frame`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use ikchain::Style;
 use ikchain::app::{App, AppConfig, Input};
-use ikchain::render::{Style, to_0rgb};
+use ikchain::render::to_0rgb;
 use ikchain::{Chain, DVec2, SolveParams, SolverKind};
 use std::hint::black_box;
 

@@ -5,7 +5,7 @@
 //! Run: `cargo bench --bench landscape`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use ikchain::landscape::chain_landscape;
+use ikchain::chain_landscape;
 use ikchain::{Chain, DVec2, Joint, Limits};
 use std::hint::black_box;
 

@@ -4,7 +4,8 @@
 //! Run: `cargo bench --bench render`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use ikchain::render::{Renderer, Style};
+use ikchain::Style;
+use ikchain::render::Renderer;
 use ikchain::{Chain, DVec2, Joint, Limits, Scene, SolveParams, SolverKind};
 use std::hint::black_box;
 

@@ -6,8 +6,9 @@
 //! Run: `cargo bench --bench skeleton_frame`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ikchain::lsystem::LSystem;
-use ikchain::render::{Renderer, Style, to_0rgb};
+use ikchain::LSystem;
+use ikchain::Style;
+use ikchain::render::{Renderer, to_0rgb};
 use ikchain::{DVec2, Scene, Skeleton, SolveParams, SolverKind};
 use std::hint::black_box;
 

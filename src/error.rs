@@ -49,7 +49,7 @@ pub enum Error {
         /// Which value.
         what: String,
     },
-    /// A number is larger in magnitude than ikchain accepts (see the bounds in [`crate::limits`]), so that every result stays finite.
+    /// A number is larger in magnitude than ikchain accepts (see the bounds in the `MAX_*` constants), so that every result stays finite.
     #[error("{what} must be at most {} in magnitude (got {})", Num(*.max), Num(*.value))]
     TooLarge {
         /// Which value.

@@ -21,19 +21,20 @@
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
-// The math: no feature, no dependency beyond glam and thiserror.
+// The math: no feature, no dependency beyond glam and thiserror. Private modules; their
+// public items are the one `pub use` block below.
 mod error;
-pub mod landscape;
-pub mod limits;
-pub mod lsystem;
+mod landscape;
+mod limits;
+mod lsystem;
 mod model;
 #[cfg(feature = "app")]
 mod png;
 mod scene;
 mod solve;
-pub mod style;
+mod style;
 
-// The parts behind features (see Cargo.toml).
+// The parts behind features (see Cargo.toml), each its own face.
 #[cfg(feature = "app")]
 pub mod app;
 #[cfg(feature = "bench")]
@@ -52,19 +53,36 @@ pub mod settings;
 #[cfg(feature = "window")]
 pub mod window;
 
+/// The iteration trace of a solve (see [`Solver::set_recording`]): one [`Iteration`](crate::iterations::Iteration) per
+/// iteration with each solver's own [`Detail`](crate::iterations::Detail).
+pub mod iterations {
+    pub use crate::solve::iterations::{
+        CcdDetail, CcdTurn, Detail, DlsDetail, FabrikDetail, GradientDetail, GradientMove,
+        Iteration, SubBase,
+    };
+}
+
 pub use error::{Error, Num};
 pub use glam::DVec2;
-pub use limits::{
-    MAX_ANGLE_DEG, MAX_COORD, MAX_INPUT_BYTES, MAX_ITERATIONS, MAX_SEGMENTS, MAX_SIDE,
-    MIN_PROBE_DEG,
+pub use landscape::{
+    Landscape, MAX_SAMPLES, chain_landscape, chain_refine, pair_for, skeleton_landscape,
+    skeleton_refine,
 };
+pub use limits::{
+    MAX_ANGLE_DEG, MAX_BENCH_TARGETS, MAX_COORD, MAX_INPUT_BYTES, MAX_ITERATIONS, MAX_SEGMENTS,
+    MAX_SIDE, MAX_WEIGHT, MIN_PROBE_DEG,
+};
+pub use lsystem::{LSystem, MAX_SYMBOLS};
 pub use model::{
     BoneSpec, Chain, Effector, Joint, Limits, Skeleton, check_weight, effector_of, valid_name,
 };
 pub use scene::{Explained, HISTORY, Scene};
-pub use solve::iterations;
 pub use solve::{
-    GradientMode, GradientSolver, Iteration, LIMIT_WEIGHT, LimitMode, SolveParams, SolveReport,
-    Solver, SolverKind, objective_of, reference_gradient, reference_skeleton_gradient,
-    skeleton_objective,
+    GradientMode, GradientSolver, LIMIT_WEIGHT, LimitMode, SolveParams, SolveReport, Solver,
+    SolverKind,
 };
+#[doc(hidden)]
+pub use solve::{
+    objective_of, reference_gradient, reference_skeleton_gradient, skeleton_objective,
+};
+pub use style::{Rgb, Style};

@@ -11,9 +11,9 @@ use tiny_skia::PixmapMut;
 use super::{App, FPS};
 use crate::Error;
 use crate::model::Skeleton;
-use crate::render::Style;
 use crate::scene::Scene;
 use crate::solve::{SolveParams, SolverKind};
+use crate::style::Style;
 
 /// A file the app wrote (screenshot or recording), or failed to.
 pub type SaveResult = Result<PathBuf, Error>;

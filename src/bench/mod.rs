@@ -70,7 +70,7 @@ pub struct BadSetting {
 }
 
 impl BenchConfig {
-    /// Checks every field against the bounds of [`crate::limits`]: 1 to `MAX_SEGMENTS`
+    /// Checks every field against the bounds of the `MAX_*` constants: 1 to `MAX_SEGMENTS`
     /// segments, a length > 0 with the reach at most `MAX_COORD`, 1 to `MAX_BENCH_TARGETS`
     /// targets, a finite tolerance >= 0, limits that [`Limits::new`] accepts, at most
     /// `MAX_ITERATIONS` iterations, at least one solver.

@@ -166,7 +166,7 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
             .trim()
             .parse()
             .map_err(|_| format!("{v:?} is not a whole number of pixels"))?;
-        let max = ikchain::limits::MAX_SIDE;
+        let max = ikchain::MAX_SIDE;
         if !(1..=i64::from(max)).contains(&n) {
             return Err(format!("{n} must be between 1 and {max}"));
         }

@@ -43,7 +43,7 @@ impl IterationFile {
         body: &iterations_json::Listing,
         solve: usize,
         kind: SolverKind,
-        its: &[ikchain::Iteration],
+        its: &[ikchain::iterations::Iteration],
     ) -> Result<(), Failure> {
         for (i, it) in its.iter().enumerate() {
             let v = iterations_json::iteration(body, solve, i + 1, kind, it);

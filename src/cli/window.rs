@@ -51,10 +51,10 @@ fn skeleton_config(args: &WindowArgs) -> Result<Option<AppConfig>, Failure> {
         params,
         canvas,
         out_dir: args.out_dir.clone().unwrap_or_else(|| ".".into()),
-        style: ikchain::render::Style {
+        style: ikchain::Style {
             hud: !args.no_hud,
             plot: !args.no_hud,
-            ..ikchain::render::Style::default()
+            ..ikchain::Style::default()
         },
         compare: args.compare || ss.compare(),
     }))

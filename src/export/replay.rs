@@ -49,7 +49,7 @@ fn script_view<'a>(
     ex: &'a Explained,
     landscape: Option<&'a Landscape>,
     shown: Option<usize>,
-    style: &crate::render::Style,
+    style: &crate::style::Style,
 ) -> (ExplainView<'a>, &'a [f64]) {
     let n = shown.unwrap_or(ex.iterations.len());
     let view = ExplainView {

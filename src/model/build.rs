@@ -116,7 +116,7 @@ impl Skeleton {
     /// Errors name the bone (its index in `bones`) and the field: no bone, more than
     /// [`MAX_SEGMENTS`] bones, a bad or repeated name, a parent that does not exist, a cycle, a
     /// bad length, angle, limits, stiffness or weight, an effector that is no bone (or named
-    /// twice), a base or a reach beyond the bounds of [`crate::limits`].
+    /// twice), a base or a reach beyond the bounds of the `MAX_*` constants.
     pub fn new(
         base: DVec2,
         bones: Vec<BoneSpec>,

@@ -26,7 +26,7 @@ use tiny_skia::{Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Stroke, 
 
 use crate::scene::Scene;
 
-pub use crate::style::{Rgb, Style};
+pub(crate) use crate::style::{Rgb, Style};
 /// The pixmap the renderer draws into (tiny-skia's), re-exported so a front end needs no
 /// tiny-skia of its own.
 pub use tiny_skia::PixmapMut;

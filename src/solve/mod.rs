@@ -73,7 +73,7 @@ impl Solver {
         t.as_deref().unwrap_or(&[])
     }
 
-    /// Records every iteration of each solve (see [`iterations`]): off by default, and free
+    /// Records every iteration of each solve (see [`crate::iterations`]): off by default, and free
     /// when off.
     pub fn set_recording(&mut self, on: bool) {
         self.general.rec.on = on;

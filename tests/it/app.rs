@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
+use ikchain::Style;
 use ikchain::app::{Action, App, AppConfig, Input, Key, MAX_LIVE_SEGMENTS, action_for};
-use ikchain::render::Style;
 use ikchain::{Chain, DVec2, SolveParams, SolverKind};
 
 fn app_in(dir: &Path, n: usize, len: f64) -> App {

@@ -5,8 +5,8 @@
 use std::process::Command;
 
 use crate::util::{BIN, assert_same_frames};
+use ikchain::Style;
 use ikchain::app::{App, AppConfig, Input, Key};
-use ikchain::render::Style;
 use ikchain::{Chain, DVec2, Joint, Limits, SolveParams, SolverKind};
 
 #[test]

@@ -2,8 +2,8 @@
 //! pin, Backspace, and the bone edits.
 
 use ikchain::BoneSpec;
+use ikchain::Style;
 use ikchain::app::{App, AppConfig, Input, Key};
-use ikchain::render::Style;
 use ikchain::{DVec2, Skeleton, SolveParams, SolverKind};
 
 fn app(dir: &std::path::Path) -> App {

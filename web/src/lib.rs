@@ -85,7 +85,7 @@ fn skeleton_app(
         params,
         canvas: size,
         out_dir: ".".into(),
-        style: ikchain::render::Style::default(),
+        style: ikchain::Style::default(),
         compare: ss.compare(),
     });
     app.keep_downloads();
