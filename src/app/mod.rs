@@ -31,7 +31,7 @@ use glam::DVec2;
 
 pub use follow::SKELETON_HELP;
 pub use keys::{Action, BINDINGS, Input, Key, MOUSE_HELP, action_for};
-pub use record::{Download, SaveResult};
+pub use record::{Download, Files, SaveResult};
 
 use crate::Error;
 use crate::model::{Skeleton, shown_degrees};

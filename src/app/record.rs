@@ -27,21 +27,37 @@ pub struct Download {
     pub bytes: Vec<u8>,
 }
 
-/// Where screenshots and recordings go: files in a folder, never replacing one (with the
-/// `export` feature), or downloads the shell takes ([`super::App::take_downloads`]).
+/// Where the app's files go when they are files, not downloads: the shell's folder. The app
+/// itself touches no file system; with the `export` feature the default is
+/// [`crate::export::Folder`] (written whole, never replacing a file).
+pub trait Files: std::fmt::Debug {
+    /// Whether `path` is taken.
+    fn exists(&self, path: &Path) -> bool;
+    /// Writes `bytes` under `path`, never replacing a file.
+    fn write(&mut self, path: &Path, bytes: &[u8]) -> Result<(), Error>;
+}
+
+/// Where screenshots and recordings go: files in a folder through [`Files`], or downloads the
+/// shell takes ([`super::App::take_downloads`]).
 #[derive(Debug)]
 pub(super) struct Outbox {
     dir: PathBuf,
+    files: Option<Box<dyn Files>>,
     downloads: Option<Vec<Download>>,
     made: u32,
 }
 
 impl Outbox {
     pub(super) fn new(dir: PathBuf) -> Self {
+        #[cfg(feature = "export")]
+        let files: Option<Box<dyn Files>> = Some(Box::new(crate::export::Folder));
+        #[cfg(not(feature = "export"))]
+        let files: Option<Box<dyn Files>> = None;
         Self {
             dir,
-            // Without the file writer, everything is a download.
-            downloads: (!cfg!(feature = "export")).then(Vec::new),
+            // Without a place for files, everything is a download.
+            downloads: files.is_none().then(Vec::new),
+            files,
             made: 0,
         }
     }
@@ -61,51 +77,32 @@ impl Outbox {
     /// The next free name `STEM-NNN.EXT`: in the folder, the first not taken; as downloads,
     /// numbered in order.
     pub(super) fn next_free(&mut self, stem: &str, ext: &str) -> PathBuf {
-        if self.downloads.is_some() {
-            self.made += 1;
-            return PathBuf::from(format!("{stem}-{:03}.{ext}", self.made));
-        }
+        let files = match (&self.downloads, &self.files) {
+            (None, Some(files)) => files,
+            _ => {
+                self.made += 1;
+                return PathBuf::from(format!("{stem}-{:03}.{ext}", self.made));
+            }
+        };
         (1..10_000)
             .map(|k| self.dir.join(format!("{stem}-{k:03}.{ext}")))
-            .find(|p| !p.exists())
+            .find(|p| !files.exists(p))
             .unwrap_or_else(|| self.dir.join(format!("{stem}.{ext}")))
     }
 
     /// Writes `bytes` under `path` (never replacing a file), or keeps them as a download.
     pub(super) fn write(&mut self, path: &Path, bytes: &[u8]) -> Result<(), Error> {
-        if let Some(d) = &mut self.downloads {
-            d.push(Download {
-                name: path.display().to_string(),
-                bytes: bytes.to_vec(),
-            });
-            return Ok(());
+        match (&mut self.downloads, &mut self.files) {
+            (None, Some(files)) => files.write(path, bytes),
+            (downloads, _) => {
+                downloads.get_or_insert_with(Vec::new).push(Download {
+                    name: path.display().to_string(),
+                    bytes: bytes.to_vec(),
+                });
+                Ok(())
+            }
         }
-        write_file(path, bytes)
     }
-}
-
-#[cfg(feature = "export")]
-fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-    use std::io::Write;
-    let (file, mut f) = crate::export::AtomicFile::create(path, false)?;
-    f.write_all(bytes)
-        .and_then(|_| f.sync_all())
-        .map_err(|e| Error::Io {
-            path: path.to_path_buf(),
-            error: e,
-        })?;
-    file.commit()
-}
-
-#[cfg(not(feature = "export"))]
-fn write_file(path: &Path, _bytes: &[u8]) -> Result<(), Error> {
-    Err(Error::Io {
-        path: path.to_path_buf(),
-        error: std::io::Error::new(
-            std::io::ErrorKind::Unsupported,
-            "this build writes no files (it has downloads)",
-        ),
-    })
 }
 
 /// A canvas as PNG bytes (RGBA, 8 bits).

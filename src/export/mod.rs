@@ -175,3 +175,26 @@ trait FrameSink {
     /// Writes out everything; the output stays under its temporary name until committed.
     fn finish(self: Box<Self>) -> Result<atomic::Pending, Error>;
 }
+
+/// The window's folder for screenshots and recordings: each file written beside its name and
+/// moved into place whole, never replacing one (see [`AtomicFile`]).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Folder;
+
+impl crate::app::Files for Folder {
+    fn exists(&self, path: &Path) -> bool {
+        path.exists()
+    }
+
+    fn write(&mut self, path: &Path, bytes: &[u8]) -> Result<(), Error> {
+        use std::io::Write;
+        let (file, mut f) = AtomicFile::create(path, false)?;
+        f.write_all(bytes)
+            .and_then(|_| f.sync_all())
+            .map_err(|e| Error::Io {
+                path: path.to_path_buf(),
+                error: e,
+            })?;
+        file.commit()
+    }
+}
