@@ -2,9 +2,8 @@
 //! removed (the skeleton rebuilt, the pose and targets kept by name), the chain's live edits
 //! on the selected bone, and the toggles.
 
-use super::edits::edit_joint_by;
 use super::{Action, App};
-use crate::model::{BoneSpec, Joint, Limits, Skeleton, shown_degrees};
+use crate::model::{BoneSpec, Skeleton};
 use crate::scene::Scene;
 use crate::solve::SolverKind;
 
@@ -38,27 +37,6 @@ impl App {
                 }
             }
             Err(e) => self.say(e.to_string()),
-        }
-    }
-
-    fn edit_bone(&mut self, c: usize, f: impl FnOnce(&mut Joint, &mut Option<(f64, f64)>)) {
-        self.stop_recording_because("the skeleton changed");
-        let sk = self.scene.body();
-        let mut j = sk.joints()[c];
-        let mut lim = j
-            .limits
-            .map(|l| (shown_degrees(l.min), shown_degrees(l.max)));
-        f(&mut j, &mut lim);
-        j.limits = match lim.map(|(a, b)| Limits::from_degrees(a, b)) {
-            None => None,
-            Some(Ok(l)) => Some(l),
-            Some(Err(e)) => return self.say(e.to_string()),
-        };
-        if let Err(e) = self.scene.body_mut().set_joint(c, j) {
-            return self.say(e.to_string());
-        }
-        for s in &mut self.compare {
-            let _ = s.body_mut().set_joint(c, j);
         }
     }
 
@@ -100,35 +78,7 @@ impl App {
                     None => self.say("select a bone (Tab, or click its joint) first"),
                 }
             }
-            Action::SelectNext => self.selected = Some(sel.map_or(0, |c| (c + 1) % n)),
-            Action::SelectPrev => self.selected = Some(sel.map_or(n - 1, |c| (c + n - 1) % n)),
-            Action::LongerAll | Action::ShorterAll => {
-                let each = if action == Action::LongerAll {
-                    Action::Longer
-                } else {
-                    Action::Shorter
-                };
-                for c in 0..n {
-                    self.edit_bone(c, |j, l| {
-                        edit_joint_by(each, j, l);
-                    });
-                }
-            }
-            Action::Longer
-            | Action::Shorter
-            | Action::ToggleLimits
-            | Action::WidenLimits
-            | Action::NarrowLimits
-            | Action::ShiftLimitsLeft
-            | Action::ShiftLimitsRight
-            | Action::Stiffer
-            | Action::Softer => {
-                if let Some(c) = sel {
-                    self.edit_bone(c, |j, l| {
-                        edit_joint_by(action, j, l);
-                    });
-                }
-            }
+            _ if self.edit_joints(action) => {}
             Action::NextSolver => {
                 self.stop_recording_because("the solver changed");
                 let kinds = SolverKind::ALL;

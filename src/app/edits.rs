@@ -114,8 +114,17 @@ impl App {
         }
     }
 
+    /// Edits joint `i` through `f` (its joint and its limits in degrees). A chain's errors name
+    /// the joint's index; a skeleton's edit lands in every scene of the comparison too (a
+    /// chain's comparison starts again, see [`App::apply`]).
     fn edit_joint(&mut self, i: usize, f: impl FnOnce(&mut Joint, &mut Option<(f64, f64)>)) {
-        self.stop_recording_because("the chain changed");
+        let chain = self.is_chain();
+        self.stop_recording_because(if chain {
+            "the chain changed"
+        } else {
+            "the skeleton changed"
+        });
+        let said = |e: crate::Error| if chain { e.at_index(i) } else { e }.to_string();
         let mut j = self.scene.body().joints()[i];
         let mut lim = self.joint_limits_deg(i);
         f(&mut j, &mut lim);
@@ -123,11 +132,15 @@ impl App {
         j.limits = match lim.map(|(a, b)| Limits::from_degrees(a, b)) {
             None => None,
             Some(Ok(l)) => Some(l),
-            Some(Err(e)) => return self.say(e.at_index(i).to_string()),
+            Some(Err(e)) => return self.say(said(e)),
         };
-        match self.scene.body_mut().set_joint(i, j) {
-            Ok(()) => {}
-            Err(e) => self.say(e.at_index(i).to_string()),
+        if let Err(e) = self.scene.body_mut().set_joint(i, j) {
+            return self.say(said(e));
+        }
+        if !chain {
+            for s in &mut self.compare {
+                let _ = s.body_mut().set_joint(i, j);
+            }
         }
     }
 
@@ -140,7 +153,6 @@ impl App {
     /// Segments, lengths, limits, stiffness, the pose and the selection. False if `action` is not one of them.
     fn edit_chain(&mut self, action: Action) -> bool {
         let n = self.scene.body().len();
-        let sel = self.selected.filter(|&i| i < n);
         match action {
             Action::AddSegment => {
                 if n < MAX_LIVE_SEGMENTS {
@@ -159,6 +171,23 @@ impl App {
                     }
                 }
             }
+            _ if self.edit_joints(action) => {}
+            Action::ResetPose => {
+                self.stop_recording_because("the pose was reset");
+                let zeros = vec![0.0; n];
+                let _ = self.scene.body_mut().set_angles(&zeros);
+            }
+            _ => return false,
+        }
+        true
+    }
+
+    /// What both bodies' apps do to joints: every length (`{`, `}`), the selection, and the
+    /// selected joint's length, limits and stiffness. False if `action` is not one of them.
+    pub(super) fn edit_joints(&mut self, action: Action) -> bool {
+        let n = self.scene.body().len();
+        let sel = self.selected.filter(|&i| i < n);
+        match action {
             Action::LongerAll | Action::ShorterAll => {
                 let each = if action == Action::LongerAll {
                     Action::Longer
@@ -171,12 +200,8 @@ impl App {
                     });
                 }
             }
-            Action::SelectNext => {
-                self.selected = Some(sel.map_or(0, |i| (i + 1) % n));
-            }
-            Action::SelectPrev => {
-                self.selected = Some(sel.map_or(n - 1, |i| (i + n - 1) % n));
-            }
+            Action::SelectNext => self.selected = Some(sel.map_or(0, |i| (i + 1) % n)),
+            Action::SelectPrev => self.selected = Some(sel.map_or(n - 1, |i| (i + n - 1) % n)),
             Action::Longer
             | Action::Shorter
             | Action::ToggleLimits
@@ -191,11 +216,6 @@ impl App {
                         edit_joint_by(action, j, lim);
                     });
                 }
-            }
-            Action::ResetPose => {
-                self.stop_recording_because("the pose was reset");
-                let zeros = vec![0.0; n];
-                let _ = self.scene.body_mut().set_angles(&zeros);
             }
             _ => return false,
         }

@@ -55,6 +55,15 @@ pub fn to_0rgb(rgba: &[u8], out: &mut [u32]) {
     }
 }
 
+/// How one output frame maps the scene: the fit, its transform, and one output pixel in scene
+/// lengths.
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    fit: Fit,
+    ts: Transform,
+    px: f32,
+}
+
 /// Where the scene's canvas lands in the output: `out = scene * scale + offset`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Fit {
@@ -141,19 +150,6 @@ impl Renderer {
         canvas: (u32, u32),
         pixmap: &mut PixmapMut,
     ) {
-        match scenes.first() {
-            Some(s) if !s.body().is_chain() => self.render_skeletons(scenes, view, canvas, pixmap),
-            _ => self.render_chains(scenes, view, canvas, pixmap),
-        }
-    }
-
-    fn render_chains(
-        &mut self,
-        scenes: &[Scene],
-        view: Option<&ExplainView>,
-        canvas: (u32, u32),
-        pixmap: &mut PixmapMut,
-    ) {
         let fit = Fit::new(canvas, (pixmap.width(), pixmap.height()));
         pixmap.fill(self.style.background.color(1.0));
         let Some(first) = scenes.first() else { return };
@@ -167,11 +163,28 @@ impl Renderer {
         );
         // Scene lengths that should look the same at every output size are divided by this.
         let px = 1.0 / fit.scale as f32;
-        let base = first.body().base();
+        let body = first.body();
         if self.style.reach {
-            self.circle(base, first.body().reach() as f32);
+            self.circle(body.base(), body.reach() as f32);
             self.stroke(pixmap, REACH.color(0.35), 1.0 * px, ts);
         }
+        let frame = Frame { fit, ts, px };
+        if body.is_chain() {
+            self.render_chains(scenes, view, frame, pixmap);
+        } else {
+            self.render_skeletons(scenes, view, frame, pixmap);
+        }
+    }
+
+    fn render_chains(
+        &mut self,
+        scenes: &[Scene],
+        view: Option<&ExplainView>,
+        Frame { ts, px, .. }: Frame,
+        pixmap: &mut PixmapMut,
+    ) {
+        let first = &scenes[0];
+        let base = first.body().base();
         if let Some(v) = view {
             self.draw_ghosts(first.body(), v, px, ts, pixmap);
         }

@@ -10,9 +10,7 @@ use super::palette::*;
 use tiny_skia::{PixmapMut, Transform};
 
 use super::hud::{self, fill_rect, short, text};
-use super::{
-    AT_LIMIT, Fit, JOINT, REACH, Renderer, Rgb, ToColor, WEDGE, solver_color, stiffness_color,
-};
+use super::{AT_LIMIT, JOINT, Renderer, Rgb, ToColor, WEDGE, solver_color, stiffness_color};
 use crate::scene::Scene;
 use crate::solve::LimitMode;
 
@@ -103,27 +101,12 @@ impl Renderer {
         &mut self,
         scenes: &[Scene],
         view: Option<&super::ExplainView>,
-        canvas: (u32, u32),
+        super::Frame { fit, ts, px }: super::Frame,
         pixmap: &mut PixmapMut,
     ) {
-        let fit = Fit::new(canvas, (pixmap.width(), pixmap.height()));
-        pixmap.fill(self.style.background.color(1.0));
-        let Some(first) = scenes.first() else { return };
-        let ts = Transform::from_row(
-            fit.scale as f32,
-            0.0,
-            0.0,
-            fit.scale as f32,
-            fit.offset.x as f32,
-            fit.offset.y as f32,
-        );
-        let px = 1.0 / fit.scale as f32;
+        let first = &scenes[0];
         let sk = first.body();
         let base = sk.base();
-        if self.style.reach {
-            self.circle(base, sk.reach() as f32);
-            self.stroke(pixmap, REACH.color(0.35), 1.0 * px, ts);
-        }
         if let Some(v) = view {
             self.draw_skeleton_ghosts(sk, v, px, ts, pixmap);
         }
