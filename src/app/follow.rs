@@ -50,12 +50,7 @@ impl App {
         }
         self.prev_left = input.left;
         if input.right {
-            if let Some(m) = input.mouse
-                && m != self.scene.body().base()
-            {
-                self.stop_recording_because("the base moved");
-                let _ = self.scene.body_mut().set_base(m);
-            }
+            self.move_base(input.mouse);
         } else if let Some(m) = input.mouse
             && !self.watch.frozen()
         {
@@ -111,19 +106,26 @@ impl App {
         }
         self.prev_left = input.left;
         if input.right {
-            if let Some(m) = input.mouse
-                && m != self.scene.body().base()
-            {
-                self.stop_recording_because("the base moved");
-                let _ = self.scene.body_mut().set_base(m);
-                for s in &mut self.compare {
-                    let _ = s.body_mut().set_base(m);
-                }
-            }
+            self.move_base(input.mouse);
         } else if let (Some(m), Some(a)) = (input.mouse, self.active.clone())
             && !self.watch.frozen()
         {
             self.set_target(&a, Some(m));
+        }
+    }
+
+    /// The right button's drag: the base to the pointer (a skeleton's in every scene of the
+    /// comparison too).
+    fn move_base(&mut self, mouse: Option<DVec2>) {
+        let Some(m) = mouse.filter(|&m| m != self.scene.body().base()) else {
+            return;
+        };
+        self.stop_recording_because("the base moved");
+        let _ = self.scene.body_mut().set_base(m);
+        if !self.is_chain() {
+            for s in &mut self.compare {
+                let _ = s.body_mut().set_base(m);
+            }
         }
     }
 

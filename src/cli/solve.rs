@@ -18,10 +18,29 @@ pub(super) struct SolveLine<'a> {
     target: [f64; 2],
     angles_deg: &'a [f64],
     effector: [f64; 2],
+    #[serde(flatten)]
+    outcome: Outcome,
+}
+
+/// What every line ends with: the solve's error, iterations, whether it converged, and its
+/// time.
+#[derive(serde::Serialize)]
+struct Outcome {
     error: f64,
     iterations: usize,
     converged: bool,
     micros: f64,
+}
+
+impl Outcome {
+    fn of(r: &ikchain::SolveReport, micros: f64) -> Self {
+        Self {
+            error: r.error,
+            iterations: r.iterations,
+            converged: r.converged,
+            micros,
+        }
+    }
 }
 
 pub(super) fn solve(args: SolveArgs) -> Result<(), Failure> {
@@ -83,10 +102,7 @@ pub(super) fn solve(args: SolveArgs) -> Result<(), Failure> {
             target: [target.x, target.y],
             angles_deg: &degrees,
             effector: [e.x, e.y],
-            error: report.error,
-            iterations: report.iterations,
-            converged: report.converged,
-            micros,
+            outcome: Outcome::of(&report, micros),
         };
         json_line(&mut out, &line)?;
     }
@@ -100,10 +116,8 @@ pub(super) struct SkeletonLine<'a> {
     angles_deg: &'a [f64],
     effectors: serde_json::Map<String, serde_json::Value>,
     errors: serde_json::Map<String, serde_json::Value>,
-    error: f64,
-    iterations: usize,
-    converged: bool,
-    micros: f64,
+    #[serde(flatten)]
+    outcome: Outcome,
 }
 
 /// `ikchain solve --skeleton FILE`: one JSON object per frame, effectors in the user's order.
@@ -197,10 +211,7 @@ pub(super) fn solve_skeleton(path: &std::path::Path, args: &SolveArgs) -> Result
             angles_deg: &degrees,
             effectors: e_map,
             errors: err_map,
-            error: report.error,
-            iterations: report.iterations,
-            converged: report.converged,
-            micros,
+            outcome: Outcome::of(&report, micros),
         };
         json_line(&mut out, &line)?;
     }

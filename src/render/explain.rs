@@ -14,7 +14,7 @@ use tiny_skia::{PixmapMut, Transform};
 use super::hud::short;
 use super::{Renderer, Rgb, ToColor};
 use crate::landscape::Landscape;
-use crate::model::Chain;
+use crate::model::{Chain, Skeleton};
 use crate::solve::SolverKind;
 use crate::solve::iterations::{Detail, GradientMove, Iteration};
 
@@ -82,10 +82,11 @@ fn posed(chain: &Chain, angles: &[f64], out: &mut Vec<DVec2>) {
 }
 
 impl Renderer {
-    /// Under the chain: the ghosts of the poses before the one shown, older ones fainter.
+    /// Under the body: the ghosts of the poses before the one shown, older ones fainter (a
+    /// chain's as one line, a skeleton's bone by bone).
     pub(super) fn draw_ghosts(
         &mut self,
-        chain: &Chain,
+        body: &Skeleton,
         view: &ExplainView,
         px: f32,
         ts: Transform,
@@ -96,8 +97,19 @@ impl Renderer {
         }
         let mut pos = Vec::new();
         for k in view.ghosts() {
-            posed(chain, view.pose(k), &mut pos);
-            self.polyline(&pos);
+            let pose = view.pose(k);
+            if body.is_chain() {
+                posed(body, pose, &mut pos);
+                self.polyline(&pos);
+            } else if pose.len() == body.len() {
+                let (start, tip) = body.positions_of(pose);
+                for (s, t) in start.iter().zip(&tip) {
+                    self.pb.move_to(s.x as f32, s.y as f32);
+                    self.pb.line_to(t.x as f32, t.y as f32);
+                }
+            } else {
+                continue;
+            }
             self.stroke(pixmap, GHOST.color(view.ghost_alpha(k)), 1.5 * px, ts);
         }
     }

@@ -108,7 +108,7 @@ impl Renderer {
         let sk = first.body();
         let base = sk.base();
         if let Some(v) = view {
-            self.draw_skeleton_ghosts(sk, v, px, ts, pixmap);
+            self.draw_ghosts(sk, v, px, ts, pixmap);
         }
         let compare = scenes.len() > 1;
         for scene in scenes {

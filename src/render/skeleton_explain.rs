@@ -18,32 +18,6 @@ fn colour_of(sk: &Skeleton, e: usize) -> Rgb {
 }
 
 impl Renderer {
-    /// A skeleton's ghosts: the poses before the one shown, older ones fainter.
-    pub(super) fn draw_skeleton_ghosts(
-        &mut self,
-        sk: &Skeleton,
-        view: &ExplainView,
-        px: f32,
-        ts: Transform,
-        pixmap: &mut PixmapMut,
-    ) {
-        if !view.ghosts || view.shown == 0 {
-            return;
-        }
-        for k in view.ghosts() {
-            let pose = view.pose(k);
-            if pose.len() != sk.len() {
-                continue;
-            }
-            let (start, tip) = sk.positions_of(pose);
-            for (s, t) in start.iter().zip(&tip) {
-                self.pb.move_to(s.x as f32, s.y as f32);
-                self.pb.line_to(t.x as f32, t.y as f32);
-            }
-            self.stroke(pixmap, GHOST.color(view.ghost_alpha(k)), 1.5 * px, ts);
-        }
-    }
-
     /// A skeleton's view of the iteration shown, on the pose before it: at a joint several
     /// effectors pull on, each effector's part in its colour and the combination in white.
     #[allow(clippy::too_many_arguments)]
