@@ -78,8 +78,8 @@ pub use model::{
 };
 pub use scene::{Explained, HISTORY, Scene};
 pub use solve::{
-    GradientMode, GradientSolver, LIMIT_WEIGHT, LimitMode, SolveParams, SolveReport, Solver,
-    SolverKind,
+    Errors, GradientMode, GradientSolver, LIMIT_WEIGHT, LimitMode, SolveParams, SolveReport,
+    Solver, SolverKind,
 };
 #[doc(hidden)]
 pub use solve::{

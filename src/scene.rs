@@ -78,7 +78,7 @@ impl Scene {
                 iterations: 0,
                 error: 0.0,
                 converged: true,
-                errors: vec![None; n],
+                errors: vec![None; n].into(),
             },
             history: VecDeque::with_capacity(HISTORY),
             before: Vec::new(),

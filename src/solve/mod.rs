@@ -25,7 +25,7 @@ use chain::fabrik::FabrikSolver;
 pub use chain::gradient::{GradientSolver, reference_gradient};
 pub use iterations::Iteration;
 pub use objective::{LIMIT_WEIGHT, objective_of};
-pub use params::{GradientMode, LimitMode, SolveParams, SolveReport, SolverKind};
+pub use params::{Errors, GradientMode, LimitMode, SolveParams, SolveReport, SolverKind};
 
 /// A solver of any kind for any body, holding its scratch buffers so that solving allocates
 /// little once warm. A body that is one serial chain whose only target is at its end is solved
@@ -131,7 +131,7 @@ impl Solver {
         }
         self.general_last = false;
         let mut report = self.solve_chain(body, target, params)?;
-        report.errors = vec![Some(report.error)];
+        report.errors = Errors::one(Some(report.error));
         Ok(report)
     }
 

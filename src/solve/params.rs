@@ -171,5 +171,66 @@ pub struct SolveReport {
     pub converged: bool,
     /// Per effector (in [`crate::Skeleton::effectors`] order): its distance to its target,
     /// pixels, or `None` for a free effector.
-    pub errors: Vec<Option<f64>>,
+    pub errors: Errors,
+}
+
+/// Each effector's error of a [`SolveReport`], as a slice (`report.errors[e]`); a chain's one
+/// is kept without an allocation, so a chain's solve allocates nothing for its report.
+#[derive(Debug, Clone)]
+pub struct Errors(ErrorList);
+
+#[derive(Debug, Clone)]
+enum ErrorList {
+    One([Option<f64>; 1]),
+    Many(Vec<Option<f64>>),
+}
+
+impl Errors {
+    /// One effector's error.
+    pub fn one(error: Option<f64>) -> Self {
+        Errors(ErrorList::One([error]))
+    }
+}
+
+impl Default for Errors {
+    fn default() -> Self {
+        Errors(ErrorList::Many(Vec::new()))
+    }
+}
+
+impl From<Vec<Option<f64>>> for Errors {
+    fn from(v: Vec<Option<f64>>) -> Self {
+        Errors(ErrorList::Many(v))
+    }
+}
+
+impl std::ops::Deref for Errors {
+    type Target = [Option<f64>];
+    fn deref(&self) -> &[Option<f64>] {
+        match &self.0 {
+            ErrorList::One(e) => e,
+            ErrorList::Many(v) => v,
+        }
+    }
+}
+
+impl std::ops::DerefMut for Errors {
+    fn deref_mut(&mut self) -> &mut [Option<f64>] {
+        match &mut self.0 {
+            ErrorList::One(e) => e,
+            ErrorList::Many(v) => v,
+        }
+    }
+}
+
+impl PartialEq for Errors {
+    fn eq(&self, other: &Self) -> bool {
+        **self == **other
+    }
+}
+
+impl<const N: usize> PartialEq<[Option<f64>; N]> for Errors {
+    fn eq(&self, other: &[Option<f64>; N]) -> bool {
+        **self == other[..]
+    }
 }

@@ -58,10 +58,7 @@ impl CcdSolver {
         let joints = chain.joints();
         let n = joints.len();
         let mut dist = self.run.begin(chain, target);
-        let mut iterations = 0;
-        while dist > params.tolerance && iterations < params.max_iterations {
-            iterations += 1;
-            self.run.mark();
+        while self.run.next(dist, params) {
             let mut e = self.run.pos[n];
             for i in (0..n).rev() {
                 let p = self.run.pos[i];
@@ -85,23 +82,16 @@ impl CcdSolver {
             if dist - new_dist < SETTLE_PX {
                 if new_dist > params.tolerance && self.run.kick(chain, new_dist) {
                     dist = distance(self.run.pos[n], target);
-                    if let Some(d) = detail {
-                        self.run.log(chain, target, d);
-                    }
+                    self.run.log_detail(chain, target, detail);
                     continue;
                 }
                 dist = new_dist;
-                if let Some(d) = detail {
-                    self.run.log(chain, target, d);
-                }
+                self.run.log_detail(chain, target, detail);
                 break;
             }
             dist = new_dist;
-            if let Some(d) = detail {
-                self.run.log(chain, target, d);
-            }
+            self.run.log_detail(chain, target, detail);
         }
-        self.run
-            .finish(chain, dist, target, iterations, params.tolerance)
+        self.run.finish(chain, dist, target, params.tolerance)
     }
 }

@@ -62,12 +62,9 @@ impl DlsSolver {
         // Damping in pixels (J's columns are pixels per radian).
         let min_damping = 1e-6 * reach;
         let mut damping = 0.01 * reach;
-        let mut iterations = 0;
         // An unreachable target is aimed at through the nearest point the chain can reach.
         let aim = super::nearest_reachable(base, super::annulus(joints), target);
-        while dist > params.tolerance && iterations < params.max_iterations {
-            iterations += 1;
-            self.run.mark();
+        while self.run.next(dist, params) {
             let mut used_damping = damping;
             let e = self.run.pos[n];
             let err = aim - e;
@@ -152,21 +149,14 @@ impl DlsSolver {
                 if dist > params.tolerance && self.run.kick(chain, dist) {
                     dist = distance(self.run.pos[n], target);
                     damping = 0.01 * reach;
-                    if let Some(d) = detail {
-                        self.run.log(chain, target, d);
-                    }
+                    self.run.log_detail(chain, target, detail);
                     continue;
                 }
-                if let Some(d) = detail {
-                    self.run.log(chain, target, d);
-                }
+                self.run.log_detail(chain, target, detail);
                 break;
             }
-            if let Some(d) = detail {
-                self.run.log(chain, target, d);
-            }
+            self.run.log_detail(chain, target, detail);
         }
-        self.run
-            .finish(chain, dist, target, iterations, params.tolerance)
+        self.run.finish(chain, dist, target, params.tolerance)
     }
 }

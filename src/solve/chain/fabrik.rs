@@ -36,10 +36,7 @@ impl FabrikSolver {
         let n = joints.len();
         let base = chain.base();
         let mut dist = self.run.begin(chain, target);
-        let mut iterations = 0;
-        while dist > params.tolerance && iterations < params.max_iterations {
-            iterations += 1;
-            self.run.mark();
+        while self.run.next(dist, params) {
             // Forward: from the target back toward the base.
             self.fwd.clear();
             self.fwd.extend_from_slice(&self.run.pos);
@@ -92,23 +89,16 @@ impl FabrikSolver {
                 if dist.min(new_dist) > params.tolerance && self.run.kick(chain, dist.min(new_dist))
                 {
                     dist = distance(self.run.pos[n], target);
-                    if let Some(d) = detail {
-                        self.run.log(chain, target, d);
-                    }
+                    self.run.log_detail(chain, target, detail);
                     continue;
                 }
                 dist = new_dist.min(dist);
-                if let Some(d) = detail {
-                    self.run.log(chain, target, d);
-                }
+                self.run.log_detail(chain, target, detail);
                 break;
             }
             dist = new_dist;
-            if let Some(d) = detail {
-                self.run.log(chain, target, d);
-            }
+            self.run.log_detail(chain, target, detail);
         }
-        self.run
-            .finish(chain, dist, target, iterations, params.tolerance)
+        self.run.finish(chain, dist, target, params.tolerance)
     }
 }

@@ -165,6 +165,8 @@ pub(crate) struct Run {
     pub(crate) rec_pos: Vec<DVec2>,
     /// The pose at the start of the current iteration.
     pub(crate) prev: Vec<f64>,
+    /// Iterations taken in this solve.
+    pub(crate) iterations: usize,
 }
 
 impl Run {
@@ -178,7 +180,35 @@ impl Run {
             t.clear();
         }
         self.rec.begin(&self.angles);
+        self.iterations = 0;
         distance(self.pos[chain.len()], target)
+    }
+
+    /// Whether the solve goes on at distance `dist`: short of the tolerance and of the
+    /// iteration limit. If so, the next iteration starts (counted, its pose kept, see
+    /// [`Run::mark`]).
+    #[inline]
+    pub(crate) fn next(&mut self, dist: f64, params: &SolveParams) -> bool {
+        if dist > params.tolerance && self.iterations < params.max_iterations {
+            self.iterations += 1;
+            self.mark();
+            true
+        } else {
+            false
+        }
+    }
+
+    /// Records the iteration that led to the current pose, if its `detail` was built (when
+    /// recording).
+    pub(crate) fn log_detail(
+        &mut self,
+        chain: &Chain,
+        target: DVec2,
+        detail: Option<iterations::Detail>,
+    ) {
+        if let Some(d) = detail {
+            self.log(chain, target, d);
+        }
     }
 
     /// The start of an iteration: keeps its pose (and, when recording, its joint positions).
@@ -227,9 +257,9 @@ impl Run {
         chain: &mut Chain,
         dist: f64,
         target: DVec2,
-        iterations: usize,
         tolerance: f64,
     ) -> SolveReport {
+        let iterations = self.iterations;
         if self.unstick.restore_if_worse(&mut self.angles, dist) {
             // As one step from the last iteration's start, as for the fold.
             rebase(chain.joints(), &self.prev, &mut self.angles);
@@ -247,7 +277,7 @@ impl Run {
             iterations,
             error,
             converged: error <= tolerance,
-            errors: Vec::new(),
+            errors: Default::default(),
         }
     }
 }

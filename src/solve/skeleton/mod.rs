@@ -285,7 +285,7 @@ pub(crate) fn report(
     SolveReport {
         iterations,
         converged: errors.iter().flatten().all(|&e| e <= tolerance),
-        errors,
+        errors: errors.into(),
         error,
     }
 }

@@ -527,7 +527,7 @@ impl GradientSolver {
             iterations,
             error,
             converged: error <= params.tolerance,
-            errors: Vec::new(),
+            errors: Default::default(),
         }
     }
 }
