@@ -48,48 +48,7 @@ echo "bench $("$bin" bench --targets 200 --format csv | cut -d, -f1-5,8 | sha256
 
 # Skeletons: every solver on a three-effector tree and on a one-bone path, per frame; the
 # iteration traces (chain and skeleton); the help texts (clap's enums and messages).
-cat > "$out/tree.toml" <<'TOML'
-[skeleton]
-base = [400, 520]
-effectors = ["left_hand", "right_hand", "head"]
-[[skeleton.bone]]
-name = "spine"
-length = 150
-angle = -90
-limits = [-110, -70]
-stiffness = 3
-[[skeleton.bone]]
-name = "head"
-parent = "spine"
-length = 40
-weight = 0.5
-[[skeleton.bone]]
-name = "left_upper"
-parent = "spine"
-length = 85
-angle = -100
-[[skeleton.bone]]
-name = "left_fore"
-parent = "left_upper"
-length = 75
-angle = -30
-limits = [-150, 0]
-[[skeleton.bone]]
-name = "left_hand"
-parent = "left_fore"
-length = 20
-[[skeleton.bone]]
-name = "right_upper"
-parent = "spine"
-length = 85
-angle = 100
-[[skeleton.bone]]
-name = "right_hand"
-parent = "right_upper"
-length = 90
-angle = 30
-stiffness = 1
-TOML
+cp scripts/identity/tree.toml "$out/tree.toml"
 printf 'left_hand.x,left_hand.y,right_hand.x,right_hand.y\n' > "$out/s.csv"
 for i in $(seq 0 59); do
   awk -v i="$i" 'BEGIN { a = i * 0.105; printf "%.6f,%.6f,%.6f,%.6f\n", 300 + 60 * cos(a), 300 + 60 * sin(a), 500 + 50 * sin(2 * a), 300 + 70 * cos(a) }'
@@ -114,26 +73,7 @@ for cmd in "" window solve render bench; do
 done
 echo "bad solver $("$bin" solve --solver grad 2>&1 | sha256sum | cut -c1-16)"
 # A skeleton that is one chain with its effector at the end (solved by the chain solvers).
-cat > "$out/path.toml" <<'TOML'
-[skeleton]
-base = [0, 0]
-[[skeleton.bone]]
-name = "a"
-length = 100
-angle = 10
-limits = [-30, 30]
-[[skeleton.bone]]
-name = "b"
-parent = "a"
-length = 80
-angle = 20
-limits = [-30, 30]
-[[skeleton.bone]]
-name = "c"
-parent = "b"
-length = 60
-stiffness = 1
-TOML
+cp scripts/identity/path.toml "$out/path.toml"
 printf 'c.x,c.y\n' > "$out/p.csv"
 tail -n +2 "$out/t.csv" | sed -n '1~4p' >> "$out/p.csv"
 for solver in gradient ccd fabrik dls; do
