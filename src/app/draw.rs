@@ -86,6 +86,7 @@ impl App {
         } else {
             Vec::new()
         };
+        let message = self.message().map(str::to_owned);
         let view = render::LiveView {
             canvas: self.canvas,
             selected,
@@ -98,9 +99,10 @@ impl App {
             probe_deg: self.probe_deg(),
             recording: self.recording.as_ref().map(|r| r.frames.len()),
             paused: self.paused,
-            message: self.message(),
+            message: message.as_deref(),
             help,
         };
-        render::draw_live(pixmap, &view);
+        self.renderer
+            .overlay(self.canvas, pixmap, |_, pm| render::draw_live(pm, &view));
     }
 }

@@ -4,7 +4,7 @@
 //! colour and width, the target's crosshair, and a HUD with an error plot.
 //!
 //! The scene lives in its own canvas (scene pixels); the renderer scales it to fit the pixmap,
-//! centred, never cropped. The HUD is drawn in output pixels. Paths and buffers are reused from
+//! centred, never cropped. The HUD keeps its layout in canvas pixels (`overlay.rs`). Paths and buffers are reused from
 //! frame to frame: nothing is allocated per segment per frame.
 
 mod convergence;
@@ -13,6 +13,7 @@ mod hud;
 mod landscape_panel;
 mod live;
 mod method_explain;
+mod overlay;
 mod palette;
 mod skeleton;
 mod skeleton_explain;
@@ -104,6 +105,8 @@ pub struct Renderer {
     positions: Vec<DVec2>,
     /// Pre-drawn discs and crosshairs for large skeletons (see `tree.rs`).
     sprites: skeleton::Sprites,
+    /// The panels' layer when the output is not the canvas's size (see `overlay.rs`).
+    overlay: overlay::Layer,
 }
 
 impl Renderer {
@@ -114,6 +117,7 @@ impl Renderer {
             pb: PathBuilder::new(),
             positions: Vec::new(),
             sprites: skeleton::Sprites::default(),
+            overlay: overlay::Layer::default(),
         }
     }
 
@@ -190,22 +194,37 @@ impl Renderer {
         } else {
             self.skeleton_targets(first, view, frame, pixmap);
         }
-        if self.style.plot {
-            hud::plot(self, scenes, pixmap);
-        }
-        let mut hud_bottom = 0;
-        if self.style.hud {
-            if !body.is_chain() {
-                hud_bottom = skeleton::panel(scenes, view, pixmap);
-            } else if compare {
-                hud::compare_panel(scenes, pixmap);
-            } else {
-                hud_bottom = hud::panel(first, view, pixmap);
+        self.overlay(canvas, pixmap, |r, pixmap| {
+            if r.style.plot {
+                hud::plot(r, scenes, pixmap);
             }
-        }
-        if let Some(v) = view {
-            explain::draw_overlay_panels(self, v, hud_bottom, pixmap);
-        }
+            let mut hud_bottom = 0;
+            if r.style.hud {
+                if !body.is_chain() {
+                    hud_bottom = skeleton::panel(scenes, view, pixmap);
+                } else if compare {
+                    hud::compare_panel(scenes, pixmap);
+                } else {
+                    hud_bottom = hud::panel(first, view, pixmap);
+                }
+            }
+            if let Some(v) = view {
+                explain::draw_overlay_panels(r, v, hud_bottom, pixmap);
+            }
+        });
+    }
+
+    /// Runs `draw` (panels, text, plots) at the layout of a `canvas`-sized output, whatever
+    /// the size of `pixmap`; see `overlay.rs`.
+    pub(crate) fn overlay(
+        &mut self,
+        canvas: (u32, u32),
+        pixmap: &mut PixmapMut,
+        draw: impl FnOnce(&mut Self, &mut PixmapMut),
+    ) {
+        let mut layer = std::mem::take(&mut self.overlay);
+        layer.draw(canvas, pixmap, self, draw);
+        self.overlay = layer;
     }
 
     /// A chain's target: a crosshair, and over it the solver's view of the iteration shown.

@@ -412,3 +412,69 @@ fn examples_all_render() {
     }
     assert!(n >= 6, "only {n} examples");
 }
+
+/// A PNG's size and RGBA bytes.
+fn rgba(path: &Path) -> (u32, u32, Vec<u8>) {
+    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = dec.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgba);
+    buf.truncate(info.buffer_size());
+    (info.width, info.height, buf)
+}
+
+#[test]
+fn the_hud_keeps_its_size_up_to_the_canvas_and_scales_with_the_picture_above_it() {
+    let d = tempfile::tempdir().unwrap();
+    let script = crate::util::root().join("golden/hud.toml");
+    let script = script.to_str().unwrap();
+    for (out, size) in [
+        ("one.png", None),
+        ("two.png", Some("640x480")),
+        ("half.png", Some("160x120")),
+    ] {
+        let mut args = vec!["render", script, "-o", out, "--frames", "40..41"];
+        if let Some(s) = size {
+            args.extend(["--size", s]);
+        }
+        assert_ok(&ikchain(d.path(), &args));
+    }
+    let (w1, _, one) = rgba(&d.path().join("one.png"));
+    let (w2, h2, two) = rgba(&d.path().join("two.png"));
+    let (wh, _, half) = rgba(&d.path().join("half.png"));
+    assert_eq!((w1, w2, h2, wh), (320, 640, 480, 160));
+    let px = |img: &[u8], w: u32, x: u32, y: u32| {
+        let o = ((y * w + x) * 4) as usize;
+        [img[o], img[o + 1], img[o + 2]]
+    };
+    // The HUD's text panel, top left: at twice the canvas every pixel of it is a 2x2 block
+    // of the canvas-sized frame's; at half the canvas it is drawn at the font's size, the
+    // same pixels at the same places.
+    let (mut twice, mut same, mut n) = (0, 0, 0);
+    for y in 4..60 {
+        for x in 4..150 {
+            let p = px(&one, w1, x, y);
+            n += 1;
+            let block = [(0, 0), (1, 0), (0, 1), (1, 1)];
+            if block
+                .iter()
+                .all(|&(i, j)| px(&two, w2, 2 * x + i, 2 * y + j) == p)
+            {
+                twice += 1;
+            }
+            if x < wh && px(&half, wh, x, y) == p {
+                same += 1;
+            }
+        }
+    }
+    eprintln!("HUD pixels: {twice} of {n} doubled at 640x480, {same} the same at 160x120");
+    assert!(
+        twice * 100 >= n * 97,
+        "{twice} of {n} HUD pixels doubled at twice the canvas"
+    );
+    assert!(
+        same * 100 >= n * 97,
+        "{same} of {n} HUD pixels kept at half the canvas"
+    );
+}

@@ -252,6 +252,14 @@ fn the_page_runs_the_app_in_headless_chromium() {
         String::from_utf8_lossy(&out.stderr)
     );
     let results: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    // The page's screenshots (devicePixelRatio 1 and 2) stay for a look, and for docs/web.png.
+    let shots = std::env::temp_dir().join("ikchain-web-screenshots");
+    if std::fs::create_dir_all(&shots).is_ok() {
+        for name in ["page.png", "page-dpr2.png", "skeleton.png"] {
+            let _ = std::fs::copy(dir.path().join(name), shots.join(name));
+        }
+        eprintln!("web: screenshots in {}", shots.display());
+    }
     assert_eq!(
         results["drop_message"],
         cli_message.as_str(),

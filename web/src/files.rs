@@ -82,10 +82,7 @@ fn load_text(p: &mut Page, name: &str, text: &str) -> Result<(), String> {
             };
             app.play(script, name).map_err(|e| e.to_string())?;
             *p.app = app;
-            if size != p.size {
-                p.size = size;
-                p.rgba = vec![0; (size.0 * size.1 * 4) as usize];
-            }
+            p.set_size(size);
         }
         FileKind::Chain => {
             let (cs, ss) = parse_chain_file(&src).map_err(|e| e.to_string())?;
@@ -189,9 +186,6 @@ fn open_link(p: &mut Page) -> Result<(), String> {
     }
     p.app.open_link(&link).map_err(|e| e.to_string())?;
     p.messages.clear();
-    if size != p.size {
-        p.size = size;
-        p.rgba = vec![0; (size.0 * size.1 * 4) as usize];
-    }
+    p.set_size(size);
     Ok(())
 }

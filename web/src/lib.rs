@@ -41,7 +41,11 @@ fn clock() -> f64 {
 struct Page {
     /// The app (a dropped file starts a new one).
     app: Box<App>,
+    /// The app's canvas, app pixels.
     size: (u32, u32),
+    /// The frame's output, device pixels (see [`ik_set_output`]); `None`: the app's size.
+    out: Option<(u32, u32)>,
+    /// The pixels: a frame's at the output size, the scene layer's at the app's.
     rgba: Vec<u8>,
     keys: Vec<Key>,
     /// Bytes the page writes in (a dropped file), and its name.
@@ -139,6 +143,7 @@ pub extern "C" fn ik_start(w: u32, h: u32) -> u32 {
         *p.borrow_mut() = Some(Page {
             app: Box::new(app),
             size: (w, h),
+            out: None,
             rgba: vec![0; (w * h * 4) as usize],
             keys: Vec::new(),
             inbox: Vec::new(),
@@ -208,7 +213,7 @@ pub extern "C" fn ik_frame(
             keys: std::mem::take(&mut p.keys),
             time,
         };
-        let (w, h) = p.size;
+        let (w, h) = p.out.unwrap_or(p.size);
         let a = &mut p.app;
         a.set_clock_resolution(p.clock_us);
         a.update(&input);
@@ -232,8 +237,8 @@ pub extern "C" fn ik_frame(
     })
 }
 
-/// Draws only the scene layer (what `ikchain render` draws; no live panel) into the pixels:
-/// what the page's test compares with the native app.
+/// Draws only the scene layer (what `ikchain render` draws; no live panel) into the pixels at
+/// the app's own size: what the page's test compares with the native app.
 #[unsafe(no_mangle)]
 pub extern "C" fn ik_draw_scene() {
     with_page((), |p| {
@@ -244,11 +249,57 @@ pub extern "C" fn ik_draw_scene() {
     })
 }
 
-fn tiny_skia_pixmap(rgba: &mut [u8], w: u32, h: u32) -> Option<ikchain::render::PixmapMut<'_>> {
-    ikchain::render::PixmapMut::from_bytes(rgba, w, h)
+/// The first `w * h` pixels of `rgba` (grown to hold them) as a pixmap.
+fn tiny_skia_pixmap(rgba: &mut Vec<u8>, w: u32, h: u32) -> Option<ikchain::render::PixmapMut<'_>> {
+    let len = w as usize * h as usize * 4;
+    if rgba.len() < len {
+        rgba.resize(len, 0);
+    }
+    ikchain::render::PixmapMut::from_bytes(&mut rgba[..len], w, h)
 }
 
-/// The address of the RGBA pixels (`width * height * 4` bytes, row by row).
+impl Page {
+    /// The app's canvas changed (a script with its own, a link's): the output follows the
+    /// page's next [`ik_set_output`].
+    fn set_size(&mut self, size: (u32, u32)) {
+        if size != self.size {
+            self.size = size;
+            self.out = None;
+        }
+    }
+}
+
+/// Frames from now on are drawn at `w` x `h` device pixels (the canvas's displayed size times
+/// `devicePixelRatio`, so a high-density screen shows them sharp); the app keeps its own
+/// canvas and coordinates (the pointer stays in app pixels), and the panels keep their layout
+/// in app pixels, scaled with the picture. 1 when taken, 0 for a side out of 1 to
+/// `MAX_SIDE` or more than 64 Mpixels (the output stays as it was).
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_set_output(w: u32, h: u32) -> u32 {
+    let max = ikchain::MAX_SIDE;
+    if w == 0 || h == 0 || w > max || h > max || w as u64 * h as u64 > 1 << 26 {
+        return 0;
+    }
+    with_page(0, |p| {
+        p.out = Some((w, h)).filter(|&o| o != p.size);
+        1
+    })
+}
+
+/// The width of a frame's pixels as [`ik_frame`] draws them (see [`ik_set_output`]).
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_out_width() -> u32 {
+    with_page(0, |p| p.out.unwrap_or(p.size).0)
+}
+
+/// Their height.
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_out_height() -> u32 {
+    with_page(0, |p| p.out.unwrap_or(p.size).1)
+}
+
+/// The address of the RGBA pixels, row by row: after [`ik_frame`] `ik_out_width() *
+/// ik_out_height() * 4` bytes, after [`ik_draw_scene`] `ik_width() * ik_height() * 4`.
 #[unsafe(no_mangle)]
 pub extern "C" fn ik_pixels() -> usize {
     with_page(0, |p| p.rgba.as_ptr() as usize)

@@ -163,10 +163,27 @@
       const [nw, nh] = [ik.ik_width(), ik.ik_height()];
       if (nw === w && nh === h) return;
       [w, h] = [nw, nh];
-      canvas.width = w;
-      canvas.height = h;
       window.ikchain.size = [w, h];
+      fitOutput();
     }
+    // Sharp on every screen: frames are drawn at the size the canvas is shown, in device
+    // pixels (its CSS size times devicePixelRatio), never below the app's own size. The app
+    // keeps its canvas and coordinates; its panels are scaled with the picture.
+    function fitOutput() {
+      const r = canvas.getBoundingClientRect();
+      const fit = Math.min(r.width / w, r.height / h);
+      const s = Math.max(1, (window.devicePixelRatio || 1) * (fit > 0 ? fit : 1));
+      let [ow, oh] = [Math.round(w * s), Math.round(h * s)];
+      if (!ik.ik_set_output(ow, oh)) {
+        [ow, oh] = [w, h];
+        ik.ik_set_output(w, h);
+      }
+      if (canvas.width !== ow || canvas.height !== oh) [canvas.width, canvas.height] = [ow, oh];
+    }
+    fitOutput();
+    if (typeof ResizeObserver === "function") new ResizeObserver(fitOutput).observe(canvas);
+    // A zoom or a move to another screen changes devicePixelRatio (and fires resize).
+    window.addEventListener("resize", fitOutput);
 
     function download(name, bytes) {
       const type = name.endsWith(".png") ? "image/png" : name.endsWith(".gif") ? "image/gif" : "text/plain";
@@ -442,8 +459,10 @@
     function frame(t, once) {
       const t0 = performance.now();
       const flags = ik.ik_frame(state.x, state.y, state.inside, state.buttons, state.shift, t / 1000);
-      const pixels = new Uint8ClampedArray(ik.memory.buffer, ik.ik_pixels(), w * h * 4);
-      ctx.putImageData(new ImageData(pixels, w, h), 0, 0);
+      const [ow, oh] = [ik.ik_out_width(), ik.ik_out_height()];
+      if (canvas.width !== ow || canvas.height !== oh) [canvas.width, canvas.height] = [ow, oh];
+      const pixels = new Uint8ClampedArray(ik.memory.buffer, ik.ik_pixels(), ow * oh * 4);
+      ctx.putImageData(new ImageData(pixels, ow, oh), 0, 0);
       timing.frames.push(performance.now() - t0);
       frameCount++;
       // Milliseconds from the page's load (its time origin) to the first frame drawn.
