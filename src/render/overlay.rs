@@ -37,29 +37,25 @@ impl Layer {
             _ => Pixmap::new(canvas.0, canvas.1),
         };
         let Some(mut layer) = layer else { return };
-        layer.fill(tiny_skia::Color::TRANSPARENT);
         draw(owner, &mut layer.as_mut());
-        self.lay_over(&layer, canvas, out);
+        let parts = drawn_parts(&layer);
+        self.lay_over(&layer, &parts, canvas, out);
+        // Transparent again for the next frame: only the parts were drawn.
+        for r in &parts {
+            clear(&mut layer, r);
+        }
         self.layer = Some(layer);
     }
 
-    /// Blends the drawn part of `layer` (the bounding box of its opaque pixels) over `out`.
-    fn lay_over(&mut self, layer: &Pixmap, canvas: (u32, u32), out: &mut PixmapMut) {
-        let Some(bounds) = drawn_bounds(layer) else {
-            return;
-        };
-        let (bw, bh) = (bounds.width(), bounds.height());
-        let part = match self.part.take() {
-            Some(p) if (p.width(), p.height()) == (bw, bh) => Some(p),
-            _ => Pixmap::new(bw, bh),
-        };
-        let Some(mut part) = part else { return };
-        let stride = layer.width() as usize * 4;
-        let row = bw as usize * 4;
-        for (y, dst) in part.data_mut().chunks_exact_mut(row).enumerate() {
-            let start = (bounds.y() as usize + y) * stride + bounds.x() as usize * 4;
-            dst.copy_from_slice(&layer.data()[start..start + row]);
-        }
+    /// Blends the drawn parts of `layer` over `out`, each on its own: a panel in each corner
+    /// must not cost a blend of the whole canvas.
+    fn lay_over(
+        &mut self,
+        layer: &Pixmap,
+        parts: &[IntRect],
+        canvas: (u32, u32),
+        out: &mut PixmapMut,
+    ) {
         let fit = Fit::new(canvas, (out.width(), out.height()));
         let whole = fit.scale.fract() == 0.0 && fit.offset.fract() == glam::DVec2::ZERO;
         let paint = PixmapPaint {
@@ -72,35 +68,151 @@ impl Layer {
         };
         let s = fit.scale as f32;
         let ts = Transform::from_row(s, 0.0, 0.0, s, fit.offset.x as f32, fit.offset.y as f32);
-        out.draw_pixmap(bounds.x(), bounds.y(), part.as_ref(), &paint, ts, None);
-        self.part = Some(part);
+        for &bounds in parts {
+            let (bw, bh) = (bounds.width(), bounds.height());
+            let part = match self.part.take() {
+                Some(p) if (p.width(), p.height()) == (bw, bh) => Some(p),
+                _ => Pixmap::new(bw, bh),
+            };
+            let Some(mut part) = part else { continue };
+            let stride = layer.width() as usize * 4;
+            let row = bw as usize * 4;
+            for (y, dst) in part.data_mut().chunks_exact_mut(row).enumerate() {
+                let start = (bounds.y() as usize + y) * stride + bounds.x() as usize * 4;
+                dst.copy_from_slice(&layer.data()[start..start + row]);
+            }
+            out.draw_pixmap(bounds.x(), bounds.y(), part.as_ref(), &paint, ts, None);
+            self.part = Some(part);
+        }
     }
 }
 
-/// The smallest rectangle holding every pixel of `p` that is not fully transparent.
-fn drawn_bounds(p: &Pixmap) -> Option<IntRect> {
-    let w = p.width() as usize;
-    let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
+/// Side of the tiles the layer is searched in, pixels.
+const TILE: usize = 32;
+
+/// Rectangles that together hold every pixel of `p` that is not fully transparent, none
+/// overlapping another: the bounding boxes of groups of touching tiles with drawn pixels, one
+/// pixel wider all round (transparent, so a smoothed blend fades at their edges as over the
+/// whole layer).
+fn drawn_parts(p: &Pixmap) -> Vec<IntRect> {
+    let (w, h) = (p.width() as usize, p.height() as usize);
+    let (tw, th) = (w.div_ceil(TILE), h.div_ceil(TILE));
+    let mut drawn = vec![false; tw * th];
     for (y, row) in p.data().chunks_exact(w * 4).enumerate() {
-        let mut first = None;
-        let mut last = 0;
-        for (x, px) in row.chunks_exact(4).enumerate() {
-            if px[3] != 0 {
-                first.get_or_insert(x);
-                last = x;
+        let tiles = &mut drawn[(y / TILE) * tw..(y / TILE + 1) * tw];
+        for (t, run) in row.chunks(TILE * 4).enumerate() {
+            tiles[t] = tiles[t] || any_alpha(run);
+        }
+    }
+    // Groups of tiles touching by a side or a corner, as tile boxes [x0, y0, x1, y1).
+    let mut boxes: Vec<[usize; 4]> = Vec::new();
+    let mut stack = Vec::new();
+    for start in 0..drawn.len() {
+        if !drawn[start] {
+            continue;
+        }
+        drawn[start] = false;
+        stack.push(start);
+        let mut b = [usize::MAX, usize::MAX, 0, 0];
+        while let Some(t) = stack.pop() {
+            let (tx, ty) = (t % tw, t / tw);
+            b = [
+                b[0].min(tx),
+                b[1].min(ty),
+                b[2].max(tx + 1),
+                b[3].max(ty + 1),
+            ];
+            for ny in ty.saturating_sub(1)..(ty + 2).min(th) {
+                for nx in tx.saturating_sub(1)..(tx + 2).min(tw) {
+                    if drawn[ny * tw + nx] {
+                        drawn[ny * tw + nx] = false;
+                        stack.push(ny * tw + nx);
+                    }
+                }
             }
         }
-        if let Some(f) = first {
-            x0 = x0.min(f);
-            x1 = x1.max(last);
-            y0 = y0.min(y);
-            y1 = y;
+        boxes.push(b);
+    }
+    // Boxes of groups that wrap round each other overlap: merged, or a pixel would be blended
+    // twice.
+    let mut merged = true;
+    while merged {
+        merged = false;
+        'outer: for i in 0..boxes.len() {
+            for j in i + 1..boxes.len() {
+                let (a, b) = (boxes[i], boxes[j]);
+                if a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3] {
+                    boxes[i] = [
+                        a[0].min(b[0]),
+                        a[1].min(b[1]),
+                        a[2].max(b[2]),
+                        a[3].max(b[3]),
+                    ];
+                    boxes.swap_remove(j);
+                    merged = true;
+                    break 'outer;
+                }
+            }
         }
     }
-    if x0 == usize::MAX {
-        return None;
+    boxes
+        .into_iter()
+        .filter_map(|[x0, y0, x1, y1]| {
+            let (x0, x1) = (x0 * TILE, (x1 * TILE).min(w));
+            let (y0, y1) = (y0 * TILE, (y1 * TILE).min(h));
+            let [l, t, r, b] = tight(p, [x0, y0, x1, y1])?;
+            let grow = |v: usize, by: isize, max: usize| (v as isize + by).clamp(0, max as isize);
+            IntRect::from_ltrb(
+                grow(l, -1, w) as i32,
+                grow(t, -1, h) as i32,
+                grow(r, 1, w) as i32,
+                grow(b, 1, h) as i32,
+            )
+        })
+        .collect()
+}
+
+/// Whether any pixel of `run` (RGBA bytes) has a non-zero alpha, eight bytes at a time.
+fn any_alpha(run: &[u8]) -> bool {
+    let mut acc = 0u64;
+    let mut words = run.chunks_exact(8);
+    for c in &mut words {
+        acc |= u64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]);
     }
-    IntRect::from_ltrb(x0 as i32, y0 as i32, x1 as i32 + 1, y1 as i32 + 1)
+    let rest = words.remainder();
+    acc & 0xff00_0000_ff00_0000 != 0 || rest.chunks_exact(4).any(|px| px[3] != 0)
+}
+
+/// The bounding box [left, top, right, bottom) of the pixels of `p` with a non-zero alpha
+/// inside the box `b`, if any.
+fn tight(p: &Pixmap, [x0, y0, x1, y1]: [usize; 4]) -> Option<[usize; 4]> {
+    let w = p.width() as usize;
+    let mut out: Option<[usize; 4]> = None;
+    for y in y0..y1 {
+        let row = &p.data()[(y * w + x0) * 4..(y * w + x1) * 4];
+        let Some(first) = row.chunks_exact(4).position(|px| px[3] != 0) else {
+            continue;
+        };
+        let last = row
+            .chunks_exact(4)
+            .rposition(|px| px[3] != 0)
+            .unwrap_or(first);
+        let (l, r) = (x0 + first, x0 + last + 1);
+        out = Some(match out {
+            None => [l, y, r, y + 1],
+            Some([ol, ot, or, _]) => [ol.min(l), ot, or.max(r), y + 1],
+        });
+    }
+    out
+}
+
+/// Makes the rectangle `r` of `p` transparent.
+fn clear(p: &mut Pixmap, r: &IntRect) {
+    let w = p.width() as usize;
+    let (x0, x1) = (r.left() as usize, r.right() as usize);
+    for y in r.top() as usize..r.bottom() as usize {
+        p.data_mut()[(y * w + x0) * 4..(y * w + x1) * 4].fill(0);
+    }
 }
 
 #[cfg(test)]
@@ -143,9 +255,10 @@ mod tests {
                 assert_eq!(red, if inside { 200 } else { 0 }, "at {x},{y}");
             }
         }
-        assert_eq!(
-            drawn_bounds(layer.layer.as_ref().unwrap()),
-            IntRect::from_xywh(2, 3, 4, 4)
+        let left = layer.layer.as_ref().unwrap();
+        assert!(
+            left.data().iter().all(|&b| b == 0),
+            "the layer is cleared after the blend"
         );
     }
 
@@ -159,6 +272,71 @@ mod tests {
         assert!(layer.layer.is_none());
         assert_eq!(out.pixel(5, 4).unwrap().red(), 200);
         assert_eq!(out.pixel(6, 4).unwrap().alpha(), 0);
+    }
+
+    #[test]
+    fn panels_apart_are_blended_apart_and_as_over_the_whole_layer() {
+        let (cw, ch) = (300, 200);
+        let draw = |pm: &mut PixmapMut| {
+            square(pm, 5.0, 5.0, 40.0);
+            square(pm, 250.0, 150.0, 30.0);
+            // Round the first square's corner: an L that wraps a third group's box.
+            square(pm, 100.0, 60.0, 20.0);
+            square(pm, 100.0, 100.0, 80.0);
+        };
+        let mut layer = Pixmap::new(cw, ch).unwrap();
+        draw(&mut layer.as_mut());
+        let parts = drawn_parts(&layer);
+        assert!(parts.len() >= 2, "{parts:?}");
+        // Each part is its pixels' bounding box and one transparent pixel round it.
+        assert!(
+            parts.contains(&IntRect::from_ltrb(4, 4, 46, 46).unwrap()),
+            "{parts:?}"
+        );
+        for (i, a) in parts.iter().enumerate() {
+            for b in &parts[i + 1..] {
+                assert!(a.intersect(b).is_none(), "{a:?} overlaps {b:?}");
+            }
+        }
+        for x in 0..cw {
+            for y in 0..ch {
+                if layer.pixel(x, y).unwrap().alpha() != 0 {
+                    let inside = |r: &IntRect| {
+                        (r.left()..r.right()).contains(&(x as i32))
+                            && (r.top()..r.bottom()).contains(&(y as i32))
+                    };
+                    assert!(parts.iter().any(inside), "{x},{y} in no part");
+                }
+            }
+        }
+        // Blended in parts at a scale that is not whole: the same pixels as the whole layer.
+        let (ow, oh) = (751, 500);
+        let mut parted = Pixmap::new(ow, oh).unwrap();
+        parted.fill(Color::from_rgba8(20, 30, 40, 255));
+        let mut whole = parted.clone();
+        Layer::default().draw((cw, ch), &mut parted.as_mut(), &mut (), |_, pm| draw(pm));
+        let fit = Fit::new((cw, ch), (ow, oh));
+        let s = fit.scale as f32;
+        let ts = Transform::from_row(s, 0.0, 0.0, s, fit.offset.x as f32, fit.offset.y as f32);
+        let paint = PixmapPaint {
+            quality: FilterQuality::Bilinear,
+            ..PixmapPaint::default()
+        };
+        whole.draw_pixmap(0, 0, layer.as_ref(), &paint, ts, None);
+        // Up to rounding: the part's sampling is offset by its corner in floating point.
+        let worst = parted
+            .data()
+            .iter()
+            .zip(whole.data())
+            .map(|(a, b)| a.abs_diff(*b))
+            .max();
+        let differ = parted
+            .data()
+            .iter()
+            .zip(whole.data())
+            .filter(|(a, b)| a != b);
+        eprintln!("{} bytes differ, by at most {worst:?}", differ.count());
+        assert!(worst <= Some(1), "a channel differs by {worst:?}");
     }
 
     #[test]
