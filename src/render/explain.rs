@@ -331,6 +331,10 @@ fn caption(view: &ExplainView) -> Vec<(Rgb, String)> {
     let own = match &it.detail {
         Detail::Gradient(g) => match (g.how, g.step_scale) {
             (GradientMove::None, _) => "no step lowers err: the solve ends here".to_string(),
+            (GradientMove::Hop, _) => {
+                "hop: stuck near the targets, a seeded kick, then a new descent".to_string()
+            }
+            (GradientMove::Back, _) => "back to the best pose the hops found".to_string(),
             (how, Some(t)) => format!("{}  t {}  (arrows: -gradient)", how.name(), short(t)),
             (how, None) => how.name().to_string(),
         },

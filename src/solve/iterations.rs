@@ -69,6 +69,11 @@ pub enum GradientMove {
     Unfold,
     /// The chain straightened toward an unreachable target.
     Straighten,
+    /// A skeleton's descent ended off its targets with iterations left: the pose is kicked
+    /// (each joint by a seeded random turn) and the descent starts again from there.
+    Hop,
+    /// The hops found no lower `err`: back to the best pose found.
+    Back,
     /// No step lowered `err`: the solve ends here.
     #[default]
     None,
@@ -84,6 +89,8 @@ impl GradientMove {
             GradientMove::Fold => "fold",
             GradientMove::Unfold => "unfold",
             GradientMove::Straighten => "straighten",
+            GradientMove::Hop => "hop",
+            GradientMove::Back => "back",
             GradientMove::None => "none",
         }
     }

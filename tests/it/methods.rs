@@ -205,10 +205,9 @@ fn issue_trees(count: usize) -> Vec<(Skeleton, Vec<Option<DVec2>>)> {
 }
 
 /// The methods issue's bar for the brief's gradient on trees: with `solve`'s defaults at least
-/// 90% of these reachable sets within the first solve and 99% within 10 frames. Half met: 90.0%
-/// in the first solve, 97.0% within 10 frames (docs/solvers.md); run it with `--ignored`.
+/// 90% of these reachable sets within the first solve and 99% within 10 frames (96% and 100%
+/// with the hops out of pits; 90% and 97% without them, docs/solvers.md).
 #[test]
-#[ignore = "the gradient's 99% within 10 frames on the methods issue's random trees is not met yet (97%, docs/solvers.md)"]
 fn the_gradient_reaches_random_trees_in_its_first_solve() {
     let trees = issue_trees(crate::util::cases(200) as usize);
     let (mut first, mut ten) = (0, 0);

@@ -50,6 +50,21 @@ impl General {
     /// The gradient iteration just taken: the gradient at its start (still in `grad`), the
     /// probe values and each effector's share of each joint's gradient.
     pub(super) fn gradient_detail(&self, sk: &Skeleton, probe: f64, moved: bool) -> Detail {
+        let how = if moved {
+            GradientMove::LineSearch
+        } else {
+            GradientMove::None
+        };
+        self.gradient_detail_as(sk, probe, how)
+    }
+
+    /// The same, for an iteration that moved as `how` says (a line search also gives its step).
+    pub(super) fn gradient_detail_as(
+        &self,
+        sk: &Skeleton,
+        probe: f64,
+        how: GradientMove,
+    ) -> Detail {
         let joints = sk.joints();
         let n = sk.len();
         let a = &self.rec_angles;
@@ -95,12 +110,8 @@ impl General {
             gradient: self.grad.clone(),
             probes,
             probe,
-            how: if moved {
-                GradientMove::LineSearch
-            } else {
-                GradientMove::None
-            },
-            step_scale: moved.then_some(self.last_step),
+            how,
+            step_scale: (how == GradientMove::LineSearch).then_some(self.last_step),
             contributions,
         })
     }

@@ -130,9 +130,21 @@ impl General {
     pub(super) fn gradient(&mut self, sk: &Skeleton, params: &SolveParams) -> usize {
         self.obj = self.err_of(self.sq_sum(&self.fk.tip), sk.joints(), &self.angles);
         self.small = 0;
-        let mut iterations = 0;
+        let iterations = self.descend(sk, params, 0, params.max_iterations);
+        self.hop(sk, params, iterations)
+    }
+
+    /// Gradient steps from the current pose until the targets are within the tolerance, no
+    /// step gains, or `iterations` reaches `max`; the iterations so far.
+    pub(super) fn descend(
+        &mut self,
+        sk: &Skeleton,
+        params: &SolveParams,
+        mut iterations: usize,
+        max: usize,
+    ) -> usize {
         let hard = params.limits == LimitMode::Hard;
-        while self.worst(&self.fk.tip) > params.tolerance && iterations < params.max_iterations {
+        while self.worst(&self.fk.tip) > params.tolerance && iterations < max {
             iterations += 1;
             self.mark();
             let before = self.obj;

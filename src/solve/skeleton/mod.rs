@@ -41,6 +41,7 @@ mod explain;
 mod fabrik;
 mod genetic;
 mod gradient;
+mod hop;
 mod jacobian;
 mod reference;
 
