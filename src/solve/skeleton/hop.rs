@@ -20,14 +20,14 @@ impl General {
     /// Out of a pit: on a tree, effectors that pull against each other can hold the pose where
     /// no step lowers `err` although every target is reachable. When the descent ends there
     /// (off the targets but near them: the RMS distance within [`HOP_NEAR`] of the reach;
-    /// iterations left), the pose is kicked: each joint with a target below
-    /// it turned by a seeded random amount (uniform within `HOP_SCALES`, cycling, over
-    /// `1 + stiffness`; hard limits hold), and the descent starts again from there, its curvature pairs forgotten. A hop
-    /// that ends lower in `err` is the new best pose; the next kicks start from the best. With
-    /// two iterations left and the best no nearer, the pose goes back to the best (a `back`
-    /// iteration). The stream starts from the same seed every solve, so a solve depends on
-    /// its input alone (and replays exactly). Near targets that no pose reaches, the hops take
-    /// the whole iteration budget.
+    /// iterations left), the pose is kicked: each joint with a target below it turned by a
+    /// seeded random amount (uniform within `HOP_SCALES`, cycling, over `1 + stiffness`; hard
+    /// limits hold), and the descent starts again from there, its curvature pairs forgotten.
+    /// A hop that ends lower in `err` is the new best pose; the next kicks start from the best.
+    /// With two iterations left and the best no nearer, the pose goes back to the best (a
+    /// `back` iteration). The stream starts from the same seed every solve, so a solve depends
+    /// on its input alone (and replays exactly). Near targets that no pose reaches, the hops
+    /// take the whole iteration budget.
     pub(super) fn hop(
         &mut self,
         sk: &Skeleton,
@@ -46,7 +46,7 @@ impl General {
             return iterations;
         }
         let mut rng = super::genetic::SplitMix64::new(HOP_SEED);
-        let mut best = (self.angles.clone(), self.fk.clone(), self.obj);
+        let mut best = (self.angles.clone(), self.obj);
         let mut kicks = 0;
         // A kick and at least one step, and room for the way back.
         while iterations + 3 <= max {
@@ -77,8 +77,8 @@ impl General {
                 self.log(sk, hard, d);
             }
             iterations = self.descend(sk, params, iterations, max - 1);
-            if self.obj < best.2 {
-                best = (self.angles.clone(), self.fk.clone(), self.obj);
+            if self.obj < best.1 {
+                best = (self.angles.clone(), self.obj);
                 if self.worst(&self.fk.tip) <= params.tolerance {
                     return iterations;
                 }
