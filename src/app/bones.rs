@@ -9,7 +9,10 @@ use crate::solve::SolverKind;
 
 impl App {
     /// The skeleton rebuilt from edited specs (bones added or removed), keeping the pose.
-    fn rebuild(&mut self, specs: Vec<BoneSpec>) {
+    /// `handover` `(from, to)`: when the effector `from` is gone and `to` is one (a bone added
+    /// at `from`'s tip, or the leaf `from` removed from `to`), `to` takes its target and, if
+    /// `from` was the active effector, follows the pointer in its place.
+    fn rebuild(&mut self, specs: Vec<BoneSpec>, handover: Option<(String, String)>) {
         self.stop_recording_because("the skeleton changed");
         let sk = self.scene.body();
         let list = self.effectors.as_ref().map(|l| {
@@ -23,11 +26,21 @@ impl App {
                 let kind = self.scene.solver_kind();
                 let params = self.scene.params();
                 let names = new.effector_names();
+                let handover =
+                    handover.filter(|(from, to)| !names.contains(from) && names.contains(to));
                 // Targets by name: kept for effectors that stay, free for new ones.
                 self.targets = names
                     .iter()
-                    .map(|n| (n.clone(), self.target_of(n)))
+                    .map(|n| match &handover {
+                        Some((from, to)) if to == n => (n.clone(), self.target_of(from)),
+                        _ => (n.clone(), self.target_of(n)),
+                    })
                     .collect();
+                if let Some((from, to)) = &handover
+                    && self.active.as_ref() == Some(from)
+                {
+                    self.active = Some(to.clone());
+                }
                 if self.active.as_ref().is_some_and(|a| !names.contains(a)) {
                     self.active = None;
                 }
@@ -69,7 +82,7 @@ impl App {
                         .unwrap_or_default();
                     let len = sk.joints()[c].length;
                     specs.push(BoneSpec::new(&name, Some(&parent), len, 0.0));
-                    self.rebuild(specs);
+                    self.rebuild(specs, Some((parent, name)));
                 }
             }
             Action::RemoveSegment => {
@@ -77,13 +90,14 @@ impl App {
                 match sel {
                     Some(c) if sk.subtree_ends()[c] == c + 1 && n > 1 => {
                         let name = sk.names()[c].clone();
+                        let parent = sk.parents()[c].map(|p| sk.names()[p].clone());
                         let specs: Vec<BoneSpec> = sk
                             .to_specs()
                             .into_iter()
                             .filter(|b| b.name != name)
                             .collect();
                         self.selected = None;
-                        self.rebuild(specs);
+                        self.rebuild(specs, parent.map(|p| (name, p)));
                     }
                     Some(_) => self.say("select a leaf bone to remove it"),
                     None => self.say("select a bone (Tab, or click its joint) first"),

@@ -204,6 +204,83 @@ fn bones_are_added_at_the_selected_tip_and_leaves_removed() {
     assert!(after > before, "{before} -> {after}");
 }
 
+/// A bone added at an effector's tip takes over that effector: the pointer it followed, or the
+/// pin it held; removing the leaf again hands both back to its parent.
+#[test]
+fn an_added_tip_takes_over_its_effector_and_a_removed_one_hands_it_back() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app(d.path());
+    let (a, b) = (DVec2::new(250.0, 150.0), DVec2::new(120.0, 150.0));
+    // Right pinned at A, left following the pointer.
+    app.update(&Input {
+        keys: vec![Key::Char('2')],
+        ..at(a.x, a.y)
+    });
+    for _ in 0..30 {
+        app.update(&at(a.x, a.y));
+    }
+    app.update(&Input {
+        keys: vec![Key::Char('1')],
+        ..at(b.x, b.y)
+    });
+    assert_eq!(app.active(), Some("left"));
+    // `+` with nothing selected grows the first effector, the active one: the new tip follows.
+    app.update(&Input {
+        keys: vec![Key::Char('+')],
+        ..at(b.x, b.y)
+    });
+    let mut names = app.scene().body().effector_names();
+    names.sort();
+    assert_eq!(names, ["left_0", "right"]);
+    assert_eq!(app.active(), Some("left_0"));
+    let c = DVec2::new(110.0, 120.0);
+    for _ in 0..30 {
+        app.update(&at(c.x, c.y));
+    }
+    assert_eq!(target(&app, "left_0"), Some(c));
+    assert!(
+        (tip(&app, "left_0") - c).length() < 0.5,
+        "{}",
+        tip(&app, "left_0")
+    );
+    assert_eq!(target(&app, "right"), Some(a), "right stays pinned");
+    // Grown at the pinned right: the new tip holds the pin.
+    let select = |app: &mut App, name: &str| {
+        let i = app
+            .scene()
+            .body()
+            .names()
+            .iter()
+            .position(|n| n == name)
+            .unwrap();
+        for _ in 0..12 {
+            if app.selected() == Some(i) {
+                return;
+            }
+            app.update(&Input {
+                keys: vec![Key::Tab],
+                ..at(c.x, c.y)
+            });
+        }
+        panic!("could not select {name}");
+    };
+    select(&mut app, "right");
+    app.update(&Input {
+        keys: vec![Key::Char('+')],
+        ..at(c.x, c.y)
+    });
+    assert_eq!(target(&app, "right_0"), Some(a));
+    assert_eq!(app.active(), Some("left_0"));
+    // Removing the active tip hands the pointer back to its parent.
+    select(&mut app, "left_0");
+    app.update(&Input {
+        keys: vec![Key::Char('-')],
+        ..at(c.x, c.y)
+    });
+    assert_eq!(app.active(), Some("left"));
+    assert_eq!(target(&app, "left"), Some(c));
+}
+
 /// A recording of a skeleton with three effectors, one pinned, one freed and one free all
 /// along, replays through `ikchain render` to the same pixels, frame for frame.
 #[test]
