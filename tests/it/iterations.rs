@@ -124,7 +124,8 @@ proptest! {
         let mut before = c1.angles();
         let start = before.clone();
         s.solve(&mut c1, t, &p).unwrap();
-        for it in s.iterations() {
+        let records = s.iterations().len();
+        for (k, it) in s.iterations().iter().enumerate() {
             let Detail::Gradient(g) = &it.detail else {
                 panic!("a gradient solve recorded {:?}", it.detail);
             };
@@ -142,8 +143,11 @@ proptest! {
             // `err` is of the pose as the solve reached it: the last record's pose is the
             // result's, which keeps an unlimited angle within one turn, so it is taken back to
             // the turn the solve ended in (next to the pose before it) for the stiffness term.
+            // Every other record holds the solver's own angles (a straightening may turn a
+            // joint by more than half a turn in one iteration).
+            let last = k + 1 == records;
             let reached: Vec<f64> = it.angles.iter().zip(&before).zip(c.joints())
-                .map(|((&a, &b), j)| if j.limits.is_some() { a } else {
+                .map(|((&a, &b), j)| if j.limits.is_some() || !last { a } else {
                     a + ((b - a) / std::f64::consts::TAU).round() * std::f64::consts::TAU
                 })
                 .collect();
