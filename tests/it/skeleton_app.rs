@@ -47,6 +47,27 @@ fn target(app: &App, name: &str) -> Option<DVec2> {
         .and_then(|(_, t)| *t)
 }
 
+/// Tab until the bone `name` is selected, the pointer held at `pointer`.
+fn select(app: &mut App, name: &str, pointer: DVec2) {
+    let i = app
+        .scene()
+        .body()
+        .names()
+        .iter()
+        .position(|n| n == name)
+        .unwrap();
+    for _ in 0..12 {
+        if app.selected() == Some(i) {
+            return;
+        }
+        app.update(&Input {
+            keys: vec![Key::Tab],
+            ..at(pointer.x, pointer.y)
+        });
+    }
+    panic!("could not select {name}");
+}
+
 #[test]
 fn number_keys_choose_the_active_effector_and_pin_the_last() {
     let d = tempfile::tempdir().unwrap();
@@ -154,26 +175,7 @@ fn a_press_drags_an_effector_and_release_pins_it_or_shift_pins_it() {
 fn bones_are_added_at_the_selected_tip_and_leaves_removed() {
     let d = tempfile::tempdir().unwrap();
     let mut app = app(d.path());
-    let select = |app: &mut App, name: &str| {
-        let c = app
-            .scene()
-            .body()
-            .names()
-            .iter()
-            .position(|n| n == name)
-            .unwrap();
-        for _ in 0..10 {
-            if app.selected() == Some(c) {
-                return;
-            }
-            app.update(&Input {
-                keys: vec![Key::Tab],
-                ..at(150.0, 200.0)
-            });
-        }
-        panic!("could not select {name}");
-    };
-    select(&mut app, "right");
+    select(&mut app, "right", DVec2::new(150.0, 200.0));
     app.update(&Input {
         keys: vec![Key::Char('+')],
         ..at(150.0, 200.0)
@@ -182,13 +184,13 @@ fn bones_are_added_at_the_selected_tip_and_leaves_removed() {
     assert_eq!(sk.len(), 6);
     assert_eq!(sk.effector_names(), ["left", "right_0"]);
     // Remove the new leaf: back to five bones; a bone with children is not removed.
-    select(&mut app, "right_0");
+    select(&mut app, "right_0", DVec2::new(150.0, 200.0));
     app.update(&Input {
         keys: vec![Key::Char('-')],
         ..at(150.0, 200.0)
     });
     assert_eq!(app.scene().body().len(), 5);
-    select(&mut app, "trunk");
+    select(&mut app, "trunk", DVec2::new(150.0, 200.0));
     app.update(&Input {
         keys: vec![Key::Char('-')],
         ..at(150.0, 200.0)
@@ -245,26 +247,7 @@ fn an_added_tip_takes_over_its_effector_and_a_removed_one_hands_it_back() {
     );
     assert_eq!(target(&app, "right"), Some(a), "right stays pinned");
     // Grown at the pinned right: the new tip holds the pin.
-    let select = |app: &mut App, name: &str| {
-        let i = app
-            .scene()
-            .body()
-            .names()
-            .iter()
-            .position(|n| n == name)
-            .unwrap();
-        for _ in 0..12 {
-            if app.selected() == Some(i) {
-                return;
-            }
-            app.update(&Input {
-                keys: vec![Key::Tab],
-                ..at(c.x, c.y)
-            });
-        }
-        panic!("could not select {name}");
-    };
-    select(&mut app, "right");
+    select(&mut app, "right", c);
     app.update(&Input {
         keys: vec![Key::Char('+')],
         ..at(c.x, c.y)
@@ -272,7 +255,7 @@ fn an_added_tip_takes_over_its_effector_and_a_removed_one_hands_it_back() {
     assert_eq!(target(&app, "right_0"), Some(a));
     assert_eq!(app.active(), Some("left_0"));
     // Removing the active tip hands the pointer back to its parent.
-    select(&mut app, "left_0");
+    select(&mut app, "left_0", c);
     app.update(&Input {
         keys: vec![Key::Char('-')],
         ..at(c.x, c.y)
