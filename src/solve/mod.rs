@@ -295,6 +295,11 @@ pub(crate) const FAR: f64 = 1e6;
 /// base toward it at `far`: the one far-target stand-in of every solver.
 pub(crate) fn stand_in(base: DVec2, far: f64, target: DVec2) -> DVec2 {
     let d = target - base;
+    // The square first: the exact distance only for a far target (or one so far its square
+    // overflows).
+    if d.length_squared() <= far * far {
+        return target;
+    }
     let dist = d.x.hypot(d.y);
     if dist > far {
         base + d * (far / dist)

@@ -18,6 +18,10 @@ use crate::model::Chain;
 /// Largest turn of one joint in one step, radians.
 const MAX_TURN: f64 = 1.0;
 
+/// The largest share of a step's move at the effector that its second-order correction may
+/// make (Transtrum and Sethna's 0.75).
+const ACCEL_SHARE: f64 = 0.75;
+
 /// Scratch state of the DLS solver.
 #[derive(Debug, Clone, Default)]
 pub struct DlsSolver {
@@ -36,7 +40,85 @@ pub struct DlsSolver {
     fold_pos: Vec<DVec2>,
 }
 
+/// The factor that brings a step whose largest turn is `big` down to [`MAX_TURN`].
+fn cap(big: f64) -> f64 {
+    if big > MAX_TURN { MAX_TURN / big } else { 1.0 }
+}
+
+/// What a chain's effector falls short of its linear move `J dq` by, to second order, for the
+/// joint positions `pos` and the step `dq`: `-a / 2 = sum_k seg_k phi_k^2 / 2`, `seg_k` the
+/// segment from joint `k` to the next and `phi_k` the step's turn of it (the sum of `dq` up to
+/// `k`); `e(q + dq) = e(q) + J dq - shortfall + O(|dq|^3)`.
+pub(crate) fn shortfall(pos: &[DVec2], step: &[f64]) -> DVec2 {
+    let mut phi = 0.0;
+    let mut sum = DVec2::ZERO;
+    for (&dq, seg) in step.iter().zip(pos.windows(2)) {
+        phi += dq;
+        sum += (seg[1] - seg[0]) * (0.5 * phi * phi);
+    }
+    sum
+}
+
+/// The largest `|dq|` of a step, in four independent lanes (a single running maximum is a
+/// chain of dependent instructions as long as the chain).
+fn largest_turn(step: &[f64]) -> f64 {
+    let mut lanes = [0.0f64; 4];
+    let mut chunks = step.chunks_exact(4);
+    for c in &mut chunks {
+        for (l, d) in lanes.iter_mut().zip(c) {
+            *l = l.max(d.abs());
+        }
+    }
+    for (l, d) in lanes.iter_mut().zip(chunks.remainder()) {
+        *l = l.max(d.abs());
+    }
+    lanes[0].max(lanes[1]).max(lanes[2].max(lanes[3]))
+}
+
 impl DlsSolver {
+    /// Caps the linear step (the move `err`) at [`MAX_TURN`] and adds its second-order
+    /// correction, the geodesic acceleration of Transtrum and Sethna's Levenberg-Marquardt:
+    /// along a step `dq` the effector moves on arcs, `e(q + t dq) = e + t J dq + t^2 / 2 a +
+    /// ...`, and for a chain the curvature `a = -sum_k seg_k phi_k^2` is known from the
+    /// positions alone (`seg_k` the segment from joint `k` to the next, `phi_k` the step's turn
+    /// of it, the sum of `dq` up to `k`). The correction is the same damped system (`inverse`)
+    /// solved for `-a / 2`, so the step aims at the target to second order for no more forward
+    /// kinematics. Where the expansion is poor, the correction is shrunk until its share of the
+    /// move is at most [`ACCEL_SHARE`] of the linear one's (Transtrum's bound, measured at the
+    /// effector); toward a target out of reach, whose aim on the edge of the reach asks for a
+    /// straight chain where `J` is singular, it is left out. The corrected step's largest turn.
+    fn curve(&mut self, err: DVec2, out_of_reach: bool, inverse: impl Fn(DVec2) -> DVec2) -> f64 {
+        let scale = cap(largest_turn(&self.step));
+        if out_of_reach {
+            for dq in &mut self.step {
+                *dq *= scale;
+            }
+            return largest_turn(&self.step);
+        }
+        // The curvature of the capped step is the square of the cap times the step's.
+        let half_a = shortfall(&self.run.pos, &self.step) * (scale * scale);
+        let (second, first) = (2.0 * half_a.length(), scale * err.length());
+        let shrink = if second > ACCEL_SHARE * first {
+            ACCEL_SHARE * first / second
+        } else {
+            1.0
+        };
+        let y = inverse(half_a * shrink);
+        for (((dq, &col), &w), &on) in self
+            .step
+            .iter_mut()
+            .zip(&self.cols)
+            .zip(&self.weight)
+            .zip(&self.active)
+        {
+            *dq *= scale;
+            if on {
+                *dq += col.dot(y) * w;
+            }
+        }
+        largest_turn(&self.step)
+    }
+
     /// The iteration just taken, from the positions at its start (when recording): each
     /// joint's Jacobian column there, and the damping of the step.
     fn detail(&self, damping: f64) -> Detail {
@@ -68,6 +150,8 @@ impl ChainMethod for DlsSolver {
         let mut damping = 0.01 * reach;
         // An unreachable target is aimed at through the nearest point the chain can reach.
         let aim = super::nearest_reachable(base, super::annulus(joints), target);
+        let out_of_reach = aim != target;
+        let limited = joints.iter().any(|j| j.limits.is_some());
         self.weight.clear();
         self.weight
             .extend(joints.iter().map(|j| 1.0 / (1.0 + j.stiffness)));
@@ -120,18 +204,26 @@ impl ChainMethod for DlsSolver {
                     if det.abs() < 1e-300 || !det.is_finite() {
                         break;
                     }
-                    let y = DVec2::new(c * err.x - b * err.y, a * err.y - b * err.x) / det;
+                    let inverse = |r: DVec2| DVec2::new(c * r.x - b * r.y, a * r.y - b * r.x) / det;
                     // The step, at most MAX_TURN radians on any joint (a linear model far from
-                    // the target asks for whole turns).
+                    // the target asks for whole turns), then its second-order correction.
+                    let y = inverse(err);
                     self.step.clear();
-                    let mut big = 0.0f64;
-                    for ((&col, &w), &on) in self.cols.iter().zip(&self.weight).zip(&self.active) {
-                        let dq = if on { col.dot(y) * w } else { 0.0 };
-                        big = big.max(dq.abs());
-                        self.step.push(dq);
-                    }
-                    let scale = if big > MAX_TURN { MAX_TURN / big } else { 1.0 };
+                    self.step.extend(
+                        self.cols
+                            .iter()
+                            .zip(&self.weight)
+                            .zip(&self.active)
+                            .map(|((&col, &w), &on)| if on { col.dot(y) * w } else { 0.0 }),
+                    );
+                    let big = self.curve(err, out_of_reach, inverse);
+                    let scale = cap(big);
                     self.trial.clear();
+                    if !limited {
+                        let moved = self.run.angles.iter().zip(&self.step);
+                        self.trial.extend(moved.map(|(&old, &dq)| old + dq * scale));
+                        break;
+                    }
                     let mut dropped = false;
                     for (i, j) in joints.iter().enumerate() {
                         let old = self.run.angles[i];
@@ -229,6 +321,78 @@ mod tests {
         assert!(!straight_fold(
             joints, &angles, base, beyond, &mut bend, &mut out
         ));
+    }
+
+    /// The second-order term of a step is the forward kinematics' own: its central second
+    /// difference along the step, for a bent chain of uneven segments.
+    #[test]
+    fn the_shortfall_is_half_the_curvature_along_the_step() {
+        let chain = Chain::from_joints(
+            DVec2::new(5.0, -3.0),
+            [(60.0, 0.3), (45.0, -0.8), (80.0, 1.1), (25.0, 0.4)]
+                .into_iter()
+                .map(|(l, a)| crate::model::Joint::new(l, a))
+                .collect(),
+        )
+        .unwrap();
+        let (joints, base) = (chain.joints(), chain.base());
+        let angles: Vec<f64> = joints.iter().map(|j| j.angle).collect();
+        let dq = [0.2, -0.1, 0.35, -0.25];
+        let mut pos = Vec::new();
+        forward(base, joints, &angles, &mut pos);
+        let at = |t: f64| {
+            let moved: Vec<f64> = angles.iter().zip(&dq).map(|(a, d)| a + t * d).collect();
+            let mut p = Vec::new();
+            forward(base, joints, &moved, &mut p);
+            p[4]
+        };
+        let h = 1e-3;
+        let curvature = (at(h) - 2.0 * at(0.0) + at(-h)) / (h * h);
+        let predicted = -2.0 * shortfall(&pos, &dq);
+        assert!(
+            (curvature - predicted).length() < 1e-3 * predicted.length(),
+            "finite differences {curvature}, shortfall says {predicted}"
+        );
+    }
+
+    /// The second-order step earns its keep: from random bent poses of random chains toward
+    /// reachable targets, DLS needs fewer iterations than the linear step did (5.50 over this
+    /// set before the correction, 4.43 with it).
+    #[test]
+    fn the_corrected_step_saves_iterations_from_bent_poses() {
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = seed;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let chain_of = |lengths: &[f64], degrees: &[f64]| {
+            let joints = lengths.iter().zip(degrees);
+            let joints = joints.map(|(&l, &a)| crate::model::Joint::new(l, a.to_radians()));
+            Chain::from_joints(DVec2::ZERO, joints.collect()).unwrap()
+        };
+        let params = SolveParams {
+            tolerance: 0.1,
+            max_iterations: 200,
+            ..SolveParams::default()
+        };
+        let mut solver = DlsSolver::default();
+        let (mut iterations, cases) = (0, 2000);
+        for _ in 0..cases {
+            let n = 2 + (rnd() * 10.0) as usize;
+            let lengths: Vec<f64> = (0..n).map(|_| 20.0 + 60.0 * rnd()).collect();
+            let start: Vec<f64> = (0..n).map(|_| (rnd() - 0.5) * 180.0).collect();
+            let other: Vec<f64> = (0..n).map(|_| (rnd() - 0.5) * 360.0).collect();
+            let target = chain_of(&lengths, &other).effector();
+            let mut chain = chain_of(&lengths, &start);
+            let r = solver.solve(&mut chain, target, &params);
+            assert!(r.converged, "{lengths:?} from {start:?} to {target}: {r:?}");
+            iterations += r.iterations;
+        }
+        let mean = iterations as f64 / cases as f64;
+        assert!(mean < 5.0, "mean iterations {mean}");
     }
 
     /// A straight chain reaches a target on its own line behind its base, where its Jacobian

@@ -322,7 +322,11 @@ impl Run {
         }
     }
 
-    /// The end of a solve: undo a fold that did not pay, write the angles back and report.
+    /// The end of a solve: undo a fold that did not pay, write the angles back and report. The
+    /// error is measured on the positions the solver keeps (the forward kinematics of its
+    /// angles, before they are wrapped into one turn): the model's effector of the written
+    /// pose is the same point but for the last bits, and walking the chain again would cost
+    /// a short solve a tenth of its time.
     pub(crate) fn finish(
         &mut self,
         chain: &mut Chain,
@@ -334,15 +338,15 @@ impl Run {
         if self.unstick.restore_if_worse(&mut self.angles, dist) {
             // As one step from the last iteration's start, as for the fold.
             rebase(chain.joints(), &self.prev, &mut self.angles);
+            forward(chain.base(), chain.joints(), &self.angles, &mut self.pos);
             if self.rec.on {
                 let err = objective_of(chain, &self.angles, &self.rec.start, target);
-                forward(chain.base(), chain.joints(), &self.angles, &mut self.pos);
                 let px = distance(self.pos[chain.len()], target);
                 self.rec.amend_last(chain.joints(), &self.angles, err, px);
             }
         }
         chain.write_angles(&self.angles);
-        let error = distance(chain.effector(), target);
+        let error = distance(self.pos[chain.len()], target);
         SolveReport {
             iterations,
             error,
