@@ -9,7 +9,8 @@
 //! interleaved round by round (the machine's drift falls on all alike). `k`'s iterations are
 //! found in a separate, untimed pass (the fewest `num_max_try` that succeeds).
 //!
-//! Run: `cargo bench --bench peers` (`-- --targets N --rounds R` to change the sample).
+//! Run: `cargo bench --bench peers` (`-- --targets N --rounds R` to change the sample: 200
+//! targets and 20 rounds by default, 4,000 timed solves per solver).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -80,7 +81,7 @@ fn main() {
             .and_then(|v| v.parse().ok())
             .unwrap_or(default)
     };
-    let (count, rounds) = (flag("--targets", 200), flag("--rounds", 5));
+    let (count, rounds) = (flag("--targets", 200), flag("--rounds", 20));
     let reach = JOINTS as f64 * LENGTH;
     let targets = ikchain::bench::targets(1, count, reach, 0.1, 0.95);
     let straight = Chain::straight(DVec2::ZERO, JOINTS, LENGTH).unwrap();

@@ -212,7 +212,9 @@ pub struct SolveReport {
     /// Iterations taken (0 when every effector already was within tolerance).
     pub iterations: usize,
     /// The largest distance of an effector with a target to its target, pixels (0 with no
-    /// target); a chain's: its effector's.
+    /// target); a chain's: its effector's (CCD, FABRIK and DLS measure it on their own forward
+    /// kinematics of the result, which is the model's effector but for the last bits, about
+    /// 1e-13 px).
     pub error: f64,
     /// Every effector with a target is within the tolerance.
     pub converged: bool,

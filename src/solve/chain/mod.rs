@@ -252,7 +252,9 @@ impl Run {
         }
         self.rec.begin(&self.angles);
         self.iterations = 0;
-        distance(self.pos[chain.len()], target)
+        // As the solvers' trials measure (the points are within the stand-in's distance of
+        // the base, so the square cannot overflow).
+        self.pos[chain.len()].distance(target)
     }
 
     /// Whether the solve goes on at distance `dist`: short of the tolerance and of the
@@ -326,7 +328,8 @@ impl Run {
     /// error is measured on the positions the solver keeps (the forward kinematics of its
     /// angles, before they are wrapped into one turn): the model's effector of the written
     /// pose is the same point but for the last bits, and walking the chain again would cost
-    /// a short solve a tenth of its time.
+    /// a short solve a tenth of its time (and the distance is the trials' own, without
+    /// `hypot`: the points are near).
     pub(crate) fn finish(
         &mut self,
         chain: &mut Chain,
@@ -346,7 +349,7 @@ impl Run {
             }
         }
         chain.write_angles(&self.angles);
-        let error = distance(self.pos[chain.len()], target);
+        let error = self.pos[chain.len()].distance(target);
         SolveReport {
             iterations,
             error,
