@@ -140,13 +140,19 @@ fn paper_lines_up_table_1_with_our_five() {
     let rows: Vec<serde_json::Value> = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(rows.len(), 5);
     let expect = [
-        ("FABRIK", 15.5, "fabrik"),
-        ("CCD", 26.3, "ccd"),
-        ("Jacobian transpose", 1311.2, "jacobian-transpose"),
-        ("DLS", 998.6, "dls"),
-        ("SVD-DLS", 808.8, "sdls"),
+        ("FABRIK", 15.5, 0.86, 13.3, "fabrik"),
+        ("CCD", 26.3, 4.69, 123.6, "ccd"),
+        (
+            "Jacobian transpose",
+            1311.2,
+            9.9,
+            12990.0,
+            "jacobian-transpose",
+        ),
+        ("DLS", 998.6, 10.49, 10480.0, "dls"),
+        ("SVD-DLS", 808.8, 11.5, 9300.0, "sdls"),
     ];
-    for (r, (method, it, solver)) in rows.iter().zip(expect) {
+    for (r, (method, it, ms_it, ms, solver)) in rows.iter().zip(expect) {
         let o = r.as_object().unwrap();
         let mut keys: Vec<&str> = o.keys().map(|k| k.as_str()).collect();
         keys.sort();
@@ -164,6 +170,8 @@ fn paper_lines_up_table_1_with_our_five() {
         );
         assert_eq!(r["paper_method"], method);
         assert_eq!(r["paper_iterations"].as_f64(), Some(it));
+        assert_eq!(r["paper_ms_per_iteration"].as_f64(), Some(ms_it));
+        assert_eq!(r["paper_ms_total"].as_f64(), Some(ms));
         assert_eq!(r["solver"], solver);
         assert!(r["mean_iterations"].as_f64().unwrap() > 0.0);
         assert!(r["time_vs_fabrik"].as_f64().unwrap() > 0.0);
@@ -173,7 +181,10 @@ fn paper_lines_up_table_1_with_our_five() {
     let t = ikchain(d.path(), &["bench", "--paper", "--targets", "30"]);
     assert!(t.status.success());
     let text = String::from_utf8_lossy(&t.stdout);
-    for n in ["15.5", "26.3", "1311.2", "998.6", "808.8"] {
+    for n in [
+        "15.5", "26.3", "1311.2", "998.6", "808.8", "0.86", "4.69", "9.90", "10.49", "11.50",
+        "13.3", "123.6", "12990.0", "10480.0", "9300.0",
+    ] {
         assert!(text.contains(n), "{n} missing from:\n{text}");
     }
     // Bad input names the flag.
