@@ -49,7 +49,7 @@ fn cap(big: f64) -> f64 {
 /// joint positions `pos` and the step `dq`: `-a / 2 = sum_k seg_k phi_k^2 / 2`, `seg_k` the
 /// segment from joint `k` to the next and `phi_k` the step's turn of it (the sum of `dq` up to
 /// `k`); `e(q + dq) = e(q) + J dq - shortfall + O(|dq|^3)`.
-pub(crate) fn shortfall(pos: &[DVec2], step: &[f64]) -> DVec2 {
+fn shortfall(pos: &[DVec2], step: &[f64]) -> DVec2 {
     let mut phi = 0.0;
     let mut sum = DVec2::ZERO;
     for (&dq, seg) in step.iter().zip(pos.windows(2)) {
@@ -78,32 +78,25 @@ fn largest_turn(step: &[f64]) -> f64 {
 impl DlsSolver {
     /// Caps the linear step (the move `err`) at [`MAX_TURN`] and adds its second-order
     /// correction, the geodesic acceleration of Transtrum and Sethna's Levenberg-Marquardt:
-    /// along a step `dq` the effector moves on arcs, `e(q + t dq) = e + t J dq + t^2 / 2 a +
-    /// ...`, and for a chain the curvature `a = -sum_k seg_k phi_k^2` is known from the
-    /// positions alone (`seg_k` the segment from joint `k` to the next, `phi_k` the step's turn
-    /// of it, the sum of `dq` up to `k`). The correction is the same damped system (`inverse`)
-    /// solved for `-a / 2`, so the step aims at the target to second order for no more forward
-    /// kinematics. Where the expansion is poor, the correction is shrunk until its share of the
+    /// along a step the effector moves on arcs, and the same damped system (`inverse`) solved
+    /// for the arcs' [`shortfall`] makes the step aim at the target to second order, for no
+    /// more forward kinematics. Where the expansion is poor, the correction is shrunk until its share of the
     /// move is at most [`ACCEL_SHARE`] of the linear one's (Transtrum's bound, measured at the
     /// effector); toward a target out of reach, whose aim on the edge of the reach asks for a
     /// straight chain where `J` is singular, it is left out. The corrected step's largest turn.
     fn curve(&mut self, err: DVec2, out_of_reach: bool, inverse: impl Fn(DVec2) -> DVec2) -> f64 {
         let scale = cap(largest_turn(&self.step));
-        if out_of_reach {
-            for dq in &mut self.step {
-                *dq *= scale;
-            }
-            return largest_turn(&self.step);
-        }
-        // The curvature of the capped step is the square of the cap times the step's.
-        let half_a = shortfall(&self.run.pos, &self.step) * (scale * scale);
-        let (second, first) = (2.0 * half_a.length(), scale * err.length());
-        let shrink = if second > ACCEL_SHARE * first {
-            ACCEL_SHARE * first / second
-        } else {
-            1.0
-        };
-        let y = inverse(half_a * shrink);
+        let y = (!out_of_reach).then(|| {
+            // The curvature of the capped step is the square of the cap times the step's.
+            let half_a = shortfall(&self.run.pos, &self.step) * (scale * scale);
+            let (second, first) = (2.0 * half_a.length(), scale * err.length());
+            let shrink = if second > ACCEL_SHARE * first {
+                ACCEL_SHARE * first / second
+            } else {
+                1.0
+            };
+            inverse(half_a * shrink)
+        });
         for (((dq, &col), &w), &on) in self
             .step
             .iter_mut()
@@ -112,7 +105,7 @@ impl DlsSolver {
             .zip(&self.active)
         {
             *dq *= scale;
-            if on {
+            if let (true, Some(y)) = (on, y) {
                 *dq += col.dot(y) * w;
             }
         }
@@ -360,14 +353,8 @@ mod tests {
     /// set before the correction, 4.43 with it).
     #[test]
     fn the_corrected_step_saves_iterations_from_bent_poses() {
-        let mut seed = 12345u64;
-        let mut rnd = || {
-            seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = seed;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::solve::skeleton::SplitMix64::new(12345);
+        let mut rnd = || rng.unit();
         let chain_of = |lengths: &[f64], degrees: &[f64]| {
             let joints = lengths.iter().zip(degrees);
             let joints = joints.map(|(&l, &a)| crate::model::Joint::new(l, a.to_radians()));

@@ -45,7 +45,7 @@ impl General {
         if rms(self.sq_sum(&self.fk.tip), self.total_w) > HOP_NEAR * self.reach {
             return iterations;
         }
-        let mut rng = super::genetic::SplitMix64::new(HOP_SEED);
+        let mut rng = super::SplitMix64::new(HOP_SEED);
         let mut best = (self.angles.clone(), self.obj);
         let mut kicks = 0;
         // A kick and at least one step, and room for the way back.

@@ -40,6 +40,8 @@ mod dls;
 mod explain;
 mod fabrik;
 mod genetic;
+/// The seeded random numbers of the genetic algorithm and the gradient's hops (and tests').
+pub(super) use genetic::SplitMix64;
 mod gradient;
 mod hop;
 mod jacobian;
