@@ -134,7 +134,7 @@ pub fn iteration(
             let (fwd, bwd) = if body.named() {
                 (body.order(&f.forward), body.order(&f.backward))
             } else {
-                (f.forward.clone(), f.backward.clone())
+                f.joints_of_chain(body.body.base())
             };
             m.insert("forward".into(), points(&fwd));
             m.insert("backward".into(), points(&bwd));

@@ -99,7 +99,7 @@ pub(super) fn check_bone(k: usize, b: &BoneSpec) -> Result<(), Error> {
 /// Most names an error message lists: a skeleton of 100,000 effectors would fill a screen.
 pub const LISTED_NAMES: usize = 20;
 
-/// `names` for an error message, joined by commas: the first [`LISTED_NAMES`] of them and how
+/// `names` for an error message, joined by commas: the first `LISTED_NAMES` of them and how
 /// many more there are.
 pub fn name_list(names: &[String]) -> String {
     let shown = names[..names.len().min(LISTED_NAMES)].join(", ");

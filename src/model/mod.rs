@@ -16,8 +16,8 @@ pub(crate) use joint::shown_degrees;
 pub(crate) use joint::walk;
 pub use joint::{Joint, Limits, effector_of};
 pub(crate) use joint::{check_point, wrap};
-pub(crate) use skeleton::Fk;
 pub use skeleton::{Effector, Skeleton};
+pub(crate) use skeleton::{Fk, std_directions};
 
 /// A chain: the [`Skeleton`] whose bones are one branch from the base, its one effector at the
 /// last tip (see [`Skeleton::from_joints`]).

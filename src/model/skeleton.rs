@@ -265,7 +265,7 @@ impl Skeleton {
     pub fn bone_positions(&self) -> (Vec<DVec2>, Vec<DVec2>) {
         // With the standard library's sin_cos, as a chain's positions are.
         let mut fk = Fk::default();
-        fk.run(self, &self.angles(), f64::sin_cos);
+        fk.run(self, &self.angles(), std_directions);
         (fk.start, fk.tip)
     }
 
@@ -273,7 +273,7 @@ impl Skeleton {
     #[cfg(feature = "render")]
     pub(crate) fn positions_of(&self, angles: &[f64]) -> (Vec<DVec2>, Vec<DVec2>) {
         let mut fk = Fk::default();
-        fk.run(self, angles, f64::sin_cos);
+        fk.run(self, angles, std_directions);
         (fk.start, fk.tip)
     }
 
@@ -344,12 +344,15 @@ pub(crate) struct Fk {
 }
 
 impl Fk {
+    /// The positions of `angles`: the absolute angles first, then every bone's direction at
+    /// once by `directions` (which turns each `(angle, 0)` into `(cos, sin)`: a loop without
+    /// branches that the compiler can vectorise), then the starts and tips.
     #[inline]
     pub(crate) fn run(
         &mut self,
         s: &Skeleton,
         angles: &[f64],
-        sin_cos: impl Fn(f64) -> (f64, f64),
+        directions: impl FnOnce(&mut [DVec2]),
     ) {
         let n = s.joints.len();
         self.abs.resize(n, 0.0);
@@ -358,16 +361,24 @@ impl Fk {
         let (abs, start, tip) = (&mut self.abs[..n], &mut self.start[..n], &mut self.tip[..n]);
         let (angles, parents, joints) = (&angles[..n], &s.parent[..n], &s.joints[..n]);
         for c in 0..n {
-            let (p, a0) = match parents[c] {
-                // Parents come first (`p < c`): already written.
-                Some(p) => (tip[p], abs[p]),
-                None => (s.base, 0.0),
-            };
-            let a = a0 + angles[c];
-            let (sn, cs) = sin_cos(a);
-            abs[c] = a;
-            start[c] = p;
-            tip[c] = p + joints[c].length * DVec2::new(cs, sn);
+            // Parents come first (`p < c`): already written.
+            let a0 = parents[c].map_or(0.0, |p| abs[p]);
+            abs[c] = a0 + angles[c];
+            tip[c] = DVec2::new(abs[c], 0.0);
         }
+        directions(tip);
+        for c in 0..n {
+            let p = parents[c].map_or(s.base, |p| tip[p]);
+            start[c] = p;
+            tip[c] = p + joints[c].length * tip[c];
+        }
+    }
+}
+
+/// Each `(angle, 0)` into `(cos angle, sin angle)` by the standard library's `sin_cos`.
+pub(crate) fn std_directions(dirs: &mut [DVec2]) {
+    for d in dirs {
+        let (s, c) = d.x.sin_cos();
+        *d = DVec2::new(c, s);
     }
 }

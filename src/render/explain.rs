@@ -249,7 +249,8 @@ impl Renderer {
                 }
             }
             Detail::Fabrik(f) => {
-                for (pts, color) in [(&f.forward, FORWARD), (&f.backward, BACKWARD)] {
+                let (forward, backward) = f.joints_of_chain(chain.base());
+                for (pts, color) in [(&forward, FORWARD), (&backward, BACKWARD)] {
                     self.polyline(pts);
                     self.stroke(pixmap, color.color(0.85), 1.5 * px, ts);
                     for p in pts.iter() {

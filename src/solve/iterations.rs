@@ -147,19 +147,29 @@ pub struct CcdDetail {
 /// FABRIK's iteration: a forward and a backward pass.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FabrikDetail {
-    /// The forward pass's positions: a chain's `n + 1` joints from the base end to the
-    /// effector (the last on the target); a skeleton's bones' proposed tips (canonical order,
-    /// NaN for a bone with no effector below it).
+    /// The forward pass's proposed tip of each bone (canonical order, NaN for a bone with no
+    /// effector below it); an effector's bone's is its target.
     pub forward: Vec<DVec2>,
-    /// The backward pass's positions, before the solver decides whether to keep the pass: a
-    /// chain's `n + 1` joints, a skeleton's bone tips.
+    /// The forward pass's proposed start of each bone (as `forward`).
+    pub starts: Vec<DVec2>,
+    /// The backward pass's bone tips, before the solver decides whether to keep the pass.
     pub backward: Vec<DVec2>,
-    /// Whether the pass (or part of it) was kept; if not, the pose stayed (chains) or a CCD
-    /// sweep replaced it (skeletons).
+    /// Whether the pass (or part of it) was kept; if not, a CCD sweep replaced it.
     pub accepted: bool,
-    /// Skeletons: each bone where branches meet, with the positions its branches (and an
-    /// effector on its own tip) propose for its tip and their weighted centroid, the sub-base.
+    /// Each bone where branches meet, with the positions its branches (and an effector on its
+    /// own tip) propose for its tip and their weighted centroid, the sub-base.
     pub sub_bases: Vec<SubBase>,
+}
+
+impl FabrikDetail {
+    /// The two passes of a serial chain from `base` as its `n + 1` joints from the base end to
+    /// the effector: the forward pass's (the last on the target) and the backward pass's (the
+    /// first on the base).
+    pub fn joints_of_chain(&self, base: DVec2) -> (Vec<DVec2>, Vec<DVec2>) {
+        let forward = self.starts.iter().take(1).chain(&self.forward).copied();
+        let backward = std::iter::once(base).chain(self.backward.iter().copied());
+        (forward.collect(), backward.collect())
+    }
 }
 
 /// A sub-base of FABRIK's forward pass on a skeleton.

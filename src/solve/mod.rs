@@ -21,9 +21,7 @@ use crate::error::Error;
 use crate::model::Skeleton;
 
 use chain::ChainMethod;
-use chain::ccd::CcdSolver;
 use chain::dls::DlsSolver;
-use chain::fabrik::FabrikSolver;
 pub use chain::gradient::{GradientSolver, reference_gradient};
 pub use iterations::Iteration;
 pub use objective::{LIMIT_WEIGHT, objective_of};
@@ -37,12 +35,12 @@ pub use params::{Errors, GradientMode, LimitMode, SolveParams, SolveReport, Solv
 pub struct Solver {
     kind: SolverKind,
     gradient: GradientSolver,
-    ccd: CcdSolver,
-    fabrik: FabrikSolver,
     dls: DlsSolver,
     general: skeleton::General,
     /// The last solve went to the general solvers (whose recording then holds its iterations).
     general_last: bool,
+    /// [`Solver::solve`]'s list of targets.
+    one_target: Vec<Option<DVec2>>,
 }
 
 impl Solver {
@@ -59,8 +57,6 @@ impl Solver {
     pub fn set_tracing(&mut self, on: bool) {
         let t = || on.then(Vec::new);
         self.gradient.trace = t();
-        self.ccd.run.trace = t();
-        self.fabrik.run.trace = t();
         self.dls.run.trace = t();
         self.general.trace = t();
     }
@@ -69,8 +65,6 @@ impl Solver {
     pub fn trace(&self) -> &[f64] {
         let t = match self.kind {
             SolverKind::Gradient => &self.gradient.trace,
-            SolverKind::Ccd => &self.ccd.run.trace,
-            SolverKind::Fabrik => &self.fabrik.run.trace,
             SolverKind::Dls => &self.dls.run.trace,
             _ => &self.general.trace,
         };
@@ -85,13 +79,9 @@ impl Solver {
             self.general.rec.iterations.clear();
         }
         self.gradient.rec.on = on;
-        self.ccd.run.rec.on = on;
-        self.fabrik.run.rec.on = on;
         self.dls.run.rec.on = on;
         if !on {
             self.gradient.rec.iterations.clear();
-            self.ccd.run.rec.iterations.clear();
-            self.fabrik.run.rec.iterations.clear();
             self.dls.run.rec.iterations.clear();
         }
     }
@@ -108,8 +98,6 @@ impl Solver {
         }
         match self.kind {
             SolverKind::Gradient => &self.gradient.rec.iterations,
-            SolverKind::Ccd => &self.ccd.run.rec.iterations,
-            SolverKind::Fabrik => &self.fabrik.run.rec.iterations,
             SolverKind::Dls => &self.dls.run.rec.iterations,
             _ => &self.general.rec.iterations,
         }
@@ -130,9 +118,14 @@ impl Solver {
         params: &SolveParams,
     ) -> Result<SolveReport, Error> {
         if !body.is_chain() || !self.kind.has_chain_path() {
-            let mut targets = vec![None; body.effectors().len()];
+            // A buffer kept between solves, so that a solve allocates nothing once warm.
+            let mut targets = std::mem::take(&mut self.one_target);
+            targets.clear();
+            targets.resize(body.effectors().len(), None);
             targets[0] = Some(target);
-            return self.solve_all(body, &targets, params);
+            let report = self.solve_all(body, &targets, params);
+            self.one_target = targets;
+            return report;
         }
         self.general_last = false;
         let mut report = self.solve_chain(body, target, params)?;
@@ -154,8 +147,6 @@ impl Solver {
         } else {
             match self.kind {
                 SolverKind::Gradient => &mut self.gradient.rec,
-                SolverKind::Ccd => &mut self.ccd.run.rec,
-                SolverKind::Fabrik => &mut self.fabrik.run.rec,
                 SolverKind::Dls => &mut self.dls.run.rec,
                 _ => &mut self.general.rec,
             }
@@ -171,8 +162,6 @@ impl Solver {
         for rec in [
             &mut self.general.rec,
             &mut self.gradient.rec,
-            &mut self.ccd.run.rec,
-            &mut self.fabrik.run.rec,
             &mut self.dls.run.rec,
         ] {
             rec.spill.clone_from(&spill);
@@ -205,7 +194,9 @@ impl Solver {
                     body.write_settled(&solved);
                 }
                 // The chain solver's own report (its effector, its rounding).
-                let mut report = skeleton::report(body, targets, r.iterations, params.tolerance);
+                let mut report = self
+                    .general
+                    .report(body, targets, r.iterations, params.tolerance);
                 for e in report.errors.iter_mut().flatten() {
                     *e = r.error;
                 }
@@ -217,12 +208,9 @@ impl Solver {
             iterations = self.general.run(self.kind, body, params);
             self.settle_record(body, params);
         }
-        Ok(skeleton::report(
-            body,
-            targets,
-            iterations,
-            params.tolerance,
-        ))
+        Ok(self
+            .general
+            .report(body, targets, iterations, params.tolerance))
     }
 
     /// A chain's solve by the chain solvers; `errors` left empty.
@@ -237,8 +225,6 @@ impl Solver {
         let proxy = chain::proxy_target(chain, target);
         let mut report = match self.kind {
             SolverKind::Gradient => self.gradient.solve(chain, proxy, params),
-            SolverKind::Ccd => self.ccd.solve(chain, proxy, params),
-            SolverKind::Fabrik => self.fabrik.solve(chain, proxy, params),
             SolverKind::Dls => self.dls.solve(chain, proxy, params),
             _ => unreachable!("only the chain methods reach the chain solvers"),
         };

@@ -8,6 +8,8 @@
 
 use std::f64::consts::FRAC_2_PI;
 
+use glam::DVec2;
+
 /// First 33 bits of pi/2 (exact products with integers below 2^20).
 const PIO2_1: f64 = 1.570_796_326_734_125_614_17;
 /// pi/2 - PIO2_1.
@@ -36,6 +38,23 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
         return x.sin_cos();
     }
     kernel(x)
+}
+
+/// Each `(angle, 0)` into `(cos angle, sin angle)`: with [`kernel`] in a loop without
+/// branches (which the compiler vectorises) when it takes every angle, else one by one.
+#[inline]
+pub(crate) fn directions(dirs: &mut [DVec2]) {
+    if dirs.iter().all(|d| fast(d.x)) {
+        for d in dirs.iter_mut() {
+            let (s, c) = kernel(d.x);
+            *d = DVec2::new(c, s);
+        }
+    } else {
+        for d in dirs.iter_mut() {
+            let (s, c) = sin_cos(d.x);
+            *d = DVec2::new(c, s);
+        }
+    }
 }
 
 /// Whether [`kernel`] takes `x` (not NaN, below the reduction's limit).

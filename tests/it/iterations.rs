@@ -188,17 +188,23 @@ fn each_solver_records_its_own_detail() {
                 assert_eq!(d.turns[0].effector, c.effector());
             }
             (Detail::Fabrik(f), SolverKind::Fabrik) => {
-                assert_eq!(f.forward.len(), 4);
+                // Per bone: the forward pass's tips, the last on the target.
+                assert_eq!(f.forward.len(), 3);
+                assert_eq!(f.starts.len(), 3);
+                assert_eq!(f.backward.len(), 3);
+                assert_eq!(f.forward[2], DVec2::new(50.0, 150.0), "on the target");
+                for k in 0..2 {
+                    assert_eq!(f.forward[k], f.starts[k + 1], "a chain's tips are starts");
+                }
+                // As the chain's joints, from the base end.
+                let (fwd, bwd) = f.joints_of_chain(c.base());
+                assert_eq!(fwd.len(), 4);
                 assert_eq!(
-                    f.forward[3],
+                    fwd[3],
                     DVec2::new(50.0, 150.0),
                     "the forward pass starts on the target"
                 );
-                assert_eq!(
-                    f.backward[0],
-                    DVec2::ZERO,
-                    "the backward pass starts at the base"
-                );
+                assert_eq!(bwd[0], DVec2::ZERO, "the backward pass starts at the base");
             }
             (Detail::Dls(d), SolverKind::Dls) => {
                 assert_eq!(d.columns.len(), 1);

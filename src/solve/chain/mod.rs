@@ -3,9 +3,7 @@
 //! stand-in for a far target, the reachable annulus, the fold that unsticks a straight chain,
 //! forward kinematics with the fast `sin_cos`, and the run every position-based solver keeps.
 
-pub(super) mod ccd;
 pub(super) mod dls;
-pub(super) mod fabrik;
 pub(super) mod gradient;
 
 use glam::DVec2;
@@ -14,7 +12,7 @@ use super::{FAR, SolveReport, distance, iterations, objective_of, stand_in};
 use crate::model::{Chain, Joint};
 
 pub(super) use super::{
-    GradientMode, LimitMode, SETTLE_PX, SolveParams, clamp_joint, objective, trig, wrap,
+    GradientMode, LimitMode, SETTLE_PX, SolveParams, clamp_joint, objective, trig,
 };
 
 /// One chain method's solve: from the chain's current pose, the result written back (the
@@ -56,36 +54,9 @@ pub(crate) fn nearest_reachable(base: DVec2, (inner, outer): (f64, f64), target:
     }
 }
 
-/// The fold that unsticks a straight chain whose target lies on its own line (Caliko #25, the
-/// FABRIK paper's section 5.4): per joint, the change of relative angle that bends the first
-/// half of the length one way and the second half the other, so that the effector does not move
-/// sideways to first order but comes closer along the line. Unit amplitude, into `out`.
+/// The fold of [`super::skeleton::unstick::fold_bend`] over a whole chain.
 pub(crate) fn fold_bend(joints: &[Joint], out: &mut Vec<f64>) {
-    let reach: f64 = joints.iter().map(|j| j.length).sum();
-    let half = 0.5 * reach;
-    let mut s = 0.0;
-    // phi_k: absolute bend of segment k; +1 on the first half of the length, -1 after.
-    out.clear();
-    let mut mean = 0.0;
-    for j in joints {
-        let phi = if s + 0.5 * j.length < half { 1.0 } else { -1.0 };
-        s += j.length;
-        mean += phi * j.length;
-        out.push(phi);
-    }
-    mean /= reach;
-    let mut prev = 0.0;
-    let mut any = false;
-    for d in out.iter_mut() {
-        let phi = *d - mean;
-        *d = phi - prev;
-        any |= d.abs() > 1e-12;
-        prev = phi;
-    }
-    if !any {
-        // One segment: rotating it is the only move.
-        out[0] = 1.0;
-    }
+    super::skeleton::unstick::fold_bend(joints.iter().map(|j| j.length), out);
 }
 
 /// The first step of a straight chain toward a target off its end. Its Jacobian has no column

@@ -33,14 +33,15 @@ impl Anderson {
     pub(super) fn propose(&mut self, x: &[f64], g: &[f64], out: &mut Vec<f64>) -> bool {
         let n = x.len();
         if self.has_prev {
-            let mut df = if self.df.len() == ANDERSON_MEMORY {
-                self.dg.pop_front();
-                self.df.pop_front().unwrap_or_default()
+            // The oldest pair's buffers reused once the memory is full.
+            let (mut df, mut dg) = if self.df.len() == ANDERSON_MEMORY {
+                let df = self.df.pop_front().unwrap_or_default();
+                (df, self.dg.pop_front().unwrap_or_default())
             } else {
-                Vec::with_capacity(n)
+                (Vec::with_capacity(n), Vec::with_capacity(n))
             };
-            let mut dg = Vec::with_capacity(n);
             df.clear();
+            dg.clear();
             for i in 0..n {
                 let f = g[i] - x[i];
                 df.push(f - self.prev_f[i]);

@@ -41,7 +41,7 @@ impl General {
                 }
             }
         }
-        self.fk.run(sk, &self.angles, sin_cos);
+        self.fk.run(sk, &self.angles, directions);
     }
 
     pub(super) fn ccd_solve(&mut self, sk: &Skeleton, params: &SolveParams) -> usize {
@@ -56,26 +56,32 @@ impl General {
                 self.sweep_angles.clone_from(&self.angles);
             }
             let mut new = self.sq_sum(&self.fk.tip);
+            let mut accelerated = false;
             if new.is_nan() || new >= s2 {
                 // Rounding can make a settled sweep a hair worse: keep the pose before it.
                 self.angles.clone_from(&self.trial);
-                self.fk.run(sk, &self.angles, sin_cos);
-                if self.rec.on {
-                    let d = self.ccd_detail(sk, false);
-                    self.log(sk, true, d);
-                }
-                break;
+                self.fk.run(sk, &self.angles, directions);
+                new = s2;
+            } else {
+                let swept = new;
+                new = self.accelerate(sk, new);
+                accelerated = new < swept;
             }
-            let swept = new;
-            new = self.accelerate(sk, new);
+            let stuck = settled(&mut s2, new, self.total_w);
+            let kicked = stuck && self.kick(sk, params.tolerance, s2);
+            if kicked {
+                s2 = self.sq_sum(&self.fk.tip);
+            }
+            self.push_trace();
             if self.rec.on {
-                let d = self.ccd_detail(sk, new < swept);
+                let d = self.ccd_detail(sk, accelerated);
                 self.log(sk, true, d);
             }
-            if settled(&mut s2, new, self.total_w) {
+            if stuck && !kicked {
                 break;
             }
         }
+        self.unkick_if_worse(sk);
         iterations
     }
 
@@ -102,7 +108,7 @@ impl General {
             for ((o, &x), j) in out.iter_mut().zip(&self.trial).zip(sk.joints()) {
                 *o = clamp_joint(j, x + f * (*o - x));
             }
-            self.trial_fk.run(sk, &out, sin_cos);
+            self.trial_fk.run(sk, &out, directions);
             let t = self.sq_sum(&self.trial_fk.tip);
             if t < s2 {
                 std::mem::swap(&mut self.angles, &mut out);

@@ -211,7 +211,7 @@ impl General {
                 for ((&a, &d), j) in self.angles.iter().zip(&self.step).zip(joints) {
                     self.trial.push(clamp_joint(j, a + d));
                 }
-                self.trial_fk.run(sk, &self.trial, sin_cos);
+                self.trial_fk.run(sk, &self.trial, directions);
                 let new = self.sq_sum(&self.trial_fk.tip);
                 if new < s2 {
                     self.accept_trial();

@@ -169,6 +169,7 @@ impl General {
         let n = sk.len();
         let parents = sk.parents();
         let mut forward = vec![DVec2::NAN; n];
+        let mut starts = vec![DVec2::NAN; n];
         let mut proposals: Vec<Vec<(Option<usize>, DVec2)>> = vec![Vec::new(); n];
         for a in &self.act {
             proposals[a.bone].push((Some(a.eff), a.target));
@@ -179,6 +180,7 @@ impl General {
                 continue;
             }
             forward[c] = self.fwd[2 * c];
+            starts[c] = self.fwd[2 * c + 1];
             if let Some(p) = parents[c] {
                 proposals[p].push((None, self.fwd[2 * c + 1]));
             }
@@ -195,6 +197,7 @@ impl General {
             .collect();
         Detail::Fabrik(FabrikDetail {
             forward,
+            starts,
             backward: self.trial_fk.tip.clone(),
             accepted: false,
             sub_bases,

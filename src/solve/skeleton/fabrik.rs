@@ -112,20 +112,24 @@ impl General {
                 new = self.sq_sum(&self.fk.tip);
                 if new.is_nan() || new >= s2 {
                     self.angles.clone_from(&self.trial);
-                    self.fk.run(sk, &self.angles, sin_cos);
-                    if let Some(d) = detail {
-                        self.log(sk, true, d);
-                    }
-                    break;
+                    self.fk.run(sk, &self.angles, directions);
+                    new = s2;
                 }
             }
+            let stuck = settled(&mut s2, new, self.total_w);
+            let kicked = stuck && self.kick(sk, params.tolerance, s2);
+            if kicked {
+                s2 = self.sq_sum(&self.fk.tip);
+            }
+            self.push_trace();
             if let Some(d) = detail {
                 self.log(sk, true, d);
             }
-            if settled(&mut s2, new, self.total_w) {
+            if stuck && !kicked {
                 break;
             }
         }
+        self.unkick_if_worse(sk);
         iterations
     }
 
@@ -143,7 +147,7 @@ impl General {
             for ((p, &a), j) in self.trial.iter_mut().zip(&self.angles).zip(sk.joints()) {
                 *p = clamp_joint(j, a + f * (*p - a));
             }
-            self.trial_fk.run(sk, &self.trial, sin_cos);
+            self.trial_fk.run(sk, &self.trial, directions);
         }
     }
 
@@ -161,7 +165,7 @@ impl General {
             for ((&a, &d), j) in self.angles.iter().zip(&self.dir).zip(sk.joints()) {
                 self.trial.push(clamp_joint(j, a + f * d));
             }
-            self.trial_fk.run(sk, &self.trial, sin_cos);
+            self.trial_fk.run(sk, &self.trial, directions);
             new = self.sq_sum(&self.trial_fk.tip);
             if new < s2 {
                 break;

@@ -88,7 +88,7 @@ pub(crate) struct Population {
 impl General {
     /// `err` and the RMS distance (reaches) of a pose, by forward kinematics into `fk`.
     fn fitness(&self, sk: &Skeleton, fk: &mut Fk, pose: &[f64]) -> (f64, f64) {
-        fk.run(sk, pose, sin_cos);
+        fk.run(sk, pose, directions);
         let s2 = self.sq_sum(&fk.tip);
         (
             err(
@@ -128,9 +128,6 @@ impl General {
             if lo < hi && below[c] > 0.0 {
                 ga.gain[c] = (self.reach / below[c]).min(1e6) / (1.0 + joints[c].stiffness);
             }
-        }
-        if let Some(t) = &mut self.trace {
-            t.clear();
         }
         // The first generation: the start pose, and mutants of it.
         let (e0, d0) = self.fitness(sk, &mut ga.fk, &self.angles);
@@ -246,7 +243,7 @@ impl General {
                 *a = clamp_joint(&joints[c], *a + (b - *a));
                 ga.poses[best * n + c] = *a;
             }
-            self.fk.run(sk, &self.angles, sin_cos);
+            self.fk.run(sk, &self.angles, directions);
             let worst = self.worst(&self.fk.tip);
             if let Some(t) = &mut self.trace {
                 t.push(worst);
@@ -272,7 +269,7 @@ impl General {
         let from = d0 * self.reach;
         if iterations > 0 && from - rms(s2, self.total_w) < SETTLE_PX.max(MIN_GAIN * from) {
             self.angles.clone_from(&self.start);
-            self.fk.run(sk, &self.angles, sin_cos);
+            self.fk.run(sk, &self.angles, directions);
             self.rec.iterations.clear();
             if let Some(t) = &mut self.trace {
                 t.clear();

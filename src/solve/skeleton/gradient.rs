@@ -119,7 +119,7 @@ impl General {
             let x = a - t * d;
             self.trial.push(if hard { clamp_joint(j, x) } else { x });
         }
-        self.trial_fk.run(sk, &self.trial, sin_cos);
+        self.trial_fk.run(sk, &self.trial, directions);
     }
 
     pub(super) fn accept_trial(&mut self) {
@@ -351,7 +351,7 @@ impl General {
                 let y = x + f * d;
                 self.trial.push(if hard { clamp_joint(j, y) } else { y });
             }
-            self.trial_fk.run(sk, &self.trial, sin_cos);
+            self.trial_fk.run(sk, &self.trial, directions);
             let o = self.err_of(self.sq_sum(&self.trial_fk.tip), sk.joints(), &self.trial);
             // Kept only if it gains: a step that lowers `err` next to nothing (the linear
             // model knows no penalty, and a compromise of out-of-reach targets is where it

@@ -105,7 +105,7 @@ impl General {
             let x = *a + (t - *a);
             *a = if hard { clamp_joint(j, x) } else { x };
         }
-        self.fk.run(sk, &self.angles, sin_cos);
+        self.fk.run(sk, &self.angles, directions);
         self.obj = self.err_of(self.sq_sum(&self.fk.tip), sk.joints(), &self.angles);
     }
 }

@@ -57,9 +57,6 @@ impl General {
         let n = sk.len();
         let mut s2 = self.sq_sum(&self.fk.tip);
         let mut iterations = 0;
-        if let Some(t) = &mut self.trace {
-            t.clear();
-        }
         while self.worst(&self.fk.tip) > params.tolerance && iterations < params.max_iterations {
             iterations += 1;
             self.mark();
@@ -183,7 +180,7 @@ impl General {
         for ((&a, &d), j) in self.angles.iter().zip(&self.step).zip(sk.joints()) {
             self.trial.push(clamp_joint(j, a + scale * d));
         }
-        self.trial_fk.run(sk, &self.trial, sin_cos);
+        self.trial_fk.run(sk, &self.trial, directions);
         self.sq_sum(&self.trial_fk.tip)
     }
 

@@ -46,6 +46,7 @@ mod gradient;
 mod hop;
 mod jacobian;
 mod reference;
+pub(super) mod unstick;
 
 use anderson::{Anderson, dot};
 use dls::cholesky_solve;
@@ -56,6 +57,7 @@ use glam::DVec2;
 
 use super::iterations::{Detail, Recorder};
 use super::objective::err;
+use super::trig::directions;
 use super::{
     LimitMode, SETTLE_PX, SolveParams, SolveReport, SolverKind, clamp_joint, sin_cos, wrap,
 };
@@ -115,6 +117,8 @@ pub(crate) struct General {
     step: Vec<f64>,
     free: Vec<bool>,
     anderson: Anderson,
+    /// The escape from a blind pose (see `unstick.rs`).
+    unstick: unstick::Unstick,
     /// Prefix sums of the targets' weights (in `act` order), for any subtree's total in O(1).
     weight_prefix: Vec<f64>,
     /// L-BFGS pairs (step, change of gradient, 1 / their dot product).
@@ -137,8 +141,7 @@ pub(crate) struct General {
     rec_fk: Fk,
     rec_angles: Vec<f64>,
     sweep_angles: Vec<f64>,
-    /// The largest distance after every iteration of the last solve of the methods that have
-    /// no chain fast path, when tracing.
+    /// The largest distance after every iteration of the last solve, when tracing.
     pub(crate) trace: Option<Vec<f64>>,
     /// The Jacobian methods' stacked Jacobian and its SVD; the genetic algorithm's state.
     jm: Vec<f64>,
@@ -148,6 +151,9 @@ pub(crate) struct General {
     parts: Vec<f64>,
     parts_used: usize,
     ga: genetic::Population,
+    /// The report's pose and positions.
+    rep_angles: Vec<f64>,
+    rep_fk: Fk,
 }
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -176,8 +182,10 @@ impl General {
             });
         }
         for (t, e) in targets.iter().zip(effs) {
-            if let Some(t) = t {
-                crate::model::check_point(&format!("target of {}", e.name), *t)?;
+            // The effector's name is formatted only for a target in error.
+            let bad = |t: &DVec2| crate::model::check_point("", *t).is_err();
+            if let Some(t) = t.filter(bad) {
+                crate::model::check_point(&format!("target of {}", e.name), t)?;
             }
         }
         let far = super::FAR * sk.reach().max(1.0);
@@ -241,7 +249,7 @@ impl General {
         self.angles.extend(sk.joints().iter().map(|j| j.angle));
         self.start.clear();
         self.start.extend_from_slice(&self.angles);
-        self.fk.run(sk, &self.angles, sin_cos);
+        self.fk.run(sk, &self.angles, directions);
         // The range of `act` (sorted by bone) inside each subtree [c, end[c]).
         let ends = sk.subtree_ends();
         self.range.clear();
@@ -265,10 +273,25 @@ impl General {
             .any(|j| j.limits.is_some() || j.stiffness > 0.0);
         self.last_step = 1.0;
         self.anderson.reset();
+        self.unstick.reset();
         self.memory.clear();
         self.steps.clear();
         self.pending = false;
         self.rec.begin(&self.angles);
+        if let Some(t) = &mut self.trace {
+            t.clear();
+        }
+    }
+
+    /// Keeps the largest distance of the current pose as the one after another iteration
+    /// (when tracing).
+    fn push_trace(&mut self) {
+        if self.trace.is_some() {
+            let worst = self.worst(&self.fk.tip);
+            if let Some(t) = &mut self.trace {
+                t.push(worst);
+            }
+        }
     }
 
     /// `sum w d^2` of a pose's tips.
@@ -297,23 +320,37 @@ impl General {
     }
 }
 
-pub(crate) fn report(
-    sk: &Skeleton,
-    targets: &[Option<DVec2>],
-    iterations: usize,
-    tolerance: f64,
-) -> SolveReport {
-    let tips = sk.effector_positions();
-    let errors: Vec<Option<f64>> = tips
-        .iter()
-        .zip(targets)
-        .map(|(e, t)| t.map(|t| super::distance(*e, t)))
-        .collect();
-    let error = errors.iter().flatten().fold(0.0, |m: f64, &e| m.max(e));
-    SolveReport {
-        iterations,
-        converged: errors.iter().flatten().all(|&e| e <= tolerance),
-        errors: errors.into(),
-        error,
+impl General {
+    /// The report of a solve that took `iterations`: each effector's distance to its target in
+    /// the body's written pose (positions by the standard library's `sin_cos`, as the body's
+    /// own), the largest, and convergence; one effector's without an allocation.
+    pub(crate) fn report(
+        &mut self,
+        sk: &Skeleton,
+        targets: &[Option<DVec2>],
+        iterations: usize,
+        tolerance: f64,
+    ) -> SolveReport {
+        self.rep_angles.clear();
+        self.rep_angles.extend(sk.joints().iter().map(|j| j.angle));
+        self.rep_fk
+            .run(sk, &self.rep_angles, crate::model::std_directions);
+        let tips = &self.rep_fk.tip;
+        let error_of = |(e, t): (&crate::model::Effector, &Option<DVec2>)| {
+            t.map(|t| super::distance(tips[e.bone], t))
+        };
+        let each = sk.effectors().iter().zip(targets).map(error_of);
+        let errors: super::Errors = if targets.len() == 1 {
+            super::Errors::one(each.clone().next().flatten())
+        } else {
+            each.collect::<Vec<_>>().into()
+        };
+        let error = errors.iter().flatten().fold(0.0, |m: f64, &e| m.max(e));
+        SolveReport {
+            iterations,
+            converged: errors.iter().flatten().all(|&e| e <= tolerance),
+            errors,
+            error,
+        }
     }
 }

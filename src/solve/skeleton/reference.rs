@@ -13,7 +13,7 @@ pub fn skeleton_objective(
     targets: &[Option<DVec2>],
 ) -> f64 {
     let mut fk = Fk::default();
-    fk.run(sk, angles, |a| a.sin_cos());
+    fk.run(sk, angles, crate::model::std_directions);
     let (mut s2, mut w) = (0.0, 0.0);
     for (e, t) in sk.effectors().iter().zip(targets) {
         if let Some(t) = t {
