@@ -67,17 +67,12 @@ impl General {
                 new = self.accelerate(sk, new);
                 accelerated = new < swept;
             }
-            let stuck = settled(&mut s2, new, self.total_w);
-            let kicked = stuck && self.kick(sk, params.tolerance, s2);
-            if kicked {
-                s2 = self.sq_sum(&self.fk.tip);
-            }
-            self.push_trace();
+            let stop = self.settle_or_kick(sk, &mut s2, new, params.tolerance);
             if self.rec.on {
                 let d = self.ccd_detail(sk, accelerated);
                 self.log(sk, true, d);
             }
-            if stuck && !kicked {
+            if stop {
                 break;
             }
         }

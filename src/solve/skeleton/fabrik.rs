@@ -116,16 +116,11 @@ impl General {
                     new = s2;
                 }
             }
-            let stuck = settled(&mut s2, new, self.total_w);
-            let kicked = stuck && self.kick(sk, params.tolerance, s2);
-            if kicked {
-                s2 = self.sq_sum(&self.fk.tip);
-            }
-            self.push_trace();
+            let stop = self.settle_or_kick(sk, &mut s2, new, params.tolerance);
             if let Some(d) = detail {
                 self.log(sk, true, d);
             }
-            if stuck && !kicked {
+            if stop {
                 break;
             }
         }

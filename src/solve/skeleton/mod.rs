@@ -29,8 +29,8 @@
 //!
 //! Every solver accepts an iteration only if it lowers its objective, and stops when the gain
 //! is below a nanometre's worth of pixels, so with targets held still the pose stays still.
-//! A skeleton that is one serial chain with its only effector at the end is solved by the chain
-//! solvers themselves: the special case gives today's results bit for bit.
+//! CCD and FABRIK solve a chain with this code too; the gradient and DLS still solve a serial
+//! chain whose only target is at its end with the chain solvers (`src/solve/chain/`).
 
 #![allow(clippy::needless_range_loop)] // index arithmetic over parallel per-bone arrays
 

@@ -121,6 +121,25 @@ impl General {
         true
     }
 
+    /// The end of a CCD or FABRIK iteration that brought `sum w d^2` from `s2` to `new`: `s2`
+    /// updated, and at a standstill the fold tried ([`General::kick`]); the distance kept
+    /// (when tracing). True when the solve ends here.
+    pub(super) fn settle_or_kick(
+        &mut self,
+        sk: &Skeleton,
+        s2: &mut f64,
+        new: f64,
+        tolerance: f64,
+    ) -> bool {
+        let stuck = settled(s2, new, self.total_w);
+        let kicked = stuck && self.kick(sk, tolerance, *s2);
+        if kicked {
+            *s2 = self.sq_sum(&self.fk.tip);
+        }
+        self.push_trace();
+        stuck && !kicked
+    }
+
     /// At the end of a solve: the pose before the fold if the fold left the targets farther
     /// (the last iteration's record amended).
     pub(super) fn unkick_if_worse(&mut self, sk: &Skeleton) {
