@@ -360,8 +360,27 @@ impl Fk {
         self.tip.resize(n, DVec2::ZERO);
         let (abs, start, tip) = (&mut self.abs[..n], &mut self.start[..n], &mut self.tip[..n]);
         let (angles, parents, joints) = (&angles[..n], &s.parent[..n], &s.joints[..n]);
+        // One of the places that ask whether a body is one serial chain: there every bone's
+        // parent is the bone before it, so the sums run in registers without the parent
+        // table (the same values, bit for bit, for half the instructions).
+        if s.path {
+            let mut acc = 0.0;
+            for ((a, t), &q) in abs.iter_mut().zip(tip.iter_mut()).zip(angles) {
+                acc += q;
+                *a = acc;
+                *t = DVec2::new(acc, 0.0);
+            }
+            directions(tip);
+            let mut p = s.base;
+            for ((st, t), j) in start.iter_mut().zip(tip.iter_mut()).zip(joints) {
+                *st = p;
+                p += j.length * *t;
+                *t = p;
+            }
+            return;
+        }
+        // Parents come first (`p < c`): already written.
         for c in 0..n {
-            // Parents come first (`p < c`): already written.
             let a0 = parents[c].map_or(0.0, |p| abs[p]);
             abs[c] = a0 + angles[c];
             tip[c] = DVec2::new(abs[c], 0.0);

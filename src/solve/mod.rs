@@ -21,7 +21,6 @@ use crate::error::Error;
 use crate::model::Skeleton;
 
 use chain::ChainMethod;
-use chain::dls::DlsSolver;
 pub use chain::gradient::{GradientSolver, reference_gradient};
 pub use iterations::Iteration;
 pub use objective::{LIMIT_WEIGHT, objective_of};
@@ -35,7 +34,6 @@ pub use params::{Errors, GradientMode, LimitMode, SolveParams, SolveReport, Solv
 pub struct Solver {
     kind: SolverKind,
     gradient: GradientSolver,
-    dls: DlsSolver,
     general: skeleton::General,
     /// The last solve went to the general solvers (whose recording then holds its iterations).
     general_last: bool,
@@ -57,7 +55,6 @@ impl Solver {
     pub fn set_tracing(&mut self, on: bool) {
         let t = || on.then(Vec::new);
         self.gradient.trace = t();
-        self.dls.run.trace = t();
         self.general.trace = t();
     }
 
@@ -65,7 +62,6 @@ impl Solver {
     pub fn trace(&self) -> &[f64] {
         let t = match self.kind {
             SolverKind::Gradient => &self.gradient.trace,
-            SolverKind::Dls => &self.dls.run.trace,
             _ => &self.general.trace,
         };
         t.as_deref().unwrap_or(&[])
@@ -79,10 +75,8 @@ impl Solver {
             self.general.rec.iterations.clear();
         }
         self.gradient.rec.on = on;
-        self.dls.run.rec.on = on;
         if !on {
             self.gradient.rec.iterations.clear();
-            self.dls.run.rec.iterations.clear();
         }
     }
 
@@ -98,7 +92,6 @@ impl Solver {
         }
         match self.kind {
             SolverKind::Gradient => &self.gradient.rec.iterations,
-            SolverKind::Dls => &self.dls.run.rec.iterations,
             _ => &self.general.rec.iterations,
         }
     }
@@ -147,7 +140,6 @@ impl Solver {
         } else {
             match self.kind {
                 SolverKind::Gradient => &mut self.gradient.rec,
-                SolverKind::Dls => &mut self.dls.run.rec,
                 _ => &mut self.general.rec,
             }
         };
@@ -159,11 +151,7 @@ impl Solver {
     /// [`crate::iterations::Spill`]), instead of keeping them for [`Solver::iterations`],
     /// which then holds none after a solve; `None` keeps them again.
     pub fn set_spill(&mut self, spill: Option<crate::iterations::Spill>) {
-        for rec in [
-            &mut self.general.rec,
-            &mut self.gradient.rec,
-            &mut self.dls.run.rec,
-        ] {
+        for rec in [&mut self.general.rec, &mut self.gradient.rec] {
             rec.spill.clone_from(&spill);
         }
     }
@@ -225,7 +213,6 @@ impl Solver {
         let proxy = chain::proxy_target(chain, target);
         let mut report = match self.kind {
             SolverKind::Gradient => self.gradient.solve(chain, proxy, params),
-            SolverKind::Dls => self.dls.solve(chain, proxy, params),
             _ => unreachable!("only the chain methods reach the chain solvers"),
         };
         if proxy != target {

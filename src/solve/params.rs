@@ -105,10 +105,10 @@ impl SolverKind {
         }
     }
 
-    /// Whether the chain solvers have a fast path of this kind (the four first methods); the
+    /// Whether the chain solvers have a fast path of this kind (the gradient); the
     /// others solve every body through the general solvers.
     pub(crate) fn has_chain_path(self) -> bool {
-        matches!(self, SolverKind::Gradient | SolverKind::Dls)
+        matches!(self, SolverKind::Gradient)
     }
 }
 

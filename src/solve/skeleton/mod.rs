@@ -112,6 +112,8 @@ pub(crate) struct General {
     eff: Vec<DVec2>,
     fwd: Vec<DVec2>,
     jac: Vec<DVec2>,
+    /// DLS's per-solve and per-iteration scratch.
+    dls: dls::Scratch,
     mat: Vec<f64>,
     rhs: Vec<f64>,
     step: Vec<f64>,

@@ -54,6 +54,8 @@ pub(super) struct Unstick {
     saved_s2: f64,
     path: Vec<usize>,
     bend: Vec<f64>,
+    /// The level fold's pose (see [`General::level_fold`]).
+    fold: Vec<f64>,
 }
 
 impl Unstick {
@@ -154,5 +156,68 @@ impl General {
             let px = self.worst(&self.fk.tip);
             self.rec.amend_last(sk.joints(), &self.angles, err, px);
         }
+    }
+
+    /// The first step of a straight path toward an aim off its end (DLS's first iteration):
+    /// its Jacobian has no column along its own line, so a linear model cannot see how far
+    /// the end must come back along it. For the first target farther than `tolerance` whose
+    /// path from the base is straight (every bone's angle after the first within 1e-12 rad of
+    /// 0) and whose aim lies nearer than the path's length along its line: the fold of
+    /// [`fold_bend`] whose amplitude `a` brings the end of the evenly folded path,
+    /// `length cos a` along the line, level with the aim there, bent toward the aim's side,
+    /// within the limits. The pose is kept for [`General::take_fold`]; its `sum w d^2`.
+    pub(super) fn level_fold(&mut self, sk: &Skeleton, tolerance: f64) -> Option<f64> {
+        let parents = sk.parents();
+        let joints = sk.joints();
+        let k = (0..self.act.len()).find(|&k| {
+            let a = &self.act[k];
+            if (a.target - self.fk.tip[a.bone]).length() <= tolerance {
+                return false;
+            }
+            let mut b = a.bone;
+            while let Some(p) = parents[b] {
+                if self.angles[b].abs() > 1e-12 {
+                    return false;
+                }
+                b = p;
+            }
+            true
+        })?;
+        let path = &mut self.unstick.path;
+        path.clear();
+        let mut b = Some(self.act[k].bone);
+        while let Some(c) = b {
+            path.push(c);
+            b = parents[c];
+        }
+        path.reverse();
+        let length: f64 = path.iter().map(|&c| joints[c].length).sum();
+        let root = path[0];
+        let (s, c) = self.fk.abs[root].sin_cos();
+        let rel = self.dls.aim[k] - self.fk.start[root];
+        let along = rel.dot(DVec2::new(c, s)) / length;
+        if path.len() < 2 || along.is_nan() || along >= 1.0 - 1e-9 {
+            return None;
+        }
+        let side = if rel.dot(DVec2::new(-s, c)) < 0.0 {
+            -1.0
+        } else {
+            1.0
+        };
+        let amplitude = side * along.max(-1.0).acos();
+        let u = &mut self.unstick;
+        fold_bend(u.path.iter().map(|&c| joints[c].length), &mut u.bend);
+        u.fold.clone_from(&self.angles);
+        for (&c, &b) in u.path.iter().zip(&u.bend) {
+            u.fold[c] = clamp_joint(&joints[c], self.angles[c] + amplitude * b);
+        }
+        self.trial_fk.run(sk, &self.unstick.fold, directions);
+        Some(self.sq_sum(&self.trial_fk.tip))
+    }
+
+    /// The pose of the last [`General::level_fold`] made the current one.
+    pub(super) fn take_fold(&mut self, sk: &Skeleton) {
+        self.angles.clone_from(&self.unstick.fold);
+        self.fk.run(sk, &self.angles, directions);
     }
 }
