@@ -50,7 +50,7 @@ fn frame(c: &mut Criterion) {
     group.finish();
 }
 
-/// The same frame with the solve being watched at 100 segments (issue bar: at most 8 ms):
+/// The same frame with the solve being watched at 100 segments (at most 8 ms):
 /// step mode (N and Shift+N in turn, so the iteration shown changes every frame) with the
 /// landscape on; and live with the landscape on, the target moving, so that every frame
 /// solves, explains the solve again and samples a new landscape (128 x 128).

@@ -1,6 +1,6 @@
 //! The error landscape panel's samples: 128 x 128 values of `err` over two joints of a
-//! 10-joint chain, the other joints held (issue bar: at most 4 ms), and of a 100-segment
-//! chain (the window's frame bar is measured at 100 segments).
+//! 10-joint chain, the other joints held (at most 4 ms), and of a 100-segment
+//! chain (the window's frame time is measured at 100 segments).
 //!
 //! Run: `cargo bench --bench landscape`.
 

@@ -1,4 +1,4 @@
-//! The error landscape: the brief's `err` over the angles of two joints, every other joint
+//! The error landscape: `err` (the objective of Hugo Elias's gradient method) over the angles of two joints, every other joint
 //! held, sampled on a grid. It shows where a solve can go: the basin it is in, the minimum of
 //! the slice, and under limits the forbidden band that keeps a chain from the better basin.
 //!

@@ -11,7 +11,7 @@ use ikchain::{GradientMode, SolverKind};
 /// Which solver.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum SolverArg {
-    /// Finite-difference gradient descent of the brief (Hugo Elias).
+    /// Hugo Elias's finite-difference gradient descent.
     Gradient,
     /// Cyclic coordinate descent, from the tip.
     Ccd,
@@ -47,7 +47,7 @@ impl From<SolverArg> for SolverKind {
 /// How the gradient solver takes its step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ModeArg {
-    /// The brief's listing verbatim: `angles -= gradient`, fixed step.
+    /// Hugo Elias's listing verbatim: `angles -= gradient`, fixed step.
     Classic,
     /// Step control: a line search that never lets the objective grow within a solve, with the
     /// step scaled per joint by `1 / (1 + stiffness)`.

@@ -239,7 +239,7 @@ pub struct SolverArgs {
     /// Solver.
     #[arg(long, value_enum)]
     pub solver: Option<SolverArg>,
-    /// Step rule of the gradient solver: classic (the brief's listing) or default.
+    /// Step rule of the gradient solver: classic (Hugo Elias's listing) or default.
     #[arg(long, value_enum)]
     pub mode: Option<ModeArg>,
     /// `d`: stop within this many pixels of the target (default 0.1).

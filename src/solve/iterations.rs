@@ -24,7 +24,7 @@ pub struct Iteration {
     pub angles: Vec<f64>,
     /// The change of each angle in this iteration (see the module docs for how it replays).
     pub step: Vec<f64>,
-    /// The brief's `err` of the pose after this iteration (measured from the start of the solve).
+    /// `err` of the pose after this iteration (measured from the start of the solve).
     pub err: f64,
     /// Distance from the effector to the target after this iteration, pixels (for a skeleton,
     /// the largest over the effectors with a target).

@@ -2,7 +2,7 @@
 //! so the effector reaches the target. Every solver starts from the chain's current pose, takes
 //! the same [`SolveParams`] and answers with the same [`SolveReport`].
 //!
-//! The brief's `err` lives in `objective.rs`: the effector's distance to the target in units of
+//! `err`, the objective of Hugo Elias's gradient method, lives in `objective.rs`: the effector's distance to the target in units of
 //! the chain's length, plus a penalty past a joint's limits and a penalty for rotating a stiff
 //! joint away from its pose at the start of the solve. The gradient solver minimises it; CCD,
 //! FABRIK and DLS work on the distance itself and carry limits and stiffness in their own steps.

@@ -1,4 +1,4 @@
-//! The brief's `err`, shared by every solver: distance from the effector to the target in units
+//! `err`, the objective of Hugo Elias's gradient method, shared by every solver: distance from the effector to the target in units
 //! of the chain's length (so the listing's plain `angles -= gradient` is stable at any scale),
 //! plus, per joint, a penalty that grows past its limits and, for a stiff joint, a penalty that
 //! grows the more it has rotated since the start of the solve.
@@ -29,7 +29,7 @@ pub(crate) fn joint_penalty(joint: &Joint, a0: f64, a: f64) -> f64 {
     p
 }
 
-/// The brief's `err`, the one formula every solver and reference uses: `distance` (px: the
+/// `err`, the one formula every solver and reference uses: `distance` (px: the
 /// effector's distance to its target, or a skeleton's weighted RMS distance over its targets) in
 /// units of `reach`, plus every joint's [`joint_penalty`] at `angles` from `start`.
 #[inline]

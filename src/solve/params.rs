@@ -9,7 +9,7 @@ use crate::limits::{
 /// How the gradient solver takes its step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum GradientMode {
-    /// The brief's listing verbatim: `angles -= gradient`, fixed step.
+    /// Hugo Elias's listing verbatim: `angles -= gradient`, fixed step.
     Classic,
     /// Step control: a line search that never lets the objective grow within a solve, with the
     /// step scaled per joint by `1 / (1 + stiffness)`.
@@ -51,20 +51,19 @@ pub enum LimitMode {
 /// Which solver.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SolverKind {
-    /// The brief's method (Hugo Elias): finite-difference gradient descent of `err`, with a
-    /// chain fast path.
+    /// Hugo Elias's finite-difference gradient descent of `err`, with a chain fast path.
     #[default]
     Gradient,
-    /// Cyclic coordinate descent, from the tip, with a chain fast path.
+    /// Cyclic coordinate descent, from the tip, for every body.
     Ccd,
-    /// FABRIK (Aristidou and Lasenby 2011), with a chain fast path.
+    /// FABRIK (Aristidou and Lasenby 2011), for every body.
     Fabrik,
-    /// Damped least squares on the Jacobian with adaptive damping, with a chain fast path.
+    /// Damped least squares on the Jacobian with adaptive damping, for every body.
     Dls,
     /// The Jacobian transpose: each step `alpha W^-1 J^T e`, `alpha` the step size of Buss's
     /// notes; for every body (no chain fast path).
     JacobianTranspose,
-    /// The brief's Jacobian inverse: each step the weighted pseudo-inverse `J^+ e`, through
+    /// The Jacobian inverse: each step the weighted pseudo-inverse `J^+ e`, through
     /// the crate's own SVD; for every body.
     PseudoInverse,
     /// Buss and Kim's selectively damped least squares (2005): each singular vector's part of
@@ -132,9 +131,9 @@ impl std::str::FromStr for SolverKind {
 /// Parameters of one solve. Units: pixels and radians.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolveParams {
-    /// `d` of the brief: stop when the effector is within this many pixels of the target.
+    /// `d` of Hugo Elias's listing: stop when the effector is within this many pixels of the target.
     pub tolerance: f64,
-    /// `g` of the brief: the finite-difference probe, radians.
+    /// `g` of Hugo Elias's listing: the finite-difference probe, radians.
     pub probe: f64,
     /// Most iterations per solve.
     pub max_iterations: usize,

@@ -29,7 +29,7 @@ fn json_has_a_row_per_solver_and_set() {
         let rate = r["success_rate"].as_f64().unwrap();
         assert!((0.0..=1.0).contains(&rate));
     }
-    // The bars of the protocol, on a small sample: DLS reaches everything in few iterations,
+    // What the protocol asks, on a small sample: DLS reaches everything in few iterations,
     // and CCD, FABRIK and DLS settle on every unreachable target.
     let row = |s: &str, set: &str| {
         rows.iter()

@@ -1,5 +1,5 @@
 //! The four methods that have no chain fast path (the Jacobian transpose, the pseudo-inverse,
-//! SDLS and the genetic algorithm), held to the methods issue's bar: with their default
+//! SDLS and the genetic algorithm), held to what they reach: with their default
 //! settings, from the straight pose, the same target re-solved frame after frame (each solve
 //! from the last pose, as the window does), at least 90% of reachable chain targets within
 //! 0.1 px by the 10th frame, and every target of a two-effector skeleton with two-bone arms
@@ -153,7 +153,7 @@ fn the_lists_of_solvers_fit_every_name() {
         .max()
         .unwrap();
     assert_eq!(SolverKind::NAME_WIDTH, longest);
-    // The four new ones come after today's four, in the issue's order.
+    // The four Jacobian and search methods come after the first four, in this order.
     let names: Vec<&str> = SolverKind::ALL.iter().map(|k| k.name()).collect();
     assert_eq!(
         names,
@@ -170,10 +170,10 @@ fn the_lists_of_solvers_fit_every_name() {
     );
 }
 
-/// The methods issue's random trees: 4 to 25 bones, each bone's parent a random earlier bone (a
+/// Random trees: 4 to 25 bones, each bone's parent a random earlier bone (a
 /// few on the base), lengths 20-80, start angles within 40 degrees, every leaf an effector,
 /// targets the tips of a pose within 0.5 rad per joint of the start.
-fn issue_trees(count: usize) -> Vec<(Skeleton, Vec<Option<DVec2>>)> {
+fn random_trees(count: usize) -> Vec<(Skeleton, Vec<Option<DVec2>>)> {
     use rand_chacha::ChaCha8Rng;
     use rand_core::{Rng, SeedableRng};
     let mut rng = ChaCha8Rng::seed_from_u64(19);
@@ -204,12 +204,12 @@ fn issue_trees(count: usize) -> Vec<(Skeleton, Vec<Option<DVec2>>)> {
         .collect()
 }
 
-/// The methods issue's bar for the brief's gradient on trees: with `solve`'s defaults at least
+/// The gradient on trees: with `solve`'s defaults at least
 /// 90% of these reachable sets within the first solve and 99% within 10 frames (96% and 100%
 /// with the hops out of pits; 90% and 97% without them, docs/solvers.md).
 #[test]
 fn the_gradient_reaches_random_trees_in_its_first_solve() {
-    let trees = issue_trees(crate::util::cases(200) as usize);
+    let trees = random_trees(crate::util::cases(200) as usize);
     let (mut first, mut ten) = (0, 0);
     for (sk0, targets) in &trees {
         let mut sk = sk0.clone();

@@ -10,7 +10,7 @@ use proptest::prelude::*;
 
 use crate::util::cases;
 
-/// The example: a trunk and two branches.
+/// The Y: a trunk and two branches.
 pub fn y_bones() -> Vec<BoneSpec> {
     let mut trunk = BoneSpec::new("trunk", None, 120.0, (-90f64).to_radians());
     trunk.joint.limits = Some(Limits::from_degrees(-120.0, -60.0).unwrap());

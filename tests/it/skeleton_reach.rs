@@ -1,4 +1,4 @@
-//! The reachable sets on random trees (the trees of `skeleton.rs`): the share each
+//! Reachable sets on random trees (the trees of `skeleton.rs`): the share each
 //! solver reaches in one solve and within a few frames, without and with limits.
 
 use ikchain::{SolveParams, Solver, SolverKind};
@@ -56,24 +56,24 @@ fn sample(n: usize, limited: bool) -> Vec<Tree> {
         .collect()
 }
 
-/// The bar of the slow methods on random trees: the Jacobian transpose (linear convergence,
+/// The share the slow methods must reach on random trees: the Jacobian transpose (linear convergence,
 /// slower the worse the stacked Jacobian is conditioned: the FABRIK paper's Table 1 gives it
 /// 1311 iterations on one 10-joint chain) reaches about a fifth of these sets to 0.1 px within
 /// 20 frames of 200 iterations, the genetic algorithm (a search, not a descent) about two in
-/// three; held here so that a regression fails (docs/solvers.md). Every other solver has the
-/// 90% bar.
-fn bar_of(kind: SolverKind, bar: f64) -> f64 {
+/// three; held here so that a regression fails (docs/solvers.md). Every other solver must
+/// reach 90%.
+fn least_share(kind: SolverKind, share: f64) -> f64 {
     match kind {
         SolverKind::JacobianTranspose => 0.18,
         SolverKind::Genetic => 0.55,
-        _ => bar,
+        _ => share,
     }
 }
 
-/// The reachable sets on random trees without stiffness (a stiff joint is meant to
+/// Reachable sets on random trees without stiffness (a stiff joint is meant to
 /// move less in each solve: the gradient's penalty is measured from each solve's start), and
 /// without limits: the best solver reaches at least 99%, every solver at least 90% (the slow
-/// two: [`bar_of`]).
+/// two: [`least_share`]).
 #[test]
 fn reachable_sets_are_reached() {
     let n = cases(400) as usize;
@@ -85,7 +85,7 @@ fn reachable_sets_are_reached() {
     assert!(best >= 0.99, "best solver {best}: {rates:?}");
     for (kind, _, r) in &rates {
         assert!(
-            *r >= bar_of(*kind, 0.90),
+            *r >= least_share(*kind, 0.90),
             "{kind:?} reached only {r}: {rates:?}"
         );
     }
@@ -94,7 +94,7 @@ fn reachable_sets_are_reached() {
 /// The same with a sixth of the joints limited (the target pose projected into the limits),
 /// which is harder: limits make coordinate-wise minima that FABRIK's passes and CCD's sweeps
 /// cannot leave. What each solver reaches on this fixed sample is held so that a regression
-/// fails: FABRIK is at the 90% bar here and a little under it on larger samples (docs/solvers.md).
+/// fails: FABRIK is at 90% here and a little under it on larger samples (docs/solvers.md).
 #[test]
 fn reachable_sets_under_limits_are_reached() {
     let n = cases(400) as usize;
@@ -105,11 +105,11 @@ fn reachable_sets_under_limits_are_reached() {
     let best = rates.iter().map(|r| r.2).fold(0.0, f64::max);
     assert!(best >= 0.99, "best solver {best}: {rates:?}");
     for (kind, _, r) in &rates {
-        let bar = if *kind == SolverKind::Fabrik {
+        let least = if *kind == SolverKind::Fabrik {
             0.88
         } else {
-            bar_of(*kind, 0.90)
+            least_share(*kind, 0.90)
         };
-        assert!(*r >= bar, "{kind:?} reached only {r}: {rates:?}");
+        assert!(*r >= least, "{kind:?} reached only {r}: {rates:?}");
     }
 }

@@ -266,7 +266,7 @@ fn the_page_runs_the_app_in_headless_chromium() {
         "the page's error is the CLI's"
     );
     assert_eq!(results["dropped_joints"], 7);
-    // The module's size bar (1.5 MiB), met with Binaryen's wasm-opt (web/build.sh), which CI
+    // The module's size limit (1.5 MiB), met with Binaryen's wasm-opt (web/build.sh), which CI
     // installs; a build without it is only told.
     let wasm = results["wasm_bytes"].as_u64().unwrap_or(u64::MAX);
     let optimised = std::env::var_os("CI").is_some()

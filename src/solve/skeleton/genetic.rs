@@ -10,7 +10,7 @@
 //!   reach over the joint's lever (the longest path below it: a joint near the tips must turn
 //!   further to move them as far) and divided by `1 + stiffness`; a joint with no target below
 //!   it is never mutated;
-//! - fitness is the brief's `err` (distance plus the limit and stiffness penalties), and every
+//! - fitness is `err` (distance plus the limit and stiffness penalties), and every
 //!   pose is projected into its limits, with hard and soft limits alike (as CCD, FABRIK and
 //!   the Jacobian methods do: the solved pose of a body is always kept within its limits).
 //!

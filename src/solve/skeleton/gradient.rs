@@ -1,4 +1,4 @@
-//! The brief's gradient method on a skeleton: the O(n) gradient from per-subtree sums, a line
+//! Hugo Elias's gradient method on a skeleton: the O(n) gradient from per-subtree sums, a line
 //! search along the stiffness-scaled direction corrected by L-BFGS curvature pairs.
 
 #![allow(clippy::needless_range_loop)] // index arithmetic over parallel per-bone arrays

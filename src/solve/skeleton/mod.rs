@@ -4,7 +4,7 @@
 //! (see [`crate::Skeleton`]), so the result never depends on the order bones or targets were
 //! given in.
 //!
-//! - **gradient** (the brief's method): `err = sqrt(sum w d^2 / sum w) / R + penalties`, `R`
+//! - **gradient** (Hugo Elias's method): `err = sqrt(sum w d^2 / sum w) / R + penalties`, `R`
 //!   the longest base-to-effector path (for one effector exactly the chain's `d / reach`).
 //!   Probing bone `i` rotates the effectors of its subtree about its joint; with squared
 //!   distances, per-subtree sums of `w`, `w e`, `w t`, `w e.t` and `w e x t` give each probe in

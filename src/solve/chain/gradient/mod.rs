@@ -1,4 +1,4 @@
-//! The brief's method (Hugo Elias): central differences of `err` with probe `g` around the
+//! Hugo Elias's method: central differences of `err` with probe `g` around the
 //! current pose, then `angles -= step * gradient`, while `err > d` and `iteration < max`.
 //!
 //! Two step rules: `classic` is the listing verbatim (`step = 1`); `default` scales each joint's
