@@ -67,6 +67,13 @@ fn pose(t: DVec2) -> na::Isometry3<f64> {
     na::Isometry3::translation(t.x, t.y, 0.0)
 }
 
+/// Bends `c` toward `t` (one DLS solve), so that the timed forward kinematics is of a pose
+/// like the solvers'.
+fn bend_toward(c: &mut Chain, t: DVec2) {
+    let mut s = Solver::new(SolverKind::Dls);
+    let _ = s.solve(c, t, &SolveParams::default());
+}
+
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
@@ -145,8 +152,13 @@ fn main() {
         its as f64 / count as f64,
     );
 
-    // Time, interleaved round by round.
+    // Time, interleaved round by round: each solve's, and its time per iteration; the floor,
+    // one forward kinematics of the chain (its ten `sin_cos` and sums, `positions_into`), timed
+    // a thousand at once.
     let mut ours: Vec<Vec<f64>> = vec![Vec::new(); SolverKind::ALL.len()];
+    let mut per_it: Vec<Vec<f64>> = vec![Vec::new(); SolverKind::ALL.len()];
+    let mut floor: Vec<f64> = Vec::new();
+    let mut points = Vec::new();
     let mut peer: Vec<f64> = Vec::new();
     let mut solvers: Vec<Solver> = SolverKind::ALL.iter().map(|&k| Solver::new(k)).collect();
     for _ in 0..rounds {
@@ -154,9 +166,22 @@ fn main() {
             for &t in &targets {
                 let mut c = straight.clone();
                 let start = Instant::now();
-                black_box(s.solve(&mut c, t, &params).unwrap());
-                ours[i].push(start.elapsed().as_secs_f64() * 1e6);
+                let r = black_box(s.solve(&mut c, t, &params).unwrap());
+                let us = start.elapsed().as_secs_f64() * 1e6;
+                ours[i].push(us);
+                per_it[i].push(us / r.iterations.max(1) as f64);
             }
+        }
+        for &t in targets.iter().take(8) {
+            let mut c = straight.clone();
+            bend_toward(&mut c, t);
+            let start = Instant::now();
+            for _ in 0..1000 {
+                black_box(&c).positions_into(&mut points);
+                black_box(&points);
+            }
+            // Nanoseconds per one of the thousand.
+            floor.push(start.elapsed().as_secs_f64() * 1e6);
         }
         for &t in &targets {
             arm.set_joint_positions(&[0.0; JOINTS]).unwrap();
@@ -166,23 +191,32 @@ fn main() {
         }
     }
     let k_median = median(&mut peer);
+    let floor_ns = median(&mut floor);
     println!(
         "{JOINTS} joints of {LENGTH}, {count} reachable targets, tolerance {TOLERANCE}, {rounds} rounds interleaved"
     );
     println!(
-        "{:<20} {:>8} {:>9} {:>11} {:>12}",
-        "solver", "success", "mean it", "median us", "k / this"
+        "floor: one forward kinematics of the chain ({JOINTS} sin_cos of the summed angles) {floor_ns:.0} ns"
+    );
+    println!(
+        "{:<20} {:>8} {:>9} {:>11} {:>12} {:>12} {:>8}",
+        "solver", "success", "mean it", "median us", "k / this", "ns / it", "floors"
     );
     let mut fastest: Option<(String, f64)> = None;
-    for ((name, success, mean_it), times) in rows.iter().zip(ours.iter_mut()) {
+    for (((name, success, mean_it), times), its) in
+        rows.iter().zip(ours.iter_mut()).zip(per_it.iter_mut())
+    {
         let m = median(times);
+        let per = 1e3 * median(its);
         println!(
-            "{:<20} {:>7.1}% {:>9.1} {:>11.2} {:>11.1}x",
+            "{:<20} {:>7.1}% {:>9.1} {:>11.2} {:>11.1}x {:>12.0} {:>8.1}",
             name,
             100.0 * success,
             mean_it,
             m,
-            k_median / m
+            k_median / m,
+            per,
+            per / floor_ns
         );
         if *success >= 1.0 && fastest.as_ref().is_none_or(|f| m < f.1) {
             fastest = Some((name.clone(), m));

@@ -219,6 +219,12 @@ impl Skeleton {
         self.canon.iter().map(|&c| self.joints[c].angle).collect()
     }
 
+    /// Sets bone `c`'s (canonical) relative angle to `angle` as it is, which the caller has
+    /// kept (within (-pi, pi] for an unlimited joint).
+    pub(crate) fn set_kept_angle(&mut self, c: usize, angle: f64) {
+        self.joints[c].angle = angle;
+    }
+
     /// Writes solved angles (canonical order), each kept as [`Skeleton::set_angles`] keeps it
     /// (a limited one settled into its limits).
     pub(crate) fn write_settled(&mut self, angles: &[f64]) {

@@ -319,7 +319,12 @@ fn caption(view: &ExplainView) -> Vec<(Rgb, String)> {
         return lines;
     }
     let it = &view.iterations[view.shown - 1];
-    let step = it.step.iter().fold(0.0f64, |m, s| m.max(s.abs()));
+    // A joint's turn within half a turn: a recorded step of a whole turn and more (the last
+    // one, onto the result's reduced angle) turns the joint the other way round.
+    let step = it
+        .step
+        .iter()
+        .fold(0.0f64, |m, s| m.max(crate::model::wrap(*s).abs()));
     lines.push((
         TEXT,
         format!(

@@ -208,6 +208,24 @@ pub(crate) fn exact_step(joints: &[Joint], hard: bool, prev: &[f64], new: &[f64]
         .collect()
 }
 
+/// Whether one plain step lands exactly on `n` from `p` (`p + s == n` for some float `s`
+/// near `n - p`), as [`exact_step`] searches for an unlimited joint.
+pub(crate) fn one_step_lands(p: f64, n: f64) -> bool {
+    let d = n - p;
+    let (mut up, mut down) = (d, d);
+    if p + d == n {
+        return true;
+    }
+    for _ in 0..64 {
+        up = up.next_up();
+        down = down.next_down();
+        if p + up == n || p + down == n {
+            return true;
+        }
+    }
+    false
+}
+
 fn apply_one(j: &Joint, hard: bool, p: f64, s: f64) -> f64 {
     let x = p + s;
     if hard { super::clamp_joint(j, x) } else { x }
@@ -356,9 +374,9 @@ impl Recorder {
             &self.start
         };
         let step = exact_step(joints, hard, before, angles);
-        // Per joint, kept only where it replays exactly: a step of a whole turn from `before`
-        // cannot land on every float near the result; that joint keeps the angle as solved, a
-        // turn away from the result's (the same pose).
+        // Per joint, kept only where it replays exactly; every joint does, since the solvers
+        // write a reduced angle as one step from the pose before (`solve::keep_last_step`).
+        // One that did not would keep the angle as solved, a turn away (the same pose).
         let replays: Vec<bool> = before
             .iter()
             .zip(&step)

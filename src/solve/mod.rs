@@ -300,6 +300,27 @@ pub(crate) use crate::model::wrap;
 pub use skeleton::{reference_skeleton_gradient, skeleton_objective};
 pub(crate) use trig::sin_cos;
 
+/// The written pose of `body` made one step from `before`, the pose the last iteration of a
+/// solve ending at `solved` started from: an unlimited angle reduced into (-pi, pi] lies a
+/// turn from the solver's, and a float there may lie between the sums that one step from the
+/// pose before can give (whose spacing is that of the larger angle). Such an angle is written
+/// as the nearest sum instead (at most a unit in the last place away), so that the last
+/// iteration's record can hold the result exactly and still replay.
+pub(crate) fn keep_last_step(body: &mut Skeleton, solved: &[f64], before: &[f64]) {
+    use std::f64::consts::PI;
+    for c in 0..body.len() {
+        let j = &body.joints()[c];
+        let (p, r) = (before[c], j.angle);
+        if j.limits.is_some() || r == solved[c] || iterations::one_step_lands(p, r) {
+            continue;
+        }
+        let near = p + (r - p);
+        if near > -PI && near <= PI {
+            body.set_kept_angle(c, near);
+        }
+    }
+}
+
 /// Settling rule shared by the position-based solvers: an iteration that brings the effector
 /// closer by less than this many pixels ends the solve.
 pub(crate) const SETTLE_PX: f64 = 1e-9;

@@ -91,10 +91,8 @@ proptest! {
             let its = recorded.iterations();
             prop_assert_eq!(its.len(), r.iterations);
             let hard = !(k == SolverKind::Gradient && p.limits == LimitMode::Soft);
+            // The last record is the result itself (no solve: the pose stays).
             let end = replay(c1.joints(), hard, &start, its);
-            let end: Vec<f64> = end.iter().zip(c1.joints())
-                .map(|(&a, j)| if j.limits.is_some() { a } else { wrap(a) })
-                .collect();
             prop_assert!(same(&end, &c1.angles()), "replayed {:?}, solved {:?}", end, c1.angles());
             for it in its {
                 prop_assert!(it.err.is_finite() && it.error_px.is_finite());
@@ -102,6 +100,8 @@ proptest! {
                 prop_assert_eq!(it.step.len(), c1.len());
             }
             if let Some(last) = its.last() {
+                prop_assert!(same(&last.angles, &c1.angles()),
+                    "last record {:?}, result {:?}", last.angles, c1.angles());
                 // A fold undone at the end is amended into the last record; otherwise its
                 // distance is the solve's.
                 prop_assert!((last.error_px - r.error).abs() <= 1e-6 * (1.0 + r.error),
@@ -286,9 +286,10 @@ proptest! {
                 prop_assert_eq!(s.iterations().len(), r.iterations, "{:?}", kind);
                 let hard = !(kind == SolverKind::Gradient && soft);
                 let end = replay(sk.joints(), hard, &start, s.iterations());
-                let mut again = sk.clone();
-                again.set_angles(&end).unwrap();
-                prop_assert!(same(&again.angles(), &sk.angles()), "{:?}: replayed {:?}, solved {:?}", kind, again.angles(), sk.angles());
+                if !s.iterations().is_empty() {
+                    // The last record is the result itself.
+                    prop_assert!(same(&end, &sk.angles()), "{:?}: replayed {:?}, solved {:?}", kind, end, sk.angles());
+                }
             }
         }
     }
@@ -479,26 +480,11 @@ fn the_last_record_is_the_result_exactly() {
         for step in 0..24 {
             let a = step as f64 * 0.5;
             let t = 150.0 * DVec2::new(a.cos(), a.sin());
-            let start = c.angles();
             s.solve(&mut c, t, &SolveParams::default()).unwrap();
             let its = s.iterations();
             if let Some(last) = its.last() {
-                let before = if its.len() >= 2 {
-                    its[its.len() - 2].angles.clone()
-                } else {
-                    start.clone()
-                };
-                // Equal as numbers (a zero's sign may differ), or, where no one step from the
-                // pose before replays onto the result's float, the same pose a turn away.
-                let same_pose =
-                    last.angles
-                        .iter()
-                        .zip(c.angles())
-                        .zip(&before)
-                        .all(|((&a, b), &p)| {
-                            a == b
-                                || (wrap(a) == b && (a - b).abs() > 6.0 && !one_step_reaches(p, b))
-                        });
+                // Equal as numbers (a zero's sign may differ).
+                let same_pose = last.angles.iter().zip(c.angles()).all(|(&a, b)| a == b);
                 assert!(
                     same_pose,
                     "{k:?}, target {step}: last record {:?}, result {:?}",
@@ -508,13 +494,4 @@ fn the_last_record_is_the_result_exactly() {
             }
         }
     }
-}
-
-/// Whether some float `s` near `b - p` gives `p + s == b`.
-fn one_step_reaches(p: f64, b: f64) -> bool {
-    let d = b - p;
-    (-8i64..=8).any(|k| {
-        let s = f64::from_bits((d.to_bits() as i64 + k) as u64);
-        p + s == b
-    })
 }

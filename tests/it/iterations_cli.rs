@@ -267,3 +267,50 @@ fn the_iterations_file_is_never_an_input_or_stdout() {
     assert_eq!(o.status.code(), Some(2));
     assert!(crate::util::stderr(&o).contains("standard output already goes to that file"));
 }
+
+/// Every method's last record is the result's pose exactly, in radians as the result gives it
+/// in degrees, where the solve takes an unlimited joint past half a turn (DLS ends the 12
+/// segments toward (-200, 300) with one joint at 165 degrees, reached from the far side).
+#[test]
+fn the_last_record_holds_the_result_in_every_method() {
+    use crate::util::{ikchain, stderr, text};
+    let d = tempfile::tempdir().unwrap();
+    for solver in [
+        "gradient",
+        "ccd",
+        "fabrik",
+        "dls",
+        "jacobian-transpose",
+        "pseudo-inverse",
+        "sdls",
+        "genetic",
+    ] {
+        let out = d.path().join(format!("{solver}.jsonl"));
+        let o = ikchain(
+            d.path(),
+            &[
+                "solve",
+                "--solver",
+                solver,
+                "--segments",
+                "12",
+                "--target=-200,300",
+                "--iterations",
+                out.to_str().unwrap(),
+            ],
+        );
+        assert!(o.status.success(), "{solver}: {}", stderr(&o));
+        let result: serde_json::Value = serde_json::from_str(text(&o.stdout).trim()).unwrap();
+        let degrees = floats(&result["angles_deg"]);
+        let its = jsonl(&out);
+        let last = floats(&its.last().unwrap()["angles_rad"]);
+        for (i, (r, l)) in degrees.iter().zip(&last).enumerate() {
+            assert_eq!(
+                *r,
+                l.to_degrees(),
+                "{solver}: joint {i} ends at {} deg in the last record, {r} in the result",
+                l.to_degrees()
+            );
+        }
+    }
+}

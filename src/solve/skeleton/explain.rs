@@ -11,8 +11,9 @@ use super::General;
 use crate::model::Skeleton;
 
 impl General {
-    /// Keeps the pose and positions at the start of an iteration (when recording).
+    /// Keeps the pose at the start of an iteration, and its positions when recording.
     pub(super) fn mark(&mut self) {
+        self.last_pose.clone_from(&self.angles);
         if self.rec.on {
             self.rec_fk.clone_from(&self.fk);
             self.rec_angles.clone_from(&self.angles);

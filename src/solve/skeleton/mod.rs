@@ -142,6 +142,8 @@ pub(crate) struct General {
     pub(crate) rec: Recorder,
     rec_fk: Fk,
     rec_angles: Vec<f64>,
+    /// The pose at the start of the current iteration.
+    last_pose: Vec<f64>,
     sweep_angles: Vec<f64>,
     /// The largest distance after every iteration of the last solve, when tracing.
     pub(crate) trace: Option<Vec<f64>>,
@@ -241,6 +243,9 @@ impl General {
         };
         if self.angles.iter().all(|a| a.is_finite()) {
             sk.write_settled(&self.angles);
+            if iterations > 0 {
+                super::keep_last_step(sk, &self.angles, &self.last_pose);
+            }
         }
         iterations
     }

@@ -68,6 +68,8 @@ pub struct GradientSolver {
     pub(crate) rec: Recorder,
     /// The pose at the start of an iteration that took two moves.
     iter_start: Vec<f64>,
+    /// The pose at the start of the current iteration.
+    last_pose: Vec<f64>,
     /// How the last iteration moved, and its step along the search direction.
     how: GradientMove,
     scale: Option<f64>,
@@ -491,6 +493,7 @@ impl ChainMethod for GradientSolver {
         self.rec.begin(&self.angles);
         while self.distance() > params.tolerance && iterations < params.max_iterations {
             iterations += 1;
+            self.last_pose.clone_from(&self.angles);
             let probes = self.rec.on.then(|| self.probe_values(chain, params.probe));
             let moved = self.iterate(chain, params);
             let d = self.distance();
@@ -516,6 +519,9 @@ impl ChainMethod for GradientSolver {
         }
         if self.angles.iter().all(|a| a.is_finite()) {
             chain.write_angles(&self.angles);
+            if iterations > 0 {
+                crate::solve::keep_last_step(chain, &self.angles, &self.last_pose);
+            }
         }
         let error = (chain.effector() - target).length();
         SolveReport {
