@@ -275,30 +275,12 @@ fn the_iterations_file_is_never_an_input_or_stdout() {
 fn the_last_record_holds_the_result_in_every_method() {
     use crate::util::{ikchain, stderr, text};
     let d = tempfile::tempdir().unwrap();
-    for solver in [
-        "gradient",
-        "ccd",
-        "fabrik",
-        "dls",
-        "jacobian-transpose",
-        "pseudo-inverse",
-        "sdls",
-        "genetic",
-    ] {
+    for solver in ikchain::SolverKind::ALL.iter().map(|k| k.name()) {
         let out = d.path().join(format!("{solver}.jsonl"));
-        let o = ikchain(
-            d.path(),
-            &[
-                "solve",
-                "--solver",
-                solver,
-                "--segments",
-                "12",
-                "--target=-200,300",
-                "--iterations",
-                out.to_str().unwrap(),
-            ],
-        );
+        let args = format!("solve --solver {solver} --segments 12 --target=-200,300 --iterations");
+        let mut args: Vec<&str> = args.split(' ').collect();
+        args.push(out.to_str().unwrap());
+        let o = ikchain(d.path(), &args);
         assert!(o.status.success(), "{solver}: {}", stderr(&o));
         let result: serde_json::Value = serde_json::from_str(text(&o.stdout).trim()).unwrap();
         let degrees = floats(&result["angles_deg"]);
