@@ -1,5 +1,5 @@
 //! `ikchain solve`: a chain toward one target or a CSV of targets, or a skeleton's effectors
-//! toward theirs; one JSON object per frame on stdout.
+//! toward theirs, through one loop; one JSON object per frame on stdout.
 
 use std::io::Write;
 use std::time::Instant;
@@ -42,10 +42,54 @@ impl Outcome {
     }
 }
 
-pub(super) fn solve(args: SolveArgs) -> Result<(), Failure> {
-    if let Some(path) = &args.skeleton {
-        return solve_skeleton(path, &args);
+/// What a solve reads: the body, how to solve it, its frames of targets, and which lines it
+/// writes (a skeleton file's effectors by name, or a chain's one effector).
+struct Job {
+    body: ikchain::Skeleton,
+    kind: ikchain::SolverKind,
+    params: ikchain::SolveParams,
+    frames: Frames,
+    named: bool,
+}
+
+/// The frames of targets, one target per effector in [`ikchain::Skeleton::effectors`] order.
+enum Frames {
+    /// A chain's one target per frame.
+    Points(Vec<ikchain::DVec2>),
+    /// A skeleton's targets CSV, kept compact and turned into rows one at a time.
+    Rows(ikchain::script::skeleton::SkeletonTargets),
+    /// The one frame given by `--target`.
+    One(Vec<Option<ikchain::DVec2>>),
+}
+
+impl Frames {
+    fn len(&self) -> usize {
+        match self {
+            Frames::Points(p) => p.len(),
+            Frames::Rows(r) => r.len(),
+            Frames::One(_) => 1,
+        }
     }
+
+    fn frame(&self, k: usize) -> Vec<Option<ikchain::DVec2>> {
+        match self {
+            Frames::Points(p) => vec![Some(p[k])],
+            Frames::Rows(r) => r.frame(k),
+            Frames::One(row) => row.clone(),
+        }
+    }
+}
+
+pub(super) fn solve(args: SolveArgs) -> Result<(), Failure> {
+    let job = match &args.skeleton {
+        Some(path) => skeleton_job(path, &args)?,
+        None => chain_job(&args)?,
+    };
+    run(job, &args)
+}
+
+/// `ikchain solve` without `--skeleton`: the chain of the flags (or `--chain`), one target.
+fn chain_job(args: &SolveArgs) -> Result<Job, Failure> {
     if let Some(w) = args.weight.first() {
         return Err(input(anyhow!(
             "--weight {}: weights are for the effectors of a --skeleton",
@@ -68,61 +112,79 @@ pub(super) fn solve(args: SolveArgs) -> Result<(), Failure> {
             )));
         }
     };
-    let (mut chain, kind, params) = settings(&args.chain, &args.solver)?;
-    let targets = match (target, &args.targets) {
+    let (body, kind, params) = settings(&args.chain, &args.solver)?;
+    let points = match (target, &args.targets) {
         (Some(t), _) => vec![t],
         (None, Some(path)) => ikchain::script::read_targets(path).map_err(input)?,
         (None, None) => return Err(input(anyhow!("give --target X,Y or --targets FILE.csv"))),
     };
-    let mut solver = Solver::new(kind);
+    Ok(Job {
+        body,
+        kind,
+        params,
+        frames: Frames::Points(points),
+        named: false,
+    })
+}
+
+/// Solves every frame in turn, one JSON line each.
+fn run(mut job: Job, args: &SolveArgs) -> Result<(), Failure> {
+    let mut solver = Solver::new(job.kind);
     super::stop_on_signals();
-    let mut trace = IterationFile::create(&args, &chain, kind)?;
+    let mut trace = IterationFile::create(args, &job.body, job.kind)?;
     solver.set_recording(trace.is_some());
     solver.set_spill(trace.as_ref().map(IterationFile::spill));
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
-    let mut degrees = Vec::with_capacity(chain.len());
-    for (k, target) in targets.into_iter().enumerate() {
+    for k in 0..job.frames.len() {
         if ikchain::export::interrupted() {
             return Err(Failure::Interrupted);
         }
         if let Some(t) = &mut trace {
             t.solve(k)?;
         }
+        let targets = job.frames.frame(k);
         let start = Instant::now();
         let report = solver
-            .solve(&mut chain, target, &params)
+            .solve_all(&mut job.body, &targets, &job.params)
             .map_err(|e| input(anyhow!(e)))?;
-        let micros = start.elapsed().as_secs_f64() * 1e6;
-        degrees.clear();
-        degrees.extend(chain.joints().iter().map(|j| j.angle.to_degrees()));
-        let e = chain.effector();
-        let line = SolveLine {
-            target: [target.x, target.y],
-            angles_deg: &degrees,
-            effector: [e.x, e.y],
-            outcome: Outcome::of(&report, micros),
-        };
-        json_line(&mut out, &line)?;
+        let outcome = Outcome::of(&report, start.elapsed().as_secs_f64() * 1e6);
+        if job.named {
+            json_line(&mut out, &named_line(&job.body, &targets, &report, outcome))?;
+        } else {
+            let degrees: Vec<f64> = job
+                .body
+                .joints()
+                .iter()
+                .map(|j| j.angle.to_degrees())
+                .collect();
+            let (t, e) = (targets[0].unwrap_or_default(), job.body.effector());
+            let line = SolveLine {
+                target: [t.x, t.y],
+                angles_deg: &degrees,
+                effector: [e.x, e.y],
+                outcome,
+            };
+            json_line(&mut out, &line)?;
+        }
     }
     out.flush().map_err(stdout_error)?;
     IterationFile::finish(trace)
 }
 
 #[derive(serde::Serialize)]
-pub(super) struct SkeletonLine<'a> {
+pub(super) struct SkeletonLine {
     targets: serde_json::Map<String, serde_json::Value>,
-    angles_deg: &'a [f64],
+    angles_deg: Vec<f64>,
     effectors: serde_json::Map<String, serde_json::Value>,
     errors: serde_json::Map<String, serde_json::Value>,
     #[serde(flatten)]
     outcome: Outcome,
 }
 
-/// `ikchain solve --skeleton FILE`: one JSON object per frame, effectors in the user's order.
-pub(super) fn solve_skeleton(path: &std::path::Path, args: &SolveArgs) -> Result<(), Failure> {
+/// `ikchain solve --skeleton FILE`: the skeleton of the file, its effectors' targets by name.
+fn skeleton_job(path: &std::path::Path, args: &SolveArgs) -> Result<Job, Failure> {
     use ikchain::script::skeleton::{read_skeleton_file, read_skeleton_targets};
-    use serde_json::{Map, Value};
     if let Some(flag) = args.chain.first_given() {
         return Err(input(anyhow!(
             "{flag} does not apply to --skeleton (bones, base and limits are in the skeleton file)"
@@ -145,14 +207,8 @@ pub(super) fn solve_skeleton(path: &std::path::Path, args: &SolveArgs) -> Result
         })?;
         sk.set_weight(e, *w).map_err(input)?;
     }
-    // The CSV's frames are kept compact and turned into rows one at a time.
-    let read;
-    let given;
-    let frames: Box<dyn Iterator<Item = Vec<Option<ikchain::DVec2>>>> = match &args.targets {
-        Some(csv) => {
-            read = read_skeleton_targets(csv, &sk).map_err(input)?;
-            Box::new(read.frames())
-        }
+    let frames = match &args.targets {
+        Some(csv) => Frames::Rows(read_skeleton_targets(csv, &sk).map_err(input)?),
         None => {
             let mut row = vec![None; sk.effectors().len()];
             for t in &args.target {
@@ -179,57 +235,50 @@ pub(super) fn solve_skeleton(path: &std::path::Path, args: &SolveArgs) -> Result
                 }
                 row[e] = Some(t.point);
             }
-            given = [row];
-            Box::new(given.iter().cloned())
+            Frames::One(row)
         }
     };
-    let mut solver = ikchain::Solver::new(ss.kind());
-    super::stop_on_signals();
-    let mut trace = IterationFile::create(args, &sk, ss.kind())?;
-    solver.set_recording(trace.is_some());
-    solver.set_spill(trace.as_ref().map(IterationFile::spill));
-    let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::new(stdout.lock());
+    Ok(Job {
+        body: sk,
+        kind: ss.kind(),
+        params,
+        frames,
+        named: true,
+    })
+}
+
+/// A skeleton file's line: targets, effectors and errors by name in the file's order, the
+/// angles in the file's bone order.
+fn named_line(
+    sk: &ikchain::Skeleton,
+    targets: &[Option<ikchain::DVec2>],
+    report: &ikchain::SolveReport,
+    outcome: Outcome,
+) -> SkeletonLine {
+    use serde_json::{Map, Value};
     let pair = |p: ikchain::DVec2| Value::from(vec![p.x, p.y]);
-    let order: Vec<usize> = sk.user_order().to_vec();
-    for (k, targets) in frames.into_iter().enumerate() {
-        if ikchain::export::interrupted() {
-            return Err(Failure::Interrupted);
+    let tips = sk.effector_positions();
+    let (mut t_map, mut e_map, mut err_map) = (Map::new(), Map::new(), Map::new());
+    for &e in sk.user_order() {
+        let name = sk.effectors()[e].name.clone();
+        if let Some(t) = targets[e] {
+            t_map.insert(name.clone(), pair(t));
         }
-        if let Some(t) = &mut trace {
-            t.solve(k)?;
+        e_map.insert(name.clone(), pair(tips[e]));
+        if let Some(d) = report.errors[e] {
+            err_map.insert(name, Value::from(d));
         }
-        let start = Instant::now();
-        let report = solver
-            .solve_all(&mut sk, &targets, &params)
-            .map_err(|e| input(anyhow!(e)))?;
-        let micros = start.elapsed().as_secs_f64() * 1e6;
-        let tips = sk.effector_positions();
-        let (mut t_map, mut e_map, mut err_map) = (Map::new(), Map::new(), Map::new());
-        for &e in &order {
-            let name = sk.effectors()[e].name.clone();
-            if let Some(t) = targets[e] {
-                t_map.insert(name.clone(), pair(t));
-            }
-            e_map.insert(name.clone(), pair(tips[e]));
-            if let Some(d) = report.errors[e] {
-                err_map.insert(name, Value::from(d));
-            }
-        }
-        let degrees: Vec<f64> = sk
-            .angles_in_file_order()
-            .iter()
-            .map(|a| a.to_degrees())
-            .collect();
-        let line = SkeletonLine {
-            targets: t_map,
-            angles_deg: &degrees,
-            effectors: e_map,
-            errors: err_map,
-            outcome: Outcome::of(&report, micros),
-        };
-        json_line(&mut out, &line)?;
     }
-    out.flush().map_err(stdout_error)?;
-    IterationFile::finish(trace)
+    let degrees = sk
+        .angles_in_file_order()
+        .iter()
+        .map(|a| a.to_degrees())
+        .collect();
+    SkeletonLine {
+        targets: t_map,
+        angles_deg: degrees,
+        effectors: e_map,
+        errors: err_map,
+        outcome,
+    }
 }
