@@ -30,8 +30,10 @@ pub(super) struct IterationFile {
 /// long solve's trace is never all in memory.
 struct Sink {
     out: std::io::BufWriter<std::fs::File>,
-    /// The body's bones and effectors (its pose is not read), for the listing.
+    /// The body's bones and effectors (its pose is not read), for the listing, and whether
+    /// they are listed by name (a skeleton file's).
     body: ikchain::Skeleton,
+    named: bool,
     kind: SolverKind,
     solve: usize,
     /// Iterations of this solve written so far.
@@ -78,6 +80,7 @@ impl IterationFile {
             sink: Arc::new(Mutex::new(Sink {
                 out: std::io::BufWriter::new(f),
                 body: body.clone(),
+                named: args.skeleton.is_some(),
                 kind,
                 solve: 0,
                 written: 0,
@@ -95,7 +98,7 @@ impl IterationFile {
                 return;
             }
             let v = iterations_json::iteration(
-                &iterations_json::Listing::new(&s.body),
+                &iterations_json::Listing::new(&s.body, s.named),
                 s.solve,
                 s.written + 1,
                 s.kind,

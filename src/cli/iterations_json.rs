@@ -24,16 +24,19 @@ pub struct Listing<'a> {
     body: &'a Skeleton,
     /// Per canonical bone, its index in the order given.
     given: Vec<usize>,
+    /// Bones and effectors listed by name, with a skeleton's own fields.
+    named: bool,
 }
 
 impl<'a> Listing<'a> {
-    /// The listing of `body`'s values.
-    pub fn new(body: &'a Skeleton) -> Self {
+    /// The listing of `body`'s values; `named`: by its bones' and effectors' names (a skeleton
+    /// file's), else by number (a chain's: bone `i`, its one `effector`).
+    pub fn new(body: &'a Skeleton, named: bool) -> Self {
         let mut given = vec![0; body.len()];
         for k in 0..body.len() {
             given[body.canonical(k)] = k;
         }
-        Self { body, given }
+        Self { body, given, named }
     }
 
     /// Per-joint values (canonical) in output order.
@@ -48,22 +51,22 @@ impl<'a> Listing<'a> {
 
     /// A skeleton's listing names bones and effectors and adds its own fields.
     fn named(&self) -> bool {
-        !self.body.is_chain()
+        self.named
     }
 
     fn bone_name(&self, c: usize) -> Value {
-        if self.body.is_chain() {
-            Value::from(c)
-        } else {
+        if self.named {
             Value::from(self.body.names()[c].clone())
+        } else {
+            Value::from(c)
         }
     }
 
     fn effector_name(&self, e: usize) -> String {
-        if self.body.is_chain() {
-            "effector".into()
-        } else {
+        if self.named {
             self.body.effectors()[e].name.clone()
+        } else {
+            "effector".into()
         }
     }
 }
