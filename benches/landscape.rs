@@ -5,7 +5,7 @@
 //! Run: `cargo bench --bench landscape`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use ikchain::chain_landscape;
+use ikchain::error_landscape;
 use ikchain::{Chain, DVec2, Joint, Limits};
 use std::hint::black_box;
 
@@ -33,7 +33,9 @@ fn landscape(c: &mut Criterion) {
         let target = DVec2::new(700.0, 200.0);
         let pair = (n / 2 - 1, n / 2);
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
-            b.iter(|| black_box(chain_landscape(&chain, &start, target, pair, 128).unwrap()))
+            b.iter(|| {
+                black_box(error_landscape(&chain, &start, &[Some(target)], pair, 128).unwrap())
+            })
         });
     }
     group.finish();

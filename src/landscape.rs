@@ -10,8 +10,8 @@
 use glam::DVec2;
 
 use crate::error::Error;
+use crate::model::Joint;
 use crate::model::Skeleton;
-use crate::model::{Chain, Joint};
 use crate::solve::objective::joint_penalty;
 
 /// Most samples per side.
@@ -283,71 +283,7 @@ fn penalty_rest(js: &[Joint], start: &[f64], now: &[f64], skip: (usize, usize)) 
         .sum()
 }
 
-fn chain_slice<'a>(
-    chain: &'a Chain,
-    start: &[f64],
-    target: DVec2,
-    joints: (usize, usize),
-) -> Result<Slice<'a>, Error> {
-    let n = chain.len();
-    check_pair(n, joints)?;
-    if start.len() != n {
-        return Err(Error::CountMismatch {
-            what: "start angles".into(),
-            expected: n,
-            got: start.len(),
-        });
-    }
-    crate::model::check_point("target", target)?;
-    let (i, j) = (joints.0.min(joints.1), joints.0.max(joints.1));
-    let pos = chain.positions();
-    let js = chain.joints();
-    let now = chain.angles();
-    let slice = Slice {
-        joints: [&js[i], &js[j]],
-        now: [now[i], now[j]],
-        start: [start[i], start[j]],
-        pivots: [pos[i], pos[j]],
-        by_first: Vec::new(),
-        by_both: vec![(pos[n], target, 1.0)],
-        fixed_sq: 0.0,
-        total_w: 1.0,
-        reach: chain.reach(),
-        rest_penalty: penalty_rest(js, start, &now, (i, j)),
-    };
-    Ok(slice)
-}
-
-/// The landscape of `chain`'s `err` toward `target` over joints `joints` (x axis, y axis; the
-/// lower-numbered joint is the x axis), every other joint held at its current angle, with
-/// `start` the pose at the start of the solve (for stiffness), `size` samples per side.
-pub fn chain_landscape(
-    chain: &Chain,
-    start: &[f64],
-    target: DVec2,
-    joints: (usize, usize),
-    size: usize,
-) -> Result<Landscape, Error> {
-    let s = chain_slice(chain, start, target, joints)?;
-    let (i, j) = (joints.0.min(joints.1), joints.0.max(joints.1));
-    s.sample((i, j), size)
-}
-
-/// The local minimum of the same slice from `(x, y)` (angles of the landscape's x and y
-/// joints), staying within their limits: `(x, y, err)`.
-pub fn chain_refine(
-    chain: &Chain,
-    start: &[f64],
-    target: DVec2,
-    joints: (usize, usize),
-    from: (f64, f64),
-    step: f64,
-) -> Result<(f64, f64, f64), Error> {
-    let s = chain_slice(chain, start, target, joints)?;
-    Ok(s.refine(from.0, from.1, step))
-}
-
-fn skeleton_slice<'a>(
+fn slice<'a>(
     sk: &'a Skeleton,
     start: &[f64],
     targets: &[Option<DVec2>],
@@ -404,22 +340,25 @@ fn skeleton_slice<'a>(
     })
 }
 
-/// The landscape of a skeleton's `err` (as its gradient solver measures it) over two bones,
-/// the second below the first (canonical indices), every other bone held.
-pub fn skeleton_landscape(
+/// The landscape of a body's `err` (as the gradient solver measures it) toward `targets` (one
+/// per effector, `None`: free) over two bones, the second below the first (canonical indices;
+/// the lower is the x axis), every other bone held at its current angle, with `start` the pose
+/// at the start of the solve (for stiffness), `size` samples per side.
+pub fn error_landscape(
     sk: &Skeleton,
     start: &[f64],
     targets: &[Option<DVec2>],
     joints: (usize, usize),
     size: usize,
 ) -> Result<Landscape, Error> {
-    let s = skeleton_slice(sk, start, targets, joints)?;
+    let s = slice(sk, start, targets, joints)?;
     let (i, j) = (joints.0.min(joints.1), joints.0.max(joints.1));
     s.sample((i, j), size)
 }
 
-/// The local minimum of a skeleton's slice from `(x, y)`, within the limits: `(x, y, err)`.
-pub fn skeleton_refine(
+/// The local minimum of the same slice from `(x, y)` (angles of the landscape's x and y
+/// joints), staying within their limits: `(x, y, err)`.
+pub fn local_minimum(
     sk: &Skeleton,
     start: &[f64],
     targets: &[Option<DVec2>],
@@ -427,7 +366,7 @@ pub fn skeleton_refine(
     from: (f64, f64),
     step: f64,
 ) -> Result<(f64, f64, f64), Error> {
-    let s = skeleton_slice(sk, start, targets, joints)?;
+    let s = slice(sk, start, targets, joints)?;
     Ok(s.refine(from.0, from.1, step))
 }
 

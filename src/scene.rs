@@ -227,21 +227,21 @@ impl Scene {
         } else {
             self.body.angles()
         };
-        if self.body.is_chain() {
-            let target = if solved {
+        // A chain's scene keeps its one target apart from the list (see `target`).
+        let one;
+        let targets: &[Option<DVec2>] = if self.body.is_chain() {
+            one = [Some(if solved {
                 self.explain_target
             } else {
                 self.target
-            };
-            crate::landscape::chain_landscape(&self.body, &start, target, joints, size)
+            })];
+            &one
+        } else if solved {
+            &self.explain_targets
         } else {
-            let targets = if solved {
-                &self.explain_targets
-            } else {
-                &self.targets
-            };
-            crate::landscape::skeleton_landscape(&self.body, &start, targets, joints, size)
-        }
+            &self.targets
+        };
+        crate::landscape::error_landscape(&self.body, &start, targets, joints, size)
     }
 
     /// A copy of the scene with the body in `angles` (a pose of one of its solve's

@@ -383,7 +383,7 @@ proptest! {
         let end = c1.angles();
         let end_err = objective_of(&c1, &end, &start, t);
         let i = ((pick * (c.len() - 1) as f64) as usize).min(c.len() - 2);
-        let l = ikchain::chain_landscape(&c1, &start, t, (i, i + 1), 128).unwrap();
+        let l = ikchain::error_landscape(&c1, &start, &[Some(t)], (i, i + 1), 128).unwrap();
         prop_assert_eq!(l.values.len(), 128 * 128);
         let step = std::f64::consts::TAU / 128.0;
         // Each basin's lowest sample and the 32 lowest samples, refined; the best of them.
@@ -393,7 +393,7 @@ proptest! {
         let refined = minima
             .iter()
             .chain(&l.lowest_samples(32))
-            .map(|m| ikchain::chain_refine(&c1, &start, t, (i, i + 1), (m.0, m.1), step).unwrap().2)
+            .map(|m| ikchain::local_minimum(&c1, &start, &[Some(t)], (i, i + 1), (m.0, m.1), step).unwrap().2)
             .fold(f64::INFINITY, f64::min);
         prop_assert!(refined <= end_err + 1e-12, "refined {} > end {} ({:?})", refined, end_err, k);
         prop_assert!(l.min <= l.max && l.best.2.is_finite());
@@ -419,7 +419,7 @@ fn a_limited_two_joint_landscape_hatches_the_forbidden_band() {
     j2.limits = Some(ikchain::Limits::from_degrees(-45.0, 45.0).unwrap());
     let c = Chain::from_joints(DVec2::ZERO, vec![j1, j2]).unwrap();
     let t = DVec2::new(-150.0, -60.0);
-    let l = ikchain::chain_landscape(&c, &c.angles(), t, (0, 1), 128).unwrap();
+    let l = ikchain::error_landscape(&c, &c.angles(), &[Some(t)], (0, 1), 128).unwrap();
     let forbidden = l.allowed.iter().filter(|a| !**a).count();
     // Allowed: 150 of 360 degrees times 90 of 360.
     let expect = 128 * 128
