@@ -106,3 +106,21 @@ impl App {
             .overlay(self.canvas, pixmap, |_, pm| render::draw_live(pm, &view));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    /// Every line of the help overlay, a chain's and a skeleton's, puts its key in a column of
+    /// its own (see the renderer's `help_line`).
+    #[test]
+    fn every_help_line_has_its_key_column() {
+        for line in super::help_lines(false)
+            .iter()
+            .chain(&super::help_lines(true))
+        {
+            let l = crate::render::help_line(line);
+            if !l.is_empty() {
+                assert!(l.len() > 13 && l.as_bytes()[12] == b' ', "{l:?}");
+            }
+        }
+    }
+}

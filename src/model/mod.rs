@@ -8,8 +8,8 @@ mod build;
 mod chain;
 mod joint;
 mod skeleton;
+mod spec;
 
-pub use build::{BoneSpec, check_weight, name_list, valid_name};
 #[cfg(feature = "scripts")]
 pub(crate) use joint::shown_degrees;
 #[cfg(feature = "render")]
@@ -18,6 +18,7 @@ pub use joint::{Joint, Limits, effector_of};
 pub(crate) use joint::{check_point, wrap};
 pub use skeleton::{Effector, Skeleton};
 pub(crate) use skeleton::{Fk, std_directions};
+pub use spec::{BoneSpec, check_weight, name_list, valid_name};
 
 /// A chain: the [`Skeleton`] whose bones are one branch from the base, its one effector at the
 /// last tip (see [`Skeleton::from_joints`]).

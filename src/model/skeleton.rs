@@ -32,8 +32,8 @@
 
 use glam::DVec2;
 
-use super::build::{BoneSpec, bad, check_bone, check_weight};
 use super::joint::{Joint, check_angle, check_point, kept_angle};
+use super::spec::{BoneSpec, bad, check_bone, check_weight};
 use crate::error::Error;
 
 /// A bone's tip that a target can pull.

@@ -5,8 +5,8 @@
 use tiny_skia::{Paint, PathBuilder, PixmapMut, Stroke, StrokeDash, Transform};
 
 use super::ToColor;
-use super::hud::{char_width, fill_rect, text};
 use super::palette::{DIM, TEXT, solver_color};
+use super::text::{char_width, fill_rect, text};
 use crate::solve::SolverKind;
 use crate::style::Style;
 

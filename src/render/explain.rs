@@ -11,15 +11,13 @@ use super::palette::*;
 use glam::DVec2;
 use tiny_skia::PixmapMut;
 
-use super::hud::short;
+use super::text::short;
 use super::{Renderer, Rgb, ToColor};
 use crate::landscape::Landscape;
 use crate::model::{Chain, Skeleton};
 use crate::solve::SolverKind;
 use crate::solve::iterations::{Detail, GradientMove, Iteration};
 
-/// Side of the landscape panel's heatmap, output pixels.
-pub const LANDSCAPE_SIDE: u32 = 256;
 /// Samples per side of the landscape a panel shows (the window's and a rendered script's).
 pub const LANDSCAPE_SAMPLES: usize = 128;
 /// Most ghosts drawn (the latest; older ones fade out anyway).
@@ -299,7 +297,7 @@ pub(super) fn draw_overlay_panels(
         draw_landscape(r, l, &path, pixmap);
     }
     let lines = caption(v);
-    super::hud::text_panel(pixmap, 4, below + 6, &lines, 6, 0, 0, super::panel_color());
+    super::text::text_panel(pixmap, 4, below + 6, &lines, 6, 0, 0, super::panel_color());
 }
 
 /// The caption of the iteration shown: which, `err`, the distance and the solver's numbers.

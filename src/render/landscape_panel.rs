@@ -4,11 +4,13 @@
 use glam::DVec2;
 use tiny_skia::{Color, FilterQuality, Pixmap, PixmapMut, PixmapPaint, Transform};
 
-use super::explain::LANDSCAPE_SIDE;
-use super::hud::{char_width, fill_rect, short, text};
 use super::palette::*;
+use super::text::{char_width, fill_rect, short, text};
 use super::{Renderer, ToColor};
 use crate::landscape::Landscape;
+
+/// Side of the landscape panel's heatmap, output pixels.
+pub const LANDSCAPE_SIDE: u32 = 256;
 
 /// The landscape panel: the heatmap (viridis, forbidden cells hatched), axis names and
 /// ranges, a colour legend, the solve's path up to the iteration shown, the held pose ringed

@@ -153,7 +153,7 @@ pub fn draw_live(pixmap: &mut PixmapMut, v: &LiveView) {
 
 /// A help line `KEY  what it does` with the key in a column of its own, wide enough for the
 /// longest key (`Left/Right`, `Shift+click`), so no key runs into its text.
-fn help_line(s: &str) -> String {
+pub(crate) fn help_line(s: &str) -> String {
     const KEY_COLUMN: usize = 13;
     let (key, what) = match s.find("  ") {
         Some(i) => (&s[..i], s[i..].trim_start()),
@@ -202,14 +202,5 @@ mod tests {
             "R            reset the pose"
         );
         assert_eq!(super::help_line(""), "");
-        for line in crate::app::help_lines(false)
-            .iter()
-            .chain(&crate::app::help_lines(true))
-        {
-            let l = super::help_line(line);
-            if !l.is_empty() {
-                assert!(l.len() > 13 && l.as_bytes()[12] == b' ', "{l:?}");
-            }
-        }
     }
 }

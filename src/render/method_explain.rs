@@ -94,17 +94,17 @@ impl Renderer {
                             Some(g) => format!(
                                 "s{} {}  max {} deg",
                                 i + 1,
-                                super::hud::short(sv.value),
-                                super::hud::short(g.to_degrees())
+                                super::text::short(sv.value),
+                                super::text::short(g.to_degrees())
                             ),
-                            None => format!("s{} {}", i + 1, super::hud::short(sv.value)),
+                            None => format!("s{} {}", i + 1, super::text::short(sv.value)),
                         };
                         let c = if sv.used { colour } else { DIM };
                         // Kept inside the frame.
-                        let w = super::hud::char_width() * text.chars().count() as i32;
+                        let w = super::text::char_width() * text.chars().count() as i32;
                         let x = (o.x as i32).min(pixmap.width() as i32 - w - 4).max(4);
                         let y = (o.y as i32).clamp(4, (pixmap.height() as i32 - 20).max(4));
-                        super::hud::text(pixmap, x, y, &text, c);
+                        super::text::text(pixmap, x, y, &text, c);
                     }
                 }
                 true

@@ -17,13 +17,17 @@ mod overlay;
 mod palette;
 mod skeleton;
 mod skeleton_explain;
+mod text;
 
 pub use convergence::draw_convergence;
-pub use explain::{ExplainView, LANDSCAPE_SAMPLES, LANDSCAPE_SIDE};
-pub(crate) use hud::{panel_color, panel_size, text_panel};
+pub use explain::{ExplainView, LANDSCAPE_SAMPLES};
+pub use landscape_panel::LANDSCAPE_SIDE;
+#[cfg(test)]
+pub(crate) use live::help_line;
 pub use live::{LiveView, SelectedJoint, draw_live};
 use palette::*;
 pub use palette::{EFFECTOR_PALETTE, effector_color, solver_color, stiffness_color};
+pub(crate) use text::{panel_color, panel_size, text_panel};
 
 use glam::DVec2;
 use tiny_skia::{Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Stroke, Transform};

@@ -9,7 +9,8 @@
 use super::palette::*;
 use tiny_skia::{PixmapMut, Transform};
 
-use super::hud::{self, fill_rect, short, text};
+use super::hud;
+use super::text::{self, fill_rect, short, text};
 use super::{AT_LIMIT, JOINT, Renderer, Rgb, ToColor, WEDGE, solver_color, stiffness_color};
 use crate::scene::Scene;
 use crate::solve::LimitMode;
@@ -442,12 +443,12 @@ pub(super) fn panel(
         lines.push((place.map_or(DIM, effector_color), line));
     }
     lines.push(hud::status_line(r.converged, view, first.frames_stepped()));
-    let (w, h) = hud::panel_size(&lines, 6, 0, 0);
-    fill_rect(pixmap, 4.0, 4.0, w as f32, h as f32, hud::panel_color());
+    let (w, h) = text::panel_size(&lines, 6, 0, 0);
+    fill_rect(pixmap, 4.0, 4.0, w as f32, h as f32, text::panel_color());
     let mut y = 4 + 6;
     for (c, l) in &lines {
         text(pixmap, 4 + 6, y, l, *c);
-        y += hud::LINE_HEIGHT;
+        y += text::LINE_HEIGHT;
     }
     4 + h
 }

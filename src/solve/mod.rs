@@ -67,7 +67,7 @@ impl Solver {
         t.as_deref().unwrap_or(&[])
     }
 
-    /// Records every iteration of each solve (see [`crate::iterations`]): off by default, and free
+    /// Records every iteration of each solve (see [`iterations`]): off by default, and free
     /// when off.
     pub fn set_recording(&mut self, on: bool) {
         self.general.rec.on = on;
@@ -148,9 +148,9 @@ impl Solver {
     }
 
     /// Sends every recorded iteration to `spill` as the solve goes (see
-    /// [`crate::iterations::Spill`]), instead of keeping them for [`Solver::iterations`],
+    /// [`iterations::Spill`]), instead of keeping them for [`Solver::iterations`],
     /// which then holds none after a solve; `None` keeps them again.
-    pub fn set_spill(&mut self, spill: Option<crate::iterations::Spill>) {
+    pub fn set_spill(&mut self, spill: Option<iterations::Spill>) {
         for rec in [&mut self.general.rec, &mut self.gradient.rec] {
             rec.spill.clone_from(&spill);
         }

@@ -1,4 +1,4 @@
-//! The skeleton solvers' iteration trace (see [`crate::iterations`]): what each iteration
+//! The skeleton solvers' iteration trace (see [`crate::solve::iterations`]): what each iteration
 //! computed, built only when recording, from the pose and positions at the iteration's start.
 
 use glam::DVec2;

@@ -1,0 +1,118 @@
+//! A bone as a user gives it and the checks of its fields, which building a skeleton and
+//! editing one share (a leaf: it knows joints and errors, not skeletons).
+
+use super::joint::{Joint, Limits, check_angle};
+use crate::error::{Error, Num};
+use crate::limits::{MAX_COORD, MAX_WEIGHT};
+
+/// One bone as a user gives it: names, not indices, and the parent may come later.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoneSpec {
+    /// Unique, matching `[A-Za-z_][A-Za-z0-9_-]*`.
+    pub name: String,
+    /// The bone it starts at the tip of; `None` for a bone on the base.
+    pub parent: Option<String>,
+    /// Length, start angle relative to the parent (radians; a root's relative to +x), limits
+    /// and stiffness, as a chain's joint.
+    pub joint: Joint,
+    /// The weight of this bone's tip as an effector (default 1).
+    pub weight: Option<f64>,
+}
+
+impl BoneSpec {
+    /// A free bone.
+    pub fn new(name: &str, parent: Option<&str>, length: f64, angle: f64) -> Self {
+        Self {
+            name: name.into(),
+            parent: parent.map(Into::into),
+            joint: Joint::new(length, angle),
+            weight: None,
+        }
+    }
+}
+
+/// Whether `name` matches `[A-Za-z_][A-Za-z0-9_-]*`.
+pub fn valid_name(name: &str) -> bool {
+    let mut c = name.chars();
+    matches!(c.next(), Some(f) if f.is_ascii_alphabetic() || f == '_')
+        && c.all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-')
+}
+
+pub(super) fn bad(bone: Option<usize>, field: &'static str, message: String) -> Error {
+    Error::BadSkeleton {
+        bone,
+        field,
+        message,
+    }
+}
+
+/// Checks one bone's own numbers (index `k` in the file).
+pub(super) fn check_bone(k: usize, b: &BoneSpec) -> Result<(), Error> {
+    let j = &b.joint;
+    let name = &b.name;
+    if !(j.length.is_finite() && j.length > 0.0 && j.length <= MAX_COORD) {
+        return Err(bad(
+            Some(k),
+            "length",
+            format!(
+                "length of bone {name} must be a finite number > 0 and at most {} pixels (got {})",
+                Num(MAX_COORD),
+                Num(j.length)
+            ),
+        ));
+    }
+    check_angle(k, j.angle).map_err(|e| {
+        bad(
+            Some(k),
+            "angle",
+            format!(
+                "bone {name}: {}",
+                e.to_string().replace(&format!("joint {k}"), "the bone")
+            ),
+        )
+    })?;
+    if !(j.stiffness.is_finite() && j.stiffness >= 0.0) {
+        return Err(bad(
+            Some(k),
+            "stiffness",
+            format!(
+                "stiffness of bone {name} must be a finite number >= 0 (got {})",
+                Num(j.stiffness)
+            ),
+        ));
+    }
+    if let Some(l) = j.limits {
+        Limits::new(l.min, l.max)
+            .map_err(|e| bad(Some(k), "limits", format!("bone {name}: {e}")))?;
+    }
+    if let Some(w) = b.weight {
+        check_weight(name, w).map_err(|m| bad(Some(k), "weight", m))?;
+    }
+    Ok(())
+}
+
+/// Most names an error message lists: a skeleton of 100,000 effectors would fill a screen.
+pub const LISTED_NAMES: usize = 20;
+
+/// `names` for an error message, joined by commas: the first `LISTED_NAMES` of them and how
+/// many more there are.
+pub fn name_list(names: &[String]) -> String {
+    let shown = names[..names.len().min(LISTED_NAMES)].join(", ");
+    match names.len().saturating_sub(LISTED_NAMES) {
+        0 => shown,
+        more => format!("{shown} and {more} more"),
+    }
+}
+
+/// An effector's weight must be finite and > 0 (and at most 1e12, so sums stay finite).
+pub fn check_weight(name: &str, w: f64) -> Result<(), String> {
+    if w.is_finite() && w > 0.0 && w <= MAX_WEIGHT {
+        Ok(())
+    } else {
+        Err(format!(
+            "weight of effector {name} must be a finite number > 0 and at most {} (got {})",
+            Num(MAX_WEIGHT),
+            Num(w)
+        ))
+    }
+}
