@@ -75,7 +75,7 @@ fn map_key(k: MKey) -> Option<Key> {
 /// the app says (saved files, modes, failures) goes to `log`, for the shell to print.
 pub fn run(config: AppConfig, mut log: impl FnMut(&str)) -> Result<Option<SaveResult>, Error> {
     let (w, h) = config.canvas;
-    let mut app = App::new(config);
+    let mut app = App::new(config).with_files(Box::new(crate::export::Folder));
     let mut window = Window::new(
         "ikchain - H for help",
         w as usize,

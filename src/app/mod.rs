@@ -250,10 +250,12 @@ impl App {
         self.scene.body().is_chain()
     }
 
-    /// From now on screenshots and recordings are kept as downloads for the shell (a web
-    /// page), not written to the folder.
-    pub fn keep_downloads(&mut self) {
-        self.outbox.keep_downloads();
+    /// The app with a place for its files (screenshots and recordings in the folder of
+    /// [`AppConfig::out_dir`]); without one, as on the web page, each is a download for the
+    /// shell ([`App::take_downloads`]).
+    pub fn with_files(mut self, files: Box<dyn Files>) -> Self {
+        self.outbox.set_files(files);
+        self
     }
 
     /// The downloads made since the last call.

@@ -27,9 +27,10 @@ pub struct Download {
     pub bytes: Vec<u8>,
 }
 
-/// Where the app's files go when they are files, not downloads: the shell's folder. The app
-/// itself touches no file system; with the `export` feature the default is
-/// [`crate::export::Folder`] (written whole, never replacing a file).
+/// Where the app's files go when they are files, not downloads: the shell's folder, handed
+/// to the app by the front end ([`super::App::with_files`]; the window hands it
+/// `export::Folder`, which writes each file whole and never replaces one). The app itself
+/// touches no file system.
 pub trait Files: std::fmt::Debug {
     /// Whether `path` is taken.
     fn exists(&self, path: &Path) -> bool;
@@ -48,23 +49,21 @@ pub(super) struct Outbox {
 }
 
 impl Outbox {
+    /// An outbox for `dir` without a place for files: everything is a download until the
+    /// front end hands it one ([`Outbox::set_files`]).
     pub(super) fn new(dir: PathBuf) -> Self {
-        #[cfg(feature = "export")]
-        let files: Option<Box<dyn Files>> = Some(Box::new(crate::export::Folder));
-        #[cfg(not(feature = "export"))]
-        let files: Option<Box<dyn Files>> = None;
         Self {
             dir,
-            // Without a place for files, everything is a download.
-            downloads: files.is_none().then(Vec::new),
-            files,
+            downloads: Some(Vec::new()),
+            files: None,
             made: 0,
         }
     }
 
-    /// From now on, files are downloads.
-    pub(super) fn keep_downloads(&mut self) {
-        self.downloads.get_or_insert_with(Vec::new);
+    /// Files go to `files` from now on, not to downloads.
+    pub(super) fn set_files(&mut self, files: Box<dyn Files>) {
+        self.files = Some(files);
+        self.downloads = None;
     }
 
     pub(super) fn take_downloads(&mut self) -> Vec<Download> {

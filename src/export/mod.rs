@@ -22,7 +22,6 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::Error;
 
-pub use crate::playback::{scene_of, scenes_of};
 pub use atomic::{AtomicFile, is_stdout, remove_live_temporaries, same_file};
 pub use png_seq::write_png;
 pub use replay::render_script;

@@ -107,7 +107,7 @@ pub struct Renderer {
     pub style: Style,
     pb: PathBuilder,
     positions: Vec<DVec2>,
-    /// Pre-drawn discs and crosshairs for large skeletons (see `tree.rs`).
+    /// Pre-drawn discs and crosshairs for large skeletons (see `skeleton.rs`).
     sprites: skeleton::Sprites,
     /// The panels' layer when the output is not the canvas's size (see `overlay.rs`).
     overlay: overlay::Layer,
@@ -152,7 +152,7 @@ impl Renderer {
     }
 
     /// The one entry: a chain's picture (segments in runs of equal stiffness, one effector,
-    /// its target's crosshair, the chain's HUD) or a skeleton's (`tree.rs`: bones, an effector
+    /// its target's crosshair, the chain's HUD) or a skeleton's (`skeleton.rs`: bones, an effector
     /// colour each, a crosshair and name per target, the per-effector HUD).
     fn render_any(
         &mut self,

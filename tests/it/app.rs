@@ -19,6 +19,7 @@ pub fn app_in(dir: &Path, n: usize, len: f64) -> App {
         style: Style::default(),
         compare: false,
     })
+    .with_files(Box::new(ikchain::export::Folder))
 }
 
 pub fn mouse(x: f64, y: f64) -> Input {

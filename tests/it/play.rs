@@ -4,7 +4,7 @@
 
 use ikchain::DVec2;
 use ikchain::app::{Input, Key};
-use ikchain::export::scene_of;
+use ikchain::playback::scene_of;
 use ikchain::script::{Script, read_script};
 
 use crate::util::{app_for_script as app_for, root};

@@ -45,7 +45,8 @@ fn replay_equals_live(compare: bool) {
         out_dir: dir.path().to_path_buf(),
         style: Style::default(),
         compare,
-    });
+    })
+    .with_files(Box::new(ikchain::export::Folder));
     // Some frames before the recording: it must not matter.
     for k in 0..10 {
         app.update(&Input {

@@ -26,6 +26,7 @@ fn app(dir: &std::path::Path) -> App {
         style: Style::default(),
         compare: false,
     })
+    .with_files(Box::new(ikchain::export::Folder))
 }
 
 fn at(x: f64, y: f64) -> Input {
@@ -293,7 +294,8 @@ fn a_skeleton_recording_replays_identically() {
         out_dir: d.path().to_path_buf(),
         style: Style::default(),
         compare: false,
-    });
+    })
+    .with_files(Box::new(ikchain::export::Folder));
     for k in 0..8 {
         app.update(&at(110.0 + k as f64, 90.0));
     }

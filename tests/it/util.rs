@@ -144,7 +144,7 @@ pub fn playing_example(name: &str) -> ikchain::app::App {
 
 /// The app a shell builds for a script, not yet playing it.
 pub fn app_for_script(s: &ikchain::script::Script) -> ikchain::app::App {
-    let scene = ikchain::export::scene_of(s).unwrap();
+    let scene = ikchain::playback::scene_of(s).unwrap();
     ikchain::app::App::new(ikchain::app::AppConfig {
         body: scene.body().clone(),
         effectors: None,

@@ -71,8 +71,8 @@ fn native_scene(dir: &Path) -> Vec<u8> {
         false,
     )
     .unwrap();
+    // Without a place for files, as on the page: every file is a download.
     let mut app = App::new(config);
-    app.keep_downloads();
     for input in inputs() {
         app.update(&input);
     }

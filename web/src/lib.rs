@@ -104,7 +104,6 @@ fn chain_app(cs: ChainSettings, ss: SolverSettings, size: (u32, u32)) -> Result<
 /// The app as the page runs it: downloads instead of files, the page's clock, no quitting.
 fn page_app(config: AppConfig) -> App {
     let mut app = App::new(config);
-    app.keep_downloads();
     app.set_clock(clock);
     app.set_quits(false);
     app
