@@ -17,7 +17,7 @@ pub(crate) use joint::walk;
 pub use joint::{Joint, Limits, effector_of};
 pub(crate) use joint::{check_point, wrap};
 pub use skeleton::{Effector, Skeleton};
-pub(crate) use skeleton::{Fk, std_directions};
+pub(crate) use skeleton::{Kinematics, std_directions};
 pub use spec::{BoneSpec, check_weight, name_list, valid_name};
 
 /// A chain: the [`Skeleton`] whose bones are one branch from the base, its one effector at the

@@ -270,7 +270,7 @@ impl Skeleton {
     /// Each bone's start and tip positions, canonical order.
     pub fn bone_positions(&self) -> (Vec<DVec2>, Vec<DVec2>) {
         // With the standard library's sin_cos, as a chain's positions are.
-        let mut fk = Fk::default();
+        let mut fk = Kinematics::default();
         fk.run(self, &self.angles(), std_directions);
         (fk.start, fk.tip)
     }
@@ -278,7 +278,7 @@ impl Skeleton {
     /// Each bone's start and tip positions in the pose `angles` (canonical order).
     #[cfg(feature = "render")]
     pub(crate) fn positions_of(&self, angles: &[f64]) -> (Vec<DVec2>, Vec<DVec2>) {
-        let mut fk = Fk::default();
+        let mut fk = Kinematics::default();
         fk.run(self, angles, std_directions);
         (fk.start, fk.tip)
     }
@@ -343,13 +343,13 @@ impl Skeleton {
 /// Forward kinematics of a tree in canonical order, into reusable buffers: each bone's
 /// absolute angle, start (its parent's tip, or the base) and tip. O(bones).
 #[derive(Debug, Clone, Default)]
-pub(crate) struct Fk {
+pub(crate) struct Kinematics {
     pub(crate) abs: Vec<f64>,
     pub(crate) start: Vec<DVec2>,
     pub(crate) tip: Vec<DVec2>,
 }
 
-impl Fk {
+impl Kinematics {
     /// The positions of `angles`: the absolute angles first, then every bone's direction at
     /// once by `directions` (which turns each `(angle, 0)` into `(cos, sin)`: a loop without
     /// branches that the compiler can vectorise), then the starts and tips.

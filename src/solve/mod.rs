@@ -34,7 +34,7 @@ pub use params::{Errors, GradientMode, LimitMode, SolveParams, SolveReport, Solv
 pub struct Solver {
     kind: SolverKind,
     gradient: GradientSolver,
-    general: skeleton::General,
+    state: skeleton::SolveState,
     /// The last solve went to the general solvers (whose recording then holds its iterations).
     general_last: bool,
     /// [`Solver::solve`]'s list of targets.
@@ -55,24 +55,24 @@ impl Solver {
     pub fn set_tracing(&mut self, on: bool) {
         let t = || on.then(Vec::new);
         self.gradient.trace = t();
-        self.general.trace = t();
+        self.state.trace = t();
     }
 
     /// The distance after every iteration of the last solve (empty unless tracing).
     pub fn trace(&self) -> &[f64] {
         let t = match self.kind {
             SolverKind::Gradient => &self.gradient.trace,
-            _ => &self.general.trace,
+            _ => &self.state.trace,
         };
         t.as_deref().unwrap_or(&[])
     }
 
-    /// Records every iteration of each solve (see [`iterations`]): off by default, and free
+    /// Records every iteration of each solve (see [`crate::iterations`]): off by default, and free
     /// when off.
     pub fn set_recording(&mut self, on: bool) {
-        self.general.rec.on = on;
+        self.state.rec.on = on;
         if !on {
-            self.general.rec.iterations.clear();
+            self.state.rec.iterations.clear();
         }
         self.gradient.rec.on = on;
         if !on {
@@ -88,11 +88,11 @@ impl Solver {
     /// The iterations of the last solve, in order (empty unless recording).
     pub fn iterations(&self) -> &[Iteration] {
         if self.general_last {
-            return &self.general.rec.iterations;
+            return &self.state.rec.iterations;
         }
         match self.kind {
             SolverKind::Gradient => &self.gradient.rec.iterations,
-            _ => &self.general.rec.iterations,
+            _ => &self.state.rec.iterations,
         }
     }
 
@@ -136,11 +136,11 @@ impl Solver {
         let hard = !(self.kind == SolverKind::Gradient && params.limits == LimitMode::Soft);
         let angles = body.angles();
         let rec = if self.general_last {
-            &mut self.general.rec
+            &mut self.state.rec
         } else {
             match self.kind {
                 SolverKind::Gradient => &mut self.gradient.rec,
-                _ => &mut self.general.rec,
+                _ => &mut self.state.rec,
             }
         };
         rec.settle_last(body.joints(), hard, &angles);
@@ -151,7 +151,7 @@ impl Solver {
     /// [`iterations::Spill`]), instead of keeping them for [`Solver::iterations`],
     /// which then holds none after a solve; `None` keeps them again.
     pub fn set_spill(&mut self, spill: Option<iterations::Spill>) {
-        for rec in [&mut self.general.rec, &mut self.gradient.rec] {
+        for rec in [&mut self.state.rec, &mut self.gradient.rec] {
             rec.spill.clone_from(&spill);
         }
     }
@@ -166,12 +166,12 @@ impl Solver {
         params: &SolveParams,
     ) -> Result<SolveReport, Error> {
         params.validate()?;
-        self.general.load(body, targets)?;
+        self.state.load(body, targets)?;
         self.general_last = true;
         let mut iterations = 0;
-        if self.general.any() {
+        if self.state.any() {
             let fast = self.kind.has_chain_path();
-            if let Some(target) = self.general.chain_target(body).filter(|_| fast) {
+            if let Some(target) = self.state.chain_target(body).filter(|_| fast) {
                 self.general_last = false;
                 if !body.is_chain() {
                     body.rekeep();
@@ -183,7 +183,7 @@ impl Solver {
                 }
                 // The chain solver's own report (its effector, its rounding).
                 let mut report = self
-                    .general
+                    .state
                     .report(body, targets, r.iterations, params.tolerance);
                 for e in report.errors.iter_mut().flatten() {
                     *e = r.error;
@@ -193,11 +193,11 @@ impl Solver {
                 self.settle_record(body, params);
                 return Ok(report);
             }
-            iterations = self.general.run(self.kind, body, params);
+            iterations = self.state.run(self.kind, body, params);
             self.settle_record(body, params);
         }
         Ok(self
-            .general
+            .state
             .report(body, targets, iterations, params.tolerance))
     }
 
@@ -231,7 +231,7 @@ impl Solver {
         targets: &[Option<DVec2>],
         probe: f64,
     ) -> Result<Vec<f64>, Error> {
-        self.general.gradient_at(body, targets, probe)
+        self.state.gradient_at(body, targets, probe)
     }
 
     /// Loads the body's pose and `targets` as the start of a general gradient solve whose
@@ -243,19 +243,19 @@ impl Solver {
         body: &Skeleton,
         targets: &[Option<DVec2>],
     ) -> Result<(), Error> {
-        self.general.prepare_gradient(body, targets)
+        self.state.prepare_gradient(body, targets)
     }
 
     /// One iteration of the prepared gradient solve; false when the solve would end there.
     #[doc(hidden)]
     pub fn gradient_iterate(&mut self, body: &Skeleton, params: &SolveParams) -> bool {
-        self.general.gradient_iterate(body, params)
+        self.state.gradient_iterate(body, params)
     }
 
     /// The pose of the prepared gradient solve (canonical order, radians).
     #[doc(hidden)]
     pub fn prepared_angles(&self) -> &[f64] {
-        self.general.prepared_angles()
+        self.state.prepared_angles()
     }
 }
 

@@ -5,7 +5,7 @@
 
 use super::*;
 
-impl General {
+impl SolveState {
     /// One CCD sweep from the leaves up, then forward kinematics.
     pub(super) fn ccd_sweep(&mut self, sk: &Skeleton) {
         let joints = sk.joints();

@@ -53,11 +53,11 @@ pub(super) struct Scratch {
     inv_w: Vec<f64>,
 }
 
-impl General {
+impl SolveState {
     /// The damped least-squares step for damping `l` into `step`, over the joints not `free`d
     /// of the step (`free[c]` false: dropped at a limit), toward the aims: the linear step
     /// capped at [`MAX_TURN`], or unless `linear_only` with its second-order correction
-    /// ([`General::dls_correct`]) at [`CURVED_MAX_TURN`]. False if the system cannot be
+    /// ([`SolveState::dls_correct`]) at [`CURVED_MAX_TURN`]. False if the system cannot be
     /// solved.
     pub(super) fn dls_step(&mut self, sk: &Skeleton, l: f64, linear_only: bool) -> bool {
         let m = 2 * self.act.len();
@@ -106,7 +106,7 @@ impl General {
 
     /// Builds `A = J W^-1 J^T + l^2 I` per bone from its subtree's effectors (`J`'s rows
     /// scaled by `sqrt w`) into `mat` and factors it in place (Cholesky); false if it is not
-    /// positive definite. Keeps the tips relative to the base for [`General::dls_transpose`].
+    /// positive definite. Keeps the tips relative to the base for [`SolveState::dls_transpose`].
     fn dls_factor(&mut self, sk: &Skeleton, l: f64) -> bool {
         let m = 2 * self.act.len();
         let base = sk.base();
@@ -157,7 +157,7 @@ impl General {
         cholesky_factor(&mut self.mat, m)
     }
 
-    /// [`General::dls_factor`] for one target, whose system is 2 x 2: `A`'s three entries
+    /// [`SolveState::dls_factor`] for one target, whose system is 2 x 2: `A`'s three entries
     /// summed over the bones of its path, then its Cholesky factor in closed form into
     /// `mat` (`l00, l10, l11`); the Jacobian's columns kept in `jac` (one per bone).
     fn dls_factor_one(&mut self, base: DVec2, l: f64) -> bool {
@@ -192,7 +192,7 @@ impl General {
         true
     }
 
-    /// `rhs` becomes `A^-1 rhs` with the factor in `mat` ([`General::dls_factor`]).
+    /// `rhs` becomes `A^-1 rhs` with the factor in `mat` ([`SolveState::dls_factor`]).
     fn dls_solve(&mut self) {
         let m = 2 * self.act.len();
         if m == 2 {
@@ -234,8 +234,8 @@ impl General {
 
     /// Per bone, the step's turn of it (the sum of `step` along its path, into `path_d`) and
     /// its tip's shortfall from the linear move to second order (into `path_p`; see
-    /// [`General::dls_correct`]). A bone after its parent takes the parent's sums from a
-    /// register (see `Fk::run`).
+    /// [`SolveState::dls_correct`]). A bone after its parent takes the parent's sums from a
+    /// register (see `Kinematics::run`).
     fn shortfall(&mut self, sk: &Skeleton) {
         let n = sk.len();
         self.path_d.resize(n, 0.0);
@@ -577,8 +577,8 @@ mod tests {
     }
 
     /// A solver loaded with one target for `body`, its pose and aims ready.
-    fn loaded(body: &Skeleton, target: DVec2) -> General {
-        let mut g = General::default();
+    fn loaded(body: &Skeleton, target: DVec2) -> SolveState {
+        let mut g = SolveState::default();
         let mut targets = vec![None; body.effectors().len()];
         targets[0] = Some(target);
         g.load(body, &targets).unwrap();

@@ -7,10 +7,10 @@ use super::super::iterations::{
     CcdDetail, CcdTurn, Detail, DlsDetail, FabrikDetail, GradientDetail, GradientMove, SubBase,
 };
 use super::super::objective::joint_penalty;
-use super::General;
+use super::SolveState;
 use crate::model::Skeleton;
 
-impl General {
+impl SolveState {
     /// Keeps the pose at the start of an iteration, and its positions when recording.
     pub(super) fn mark(&mut self) {
         self.last_pose.clone_from(&self.angles);

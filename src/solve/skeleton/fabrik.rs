@@ -9,7 +9,7 @@ use super::*;
 /// Halvings of a FABRIK pass that overshoots.
 const PART_WAY_HALVINGS: usize = 4;
 
-impl General {
+impl SolveState {
     /// One forward-and-backward pass into `trial`/`trial_fk`.
     pub(super) fn fabrik_pass(&mut self, sk: &Skeleton) {
         let n = sk.len();

@@ -80,14 +80,14 @@ pub(crate) struct Population {
     dist: Vec<f64>,
     next: Vec<f64>,
     order: Vec<usize>,
-    fk: Fk,
+    fk: Kinematics,
     /// Per joint, its mutation's scale relative to `sigma` (0: no target below it).
     gain: Vec<f64>,
 }
 
-impl General {
+impl SolveState {
     /// `err` and the RMS distance (reaches) of a pose, by forward kinematics into `fk`.
-    fn fitness(&self, sk: &Skeleton, fk: &mut Fk, pose: &[f64]) -> (f64, f64) {
+    fn fitness(&self, sk: &Skeleton, fk: &mut Kinematics, pose: &[f64]) -> (f64, f64) {
         fk.run(sk, pose, directions);
         let s2 = self.sq_sum(&fk.tip);
         (

@@ -8,7 +8,7 @@ use super::*;
 /// Curvature pairs the gradient solver remembers.
 const LBFGS_MEMORY: usize = 4;
 
-impl General {
+impl SolveState {
     /// The O(n) gradient at the current pose into `grad`; its largest magnitude.
     pub(super) fn compute_gradient(&mut self, sk: &Skeleton, probe: f64) -> f64 {
         let n = sk.len();
@@ -392,7 +392,7 @@ const SUBSPACE_TRIES: usize = 6;
 /// The subspace step's budget: span size times (bones + 2 x effectors) at most this.
 const SUBSPACE_WORK: usize = 2048;
 
-impl General {
+impl SolveState {
     /// The step `t` along `dir` that a linear model of the effectors says brings them nearest
     /// their targets: `angles - t dir` moves effector k by `t v_k`, `v_k = -perp(D e_k - P)`
     /// with `D`, `P` the sums of `dir_c` and `dir_c p_c` along its path from the base.

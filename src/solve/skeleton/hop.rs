@@ -1,5 +1,5 @@
 //! The gradient method's way out of a pit on a skeleton: kicks from the best pose found, each
-//! followed by a new descent (`General::hop`).
+//! followed by a new descent (`SolveState::hop`).
 
 use super::*;
 use crate::solve::iterations::GradientMove;
@@ -16,7 +16,7 @@ const HOP_NEAR: f64 = 0.01;
 /// The hops' stream's seed, the same every solve.
 const HOP_SEED: u64 = 0x6b1c_4f0b_a77e_d5e1;
 
-impl General {
+impl SolveState {
     /// Out of a pit: on a tree, effectors that pull against each other can hold the pose where
     /// no step lowers `err` although every target is reachable. When the descent ends there
     /// (off the targets but near them: the RMS distance within [`HOP_NEAR`] of the reach;

@@ -45,7 +45,7 @@ const HALVINGS: usize = 12;
 /// transpose's step.
 const SVD_MAX_WORK: usize = 1 << 24;
 
-impl General {
+impl SolveState {
     /// Solves the loaded targets with one of the three methods (see the module docs).
     pub(super) fn jacobian(
         &mut self,
@@ -86,7 +86,7 @@ impl General {
                 }
             }
             // A body whose Jacobian does not see the error (a straight chain aiming along
-            // itself) gets no step: it is folded instead ([`General::fold_step`]), kept only
+            // itself) gets no step: it is folded instead ([`SolveState::fold_step`]), kept only
             // if the error falls.
             let folded = ok && self.step.iter().all(|d| d.abs() < 1e-12);
             if folded {
@@ -393,7 +393,7 @@ impl General {
     }
 }
 
-impl General {
+impl SolveState {
     /// The fold of a body its Jacobian cannot move toward the error, into `step`: on the path
     /// from the base to the first effector with a target, its first joint turned by `FOLD` and
     /// the joint halfway along (by length) by `-2 FOLD`, so the effector comes back along its

@@ -63,7 +63,7 @@ use super::{
 };
 use crate::error::Error;
 use crate::model::Joint;
-use crate::model::{Fk, Skeleton};
+use crate::model::{Kinematics, Skeleton};
 
 /// Largest turn of one joint in one step of the gradient and DLS solvers, radians.
 const MAX_TURN: f64 = 0.5;
@@ -81,18 +81,19 @@ struct Active {
     eff: usize,
 }
 
-/// The solvers for any skeleton, all its targets at once, with their scratch buffers; the
-/// inside of [`Solver`] beside the chain solvers.
+/// What every method keeps through a solve of any body, all its targets at once: the pose,
+/// its positions, the targets, and each method's scratch buffers (the inside of
+/// [`crate::Solver`]).
 #[derive(Debug, Clone, Default)]
-pub(crate) struct General {
+pub(crate) struct SolveState {
     act: Vec<Active>,
     /// Range of `act` in each bone's subtree.
     range: Vec<(usize, usize)>,
     angles: Vec<f64>,
     start: Vec<f64>,
     trial: Vec<f64>,
-    fk: Fk,
-    trial_fk: Fk,
+    fk: Kinematics,
+    trial_fk: Kinematics,
     grad: Vec<f64>,
     /// Per bone, the gradient method's diagonal preconditioner (see `compute_gradient`).
     precond: Vec<f64>,
@@ -140,7 +141,7 @@ pub(crate) struct General {
     /// The iterations of the last solve, when recording, and the pose, positions and sweep
     /// they are built from.
     pub(crate) rec: Recorder,
-    rec_fk: Fk,
+    rec_fk: Kinematics,
     rec_angles: Vec<f64>,
     /// The pose at the start of the current iteration.
     last_pose: Vec<f64>,
@@ -157,7 +158,7 @@ pub(crate) struct General {
     ga: genetic::Population,
     /// The report's pose and positions.
     rep_angles: Vec<f64>,
-    rep_fk: Fk,
+    rep_fk: Kinematics,
 }
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -172,7 +173,7 @@ struct Sums {
     wee: f64,
 }
 
-impl General {
+impl SolveState {
     /// Checks `targets` (one per effector in [`Skeleton::effectors`] order, `None`: free) and
     /// loads those given, sorted by bone, a target beyond `FAR` reaches replaced by a stand-in
     /// on the ray from the base. An error changes nothing that a solve reads.
@@ -327,7 +328,7 @@ impl General {
     }
 }
 
-impl General {
+impl SolveState {
     /// The report of a solve that took `iterations`: each effector's distance to its target in
     /// the body's written pose (positions by the standard library's `sin_cos`, as the body's
     /// own), the largest, and convergence; one effector's without an allocation.

@@ -12,7 +12,7 @@ pub fn skeleton_objective(
     start: &[f64],
     targets: &[Option<DVec2>],
 ) -> f64 {
-    let mut fk = Fk::default();
+    let mut fk = Kinematics::default();
     fk.run(sk, angles, crate::model::std_directions);
     let (mut s2, mut w) = (0.0, 0.0);
     for (e, t) in sk.effectors().iter().zip(targets) {
@@ -47,7 +47,7 @@ pub fn reference_skeleton_gradient(
         .collect()
 }
 
-impl General {
+impl SolveState {
     /// The O(n) gradient of `err` at the skeleton's current pose toward `targets` (the start
     /// pose being the current one), as the gradient solver computes it; for tests and benches.
     pub(crate) fn gradient_at(

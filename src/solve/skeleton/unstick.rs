@@ -54,7 +54,7 @@ pub(super) struct Unstick {
     saved_s2: f64,
     path: Vec<usize>,
     bend: Vec<f64>,
-    /// The level fold's pose (see [`General::level_fold`]).
+    /// The level fold's pose (see [`SolveState::level_fold`]).
     fold: Vec<f64>,
 }
 
@@ -64,7 +64,7 @@ impl Unstick {
     }
 }
 
-impl General {
+impl SolveState {
     /// The first effector with a target farther than `tolerance` whose path from the base is
     /// blind to its error (every pivot on the line through the effector along its error, within
     /// 1e-9 of the reach), with
@@ -102,7 +102,7 @@ impl General {
     }
 
     /// At a solve's standstill short of the targets (the pose's `sum w d^2` is `s2`): folds a
-    /// blind path (see [`General::blind_path`]) by [`KICK`] within the limits, once per solve,
+    /// blind path (see [`SolveState::blind_path`]) by [`KICK`] within the limits, once per solve,
     /// and remembers the pose before. False (and nothing changed) if the fold was used or no
     /// path is blind.
     pub(super) fn kick(&mut self, sk: &Skeleton, tolerance: f64, s2: f64) -> bool {
@@ -124,7 +124,7 @@ impl General {
     }
 
     /// The end of a CCD or FABRIK iteration that brought `sum w d^2` from `s2` to `new`: `s2`
-    /// updated, and at a standstill the fold tried ([`General::kick`]); the distance kept
+    /// updated, and at a standstill the fold tried ([`SolveState::kick`]); the distance kept
     /// (when tracing). True when the solve ends here.
     pub(super) fn settle_or_kick(
         &mut self,
@@ -165,7 +165,7 @@ impl General {
     /// 0) and whose aim lies nearer than the path's length along its line: the fold of
     /// [`fold_bend`] whose amplitude `a` brings the end of the evenly folded path,
     /// `length cos a` along the line, level with the aim there, bent toward the aim's side,
-    /// within the limits. The pose is kept for [`General::take_fold`]; its `sum w d^2`.
+    /// within the limits. The pose is kept for [`SolveState::take_fold`]; its `sum w d^2`.
     pub(super) fn level_fold(&mut self, sk: &Skeleton, tolerance: f64) -> Option<f64> {
         let parents = sk.parents();
         let joints = sk.joints();
@@ -215,7 +215,7 @@ impl General {
         Some(self.sq_sum(&self.trial_fk.tip))
     }
 
-    /// The pose of the last [`General::level_fold`] made the current one.
+    /// The pose of the last [`SolveState::level_fold`] made the current one.
     pub(super) fn take_fold(&mut self, sk: &Skeleton) {
         self.angles.clone_from(&self.unstick.fold);
         self.fk.run(sk, &self.angles, directions);
