@@ -11,21 +11,43 @@ use ikchain::render::to_0rgb;
 use ikchain::{Chain, DVec2, SolveParams, SolverKind};
 use std::hint::black_box;
 
+/// One window frame: the input, the drawing into `rgba` (`w` x `h`), the window's pixels; the
+/// first pixel.
+fn one_frame(
+    app: &mut App,
+    input: &Input,
+    (rgba, w, h): (&mut [u8], u32, u32),
+    out: &mut [u32],
+) -> u32 {
+    app.update(input);
+    {
+        let mut pm = tiny_skia::PixmapMut::from_bytes(rgba, w, h).unwrap();
+        app.draw(&mut pm);
+    }
+    to_0rgb(rgba, out);
+    out[0]
+}
+
+/// The window's app on a straight chain of `n` segments, 300 px in all, on a `canvas`.
+fn app_of(n: usize, canvas: (u32, u32)) -> App {
+    let chain = Chain::straight(DVec2::new(640.0, 360.0), n, 300.0 / n as f64).unwrap();
+    App::new(AppConfig {
+        body: chain,
+        effectors: None,
+        kind: SolverKind::Gradient,
+        params: SolveParams::default(),
+        canvas,
+        out_dir: std::env::temp_dir(),
+        style: Style::default(),
+        compare: false,
+    })
+}
+
 fn frame(c: &mut Criterion) {
     let (w, h) = (1280u32, 720u32);
     let mut group = c.benchmark_group("window_frame_1280x720");
     for n in [100usize, 1000] {
-        let chain = Chain::straight(DVec2::new(640.0, 360.0), n, 300.0 / n as f64).unwrap();
-        let mut app = App::new(AppConfig {
-            body: chain,
-            effectors: None,
-            kind: SolverKind::Gradient,
-            params: SolveParams::default(),
-            canvas: (w, h),
-            out_dir: std::env::temp_dir(),
-            style: Style::default(),
-            compare: false,
-        });
+        let mut app = app_of(n, (w, h));
         let mut rgba = vec![0u8; (w * h * 4) as usize];
         let mut out = vec![0u32; (w * h) as usize];
         let mut k = 0u64;
@@ -37,13 +59,7 @@ fn frame(c: &mut Criterion) {
                     mouse: Some(DVec2::new(640.0, 360.0) + 200.0 * DVec2::new(a.cos(), a.sin())),
                     ..Input::default()
                 };
-                app.update(&input);
-                {
-                    let mut pm = tiny_skia::PixmapMut::from_bytes(&mut rgba, w, h).unwrap();
-                    app.draw(&mut pm);
-                }
-                to_0rgb(&rgba, &mut out);
-                black_box(out[0])
+                black_box(one_frame(&mut app, &input, (&mut rgba, w, h), &mut out))
             })
         });
     }
@@ -60,17 +76,7 @@ fn watched(c: &mut Criterion) {
     let mut group = c.benchmark_group("window_frame_watched_1280x720");
     for stepping in [true, false] {
         let n = 100;
-        let chain = Chain::straight(DVec2::new(640.0, 360.0), n, 300.0 / n as f64).unwrap();
-        let mut app = App::new(AppConfig {
-            body: chain,
-            effectors: None,
-            kind: SolverKind::Gradient,
-            params: SolveParams::default(),
-            canvas: (w, h),
-            out_dir: std::env::temp_dir(),
-            style: Style::default(),
-            compare: false,
-        });
+        let mut app = app_of(n, (w, h));
         let at = |k: u64| {
             let a = k as f64 * 0.02;
             Some(DVec2::new(640.0, 360.0) + 200.0 * DVec2::new(a.cos(), a.sin()))
@@ -107,13 +113,7 @@ fn watched(c: &mut Criterion) {
                         ..Input::default()
                     }
                 };
-                app.update(&input);
-                {
-                    let mut pm = tiny_skia::PixmapMut::from_bytes(&mut rgba, w, h).unwrap();
-                    app.draw(&mut pm);
-                }
-                to_0rgb(&rgba, &mut out);
-                black_box(out[0])
+                black_box(one_frame(&mut app, &input, (&mut rgba, w, h), &mut out))
             })
         });
     }

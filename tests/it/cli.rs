@@ -114,19 +114,7 @@ fn contradicting_flags_are_an_error() {
         ],
     );
     assert_bad_input(&out, &["--lengths", "--segments"]);
-    let out = ikchain(
-        dir.path(),
-        &[
-            "solve",
-            "--segments",
-            "3",
-            "--angles",
-            "1,2",
-            "--target",
-            "1,1",
-        ],
-    );
-    assert_bad_input(&out, &["--angles"]);
+    // `--angles` against `--segments` is among the bad inputs (`bad_inputs.rs`).
 }
 
 #[test]
