@@ -36,6 +36,7 @@
 
 mod anderson;
 mod ccd;
+mod cholesky;
 mod dls;
 mod explain;
 mod fabrik;
@@ -46,10 +47,11 @@ mod gradient;
 mod hop;
 mod jacobian;
 mod reference;
+mod transpose;
 pub(super) mod unstick;
 
 use anderson::{Anderson, dot};
-use dls::cholesky_solve;
+use cholesky::cholesky_solve;
 use gradient::settled;
 pub use reference::{reference_skeleton_gradient, skeleton_objective};
 
