@@ -1,5 +1,10 @@
-//! Damped least squares on a skeleton's stacked Jacobian, with adaptive damping; beyond
-//! `MAX_DLS_ROWS` rows, the damped Jacobian transpose.
+//! Damped least squares (Levenberg-Marquardt) on any body's stacked Jacobian, with adaptive
+//! damping, the one code for chains and trees: the step `dq = W^-1 J^T (J W^-1 J^T + l^2 I)^-1 e`
+//! solves the linearised problem in the norm weighted by `W = diag(1 + stiffness)`, so a stiff
+//! joint takes a smaller share of every step. One target's system is 2 x 2 and factored in
+//! closed form; several targets' by Cholesky; beyond `MAX_DLS_ROWS` rows, the damped Jacobian
+//! transpose. One target aims at the nearest point its path can reach, and within that reach
+//! its step carries Transtrum and Sethna's second-order correction ([`SolveState::dls_correct`]).
 
 #![allow(clippy::needless_range_loop)] // index arithmetic over parallel per-bone arrays
 

@@ -1,4 +1,4 @@
-//! The four solvers on skeletons: every effector with a target at once, as one weighted
+//! The solvers on every body: every effector with a target at once, as one weighted
 //! least-squares problem, `minimise sum_k w_k |e_k - t_k|^2` (plus, for the gradient method,
 //! the limit and stiffness penalties of `err`). Each works in the skeleton's canonical order
 //! (see [`crate::Skeleton`]), so the result never depends on the order bones or targets were
@@ -23,14 +23,15 @@
 //!   joint) that does not lower `sum w d^2` is tried part of the way, and failing that replaced
 //!   by a CCD sweep: the solve then settles where the others do.
 //! - **DLS**: the stacked Jacobian (two rows per effector with a target, scaled by `sqrt w`),
-//!   `dq = W^-1 J^T (J W^-1 J^T + l^2 I)^-1 e`, adaptive damping (from a tenth of the reach,
-//!   halved on success, x4 on failure), and a joint at a limit that
-//!   the step pushes further out dropped from the step, as for chains.
+//!   `dq = W^-1 J^T (J W^-1 J^T + l^2 I)^-1 e`, adaptive damping (halved on success, x4 on
+//!   failure), and a joint at a limit that the step pushes further out dropped from the step.
+//!   One target aims at the nearest point its path can reach and, within that reach, steps
+//!   with the second-order correction (see `dls.rs`).
 //!
 //! Every solver accepts an iteration only if it lowers its objective, and stops when the gain
 //! is below a nanometre's worth of pixels, so with targets held still the pose stays still.
-//! CCD and FABRIK solve a chain with this code too; the gradient and DLS still solve a serial
-//! chain whose only target is at its end with the chain solvers (`src/solve/chain/`).
+//! CCD, FABRIK and DLS solve a chain with this code too; the gradient still solves a serial
+//! chain whose only target is at its end with its chain path (`src/solve/chain/`).
 
 #![allow(clippy::needless_range_loop)] // index arithmetic over parallel per-bone arrays
 
