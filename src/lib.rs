@@ -47,8 +47,7 @@ pub mod app;
 pub mod bench;
 #[cfg(feature = "export")]
 pub mod export;
-#[cfg(feature = "scripts")]
-#[doc(hidden)]
+#[cfg(feature = "fuzzing")]
 pub mod fuzzing;
 #[cfg(feature = "render")]
 pub mod render;
