@@ -82,11 +82,13 @@ pub use model::{
 };
 pub use scene::{Explained, HISTORY, Scene};
 pub use solve::{
-    Errors, GradientMode, GradientSolver, LIMIT_WEIGHT, LimitMode, SolveParams, SolveReport,
-    Solver, SolverKind,
+    Errors, GradientMode, LIMIT_WEIGHT, LimitMode, SolveParams, SolveReport, Solver, SolverKind,
 };
-#[doc(hidden)]
+/// The reference gradients and the gradient's chain solver on its own, for the tests and
+/// benches (the `hooks` feature).
+#[cfg(feature = "hooks")]
 pub use solve::{
-    objective_of, reference_gradient, reference_skeleton_gradient, skeleton_objective,
+    GradientSolver, objective_of, reference_gradient, reference_skeleton_gradient,
+    skeleton_objective,
 };
 pub use style::{Rgb, Style};

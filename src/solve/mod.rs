@@ -21,6 +21,9 @@ use crate::error::Error;
 use crate::model::Skeleton;
 
 use chain::ChainMethod;
+#[cfg(not(feature = "hooks"))]
+use chain::gradient::GradientSolver;
+#[cfg(feature = "hooks")]
 pub use chain::gradient::{GradientSolver, reference_gradient};
 pub use iterations::Iteration;
 pub use objective::{LIMIT_WEIGHT, objective_of};
@@ -224,7 +227,7 @@ impl Solver {
 
     /// The O(n) gradient of the general gradient solver's `err` at the body's current pose
     /// toward `targets` (the start pose being the current one); for tests and benches.
-    #[doc(hidden)]
+    #[cfg(feature = "hooks")]
     pub fn gradient_at(
         &mut self,
         body: &Skeleton,
@@ -237,7 +240,7 @@ impl Solver {
     /// Loads the body's pose and `targets` as the start of a general gradient solve whose
     /// iterations [`Solver::gradient_iterate`] takes one by one (for the per-iteration bench
     /// and tests); the body is not changed.
-    #[doc(hidden)]
+    #[cfg(feature = "hooks")]
     pub fn prepare_gradient(
         &mut self,
         body: &Skeleton,
@@ -247,13 +250,13 @@ impl Solver {
     }
 
     /// One iteration of the prepared gradient solve; false when the solve would end there.
-    #[doc(hidden)]
+    #[cfg(feature = "hooks")]
     pub fn gradient_iterate(&mut self, body: &Skeleton, params: &SolveParams) -> bool {
         self.state.gradient_iterate(body, params)
     }
 
     /// The pose of the prepared gradient solve (canonical order, radians).
-    #[doc(hidden)]
+    #[cfg(feature = "hooks")]
     pub fn prepared_angles(&self) -> &[f64] {
         self.state.prepared_angles()
     }
@@ -297,6 +300,7 @@ pub(crate) fn clamp_joint(j: &crate::model::Joint, angle: f64) -> f64 {
 }
 
 pub(crate) use crate::model::wrap;
+#[cfg(feature = "hooks")]
 pub use skeleton::{reference_skeleton_gradient, skeleton_objective};
 pub(crate) use trig::sin_cos;
 

@@ -11,7 +11,8 @@
 //!   O(1), so one gradient is O(bones). Then a line search along the stiffness-scaled
 //!   gradient corrected by L-BFGS curvature pairs, from `t = 1` (or the step a linear model
 //!   says lands on the targets, when shorter), halving until `err` falls.
-//!   [`reference_skeleton_gradient`] is the O(n^2) form, kept to test against.
+//!   `reference_skeleton_gradient` (the `hooks` feature) is the O(n^2) form, kept to test
+//!   against.
 //!   CCD sweeps and FABRIK passes are Anderson-accelerated (see [`Anderson`]).
 //! - **CCD**: bones from the leaves up; at each joint the rotation that best brings the
 //!   weighted effectors of its subtree toward their targets, one `atan2` of weighted sums.
@@ -47,6 +48,7 @@ pub(super) use genetic::SplitMix64;
 mod gradient;
 mod hop;
 mod jacobian;
+#[cfg(feature = "hooks")]
 mod reference;
 mod transpose;
 pub(super) mod unstick;
@@ -54,6 +56,7 @@ pub(super) mod unstick;
 use anderson::{Anderson, dot};
 use cholesky::cholesky_solve;
 use gradient::settled;
+#[cfg(feature = "hooks")]
 pub use reference::{reference_skeleton_gradient, skeleton_objective};
 
 use glam::DVec2;

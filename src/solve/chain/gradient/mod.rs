@@ -119,12 +119,14 @@ pub fn reference_gradient(
 
 impl GradientSolver {
     /// A solver with empty scratch buffers.
+    #[cfg(feature = "hooks")]
     pub fn new() -> Self {
         Self::default()
     }
 
     /// Uses the naive O(n^2) gradient instead of the O(n) one (same numbers to ~1e-12; for
     /// benchmarks).
+    #[cfg(feature = "hooks")]
     pub fn with_reference_gradient(mut self, on: bool) -> Self {
         self.reference = on;
         self
@@ -150,6 +152,7 @@ impl GradientSolver {
     }
 
     /// Moves the target of the prepared solve (keeps the pose and the start pose).
+    #[cfg(feature = "hooks")]
     pub fn retarget(&mut self, chain: &Chain, target: DVec2) {
         self.target = target;
         self.obj = self.objective_at(chain.joints(), false);
@@ -186,16 +189,19 @@ impl GradientSolver {
     }
 
     /// The current `err` (objective) of the prepared pose.
+    #[cfg(feature = "hooks")]
     pub fn objective(&self) -> f64 {
         self.obj
     }
 
     /// The current pose of the prepared solve, radians.
+    #[cfg(feature = "hooks")]
     pub fn angles(&self) -> &[f64] {
         &self.angles
     }
 
     /// The O(n) gradient at the prepared pose: `err(angles + g e_i) - err(angles - g e_i)`.
+    #[cfg(feature = "hooks")]
     pub fn gradient(&mut self, chain: &Chain, probe: f64) -> &[f64] {
         self.compute_gradient(chain, probe);
         &self.grad
