@@ -208,22 +208,10 @@ pub(crate) fn exact_step(joints: &[Joint], hard: bool, prev: &[f64], new: &[f64]
         .collect()
 }
 
-/// Whether one plain step lands exactly on `n` from `p` (`p + s == n` for some float `s`
-/// near `n - p`), as [`exact_step`] searches for an unlimited joint.
-pub(crate) fn one_step_lands(p: f64, n: f64) -> bool {
-    let d = n - p;
-    let (mut up, mut down) = (d, d);
-    if p + d == n {
-        return true;
-    }
-    for _ in 0..64 {
-        up = up.next_up();
-        down = down.next_down();
-        if p + up == n || p + down == n {
-            return true;
-        }
-    }
-    false
+/// Whether one step of joint `j` from `p` lands exactly on `n` (the step [`exact_step`]
+/// finds replays).
+pub(crate) fn one_step_lands(j: &Joint, p: f64, n: f64) -> bool {
+    apply_one(j, true, p, exact_one(j, true, p, n)) == n
 }
 
 fn apply_one(j: &Joint, hard: bool, p: f64, s: f64) -> f64 {

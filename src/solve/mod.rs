@@ -315,7 +315,7 @@ pub(crate) fn keep_last_step(body: &mut Skeleton, solved: &[f64], before: &[f64]
     for c in 0..body.len() {
         let j = &body.joints()[c];
         let (p, r) = (before[c], j.angle);
-        if j.limits.is_some() || r == solved[c] || iterations::one_step_lands(p, r) {
+        if j.limits.is_some() || r == solved[c] || iterations::one_step_lands(j, p, r) {
             continue;
         }
         let near = p + (r - p);

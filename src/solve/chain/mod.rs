@@ -25,11 +25,11 @@ pub(super) fn proxy_target(chain: &Chain, target: DVec2) -> DVec2 {
 /// The distances from the base that the effector of a chain with these joints can reach:
 /// `(inner, outer)`, the outer the reach, the inner the longest segment minus the rest (0 when
 /// that is negative).
-pub(crate) fn annulus(joints: &[Joint]) -> (f64, f64) {
+pub(crate) fn annulus(lengths: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut reach, mut longest) = (0.0f64, 0.0f64);
-    for j in joints {
-        reach += j.length;
-        longest = longest.max(j.length);
+    for l in lengths {
+        reach += l;
+        longest = longest.max(l);
     }
     ((2.0 * longest - reach).max(0.0), reach)
 }

@@ -50,11 +50,9 @@ fn largest_turn(step: &[f64]) -> f64 {
 /// What DLS keeps through a solve.
 #[derive(Debug, Clone, Default)]
 pub(super) struct Scratch {
-    /// Per target: its aim (the nearest point its path can reach), `sqrt w`, its effector's
-    /// tip relative to the base at the iteration's start.
+    /// Per target: its aim (the nearest point its path can reach) and `sqrt w`.
     pub(super) aim: Vec<DVec2>,
     root_w: Vec<f64>,
-    tips: Vec<DVec2>,
     /// Per bone, `1 / (1 + stiffness)`.
     inv_w: Vec<f64>,
 }
@@ -112,17 +110,13 @@ impl SolveState {
 
     /// Builds `A = J W^-1 J^T + l^2 I` per bone from its subtree's effectors (`J`'s rows
     /// scaled by `sqrt w`) into `mat` and factors it in place (Cholesky); false if it is not
-    /// positive definite. Keeps the tips relative to the base for [`SolveState::dls_transpose`].
+    /// positive definite.
     fn dls_factor(&mut self, sk: &Skeleton, l: f64) -> bool {
         let m = 2 * self.act.len();
-        let base = sk.base();
-        let d = &mut self.dls;
-        d.tips.clear();
-        d.tips
-            .extend(self.act.iter().map(|a| self.fk.tip[a.bone] - base));
         if m == 2 {
-            return self.dls_factor_one(base, l);
+            return self.dls_factor_one(sk.base(), l);
         }
+        let d = &self.dls;
         self.mat.clear();
         self.mat.resize(m * m, 0.0);
         self.jac.clear();
@@ -168,7 +162,8 @@ impl SolveState {
     /// `mat` (`l00, l10, l11`); the Jacobian's columns kept in `jac` (one per bone).
     fn dls_factor_one(&mut self, base: DVec2, l: f64) -> bool {
         let d = &self.dls;
-        let (e, rw) = (d.tips[0], d.root_w[0]);
+        // The effector and the pivots relative to the base.
+        let (e, rw) = (self.fk.tip[self.act[0].bone] - base, d.root_w[0]);
         let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
         self.jac.resize(self.range.len(), DVec2::ZERO);
         let bones = self.range.iter().zip(&self.free).zip(&self.fk.start);
@@ -223,17 +218,15 @@ impl SolveState {
             self.step.extend(cols.map(|(col, &wi)| wi * col.dot(y)));
             return largest_turn(&self.step);
         }
-        let root_w = std::mem::take(&mut self.dls.root_w);
         let inv_w = std::mem::take(&mut self.dls.inv_w);
         let big = self.transpose_sum(
             sk.joints(),
             |g, k, col| {
-                let jk = root_w[k] * col;
+                let jk = g.dls.root_w[k] * col;
                 jk.x * g.rhs[2 * k] + jk.y * g.rhs[2 * k + 1]
             },
             |c| 1.0 / inv_w[c],
         );
-        self.dls.root_w = root_w;
         self.dls.inv_w = inv_w;
         big
     }
@@ -306,7 +299,7 @@ impl SolveState {
         let min_damping = 1e-6 * self.reach;
         let start_damping = self.start_damping();
         let mut damping = start_damping;
-        let linear_only = self.aim_within_reach(sk);
+        let linear_only = self.prepare_dls(sk);
         let limited = joints.iter().any(|j| j.limits.is_some());
         let mut s2 = self.sq_sum(&self.fk.tip);
         let mut iterations = 0;
@@ -415,7 +408,7 @@ impl SolveState {
     /// a compromise known only once found, and the correction, which assumes the targets are
     /// met, would overshoot it. True if the step is to stay linear (several targets, or one out
     /// of reach).
-    fn aim_within_reach(&mut self, sk: &Skeleton) -> bool {
+    fn prepare_dls(&mut self, sk: &Skeleton) -> bool {
         let joints = sk.joints();
         let parents = sk.parents();
         let d = &mut self.dls;
@@ -429,16 +422,10 @@ impl SolveState {
             d.aim.extend(self.act.iter().map(|a| a.target));
             return true;
         };
-        // The path's length and its longest bone.
-        let (mut outer, mut longest) = (0.0f64, 0.0f64);
-        let mut b = Some(one.bone);
-        while let Some(c) = b {
-            outer += joints[c].length;
-            longest = longest.max(joints[c].length);
-            b = parents[c];
-        }
-        let inner = (2.0 * longest - outer).max(0.0);
-        let aim = crate::solve::chain::nearest_reachable(sk.base(), (inner, outer), one.target);
+        // The annulus of the path, from the effector's bone down to the base.
+        let path = std::iter::successors(Some(one.bone), |&c| parents[c]);
+        let reach = crate::solve::chain::annulus(path.map(|c| joints[c].length));
+        let aim = crate::solve::chain::nearest_reachable(sk.base(), reach, one.target);
         d.aim.push(aim);
         aim != one.target
     }
@@ -463,7 +450,7 @@ mod tests {
         targets[0] = Some(target);
         g.load(body, &targets).unwrap();
         g.begin(body);
-        g.aim_within_reach(body);
+        g.prepare_dls(body);
         g
     }
 

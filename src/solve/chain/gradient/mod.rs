@@ -138,7 +138,7 @@ impl GradientSolver {
         self.start.clear();
         self.start.extend_from_slice(&self.angles);
         self.target = target;
-        self.annulus = super::annulus(chain.joints());
+        self.annulus = super::annulus(chain.joints().iter().map(|j| j.length));
         self.reach = self.annulus.1;
         self.any_penalty = chain
             .joints()
