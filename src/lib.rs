@@ -84,11 +84,7 @@ pub use scene::{Explained, HISTORY, Scene};
 pub use solve::{
     Errors, GradientMode, LIMIT_WEIGHT, LimitMode, SolveParams, SolveReport, Solver, SolverKind,
 };
-/// The reference gradients and the gradient's chain solver on its own, for the tests and
-/// benches (the `hooks` feature).
+/// The reference gradient and objective, for the tests and benches (the `hooks` feature).
 #[cfg(feature = "hooks")]
-pub use solve::{
-    GradientSolver, objective_of, reference_gradient, reference_skeleton_gradient,
-    skeleton_objective,
-};
+pub use solve::{objective_of, reference_skeleton_gradient, skeleton_objective};
 pub use style::{Rgb, Style};

@@ -243,14 +243,6 @@ impl Skeleton {
         }
     }
 
-    /// Every angle kept again as when built (an unlimited one reduced into (-pi, pi], a limited
-    /// one settled into its limits): the pose a chain built from these joints would hold.
-    pub(crate) fn rekeep(&mut self) {
-        for j in &mut self.joints {
-            j.angle = kept_angle(j.limits, j.angle);
-        }
-    }
-
     /// Sets the relative angles in canonical order (reduced and projected as a chain's).
     pub fn set_angles(&mut self, angles: &[f64]) -> Result<(), Error> {
         if angles.len() != self.joints.len() {

@@ -61,7 +61,8 @@ pub enum GradientMove {
     Classic,
     /// A line search along the (stiffness-scaled, curvature-corrected) gradient.
     LineSearch,
-    /// The step in the span of this gradient and the last step (chains).
+    /// The step in the span of this direction and the last steps that a linear model says
+    /// lands on the targets (for one target: this direction and the last step).
     TwoDirections,
     /// The fold that unsticks a straight chain whose gradient vanishes.
     Fold,

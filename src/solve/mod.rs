@@ -7,7 +7,6 @@
 //! joint away from its pose at the start of the solve. The gradient solver minimises it; CCD,
 //! FABRIK and DLS work on the distance itself and carry limits and stiffness in their own steps.
 
-mod chain;
 pub mod iterations;
 pub(crate) mod objective;
 mod params;
@@ -20,26 +19,19 @@ use glam::DVec2;
 use crate::error::Error;
 use crate::model::Skeleton;
 
-use chain::ChainMethod;
-#[cfg(not(feature = "hooks"))]
-use chain::gradient::GradientSolver;
-#[cfg(feature = "hooks")]
-pub use chain::gradient::{GradientSolver, reference_gradient};
 pub use iterations::Iteration;
-pub use objective::{LIMIT_WEIGHT, objective_of};
+pub use objective::LIMIT_WEIGHT;
+#[cfg(feature = "hooks")]
+pub use objective::objective_of;
 pub use params::{Errors, GradientMode, LimitMode, SolveParams, SolveReport, SolverKind};
 
 /// A solver of any kind for any body, holding its scratch buffers so that solving allocates
-/// little once warm. A body that is one serial chain whose only target is at its end is solved
-/// by the chain solvers (their fast paths); any other by the general ones, every effector with
-/// a target at once. The body's shape chooses, never the caller.
+/// little once warm. Each method is one code for every body, every effector with a target at
+/// once: a chain is the skeleton with one branch.
 #[derive(Debug, Clone, Default)]
 pub struct Solver {
     kind: SolverKind,
-    gradient: GradientSolver,
     state: skeleton::SolveState,
-    /// The last solve went to the general solvers (whose recording then holds its iterations).
-    general_last: bool,
     /// [`Solver::solve`]'s list of targets.
     one_target: Vec<Option<DVec2>>,
 }
@@ -56,18 +48,12 @@ impl Solver {
     /// Keeps the distance to the target after every iteration of each solve (see
     /// [`Solver::trace`]); for plots.
     pub fn set_tracing(&mut self, on: bool) {
-        let t = || on.then(Vec::new);
-        self.gradient.trace = t();
-        self.state.trace = t();
+        self.state.trace = on.then(Vec::new);
     }
 
     /// The distance after every iteration of the last solve (empty unless tracing).
     pub fn trace(&self) -> &[f64] {
-        let t = match self.kind {
-            SolverKind::Gradient => &self.gradient.trace,
-            _ => &self.state.trace,
-        };
-        t.as_deref().unwrap_or(&[])
+        self.state.trace.as_deref().unwrap_or(&[])
     }
 
     /// Records every iteration of each solve (see [`crate::iterations`]): off by default, and free
@@ -77,26 +63,16 @@ impl Solver {
         if !on {
             self.state.rec.iterations.clear();
         }
-        self.gradient.rec.on = on;
-        if !on {
-            self.gradient.rec.iterations.clear();
-        }
     }
 
     /// Whether iterations are recorded.
     pub fn recording(&self) -> bool {
-        self.gradient.rec.on
+        self.state.rec.on
     }
 
     /// The iterations of the last solve, in order (empty unless recording).
     pub fn iterations(&self) -> &[Iteration] {
-        if self.general_last {
-            return &self.state.rec.iterations;
-        }
-        match self.kind {
-            SolverKind::Gradient => &self.gradient.rec.iterations,
-            _ => &self.state.rec.iterations,
-        }
+        &self.state.rec.iterations
     }
 
     /// Which solver this is.
@@ -113,21 +89,14 @@ impl Solver {
         target: DVec2,
         params: &SolveParams,
     ) -> Result<SolveReport, Error> {
-        if !body.is_chain() || !self.kind.has_chain_path() {
-            // A buffer kept between solves, so that a solve allocates nothing once warm.
-            let mut targets = std::mem::take(&mut self.one_target);
-            targets.clear();
-            targets.resize(body.effectors().len(), None);
-            targets[0] = Some(target);
-            let report = self.solve_all(body, &targets, params);
-            self.one_target = targets;
-            return report;
-        }
-        self.general_last = false;
-        let mut report = self.solve_chain(body, target, params)?;
-        report.errors = Errors::one(Some(report.error));
-        self.settle_record(body, params);
-        Ok(report)
+        // A buffer kept between solves, so that a solve allocates nothing once warm.
+        let mut targets = std::mem::take(&mut self.one_target);
+        targets.clear();
+        targets.resize(body.effectors().len(), None);
+        targets[0] = Some(target);
+        let report = self.solve_all(body, &targets, params);
+        self.one_target = targets;
+        report
     }
 
     /// When recording: the last record's pose made the result's exactly, and with a spill
@@ -138,14 +107,7 @@ impl Solver {
         }
         let hard = !(self.kind == SolverKind::Gradient && params.limits == LimitMode::Soft);
         let angles = body.angles();
-        let rec = if self.general_last {
-            &mut self.state.rec
-        } else {
-            match self.kind {
-                SolverKind::Gradient => &mut self.gradient.rec,
-                _ => &mut self.state.rec,
-            }
-        };
+        let rec = &mut self.state.rec;
         rec.settle_last(body.joints(), hard, &angles);
         rec.flush();
     }
@@ -154,9 +116,7 @@ impl Solver {
     /// [`iterations::Spill`]), instead of keeping them for [`Solver::iterations`],
     /// which then holds none after a solve; `None` keeps them again.
     pub fn set_spill(&mut self, spill: Option<iterations::Spill>) {
-        for rec in [&mut self.state.rec, &mut self.gradient.rec] {
-            rec.spill.clone_from(&spill);
-        }
+        self.state.rec.spill = spill;
     }
 
     /// Moves `body` from its current pose toward `targets`, one per effector in
@@ -170,59 +130,14 @@ impl Solver {
     ) -> Result<SolveReport, Error> {
         params.validate()?;
         self.state.load(body, targets)?;
-        self.general_last = true;
         let mut iterations = 0;
         if self.state.any() {
-            let fast = self.kind.has_chain_path();
-            if let Some(target) = self.state.chain_target(body).filter(|_| fast) {
-                self.general_last = false;
-                if !body.is_chain() {
-                    body.rekeep();
-                }
-                let r = self.solve_chain(body, target, params)?;
-                if !body.is_chain() {
-                    let solved = body.angles();
-                    body.write_settled(&solved);
-                }
-                // The chain solver's own report (its effector, its rounding).
-                let mut report = self
-                    .state
-                    .report(body, targets, r.iterations, params.tolerance);
-                for e in report.errors.iter_mut().flatten() {
-                    *e = r.error;
-                }
-                report.error = r.error;
-                report.converged = r.error <= params.tolerance;
-                self.settle_record(body, params);
-                return Ok(report);
-            }
             iterations = self.state.run(self.kind, body, params);
             self.settle_record(body, params);
         }
         Ok(self
             .state
             .report(body, targets, iterations, params.tolerance))
-    }
-
-    /// A chain's solve by the chain solvers; `errors` left empty.
-    fn solve_chain(
-        &mut self,
-        chain: &mut Skeleton,
-        target: DVec2,
-        params: &SolveParams,
-    ) -> Result<SolveReport, Error> {
-        crate::model::check_point("target", target)?;
-        params.validate()?;
-        let proxy = chain::proxy_target(chain, target);
-        let mut report = match self.kind {
-            SolverKind::Gradient => self.gradient.solve(chain, proxy, params),
-            _ => unreachable!("only the chain methods reach the chain solvers"),
-        };
-        if proxy != target {
-            report.error = distance(chain.effector(), target);
-            report.converged = report.error <= params.tolerance;
-        }
-        Ok(report)
     }
 
     /// The O(n) gradient of the general gradient solver's `err` at the body's current pose
@@ -259,6 +174,25 @@ impl Solver {
     #[cfg(feature = "hooks")]
     pub fn prepared_angles(&self) -> &[f64] {
         self.state.prepared_angles()
+    }
+
+    /// Moves the targets of the prepared gradient solve, keeping its pose, start pose and
+    /// steps so far (the effectors targeted stay those prepared).
+    #[cfg(feature = "hooks")]
+    pub fn retarget_gradient(&mut self, body: &Skeleton, targets: &[Option<DVec2>]) {
+        self.state.retarget_gradient(body, targets)
+    }
+
+    /// The O(n) gradient at the prepared pose, relative to the prepared start pose.
+    #[cfg(feature = "hooks")]
+    pub fn prepared_gradient(&mut self, body: &Skeleton, probe: f64) -> Vec<f64> {
+        self.state.prepared_gradient(body, probe)
+    }
+
+    /// `err` at the prepared pose.
+    #[cfg(feature = "hooks")]
+    pub fn prepared_objective(&self) -> f64 {
+        self.state.prepared_objective()
     }
 }
 

@@ -51,6 +51,7 @@ pub(crate) fn err(
 
 /// `err` of arbitrary `angles` over `chain`'s lengths, limits and stiffness, with `start` the
 /// angles at the start of the solve. The reference form: forward kinematics from scratch.
+#[cfg(feature = "hooks")]
 pub fn objective_of(chain: &Chain, angles: &[f64], start: &[f64], target: DVec2) -> f64 {
     let e = effector_of(
         chain.base(),

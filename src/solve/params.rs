@@ -103,12 +103,6 @@ impl SolverKind {
             SolverKind::Genetic => "genetic",
         }
     }
-
-    /// Whether the chain solvers have a fast path of this kind (the gradient); the
-    /// others solve every body through the general solvers.
-    pub(crate) fn has_chain_path(self) -> bool {
-        matches!(self, SolverKind::Gradient)
-    }
 }
 
 impl std::str::FromStr for SolverKind {

@@ -1,7 +1,7 @@
 //! Property tests of the gradient solver over random chains, limits, stiffness and targets.
 
 use ikchain::{
-    Chain, DVec2, GradientMode, GradientSolver, Joint, LimitMode, SolveParams, Solver, SolverKind,
+    Chain, DVec2, GradientMode, Joint, LimitMode, SolveParams, Solver, SolverKind,
 };
 use proptest::prelude::*;
 
@@ -31,13 +31,14 @@ proptest! {
         c in chain(), t in target(), m in mode(), probe_deg in 0.01f64..5.0,
     ) {
         let params = SolveParams { mode: m, probe: probe_deg.to_radians(), ..Default::default() };
-        let mut g = GradientSolver::new();
-        g.prepare(&c, t);
+        let mut g = Solver::new(SolverKind::Gradient);
+        g.prepare_gradient(&c, &[Some(t)]).unwrap();
         for _ in 0..100 {
-            let moved = g.iterate(&c, &params);
-            prop_assert!(g.angles().iter().all(|a| a.is_finite()), "{:?}", g.angles());
-            prop_assert!(g.objective().is_finite());
-            prop_assert!(within_limits(&c, g.angles()), "limits broken: {:?}", g.angles());
+            let moved = g.gradient_iterate(&c, &params);
+            let angles = g.prepared_angles();
+            prop_assert!(angles.iter().all(|a| a.is_finite()), "{:?}", angles);
+            prop_assert!(g.prepared_objective().is_finite());
+            prop_assert!(within_limits(&c, angles), "limits broken: {:?}", angles);
             if !moved { break; }
         }
         // And through the public entry point, several frames.
@@ -69,12 +70,12 @@ proptest! {
             limits: if soft { LimitMode::Soft } else { LimitMode::Hard },
             ..Default::default()
         };
-        let mut g = GradientSolver::new();
-        g.prepare(&c, t);
-        let mut last = g.objective();
+        let mut g = Solver::new(SolverKind::Gradient);
+        g.prepare_gradient(&c, &[Some(t)]).unwrap();
+        let mut last = g.prepared_objective();
         for _ in 0..200 {
-            if !g.iterate(&c, &params) { break; }
-            let now = g.objective();
+            if !g.gradient_iterate(&c, &params) { break; }
+            let now = g.prepared_objective();
             prop_assert!(now <= last, "err grew from {last} to {now}");
             last = now;
         }

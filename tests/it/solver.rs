@@ -2,8 +2,8 @@
 //! at the base, on the chain's own line, far out of reach, NaN, limits and stiffness.
 
 use ikchain::{
-    Chain, DVec2, GradientMode, GradientSolver, Joint, LimitMode, Limits, SolveParams, Solver,
-    SolverKind, reference_gradient,
+    Chain, DVec2, GradientMode, Joint, LimitMode, Limits, SolveParams, Solver, SolverKind,
+    reference_skeleton_gradient,
 };
 
 fn solver() -> Solver {
@@ -54,15 +54,16 @@ fn fast_gradient_equals_reference_to_1e_9() {
             DVec2::new(1e5, -3e4),
             chain.base(),
         ] {
-            let mut g = GradientSolver::new();
-            g.prepare(&chain, target);
+            let mut g = solver();
+            let targets = [Some(target)];
+            g.prepare_gradient(&chain, &targets).unwrap();
             // Move a little so the stiffness term (relative to the start pose) is non-zero too.
             let params = SolveParams::default();
-            g.iterate(&chain, &params);
-            let angles = g.angles().to_vec();
+            g.gradient_iterate(&chain, &params);
+            let angles = g.prepared_angles().to_vec();
             let start = chain.angles();
-            let fast = g.gradient(&chain, params.probe).to_vec();
-            let slow = reference_gradient(&chain, &angles, &start, target, params.probe);
+            let fast = g.prepared_gradient(&chain, params.probe);
+            let slow = reference_skeleton_gradient(&chain, &angles, &start, &targets, params.probe);
             let worst = fast
                 .iter()
                 .zip(&slow)
@@ -374,15 +375,17 @@ fn classic_mode_with_a_large_stiffness_times_probe_does_not_diverge() {
 }
 
 #[test]
-fn gradient_solver_methods_do_not_panic_before_prepare_or_on_another_chain() {
-    let mut g = GradientSolver::new();
-    assert!(g.distance().is_nan());
+fn gradient_hooks_do_not_panic_before_prepare_or_on_another_chain() {
+    let mut g = solver();
     let c = Chain::straight(DVec2::ZERO, 3, 10.0).unwrap();
-    // Unprepared: the first call prepares from the chain's pose.
-    assert_eq!(g.gradient(&c, 0.01).len(), 3);
-    let _ = g.iterate(&c, &SolveParams::default());
-    // Prepared for 3 joints, then given 5: prepared again, no index out of range.
+    let params = SolveParams::default();
+    // Unprepared: nothing to iterate, a zero gradient of the chain's length.
+    assert!(!g.gradient_iterate(&c, &params));
+    assert_eq!(g.prepared_gradient(&c, 0.01), vec![0.0; 3]);
+    g.prepare_gradient(&c, &[Some(DVec2::new(5.0, 20.0))]).unwrap();
+    assert!(g.gradient_iterate(&c, &params));
+    // Prepared for 3 joints, then given 5: refused, no index out of range.
     let longer = Chain::straight(DVec2::ZERO, 5, 10.0).unwrap();
-    assert_eq!(g.gradient(&longer, 0.01).len(), 5);
-    let _ = g.iterate(&longer, &SolveParams::default());
+    assert_eq!(g.prepared_gradient(&longer, 0.01), vec![0.0; 5]);
+    assert!(!g.gradient_iterate(&longer, &params));
 }

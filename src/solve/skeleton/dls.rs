@@ -401,7 +401,7 @@ impl SolveState {
 
     /// The solve's weights (`1 / (1 + stiffness)` per bone, `sqrt w` per target) and the
     /// aims. One target aims at the nearest point its effector's path from the base can reach
-    /// (of the path's annulus, [`crate::solve::chain::nearest_reachable`]): that point is the
+    /// (of the path's annulus, [`nearest_reachable`]): that point is the
     /// least-squares optimum, so an unreachable target asks for a sensible step, and inside
     /// the annulus the optimum is the target itself, a zero residual, where the step's
     /// second-order correction aims true. Several targets aim at themselves: their optimum is
@@ -424,8 +424,8 @@ impl SolveState {
         };
         // The annulus of the path, from the effector's bone down to the base.
         let path = std::iter::successors(Some(one.bone), |&c| parents[c]);
-        let reach = crate::solve::chain::annulus(path.map(|c| joints[c].length));
-        let aim = crate::solve::chain::nearest_reachable(sk.base(), reach, one.target);
+        let reach = annulus(path.map(|c| joints[c].length));
+        let aim = nearest_reachable(sk.base(), reach, one.target);
         d.aim.push(aim);
         aim != one.target
     }

@@ -48,18 +48,9 @@ impl SolveState {
             .sum()
     }
 
-    /// The gradient iteration just taken: the gradient at its start (still in `grad`), the
-    /// probe values and each effector's share of each joint's gradient.
-    pub(super) fn gradient_detail(&self, sk: &Skeleton, probe: f64, moved: bool) -> Detail {
-        let how = if moved {
-            GradientMove::LineSearch
-        } else {
-            GradientMove::None
-        };
-        self.gradient_detail_as(sk, probe, how)
-    }
-
-    /// The same, for an iteration that moved as `how` says (a line search also gives its step).
+    /// The gradient iteration just taken, that moved as `how` says: the gradient at its start
+    /// (still in `grad`), the probe values, each effector's share of each joint's gradient, and
+    /// the step along the direction when `how` is the last move's.
     pub(super) fn gradient_detail_as(
         &self,
         sk: &Skeleton,
@@ -112,7 +103,7 @@ impl SolveState {
             probes,
             probe,
             how,
-            step_scale: (how == GradientMove::LineSearch).then_some(self.last_step),
+            step_scale: self.step_scale.filter(|_| how == self.how),
             contributions,
         })
     }

@@ -29,7 +29,6 @@ impl SolveState {
             s.wet += w * e.dot(t);
             s.wext += w * e.perp_dot(t);
             s.wd2 += w * (e - t).length_squared();
-            s.wee += w * e.length_squared();
         }
         for c in (1..n).rev() {
             if let Some(p) = parents[c] {
@@ -41,32 +40,7 @@ impl SolveState {
                 q.wet += s.wet;
                 q.wext += s.wext;
                 q.wd2 += s.wd2;
-                q.wee += s.wee;
             }
-        }
-        // The preconditioner: per bone `D_c = sum w |e - p_c|^2` over its subtree's targeted
-        // effectors (the diagonal of Gauss-Newton's `J^T W J`: how far its effectors move per
-        // radian, squared), as `max D / D_c` (at most 1e4): a bone near the tips, whose turn
-        // moves little, takes a step as long as its lever is short.
-        self.precond.clear();
-        let mut dmax = 0.0f64;
-        for c in 0..n {
-            let s = self.sums[c];
-            let p = self.fk.start[c] - base;
-            let d = if s.w > 0.0 {
-                (s.wee - 2.0 * p.dot(s.we) + p.length_squared() * s.w).max(0.0)
-            } else {
-                0.0
-            };
-            dmax = dmax.max(d);
-            self.precond.push(d);
-        }
-        for d in &mut self.precond {
-            *d = if *d > 0.0 && dmax > 0.0 {
-                dmax / d.max(1e-4 * dmax)
-            } else {
-                1.0
-            };
         }
         let total: f64 = self
             .act
@@ -130,6 +104,7 @@ impl SolveState {
     pub(super) fn gradient(&mut self, sk: &Skeleton, params: &SolveParams) -> usize {
         self.obj = self.err_of(self.sq_sum(&self.fk.tip), sk.joints(), &self.angles);
         self.small = 0;
+        self.aim_paths(sk);
         let iterations = self.descend(sk, params, 0, params.max_iterations);
         self.hop(sk, params, iterations)
     }
@@ -147,11 +122,9 @@ impl SolveState {
         while self.worst(&self.fk.tip) > params.tolerance && iterations < max {
             iterations += 1;
             self.mark();
-            let before = self.obj;
             let go_on = self.gradient_step(sk, params);
             if self.rec.on {
-                let moved = self.obj < before;
-                let d = self.gradient_detail(sk, params.probe, moved);
+                let d = self.gradient_detail_as(sk, params.probe, self.how);
                 self.log(sk, hard, d);
             }
             if !go_on {
@@ -161,23 +134,69 @@ impl SolveState {
         iterations
     }
 
-    /// One iteration of the gradient method from the current pose: the gradient, the
-    /// direction, the line search. False when the solve should end (no step lowers `err`, or
-    /// two steps in a row gained next to nothing).
+    /// One iteration of the gradient method from the current pose: the gradient, then the
+    /// listing's fixed step (`classic`), or the default mode's subspace step or line search,
+    /// and at a standstill its escapes (see `escape.rs`). False when the solve should end (no
+    /// move lowers `err`).
     pub(super) fn gradient_step(&mut self, sk: &Skeleton, params: &SolveParams) -> bool {
         let hard = params.limits == LimitMode::Hard;
-        let joints = sk.joints();
+        self.how = GradientMove::None;
+        self.step_scale = None;
         let gmax = self.compute_gradient(sk, params.probe);
-        if !(gmax.is_finite() && gmax > 1e-15) {
+        if !gmax.is_finite() {
             return false;
         }
+        if gmax < ZERO_GRADIENT {
+            return self.try_fold(sk, params, hard);
+        }
+        if params.mode == GradientMode::Classic {
+            return self.classic_step(sk, hard);
+        }
+        let before = self.obj;
+        let moved = self.default_step(sk, hard);
+        if moved && self.gained(before) {
+            return true;
+        }
+        // A standstill: no step lowers `err`, or two in a row gained next to nothing (the
+        // pose has settled: a target out of reach, a limit, a stiff joint), unless a path can
+        // still be straightened toward a target out of reach or a folded bone turned out.
+        self.small = 0;
+        let more = self.try_straighten(sk, hard) || self.try_unfold(sk, hard);
+        if more && moved {
+            self.rebase(sk, hard);
+        }
+        more
+    }
+
+    /// The listing's step, `angles -= gradient`, each joint's turn capped at [`MAX_TURN`] (a
+    /// large stiffness times the probe makes the plain step overshoot more each time and
+    /// diverge). False if it leaves `err` undefined.
+    fn classic_step(&mut self, sk: &Skeleton, hard: bool) -> bool {
+        self.dir.clear();
+        self.dir
+            .extend(self.grad.iter().map(|g| g.clamp(-MAX_TURN, MAX_TURN)));
+        self.set_trial(sk, 1.0, hard);
+        let o = self.err_of(self.sq_sum(&self.trial_fk.tip), sk.joints(), &self.trial);
+        if !o.is_finite() {
+            return false;
+        }
+        self.accept_trial();
+        self.obj = o;
+        self.how = GradientMove::Classic;
+        self.step_scale = Some(1.0);
+        true
+    }
+
+    /// The default mode's move: the subspace step, else a line search along the direction
+    /// (stiffness-scaled, corrected by curvature pairs). True if it moved.
+    fn default_step(&mut self, sk: &Skeleton, hard: bool) -> bool {
+        let joints = sk.joints();
         self.complete_pair();
         self.last_angles.clone_from(&self.angles);
         loop {
             self.lbfgs_direction(joints);
             if self.subspace_step(sk, hard) {
                 self.remember();
-                self.small = 0;
                 return true;
             }
             let dmax = self.dir.iter().fold(0.0f64, |m, d| m.max(d.abs()));
@@ -196,7 +215,6 @@ impl SolveState {
             }
             let cap = MAX_TURN / dmax;
             t = t.min(cap);
-            let before = self.obj;
             let mut moved = false;
             for halving in 0..MAX_HALVINGS {
                 self.set_trial(sk, t, hard);
@@ -233,6 +251,9 @@ impl SolveState {
                 } else {
                     0.5 * t
                 };
+                if t * dmax < 1e-16 {
+                    break;
+                }
             }
             if !moved {
                 if !quasi_newton {
@@ -242,8 +263,25 @@ impl SolveState {
                 self.memory.clear();
                 continue;
             }
+            self.how = GradientMove::LineSearch;
+            self.step_scale = Some(t);
             self.remember();
-            return self.gained(before);
+            self.keep_step();
+            return true;
+        }
+    }
+
+    /// Each target's aim for the linear model: the nearest point its effector's path from the
+    /// base can reach (of the path's annulus, [`nearest_reachable`]), so a target out of reach
+    /// asks for a sensible step, not an impossible one.
+    pub(super) fn aim_paths(&mut self, sk: &Skeleton) {
+        let joints = sk.joints();
+        let parents = sk.parents();
+        self.aims.clear();
+        for a in &self.act {
+            let path = std::iter::successors(Some(a.bone), |&c| parents[c]);
+            let reach = annulus(path.map(|c| joints[c].length));
+            self.aims.push(nearest_reachable(sk.base(), reach, a.target));
         }
     }
 
@@ -287,7 +325,11 @@ impl SolveState {
         // The span's size within a budget of work per iteration (about that of a few
         // gradients): the plant's 31 bones and 16 effectors get all SUBSPACE steps, a
         // 1,000-bone tree two directions, as a chain.
-        let budget = (SUBSPACE_WORK / (n + 2 * self.act.len()).max(1)).clamp(1, SUBSPACE);
+        // No more directions than the linear model has equations (two per effector): one
+        // target's span is this direction and the last step, as nonlinear conjugate gradients.
+        let budget = (SUBSPACE_WORK / (n + 2 * self.act.len()).max(1))
+            .clamp(1, SUBSPACE)
+            .min(2 * self.act.len() - 1);
         while self.steps.len() > budget {
             self.steps.pop_front();
         }
@@ -306,7 +348,7 @@ impl SolveState {
         let mut a = vec![0.0; k * k];
         let mut rhs = vec![0.0; k];
         for (q, act) in self.act.iter().enumerate() {
-            let e = act.target - self.fk.tip[act.bone];
+            let e = self.aims[q] - self.fk.tip[act.bone];
             for i in 0..k {
                 rhs[i] += act.weight * vel[i][q].dot(e);
                 for j in i..k {
@@ -358,6 +400,8 @@ impl SolveState {
             // stops helping) leaves the iteration to the line search.
             if o < self.obj && (self.obj - o) * self.reach >= SETTLE_PX {
                 self.obj_trial = o;
+                self.how = GradientMove::TwoDirections;
+                self.step_scale = Some(f);
                 kept = true;
                 break;
             }
@@ -366,20 +410,24 @@ impl SolveState {
         if !kept {
             return false;
         }
-        let o = self.obj_trial;
-        let taken: Vec<f64> = self
-            .trial
-            .iter()
-            .zip(&self.angles)
-            .map(|(a, b)| a - b)
-            .collect();
         self.accept_trial();
-        self.obj = o;
-        if self.steps.len() >= SUBSPACE {
-            self.steps.pop_front();
-        }
-        self.steps.push_back(taken);
+        self.obj = self.obj_trial;
+        self.keep_step();
         true
+    }
+
+    /// The step just taken (from `last_angles`, the pose at the iteration's start) kept for
+    /// the subspace steps' span, the oldest dropped past [`SUBSPACE`].
+    fn keep_step(&mut self) {
+        let mut taken = if self.steps.len() >= SUBSPACE {
+            self.steps.pop_front().unwrap_or_default()
+        } else {
+            Vec::new()
+        };
+        taken.clear();
+        let from = self.angles.iter().zip(&self.last_angles);
+        taken.extend(from.map(|(a, b)| a - b));
+        self.steps.push_back(taken);
     }
 }
 
@@ -402,10 +450,10 @@ impl SolveState {
         self.velocities(sk, &dir, &mut vel);
         self.dir = dir;
         let (mut num, mut den) = (0.0, 0.0);
-        for (a, &u) in self.act.iter().zip(&vel) {
+        for ((a, &u), &aim) in self.act.iter().zip(&vel).zip(&self.aims) {
             // `angles - t dir` moves the effector by `-t u`.
             let v = -u;
-            num -= a.weight * (self.fk.tip[a.bone] - a.target).dot(v);
+            num -= a.weight * (self.fk.tip[a.bone] - aim).dot(v);
             den += a.weight * v.length_squared();
         }
         self.vel = vel;
@@ -413,13 +461,12 @@ impl SolveState {
     }
 
     /// The step direction (subtracted from the angles) into `dir`: the gradient (on the
-    /// squared distance's scale) times the preconditioner over `1 + stiffness` per joint,
-    /// corrected by the curvature that the last few steps showed (L-BFGS's two loops over
-    /// `memory`, `H0 = gamma P`). Without memory, or if the correction is no descent direction,
-    /// the preconditioned gradient alone.
+    /// squared distance's scale) over `1 + stiffness` per joint, corrected by the curvature
+    /// that the last few steps showed (L-BFGS's two loops over `memory`, `H0 = gamma P` with
+    /// `P` that diagonal scaling). Without memory, or if the correction is no descent
+    /// direction, the scaled gradient alone.
     pub(super) fn lbfgs_direction(&mut self, joints: &[Joint]) {
-        let precond = std::mem::take(&mut self.precond);
-        let h0 = |c: usize, j: &Joint| precond[c] / (1.0 + j.stiffness);
+        let p = |j: &Joint| 1.0 / (1.0 + j.stiffness);
         self.dir.clear();
         let k = self.gscale;
         self.dir.extend(self.grad.iter().map(|g| g * k));
@@ -432,16 +479,16 @@ impl SolveState {
             }
             self.alpha.push(a);
         }
-        // H0 = gamma P (P the preconditioner), gamma = s.y / y.P.y from the newest pair.
+        // gamma = s.y / y.P.y from the newest pair.
         let gamma = match self.memory.back() {
             Some((s, y, _)) => {
-                let ypy: f64 = y.iter().zip(&precond).map(|(yi, p)| yi * yi * p).sum();
+                let ypy: f64 = y.iter().zip(joints).map(|(yi, j)| yi * yi * p(j)).sum();
                 dot(s, y) / ypy
             }
             None => 1.0,
         };
-        for (c, (d, j)) in self.dir.iter_mut().zip(joints).enumerate() {
-            *d *= if m > 0 { gamma * precond[c] } else { h0(c, j) };
+        for (d, j) in self.dir.iter_mut().zip(joints) {
+            *d *= gamma * p(j);
         }
         for ((s, y, rho), a) in self.memory.iter().zip(self.alpha.iter().rev()) {
             let b = rho * dot(y, &self.dir);
@@ -452,15 +499,9 @@ impl SolveState {
         if m > 0 && !(dot(&self.dir, &self.grad) > 0.0 && self.dir.iter().all(|d| d.is_finite())) {
             self.memory.clear();
             self.dir.clear();
-            self.dir.extend(
-                self.grad
-                    .iter()
-                    .zip(joints)
-                    .enumerate()
-                    .map(|(c, (&g, j))| g * h0(c, j)),
-            );
+            let scaled = self.grad.iter().zip(joints).map(|(&g, j)| g * k * p(j));
+            self.dir.extend(scaled);
         }
-        self.precond = precond;
         self.prev_angles.clone_from(&self.trial);
         self.prev_grad.clear();
         self.prev_grad.extend(self.grad.iter().map(|g| g * k));

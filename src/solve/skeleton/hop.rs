@@ -100,7 +100,7 @@ impl SolveState {
     /// Moves the pose to the one in `trial` as a step from the current pose, `a + (t - a)`
     /// (clamped when `hard`), so that the recorded step replays to it exactly (the jump's
     /// landing may differ from `trial` in the last place), with its positions and `err`.
-    fn jump(&mut self, sk: &Skeleton, hard: bool) {
+    pub(super) fn jump(&mut self, sk: &Skeleton, hard: bool) {
         for ((a, &t), j) in self.angles.iter_mut().zip(&self.trial).zip(sk.joints()) {
             let x = *a + (t - *a);
             *a = if hard { clamp_joint(j, x) } else { x };

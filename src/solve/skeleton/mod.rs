@@ -40,6 +40,7 @@ mod anderson;
 mod ccd;
 mod cholesky;
 mod dls;
+mod escape;
 mod explain;
 mod fabrik;
 mod genetic;
@@ -64,8 +65,10 @@ use glam::DVec2;
 use super::iterations::{Detail, Recorder};
 use super::objective::err;
 use super::trig::directions;
+use super::iterations::GradientMove;
 use super::{
-    LimitMode, SETTLE_PX, SolveParams, SolveReport, SolverKind, clamp_joint, sin_cos, wrap,
+    GradientMode, LimitMode, SETTLE_PX, SolveParams, SolveReport, SolverKind, clamp_joint,
+    sin_cos, wrap,
 };
 use crate::error::Error;
 use crate::model::Joint;
@@ -75,6 +78,36 @@ use crate::model::{Kinematics, Skeleton};
 const MAX_TURN: f64 = 0.5;
 /// Halvings of the gradient's step before its line search gives up.
 const MAX_HALVINGS: usize = 40;
+/// A gradient whose every component is below this (a change of `err`, in reaches, per probe)
+/// counts as zero: the gradient method tries its fold.
+const ZERO_GRADIENT: f64 = 1e-13;
+
+/// The distances from the base that the end of a path with these bones' lengths can reach:
+/// `(inner, outer)`, the outer the path's length, the inner the longest bone minus the rest
+/// (0 when that is negative).
+fn annulus(lengths: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut reach, mut longest) = (0.0f64, 0.0f64);
+    for l in lengths {
+        reach += l;
+        longest = longest.max(l);
+    }
+    ((2.0 * longest - reach).max(0.0), reach)
+}
+
+/// The point nearest `target` that a path's end can reach from `base` with the reachable
+/// distances `(inner, outer)` of [`annulus`]: the target itself inside the annulus, else the
+/// point on the ray from the base toward it at the nearer radius.
+fn nearest_reachable(base: DVec2, (inner, outer): (f64, f64), target: DVec2) -> DVec2 {
+    let to_t = target - base;
+    let dist = to_t.length();
+    if dist > outer {
+        base + to_t * (outer / dist)
+    } else if dist < inner && dist > 0.0 {
+        base + to_t * (inner / dist)
+    } else {
+        target
+    }
+}
 
 /// One effector with a target, as the solvers see it.
 #[derive(Debug, Clone, Copy)]
@@ -101,8 +134,6 @@ pub(crate) struct SolveState {
     fk: Kinematics,
     trial_fk: Kinematics,
     grad: Vec<f64>,
-    /// Per bone, the gradient method's diagonal preconditioner (see `compute_gradient`).
-    precond: Vec<f64>,
     /// The RMS distance at the pose of `grad`, px (the curvature pairs' scale).
     gscale: f64,
     /// The `err` of the subspace step's trial that was kept.
@@ -137,6 +168,12 @@ pub(crate) struct SolveState {
     prev_grad: Vec<f64>,
     last_angles: Vec<f64>,
     pending: bool,
+    /// Per target (in `act` order), the point the gradient's linear model aims at: the
+    /// nearest its path can reach.
+    aims: Vec<DVec2>,
+    /// How the gradient method's last iteration moved, and its step along the direction.
+    how: GradientMove,
+    step_scale: Option<f64>,
     /// The gradient method's current `err`, and its count of steps that gained next to nothing.
     obj: f64,
     small: u8,
@@ -175,8 +212,6 @@ struct Sums {
     wet: f64,
     wext: f64,
     wd2: f64,
-    /// `sum w |e|^2` (for the preconditioner's levers).
-    wee: f64,
 }
 
 impl SolveState {
@@ -220,13 +255,6 @@ impl SolveState {
     /// Whether any target was loaded.
     pub(crate) fn any(&self) -> bool {
         !self.act.is_empty()
-    }
-
-    /// The loaded target, when the skeleton is one serial chain whose only target is at its
-    /// end: the case the chain solvers solve.
-    pub(crate) fn chain_target(&self, sk: &Skeleton) -> Option<DVec2> {
-        (sk.is_path() && self.act.len() == 1 && self.act[0].bone == sk.len() - 1)
-            .then(|| self.act[0].target)
     }
 
     /// Solves the loaded targets (at least one) with `kind` from the skeleton's pose and

@@ -98,7 +98,35 @@ impl SolveState {
             self.err_of(self.sq_sum(&self.fk.tip), sk.joints(), &self.angles)
         };
         self.small = 0;
+        self.aim_paths(sk);
         Ok(())
+    }
+
+    /// Moves the targets of the prepared solve (the same effectors targeted as in
+    /// [`Self::prepare_gradient`]; others are ignored), keeping the pose, the start pose and
+    /// the steps so far.
+    pub(crate) fn retarget_gradient(&mut self, sk: &Skeleton, targets: &[Option<DVec2>]) {
+        for a in &mut self.act {
+            if let Some(Some(t)) = targets.get(a.eff) {
+                a.target = *t;
+            }
+        }
+        self.aim_paths(sk);
+        self.obj = self.err_of(self.sq_sum(&self.fk.tip), sk.joints(), &self.angles);
+    }
+
+    /// The O(n) gradient at the prepared pose, relative to the prepared start pose.
+    pub(crate) fn prepared_gradient(&mut self, sk: &Skeleton, probe: f64) -> Vec<f64> {
+        if self.act.is_empty() || self.angles.len() != sk.len() || self.range.len() != sk.len() {
+            return vec![0.0; sk.len()];
+        }
+        self.compute_gradient(sk, probe);
+        self.grad.clone()
+    }
+
+    /// `err` at the prepared pose.
+    pub(crate) fn prepared_objective(&self) -> f64 {
+        self.obj
     }
 
     /// One gradient iteration of the prepared solve; false when the solve would end there.

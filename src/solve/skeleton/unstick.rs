@@ -52,8 +52,8 @@ pub(super) struct Unstick {
     /// The pose before the fold and its `sum w d^2`.
     saved: Vec<f64>,
     saved_s2: f64,
-    path: Vec<usize>,
-    bend: Vec<f64>,
+    pub(super) path: Vec<usize>,
+    pub(super) bend: Vec<f64>,
     /// The level fold's pose (see [`SolveState::level_fold`]).
     fold: Vec<f64>,
 }
@@ -70,7 +70,7 @@ impl SolveState {
     /// 1e-9 of the reach), with
     /// the target nearer the base than the path's length: its path's bones into
     /// `unstick.path`, from the base.
-    fn blind_path(&mut self, sk: &Skeleton, tolerance: f64) -> bool {
+    pub(super) fn blind_path(&mut self, sk: &Skeleton, tolerance: f64) -> bool {
         let parents = sk.parents();
         let joints = sk.joints();
         for a in &self.act {
