@@ -5,7 +5,7 @@
 
 use glam::DVec2;
 
-use super::joint::{Joint, Limits, check_angle, check_point, kept_angle, walk, wrap};
+use super::joint::{Joint, Limits, check_angle, check_point, kept_angle, walk};
 use super::skeleton::{Effector, Skeleton};
 use crate::error::Error;
 use crate::limits::{MAX_COORD, MAX_SEGMENTS};
@@ -217,17 +217,6 @@ impl Skeleton {
     pub fn angles_into(&self, out: &mut Vec<f64>) {
         out.clear();
         out.extend(self.joints.iter().map(|j| j.angle));
-    }
-
-    /// Writes angles a chain solver produced: an unlimited joint's reduced into (-pi, pi], a
-    /// limited one's as is (soft limits may pass a limit a little). The solver guarantees they
-    /// are finite and as many as the joints.
-    pub(crate) fn write_angles(&mut self, angles: &[f64]) {
-        debug_assert_eq!(angles.len(), self.joints.len());
-        for (j, &a) in self.joints.iter_mut().zip(angles) {
-            debug_assert!(a.is_finite());
-            j.angle = if j.limits.is_some() { a } else { wrap(a) };
-        }
     }
 }
 

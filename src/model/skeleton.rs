@@ -225,21 +225,15 @@ impl Skeleton {
         self.joints[c].angle = angle;
     }
 
-    /// Writes solved angles (canonical order), each kept as [`Skeleton::set_angles`] keeps it
-    /// (a limited one settled into its limits).
-    pub(crate) fn write_settled(&mut self, angles: &[f64]) {
-        for (j, &a) in self.joints.iter_mut().zip(angles) {
-            j.angle = kept_angle(j.limits, a);
-        }
-    }
-
-    /// Writes a pose a solver produced or recorded: a chain's as the chain solvers write it
-    /// ([`Skeleton::write_angles`]), a skeleton's settled ([`Skeleton::write_settled`]).
+    /// Writes angles a solver produced or recorded (canonical order): an unlimited joint's
+    /// reduced into (-pi, pi], a limited one's as is (the solver keeps hard limits itself; soft
+    /// limits may pass a limit a little). The caller guarantees they are finite and as many
+    /// as the bones.
     pub(crate) fn write_solved(&mut self, angles: &[f64]) {
-        if self.numbered {
-            self.write_angles(angles);
-        } else {
-            self.write_settled(angles);
+        debug_assert_eq!(angles.len(), self.joints.len());
+        for (j, &a) in self.joints.iter_mut().zip(angles) {
+            debug_assert!(a.is_finite());
+            j.angle = if j.limits.is_some() { a } else { super::joint::wrap(a) };
         }
     }
 
@@ -255,7 +249,9 @@ impl Skeleton {
         for (c, &a) in angles.iter().enumerate() {
             check_angle(c, a)?;
         }
-        self.write_settled(angles);
+        for (j, &a) in self.joints.iter_mut().zip(angles) {
+            j.angle = kept_angle(j.limits, a);
+        }
         Ok(())
     }
 

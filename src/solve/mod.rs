@@ -21,8 +21,6 @@ use crate::model::Skeleton;
 
 pub use iterations::Iteration;
 pub use objective::LIMIT_WEIGHT;
-#[cfg(feature = "hooks")]
-pub use objective::objective_of;
 pub use params::{Errors, GradientMode, LimitMode, SolveParams, SolveReport, SolverKind};
 
 /// A solver of any kind for any body, holding its scratch buffers so that solving allocates
@@ -235,7 +233,7 @@ pub(crate) fn clamp_joint(j: &crate::model::Joint, angle: f64) -> f64 {
 
 pub(crate) use crate::model::wrap;
 #[cfg(feature = "hooks")]
-pub use skeleton::{reference_skeleton_gradient, skeleton_objective};
+pub use skeleton::{objective_of, reference_skeleton_gradient, skeleton_objective};
 pub(crate) use trig::sin_cos;
 
 /// The written pose of `body` made one step from `before`, the pose the last iteration of a

@@ -6,9 +6,8 @@
 //! Both penalties depend on one joint's angle only, which is what lets the gradient solver
 //! evaluate `err` with one joint probed in O(1).
 
-use glam::DVec2;
 
-use crate::model::{Chain, Joint, effector_of};
+use crate::model::Joint;
 
 /// Weight of the squared excess (radians) past a limit. With soft limits a pull of the whole
 /// chain's length on one joint passes its limit by about `1 / (2 * LIMIT_WEIGHT)` radians.
@@ -49,20 +48,3 @@ pub(crate) fn err(
             .sum::<f64>()
 }
 
-/// `err` of arbitrary `angles` over `chain`'s lengths, limits and stiffness, with `start` the
-/// angles at the start of the solve. The reference form: forward kinematics from scratch.
-#[cfg(feature = "hooks")]
-pub fn objective_of(chain: &Chain, angles: &[f64], start: &[f64], target: DVec2) -> f64 {
-    let e = effector_of(
-        chain.base(),
-        chain.joints().iter().map(|j| j.length),
-        angles,
-    );
-    err(
-        (e - target).length(),
-        chain.reach(),
-        chain.joints(),
-        start,
-        angles,
-    )
-}

@@ -164,10 +164,11 @@ impl SolveState {
 
     /// After an iteration of two moves (a step that stood still, then an escape): the pose
     /// re-expressed as one step from the iteration's start, as the iteration trace records
-    /// it. The same pose but, in rare cases, for the last bits; the positions and `err` follow.
+    /// it (`last_angles` holds that start). The same pose but, in rare cases, for the last bits;
+    /// the positions and `err` follow.
     pub(super) fn rebase(&mut self, sk: &Skeleton, hard: bool) {
         self.trial.clone_from(&self.angles);
-        self.angles.clone_from(&self.last_pose);
+        self.angles.clone_from(&self.last_angles);
         self.jump(sk, hard);
     }
 }

@@ -16,30 +16,36 @@ impl SolveState {
         let parents = sk.parents();
         let joints = sk.joints();
         // Subtree sums, in coordinates about the base (smaller numbers, less cancellation).
-        self.sums.clear();
-        self.sums.resize(n, Sums::default());
-        for a in &self.act {
+        // One target's are its own on its path and zero elsewhere: no table.
+        let own = |a: &Active| {
             let e = self.fk.tip[a.bone] - base;
             let t = a.target - base;
-            let s = &mut self.sums[a.bone];
             let w = a.weight;
-            s.w += w;
-            s.we += w * e;
-            s.wt += w * t;
-            s.wet += w * e.dot(t);
-            s.wext += w * e.perp_dot(t);
-            s.wd2 += w * (e - t).length_squared();
-        }
-        for c in (1..n).rev() {
-            if let Some(p) = parents[c] {
-                let s = self.sums[c];
-                let q = &mut self.sums[p];
-                q.w += s.w;
-                q.we += s.we;
-                q.wt += s.wt;
-                q.wet += s.wet;
-                q.wext += s.wext;
-                q.wd2 += s.wd2;
+            Sums {
+                w,
+                we: w * e,
+                wt: w * t,
+                wet: w * e.dot(t),
+                wext: w * e.perp_dot(t),
+            }
+        };
+        let one = match self.act.as_slice() {
+            [a] => Some(own(a)),
+            _ => None,
+        };
+        if one.is_none() {
+            self.sums.clear();
+            self.sums.resize(n, Sums::default());
+            for a in &self.act {
+                let o = own(a);
+                let s = &mut self.sums[a.bone];
+                s.add(&o);
+            }
+            for c in (1..n).rev() {
+                if let Some(p) = parents[c] {
+                    let s = self.sums[c];
+                    self.sums[p].add(&s);
+                }
             }
         }
         let total: f64 = self
@@ -56,7 +62,11 @@ impl SolveState {
         let mut gmax = 0.0f64;
         self.grad.clear();
         for c in 0..n {
-            let s = self.sums[c];
+            let s = match one {
+                Some(o) if self.range[c].0 < self.range[c].1 => o,
+                Some(_) => Sums::default(),
+                None => self.sums[c],
+            };
             if s.w == 0.0 {
                 // No target below this bone: only the penalties move with it.
                 let gi = penalty_diff(&joints[c], self.start[c], self.angles[c], probe);
@@ -123,6 +133,7 @@ impl SolveState {
             iterations += 1;
             self.mark();
             let go_on = self.gradient_step(sk, params);
+            self.push_trace();
             if self.rec.on {
                 let d = self.gradient_detail_as(sk, params.probe, self.how);
                 self.log(sk, hard, d);
@@ -194,7 +205,7 @@ impl SolveState {
         self.complete_pair();
         self.last_angles.clone_from(&self.angles);
         loop {
-            self.lbfgs_direction(joints);
+            self.lbfgs_direction();
             if self.subspace_step(sk, hard) {
                 self.remember();
                 return true;
@@ -271,12 +282,15 @@ impl SolveState {
         }
     }
 
-    /// Each target's aim for the linear model: the nearest point its effector's path from the
+    /// Each joint's step scale, `1 / (1 + stiffness)`, and each target's aim for the linear model: the nearest point its effector's path from the
     /// base can reach (of the path's annulus, [`nearest_reachable`]), so a target out of reach
     /// asks for a sensible step, not an impossible one.
     pub(super) fn aim_paths(&mut self, sk: &Skeleton) {
         let joints = sk.joints();
         let parents = sk.parents();
+        self.inv_stiff.clear();
+        self.inv_stiff
+            .extend(joints.iter().map(|j| 1.0 / (1.0 + j.stiffness)));
         self.aims.clear();
         for a in &self.act {
             let path = std::iter::successors(Some(a.bone), |&c| parents[c]);
@@ -296,68 +310,91 @@ impl SolveState {
         true
     }
 
-    /// How each targeted effector moves (px per unit of `t`) when the angles move by `t v`:
-    /// `perp(D e_k - P)`, `D` and `P` the sums of `v_c` and `v_c p_c` along its path.
+    /// How each targeted effector moves (px per unit of `t`) when the angles move by `t v`,
+    /// appended to `out`: `perp(D e_k - P)`, `D` and `P` the sums of `v_c` and `v_c p_c` along
+    /// its path.
     fn velocities(&mut self, sk: &Skeleton, v: &[f64], out: &mut Vec<DVec2>) {
+        let parents = sk.parents();
+        if let [a] = self.act.as_slice() {
+            // One target: its path walked from the effector, no table.
+            let (mut d, mut p) = (0.0, DVec2::ZERO);
+            let mut b = Some(a.bone);
+            while let Some(c) = b {
+                d += v[c];
+                p += v[c] * self.fk.start[c];
+                b = parents[c];
+            }
+            let x = d * self.fk.tip[a.bone] - p;
+            out.push(DVec2::new(-x.y, x.x));
+            return;
+        }
         self.path_d.clear();
         self.path_p.clear();
         for c in 0..sk.len() {
-            let (d0, p0) = match sk.parents()[c] {
+            let (d0, p0) = match parents[c] {
                 Some(p) => (self.path_d[p], self.path_p[p]),
                 None => (0.0, DVec2::ZERO),
             };
             self.path_d.push(d0 + v[c]);
             self.path_p.push(p0 + v[c] * self.fk.start[c]);
         }
-        out.clear();
         for a in &self.act {
             let x = self.path_d[a.bone] * self.fk.tip[a.bone] - self.path_p[a.bone];
             out.push(DVec2::new(-x.y, x.x));
         }
     }
 
-    /// The step in the span of this iteration's direction and the last [`SUBSPACE`] steps
-    /// that a linear model of the effectors says brings them nearest their targets (the
-    /// chains' two-direction step, grown for a tree's many effectors), tried once and kept
-    /// if it lowers `err`. True when it was taken.
+    /// The step in the span of this iteration's direction and the last steps (at most
+    /// [`SUBSPACE`], and no more directions than the linear model has equations) that a linear
+    /// model of the effectors says brings them nearest their aims, tried at most
+    /// [`SUBSPACE_TRIES`] times, halving, and kept if it lowers `err` by a nanometre's worth
+    /// of pixels. For one target the span is this direction and the last step, which to first
+    /// order puts the effector on its aim (as nonlinear conjugate gradients). True when it was
+    /// taken.
     fn subspace_step(&mut self, sk: &Skeleton, hard: bool) -> bool {
         let n = sk.len();
+        let m = self.act.len();
         // The span's size within a budget of work per iteration (about that of a few
         // gradients): the plant's 31 bones and 16 effectors get all SUBSPACE steps, a
         // 1,000-bone tree two directions, as a chain.
-        // No more directions than the linear model has equations (two per effector): one
-        // target's span is this direction and the last step, as nonlinear conjugate gradients.
-        let budget = (SUBSPACE_WORK / (n + 2 * self.act.len()).max(1))
+        let budget = (SUBSPACE_WORK / (n + 2 * m).max(1))
             .clamp(1, SUBSPACE)
-            .min(2 * self.act.len() - 1);
+            .min(2 * m - 1);
         while self.steps.len() > budget {
-            self.steps.pop_front();
+            if let Some(v) = self.steps.pop_front() {
+                self.spare_step = v;
+            }
         }
+        let k = 1 + self.steps.len();
+        // Each basis direction's velocities, `m` apiece, in `vel`: first `-dir`, then the steps.
+        let mut vel = std::mem::take(&mut self.vel);
+        vel.clear();
+        let mut dir = std::mem::take(&mut self.dir);
+        for d in dir.iter_mut() {
+            *d = -*d;
+        }
+        self.velocities(sk, &dir, &mut vel);
         let steps = std::mem::take(&mut self.steps);
-        let first: Vec<f64> = self.dir.iter().map(|d| -d).collect();
-        let basis: Vec<&[f64]> = std::iter::once(first.as_slice())
-            .chain(steps.iter().map(|v| v.as_slice()))
-            .collect();
-        let k = basis.len();
-        let mut vel: Vec<Vec<DVec2>> = Vec::with_capacity(k);
-        for b in &basis {
-            let mut out = Vec::with_capacity(self.act.len());
-            self.velocities(sk, b, &mut out);
-            vel.push(out);
+        for b in &steps {
+            self.velocities(sk, b, &mut vel);
         }
-        let mut a = vec![0.0; k * k];
-        let mut rhs = vec![0.0; k];
+        let (a, rhs) = (&mut self.mat, &mut self.rhs);
+        a.clear();
+        a.resize(k * k, 0.0);
+        rhs.clear();
+        rhs.resize(k, 0.0);
         for (q, act) in self.act.iter().enumerate() {
             let e = self.aims[q] - self.fk.tip[act.bone];
             for i in 0..k {
-                rhs[i] += act.weight * vel[i][q].dot(e);
+                let vi = vel[i * m + q];
+                rhs[i] += act.weight * vi.dot(e);
                 for j in i..k {
-                    a[i * k + j] += act.weight * vel[i][q].dot(vel[j][q]);
+                    a[i * k + j] += act.weight * vi.dot(vel[j * m + q]);
                 }
             }
         }
+        self.vel = vel;
         let trace: f64 = (0..k).map(|i| a[i * k + i]).sum();
-        let mut step = vec![0.0; n];
         let solved = trace > 0.0 && trace.is_finite() && {
             for i in 0..k {
                 for j in 0..i {
@@ -365,55 +402,60 @@ impl SolveState {
                 }
                 a[i * k + i] += 1e-9 * trace / k as f64;
             }
-            cholesky_solve(&mut a, k, &mut rhs)
+            cholesky_solve(a, k, rhs)
         };
+        let mut step = std::mem::take(&mut self.step);
+        step.clear();
         if solved {
-            for (alpha, b) in rhs.iter().zip(&basis) {
+            step.extend(dir.iter().map(|d| rhs[0] * d));
+            for (alpha, b) in rhs[1..].iter().zip(&steps) {
                 for (s, x) in step.iter_mut().zip(b.iter()) {
                     *s += alpha * x;
                 }
             }
         }
-        drop(basis);
-        self.steps = steps;
-        if !solved {
-            return false;
+        for d in dir.iter_mut() {
+            *d = -*d;
         }
+        self.dir = dir;
+        self.steps = steps;
+        let kept = solved && self.try_subspace(sk, &step, hard);
+        self.step = step;
+        if kept {
+            self.keep_step();
+        }
+        kept
+    }
+
+    /// `angles + f step` from `f = min(1, MAX_TURN / largest turn)`, halving: the first that
+    /// lowers `err` by at least [`SETTLE_PX`] taken (the linear model knows no penalty, and a
+    /// compromise of out-of-reach targets is where it stops helping: those are left to the
+    /// line search). True if one was taken.
+    fn try_subspace(&mut self, sk: &Skeleton, step: &[f64], hard: bool) -> bool {
         let smax = step.iter().fold(0.0f64, |m, d| m.max(d.abs()));
         if !smax.is_finite() || smax == 0.0 {
             return false;
         }
         let mut f = (MAX_TURN / smax).min(1.0);
-        // Tried in full, then halved, up to SUBSPACE_TRIES times (the linear model overshoots where the
-        // effectors swing far).
-        let mut kept = false;
+        // The linear model overshoots where the effectors swing far.
         for _ in 0..SUBSPACE_TRIES {
             self.trial.clear();
-            for ((&x, &d), j) in self.angles.iter().zip(&step).zip(sk.joints()) {
+            for ((&x, &d), j) in self.angles.iter().zip(step).zip(sk.joints()) {
                 let y = x + f * d;
                 self.trial.push(if hard { clamp_joint(j, y) } else { y });
             }
             self.trial_fk.run(sk, &self.trial, directions);
             let o = self.err_of(self.sq_sum(&self.trial_fk.tip), sk.joints(), &self.trial);
-            // Kept only if it gains: a step that lowers `err` next to nothing (the linear
-            // model knows no penalty, and a compromise of out-of-reach targets is where it
-            // stops helping) leaves the iteration to the line search.
             if o < self.obj && (self.obj - o) * self.reach >= SETTLE_PX {
-                self.obj_trial = o;
+                self.accept_trial();
+                self.obj = o;
                 self.how = GradientMove::TwoDirections;
                 self.step_scale = Some(f);
-                kept = true;
-                break;
+                return true;
             }
             f *= 0.5;
         }
-        if !kept {
-            return false;
-        }
-        self.accept_trial();
-        self.obj = self.obj_trial;
-        self.keep_step();
-        true
+        false
     }
 
     /// The step just taken (from `last_angles`, the pose at the iteration's start) kept for
@@ -422,7 +464,7 @@ impl SolveState {
         let mut taken = if self.steps.len() >= SUBSPACE {
             self.steps.pop_front().unwrap_or_default()
         } else {
-            Vec::new()
+            std::mem::take(&mut self.spare_step)
         };
         taken.clear();
         let from = self.angles.iter().zip(&self.last_angles);
@@ -447,6 +489,7 @@ impl SolveState {
     pub(super) fn linear_model_step(&mut self, sk: &Skeleton) -> f64 {
         let dir = std::mem::take(&mut self.dir);
         let mut vel = std::mem::take(&mut self.vel);
+        vel.clear();
         self.velocities(sk, &dir, &mut vel);
         self.dir = dir;
         let (mut num, mut den) = (0.0, 0.0);
@@ -465,16 +508,16 @@ impl SolveState {
     /// that the last few steps showed (L-BFGS's two loops over `memory`, `H0 = gamma P` with
     /// `P` that diagonal scaling). Without memory, or if the correction is no descent
     /// direction, the scaled gradient alone.
-    pub(super) fn lbfgs_direction(&mut self, joints: &[Joint]) {
-        let p = |j: &Joint| 1.0 / (1.0 + j.stiffness);
-        self.dir.clear();
+    pub(super) fn lbfgs_direction(&mut self) {
         let k = self.gscale;
-        self.dir.extend(self.grad.iter().map(|g| g * k));
+        let (dir, grad, p) = (&mut self.dir, &self.grad, &self.inv_stiff);
+        dir.clear();
+        dir.extend(grad.iter().map(|g| g * k));
         let m = self.memory.len();
         self.alpha.clear();
         for (s, y, rho) in self.memory.iter().rev() {
-            let a = rho * dot(s, &self.dir);
-            for (d, yi) in self.dir.iter_mut().zip(y) {
+            let a = rho * dot(s, dir);
+            for (d, yi) in dir.iter_mut().zip(y) {
                 *d -= a * yi;
             }
             self.alpha.push(a);
@@ -482,29 +525,27 @@ impl SolveState {
         // gamma = s.y / y.P.y from the newest pair.
         let gamma = match self.memory.back() {
             Some((s, y, _)) => {
-                let ypy: f64 = y.iter().zip(joints).map(|(yi, j)| yi * yi * p(j)).sum();
+                let ypy: f64 = y.iter().zip(p).map(|(yi, pi)| yi * yi * pi).sum();
                 dot(s, y) / ypy
             }
             None => 1.0,
         };
-        for (d, j) in self.dir.iter_mut().zip(joints) {
-            *d *= gamma * p(j);
+        for (d, pi) in dir.iter_mut().zip(p) {
+            *d *= gamma * pi;
         }
         for ((s, y, rho), a) in self.memory.iter().zip(self.alpha.iter().rev()) {
-            let b = rho * dot(y, &self.dir);
-            for (d, si) in self.dir.iter_mut().zip(s) {
+            let b = rho * dot(y, dir);
+            for (d, si) in dir.iter_mut().zip(s) {
                 *d += (a - b) * si;
             }
         }
-        if m > 0 && !(dot(&self.dir, &self.grad) > 0.0 && self.dir.iter().all(|d| d.is_finite())) {
+        if m > 0 && !(dot(dir, grad) > 0.0 && dir.iter().all(|d| d.is_finite())) {
             self.memory.clear();
-            self.dir.clear();
-            let scaled = self.grad.iter().zip(joints).map(|(&g, j)| g * k * p(j));
-            self.dir.extend(scaled);
+            dir.clear();
+            dir.extend(grad.iter().zip(p).map(|(&g, pi)| g * k * pi));
         }
-        self.prev_angles.clone_from(&self.trial);
         self.prev_grad.clear();
-        self.prev_grad.extend(self.grad.iter().map(|g| g * k));
+        self.prev_grad.extend(grad.iter().map(|g| g * k));
     }
 
     /// After an accepted step: the pair (step, change of gradient) for the next directions
@@ -520,25 +561,23 @@ impl SolveState {
             return;
         }
         self.pending = false;
-        let s: Vec<f64> = self
-            .angles
-            .iter()
-            .zip(&self.last_angles)
-            .map(|(a, b)| a - b)
-            .collect();
+        // Into the spare buffers, which take the oldest pair's place once the memory is full.
+        let (mut s, mut y) = std::mem::take(&mut self.spare_pair);
+        s.clear();
+        s.extend(self.angles.iter().zip(&self.last_angles).map(|(a, b)| a - b));
         let k = self.gscale;
-        let y: Vec<f64> = self
-            .grad
-            .iter()
-            .zip(&self.prev_grad)
-            .map(|(a, b)| a * k - b)
-            .collect();
+        y.clear();
+        y.extend(self.grad.iter().zip(&self.prev_grad).map(|(a, b)| a * k - b));
         let sy = dot(&s, &y);
         if sy > 1e-12 * dot(&s, &s).sqrt() * dot(&y, &y).sqrt() && sy.is_finite() {
-            if self.memory.len() == LBFGS_MEMORY {
-                self.memory.pop_front();
+            if self.memory.len() == LBFGS_MEMORY
+                && let Some((s0, y0, _)) = self.memory.pop_front()
+            {
+                self.spare_pair = (s0, y0);
             }
             self.memory.push_back((s, y, 1.0 / sy));
+        } else {
+            self.spare_pair = (s, y);
         }
     }
 }
@@ -567,3 +606,4 @@ pub(super) fn settled(s2: &mut f64, new: f64, total_w: f64) -> bool {
     *s2 = new;
     gain < SETTLE_PX
 }
+

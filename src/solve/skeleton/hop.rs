@@ -52,6 +52,7 @@ impl SolveState {
         while iterations + 3 <= max {
             iterations += 1;
             self.mark();
+            self.record_gradient(sk, params.probe);
             let scale = HOP_SCALES[kicks % HOP_SCALES.len()];
             kicks += 1;
             self.trial.clear();
@@ -67,6 +68,7 @@ impl SolveState {
                 self.trial.push(a + turn);
             }
             self.jump(sk, hard);
+            self.push_trace();
             self.memory.clear();
             self.steps.clear();
             self.pending = false;
@@ -87,14 +89,24 @@ impl SolveState {
         if self.angles != best.0 {
             iterations += 1;
             self.mark();
+            self.record_gradient(sk, params.probe);
             self.trial.clone_from(&best.0);
             self.jump(sk, hard);
+            self.push_trace();
             if self.rec.on {
                 let d = self.gradient_detail_as(sk, params.probe, GradientMove::Back);
                 self.log(sk, hard, d);
             }
         }
         iterations
+    }
+
+    /// When recording, the gradient at the current pose (a kick's record shows the gradient
+    /// at the pose it jumps from, as every record does).
+    fn record_gradient(&mut self, sk: &Skeleton, probe: f64) {
+        if self.rec.on {
+            self.compute_gradient(sk, probe);
+        }
     }
 
     /// Moves the pose to the one in `trial` as a step from the current pose, `a + (t - a)`

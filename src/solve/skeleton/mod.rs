@@ -58,7 +58,7 @@ use anderson::{Anderson, dot};
 use cholesky::cholesky_solve;
 use gradient::settled;
 #[cfg(feature = "hooks")]
-pub use reference::{reference_skeleton_gradient, skeleton_objective};
+pub use reference::{objective_of, reference_skeleton_gradient, skeleton_objective};
 
 use glam::DVec2;
 
@@ -136,8 +136,6 @@ pub(crate) struct SolveState {
     grad: Vec<f64>,
     /// The RMS distance at the pose of `grad`, px (the curvature pairs' scale).
     gscale: f64,
-    /// The `err` of the subspace step's trial that was kept.
-    obj_trial: f64,
     /// Scratch: each targeted effector's velocity along a direction (the linear model's).
     vel: Vec<DVec2>,
     /// The gradient method's last accepted steps (its subspace step's span).
@@ -152,6 +150,7 @@ pub(crate) struct SolveState {
     jac: Vec<DVec2>,
     /// DLS's per-solve and per-iteration scratch.
     dls: dls::Scratch,
+    /// A small linear system and a step (DLS's, the gradient's subspace step, CCD's sweep).
     mat: Vec<f64>,
     rhs: Vec<f64>,
     step: Vec<f64>,
@@ -164,7 +163,11 @@ pub(crate) struct SolveState {
     /// L-BFGS pairs (step, change of gradient, 1 / their dot product).
     memory: std::collections::VecDeque<(Vec<f64>, Vec<f64>, f64)>,
     alpha: Vec<f64>,
-    prev_angles: Vec<f64>,
+    /// Buffers for the next pair and the next kept step.
+    spare_pair: (Vec<f64>, Vec<f64>),
+    spare_step: Vec<f64>,
+    /// Per joint, `1 / (1 + stiffness)`: the gradient method's step scale.
+    inv_stiff: Vec<f64>,
     prev_grad: Vec<f64>,
     last_angles: Vec<f64>,
     pending: bool,
@@ -211,7 +214,16 @@ struct Sums {
     wt: DVec2,
     wet: f64,
     wext: f64,
-    wd2: f64,
+}
+
+impl Sums {
+    fn add(&mut self, o: &Sums) {
+        self.w += o.w;
+        self.we += o.we;
+        self.wt += o.wt;
+        self.wet += o.wet;
+        self.wext += o.wext;
+    }
 }
 
 impl SolveState {
@@ -258,7 +270,7 @@ impl SolveState {
     }
 
     /// Solves the loaded targets (at least one) with `kind` from the skeleton's pose and
-    /// writes the pose back (settled, see [`Skeleton::write_settled`]). The iterations.
+    /// writes the pose back (see [`Skeleton::write_solved`]). The iterations.
     pub(crate) fn run(
         &mut self,
         kind: SolverKind,
@@ -277,7 +289,7 @@ impl SolveState {
             SolverKind::Genetic => self.genetic(sk, params),
         };
         if self.angles.iter().all(|a| a.is_finite()) {
-            sk.write_settled(&self.angles);
+            sk.write_solved(&self.angles);
             if iterations > 0 {
                 super::keep_last_step(sk, &self.angles, &self.last_pose);
             }

@@ -25,6 +25,13 @@ pub fn skeleton_objective(
     err(d, sk.reach(), sk.joints(), start, angles)
 }
 
+/// [`skeleton_objective`] of a body whose first effector has `target` (a chain's only one).
+pub fn objective_of(chain: &Skeleton, angles: &[f64], start: &[f64], target: DVec2) -> f64 {
+    let mut targets = vec![None; chain.effectors().len()];
+    targets[0] = Some(target);
+    skeleton_objective(chain, angles, start, &targets)
+}
+
 /// The gradient method's gradient in its naive O(n^2) form: for each bone, `err` with its angle
 /// `± probe`, each by forward kinematics from scratch. The O(n) solver is tested against it.
 pub fn reference_skeleton_gradient(

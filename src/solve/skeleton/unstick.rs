@@ -93,7 +93,7 @@ impl SolveState {
                 path.push(c);
                 b = parents[c];
             }
-            if blind && (a.target - sk.base()).length() < length {
+            if blind && (a.target - sk.base()).length() <= length {
                 path.reverse();
                 return true;
             }
