@@ -5,9 +5,7 @@
 //! Run: `cargo bench --bench solve`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use ikchain::{
-    Chain, DVec2, Joint, SolveParams, Solver, SolverKind, reference_skeleton_gradient,
-};
+use ikchain::{Chain, DVec2, Joint, SolveParams, Solver, SolverKind, reference_skeleton_gradient};
 use std::hint::black_box;
 
 fn chain(n: usize) -> Chain {

@@ -233,7 +233,11 @@ impl Skeleton {
         debug_assert_eq!(angles.len(), self.joints.len());
         for (j, &a) in self.joints.iter_mut().zip(angles) {
             debug_assert!(a.is_finite());
-            j.angle = if j.limits.is_some() { a } else { super::joint::wrap(a) };
+            j.angle = if j.limits.is_some() {
+                a
+            } else {
+                super::joint::wrap(a)
+            };
         }
     }
 

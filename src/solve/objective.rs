@@ -6,7 +6,6 @@
 //! Both penalties depend on one joint's angle only, which is what lets the gradient solver
 //! evaluate `err` with one joint probed in O(1).
 
-
 use crate::model::Joint;
 
 /// Weight of the squared excess (radians) past a limit. With soft limits a pull of the whole
@@ -47,4 +46,3 @@ pub(crate) fn err(
             .map(|((j, &a0), &a)| joint_penalty(j, a0, a))
             .sum::<f64>()
 }
-

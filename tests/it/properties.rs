@@ -1,8 +1,6 @@
 //! Property tests of the gradient solver over random chains, limits, stiffness and targets.
 
-use ikchain::{
-    Chain, DVec2, GradientMode, Joint, LimitMode, SolveParams, Solver, SolverKind,
-};
+use ikchain::{Chain, DVec2, GradientMode, Joint, LimitMode, SolveParams, Solver, SolverKind};
 use proptest::prelude::*;
 
 use crate::util::{cases, chain};

@@ -382,7 +382,8 @@ fn gradient_hooks_do_not_panic_before_prepare_or_on_another_chain() {
     // Unprepared: nothing to iterate, a zero gradient of the chain's length.
     assert!(!g.gradient_iterate(&c, &params));
     assert_eq!(g.prepared_gradient(&c, 0.01), vec![0.0; 3]);
-    g.prepare_gradient(&c, &[Some(DVec2::new(5.0, 20.0))]).unwrap();
+    g.prepare_gradient(&c, &[Some(DVec2::new(5.0, 20.0))])
+        .unwrap();
     assert!(g.gradient_iterate(&c, &params));
     // Prepared for 3 joints, then given 5: refused, no index out of range.
     let longer = Chain::straight(DVec2::ZERO, 5, 10.0).unwrap();

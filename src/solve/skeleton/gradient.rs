@@ -295,7 +295,8 @@ impl SolveState {
         for a in &self.act {
             let path = std::iter::successors(Some(a.bone), |&c| parents[c]);
             let reach = annulus(path.map(|c| joints[c].length));
-            self.aims.push(nearest_reachable(sk.base(), reach, a.target));
+            self.aims
+                .push(nearest_reachable(sk.base(), reach, a.target));
         }
     }
 
@@ -564,10 +565,20 @@ impl SolveState {
         // Into the spare buffers, which take the oldest pair's place once the memory is full.
         let (mut s, mut y) = std::mem::take(&mut self.spare_pair);
         s.clear();
-        s.extend(self.angles.iter().zip(&self.last_angles).map(|(a, b)| a - b));
+        s.extend(
+            self.angles
+                .iter()
+                .zip(&self.last_angles)
+                .map(|(a, b)| a - b),
+        );
         let k = self.gscale;
         y.clear();
-        y.extend(self.grad.iter().zip(&self.prev_grad).map(|(a, b)| a * k - b));
+        y.extend(
+            self.grad
+                .iter()
+                .zip(&self.prev_grad)
+                .map(|(a, b)| a * k - b),
+        );
         let sy = dot(&s, &y);
         if sy > 1e-12 * dot(&s, &s).sqrt() * dot(&y, &y).sqrt() && sy.is_finite() {
             if self.memory.len() == LBFGS_MEMORY
@@ -606,4 +617,3 @@ pub(super) fn settled(s2: &mut f64, new: f64, total_w: f64) -> bool {
     *s2 = new;
     gain < SETTLE_PX
 }
-

@@ -62,13 +62,13 @@ pub use reference::{objective_of, reference_skeleton_gradient, skeleton_objectiv
 
 use glam::DVec2;
 
+use super::iterations::GradientMove;
 use super::iterations::{Detail, Recorder};
 use super::objective::err;
 use super::trig::directions;
-use super::iterations::GradientMove;
 use super::{
-    GradientMode, LimitMode, SETTLE_PX, SolveParams, SolveReport, SolverKind, clamp_joint,
-    sin_cos, wrap,
+    GradientMode, LimitMode, SETTLE_PX, SolveParams, SolveReport, SolverKind, clamp_joint, sin_cos,
+    wrap,
 };
 use crate::error::Error;
 use crate::model::Joint;
