@@ -237,17 +237,18 @@ pub use skeleton::{objective_of, reference_skeleton_gradient, skeleton_objective
 pub(crate) use trig::sin_cos;
 
 /// The written pose of `body` made one step from `before`, the pose the last iteration of a
-/// solve ending at `solved` started from: an unlimited angle reduced into (-pi, pi] lies a
-/// turn from the solver's, and a float there may lie between the sums that one step from the
-/// pose before can give (whose spacing is that of the larger angle). Such an angle is written
-/// as the nearest sum instead (at most a unit in the last place away), so that the last
-/// iteration's record can hold the result exactly and still replay.
-pub(crate) fn keep_last_step(body: &mut Skeleton, solved: &[f64], before: &[f64]) {
+/// solve started from: an unlimited angle reduced into (-pi, pi] lies a turn from the
+/// solver's, and a float there may lie between the sums that one step from the pose before
+/// can give (whose spacing is that of the larger angle); so may the solver's own angle when
+/// it is no step from the pose before (a genetic child) and that pose lies turns away. Such
+/// an angle is written as the nearest sum instead (a few units in the last place away at
+/// most), so that the last iteration's record can hold the result exactly and still replay.
+pub(crate) fn keep_last_step(body: &mut Skeleton, before: &[f64]) {
     use std::f64::consts::PI;
     for c in 0..body.len() {
         let j = &body.joints()[c];
         let (p, r) = (before[c], j.angle);
-        if j.limits.is_some() || r == solved[c] || iterations::one_step_lands(j, p, r) {
+        if j.limits.is_some() || iterations::one_step_lands(j, p, r) {
             continue;
         }
         let near = p + (r - p);

@@ -108,7 +108,7 @@ impl SolveState {
     }
 
     /// The best pose toward a target out of its path's reach is that path straight, pointing
-    /// at it. At a standstill, for each such target in turn: its path's joints after the first
+    /// at it. For each such target in turn: its path's joints after the first
     /// unbent by a fraction `t` (1, then halving) and the first re-aimed so the effector lies
     /// on the ray from the base to the target; the largest `t` that lowers `err` is kept (a
     /// stiff or limited path, or other targets pulling elsewhere, accept a partial one, or

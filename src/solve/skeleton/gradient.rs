@@ -98,10 +98,22 @@ impl SolveState {
 
     /// `trial = angles - t dir` (projected into hard limits) and its forward kinematics.
     pub(super) fn set_trial(&mut self, sk: &Skeleton, t: f64, hard: bool) {
+        let dir = std::mem::take(&mut self.dir);
+        self.trial_along(sk, &dir, -t, hard);
+        self.dir = dir;
+    }
+
+    /// `trial = angles + f step` (projected into hard limits) and its forward kinematics: the
+    /// sums first, in one pass the compiler vectorises, then the projection where some joint
+    /// has limits.
+    fn trial_along(&mut self, sk: &Skeleton, step: &[f64], f: f64, hard: bool) {
         self.trial.clear();
-        for ((&a, &d), j) in self.angles.iter().zip(&self.dir).zip(sk.joints()) {
-            let x = a - t * d;
-            self.trial.push(if hard { clamp_joint(j, x) } else { x });
+        let sums = self.angles.iter().zip(step).map(|(&x, &d)| x + f * d);
+        self.trial.extend(sums);
+        if hard && self.any_limits {
+            for (x, j) in self.trial.iter_mut().zip(sk.joints()) {
+                *x = clamp_joint(j, *x);
+            }
         }
         self.trial_fk.run(sk, &self.trial, directions);
     }
@@ -114,6 +126,7 @@ impl SolveState {
     pub(super) fn gradient(&mut self, sk: &Skeleton, params: &SolveParams) -> usize {
         self.obj = self.err_of(self.sq_sum(&self.fk.tip), sk.joints(), &self.angles);
         self.small = 0;
+        self.fresh = true;
         self.aim_paths(sk);
         let iterations = self.descend(sk, params, 0, params.max_iterations);
         self.hop(sk, params, iterations)
@@ -163,16 +176,27 @@ impl SolveState {
         if params.mode == GradientMode::Classic {
             return self.classic_step(sk, hard);
         }
+        // One target out of its path's reach is best met by that path straight toward it: tried
+        // first, on a solve's first iteration, and again at a standstill (with several targets
+        // the best pose is a compromise that a straightened path seldom nears).
+        if std::mem::take(&mut self.fresh) && self.act.len() == 1 {
+            self.last_angles.clone_from(&self.angles);
+            if self.try_straighten(sk, hard) {
+                self.rebase(sk, hard);
+                return true;
+            }
+        }
         let before = self.obj;
         let moved = self.default_step(sk, hard);
         if moved && self.gained(before) {
             return true;
         }
         // A standstill: no step lowers `err`, or two in a row gained next to nothing (the
-        // pose has settled: a target out of reach, a limit, a stiff joint), unless a path can
-        // still be straightened toward a target out of reach or a folded bone turned out.
+        // pose has settled: a target out of reach, a limit, a stiff joint), unless one target's
+        // path can still be straightened toward it (out of reach) or a folded bone turned out.
         self.small = 0;
-        let more = self.try_straighten(sk, hard) || self.try_unfold(sk, hard);
+        let one = self.act.len() == 1;
+        let more = (one && self.try_straighten(sk, hard)) || self.try_unfold(sk, hard);
         if more && moved {
             self.rebase(sk, hard);
         }
@@ -206,9 +230,20 @@ impl SolveState {
         self.last_angles.clone_from(&self.angles);
         loop {
             self.lbfgs_direction();
-            if self.subspace_step(sk, hard) {
+            if self.split {
+                // Several targets, some out of reach: their aims conflict, and the linear
+                // model's steps only shrink toward the compromise; the line search finds it.
+            } else if self.sub_wait > 0 {
+                self.sub_wait -= 1;
+            } else if self.subspace_step(sk, hard) {
+                self.sub_miss = 0;
                 self.remember();
                 return true;
+            } else {
+                // Where the linear model misleads (targets pulling apart, far out of reach),
+                // its step is tried less often: after 1, 2, 4, then every 8 iterations.
+                self.sub_wait = (1u8 << self.sub_miss.min(3)) - 1;
+                self.sub_miss = self.sub_miss.saturating_add(1);
             }
             let dmax = self.dir.iter().fold(0.0f64, |m, d| m.max(d.abs()));
             let quasi_newton = !self.memory.is_empty();
@@ -220,7 +255,7 @@ impl SolveState {
             } else {
                 f64::NAN
             };
-            let mut t = lin;
+            let mut t = if quasi_newton { lin.min(1.0) } else { lin };
             if !(t.is_finite() && t > 0.0) {
                 t = 2.0 * self.last_step;
             }
@@ -282,9 +317,10 @@ impl SolveState {
         }
     }
 
-    /// Each joint's step scale, `1 / (1 + stiffness)`, and each target's aim for the linear model: the nearest point its effector's path from the
-    /// base can reach (of the path's annulus, [`nearest_reachable`]), so a target out of reach
-    /// asks for a sensible step, not an impossible one.
+    /// Each joint's step scale, `1 / (1 + stiffness)`; each target's aim for the linear model,
+    /// the nearest point its effector's path from the base can reach (of the path's annulus,
+    /// [`nearest_reachable`]), so a target out of reach asks for a sensible step, not an
+    /// impossible one; and whether several targets have one beyond its path's length.
     pub(super) fn aim_paths(&mut self, sk: &Skeleton) {
         let joints = sk.joints();
         let parents = sk.parents();
@@ -292,12 +328,16 @@ impl SolveState {
         self.inv_stiff
             .extend(joints.iter().map(|j| 1.0 / (1.0 + j.stiffness)));
         self.aims.clear();
+        let mut beyond = false;
         for a in &self.act {
             let path = std::iter::successors(Some(a.bone), |&c| parents[c]);
             let reach = annulus(path.map(|c| joints[c].length));
+            // Beyond by more than rounding: a target on a tip of the body is not.
+            beyond |= (a.target - sk.base()).length() > reach.1 * (1.0 + 1e-9);
             self.aims
                 .push(nearest_reachable(sk.base(), reach, a.target));
         }
+        self.split = beyond && self.act.len() > 1;
     }
 
     /// After an accepted step from `err` = `before`: false when this and the last step both
@@ -440,12 +480,7 @@ impl SolveState {
         let mut f = (MAX_TURN / smax).min(1.0);
         // The linear model overshoots where the effectors swing far.
         for _ in 0..SUBSPACE_TRIES {
-            self.trial.clear();
-            for ((&x, &d), j) in self.angles.iter().zip(step).zip(sk.joints()) {
-                let y = x + f * d;
-                self.trial.push(if hard { clamp_joint(j, y) } else { y });
-            }
-            self.trial_fk.run(sk, &self.trial, directions);
+            self.trial_along(sk, step, f, hard);
             let o = self.err_of(self.sq_sum(&self.trial_fk.tip), sk.joints(), &self.trial);
             if o < self.obj && (self.obj - o) * self.reach >= SETTLE_PX {
                 self.accept_trial();

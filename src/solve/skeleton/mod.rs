@@ -166,6 +166,14 @@ pub(crate) struct SolveState {
     /// Buffers for the next pair and the next kept step.
     spare_pair: (Vec<f64>, Vec<f64>),
     spare_step: Vec<f64>,
+    /// Iterations before the subspace step is tried again, and its failures in a row.
+    sub_wait: u8,
+    sub_miss: u8,
+    /// No gradient iteration of this solve yet.
+    fresh: bool,
+    /// Several targets, one beyond its path's length (the gradient then takes no subspace
+    /// step).
+    split: bool,
     /// Per joint, `1 / (1 + stiffness)`: the gradient method's step scale.
     inv_stiff: Vec<f64>,
     prev_grad: Vec<f64>,
@@ -183,6 +191,7 @@ pub(crate) struct SolveState {
     total_w: f64,
     reach: f64,
     any_penalty: bool,
+    any_limits: bool,
     last_step: f64,
     /// The iterations of the last solve, when recording, and the pose, positions and sweep
     /// they are built from.
@@ -288,11 +297,11 @@ impl SolveState {
             }
             SolverKind::Genetic => self.genetic(sk, params),
         };
-        if self.angles.iter().all(|a| a.is_finite()) {
+        // A solve of no iteration leaves the pose as it was (writing it again could move a
+        // reduced angle by a unit in the last place).
+        if iterations > 0 && self.angles.iter().all(|a| a.is_finite()) {
             sk.write_solved(&self.angles);
-            if iterations > 0 {
-                super::keep_last_step(sk, &self.angles, &self.last_pose);
-            }
+            super::keep_last_step(sk, &self.last_pose);
         }
         iterations
     }
@@ -321,11 +330,11 @@ impl SolveState {
             self.weight_prefix.push(acc);
         }
         self.reach = sk.reach();
-        self.any_penalty = sk
-            .joints()
-            .iter()
-            .any(|j| j.limits.is_some() || j.stiffness > 0.0);
+        self.any_limits = sk.joints().iter().any(|j| j.limits.is_some());
+        self.any_penalty = self.any_limits || sk.joints().iter().any(|j| j.stiffness > 0.0);
         self.last_step = 1.0;
+        self.sub_wait = 0;
+        self.sub_miss = 0;
         self.anderson.reset();
         self.unstick.reset();
         self.memory.clear();
