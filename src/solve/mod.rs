@@ -245,9 +245,9 @@ pub(crate) use trig::sin_cos;
 /// most), so that the last iteration's record can hold the result exactly and still replay.
 pub(crate) fn keep_last_step(body: &mut Skeleton, before: &[f64]) {
     use std::f64::consts::PI;
-    for c in 0..body.len() {
+    for (c, &p) in before.iter().enumerate().take(body.len()) {
         let j = &body.joints()[c];
-        let (p, r) = (before[c], j.angle);
+        let r = j.angle;
         if j.limits.is_some() || iterations::one_step_lands(j, p, r) {
             continue;
         }
