@@ -72,7 +72,7 @@ for cmd in "" window solve render bench; do
   echo "help ${cmd:-top} $("$bin" $cmd --help | sha256sum | cut -c1-16)"
 done
 echo "bad solver $("$bin" solve --solver grad 2>&1 | sha256sum | cut -c1-16)"
-# A skeleton that is one chain with its effector at the end (solved by the chain solvers).
+# A skeleton that is one chain with its effector at the end.
 cp scripts/identity/path.toml "$out/path.toml"
 printf 'c.x,c.y\n' > "$out/p.csv"
 tail -n +2 "$out/t.csv" | sed -n '1~4p' >> "$out/p.csv"

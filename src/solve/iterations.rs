@@ -384,7 +384,7 @@ impl Recorder {
 
     /// Rewrites the last record's pose (a fold undone at the end of a solve), keeping its
     /// detail: its step is recomputed from the pose before it, clamped into the limits (the
-    /// chain solvers that fold keep their angles inside them).
+    /// solvers that fold keep their angles inside them).
     pub(crate) fn amend_last(&mut self, joints: &[Joint], angles: &[f64], err: f64, px: f64) {
         let Some(last) = self.iterations.pop() else {
             return;

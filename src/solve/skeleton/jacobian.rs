@@ -397,7 +397,7 @@ impl SolveState {
     /// The fold of a body its Jacobian cannot move toward the error, into `step`: on the path
     /// from the base to the first effector with a target, its first joint turned by `FOLD` and
     /// the joint halfway along (by length) by `-2 FOLD`, so the effector comes back along its
-    /// line without moving sideways to first order (the chain solvers' fold).
+    /// line without moving sideways to first order (the fold of `unstick.rs`, in two joints).
     fn fold_step(&mut self, sk: &Skeleton) {
         self.step.clear();
         self.step.resize(sk.len(), 0.0);

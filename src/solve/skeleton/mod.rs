@@ -31,8 +31,7 @@
 //!
 //! Every solver accepts an iteration only if it lowers its objective, and stops when the gain
 //! is below a nanometre's worth of pixels, so with targets held still the pose stays still.
-//! CCD, FABRIK and DLS solve a chain with this code too; the gradient still solves a serial
-//! chain whose only target is at its end with its chain path (`src/solve/chain/`).
+//! Each method is this one code for every body: a chain is the skeleton with one branch.
 
 #![allow(clippy::needless_range_loop)] // index arithmetic over parallel per-bone arrays
 
