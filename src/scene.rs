@@ -21,21 +21,22 @@ pub struct Scene {
     body: Skeleton,
     params: SolveParams,
     solver: Solver,
-    /// The target of the last [`Scene::step`] (at first the effector: nothing to solve).
-    target: DVec2,
-    /// The targets of the last frame, per effector.
+    /// The targets of the last frame, per effector (the one list of every body; a chain's is
+    /// its one effector's).
     targets: Vec<Option<DVec2>>,
+    /// What [`Scene::target`] shows while the first effector has no target: at first the
+    /// effector itself.
+    rest: DVec2,
     frame: u64,
     last: SolveReport,
     history: VecDeque<f32>,
     /// The pose before the last solve that took iterations, and its targets (empty once the
     /// body was edited since).
     before: Vec<f64>,
-    explain_target: DVec2,
     explain_targets: Vec<Option<DVec2>>,
-    /// That solve had one target ([`Scene::step`]), not one per effector.
-    explain_one: bool,
     spare: Vec<f64>,
+    /// [`Scene::step`]'s list of targets.
+    one: Vec<Option<DVec2>>,
     /// The effector the user moves (the window's active one), drawn so it stands out.
     active: Option<usize>,
 }
@@ -48,7 +49,7 @@ pub struct Explained {
     pub start: Vec<f64>,
     /// Its iterations.
     pub iterations: Vec<crate::solve::Iteration>,
-    /// Its target (NaN for a solve of one target per effector).
+    /// Its target when the body has one effector (NaN for several).
     pub target: DVec2,
     /// Its solver.
     pub kind: SolverKind,
@@ -67,14 +68,14 @@ impl Explained {
 impl Scene {
     /// A scene at frame 0: every effector free, the target the (first) effector.
     pub fn new(body: Skeleton, kind: SolverKind, params: SolveParams) -> Self {
-        let target = body.effector();
+        let rest = body.effector();
         let n = body.effectors().len();
         Self {
             body,
             params,
             solver: Solver::new(kind),
-            target,
             targets: vec![None; n],
+            rest,
             frame: 0,
             last: SolveReport {
                 iterations: 0,
@@ -84,63 +85,49 @@ impl Scene {
             },
             history: VecDeque::with_capacity(HISTORY),
             before: Vec::new(),
-            explain_target: DVec2::NAN,
             explain_targets: Vec::new(),
-            explain_one: true,
             spare: Vec::new(),
+            one: Vec::new(),
             active: None,
         }
     }
 
-    /// One frame toward `target`, the first effector's (a chain's only one), from the current
-    /// pose. A non-finite target is an error and changes nothing.
+    /// One frame toward `target`, the first effector's (a chain's only one; any others free),
+    /// from the current pose: [`Scene::step_all`] with that one target. A non-finite target is
+    /// an error and changes nothing.
     pub fn step(&mut self, target: DVec2) -> Result<&SolveReport, Error> {
-        self.solve_frame(Some(target), &[])
+        let mut one = std::mem::take(&mut self.one);
+        one.clear();
+        one.resize(self.body.effectors().len(), None);
+        one[0] = Some(target);
+        let r = self.solve_frame(&one).map(|_| ());
+        self.one = one;
+        r.map(|()| &self.last)
     }
 
     /// One frame toward `targets`, one per effector in [`Skeleton::effectors`] order (`None`:
     /// free), from the current pose. A bad target list is an error and changes nothing.
     pub fn step_all(&mut self, targets: &[Option<DVec2>]) -> Result<&SolveReport, Error> {
-        self.solve_frame(None, targets)
+        self.solve_frame(targets)
     }
 
-    fn solve_frame(
-        &mut self,
-        one: Option<DVec2>,
-        targets: &[Option<DVec2>],
-    ) -> Result<&SolveReport, Error> {
+    fn solve_frame(&mut self, targets: &[Option<DVec2>]) -> Result<&SolveReport, Error> {
         let mut before = std::mem::take(&mut self.spare);
         self.body.angles_into(&mut before);
-        let report = match one {
-            Some(t) => self.solver.solve(&mut self.body, t, &self.params),
-            None => self.solver.solve_all(&mut self.body, targets, &self.params),
-        };
+        let report = self.solver.solve_all(&mut self.body, targets, &self.params);
         match report {
             // The last solve that moved is the one to explain: later ones that took no
             // iterations left the pose as it was.
             Ok(ref r) if r.iterations > 0 => {
                 self.spare = std::mem::replace(&mut self.before, before);
-                self.explain_one = one.is_some();
-                match one {
-                    Some(t) => self.explain_target = t,
-                    None => {
-                        self.explain_targets.clear();
-                        self.explain_targets.extend_from_slice(targets);
-                    }
-                }
+                self.explain_targets.clear();
+                self.explain_targets.extend_from_slice(targets);
             }
             _ => self.spare = before,
         }
         let report = report?;
         self.targets.clear();
-        match one {
-            Some(t) => {
-                self.target = t;
-                self.targets.resize(self.body.effectors().len(), None);
-                self.targets[0] = Some(t);
-            }
-            None => self.targets.extend_from_slice(targets),
-        }
+        self.targets.extend_from_slice(targets);
         self.frame += 1;
         if self.history.len() == HISTORY {
             self.history.pop_front();
@@ -165,7 +152,7 @@ impl Scene {
         self.last = last;
         let keep = history.len().saturating_sub(HISTORY);
         self.history = history[keep..].iter().copied().collect();
-        self.target = target;
+        self.rest = target;
         self.targets = targets;
         self.before.clear();
     }
@@ -195,19 +182,15 @@ impl Scene {
         body.write_solved(&self.before);
         let mut solver = Solver::new(self.solver.kind());
         solver.set_recording(true);
-        if self.explain_one {
-            solver.solve(&mut body, self.explain_target, &self.params)
-        } else {
-            solver.solve_all(&mut body, &self.explain_targets, &self.params)
-        }
-        .ok()?;
+        solver
+            .solve_all(&mut body, &self.explain_targets, &self.params)
+            .ok()?;
         Some(Explained {
             start: self.before.clone(),
             iterations: solver.iterations().to_vec(),
-            target: if self.explain_one {
-                self.explain_target
-            } else {
-                DVec2::NAN
+            target: match self.explain_targets.as_slice() {
+                [Some(t)] => *t,
+                _ => DVec2::NAN,
             },
             kind: self.solver.kind(),
         })
@@ -227,16 +210,7 @@ impl Scene {
         } else {
             self.body.angles()
         };
-        // A chain's scene keeps its one target apart from the list (see `target`).
-        let one;
-        let targets: &[Option<DVec2>] = if self.body.is_chain() {
-            one = [Some(if solved {
-                self.explain_target
-            } else {
-                self.target
-            })];
-            &one
-        } else if solved {
+        let targets = if solved {
             &self.explain_targets
         } else {
             &self.targets
@@ -281,9 +255,10 @@ impl Scene {
         self.solver.kind()
     }
 
-    /// The target of the last [`Scene::step`].
+    /// The first effector's target in the last frame (a chain's one target); while it has
+    /// none, where it was last shown (at first the effector itself).
     pub fn target(&self) -> DVec2 {
-        self.target
+        self.targets.first().copied().flatten().unwrap_or(self.rest)
     }
 
     /// The targets of the last frame, per effector.

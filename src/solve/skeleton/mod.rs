@@ -50,6 +50,7 @@ mod hop;
 mod jacobian;
 #[cfg(feature = "hooks")]
 mod reference;
+mod subspace;
 mod transpose;
 pub(super) mod unstick;
 
