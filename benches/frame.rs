@@ -8,7 +8,7 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use ikchain::Style;
 use ikchain::app::{App, AppConfig, Input};
 use ikchain::render::to_0rgb;
-use ikchain::{Chain, DVec2, SolveParams, SolverKind};
+use ikchain::{DVec2, Skeleton, SolveParams, SolverKind};
 use std::hint::black_box;
 
 /// One window frame: the input, the drawing into `rgba` (`w` x `h`), the window's pixels; the
@@ -30,7 +30,7 @@ fn one_frame(
 
 /// The window's app on a straight chain of `n` segments, 300 px in all, on a `canvas`.
 fn app_of(n: usize, canvas: (u32, u32)) -> App {
-    let chain = Chain::straight(DVec2::new(640.0, 360.0), n, 300.0 / n as f64).unwrap();
+    let chain = Skeleton::straight(DVec2::new(640.0, 360.0), n, 300.0 / n as f64).unwrap();
     App::new(AppConfig {
         body: chain,
         effectors: None,

@@ -6,10 +6,10 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use ikchain::error_landscape;
-use ikchain::{Chain, DVec2, Joint, Limits};
+use ikchain::{DVec2, Joint, Limits, Skeleton};
 use std::hint::black_box;
 
-fn chain(n: usize) -> Chain {
+fn chain(n: usize) -> Skeleton {
     let joints = (0..n)
         .map(|i| {
             let mut j = Joint::new(300.0 / n as f64, 0.25);
@@ -22,7 +22,7 @@ fn chain(n: usize) -> Chain {
             j
         })
         .collect();
-    Chain::from_joints(DVec2::new(640.0, 360.0), joints).unwrap()
+    Skeleton::from_joints(DVec2::new(640.0, 360.0), joints).unwrap()
 }
 
 fn landscape(c: &mut Criterion) {

@@ -15,7 +15,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use ikchain::{Chain, DVec2, SolveParams, Solver, SolverKind};
+use ikchain::{DVec2, Skeleton, SolveParams, Solver, SolverKind};
 use k::nalgebra as na;
 use k::prelude::*;
 
@@ -69,7 +69,7 @@ fn pose(t: DVec2) -> na::Isometry3<f64> {
 
 /// Bends `c` toward `t` (one DLS solve), so that the timed forward kinematics is of a pose
 /// like the solvers'.
-fn bend_toward(c: &mut Chain, t: DVec2) {
+fn bend_toward(c: &mut Skeleton, t: DVec2) {
     let mut s = Solver::new(SolverKind::Dls);
     let _ = s.solve(c, t, &SolveParams::default());
 }
@@ -91,7 +91,7 @@ fn main() {
     let (count, rounds) = (flag("--targets", 200), flag("--rounds", 20));
     let reach = JOINTS as f64 * LENGTH;
     let targets = ikchain::bench::targets(1, count, reach, 0.1, 0.95);
-    let straight = Chain::straight(DVec2::ZERO, JOINTS, LENGTH).unwrap();
+    let straight = Skeleton::straight(DVec2::ZERO, JOINTS, LENGTH).unwrap();
     let params = SolveParams {
         tolerance: TOLERANCE,
         max_iterations: MAX_ITERATIONS,

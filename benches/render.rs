@@ -6,7 +6,7 @@
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use ikchain::Style;
 use ikchain::render::Renderer;
-use ikchain::{Chain, DVec2, Joint, Limits, Scene, SolveParams, SolverKind};
+use ikchain::{DVec2, Joint, Limits, Scene, Skeleton, SolveParams, SolverKind};
 use std::hint::black_box;
 
 fn scene(n: usize, limits: bool) -> Scene {
@@ -18,7 +18,7 @@ fn scene(n: usize, limits: bool) -> Scene {
             ..Joint::new(len, 0.05)
         })
         .collect();
-    let chain = Chain::from_joints(DVec2::new(640.0, 360.0), joints).unwrap();
+    let chain = Skeleton::from_joints(DVec2::new(640.0, 360.0), joints).unwrap();
     let mut s = Scene::new(chain, SolverKind::Gradient, SolveParams::default());
     for k in 0..120 {
         let a = k as f64 * 0.05;

@@ -9,7 +9,7 @@
 use std::f64::consts::PI;
 use std::time::Instant;
 
-use ikchain::{Chain, DVec2, Joint, Limits, Scene, SolveParams, SolverKind};
+use ikchain::{DVec2, Joint, Limits, Scene, Skeleton, SolveParams, SolverKind};
 use rand_chacha::ChaCha8Rng;
 use rand_core::{Rng, SeedableRng};
 
@@ -29,7 +29,7 @@ fn status_kb(key: &str) -> u64 {
         .unwrap_or(0)
 }
 
-fn chain() -> Chain {
+fn chain() -> Skeleton {
     // Ten joints: some limited, some stiff, lengths 20 to 110 px.
     let joints = (0..10)
         .map(|i| Joint {
@@ -39,7 +39,7 @@ fn chain() -> Chain {
             stiffness: if i % 4 == 2 { 1.5 } else { 0.0 },
         })
         .collect();
-    Chain::from_joints(DVec2::new(640.0, 360.0), joints).unwrap()
+    Skeleton::from_joints(DVec2::new(640.0, 360.0), joints).unwrap()
 }
 
 fn main() {

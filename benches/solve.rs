@@ -5,15 +5,17 @@
 //! Run: `cargo bench --bench solve`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use ikchain::{Chain, DVec2, Joint, SolveParams, Solver, SolverKind, reference_skeleton_gradient};
+use ikchain::{
+    DVec2, Joint, Skeleton, SolveParams, Solver, SolverKind, reference_skeleton_gradient,
+};
 use std::hint::black_box;
 
-fn chain(n: usize) -> Chain {
+fn chain(n: usize) -> Skeleton {
     let len = 600.0 / n as f64;
     let joints = (0..n)
         .map(|i| Joint::new(len, if i == 0 { 0.3 } else { 3.0 / n as f64 }))
         .collect();
-    Chain::from_joints(DVec2::new(640.0, 360.0), joints).unwrap()
+    Skeleton::from_joints(DVec2::new(640.0, 360.0), joints).unwrap()
 }
 
 fn iteration(c: &mut Criterion) {

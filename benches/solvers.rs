@@ -5,7 +5,7 @@
 //! Run: `cargo bench --bench solvers`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use ikchain::{Chain, DVec2, SolveParams, Solver, SolverKind};
+use ikchain::{DVec2, Skeleton, SolveParams, Solver, SolverKind};
 use std::hint::black_box;
 
 fn solvers(c: &mut Criterion) {
@@ -13,7 +13,7 @@ fn solvers(c: &mut Criterion) {
     let mut group = c.benchmark_group("solve_moving_target");
     for n in [10usize, 100, 1000] {
         for &kind in SolverKind::ALL {
-            let start = Chain::from_joints(
+            let start = Skeleton::from_joints(
                 DVec2::ZERO,
                 (0..n)
                     .map(|_| ikchain::Joint::new(600.0 / n as f64, 2.0 / n as f64))

@@ -8,7 +8,7 @@ use std::path::Path;
 
 use glam::DVec2;
 
-use crate::model::{Chain, Joint, Limits};
+use crate::model::{Joint, Limits, Skeleton};
 use crate::scene::Scene;
 use crate::settings::{Source, parse_chain_file};
 use crate::solve::{GradientMode, LimitMode, SolveParams, Solver, SolverKind};
@@ -245,7 +245,7 @@ pub fn solvers(data: &[u8]) {
         });
     }
     let base = DVec2::new(r.within(-1e4, 1e4), r.within(-1e4, 1e4));
-    let Ok(chain) = Chain::from_joints(base, joints) else {
+    let Ok(chain) = Skeleton::from_joints(base, joints) else {
         return;
     };
     check_chain(&chain);
@@ -297,7 +297,7 @@ pub fn solvers(data: &[u8]) {
 }
 
 /// What every chain keeps: finite numbers, unlimited angles within (-pi, pi].
-fn check_chain(c: &Chain) {
+fn check_chain(c: &Skeleton) {
     assert!(c.base().is_finite());
     assert!(c.effector().is_finite(), "effector {}", c.effector());
     for j in c.joints() {

@@ -5,9 +5,9 @@
 //! The math (`chain`, `solve`) depends on nothing that draws pixels.
 //!
 //! ```
-//! use ikchain::{Chain, DVec2, SolveParams, Solver, SolverKind};
+//! use ikchain::{Skeleton, DVec2, SolveParams, Solver, SolverKind};
 //!
-//! let mut chain = Chain::straight(DVec2::ZERO, 5, 100.0)?;
+//! let mut chain = Skeleton::straight(DVec2::ZERO, 5, 100.0)?;
 //! let mut solver = Solver::new(SolverKind::Gradient);
 //! let params = SolveParams::default();
 //! let target = DVec2::new(200.0, 150.0);
@@ -77,8 +77,7 @@ pub use limits::{
 };
 pub use lsystem::{LSystem, MAX_REWRITES, MAX_SYMBOLS};
 pub use model::{
-    BoneSpec, Chain, Effector, Joint, Limits, Skeleton, check_weight, effector_of, name_list,
-    valid_name,
+    BoneSpec, Effector, Joint, Limits, Skeleton, check_weight, effector_of, name_list, valid_name,
 };
 pub use scene::{Explained, HISTORY, Scene};
 pub use solve::{

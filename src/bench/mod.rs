@@ -16,7 +16,7 @@ use glam::DVec2;
 use serde::Serialize;
 
 use crate::error::Error;
-use crate::model::{Chain, Joint, Limits};
+use crate::model::{Joint, Limits, Skeleton};
 use crate::solve::{SolveParams, Solver, SolverKind};
 
 /// What to run.
@@ -200,7 +200,7 @@ pub fn run(cfg: &BenchConfig) -> Result<BenchResult, Error> {
         limits,
         ..Joint::new(cfg.length, 0.0)
     };
-    let straight = Chain::from_joints(DVec2::ZERO, vec![joint; cfg.segments])?;
+    let straight = Skeleton::from_joints(DVec2::ZERO, vec![joint; cfg.segments])?;
     let reach = straight.reach();
     let params = SolveParams {
         tolerance: cfg.tolerance,

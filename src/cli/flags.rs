@@ -204,7 +204,7 @@ fn parse_range(s: &str) -> Result<(u64, u64), String> {
     Ok((a, b))
 }
 
-/// Chain flags shared by every command.
+/// Skeleton flags shared by every command.
 #[derive(Debug, Args, Clone)]
 pub struct ChainArgs {
     /// Number of segments (default 5, at most 100000).

@@ -1,9 +1,9 @@
-//! Chain and solver settings from `--chain FILE` overlaid by the flags.
+//! Skeleton and solver settings from `--chain FILE` overlaid by the flags.
 
 use super::flags::{ChainArgs, SolverArgs};
 use super::{Failure, input};
 use ikchain::settings::{ChainSettings, SolverSettings, read_chain_file};
-use ikchain::{Chain, SolveParams, SolverKind};
+use ikchain::{Skeleton, SolveParams, SolverKind};
 
 /// The settings from `--chain FILE` overlaid by the flags.
 pub(super) fn merged(
@@ -24,7 +24,7 @@ pub(super) fn merged(
 pub(super) fn settings(
     chain: &ChainArgs,
     solver: &SolverArgs,
-) -> Result<(Chain, SolverKind, SolveParams), Failure> {
+) -> Result<(Skeleton, SolverKind, SolveParams), Failure> {
     let (cs, ss) = merged(chain, solver)?;
     let built = cs.build().map_err(input)?;
     let params = ss.params().map_err(input)?;

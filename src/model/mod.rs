@@ -1,7 +1,7 @@
 //! The model: a body of bones. A base point and a tree of bones (name, parent, length, angle
 //! relative to the parent, limits, stiffness), some of whose tips are effectors with weights.
 //! A chain is the skeleton whose bones are one branch, built by [`Skeleton::from_joints`] or
-//! [`Skeleton::straight`]; [`Chain`] is another name for the same type. Forward kinematics,
+//! [`Skeleton::straight`]; [`Skeleton`] is another name for the same type. Forward kinematics,
 //! angles, limits and their checks are written once, here; nothing here draws or reads files.
 
 mod build;
@@ -19,7 +19,3 @@ pub(crate) use joint::{check_point, wrap};
 pub use skeleton::{Effector, Skeleton};
 pub(crate) use skeleton::{Kinematics, std_directions};
 pub use spec::{BoneSpec, check_weight, name_list, valid_name};
-
-/// A chain: the [`Skeleton`] whose bones are one branch from the base, its one effector at the
-/// last tip (see [`Skeleton::from_joints`]).
-pub type Chain = Skeleton;

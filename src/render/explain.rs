@@ -14,7 +14,7 @@ use tiny_skia::PixmapMut;
 use super::text::short;
 use super::{Renderer, Rgb, ToColor};
 use crate::landscape::Landscape;
-use crate::model::{Chain, Skeleton};
+use crate::model::Skeleton;
 use crate::solve::SolverKind;
 use crate::solve::iterations::{Detail, GradientMove, Iteration};
 
@@ -68,7 +68,7 @@ impl ExplainView<'_> {
 }
 
 /// Positions of `chain`'s joints in the pose `angles` (`n + 1`).
-fn posed(chain: &Chain, angles: &[f64], out: &mut Vec<DVec2>) {
+fn posed(chain: &Skeleton, angles: &[f64], out: &mut Vec<DVec2>) {
     out.clear();
     out.push(chain.base());
     let segments = chain
@@ -165,7 +165,7 @@ impl Renderer {
     /// Over the chain: the solver's view of the iteration shown, drawn on the pose before it.
     pub(super) fn draw_explain(
         &mut self,
-        chain: &Chain,
+        chain: &Skeleton,
         target: DVec2,
         view: &ExplainView,
         frame: super::Frame,

@@ -1,4 +1,4 @@
-//! The chain as the user described it, and its validation into a [`Chain`].
+//! The chain as the user described it, and its validation into a [`Skeleton`].
 
 use crate::error::Num;
 use glam::DVec2;
@@ -6,7 +6,7 @@ use glam::DVec2;
 use super::{Origin, Val, overlay};
 use crate::error::Error;
 use crate::limits::MAX_SEGMENTS;
-use crate::model::{Chain, Joint, Limits};
+use crate::model::{Joint, Limits, Skeleton};
 
 /// Segments in the default chain.
 pub const DEFAULT_SEGMENTS: usize = 5;
@@ -165,9 +165,9 @@ impl ChainSettings {
         Ok(count)
     }
 
-    /// Validates and builds the chain. The checks are [`Chain::new`]'s own; an error is
+    /// Validates and builds the chain. The checks are [`Skeleton::new`]'s own; an error is
     /// reported at the flag or file field that gave the value at fault.
-    pub fn build(&self) -> Result<Chain, Error> {
+    pub fn build(&self) -> Result<Skeleton, Error> {
         let n = self.segment_count()?;
         let base = self.base.as_ref().map(|b| b.value).unwrap_or(DVec2::ZERO);
         let per_joint = |list: &Vec<f64>, i: usize| if list.len() == 1 { list[0] } else { list[i] };
@@ -219,7 +219,7 @@ impl ChainSettings {
             }
             joints.push(joint);
         }
-        Chain::from_joints(base, joints).map_err(|e| {
+        Skeleton::from_joints(base, joints).map_err(|e| {
             let origin = match &e {
                 Error::BadLength { .. } => self
                     .lengths

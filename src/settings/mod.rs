@@ -1,4 +1,4 @@
-//! Chain and solver settings as users give them: in degrees, from command-line flags or from the
+//! Skeleton and solver settings as users give them: in degrees, from command-line flags or from the
 //! `[chain]` and `[solver]` tables of a TOML file. Every value remembers where it came from, so a
 //! bad one is reported as `--lengths: ...` or `arm.toml:4:11: chain.lengths: ...`.
 //!

@@ -9,7 +9,7 @@
 //! project(angles[i] + step[i])` for every recorded iteration in order, `project` being the
 //! clamp into the joint's limits ([`Iteration::replay`]), gives every recorded pose exactly
 //! (equal as numbers; a zero angle's sign may differ), and the last is the solve's final pose (a chain then keeps an unlimited joint's angle
-//! within one turn, see [`crate::model::Chain`]). Where the solver's own arithmetic does not
+//! within one turn, see [`crate::model::Skeleton`]). Where the solver's own arithmetic does not
 //! give such a step directly (an accepted fold, an accelerated sweep), the recorded step is the
 //! nearest float that does.
 

@@ -4,7 +4,7 @@
 
 use std::f64::consts::{PI, TAU};
 
-use ikchain::{Chain, DVec2, Joint, SolveParams, Solver, SolverKind};
+use ikchain::{DVec2, Joint, Skeleton, SolveParams, Solver, SolverKind};
 use proptest::prelude::*;
 
 use crate::util::{cases, chain};
@@ -59,7 +59,7 @@ proptest! {
         k in kind(),
     ) {
         let joints: Vec<Joint> = lengths.iter().map(|&l| Joint::new(l, 0.3)).collect();
-        let mut c = Chain::from_joints(DVec2::ZERO, joints).unwrap();
+        let mut c = Skeleton::from_joints(DVec2::ZERO, joints).unwrap();
         let reach = c.reach();
         let longest = lengths.iter().cloned().fold(0.0, f64::max);
         let inner = (2.0 * longest - reach).max(0.0);
@@ -82,7 +82,7 @@ proptest! {
         k in kind(),
     ) {
         let joints: Vec<Joint> = lengths.iter().zip(&angles).map(|(&l, &a)| Joint::new(l, a)).collect();
-        let mut c = Chain::from_joints(DVec2::new(10.0, 20.0), joints).unwrap();
+        let mut c = Skeleton::from_joints(DVec2::new(10.0, 20.0), joints).unwrap();
         let reach = c.reach();
         let t = c.base() + beyond * reach * DVec2::new(dir.cos(), dir.sin());
         let p = SolveParams { max_iterations: budget(k, 5000), ..Default::default() };
@@ -108,7 +108,7 @@ fn every_solver_escapes_the_straight_singular_case() {
             DVec2::ZERO,
             DVec2::new(450.0, 0.0),
         ] {
-            let mut c = Chain::straight(DVec2::ZERO, 5, 100.0).unwrap();
+            let mut c = Skeleton::straight(DVec2::ZERO, 5, 100.0).unwrap();
             let mut s = Solver::new(k);
             let mut r = Default::default();
             for _ in 0..5 {
@@ -137,9 +137,9 @@ fn every_solver_moves_a_stiff_joint_less() {
             tolerance: 0.5,
             ..Default::default()
         };
-        let mut free = Chain::straight(DVec2::ZERO, 5, 100.0).unwrap();
+        let mut free = Skeleton::straight(DVec2::ZERO, 5, 100.0).unwrap();
         Solver::new(k).solve(&mut free, t, &p).unwrap();
-        let mut stiff = Chain::straight(DVec2::ZERO, 5, 100.0).unwrap();
+        let mut stiff = Skeleton::straight(DVec2::ZERO, 5, 100.0).unwrap();
         let j = Joint {
             stiffness: 20.0,
             ..stiff.joints()[1]
@@ -155,7 +155,7 @@ fn every_solver_moves_a_stiff_joint_less() {
 fn every_solver_starts_from_the_current_pose() {
     // Already on the target: no iteration, nothing moves.
     for &k in SolverKind::ALL {
-        let mut c = Chain::from_joints(
+        let mut c = Skeleton::from_joints(
             DVec2::ZERO,
             vec![Joint::new(100.0, 0.4), Joint::new(80.0, -0.7)],
         )
@@ -172,7 +172,7 @@ fn every_solver_starts_from_the_current_pose() {
 #[test]
 fn angles_stay_within_one_turn_after_the_target_circles_the_base_50_times() {
     for &k in SolverKind::ALL {
-        let mut c = Chain::straight(DVec2::new(400.0, 300.0), 5, 60.0).unwrap();
+        let mut c = Skeleton::straight(DVec2::new(400.0, 300.0), 5, 60.0).unwrap();
         let mut s = Solver::new(k);
         let p = SolveParams::default();
         // 50 turns, 120 frames each, at 0.7 of the reach: the base joint turns 50 times.
@@ -197,7 +197,7 @@ fn angles_stay_within_one_turn_after_the_target_circles_the_base_50_times() {
 fn start_angles_are_reduced_into_one_turn_keeping_the_pose() {
     let raw = [7.0 * TAU + 0.25, -3.0 * TAU - 0.5, PI, -PI];
     let joints: Vec<Joint> = raw.iter().map(|&a| Joint::new(10.0, a)).collect();
-    let c = Chain::from_joints(DVec2::ZERO, joints).unwrap();
+    let c = Skeleton::from_joints(DVec2::ZERO, joints).unwrap();
     let expect = [0.25, -0.5, PI, PI];
     for (j, e) in c.joints().iter().zip(expect) {
         assert!((j.angle - e).abs() < 1e-12, "{} != {e}", j.angle);
@@ -205,5 +205,5 @@ fn start_angles_are_reduced_into_one_turn_keeping_the_pose() {
     let unreduced = ikchain::effector_of(DVec2::ZERO, [10.0; 4], &raw);
     assert!((c.effector() - unreduced).length() < 1e-9);
     // Beyond 1e9 degrees a radian angle cannot be reduced meaningfully: an error.
-    assert!(Chain::from_joints(DVec2::ZERO, vec![Joint::new(1.0, 1e300)]).is_err());
+    assert!(Skeleton::from_joints(DVec2::ZERO, vec![Joint::new(1.0, 1e300)]).is_err());
 }

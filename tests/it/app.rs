@@ -5,10 +5,10 @@ use std::path::Path;
 
 use ikchain::Style;
 use ikchain::app::{Action, App, AppConfig, Input, Key, MAX_LIVE_SEGMENTS, action_for};
-use ikchain::{Chain, DVec2, SolveParams, SolverKind};
+use ikchain::{DVec2, Skeleton, SolveParams, SolverKind};
 
 pub fn app_in(dir: &Path, n: usize, len: f64) -> App {
-    let chain = Chain::straight(DVec2::new(320.0, 240.0), n, len).unwrap();
+    let chain = Skeleton::straight(DVec2::new(320.0, 240.0), n, len).unwrap();
     App::new(AppConfig {
         body: chain,
         effectors: None,

@@ -4,8 +4,7 @@
 
 use ikchain::iterations::{Detail, Iteration};
 use ikchain::{
-    Chain, DVec2, GradientMode, Joint, LimitMode, Skeleton, SolveParams, Solver, SolverKind,
-    objective_of,
+    DVec2, GradientMode, Joint, LimitMode, Skeleton, SolveParams, Solver, SolverKind, objective_of,
 };
 use proptest::prelude::*;
 
@@ -167,7 +166,7 @@ fn each_solver_records_its_own_detail() {
         Joint::new(80.0, 0.3),
         Joint::new(60.0, 0.3),
     ];
-    let c = Chain::from_joints(DVec2::ZERO, joints).unwrap();
+    let c = Skeleton::from_joints(DVec2::ZERO, joints).unwrap();
     for &k in SolverKind::ALL {
         let mut s = Solver::new(k);
         s.set_recording(true);
@@ -417,7 +416,7 @@ fn a_limited_two_joint_landscape_hatches_the_forbidden_band() {
     j1.limits = Some(ikchain::Limits::from_degrees(-30.0, 120.0).unwrap());
     let mut j2 = Joint::new(90.0, 0.4);
     j2.limits = Some(ikchain::Limits::from_degrees(-45.0, 45.0).unwrap());
-    let c = Chain::from_joints(DVec2::ZERO, vec![j1, j2]).unwrap();
+    let c = Skeleton::from_joints(DVec2::ZERO, vec![j1, j2]).unwrap();
     let t = DVec2::new(-150.0, -60.0);
     let l = ikchain::error_landscape(&c, &c.angles(), &[Some(t)], (0, 1), 128).unwrap();
     let forbidden = l.allowed.iter().filter(|a| !**a).count();
@@ -442,7 +441,7 @@ fn a_limited_two_joint_landscape_hatches_the_forbidden_band() {
 #[test]
 fn a_scene_explains_its_last_solve_that_moved() {
     for &k in SolverKind::ALL {
-        let chain = Chain::from_joints(
+        let chain = Skeleton::from_joints(
             DVec2::new(300.0, 300.0),
             (0..5).map(|_| Joint::new(50.0, 0.2)).collect(),
         )
@@ -473,7 +472,7 @@ fn a_scene_explains_its_last_solve_that_moved() {
 #[test]
 fn the_last_record_is_the_result_exactly() {
     for &k in SolverKind::ALL {
-        let mut c = Chain::straight(DVec2::ZERO, 4, 50.0).unwrap();
+        let mut c = Skeleton::straight(DVec2::ZERO, 4, 50.0).unwrap();
         let mut s = Solver::new(k);
         s.set_recording(true);
         // Around the base, so that the angles wind.

@@ -6,7 +6,7 @@
 //! within 1 px by the 10th frame. The genetic algorithm is also the same bit for bit on the same
 //! input.
 
-use ikchain::{BoneSpec, Chain, DVec2, Skeleton, SolveParams, Solver, SolverKind};
+use ikchain::{BoneSpec, DVec2, Skeleton, SolveParams, Solver, SolverKind};
 use proptest::strategy::{Strategy, ValueTree};
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
@@ -55,7 +55,7 @@ fn chain_rates(cases: &[(Vec<f64>, DVec2)]) -> Vec<(SolverKind, f64)> {
                     .iter()
                     .map(|&l| ikchain::Joint::new(l, 0.0))
                     .collect();
-                let mut c = Chain::from_joints(DVec2::ZERO, joints).unwrap();
+                let mut c = Skeleton::from_joints(DVec2::ZERO, joints).unwrap();
                 let mut s = Solver::new(kind);
                 for _ in 0..FRAMES {
                     s.solve(&mut c, *t, &SolveParams::default()).unwrap();
@@ -128,7 +128,7 @@ fn each_new_method_reaches_both_arms_of_a_two_effector_skeleton() {
 #[test]
 fn the_genetic_algorithm_is_the_same_bit_for_bit_on_the_same_input() {
     let run = || {
-        let mut c = Chain::straight(DVec2::ZERO, 6, 50.0).unwrap();
+        let mut c = Skeleton::straight(DVec2::ZERO, 6, 50.0).unwrap();
         let mut s = Solver::new(SolverKind::Genetic);
         let r = s
             .solve(&mut c, DVec2::new(120.0, 90.0), &SolveParams::default())

@@ -1,6 +1,6 @@
 //! Property tests of the gradient solver over random chains, limits, stiffness and targets.
 
-use ikchain::{Chain, DVec2, GradientMode, Joint, LimitMode, SolveParams, Solver, SolverKind};
+use ikchain::{DVec2, GradientMode, Joint, LimitMode, Skeleton, SolveParams, Solver, SolverKind};
 use proptest::prelude::*;
 
 use crate::util::{cases, chain};
@@ -13,7 +13,7 @@ fn mode() -> impl Strategy<Value = GradientMode> {
     prop_oneof![Just(GradientMode::Default), Just(GradientMode::Classic)]
 }
 
-fn within_limits(chain: &Chain, angles: &[f64]) -> bool {
+fn within_limits(chain: &Skeleton, angles: &[f64]) -> bool {
     chain
         .joints()
         .iter()
@@ -87,7 +87,7 @@ proptest! {
         frac in 0.1f64..0.9,
     ) {
         let joints: Vec<Joint> = lengths.iter().zip(&angles).map(|(&l, &a)| Joint::new(l, a)).collect();
-        let mut c = Chain::from_joints(DVec2::new(40.0, -20.0), joints).unwrap();
+        let mut c = Skeleton::from_joints(DVec2::new(40.0, -20.0), joints).unwrap();
         let reach = c.reach();
         let longest = lengths.iter().cloned().fold(0.0, f64::max);
         // The reachable annulus: from max(0, 2 * longest - reach) to reach. Well inside it.

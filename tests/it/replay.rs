@@ -7,7 +7,7 @@ use std::process::Command;
 use crate::util::{BIN, assert_same_frames};
 use ikchain::Style;
 use ikchain::app::{App, AppConfig, Input, Key};
-use ikchain::{Chain, DVec2, Joint, Limits, SolveParams, SolverKind};
+use ikchain::{DVec2, Joint, Limits, Skeleton, SolveParams, SolverKind};
 
 #[test]
 fn replayed_recording_draws_the_frames_the_app_drew() {
@@ -35,7 +35,7 @@ fn replay_equals_live(compare: bool) {
         },
         Joint::new(20.0, 0.1),
     ];
-    let chain = Chain::from_joints(DVec2::new(150.0, 130.0), joints).unwrap();
+    let chain = Skeleton::from_joints(DVec2::new(150.0, 130.0), joints).unwrap();
     let mut app = App::new(AppConfig {
         body: chain,
         effectors: None,

@@ -307,7 +307,7 @@ fn a_one_branch_skeleton_is_solved_as_the_chain() {
     for &kind in SolverKind::ALL {
         let mut sk = Skeleton::new(base, bones.clone(), None).unwrap();
         let js: Vec<Joint> = joints.iter().map(|&(l, a)| Joint::new(l, a)).collect();
-        let mut chain = ikchain::Chain::from_joints(base, js).unwrap();
+        let mut chain = ikchain::Skeleton::from_joints(base, js).unwrap();
         let r1 = Solver::new(kind)
             .solve_all(&mut sk, &[Some(target)], &SolveParams::default())
             .unwrap();

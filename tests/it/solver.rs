@@ -2,7 +2,7 @@
 //! at the base, on the chain's own line, far out of reach, NaN, limits and stiffness.
 
 use ikchain::{
-    Chain, DVec2, GradientMode, Joint, LimitMode, Limits, SolveParams, Solver, SolverKind,
+    DVec2, GradientMode, Joint, LimitMode, Limits, Skeleton, SolveParams, Solver, SolverKind,
     reference_skeleton_gradient,
 };
 
@@ -12,7 +12,7 @@ fn solver() -> Solver {
 
 /// Solves `frames` times toward `target` (as the window does), returning the last report.
 fn follow(
-    chain: &mut Chain,
+    chain: &mut Skeleton,
     target: DVec2,
     params: &SolveParams,
     frames: usize,
@@ -25,7 +25,7 @@ fn follow(
     r
 }
 
-fn bent_chain(n: usize) -> Chain {
+fn bent_chain(n: usize) -> Skeleton {
     let joints = (0..n)
         .map(|i| {
             let mut j = Joint::new(
@@ -41,7 +41,7 @@ fn bent_chain(n: usize) -> Chain {
             j
         })
         .collect();
-    Chain::from_joints(DVec2::new(13.0, -7.0), joints).unwrap()
+    Skeleton::from_joints(DVec2::new(13.0, -7.0), joints).unwrap()
 }
 
 #[test]
@@ -82,7 +82,7 @@ fn fast_gradient_equals_reference_to_1e_9() {
 
 #[test]
 fn reachable_target_converges() {
-    let mut c = Chain::straight(DVec2::ZERO, 5, 100.0).unwrap();
+    let mut c = Skeleton::straight(DVec2::ZERO, 5, 100.0).unwrap();
     let t = DVec2::new(200.0, 150.0);
     let r = follow(&mut c, t, &SolveParams::default(), 3);
     assert!(r.converged, "{r:?}");
@@ -98,7 +98,7 @@ fn straight_chain_target_on_its_line_still_moves() {
         DVec2::new(0.0, 0.0),    // at the base
         DVec2::new(499.0, 0.0),  // just short of the tip
     ] {
-        let mut c = Chain::straight(DVec2::ZERO, 5, 100.0).unwrap();
+        let mut c = Skeleton::straight(DVec2::ZERO, 5, 100.0).unwrap();
         let r = follow(&mut c, t, &SolveParams::default(), 5);
         assert!(r.converged, "target {t}: {r:?}, pose {:?}", c.angles());
     }
@@ -110,7 +110,7 @@ fn diagonal_straight_chain_on_its_line_still_moves() {
     let joints = std::iter::once(Joint::new(60.0, a))
         .chain((0..6).map(|_| Joint::new(60.0, 0.0)))
         .collect();
-    let mut c = Chain::from_joints(DVec2::new(10.0, 10.0), joints).unwrap();
+    let mut c = Skeleton::from_joints(DVec2::new(10.0, 10.0), joints).unwrap();
     let t = DVec2::new(10.0, 10.0) + 150.0 * DVec2::new(a.cos(), a.sin());
     let r = follow(&mut c, t, &SolveParams::default(), 5);
     assert!(r.converged, "{r:?}");
@@ -118,7 +118,7 @@ fn diagonal_straight_chain_on_its_line_still_moves() {
 
 #[test]
 fn two_segments_target_at_base_curls() {
-    let mut c = Chain::straight(DVec2::ZERO, 2, 100.0).unwrap();
+    let mut c = Skeleton::straight(DVec2::ZERO, 2, 100.0).unwrap();
     let r = follow(&mut c, DVec2::ZERO, &SolveParams::default(), 5);
     assert!(r.converged, "{r:?}");
 }
@@ -126,7 +126,7 @@ fn two_segments_target_at_base_curls() {
 #[test]
 fn single_segment_on_its_line() {
     // One segment pointing away from a target behind the base must turn round.
-    let mut c = Chain::straight(DVec2::ZERO, 1, 100.0).unwrap();
+    let mut c = Skeleton::straight(DVec2::ZERO, 1, 100.0).unwrap();
     let t = DVec2::new(-100.0, 0.0);
     let r = follow(&mut c, t, &SolveParams::default(), 5);
     assert!(r.converged, "{r:?} angle {}", c.angles()[0]);
@@ -134,7 +134,7 @@ fn single_segment_on_its_line() {
 
 #[test]
 fn unreachable_target_ends_straight_pointing_at_it_and_stays_still() {
-    let mut c = Chain::from_joints(
+    let mut c = Skeleton::from_joints(
         DVec2::new(50.0, 60.0),
         vec![
             Joint::new(100.0, 0.4),
@@ -179,7 +179,7 @@ fn unreachable_target_ends_straight_pointing_at_it_and_stays_still() {
 
 #[test]
 fn target_at_infinity_and_nan_are_rejected_not_panics() {
-    let mut c = Chain::straight(DVec2::ZERO, 3, 10.0).unwrap();
+    let mut c = Skeleton::straight(DVec2::ZERO, 3, 10.0).unwrap();
     let before = c.clone();
     let p = SolveParams::default();
     for t in [
@@ -194,7 +194,7 @@ fn target_at_infinity_and_nan_are_rejected_not_panics() {
 
 #[test]
 fn target_at_the_coordinate_bound_gives_a_finite_straight_pose_beyond_it_an_error() {
-    let mut c = Chain::straight(DVec2::ZERO, 4, 10.0).unwrap();
+    let mut c = Skeleton::straight(DVec2::ZERO, 4, 10.0).unwrap();
     let t = DVec2::new(-1e12, 1e12);
     let r = follow(&mut c, t, &SolveParams::default(), 3);
     assert!(c.angles().iter().all(|a| a.is_finite()));
@@ -211,7 +211,7 @@ fn target_at_the_coordinate_bound_gives_a_finite_straight_pose_beyond_it_an_erro
 
 #[test]
 fn bad_params_are_errors() {
-    let mut c = Chain::straight(DVec2::ZERO, 3, 10.0).unwrap();
+    let mut c = Skeleton::straight(DVec2::ZERO, 3, 10.0).unwrap();
     let t = DVec2::new(5.0, 5.0);
     for p in [
         SolveParams {
@@ -245,7 +245,7 @@ fn hard_limits_hold_and_soft_limits_pass_a_little() {
                 ..Joint::new(50.0, 0.0)
             })
             .collect();
-        Chain::from_joints(DVec2::ZERO, joints).unwrap()
+        Skeleton::from_joints(DVec2::ZERO, joints).unwrap()
     };
     // Behind the base: needs far more than 4 x 20 degrees of curl.
     let t = DVec2::new(-50.0, 60.0);
@@ -289,9 +289,9 @@ fn stiff_joint_moves_measurably_less() {
             tolerance: 0.5,
             ..Default::default()
         };
-        let mut free = Chain::straight(DVec2::ZERO, 5, 100.0).unwrap();
+        let mut free = Skeleton::straight(DVec2::ZERO, 5, 100.0).unwrap();
         let r_free = follow(&mut free, t, &params, 1);
-        let mut stiff = Chain::straight(DVec2::ZERO, 5, 100.0).unwrap();
+        let mut stiff = Skeleton::straight(DVec2::ZERO, 5, 100.0).unwrap();
         let j = Joint {
             stiffness: 20.0,
             ..stiff.joints()[k]
@@ -317,7 +317,7 @@ fn classic_mode_is_stable_and_gets_close() {
         tolerance: 1.0,
         ..Default::default()
     };
-    let mut c = Chain::straight(DVec2::ZERO, 5, 100.0).unwrap();
+    let mut c = Skeleton::straight(DVec2::ZERO, 5, 100.0).unwrap();
     let t = DVec2::new(120.0, 260.0);
     let r = follow(&mut c, t, &params, 1);
     assert!(c.angles().iter().all(|a| a.is_finite()));
@@ -331,7 +331,7 @@ fn start_pose_outside_limits_gives_best_effort_not_error() {
         limits: Some(Limits::from_degrees(-10.0, 10.0).unwrap()),
         ..Joint::new(100.0, 1.5)
     };
-    let mut c = Chain::from_joints(DVec2::ZERO, vec![j, Joint::new(100.0, 0.0)]).unwrap();
+    let mut c = Skeleton::from_joints(DVec2::ZERO, vec![j, Joint::new(100.0, 0.0)]).unwrap();
     let r = follow(&mut c, DVec2::new(100.0, 100.0), &SolveParams::default(), 5);
     assert!(r.error.is_finite());
     assert!(c.angles()[0].abs() <= 10f64.to_radians() + 1e-12);
@@ -339,7 +339,7 @@ fn start_pose_outside_limits_gives_best_effort_not_error() {
 
 #[test]
 fn already_at_target_takes_no_iteration() {
-    let mut c = Chain::straight(DVec2::ZERO, 3, 10.0).unwrap();
+    let mut c = Skeleton::straight(DVec2::ZERO, 3, 10.0).unwrap();
     let r = solver()
         .solve(&mut c, DVec2::new(30.0, 0.0), &SolveParams::default())
         .unwrap();
@@ -357,7 +357,7 @@ fn classic_mode_with_a_large_stiffness_times_probe_does_not_diverge() {
             ..Joint::new(230.0, 2.0 - 0.1 * i as f64)
         })
         .collect();
-    let mut c = Chain::from_joints(DVec2::ZERO, joints).unwrap();
+    let mut c = Skeleton::from_joints(DVec2::ZERO, joints).unwrap();
     let p = SolveParams {
         mode: GradientMode::Classic,
         probe: 7.3f64.to_radians(),
@@ -377,7 +377,7 @@ fn classic_mode_with_a_large_stiffness_times_probe_does_not_diverge() {
 #[test]
 fn gradient_hooks_do_not_panic_before_prepare_or_on_another_chain() {
     let mut g = solver();
-    let c = Chain::straight(DVec2::ZERO, 3, 10.0).unwrap();
+    let c = Skeleton::straight(DVec2::ZERO, 3, 10.0).unwrap();
     let params = SolveParams::default();
     // Unprepared: nothing to iterate, a zero gradient of the chain's length.
     assert!(!g.gradient_iterate(&c, &params));
@@ -386,7 +386,7 @@ fn gradient_hooks_do_not_panic_before_prepare_or_on_another_chain() {
         .unwrap();
     assert!(g.gradient_iterate(&c, &params));
     // Prepared for 3 joints, then given 5: refused, no index out of range.
-    let longer = Chain::straight(DVec2::ZERO, 5, 10.0).unwrap();
+    let longer = Skeleton::straight(DVec2::ZERO, 5, 10.0).unwrap();
     assert_eq!(g.prepared_gradient(&longer, 0.01), vec![0.0; 5]);
     assert!(!g.gradient_iterate(&longer, &params));
 }

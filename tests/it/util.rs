@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use ikchain::{Chain, DVec2, Joint, Limits};
+use ikchain::{DVec2, Joint, Limits, Skeleton};
 use proptest::prelude::*;
 
 /// The `ikchain` binary under test.
@@ -85,13 +85,13 @@ pub fn joint() -> impl Strategy<Value = Joint> {
 }
 
 /// A chain of 1 to 11 such joints with its base anywhere in ±500 px.
-pub fn chain() -> impl Strategy<Value = Chain> {
+pub fn chain() -> impl Strategy<Value = Skeleton> {
     (
         prop::collection::vec(joint(), 1..12),
         -500.0f64..500.0,
         -500.0f64..500.0,
     )
-        .prop_map(|(j, x, y)| Chain::from_joints(DVec2::new(x, y), j).unwrap())
+        .prop_map(|(j, x, y)| Skeleton::from_joints(DVec2::new(x, y), j).unwrap())
 }
 
 /// Cases per property: `default` (what CI runs), or `PROPTEST_CASES` from the environment for

@@ -20,10 +20,10 @@ pub extern "C" fn ik_bench_solver(i: u32, count: u32) -> u32 {
 }
 
 fn bench_solver(i: u32, count: u32) -> Option<String> {
-    use ikchain::{Chain, SolveParams, Solver};
+    use ikchain::{Skeleton, SolveParams, Solver};
     const TRACED: usize = 50;
     let &kind = SolverKind::ALL.get(i as usize)?;
-    let straight = Chain::straight(DVec2::ZERO, 10, 90.0).ok()?;
+    let straight = Skeleton::straight(DVec2::ZERO, 10, 90.0).ok()?;
     let targets = ikchain::protocol::targets(1, count as usize, straight.reach(), 0.1, 0.95);
     let params = SolveParams {
         tolerance: 1e-3,

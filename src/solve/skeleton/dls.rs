@@ -434,13 +434,13 @@ impl SolveState {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::Chain;
+    use crate::model::Skeleton;
     use crate::solve::Solver;
 
-    fn chain_of(lengths: &[f64], degrees: &[f64]) -> Chain {
+    fn chain_of(lengths: &[f64], degrees: &[f64]) -> Skeleton {
         let joints = lengths.iter().zip(degrees);
         let joints = joints.map(|(&l, &a)| Joint::new(l, a.to_radians()));
-        Chain::from_joints(DVec2::ZERO, joints.collect()).unwrap()
+        Skeleton::from_joints(DVec2::ZERO, joints.collect()).unwrap()
     }
 
     /// A solver loaded with one target for `body`, its pose and aims ready.
@@ -458,7 +458,7 @@ mod tests {
     /// its line, on the aim's side, and leaves a bent chain and a target beyond the reach alone.
     #[test]
     fn the_level_fold_brings_the_effector_level_with_the_aim() {
-        let chain = Chain::straight(DVec2::new(10.0, 20.0), 10, 90.0).unwrap();
+        let chain = Skeleton::straight(DVec2::new(10.0, 20.0), 10, 90.0).unwrap();
         for aim in [
             DVec2::new(-300.0, 87.0),
             DVec2::new(400.0, -50.0),
@@ -548,7 +548,7 @@ mod tests {
     /// sees nothing of the error, in a handful of iterations.
     #[test]
     fn a_straight_chain_reaches_a_target_behind_its_base() {
-        let mut chain = Chain::straight(DVec2::ZERO, 10, 90.0).unwrap();
+        let mut chain = Skeleton::straight(DVec2::ZERO, 10, 90.0).unwrap();
         let params = SolveParams {
             tolerance: 1e-3,
             max_iterations: 10_000,
