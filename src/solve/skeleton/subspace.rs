@@ -73,13 +73,12 @@ impl SolveState {
             }
         }
         let k = 1 + self.steps.len();
-        // Each basis direction's velocities, `m` apiece, in `vel`: first `-dir`, then the steps.
+        // Each basis direction's velocities, `m` apiece, in `vel`: first `dir` (subtracted from
+        // the angles, so its coefficient comes out negated: the same numbers as for `-dir`,
+        // without negating it), then the steps.
         let mut vel = std::mem::take(&mut self.vel);
         vel.clear();
-        let mut dir = std::mem::take(&mut self.dir);
-        for d in dir.iter_mut() {
-            *d = -*d;
-        }
+        let dir = std::mem::take(&mut self.dir);
         self.velocities(sk, &dir, &mut vel);
         let steps = std::mem::take(&mut self.steps);
         for b in &steps {
@@ -120,9 +119,6 @@ impl SolveState {
                     *s += alpha * x;
                 }
             }
-        }
-        for d in dir.iter_mut() {
-            *d = -*d;
         }
         self.dir = dir;
         self.steps = steps;
