@@ -375,8 +375,12 @@ impl SolveState {
         // gamma = s.y / y.P.y from the newest pair.
         let gamma = match self.memory.back() {
             Some((s, y, _)) => {
-                let ypy: f64 = y.iter().zip(p).map(|(yi, pi)| yi * yi * pi).sum();
-                dot(s, y) / ypy
+                let (mut ypy, mut sy) = (-0.0f64, -0.0f64);
+                for ((&yi, &pi), &si) in y.iter().zip(p).zip(s) {
+                    ypy += yi * yi * pi;
+                    sy += si * yi;
+                }
+                sy / ypy
             }
             None => 1.0,
         };
@@ -428,8 +432,14 @@ impl SolveState {
                 .zip(&self.prev_grad)
                 .map(|(a, b)| a * k - b),
         );
-        let sy = dot(&s, &y);
-        if sy > 1e-12 * dot(&s, &s).sqrt() * dot(&y, &y).sqrt() && sy.is_finite() {
+        // The three dot products in one pass, each summed in its own order (as `dot` would).
+        let (mut sy, mut ss, mut yy) = (-0.0f64, -0.0f64, -0.0f64);
+        for (&a, &b) in s.iter().zip(&y) {
+            sy += a * b;
+            ss += a * a;
+            yy += b * b;
+        }
+        if sy > 1e-12 * ss.sqrt() * yy.sqrt() && sy.is_finite() {
             if self.memory.len() == LBFGS_MEMORY
                 && let Some((s0, y0, _)) = self.memory.pop_front()
             {
