@@ -206,11 +206,9 @@ impl App {
         if !self.compare.is_empty() {
             return false;
         }
-        let frame = if self.is_chain() {
-            self.scene.frame()
-        } else {
-            self.scene.frames_stepped()
-        };
+        // The frames stepped, not the last frame's index: that is 0 both before the first step
+        // and after it.
+        let frame = self.scene.frames_stepped();
         let key = self.landscape_pair().map(|p| (frame, p));
         let scene = &self.scene;
         self.watch.refresh(
