@@ -53,18 +53,16 @@ impl App {
         }
     }
 
-    /// Applies one action to a skeleton (the chain's keys, on the selected bone).
-    /// A skeleton's parameters into every scene of its comparison (each keeps its solver).
+    /// The parameters into every scene of the comparison (each keeps its solver; a chain's,
+    /// just rebuilt with them by [`App::edited`], already has them).
     pub(super) fn spread_params(&mut self) {
-        if self.is_chain() {
-            return;
-        }
         let p = self.scene.params();
         for s in &mut self.compare {
             let _ = s.set_params(p);
         }
     }
 
+    /// Applies one action to a skeleton (the chain's keys, on the selected bone).
     pub(super) fn apply_to_skeleton(&mut self, action: Action) {
         let n = self.scene.body().len();
         let sel = self.selected.filter(|&c| c < n);

@@ -112,18 +112,15 @@ impl App {
         }
     }
 
-    /// The right button's drag: the base to the pointer (a skeleton's in every scene of the
-    /// comparison too).
+    /// The right button's drag: the base to the pointer, in every scene of the comparison too.
     fn move_base(&mut self, mouse: Option<DVec2>) {
         let Some(m) = mouse.filter(|&m| m != self.scene.body().base()) else {
             return;
         };
         self.stop_recording_because("the base moved");
         let _ = self.scene.body_mut().set_base(m);
-        if !self.is_chain() {
-            for s in &mut self.compare {
-                let _ = s.body_mut().set_base(m);
-            }
+        for s in &mut self.compare {
+            let _ = s.body_mut().set_base(m);
         }
     }
 

@@ -407,6 +407,27 @@ fn idle_only_when_nothing_changes() {
 }
 
 #[test]
+fn a_right_drag_moves_the_base_of_every_scene_in_the_comparison() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 4, 50.0);
+    app.update(&key(Key::Char('x')));
+    app.update(&mouse(400.0, 300.0));
+    app.update(&Input {
+        right: true,
+        ..mouse(100.0, 120.0)
+    });
+    assert_eq!(app.scene().body().base(), DVec2::new(100.0, 120.0));
+    for s in app.compare_scenes() {
+        assert_eq!(
+            s.body().base(),
+            DVec2::new(100.0, 120.0),
+            "{:?} kept its base",
+            s.solver_kind()
+        );
+    }
+}
+
+#[test]
 fn comparison_mode_runs_every_solver_on_the_same_target() {
     let d = tempfile::tempdir().unwrap();
     let mut app = app_in(d.path(), 5, 60.0);
