@@ -64,11 +64,11 @@ pub enum GradientMove {
     /// The step in the span of this direction and the last steps that a linear model says
     /// lands on the targets (for one target: this direction and the last step).
     TwoDirections,
-    /// The fold that unsticks a straight chain whose gradient vanishes.
+    /// The fold that unsticks a straight path whose gradient vanishes.
     Fold,
-    /// A folded segment turned out.
+    /// A bone folded back on its parent turned out.
     Unfold,
-    /// The chain straightened toward an unreachable target.
+    /// A path straightened toward a target out of its reach.
     Straighten,
     /// A skeleton's descent ended off its targets with iterations left: the pose is kicked
     /// (each joint by a seeded random turn) and the descent starts again from there.

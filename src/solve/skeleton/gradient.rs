@@ -1,5 +1,7 @@
-//! Hugo Elias's gradient method on a skeleton: the O(n) gradient from per-subtree sums, a line
-//! search along the stiffness-scaled direction corrected by L-BFGS curvature pairs.
+//! Hugo Elias's gradient method, one code for every body: the O(n) gradient from per-subtree
+//! sums, the listing's fixed step (`classic`), or the default mode's subspace step (see
+//! `subspace.rs`) and line search along the stiffness-scaled direction corrected by L-BFGS
+//! curvature pairs, with the escapes of `escape.rs` and the hops of `hop.rs`.
 
 #![allow(clippy::needless_range_loop)] // index arithmetic over parallel per-bone arrays
 

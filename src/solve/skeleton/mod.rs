@@ -8,9 +8,11 @@
 //!   the longest base-to-effector path (for one effector exactly the chain's `d / reach`).
 //!   Probing bone `i` rotates the effectors of its subtree about its joint; with squared
 //!   distances, per-subtree sums of `w`, `w e`, `w t`, `w e.t` and `w e x t` give each probe in
-//!   O(1), so one gradient is O(bones). Then a line search along the stiffness-scaled
-//!   gradient corrected by L-BFGS curvature pairs, from `t = 1` (or the step a linear model
-//!   says lands on the targets, when shorter), halving until `err` falls.
+//!   O(1), so one gradient is O(bones). Then the step in the span of the stiffness-scaled
+//!   direction (corrected by L-BFGS curvature pairs) and the last steps that a linear model
+//!   says lands the effectors on their aims, else a line search along the direction from
+//!   `t = 1` (or the linear model's step, when shorter), halving until `err` falls; the fold,
+//!   unfold and straightening escapes and the hops out of pits (`escape.rs`, `hop.rs`).
 //!   `reference_skeleton_gradient` (the `hooks` feature) is the O(n^2) form, kept to test
 //!   against.
 //!   CCD sweeps and FABRIK passes are Anderson-accelerated (see [`Anderson`]).
