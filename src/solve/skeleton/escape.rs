@@ -122,13 +122,8 @@ impl SolveState {
             let to_t = a.target - base;
             let path = &mut self.unstick.path;
             path.clear();
-            let mut b = Some(a.bone);
-            let mut length = 0.0;
-            while let Some(c) = b {
-                length += joints[c].length;
-                path.push(c);
-                b = parents[c];
-            }
+            path.extend(std::iter::successors(Some(a.bone), |&c| parents[c]));
+            let length: f64 = path.iter().map(|&c| joints[c].length).sum();
             if to_t.length() <= length {
                 continue;
             }
