@@ -27,9 +27,6 @@ pub fn script(data: &[u8]) {
     let Ok(script) = crate::script::parse_script(&src) else {
         return;
     };
-    let Ok(chain) = script.chain.build() else {
-        panic!("a parsed script's chain must build");
-    };
     let Ok(params) = script.solver.params() else {
         panic!("a parsed script's solver settings must be valid");
     };
@@ -38,28 +35,15 @@ pub fn script(data: &[u8]) {
         max_iterations: params.max_iterations.min(50),
         ..params
     };
-    if let Some(sk) = &script.skeleton {
-        let mut scene = crate::scene::Scene::new(sk.skeleton.clone(), script.solver.kind(), params);
-        for k in 0..script.frame_count().min(4) {
-            let targets = sk.targets_at(k, script.canvas.fps);
-            for t in targets.iter().flatten() {
-                assert!(t.is_finite(), "frame {k}: target {t}");
-            }
-            let _ = scene.step_all(&targets);
-            check_skeleton(scene.body(), &sk.skeleton);
+    let mut scene = Scene::new(script.body.clone(), script.solver.kind(), params);
+    for k in 0..script.frame_count().min(4) {
+        let targets = script.targets_at(k, script.canvas.fps);
+        for t in targets.iter().flatten() {
+            assert!(t.is_finite(), "frame {k}: target {t}");
         }
-        return;
-    }
-    let mut scene = Scene::new(chain, script.solver.kind(), params);
-    let frames = script.frame_count().min(4);
-    for k in 0..frames {
-        let t = script
-            .target_at(k, script.canvas.fps)
-            .expect("a parsed script has a target in every frame");
-        assert!(t.is_finite(), "frame {k}: target {t}");
         // A smooth path may overshoot the coordinate bound a little: an error, not a panic.
-        let _ = scene.step(t);
-        check_chain(scene.body());
+        let _ = scene.step_all(&targets);
+        check_skeleton(scene.body(), &script.body, params.limits == LimitMode::Hard);
     }
 }
 
@@ -117,7 +101,7 @@ pub fn skeleton_file(data: &[u8]) {
                 .solve_all(&mut moved, &targets, &params)
                 .unwrap_or_else(|e| panic!("{kind:?}: a valid skeleton solve failed: {e}"));
             assert!(r.error.is_finite(), "{kind:?}: error {}", r.error);
-            check_skeleton(&moved, &sk);
+            check_skeleton(&moved, &sk, params.limits == LimitMode::Hard);
         }
     }
     if let Some(csv) = text(tail.get(1..).unwrap_or(&[])) {
@@ -141,14 +125,17 @@ pub fn skeleton_file(data: &[u8]) {
 
 /// A solved skeleton: finite angles within one turn or their limits, lengths and the tree as
 /// they were.
-fn check_skeleton(s: &crate::model::Skeleton, before: &crate::model::Skeleton) {
+/// A solved body against the one it started as: the same bones and lengths, finite angles,
+/// unlimited ones reduced, limited ones within their limits when `hard` (soft limits may be
+/// passed a little).
+fn check_skeleton(s: &crate::model::Skeleton, before: &crate::model::Skeleton, hard: bool) {
     assert_eq!(s.len(), before.len());
     assert_eq!(s.parents(), before.parents());
     for (j, j0) in s.joints().iter().zip(before.joints()) {
         assert!(j.angle.is_finite(), "angle {}", j.angle);
         assert_eq!(j.length, j0.length, "a length changed");
         match j.limits {
-            Some(l) => assert!(l.contains(j.angle), "{} outside {l:?}", j.angle),
+            Some(l) => assert!(!hard || l.contains(j.angle), "{} outside {l:?}", j.angle),
             None => assert!(
                 j.angle.abs() <= std::f64::consts::PI + 1e-12,
                 "angle {}",

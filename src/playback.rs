@@ -26,21 +26,17 @@ pub fn scenes_of(script: &Script) -> Result<Vec<Scene>, Error> {
     })
 }
 
-/// The scene of a script at frame 0: its body (a skeleton's, or its chain), solver and
-/// parameters.
+/// The scene of a script at frame 0: its body, solver and parameters.
 pub fn scene_of(script: &Script) -> Result<Scene, Error> {
     let params = script
         .solver
         .params()
         .map_err(|e| Error::Input(e.to_string()))?;
-    let body = match &script.skeleton {
-        Some(sk) => sk.skeleton.clone(),
-        None => script
-            .chain
-            .build()
-            .map_err(|e| Error::Input(e.to_string()))?,
-    };
-    Ok(Scene::new(body, script.solver.kind(), params))
+    Ok(Scene::new(
+        script.body.clone(),
+        script.solver.kind(),
+        params,
+    ))
 }
 
 /// A frame's view of its solve in a script: the iteration `shown` (None: the last) with the
@@ -65,29 +61,17 @@ fn script_view<'a>(
     (view, ex.pose(n))
 }
 
-/// Steps every scene to solve `k` of `script`: a chain toward its path's target, a skeleton
-/// toward each effector's.
+/// Steps every scene to solve `k` of `script`: each effector toward its path's target.
 fn step_solve(script: &Script, scenes: &mut [Scene], k: u64, fps: f64) -> Result<(), Error> {
     let frame_err = |e: Error| Error::Input(format!("{}: frame {k}: {e}", script.file.display()));
-    match &script.skeleton {
-        None => {
-            let target = script.target_at(k, fps).unwrap_or(DVec2::NAN);
-            check_target(script, k, target)?;
-            for scene in scenes.iter_mut() {
-                scene.step(target).map_err(frame_err)?;
-            }
-        }
-        Some(sk) => {
-            let targets = sk.targets_at(k, fps);
-            for t in targets.iter().flatten() {
-                check_target(script, k, *t)?;
-            }
-            let active = sk.active_at(k);
-            for scene in scenes.iter_mut() {
-                scene.set_active(active);
-                scene.step_all(&targets).map_err(frame_err)?;
-            }
-        }
+    let targets = script.targets_at(k, fps);
+    for t in targets.iter().flatten() {
+        check_target(script, k, *t)?;
+    }
+    let active = script.active_at(k);
+    for scene in scenes.iter_mut() {
+        scene.set_active(active);
+        scene.step_all(&targets).map_err(frame_err)?;
     }
     Ok(())
 }

@@ -10,9 +10,10 @@ use super::keys::{BINDINGS, MOUSE_HELP};
 use crate::model::shown_degrees;
 use crate::render;
 
-/// The help overlay's lines: every key's, the mouse's, and a skeleton's own.
-pub fn help_lines(skeleton: bool) -> Vec<&'static str> {
-    let own = if skeleton { SKELETON_HELP } else { &[][..] };
+/// The help overlay's lines: every key's, the mouse's, and those that choose among several
+/// effectors when `several`.
+pub fn help_lines(several: bool) -> Vec<&'static str> {
+    let own = if several { SKELETON_HELP } else { &[][..] };
     BINDINGS
         .iter()
         .map(|b| b.3)
@@ -41,16 +42,13 @@ impl App {
     /// frames per second and solve time, recording, messages, help).
     pub fn draw(&mut self, pixmap: &mut PixmapMut) {
         self.draw_scene(pixmap);
-        let chain = self.is_chain();
         let shown = self.shown();
         let selected = self
             .selected
             .filter(|&i| i < shown.body().len() && i < self.scene.body().len())
             .map(|i| {
                 let (start, _) = shown.body().bone_positions();
-                // A chain's edits land in the scene, a skeleton's in every scene shown.
-                let of = if chain { &self.scene } else { shown };
-                let joint = of.body().joints()[i];
+                let joint = shown.body().joints()[i];
                 render::SelectedJoint {
                     index: i,
                     position: start[i],
@@ -66,7 +64,7 @@ impl App {
                 .iter()
                 .find(|b| b.2 == super::Action::Quit)
                 .map(|b| b.3);
-            help_lines(!chain)
+            help_lines(self.chooses())
                 .into_iter()
                 .map(|l| {
                     if !quits && Some(l) == quit {
@@ -77,15 +75,12 @@ impl App {
                 })
                 .collect()
         });
-        let compare_micros = if chain {
-            self.compare
-                .iter()
-                .map(|s| s.solver_kind())
-                .zip(self.compare_micros.iter().map(|t| t.shown(self.clock_us)))
-                .collect()
-        } else {
-            Vec::new()
-        };
+        let compare_micros = self
+            .compare
+            .iter()
+            .map(|s| s.solver_kind())
+            .zip(self.compare_micros.iter().map(|t| t.shown(self.clock_us)))
+            .collect();
         let message = self.message().map(str::to_owned);
         let view = render::LiveView {
             canvas: self.canvas,
@@ -109,7 +104,7 @@ impl App {
 
 #[cfg(test)]
 mod tests {
-    /// Every line of the help overlay, a chain's and a skeleton's, puts its key in a column of
+    /// Every line of the help overlay, with one effector and with several, puts its key in a column of
     /// its own (see the renderer's `help_line`).
     #[test]
     fn every_help_line_has_its_key_column() {

@@ -1,9 +1,9 @@
-//! What each action does to a chain's app, in three groups: edits of the chain (segments,
-//! lengths, limits, stiffness, the pose, the selection), edits of the solver's parameters, and
-//! toggles of the app itself (pause, HUD, help, comparison, screenshot, recording, quit); a
-//! skeleton's in `bones.rs`. Every step an edit takes is a named constant.
+//! What each action does to the app, in groups: edits of the joints (lengths, limits,
+//! stiffness, the pose, the selection; the bones added and removed in `bones.rs`), edits of
+//! the solver's parameters, and toggles of the app itself (pause, HUD, help, comparison,
+//! screenshot, recording, quit). Every step an edit takes is a named constant.
 
-use super::{Action, App, MAX_LIVE_SEGMENTS};
+use super::{Action, App};
 use crate::model::{Joint, Limits};
 use crate::solve::{GradientMode, LimitMode, SolverKind};
 
@@ -90,105 +90,67 @@ pub(super) fn edit_joint_by(action: Action, j: &mut Joint, lim: &mut Option<(f64
 }
 
 impl App {
-    /// Applies one action, as its key does (the step mode first: it takes the keys it uses). In
-    /// a chain's comparison mode an edit of the chain or the solver starts the comparison again
-    /// from the first solver's pose.
+    /// Applies one action, as its key does (the step mode first: it takes the keys it uses).
+    /// An edit of the bones, a joint or the pose lands in every scene of the comparison (each
+    /// in its own pose), and so does a change of the parameters.
     pub fn apply(&mut self, action: Action) {
-        if self.step_keys(action) {
+        if self.step_keys(action)
+            || self.edit_bones(action)
+            || self.edit_joints(action)
+            || self.reset_pose(action)
+        {
             return;
         }
-        if !self.is_chain() {
-            return self.apply_to_skeleton(action);
+        if self.edit_params(action) {
+            self.spread_params();
+            return;
         }
-        self.edited(|app| app.apply_inner(action));
+        self.toggle(action);
     }
 
-    /// A chain's edit `f`, in the comparison mode from the first solver's pose and followed by
-    /// a new comparison if it changed the chain or the parameters.
-    pub(super) fn edited(&mut self, f: impl FnOnce(&mut Self)) {
-        let comparing = !self.compare.is_empty();
-        if comparing {
-            *self.scene.body_mut() = self.compare[0].body().clone();
-        }
-        // Only the comparison needs to know whether the action changed anything.
-        let before = comparing.then(|| (self.scene.body().clone(), self.scene.params()));
-        f(self);
-        if let Some((chain, params)) = before
-            && !self.compare.is_empty()
-            && (*self.scene.body() != chain || self.scene.params() != params)
-        {
-            self.start_compare();
-        }
-    }
-
-    /// Edits joint `i` through `f` (its joint and its limits in degrees). A chain's errors name
-    /// the joint's index; a skeleton's edit lands in every scene of the comparison too (a
-    /// chain's comparison starts again, see [`App::apply`]).
+    /// Edits joint `i` (canonical index) through `f` (its joint and its limits in degrees, as
+    /// the scene shown has them): its length, limits and stiffness land in every scene, each
+    /// keeping its own angle (within the new limits). An error (named as the body names its
+    /// bones) is said and changes nothing.
     pub(super) fn edit_joint(
         &mut self,
         i: usize,
         f: impl FnOnce(&mut Joint, &mut Option<(f64, f64)>),
     ) {
-        let chain = self.is_chain();
-        self.stop_recording_because(if chain {
-            "the chain changed"
-        } else {
-            "the skeleton changed"
-        });
-        let said = |e: crate::Error| if chain { e.at_index(i) } else { e }.to_string();
-        let mut j = self.scene.body().joints()[i];
+        self.stop_recording_because("the bones changed");
+        let mut edited = self.shown().body().joints()[i];
         let mut lim = self.joint_limits_deg(i);
-        f(&mut j, &mut lim);
-        // Limits beyond -360..360 degrees or wider than a turn are refused, as from a file.
-        j.limits = match lim.map(|(a, b)| Limits::from_degrees(a, b)) {
-            None => None,
-            Some(Ok(l)) => Some(l),
-            Some(Err(e)) => return self.say(said(e)),
-        };
-        if let Err(e) = self.scene.body_mut().set_joint(i, j) {
-            return self.say(said(e));
-        }
-        if !chain {
-            for s in &mut self.compare {
-                let _ = s.body_mut().set_joint(i, j);
+        f(&mut edited, &mut lim);
+        // Checked with the joint: limits beyond -360..360 degrees or wider than a turn are
+        // refused, as from a file.
+        edited.limits = lim.map(|(a, b)| Limits {
+            min: a.to_radians(),
+            max: b.to_radians(),
+        });
+        let mut said = None;
+        for s in std::iter::once(&mut self.scene).chain(self.compare.iter_mut()) {
+            let j = Joint {
+                angle: s.body().joints()[i].angle,
+                ..edited
+            };
+            if let Err(e) = s.body_mut().set_joint(i, j) {
+                said.get_or_insert(e.to_string());
             }
+        }
+        if let Some(m) = said {
+            self.say(m);
         }
     }
 
-    fn apply_inner(&mut self, action: Action) {
-        if !(self.edit_chain(action) || self.edit_params(action)) {
-            self.toggle(action);
+    /// `R`: every joint straight, in every scene. False for any other action.
+    fn reset_pose(&mut self, action: Action) -> bool {
+        if action != Action::ResetPose {
+            return false;
         }
-    }
-
-    /// Segments, lengths, limits, stiffness, the pose and the selection. False if `action` is not one of them.
-    fn edit_chain(&mut self, action: Action) -> bool {
-        let n = self.scene.body().len();
-        match action {
-            Action::AddSegment => {
-                if n < MAX_LIVE_SEGMENTS {
-                    self.stop_recording_because("the chain changed");
-                    let len = self.scene.body().joints()[n - 1].length;
-                    // A chain below MAX_LIVE_SEGMENTS takes one more joint like its last.
-                    let _ = self.scene.body_mut().push(Joint::new(len, 0.0));
-                }
-            }
-            Action::RemoveSegment => {
-                if n > 1 {
-                    self.stop_recording_because("the chain changed");
-                    self.scene.body_mut().pop();
-                    if self.selected == Some(n - 1) {
-                        self.selected = None;
-                    }
-                }
-            }
-            _ if self.edit_joints(action) => {}
-            Action::ResetPose => {
-                self.stop_recording_because("the pose was reset");
-                let zeros = vec![0.0; n];
-                let _ = self.scene.body_mut().set_angles(&zeros);
-            }
-            _ => return false,
+        self.stop_recording_because("the pose was reset");
+        for s in std::iter::once(&mut self.scene).chain(self.compare.iter_mut()) {
+            let zeros = vec![0.0; s.body().len()];
+            let _ = s.body_mut().set_angles(&zeros);
         }
         true
     }
@@ -321,7 +283,7 @@ impl App {
                     self.start_compare();
                     self.say("comparison: every solver follows the target (X to leave)");
                 } else {
-                    self.compare.clear();
+                    self.end_compare();
                     self.say("comparison off");
                 }
             }

@@ -1,5 +1,6 @@
-//! What follows the mouse: a chain's one target, or a skeleton's active effector among pinned
-//! and free ones; the keys and presses that choose them, and the frame's solve toward them.
+//! What follows the mouse: the active effector among pinned and free ones (a chain's one
+//! effector, always); the keys and presses that choose it, and the frame's solve toward the
+//! targets.
 
 use glam::DVec2;
 
@@ -7,7 +8,7 @@ use super::keys::{Input, Key, action_for};
 use super::{App, GRAB_RADIUS};
 use crate::model::Skeleton;
 
-/// The skeleton's own keys, added to the help.
+/// The keys that choose among several effectors, added to the help of a body that has them.
 pub const SKELETON_HELP: &[&str] = &[
     "1-9     make effector N active (it follows the mouse)",
     "drag    an effector: move it, release to pin it there",
@@ -15,8 +16,7 @@ pub const SKELETON_HELP: &[&str] = &[
     "Bksp    free the active effector",
 ];
 
-/// A skeleton's targets at the start: the first effector active, on its own tip; the others
-/// free.
+/// The targets at the start: the first effector active, on its own tip; the others free.
 pub(super) fn first_targets(sk: &Skeleton) -> (Vec<(String, Option<DVec2>)>, Option<String>) {
     let tips = sk.effector_positions();
     let names = sk.effector_names();
@@ -34,42 +34,24 @@ pub(super) fn first_targets(sk: &Skeleton) -> (Vec<(String, Option<DVec2>)>, Opt
 }
 
 impl App {
-    /// A chain's keys and mouse: a left press selects the joint under it (or clears the
-    /// selection), the right button moves the base, else the target follows the pointer.
-    pub(super) fn chain_input(&mut self, input: &Input) {
-        for &key in &input.keys {
-            if let Some(a) = action_for(key, input.shift) {
-                self.apply(a);
-            }
-        }
-        if input.left
-            && !self.prev_left
-            && let Some(m) = input.mouse
-        {
-            self.selected = self.pick(m);
-        }
-        self.prev_left = input.left;
-        if input.right {
-            self.move_base(input.mouse);
-        } else if let Some(m) = input.mouse
-            && !self.watch.frozen()
-        {
-            self.target = m;
-        }
+    /// Whether there are effectors to choose among: with one, it always follows the mouse.
+    pub(super) fn chooses(&self) -> bool {
+        self.targets.len() > 1
     }
 
-    /// A skeleton's keys and mouse (see the module docs of `app`).
-    pub(super) fn skeleton_input(&mut self, input: &Input) {
+    /// The keys and mouse (see the module docs of `app`).
+    pub(super) fn input(&mut self, input: &Input) {
+        let choose = self.chooses();
         for &key in &input.keys {
             match key {
-                Key::Char(c @ '1'..='9') => {
+                Key::Char(c @ '1'..='9') if choose => {
                     let n = c as usize - '1' as usize;
                     if let Some((name, _)) = self.targets.get(n) {
                         let name = name.clone();
                         self.activate(name);
                     }
                 }
-                Key::Backspace => {
+                Key::Backspace if choose => {
                     if let Some(a) = self.active.take() {
                         self.set_target(&a, None);
                     }
@@ -85,7 +67,7 @@ impl App {
             && !self.prev_left
             && let Some(m) = input.mouse
         {
-            match self.effector_near(m) {
+            match self.effector_near(m).filter(|_| choose) {
                 Some(name) if input.shift => self.pin_where_it_is(&name),
                 Some(name) => {
                     // Dragged while the button is down, pinned where it is on release.
@@ -128,48 +110,36 @@ impl App {
     /// running recording.
     pub(super) fn solve_frame(&mut self) {
         let start = self.clock.now();
-        if self.is_chain() {
-            let stepped = if self.compare.is_empty() {
-                self.scene.step(self.target).is_ok()
-            } else {
-                let mut ok = true;
-                let clock = self.clock;
-                for (s, t) in self.compare.iter_mut().zip(&mut self.compare_micros) {
-                    let t0 = clock.now();
-                    ok &= s.step(self.target).is_ok();
-                    t.push((clock.now() - t0) * 1e6);
-                }
-                ok
-            };
-            if stepped && let Some(r) = &mut self.recording {
-                r.frames.push(vec![Some(self.target)]);
-            }
+        let targets = self.target_list();
+        // Drawn so it stands out among several; one effector (a chain's) has none to stand
+        // out from.
+        let active = self
+            .active
+            .as_ref()
+            .filter(|_| self.chooses())
+            .and_then(|a| self.scene.body().effector_index(a));
+        let mut ok = true;
+        if self.compare.is_empty() {
+            self.scene.set_active(active);
+            ok = self.scene.step_all(&targets).is_ok();
         } else {
-            let targets = self.target_list();
-            let active = self
-                .active
-                .as_ref()
-                .and_then(|a| self.scene.body().effector_index(a));
-            let mut ok = true;
-            if self.compare.is_empty() {
-                self.scene.set_active(active);
-                ok = self.scene.step_all(&targets).is_ok();
-            } else {
-                for s in &mut self.compare {
-                    s.set_active(active);
-                    ok &= s.step_all(&targets).is_ok();
-                }
+            let clock = self.clock;
+            for (s, t) in self.compare.iter_mut().zip(&mut self.compare_micros) {
+                let t0 = clock.now();
+                s.set_active(active);
+                ok &= s.step_all(&targets).is_ok();
+                t.push((clock.now() - t0) * 1e6);
             }
-            if ok && let Some(r) = &mut self.recording {
-                r.frames.push(targets);
-                r.active.push(active);
-            }
+        }
+        if ok && let Some(r) = &mut self.recording {
+            r.frames.push(targets);
+            r.active.push(active);
         }
         let micros = (self.clock.now() - start) * 1e6;
         self.solve_micros.push(micros);
     }
 
-    /// The targets in the skeleton's effector order.
+    /// The targets in the body's effector order.
     fn target_list(&self) -> Vec<Option<DVec2>> {
         let sk = self.scene.body();
         let mut v = vec![None; sk.effectors().len()];

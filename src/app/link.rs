@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use super::App;
 use crate::Error;
-use crate::model::{BoneSpec, Joint, Limits, Skeleton};
+use crate::model::{BoneSpec, Joint, Limits, PlainBody, Skeleton};
 use crate::scene::{HISTORY, Scene};
 use crate::solve::{Errors, GradientMode, LimitMode, SolveParams, SolveReport, SolverKind};
 
@@ -48,7 +48,7 @@ struct Record {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct Bones {
     base: (f64, f64),
-    /// Built as a chain (its bones numbered: names and parents are not written).
+    /// Built as a chain (its bones numbered: names and parents are not read back).
     chain: bool,
     /// name, parent, length, angle, limits (min, max), stiffness, weight.
     bones: Vec<BoneRecord>,
@@ -226,19 +226,20 @@ impl SceneRecord {
 }
 
 impl Bones {
+    /// The body as the model describes it (see [`crate::model::PlainBody`]).
     fn of(body: &Skeleton) -> Self {
-        let chain = body.is_chain();
+        let plain = body.to_plain();
         Bones {
-            base: pair(body.base()),
-            chain,
-            bones: body
-                .to_specs()
+            base: pair(plain.base),
+            chain: plain.numbered,
+            bones: plain
+                .bones
                 .into_iter()
                 .map(|b| {
                     let j = b.joint;
                     (
-                        if chain { String::new() } else { b.name },
-                        if chain { None } else { b.parent },
+                        b.name,
+                        b.parent,
                         j.length,
                         j.angle,
                         j.limits.map(|l| (l.min, l.max)),
@@ -247,26 +248,14 @@ impl Bones {
                     )
                 })
                 .collect(),
-            effectors: if chain { None } else { body.effector_list() },
+            effectors: plain.effectors,
         }
     }
 
+    /// The body again (a chain's bones' names and parents, which links before this build
+    /// left empty, are not read).
     fn skeleton(&self) -> Result<Skeleton, Error> {
-        let base = point("the base", self.base)?;
-        if self.chain {
-            let joints = self
-                .bones
-                .iter()
-                .map(|&(_, _, length, angle, limits, stiffness, _)| Joint {
-                    length,
-                    angle,
-                    limits: limits.map(|(min, max)| Limits { min, max }),
-                    stiffness,
-                })
-                .collect();
-            return Skeleton::from_joints(base, joints);
-        }
-        let specs = self
+        let bones = self
             .bones
             .iter()
             .map(|(name, parent, length, angle, limits, stiffness, weight)| {
@@ -281,7 +270,12 @@ impl Bones {
                 b
             })
             .collect();
-        Skeleton::new(base, specs, self.effectors.as_deref())
+        Skeleton::from_plain(PlainBody {
+            base: point("the base", self.base)?,
+            numbered: self.chain,
+            bones,
+            effectors: self.effectors.clone(),
+        })
     }
 }
 
@@ -391,7 +385,7 @@ impl App {
             bones: (!of_example).then(|| Bones::of(body)),
             canvas: self.canvas,
             style,
-            target: pair(self.target),
+            target: pair(self.target()),
             targets: self
                 .targets
                 .iter()
@@ -425,7 +419,10 @@ impl App {
             .map(|s| s.scene(&structure))
             .collect::<Result<Vec<_>, _>>()?;
         let names = structure.effector_names();
-        if r.targets.len() != if structure.is_chain() { 0 } else { names.len() }
+        // A link of a chain written before the app kept one list of targets for every body
+        // has none: its one target is `target`, and its effector follows the mouse.
+        let old = r.targets.is_empty() && names.len() == 1;
+        if (r.targets.len() != names.len() && !old)
             || r.targets.iter().any(|(n, _)| !names.contains(n))
             || r.active.as_ref().is_some_and(|a| !names.contains(a))
             || (r.comparing && scenes.len() != SolverKind::ALL.len() + 1)
@@ -433,20 +430,27 @@ impl App {
         {
             return Err(bad("its targets or scenes do not fit its body".into()));
         }
-        let targets = r
-            .targets
-            .iter()
-            .map(|(n, t)| Ok((n.clone(), t.map(|t| point("a target", t)).transpose()?)))
-            .collect::<Result<Vec<_>, Error>>()?;
         let target = point("the target", r.target)?;
+        let (targets, active) = if old {
+            (
+                vec![(names[0].clone(), Some(target))],
+                Some(names[0].clone()),
+            )
+        } else {
+            let targets = r
+                .targets
+                .iter()
+                .map(|(n, t)| Ok((n.clone(), t.map(|t| point("a target", t)).transpose()?)))
+                .collect::<Result<Vec<_>, Error>>()?;
+            (targets, r.active.clone())
+        };
         let mut scenes = scenes.into_iter();
         self.scene = scenes.next().expect("one scene at least");
         self.compare = scenes.collect();
         self.compare_micros = vec![super::timing::Recent::default(); self.compare.len()];
         self.canvas = r.canvas;
-        self.target = target;
         self.targets = targets;
-        self.active = r.active.clone();
+        self.active = active;
         self.selected = None;
         self.dragging = None;
         self.paused = true;
@@ -458,5 +462,58 @@ impl App {
             p.go_to(*k);
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::app::{AppConfig, Input};
+
+    /// A link of a chain as builds before the one list of targets wrote it: no `targets`, its
+    /// one target in `target`, no active effector.
+    #[test]
+    fn a_chain_link_without_a_list_of_targets_opens_and_its_effector_follows() {
+        let chain = Skeleton::straight(DVec2::new(200.0, 150.0), 3, 40.0).unwrap();
+        let config = AppConfig {
+            body: chain.clone(),
+            effectors: None,
+            kind: SolverKind::Ccd,
+            params: SolveParams::default(),
+            canvas: (400, 300),
+            out_dir: std::path::PathBuf::new(),
+            style: crate::render::Style::default(),
+            compare: false,
+        };
+        let scene = Scene::new(chain.clone(), SolverKind::Ccd, SolveParams::default());
+        let record = Record {
+            example: None,
+            bones: Some(Bones::of(&chain)),
+            canvas: (400, 300),
+            style: 0,
+            target: (250.0, 120.0),
+            targets: Vec::new(),
+            active: None,
+            scenes: vec![SceneRecord::of(&scene)],
+            comparing: false,
+        };
+        let text = format!(
+            "ik{LINK_FORMAT}.{}",
+            URL_SAFE_NO_PAD.encode(postcard::to_allocvec(&record).unwrap())
+        );
+        let mut app = App::new(config);
+        app.open_link(&Link::parse(&text).unwrap()).unwrap();
+        let name = chain.effector_names()[0].clone();
+        assert_eq!(
+            app.targets(),
+            &[(name.clone(), Some(DVec2::new(250.0, 120.0)))]
+        );
+        assert_eq!(app.active(), Some(name.as_str()));
+        app.update(&Input {
+            keys: vec![crate::app::Key::Space],
+            mouse: Some(DVec2::new(260.0, 110.0)),
+            ..Input::default()
+        });
+        assert_eq!(app.target(), DVec2::new(260.0, 110.0));
     }
 }

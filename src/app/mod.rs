@@ -4,16 +4,18 @@
 //! window in `window.rs` and the web page are glue around this one type, so tests drive the
 //! whole app without a display.
 //!
-//! A chain's effector follows the mouse. A skeleton has one **active** effector that follows
-//! it. A left press within [`GRAB_RADIUS`] of an effector drags that one (the one active
-//! before is pinned where its target was), and releasing pins it where it is: then none
-//! follows the mouse until one is chosen; a press elsewhere selects a bone's joint. `1`-`9`
-//! make effector N active (in `effectors` order), following the mouse without a press,
-//! pinning the previous one the same way. `Backspace` frees the active effector (it just
-//! follows, and no effector follows the mouse until one is chosen); `Shift`+press on an
-//! effector pins it where it is now. On a skeleton
-//! the live edits work on the selected bone; `+` adds a bone at the selected bone's tip, `-`
-//! removes the selected leaf.
+//! Every body has one list of targets, one per effector, and one **active** effector that
+//! follows the mouse: at first the first effector, on its own tip. A body of one effector (a
+//! chain) has no other to choose, so its one effector always follows the mouse and a press
+//! selects a joint. With several, a left press within [`GRAB_RADIUS`] of an effector drags
+//! that one (the one active before is pinned where its target was), and releasing pins it
+//! where it is: then none follows the mouse until one is chosen; a press elsewhere selects a
+//! bone's joint. `1`-`9` make effector N active (in `effectors` order), following the mouse
+//! without a press, pinning the previous one the same way. `Backspace` frees the active
+//! effector (it just follows, and no effector follows the mouse until one is chosen);
+//! `Shift`+press on an effector pins it where it is now. The live edits work on the selected
+//! bone; `+` adds a bone (a chain grows at its end, any other body at the selected bone's
+//! tip), `-` removes one (a chain's last, another body's selected leaf).
 //!
 //! A recording starts a fresh scene (frame 0, empty plot) from the current pose and writes a
 //! script with per-frame targets and the exact start pose; `ikchain render` on it draws the
@@ -122,10 +124,8 @@ pub struct App {
     scene: Scene,
     renderer: Renderer,
     canvas: (u32, u32),
-    /// A chain's target (it follows the mouse).
-    target: DVec2,
-    /// A skeleton's targets by effector name, in `effectors` order (None: free), the active
-    /// effector, and the `effectors` list its file gave.
+    /// The targets by effector name, in `effectors` order (None: free), the active effector,
+    /// and the `effectors` list a skeleton's file gave.
     targets: Vec<(String, Option<DVec2>)>,
     active: Option<String>,
     effectors: Option<Vec<String>>,
@@ -196,23 +196,14 @@ impl ShellClock {
 }
 
 impl App {
-    /// A new app at frame 0: a chain's target at its effector; a skeleton's first effector
-    /// active, on its own tip, the others free.
+    /// A new app at frame 0: the first effector active, on its own tip, the others free.
     pub fn new(config: AppConfig) -> Self {
         let scene = Scene::new(config.body, config.kind, config.params);
-        let body = scene.body();
-        let target = body.effector();
-        let chain = body.is_chain();
-        let (targets, active) = if chain {
-            (Vec::new(), None)
-        } else {
-            follow::first_targets(body)
-        };
+        let (targets, active) = follow::first_targets(scene.body());
         let mut app = Self {
             scene,
             renderer: Renderer::new(config.style),
             canvas: config.canvas,
-            target,
             targets,
             active,
             effectors: config.effectors,
@@ -225,7 +216,9 @@ impl App {
             recording: None,
             outbox: record::Outbox::new(config.out_dir),
             message: None,
-            fps: if chain { 0.0 } else { FPS },
+            // Nothing measured yet: the live panel shows no rate until the shell's clock or
+            // [`App::set_fps`] gives one.
+            fps: 0.0,
             solve_micros: timing::Recent::default(),
             clock_us: 0.0,
             saved: Vec::new(),
@@ -243,11 +236,6 @@ impl App {
             app.start_compare();
         }
         app
-    }
-
-    /// Whether the body is a chain (its one effector follows the mouse).
-    fn is_chain(&self) -> bool {
-        self.scene.body().is_chain()
     }
 
     /// The app with a place for its files (screenshots and recordings in the folder of
@@ -268,18 +256,21 @@ impl App {
         &self.compare
     }
 
-    /// One scene per solver: a chain's all new from the current chain and parameters, a
-    /// skeleton's copies of the scene (history and targets kept), each with its solver.
+    /// One scene per solver: copies of the scene (history and targets kept), each with its
+    /// solver, each timed on its own.
     fn start_compare(&mut self) {
-        if self.is_chain() {
-            self.compare = SolverKind::ALL
-                .iter()
-                .map(|&k| Scene::new(self.scene.body().clone(), k, self.scene.params()))
-                .collect();
-            self.compare_micros = vec![timing::Recent::default(); self.compare.len()];
-        } else {
-            self.compare = crate::scene::one_per_solver(&self.scene, Scene::set_solver);
+        self.compare = crate::scene::one_per_solver(&self.scene, Scene::set_solver);
+        self.compare_micros = vec![timing::Recent::default(); self.compare.len()];
+    }
+
+    /// Leaves the comparison: the scene of the solver chosen before goes on where it is.
+    fn end_compare(&mut self) {
+        let kind = self.scene.solver_kind();
+        if let Some(s) = self.compare.iter().find(|s| s.solver_kind() == kind) {
+            self.scene = s.clone();
         }
+        self.compare.clear();
+        self.compare_micros.clear();
     }
 
     /// The scene (body, solver, last report; the first solver's in the comparison mode is
@@ -341,17 +332,20 @@ impl App {
         self.quit
     }
 
-    /// A chain's target.
+    /// The first effector's target (a chain's one), or where it is while it is free.
     pub fn target(&self) -> DVec2 {
-        self.target
+        self.targets
+            .first()
+            .and_then(|(_, t)| *t)
+            .unwrap_or_else(|| self.shown().body().effector())
     }
 
-    /// A skeleton's active effector's name.
+    /// The active effector's name.
     pub fn active(&self) -> Option<&str> {
         self.active.as_deref()
     }
 
-    /// A skeleton's targets by effector name, in `effectors` order (None: free).
+    /// The targets by effector name, in `effectors` order (None: free).
     pub fn targets(&self) -> &[(String, Option<DVec2>)] {
         &self.targets
     }
@@ -399,11 +393,7 @@ impl App {
     /// One frame: keys, mouse, then (unless paused) one solve toward the target(s).
     pub fn update(&mut self, input: &Input) {
         let was_messaging = self.message.is_some();
-        if self.is_chain() {
-            self.chain_input(input);
-        } else {
-            self.skeleton_input(input);
-        }
+        self.input(input);
         if !self.paused && !self.watch.frozen() {
             self.play_targets();
             self.solve_frame();

@@ -43,12 +43,10 @@ impl App {
         if p == self.scene.params() {
             return;
         }
-        self.edited(|app| {
-            app.solver_changed();
-            if let Err(e) = app.scene.set_params(p) {
-                app.say(e.to_string());
-            }
-        });
+        self.solver_changed();
+        if let Err(e) = self.scene.set_params(p) {
+            self.say(e.to_string());
+        }
         self.spread_params();
     }
 
@@ -85,10 +83,6 @@ impl App {
         if i >= self.scene.body().len() {
             return;
         }
-        if self.is_chain() {
-            self.edited(|app| app.edit_joint(i, f));
-        } else {
-            self.edit_joint(i, f);
-        }
+        self.edit_joint(i, f);
     }
 }

@@ -51,10 +51,7 @@ impl App {
     /// shell builds the app from the script first); `name` is what [`App::playing`] reports.
     pub fn play(&mut self, script: Script, name: &str) -> Result<(), Error> {
         let body = self.scene.body();
-        let bones = match &script.skeleton {
-            Some(sk) => sk.skeleton.len(),
-            None => script.chain.build().map_or(0, |c| c.len()),
-        };
+        let bones = script.body.len();
         if bones != body.len() {
             return Err(Error::Input(format!(
                 "{name}: the app's body has {} bones, the script's {bones}",
@@ -89,19 +86,9 @@ impl App {
             return;
         }
         let (fps, k) = (p.script.canvas.fps, p.frame);
-        match &p.script.skeleton {
-            None => {
-                if let Some(t) = p.script.target_at(k, fps) {
-                    self.target = t;
-                }
-            }
-            Some(sk) => {
-                let names = self.scene.body().effector_names();
-                let active = sk.active_at(k).and_then(|e| names.get(e).cloned());
-                self.targets = names.into_iter().zip(sk.targets_at(k, fps)).collect();
-                self.active = active;
-            }
-        }
+        let names = self.scene.body().effector_names();
+        self.active = p.script.active_at(k).and_then(|e| names.get(e).cloned());
+        self.targets = names.into_iter().zip(p.script.targets_at(k, fps)).collect();
     }
 
     /// After a frame's solve: the next frame, or frame 0 from the start pose after the last.

@@ -230,3 +230,42 @@ impl Skeleton {
         .with_shape())
     }
 }
+
+/// A body as plain data: its base, its bones as specs (in the order given, with their
+/// angles), its `effectors` list, and whether its bones are numbered (built as a chain).
+/// [`Skeleton::from_plain`] builds the same body again.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlainBody {
+    /// The base.
+    pub base: DVec2,
+    /// Built as a chain: its bones numbered base to tip (their names and parents are not
+    /// read back).
+    pub numbered: bool,
+    /// The bones.
+    pub bones: Vec<BoneSpec>,
+    /// The `effectors` list (see [`Skeleton::effector_list`]).
+    pub effectors: Option<Vec<String>>,
+}
+
+impl Skeleton {
+    /// The body as plain data (see [`PlainBody`]).
+    pub fn to_plain(&self) -> PlainBody {
+        PlainBody {
+            base: self.base,
+            numbered: self.numbered,
+            bones: self.to_specs(),
+            effectors: self.effector_list(),
+        }
+    }
+
+    /// The body of `plain`, checked as when first built: a numbered one as
+    /// [`Skeleton::from_joints`] builds it, any other as [`Skeleton::new`] does.
+    pub fn from_plain(plain: PlainBody) -> Result<Self, Error> {
+        if plain.numbered {
+            let joints = plain.bones.into_iter().map(|b| b.joint).collect();
+            Skeleton::from_joints(plain.base, joints)
+        } else {
+            Skeleton::new(plain.base, plain.bones, plain.effectors.as_deref())
+        }
+    }
+}

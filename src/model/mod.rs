@@ -1,15 +1,18 @@
 //! The model: a body of bones. A base point and a tree of bones (name, parent, length, angle
 //! relative to the parent, limits, stiffness), some of whose tips are effectors with weights.
 //! A chain is the skeleton whose bones are one branch, built by [`Skeleton::from_joints`] or
-//! [`Skeleton::straight`]; [`Skeleton`] is another name for the same type. Forward kinematics,
+//! [`Skeleton::straight`] (its bones numbered base to tip). Forward kinematics,
 //! angles, limits and their checks are written once, here; nothing here draws or reads files.
 
 mod build;
 mod chain;
+#[cfg(feature = "app")]
+mod edit;
 mod joint;
 mod skeleton;
 mod spec;
 
+pub use build::PlainBody;
 #[cfg(feature = "scripts")]
 pub(crate) use joint::shown_degrees;
 #[cfg(feature = "render")]

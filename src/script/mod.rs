@@ -20,7 +20,7 @@ pub use kind::{FileKind, kind_of};
 pub use parse::{parse_script, read_script};
 pub use targets::{parse_targets, read_targets};
 
-use crate::settings::{ChainSettings, SolverSettings};
+use crate::settings::SolverSettings;
 use crate::style::{Rgb, Style};
 use skeleton::RawSkeleton;
 
@@ -136,34 +136,51 @@ pub enum TargetPath {
 pub struct Script {
     /// The canvas.
     pub canvas: Canvas,
-    /// The chain, unvalidated (build with [`ChainSettings::build`]).
-    pub chain: ChainSettings,
+    /// The body at frame 0: `[skeleton]`'s, or `[chain]`'s (a chain is the skeleton with one
+    /// branch).
+    pub body: crate::model::Skeleton,
     /// The solver.
     pub solver: SolverSettings,
     /// What to draw.
     pub style: Style,
-    /// The target path (of a skeleton script: its first effector's, see `skeleton`).
-    pub path: TargetPath,
-    /// A skeleton script: the skeleton and each effector's path (`[skeleton]` replaces
-    /// `[chain]`; `None` for a chain).
-    pub skeleton: Option<SkeletonScript>,
-    /// The file it was read from (for messages).
-    pub file: std::path::PathBuf,
-}
-
-/// The skeleton of a script and a path per effector.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SkeletonScript {
-    /// The skeleton at frame 0.
-    pub skeleton: crate::model::Skeleton,
-    /// Per effector (in [`crate::Skeleton::effectors`] order): its path, `None` if free.
+    /// Per effector (in [`crate::Skeleton::effectors`] order): its path, `None` if free; a
+    /// parsed script has at least one.
     pub paths: Vec<Option<TargetPath>>,
     /// The active effector (drawn so it stands out) from a frame on: `(frame, effector)`,
     /// frames increasing; none before the first.
     pub active: Vec<(u64, Option<usize>)>,
+    /// The file it was read from (for messages).
+    pub file: std::path::PathBuf,
 }
 
-impl SkeletonScript {
+impl Script {
+    /// Frames in the replay at the canvas fps (samples: one per sample; several paths: the
+    /// longest's).
+    pub fn frame_count(&self) -> u64 {
+        self.frame_count_at(self.canvas.fps)
+    }
+
+    /// Frames at `fps`.
+    pub fn frame_count_at(&self, fps: f64) -> u64 {
+        self.paths
+            .iter()
+            .flatten()
+            .map(|p| p.frame_count_at(fps))
+            .max()
+            .unwrap_or(1)
+    }
+
+    /// The first path (a chain's one path).
+    pub fn path(&self) -> Option<&TargetPath> {
+        self.paths.iter().flatten().next()
+    }
+
+    /// The first path's target of frame `k` at `fps` (`k / fps` seconds in); `None` for a
+    /// path without a single key or sample (a parsed script always has one).
+    pub fn target_at(&self, k: u64, fps: f64) -> Option<DVec2> {
+        self.path()?.target_at(k, fps)
+    }
+
     /// The targets of frame `k` at `fps`: each effector's path at that frame, a path that has
     /// ended holding its last target; `None` for a free effector.
     pub fn targets_at(&self, k: u64, fps: f64) -> Vec<Option<DVec2>> {
@@ -183,34 +200,6 @@ impl SkeletonScript {
     pub fn active_at(&self, k: u64) -> Option<usize> {
         let i = self.active.partition_point(|(f, _)| *f <= k);
         i.checked_sub(1).and_then(|i| self.active[i].1)
-    }
-}
-
-impl Script {
-    /// Frames in the replay at the canvas fps (samples: one per sample; a skeleton's: its
-    /// longest path's).
-    pub fn frame_count(&self) -> u64 {
-        self.frame_count_at(self.canvas.fps)
-    }
-
-    /// Frames at `fps`.
-    pub fn frame_count_at(&self, fps: f64) -> u64 {
-        match &self.skeleton {
-            Some(sk) => sk
-                .paths
-                .iter()
-                .flatten()
-                .map(|p| p.frame_count_at(fps))
-                .max()
-                .unwrap_or(1),
-            None => self.path.frame_count_at(fps),
-        }
-    }
-
-    /// The target of frame `k` at `fps` (`k / fps` seconds in); `None` for a path without a
-    /// single key or sample (a parsed script always has one).
-    pub fn target_at(&self, k: u64, fps: f64) -> Option<DVec2> {
-        self.path.target_at(k, fps)
     }
 }
 

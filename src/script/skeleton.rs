@@ -383,12 +383,15 @@ pub fn read_skeleton_anywhere(path: &Path, default_base: DVec2) -> Result<Window
         let has_canvas =
             toml::from_str::<toml::Table>(&text).is_ok_and(|t| t.contains_key("canvas"));
         let canvas = has_canvas.then_some((script.canvas.width, script.canvas.height));
-        match script.skeleton {
-            Some(sk) => Ok((sk.skeleton, script.solver, canvas)),
-            None => Err(Error::Setting {
+        // The file's tables, not the body's shape: a `[chain]` script is not a skeleton file
+        // (a one-branch `[skeleton]` is).
+        if toml::from_str::<toml::Table>(&text).is_ok_and(|t| t.contains_key("skeleton")) {
+            Ok((script.body, script.solver, canvas))
+        } else {
+            Err(Error::Setting {
                 origin: None,
                 message: format!("{}: the script has no [skeleton]", path.display()),
-            }),
+            })
         }
     } else {
         let (sk, solver) = parse_skeleton_file_at(&src, default_base)?;

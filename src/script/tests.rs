@@ -103,12 +103,12 @@ mod empty_paths {
         })
         .unwrap();
         assert_eq!(s.target_at(3, 30.0), Some(DVec2::new(1.0, 2.0)));
-        s.path = TargetPath::Samples(Vec::new());
+        s.paths[0] = Some(TargetPath::Samples(Vec::new()));
         assert_eq!(s.target_at(0, 30.0), None);
-        s.path = TargetPath::Keyframes {
+        s.paths[0] = Some(TargetPath::Keyframes {
             points: Vec::new(),
             interpolation: Interpolation::Linear,
-        };
+        });
         assert_eq!(s.target_at(0, 30.0), None);
     }
 }

@@ -320,7 +320,7 @@ fn recording_saves_samples_and_the_start_pose() {
     let file = &app.saved()[0];
     assert_eq!(file.parent().unwrap(), d.path());
     let script = ikchain::script::read_script(file).unwrap();
-    let ikchain::script::TargetPath::Samples(samples) = &script.path else {
+    let Some(ikchain::script::TargetPath::Samples(samples)) = script.path() else {
         panic!("samples expected");
     };
     assert_eq!(
@@ -328,8 +328,7 @@ fn recording_saves_samples_and_the_start_pose() {
         10,
         "one sample per solved frame while recording"
     );
-    let chain = script.chain.build().unwrap();
-    assert_eq!(chain.angles(), start_angles, "exact start pose");
+    assert_eq!(script.body.angles(), start_angles, "exact start pose");
     assert_eq!((script.canvas.width, script.canvas.height), (640, 480));
     assert_eq!(script.canvas.fps, 60.0);
 }
@@ -488,4 +487,74 @@ fn limits_shifted_or_widened_past_a_turn_stop_at_the_bound_and_stay_consistent()
     let l = app.scene().body().joints()[0].limits.unwrap();
     assert!((l.min.to_degrees() - lo).abs() < 1e-9 && (l.max.to_degrees() - hi).abs() < 1e-9);
     assert!(app.message().is_some_and(|m| m.contains("one turn")));
+}
+
+#[test]
+fn a_chain_has_one_target_in_the_list_and_its_effector_always_follows() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 3, 50.0);
+    let name = app.scene().body().effector_names()[0].clone();
+    assert_eq!(app.active(), Some(name.as_str()));
+    app.update(&mouse(400.0, 260.0));
+    assert_eq!(
+        app.targets(),
+        &[(name.clone(), Some(DVec2::new(400.0, 260.0)))]
+    );
+    // A press on the tip selects no effector to pin, Backspace frees nothing: it follows on.
+    let tip = app.scene().body().effector();
+    app.update(&Input {
+        left: true,
+        ..mouse(tip.x, tip.y)
+    });
+    app.update(&mouse(tip.x, tip.y));
+    app.update(&key(Key::Backspace));
+    app.update(&mouse(380.0, 200.0));
+    assert_eq!(app.target(), DVec2::new(380.0, 200.0));
+    assert_eq!(app.active(), Some(name.as_str()));
+    // A segment added: the new effector takes the target over and follows.
+    app.update(&key(Key::Char('+')));
+    let new = app.scene().body().effector_names()[0].clone();
+    assert_ne!(new, name);
+    assert_eq!(app.active(), Some(new.as_str()));
+    assert_eq!(app.targets(), &[(new, Some(DVec2::new(380.0, 200.0)))]);
+}
+
+#[test]
+fn an_edit_in_the_comparison_lands_in_every_scene_each_in_its_own_pose() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 4, 50.0);
+    app.update(&key(Key::Char('x')));
+    for _ in 0..3 {
+        app.update(&mouse(330.0, 130.0));
+    }
+    let poses: Vec<Vec<f64>> = app
+        .compare_scenes()
+        .iter()
+        .map(|s| s.body().angles())
+        .collect();
+    assert!(poses.iter().any(|p| *p != poses[0]), "the solvers differ");
+    app.apply(Action::Pause);
+    app.apply(Action::SelectNext);
+    app.apply(Action::Longer);
+    for (s, before) in app.compare_scenes().iter().zip(&poses) {
+        assert_eq!(
+            s.body().angles(),
+            *before,
+            "{:?} lost its pose",
+            s.solver_kind()
+        );
+        let l = s.body().joints()[0].length;
+        assert!((l - 55.0).abs() < 1e-9, "{:?}: {l}", s.solver_kind());
+    }
+    // Leaving the comparison goes on from the chosen solver's own scene.
+    let kind = app.scene().solver_kind();
+    let own = app
+        .compare_scenes()
+        .iter()
+        .find(|s| s.solver_kind() == kind)
+        .unwrap()
+        .body()
+        .clone();
+    app.apply(Action::ToggleCompare);
+    assert_eq!(*app.scene().body(), own);
 }

@@ -27,15 +27,8 @@ fn replayed(s: &Script, n: u64) -> Vec<f64> {
     let mut scene = scene_of(s).unwrap();
     let fps = s.canvas.fps;
     for k in 0..n {
-        match &s.skeleton {
-            None => {
-                scene.step(s.target_at(k, fps).unwrap()).unwrap();
-            }
-            Some(sk) => {
-                scene.set_active(sk.active_at(k));
-                scene.step_all(&sk.targets_at(k, fps)).unwrap();
-            }
-        }
+        scene.set_active(s.active_at(k));
+        scene.step_all(&s.targets_at(k, fps)).unwrap();
     }
     scene.body().angles()
 }

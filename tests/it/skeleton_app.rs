@@ -471,3 +471,36 @@ fn the_solver_keys_and_values_reach_a_skeleton_and_its_comparison() {
         assert!((q.probe.to_degrees() - 2.0).abs() < 1e-12);
     }
 }
+
+#[test]
+fn r_straightens_a_skeleton_in_every_scene_of_the_comparison() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app(d.path());
+    app.update(&Input {
+        keys: vec![Key::Char('x')],
+        ..at(150.0, 150.0)
+    });
+    for _ in 0..3 {
+        app.update(&at(150.0, 150.0));
+    }
+    assert!(
+        app.compare_scenes()
+            .iter()
+            .all(|s| s.body().angles().iter().any(|a| *a != 0.0))
+    );
+    app.update(&Input {
+        keys: vec![Key::Space],
+        ..at(150.0, 150.0)
+    });
+    app.update(&Input {
+        keys: vec![Key::Char('r')],
+        ..at(150.0, 150.0)
+    });
+    for s in app.compare_scenes() {
+        assert!(
+            s.body().angles().iter().all(|a| *a == 0.0),
+            "{:?}",
+            s.solver_kind()
+        );
+    }
+}

@@ -71,15 +71,8 @@ fn load_text(p: &mut Page, name: &str, text: &str) -> Result<(), String> {
                     c.width, c.height
                 ));
             }
-            let mut app = match &script.skeleton {
-                Some(sk) => skeleton_app(sk.skeleton.clone(), script.solver.clone(), size)?,
-                // The chain as `ikchain render` builds it (its base as the script says).
-                None => skeleton_app(
-                    script.chain.build().map_err(|e| e.to_string())?,
-                    script.solver.clone(),
-                    size,
-                )?,
-            };
+            // The body as `ikchain render` builds it (a chain's base as the script says).
+            let mut app = skeleton_app(script.body.clone(), script.solver.clone(), size)?;
             app.play(script, name).map_err(|e| e.to_string())?;
             *p.app = app;
             p.set_size(size);

@@ -12,7 +12,7 @@ mod path;
 use super::*;
 use crate::error::{Error, Num};
 use crate::limits::{MAX_COORD, MAX_SIDE};
-use crate::settings::{ChainSettings, Numbers, Origin, RawChain, RawSolver, Source};
+use crate::settings::{Numbers, Origin, RawChain, RawSolver, Source};
 use crate::style::{Rgb, Style};
 use path::parse_path;
 
@@ -352,30 +352,23 @@ pub fn parse_script(src: &Source) -> Result<Script, Error> {
             }
             per[e] = Some(parse_path(ctx(k, &mut samples_of), p)?);
         }
-        let first = per
-            .iter()
-            .flatten()
-            .next()
-            .cloned()
-            .ok_or_else(|| Error::Setting {
+        if per.iter().all(Option::is_none) {
+            return Err(Error::Setting {
                 origin: None,
                 message: format!("{}: no path", src.path.display()),
-            })?;
+            });
+        }
         let active = match &raw.active {
             Some(a) => active_changes(src, a, &skeleton)?,
             None => Vec::new(),
         };
         return Ok(Script {
             canvas,
-            chain: ChainSettings::default(),
+            body: skeleton,
             solver,
             style,
-            path: first,
-            skeleton: Some(SkeletonScript {
-                skeleton,
-                paths: per,
-                active,
-            }),
+            paths: per,
+            active,
             file: src.path.to_path_buf(),
         });
     }
@@ -390,8 +383,8 @@ pub fn parse_script(src: &Source) -> Result<Script, Error> {
         .chain
         .map(|c| c.into_inner().settings(src, "chain"))
         .unwrap_or_default();
-    // Validate the chain now, so a bad script fails before any rendering.
-    chain.build()?;
+    // Build the chain now, so a bad script fails before any rendering.
+    let body = chain.build()?;
     if paths.len() > 1 {
         return Err(Error::at(
             &src.origin(paths[1].span(), "path[1]"),
@@ -417,11 +410,11 @@ pub fn parse_script(src: &Source) -> Result<Script, Error> {
     }
     Ok(Script {
         canvas,
-        chain,
+        body,
         solver,
         style,
-        path,
-        skeleton: None,
+        paths: vec![Some(path)],
+        active: Vec::new(),
         file: src.path.to_path_buf(),
     })
 }
