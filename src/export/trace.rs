@@ -52,6 +52,8 @@ impl Trace {
         compare: bool,
         force: bool,
     ) -> Result<Self, Error> {
+        // One of the three places that ask whether a body is a chain: the trace format has a
+        // chain's columns (unprefixed, one error) since before skeletons, and keeps them.
         let chain = body.is_chain();
         let header = if chain {
             Self::chain_header(body.len(), compare)

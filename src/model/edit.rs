@@ -109,11 +109,11 @@ mod tests {
     fn a_chain_grows_and_shrinks_at_its_end_and_stays_a_chain() {
         let chain = Skeleton::straight(DVec2::ZERO, 3, 10.0).unwrap();
         let (grown, h) = chain.with_bone_added(Some(0), None).unwrap();
-        assert!(grown.is_chain());
+        assert!(grown.to_plain().numbered);
         assert_eq!(grown.len(), 4);
         assert_eq!(h, Some(("j2".into(), "j3".into())));
         let (shrunk, h, removed) = grown.with_bone_removed(Some(0), None).unwrap();
-        assert!(shrunk.is_chain());
+        assert!(shrunk.to_plain().numbered);
         assert_eq!((shrunk.len(), removed), (3, 3));
         assert_eq!(h, Some(("j3".into(), "j2".into())));
     }

@@ -80,11 +80,12 @@ fn posed(chain: &Skeleton, angles: &[f64], out: &mut Vec<DVec2>) {
 }
 
 impl Renderer {
-    /// Under the body: the ghosts of the poses before the one shown, older ones fainter (a
-    /// chain's as one line, a skeleton's bone by bone).
+    /// Under the body: the ghosts of the poses before the one shown, older ones fainter,
+    /// bone by bone (a chain's as one line).
     pub(super) fn draw_ghosts(
         &mut self,
         body: &Skeleton,
+        look: super::body::Look,
         view: &ExplainView,
         super::Frame { ts, px, .. }: super::Frame,
         pixmap: &mut PixmapMut,
@@ -92,21 +93,13 @@ impl Renderer {
         if !view.ghosts || view.shown == 0 {
             return;
         }
-        let mut pos = Vec::new();
         for k in view.ghosts() {
             let pose = view.pose(k);
-            if body.is_chain() {
-                posed(body, pose, &mut pos);
-                self.polyline(&pos);
-            } else if pose.len() == body.len() {
-                let (start, tip) = body.positions_of(pose);
-                for (s, t) in start.iter().zip(&tip) {
-                    self.pb.move_to(s.x as f32, s.y as f32);
-                    self.pb.line_to(t.x as f32, t.y as f32);
-                }
-            } else {
+            if pose.len() != body.len() {
                 continue;
             }
+            let (start, tip) = body.positions_of(pose);
+            self.bones_path(body, look, (&start, &tip));
             self.stroke(pixmap, GHOST.color(view.ghost_alpha(k)), 1.5 * px, ts);
         }
     }

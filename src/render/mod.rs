@@ -7,6 +7,7 @@
 //! centred, never cropped. The HUD keeps its layout in canvas pixels (`overlay.rs`). Paths and buffers are reused from
 //! frame to frame: nothing is allocated per segment per frame.
 
+mod body;
 mod convergence;
 mod explain;
 mod hud;
@@ -106,7 +107,6 @@ pub struct Renderer {
     /// What to draw.
     pub style: Style,
     pb: PathBuilder,
-    positions: Vec<DVec2>,
     /// Pre-drawn discs and crosshairs for large skeletons (see `skeleton.rs`).
     sprites: skeleton::Sprites,
     /// The panels' layer when the output is not the canvas's size (see `overlay.rs`).
@@ -119,7 +119,6 @@ impl Renderer {
         Self {
             style,
             pb: PathBuilder::new(),
-            positions: Vec::new(),
             sprites: skeleton::Sprites::default(),
             overlay: overlay::Layer::default(),
         }
@@ -151,9 +150,9 @@ impl Renderer {
         self.render_any(std::slice::from_ref(scene), Some(view), canvas, pixmap);
     }
 
-    /// The one entry: a chain's picture (segments in runs of equal stiffness, one effector,
-    /// its target's crosshair, the chain's HUD) or a skeleton's (`skeleton.rs`: bones, an effector
-    /// colour each, a crosshair and name per target, the per-effector HUD).
+    /// The one entry, for every body: the reach, the ghosts, each scene's body (`body.rs`), the
+    /// base, the targets and the HUD, in the body's look (see [`body::Look`]: a chain's bones
+    /// in runs of equal stiffness, its one target, its HUD).
     fn render_any(
         &mut self,
         scenes: &[Scene],
@@ -175,36 +174,29 @@ impl Renderer {
         // Scene lengths that should look the same at every output size are divided by this.
         let px = 1.0 / fit.scale as f32;
         let body = first.body();
+        let look = body::Look::of(body);
         if self.style.reach {
             self.circle(body.base(), body.reach() as f32);
             self.stroke(pixmap, REACH.color(0.35), 1.0 * px, ts);
         }
         let frame = Frame { fit, ts, px };
         if let Some(v) = view {
-            self.draw_ghosts(body, v, frame, pixmap);
+            self.draw_ghosts(body, look, v, frame, pixmap);
         }
         let compare = scenes.len() > 1;
         for scene in scenes {
             let tint = compare.then(|| solver_color(scene.solver_kind()));
-            if body.is_chain() {
-                self.draw_chain(scene, tint, frame, pixmap);
-            } else {
-                self.draw_skeleton(scene, tint, frame, pixmap);
-            }
+            self.draw_body(scene, look, tint, frame, pixmap);
         }
         self.base_square(body.base(), px, ts, pixmap);
-        if body.is_chain() {
-            self.chain_target(first, view, frame, pixmap);
-        } else {
-            self.skeleton_targets(first, view, frame, pixmap);
-        }
+        self.draw_targets(first, look, view, frame, pixmap);
         self.overlay(canvas, pixmap, |r, pixmap| {
             if r.style.plot {
                 hud::plot(r, scenes, pixmap);
             }
             let mut hud_bottom = 0;
             if r.style.hud {
-                if !body.is_chain() {
+                if !look.numbered {
                     hud_bottom = skeleton::panel(scenes, view, pixmap);
                 } else if compare {
                     hud::compare_panel(scenes, pixmap);
@@ -229,116 +221,6 @@ impl Renderer {
         let mut layer = std::mem::take(&mut self.overlay);
         layer.draw(canvas, pixmap, self, draw);
         self.overlay = layer;
-    }
-
-    /// A chain's target: a crosshair, and over it the solver's view of the iteration shown.
-    fn chain_target(
-        &mut self,
-        scene: &Scene,
-        view: Option<&ExplainView>,
-        frame: Frame,
-        pixmap: &mut PixmapMut,
-    ) {
-        self.crosshair(scene.target(), frame.px);
-        self.stroke(pixmap, TARGET.color(1.0), 1.6 * frame.px, frame.ts);
-        if let Some(v) = view {
-            self.draw_explain(scene.body(), scene.target(), v, frame, pixmap);
-        }
-    }
-
-    /// One chain: limit wedges (not when tinted), segments, joints, limit rings, effector.
-    /// `tint`: the comparison mode's colour for this solver (translucent, stiffness not shown).
-    fn draw_chain(
-        &mut self,
-        scene: &Scene,
-        tint: Option<Rgb>,
-        Frame { ts, px, .. }: Frame,
-        pixmap: &mut PixmapMut,
-    ) {
-        let chain = &scene.body();
-        chain.positions_into(&mut self.positions);
-        let n = chain.len();
-        let reach = chain.reach();
-        let mean_len = (reach / n as f64) as f32;
-        // Segment width: in proportion to the segments, within 1.5 .. 9 output pixels.
-        let width = (0.16 * mean_len).clamp(1.5 * px, 9.0 * px);
-
-        // Limit wedges: around joint i, from parent direction + min to parent direction + max.
-        if self.style.limits && tint.is_none() {
-            let mut parent = 0.0f64;
-            for (i, j) in chain.joints().iter().enumerate() {
-                if let Some(l) = j.limits {
-                    let r = (0.55 * j.length).clamp(6.0 * px as f64, 70.0 * px as f64);
-                    self.wedge(self.positions[i], r, parent + l.min, parent + l.max);
-                    self.fill(pixmap, WEDGE.color(0.16), ts);
-                    self.wedge(self.positions[i], r, parent + l.min, parent + l.max);
-                    self.stroke(pixmap, WEDGE.color(0.55), 1.0 * px, ts);
-                }
-                parent += j.angle;
-            }
-        }
-
-        let joints = chain.joints();
-        if let Some(c) = tint {
-            self.pb
-                .move_to(self.positions[0].x as f32, self.positions[0].y as f32);
-            for p in &self.positions[1..] {
-                self.pb.line_to(p.x as f32, p.y as f32);
-            }
-            self.stroke(pixmap, c.color(0.75), width, ts);
-        } else {
-            // Segments, in runs of equal stiffness (one stroke per run).
-            let mut i = 0;
-            while i < n {
-                let s = joints[i].stiffness;
-                let mut k = i;
-                self.pb
-                    .move_to(self.positions[i].x as f32, self.positions[i].y as f32);
-                while k < n && joints[k].stiffness == s {
-                    let p = self.positions[k + 1];
-                    self.pb.line_to(p.x as f32, p.y as f32);
-                    k += 1;
-                }
-                let w = width * (1.0 + 0.6 * (s / (1.0 + s)) as f32);
-                self.stroke(pixmap, stiffness_color(s).color(1.0), w, ts);
-                i = k;
-            }
-        }
-
-        // Joints: discs when there is room, red rings where a joint sits at (or past) a limit.
-        let seg_out = mean_len / px;
-        let joint_r = (0.75 * width).max(1.6 * px);
-        if seg_out >= 7.0 {
-            for p in &self.positions[1..n] {
-                self.pb.push_circle(p.x as f32, p.y as f32, joint_r);
-            }
-            let alpha = if tint.is_some() { 0.75 } else { 1.0 };
-            self.fill(pixmap, JOINT.color(alpha), ts);
-        }
-        if self.style.limits {
-            let mut any = false;
-            for (j, p) in joints.iter().zip(&self.positions) {
-                if let Some(l) = j.limits
-                    && (j.angle <= l.min + 1e-9 || j.angle >= l.max - 1e-9)
-                {
-                    self.pb
-                        .push_circle(p.x as f32, p.y as f32, joint_r + 2.5 * px);
-                    any = true;
-                }
-            }
-            if any {
-                self.stroke(pixmap, AT_LIMIT.color(1.0), 2.0 * px, ts);
-            }
-        }
-
-        // The effector: a filled disc (in the comparison mode, ringed in the solver's colour).
-        let e = self.positions[n];
-        self.pb.push_circle(e.x as f32, e.y as f32, 5.0 * px);
-        self.fill(pixmap, EFFECTOR.color(1.0), ts);
-        if let Some(c) = tint {
-            self.pb.push_circle(e.x as f32, e.y as f32, 6.5 * px);
-            self.stroke(pixmap, c.color(1.0), 1.5 * px, ts);
-        }
     }
 
     /// The base: an anchor square.

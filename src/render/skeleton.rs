@@ -1,17 +1,17 @@
-//! Skeletons drawn by the same renderer: each bone as a chain's segment (stiffness as colour and
-//! width, limit wedges at its joint, a red ring at a limit), every effector a disc in its own
-//! colour (a small palette, cycling in `effectors` order), every target a crosshair in its
-//! effector's colour with its name beside it when the HUD is on, and a HUD listing each
-//! effector's error.
+//! What the renderer draws around every body (`body.rs` draws the bones): the targets, a
+//! crosshair each in its effector's colour with its name beside it when the HUD is on; the
+//! HUD listing each effector's error; and the sprites that stamp a large skeleton's discs
+//! and crosshairs.
 
 #![allow(clippy::needless_range_loop)] // parallel per-bone arrays (start, tip, joints)
 
 use super::palette::*;
 use tiny_skia::{PixmapMut, Transform};
 
+use super::body::Look;
 use super::hud;
 use super::text::{self, fill_rect, short, text};
-use super::{AT_LIMIT, JOINT, Renderer, Rgb, ToColor, WEDGE, solver_color, stiffness_color};
+use super::{Renderer, Rgb, ToColor, solver_color};
 use crate::scene::Scene;
 use crate::solve::LimitMode;
 
@@ -19,7 +19,7 @@ use crate::solve::LimitMode;
 /// stamped from pre-drawn sprites at whole output pixels instead of being filled as paths:
 /// the same look within half a pixel, at a fraction of the cost. Smaller skeletons (every
 /// golden) are drawn exactly.
-const SPRITES_ABOVE: usize = 64;
+pub(super) const SPRITES_ABOVE: usize = 64;
 
 /// Pre-drawn shapes, by kind, colour and size (output pixels).
 #[derive(Debug, Default)]
@@ -75,7 +75,7 @@ impl Sprites {
 }
 
 /// Stamps sprite `kind` centred at output point `o`.
-fn stamp(
+pub(super) fn stamp(
     r: &mut Renderer,
     pixmap: &mut PixmapMut,
     (kind, colour, alpha, size): (u8, Rgb, f32, f32),
@@ -95,26 +95,31 @@ fn stamp(
 }
 
 impl Renderer {
-    /// Draws skeleton scenes that follow the same targets (one, or one per solver in the
-    /// comparison mode), with `view`'s picture of a solve if given (see
-    /// [`Renderer::render_explained`]).
-    /// A skeleton's targets: a crosshair each in its effector's colour, its name beside it
-    /// when the HUD is on, and over them the solver's view of the iteration shown.
-    pub(super) fn skeleton_targets(
+    /// The targets: a crosshair each in its effector's colour, its name beside it when the
+    /// HUD is on, and over them the solver's view of the iteration shown. A chain's look: its
+    /// one target (where the effector is before the first solve), unnamed.
+    pub(super) fn draw_targets(
         &mut self,
         first: &Scene,
+        look: Look,
         view: Option<&super::ExplainView>,
         frame: super::Frame,
         pixmap: &mut PixmapMut,
     ) {
         let super::Frame { fit, ts, px } = frame;
         let sk = first.body();
+        let one = [Some(first.target())];
+        let targets = if look.numbered {
+            &one[..]
+        } else {
+            first.targets()
+        };
         // Targets: a crosshair each, in its effector's colour (one stroke per colour).
         let order = sk.user_order();
-        let sprites = sk.len() + order.len() > SPRITES_ABOVE;
+        let sprites = !look.numbered && sk.len() + order.len() > SPRITES_ABOVE;
         if sprites {
             for (k, &e) in order.iter().enumerate() {
-                if let Some(t) = first.targets().get(e).copied().flatten() {
+                if let Some(t) = targets.get(e).copied().flatten() {
                     stamp(
                         self,
                         pixmap,
@@ -129,7 +134,7 @@ impl Renderer {
                 break;
             }
             for &e in order.iter().skip(colour).step_by(EFFECTOR_PALETTE.len()) {
-                let Some(t) = first.targets().get(e).copied().flatten() else {
+                let Some(t) = targets.get(e).copied().flatten() else {
                     continue;
                 };
                 self.crosshair(t, px);
@@ -137,10 +142,10 @@ impl Renderer {
             self.stroke(pixmap, effector_color(colour).color(1.0), 1.6 * px, ts);
         }
         for (k, &e) in order.iter().enumerate() {
-            let Some(t) = first.targets().get(e).copied().flatten() else {
+            let Some(t) = targets.get(e).copied().flatten() else {
                 continue;
             };
-            if self.style.hud {
+            if self.style.hud && !look.numbered {
                 let o = fit.to_out(t);
                 text(
                     pixmap,
@@ -151,159 +156,10 @@ impl Renderer {
                 );
             }
         }
-        if let Some(v) = view {
-            self.draw_skeleton_explain(sk, first.targets(), v, frame, pixmap);
-        }
-    }
-
-    pub(super) fn draw_skeleton(
-        &mut self,
-        scene: &Scene,
-        tint: Option<Rgb>,
-        super::Frame { ts, px, .. }: super::Frame,
-        pixmap: &mut PixmapMut,
-    ) {
-        let sk = scene.body();
-        let (start, tip) = sk.bone_positions();
-        let joints = sk.joints();
-        let n = joints.len();
-        let mean_len = (joints.iter().map(|j| j.length).sum::<f64>() / n as f64) as f32;
-        let width = (0.16 * mean_len).clamp(1.5 * px, 9.0 * px);
-        // Absolute angle of each bone's parent, for the wedges.
-        let mut abs = vec![0.0f64; n];
-        for c in 0..n {
-            abs[c] = sk.parents()[c].map_or(0.0, |p| abs[p]) + joints[c].angle;
-        }
-        if self.style.limits && tint.is_none() {
-            for c in 0..n {
-                if let Some(l) = joints[c].limits {
-                    let parent = sk.parents()[c].map_or(0.0, |p| abs[p]);
-                    let r = (0.55 * joints[c].length).clamp(6.0 * px as f64, 70.0 * px as f64);
-                    self.wedge(start[c], r, parent + l.min, parent + l.max);
-                    self.fill(pixmap, WEDGE.color(0.16), ts);
-                    self.wedge(start[c], r, parent + l.min, parent + l.max);
-                    self.stroke(pixmap, WEDGE.color(0.55), 1.0 * px, ts);
-                }
-            }
-        }
-        // Bones: one stroke per stiffness value (free bones together).
-        if let Some(c) = tint {
-            for b in 0..n {
-                self.pb.move_to(start[b].x as f32, start[b].y as f32);
-                self.pb.line_to(tip[b].x as f32, tip[b].y as f32);
-            }
-            self.stroke(pixmap, c.color(0.75), width, ts);
-        } else {
-            let mut done = vec![false; n];
-            for b in 0..n {
-                if done[b] {
-                    continue;
-                }
-                let s = joints[b].stiffness;
-                for k in b..n {
-                    if !done[k] && joints[k].stiffness == s {
-                        done[k] = true;
-                        self.pb.move_to(start[k].x as f32, start[k].y as f32);
-                        self.pb.line_to(tip[k].x as f32, tip[k].y as f32);
-                    }
-                }
-                let w = width * (1.0 + 0.6 * (s / (1.0 + s)) as f32);
-                // A large skeleton's joints are stamped discs: butt caps are cheaper and hidden.
-                let cap = if n + sk.effectors().len() > SPRITES_ABOVE {
-                    tiny_skia::LineCap::Butt
-                } else {
-                    tiny_skia::LineCap::Round
-                };
-                self.stroke_capped(pixmap, stiffness_color(s).color(1.0), w, ts, cap);
-            }
-        }
-        // The active effector's path to the base, over its bones.
-        let active = scene
-            .active()
-            .and_then(|e| sk.effectors().get(e))
-            .map(|e| e.bone);
-        if let (Some(mut b), None) = (active, tint) {
-            loop {
-                self.pb.move_to(start[b].x as f32, start[b].y as f32);
-                self.pb.line_to(tip[b].x as f32, tip[b].y as f32);
-                match sk.parents()[b] {
-                    Some(p) => b = p,
-                    None => break,
-                }
-            }
-            self.stroke(pixmap, ACTIVE.color(0.85), (0.45 * width).max(1.5 * px), ts);
-        }
-        let joint_r = (0.75 * width).max(1.6 * px);
-        let sprites = n + sk.effectors().len() > SPRITES_ABOVE;
-        let out = |p: glam::DVec2| {
-            glam::DVec2::new(
-                ts.sx as f64 * p.x + ts.tx as f64,
-                ts.sy as f64 * p.y + ts.ty as f64,
-            )
-        };
-        if mean_len / px >= 7.0 && sprites {
-            let alpha = if tint.is_some() { 0.75 } else { 1.0 };
-            for c in 0..n {
-                if sk.parents()[c].is_some() {
-                    stamp(self, pixmap, (0, JOINT, alpha, joint_r / px), out(start[c]));
-                }
-            }
-        } else if mean_len / px >= 7.0 {
-            for c in 0..n {
-                if sk.parents()[c].is_some() {
-                    self.pb
-                        .push_circle(start[c].x as f32, start[c].y as f32, joint_r);
-                }
-            }
-            let alpha = if tint.is_some() { 0.75 } else { 1.0 };
-            self.fill(pixmap, JOINT.color(alpha), ts);
-        }
-        if self.style.limits {
-            let mut any = false;
-            for c in 0..n {
-                if let Some(l) = joints[c].limits
-                    && (joints[c].angle <= l.min + 1e-9 || joints[c].angle >= l.max - 1e-9)
-                {
-                    self.pb
-                        .push_circle(start[c].x as f32, start[c].y as f32, joint_r + 2.5 * px);
-                    any = true;
-                }
-            }
-            if any {
-                self.stroke(pixmap, AT_LIMIT.color(1.0), 2.0 * px, ts);
-            }
-        }
-        // Effectors: a disc each in its colour (ringed in the solver's in the comparison mode).
-        // (One fill per colour.)
-        let order = sk.user_order();
-        if sprites {
-            for (k, &e) in order.iter().enumerate() {
-                let p = tip[sk.effectors()[e].bone];
-                stamp(self, pixmap, (0, effector_color(k), 1.0, 5.0), out(p));
-            }
-        }
-        for colour in 0..EFFECTOR_PALETTE.len().min(order.len()) {
-            if sprites {
-                break;
-            }
-            for &e in order.iter().skip(colour).step_by(EFFECTOR_PALETTE.len()) {
-                let p = tip[sk.effectors()[e].bone];
-                self.pb.push_circle(p.x as f32, p.y as f32, 5.0 * px);
-            }
-            self.fill(pixmap, effector_color(colour).color(1.0), ts);
-        }
-        if let Some(c) = tint {
-            for &e in order {
-                let p = tip[sk.effectors()[e].bone];
-                self.pb.push_circle(p.x as f32, p.y as f32, 6.5 * px);
-            }
-            self.stroke(pixmap, c.color(1.0), 1.5 * px, ts);
-        }
-        // The active effector: a ring.
-        if let Some(b) = active {
-            let p = tip[b];
-            self.pb.push_circle(p.x as f32, p.y as f32, 10.0 * px);
-            self.stroke(pixmap, ACTIVE.color(1.0), 2.5 * px, ts);
+        match view {
+            Some(v) if look.numbered => self.draw_explain(sk, first.target(), v, frame, pixmap),
+            Some(v) => self.draw_skeleton_explain(sk, targets, v, frame, pixmap),
+            None => {}
         }
     }
 }

@@ -42,6 +42,8 @@ pub struct Recording<'a> {
 impl Recording<'_> {
     /// The script's text (see [`Recording`]).
     pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
+        // One of the three places that ask whether a body is a chain: a chain's recording is a
+        // `[chain]` script (its joints numbered, `angles_rad`), which replays it as a chain.
         let text = if self.start.is_chain() {
             toml::to_string(&self.chain_file())?
         } else {
