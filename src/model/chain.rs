@@ -5,7 +5,7 @@
 
 use glam::DVec2;
 
-use super::joint::{Joint, Limits, check_angle, check_point, kept_angle, walk};
+use super::joint::{Joint, check_joint, check_point, kept_angle, walk};
 use super::skeleton::{Effector, Skeleton};
 use crate::error::Error;
 use crate::limits::{MAX_COORD, MAX_SEGMENTS};
@@ -28,23 +28,8 @@ fn check_chain(joints: &mut [Joint]) -> Result<f64, Error> {
     }
     let mut reach = 0.0;
     for (i, j) in joints.iter_mut().enumerate() {
-        if !(j.length.is_finite() && j.length > 0.0 && j.length <= MAX_COORD) {
-            return Err(Error::BadLength {
-                index: i,
-                value: j.length,
-            });
-        }
+        check_joint(j).map_err(|f| f.at_joint(i))?;
         reach += j.length;
-        check_angle(i, j.angle)?;
-        if !(j.stiffness.is_finite() && j.stiffness >= 0.0) {
-            return Err(Error::BadStiffness {
-                index: i,
-                value: j.stiffness,
-            });
-        }
-        if let Some(l) = j.limits {
-            Limits::new(l.min, l.max).map_err(|e| e.at_index(i))?;
-        }
         j.angle = kept_angle(j.limits, j.angle);
     }
     if reach > MAX_COORD {
@@ -62,7 +47,7 @@ impl Skeleton {
     /// the one before and the last tip the one effector (weight 1).
     ///
     /// Zero segments or more than [`MAX_SEGMENTS`], a length that is not finite and in
-    /// `(0, 1e12]`, a reach over `1e12`, limits that [`Limits::new`] refuses, a negative or
+    /// `(0, 1e12]`, a reach over `1e12`, limits that [`Limits::new`](crate::model::Limits::new) refuses, a negative or
     /// non-finite stiffness, a non-finite angle or one beyond [`crate::MAX_ANGLE_DEG`], a base
     /// that is not finite or beyond [`MAX_COORD`] are errors, each naming the joint by its
     /// index. Angles are reduced: an unlimited one into (-pi, pi]; a start angle outside its

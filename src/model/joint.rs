@@ -8,7 +8,7 @@
 
 use glam::DVec2;
 
-use crate::error::Error;
+use crate::error::{Error, Num};
 use crate::limits::{MAX_ANGLE_DEG, MAX_COORD};
 
 /// `rad` in degrees, as the shortest decimal whose radians are `rad` bit for bit: the degrees
@@ -137,21 +137,121 @@ pub(crate) fn kept_angle(limits: Option<Limits>, angle: f64) -> f64 {
     }
 }
 
-/// Checks that `angle` (radians, of joint `index`) is finite and small enough to reduce.
-pub(crate) fn check_angle(index: usize, angle: f64) -> Result<(), Error> {
-    if !angle.is_finite() {
-        return Err(Error::NonFinite {
-            what: format!("angle of joint {index}"),
-        });
+/// What is wrong with a joint's own numbers: the one check of a bone ([`check_joint`]), which
+/// building and editing every body share. Each body words it its own way: a chain names the
+/// joint by its index ([`JointFault::at_joint`]), a skeleton the bone by its name
+/// ([`JointFault::at_bone`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum JointFault {
+    /// A length that is not finite and in `(0, MAX_COORD]`.
+    Length(f64),
+    /// An angle that is not finite.
+    AngleNotFinite,
+    /// An angle beyond [`MAX_ANGLE_DEG`] (radians).
+    AngleTooLarge(f64),
+    /// A stiffness that is not finite and >= 0.
+    Stiffness(f64),
+    /// Limits that [`Limits::new`] refuses (radians).
+    Limits(f64, f64),
+}
+
+/// Checks a joint's length, angle, stiffness and limits, in that order.
+pub(crate) fn check_joint(j: &Joint) -> Result<(), JointFault> {
+    if !(j.length.is_finite() && j.length > 0.0 && j.length <= MAX_COORD) {
+        return Err(JointFault::Length(j.length));
     }
-    if angle.abs() > MAX_ANGLE_DEG.to_radians() {
-        return Err(Error::TooLarge {
-            what: format!("angle of joint {index} (degrees)"),
-            value: angle.to_degrees(),
-            max: MAX_ANGLE_DEG,
-        });
+    angle_fault(j.angle)?;
+    if !(j.stiffness.is_finite() && j.stiffness >= 0.0) {
+        return Err(JointFault::Stiffness(j.stiffness));
+    }
+    if let Some(l) = j.limits
+        && Limits::new(l.min, l.max).is_err()
+    {
+        return Err(JointFault::Limits(l.min, l.max));
     }
     Ok(())
+}
+
+/// An angle that is not finite or too large to reduce.
+fn angle_fault(angle: f64) -> Result<(), JointFault> {
+    if !angle.is_finite() {
+        Err(JointFault::AngleNotFinite)
+    } else if angle.abs() > MAX_ANGLE_DEG.to_radians() {
+        Err(JointFault::AngleTooLarge(angle))
+    } else {
+        Ok(())
+    }
+}
+
+impl JointFault {
+    /// The error of joint `index`, as a chain words it.
+    pub(crate) fn at_joint(self, index: usize) -> Error {
+        self.worded(Some(index), &format!("joint {index}"))
+    }
+
+    /// The error of the bone `name` (`k`: its index in the file), as a skeleton words it:
+    /// the field, and a message that names the bone.
+    pub(crate) fn at_bone(self, k: usize, name: &str) -> Error {
+        let (field, message) = match self {
+            JointFault::Length(v) => (
+                "length",
+                format!(
+                    "length of bone {name} must be a finite number > 0 and at most {} pixels (got {})",
+                    Num(MAX_COORD),
+                    Num(v)
+                ),
+            ),
+            JointFault::AngleNotFinite | JointFault::AngleTooLarge(_) => (
+                "angle",
+                format!("bone {name}: {}", self.worded(None, "the bone")),
+            ),
+            JointFault::Stiffness(v) => (
+                "stiffness",
+                format!(
+                    "stiffness of bone {name} must be a finite number >= 0 (got {})",
+                    Num(v)
+                ),
+            ),
+            JointFault::Limits(..) => ("limits", format!("bone {name}: {}", self.worded(None, ""))),
+        };
+        Error::BadSkeleton {
+            bone: Some(k),
+            field,
+            message,
+        }
+    }
+
+    /// The error with the joint called `joint` (`index`: its number, if it has one).
+    fn worded(self, index: Option<usize>, joint: &str) -> Error {
+        match self {
+            JointFault::Length(value) => Error::BadLength {
+                index: index.unwrap_or(0),
+                value,
+            },
+            JointFault::AngleNotFinite => Error::NonFinite {
+                what: format!("angle of {joint}"),
+            },
+            JointFault::AngleTooLarge(a) => Error::TooLarge {
+                what: format!("angle of {joint} (degrees)"),
+                value: a.to_degrees(),
+                max: MAX_ANGLE_DEG,
+            },
+            JointFault::Stiffness(value) => Error::BadStiffness {
+                index: index.unwrap_or(0),
+                value,
+            },
+            JointFault::Limits(min, max) => Error::BadLimits {
+                index,
+                min: min.to_degrees(),
+                max: max.to_degrees(),
+            },
+        }
+    }
+}
+
+/// Checks that `angle` (radians, of joint `index`) is finite and small enough to reduce.
+pub(crate) fn check_angle(index: usize, angle: f64) -> Result<(), Error> {
+    angle_fault(angle).map_err(|f| f.at_joint(index))
 }
 
 /// Checks a point's coordinates: finite and at most [`MAX_COORD`] in magnitude.
@@ -214,6 +314,48 @@ pub(crate) fn walk(
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
+    #[test]
+    fn one_check_words_a_fault_for_a_chains_joint_and_for_a_named_bone() {
+        let mut j = Joint::new(10.0, f64::NAN);
+        let f = check_joint(&j).unwrap_err();
+        assert_eq!(
+            f.at_joint(3).to_string(),
+            "angle of joint 3 must be a finite number"
+        );
+        assert_eq!(
+            f.at_bone(3, "arm").to_string(),
+            "bone arm: angle of the bone must be a finite number"
+        );
+        j.angle = 0.0;
+        j.limits = Some(Limits { min: 1.0, max: 0.0 });
+        let f = check_joint(&j).unwrap_err();
+        assert!(
+            f.at_joint(2)
+                .to_string()
+                .starts_with("joint 2: limits must be finite")
+        );
+        assert!(
+            f.at_bone(2, "arm")
+                .to_string()
+                .starts_with("bone arm: limits must be finite")
+        );
+        j.limits = None;
+        j.length = -1.0;
+        let f = check_joint(&j).unwrap_err();
+        assert!(
+            f.at_joint(1)
+                .to_string()
+                .starts_with("length of segment 1 must be")
+        );
+        assert!(
+            f.at_bone(1, "arm")
+                .to_string()
+                .starts_with("length of bone arm must be")
+        );
+    }
+
     #[test]
     #[cfg(feature = "scripts")]
     fn shown_degrees_are_the_shortest_exact_ones() {

@@ -1,9 +1,9 @@
 //! A bone as a user gives it and the checks of its fields, which building a skeleton and
 //! editing one share (a leaf: it knows joints and errors, not skeletons).
 
-use super::joint::{Joint, Limits, check_angle};
+use super::joint::{Joint, check_joint};
 use crate::error::{Error, Num};
-use crate::limits::{MAX_COORD, MAX_WEIGHT};
+use crate::limits::MAX_WEIGHT;
 
 /// One bone as a user gives it: names, not indices, and the parent may come later.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,47 +46,12 @@ pub(super) fn bad(bone: Option<usize>, field: &'static str, message: String) -> 
     }
 }
 
-/// Checks one bone's own numbers (index `k` in the file).
+/// Checks one bone's own numbers (index `k` in the file): its joint as every body's is
+/// checked, then its weight.
 pub(super) fn check_bone(k: usize, b: &BoneSpec) -> Result<(), Error> {
-    let j = &b.joint;
-    let name = &b.name;
-    if !(j.length.is_finite() && j.length > 0.0 && j.length <= MAX_COORD) {
-        return Err(bad(
-            Some(k),
-            "length",
-            format!(
-                "length of bone {name} must be a finite number > 0 and at most {} pixels (got {})",
-                Num(MAX_COORD),
-                Num(j.length)
-            ),
-        ));
-    }
-    check_angle(k, j.angle).map_err(|e| {
-        bad(
-            Some(k),
-            "angle",
-            format!(
-                "bone {name}: {}",
-                e.to_string().replace(&format!("joint {k}"), "the bone")
-            ),
-        )
-    })?;
-    if !(j.stiffness.is_finite() && j.stiffness >= 0.0) {
-        return Err(bad(
-            Some(k),
-            "stiffness",
-            format!(
-                "stiffness of bone {name} must be a finite number >= 0 (got {})",
-                Num(j.stiffness)
-            ),
-        ));
-    }
-    if let Some(l) = j.limits {
-        Limits::new(l.min, l.max)
-            .map_err(|e| bad(Some(k), "limits", format!("bone {name}: {e}")))?;
-    }
+    check_joint(&b.joint).map_err(|f| f.at_bone(k, &b.name))?;
     if let Some(w) = b.weight {
-        check_weight(name, w).map_err(|m| bad(Some(k), "weight", m))?;
+        check_weight(&b.name, w).map_err(|m| bad(Some(k), "weight", m))?;
     }
     Ok(())
 }
