@@ -367,138 +367,31 @@ pub(crate) fn write_rows<T: Serialize>(
     w.flush()
 }
 
-/// Draws the median distance against the iteration for each solver (log scale) into a PNG,
-/// with plotters' bitmap backend and an embedded DejaVu Sans (never a system font).
+/// Draws the median distance against the iteration for each solver (log scale) into a PNG:
+/// the one convergence plot ([`crate::render::draw_convergence`], the web page's too), up to
+/// where the slowest median has settled (at most 200 iterations).
 pub fn plot(
     result: &BenchResult,
     tolerance: f64,
     path: &std::path::Path,
     force: bool,
 ) -> Result<(), crate::Error> {
-    use plotters::prelude::*;
-    let err = |e: String| crate::Error::Encode(format!("plot: {e}"));
-    static FONT: std::sync::Once = std::sync::Once::new();
-    FONT.call_once(|| {
-        let _ = plotters::style::register_font(
-            "sans-serif",
-            FontStyle::Normal,
-            dejavu::sans::regular(),
-        );
-    });
+    let last = result
+        .median_traces
+        .iter()
+        .map(|(_, t)| {
+            let end = *t.last().unwrap_or(&0.0);
+            t.iter()
+                .position(|v| *v <= end * 1.000_001)
+                .unwrap_or(t.len())
+        })
+        .max()
+        .unwrap_or(1)
+        .clamp(2, 200);
     let (w, h) = (960u32, 600u32);
-    let mut rgb = vec![0u8; (w * h * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-        // Up to where the slowest median has settled (at most 200 iterations).
-        let last = result
-            .median_traces
-            .iter()
-            .map(|(_, t)| {
-                let end = *t.last().unwrap_or(&0.0);
-                t.iter()
-                    .position(|v| *v <= end * 1.000_001)
-                    .unwrap_or(t.len())
-            })
-            .max()
-            .unwrap_or(1)
-            .clamp(2, 200);
-        let top = result
-            .median_traces
-            .iter()
-            .filter_map(|(_, t)| t.first().copied())
-            .fold(1.0f64, f64::max)
-            * 2.0;
-        let bottom = (tolerance / 10.0).max(1e-12);
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                "median distance to the target per iteration (reachable targets)",
-                ("sans-serif", 22),
-            )
-            .margin(16)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d(0usize..last, (bottom..top).log_scale())
-            .map_err(|e| err(e.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_desc("iteration")
-            .y_desc("distance, px")
-            .label_style(("sans-serif", 14))
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
-        // The tolerance: dashed and red, labelled on the line, so it is no grid line.
-        let tol = RGBColor(0xc8, 0x1e, 0x1e);
-        chart
-            .draw_series(DashedLineSeries::new(
-                [(0, tolerance), (last, tolerance)],
-                10,
-                6,
-                tol.stroke_width(2),
-            ))
-            .map_err(|e| err(e.to_string()))?
-            .label(format!("tolerance {tolerance} px"))
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], tol.stroke_width(2)));
-        chart
-            .draw_series(std::iter::once(Text::new(
-                format!("tolerance {tolerance} px"),
-                (last * 3 / 4, tolerance * 1.6),
-                ("sans-serif", 14).into_font().color(&tol),
-            )))
-            .map_err(|e| err(e.to_string()))?;
-        // Medians below the axis's bottom are drawn on it, each such point crossed.
-        let below = |v: f64| v < bottom;
-        if result
-            .median_traces
-            .iter()
-            .any(|(_, t)| t.iter().take(last + 1).any(|v| below(*v)))
-        {
-            chart
-                .draw_series(std::iter::once(Cross::new(
-                    (0usize, bottom),
-                    0,
-                    BLACK.stroke_width(1),
-                )))
-                .map_err(|e| err(e.to_string()))?
-                .label(format!("x: below {} px, off the axis", crate::Num(bottom)))
-                .legend(|(x, y)| Cross::new((x + 10, y), 5, BLACK.stroke_width(2)));
-        }
-        for (kind, trace) in &result.median_traces {
-            // Each solver's colour of the comparison mode, darkened for a white page.
-            let crate::style::Rgb(r, g, b) = crate::render::solver_color(*kind);
-            let dark = |v: u8| (v as f32 * 0.7) as u8;
-            let c = RGBColor(dark(r), dark(g), dark(b));
-            let pts = trace
-                .iter()
-                .enumerate()
-                .take(last + 1)
-                .map(|(i, v)| (i, v.max(bottom)));
-            chart
-                .draw_series(LineSeries::new(pts, c.stroke_width(2)))
-                .map_err(|e| err(e.to_string()))?
-                .label(kind.name())
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
-            let off: Vec<_> = trace
-                .iter()
-                .enumerate()
-                .take(last + 1)
-                .filter(|(_, v)| below(**v))
-                .map(|(i, _)| Cross::new((i, bottom), 5, c.stroke_width(2)))
-                .collect();
-            chart.draw_series(off).map_err(|e| err(e.to_string()))?;
-        }
-        chart
-            .configure_series_labels()
-            .label_font(("sans-serif", 16))
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
-        root.present().map_err(|e| err(e.to_string()))?;
-    }
-    let rgba: Vec<u8> = rgb
-        .chunks_exact(3)
-        .flat_map(|p| [p[0], p[1], p[2], 255])
-        .collect();
+    let mut rgba = vec![0u8; (w * h * 4) as usize];
+    let mut pm = crate::render::PixmapMut::from_bytes(&mut rgba, w, h)
+        .ok_or_else(|| crate::Error::Encode("plot: no pixmap".into()))?;
+    crate::render::draw_convergence(&mut pm, &result.median_traces, tolerance, last);
     crate::export::write_png(path, w, h, &rgba, force)
 }
