@@ -77,7 +77,8 @@ pub use limits::{
 };
 pub use lsystem::{LSystem, MAX_REWRITES, MAX_SYMBOLS};
 pub use model::{
-    BoneSpec, Effector, Joint, Limits, Skeleton, check_weight, effector_of, name_list, valid_name,
+    BoneSpec, Effector, Joint, Limits, PlainBody, Skeleton, check_weight, effector_of, name_list,
+    valid_name,
 };
 pub use scene::{Explained, HISTORY, Scene};
 pub use solve::{
