@@ -358,9 +358,9 @@ impl Kinematics {
         self.tip.resize(n, DVec2::ZERO);
         let (abs, start, tip) = (&mut self.abs[..n], &mut self.start[..n], &mut self.tip[..n]);
         let (angles, parents, joints) = (&angles[..n], &s.parent[..n], &s.joints[..n]);
-        // One of the places that ask whether a body is one serial chain: there every bone's
-        // parent is the bone before it, so the sums run in registers without the parent
-        // table (the same values, bit for bit, for half the instructions).
+        // A kernel of the serial path, not a second method: there every bone's parent is the
+        // bone before it, so the sums run in registers without the parent table (the same
+        // values, bit for bit, for half the instructions).
         if s.path {
             let mut acc = 0.0;
             for ((a, t), &q) in abs.iter_mut().zip(tip.iter_mut()).zip(angles) {
