@@ -84,6 +84,7 @@ impl App {
         let message = self.message().map(str::to_owned);
         let view = render::LiveView {
             canvas: self.canvas,
+            hud: self.renderer.hud_box(),
             selected,
             fps: self.fps,
             solve_micros: self.solve_micros.shown(self.clock_us),

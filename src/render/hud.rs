@@ -41,9 +41,12 @@ pub(super) fn status_line(
     }
 }
 
-/// The text panel in the top-left corner.
-/// The HUD panel; returns its bottom edge, pixels.
-pub(super) fn panel(scene: &Scene, view: Option<&ExplainView>, pixmap: &mut PixmapMut) -> i32 {
+/// The HUD panel in the top-left corner; returns its right and bottom edges, pixels.
+pub(super) fn panel(
+    scene: &Scene,
+    view: Option<&ExplainView>,
+    pixmap: &mut PixmapMut,
+) -> (i32, i32) {
     let report = scene.last_report();
     let chain = &scene.body();
     let max_stiff = chain
@@ -89,7 +92,8 @@ pub(super) fn panel(scene: &Scene, view: Option<&ExplainView>, pixmap: &mut Pixm
         status_line(report.converged, view, scene.frame()),
     ];
     let legend = max_stiff > 0.0;
-    let bottom = 4 + panel_size(&lines, PAD, if legend { 26 } else { 0 }, legend as usize).1;
+    let (w, h) = panel_size(&lines, PAD, if legend { 26 } else { 0 }, legend as usize);
+    let (right, bottom) = (4 + w, 4 + h);
     let y = text_panel(
         pixmap,
         4,
@@ -122,7 +126,7 @@ pub(super) fn panel(scene: &Scene, view: Option<&ExplainView>, pixmap: &mut Pixm
         let max_label = short(max_stiff);
         text(pixmap, x0 + bar + cw / 2, y, &max_label, DIM);
     }
-    bottom
+    (right, bottom)
 }
 
 /// The error of the last frames, log scale from 1e-3 to 1e3 px, in the bottom-left corner;
@@ -206,7 +210,8 @@ pub(super) fn plot(r: &mut Renderer, scenes: &[Scene], pixmap: &mut PixmapMut) {
 }
 
 /// The comparison mode's panel: one line per solver, in its colour.
-pub(super) fn compare_panel(scenes: &[Scene], pixmap: &mut PixmapMut) {
+/// Returns its right and bottom edges, pixels.
+pub(super) fn compare_panel(scenes: &[Scene], pixmap: &mut PixmapMut) -> (i32, i32) {
     let first = &scenes[0];
     let mut lines: Vec<(Rgb, String)> = Vec::with_capacity(scenes.len() + 2);
     lines.push((
@@ -241,7 +246,9 @@ pub(super) fn compare_panel(scenes: &[Scene], pixmap: &mut PixmapMut) {
             if marked { "   * not converged" } else { "" }
         ),
     ));
+    let (w, h) = panel_size(&lines, PAD, 0, 0);
     text_panel(pixmap, 4, 4, &lines, PAD, 0, 0, panel_color());
+    (4 + w, 4 + h)
 }
 
 #[cfg(test)]

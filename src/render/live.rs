@@ -29,6 +29,9 @@ pub struct SelectedJoint {
 pub struct LiveView<'a> {
     /// The scene's canvas.
     pub canvas: (u32, u32),
+    /// The HUD panel's right and bottom edges ([`crate::render::Renderer::hud_box`]): where
+    /// the live panel would overlap it, it goes below.
+    pub hud: (i32, i32),
     /// The selected joint.
     pub selected: Option<SelectedJoint>,
     /// Frames per second of the window.
@@ -141,7 +144,8 @@ pub fn draw_live(pixmap: &mut PixmapMut, v: &LiveView) {
     lines.push((DIM, "H: help".into()));
     let (w, _) = panel_size(&lines, 6, 0, 0);
     let x = pixmap.width() as i32 - w - 4;
-    text_panel(pixmap, x, 4, &lines, 6, 0, 0, panel_color());
+    let y = if x < v.hud.0 + 4 { v.hud.1 + 4 } else { 4 };
+    text_panel(pixmap, x, y, &lines, 6, 0, 0, panel_color());
     if let Some(help) = &v.help {
         let help: Vec<(Rgb, String)> = help.iter().map(|s| (TEXT, help_line(s))).collect();
         let (w, h) = panel_size(&help, 12, 0, 0);
@@ -187,6 +191,44 @@ fn ring(pixmap: &mut PixmapMut, c: DVec2, r: f32, color: Rgb) {
 
 #[cfg(all(test, feature = "app"))]
 mod tests {
+    /// The live panel keeps clear of a HUD it would overlap: beside a narrow HUD it stays at
+    /// the top, beside a wide one it goes below.
+    #[test]
+    fn the_live_panel_goes_below_a_hud_it_would_overlap() {
+        let top_of_panel = |hud: (i32, i32)| {
+            let (w, h) = (640u32, 480u32);
+            let mut rgba = vec![0u8; (w * h * 4) as usize];
+            let mut pm = super::PixmapMut::from_bytes(&mut rgba, w, h).unwrap();
+            let view = super::LiveView {
+                canvas: (w, h),
+                hud,
+                selected: None,
+                fps: 60.0,
+                solve_micros: 10.0,
+                clock_us: 0.0,
+                mean_frames: 60,
+                compare_micros: Vec::new(),
+                params: crate::solve::SolveParams::default(),
+                probe_deg: 0.5,
+                recording: None,
+                paused: false,
+                message: Some("a message long enough to make the panel wide"),
+                help: None,
+            };
+            super::draw_live(&mut pm, &view);
+            // The first row painted at the right edge's column of the panel.
+            let x = (w - 10) as usize;
+            (0..h as usize).find(|&y| rgba[(y * w as usize + x) * 4 + 3] != 0)
+        };
+        assert_eq!(top_of_panel((0, 0)), Some(4));
+        assert_eq!(top_of_panel((200, 150)), Some(4), "no overlap: it stays");
+        assert_eq!(
+            top_of_panel((400, 150)),
+            Some(154),
+            "overlap: below the HUD"
+        );
+    }
+
     #[test]
     fn every_help_key_has_its_own_column() {
         assert_eq!(

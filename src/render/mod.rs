@@ -111,6 +111,8 @@ pub struct Renderer {
     sprites: skeleton::Sprites,
     /// The panels' layer when the output is not the canvas's size (see `overlay.rs`).
     overlay: overlay::Layer,
+    /// The last HUD panel's right and bottom edges in the panels' layer ((0, 0): none).
+    hud_box: (i32, i32),
 }
 
 impl Renderer {
@@ -121,6 +123,7 @@ impl Renderer {
             pb: PathBuilder::new(),
             sprites: skeleton::Sprites::default(),
             overlay: overlay::Layer::default(),
+            hud_box: (0, 0),
         }
     }
 
@@ -194,20 +197,22 @@ impl Renderer {
             if r.style.plot {
                 hud::plot(r, scenes, pixmap);
             }
-            let mut hud_bottom = 0;
-            if r.style.hud {
-                if !look.numbered {
-                    hud_bottom = skeleton::panel(scenes, view, pixmap);
-                } else if compare {
-                    hud::compare_panel(scenes, pixmap);
-                } else {
-                    hud_bottom = hud::panel(first, view, pixmap);
-                }
-            }
+            r.hud_box = match (r.style.hud, look.numbered, compare) {
+                (false, ..) => (0, 0),
+                (true, false, _) => skeleton::panel(scenes, view, pixmap),
+                (true, true, true) => hud::compare_panel(scenes, pixmap),
+                (true, true, false) => hud::panel(first, view, pixmap),
+            };
             if let Some(v) = view {
-                explain::draw_overlay_panels(r, v, hud_bottom, pixmap);
+                explain::draw_overlay_panels(r, v, r.hud_box.1, pixmap);
             }
         });
+    }
+
+    /// The HUD panel's right and bottom edges in the panels' layer, as the last picture drew
+    /// it ((0, 0): no HUD); the window's live panel keeps clear of it.
+    pub fn hud_box(&self) -> (i32, i32) {
+        self.hud_box
     }
 
     /// Runs `draw` (panels, text, plots) at the layout of a `canvas`-sized output, whatever

@@ -248,12 +248,12 @@ const HUD_EFFECTORS: usize = 9;
 
 /// The HUD of skeleton scenes: the solver (or each solver's iterations and worst error in the
 /// comparison mode), then the effectors ([`effector_lines`]), and the frame.
-/// The HUD panel; returns its bottom edge, pixels.
+/// The HUD panel; returns its right and bottom edges, pixels.
 pub(super) fn panel(
     scenes: &[Scene],
     view: Option<&super::explain::ExplainView>,
     pixmap: &mut PixmapMut,
-) -> i32 {
+) -> (i32, i32) {
     let first = &scenes[0];
     let sk = first.body();
     let r = first.last_report();
@@ -306,5 +306,5 @@ pub(super) fn panel(
         text(pixmap, 4 + 6, y, l, *c);
         y += text::LINE_HEIGHT;
     }
-    4 + h
+    (4 + w, 4 + h)
 }
