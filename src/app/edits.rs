@@ -128,7 +128,7 @@ impl App {
             max: b.to_radians(),
         });
         let mut said = None;
-        for s in std::iter::once(&mut self.scene).chain(self.compare.iter_mut()) {
+        for s in self.every_scene_mut() {
             let j = Joint {
                 angle: s.body().joints()[i].angle,
                 ..edited
@@ -148,7 +148,7 @@ impl App {
             return false;
         }
         self.stop_recording_because("the pose was reset");
-        for s in std::iter::once(&mut self.scene).chain(self.compare.iter_mut()) {
+        for s in self.every_scene_mut() {
             let zeros = vec![0.0; s.body().len()];
             let _ = s.body_mut().set_angles(&zeros);
         }

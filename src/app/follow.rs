@@ -100,8 +100,7 @@ impl App {
             return;
         };
         self.stop_recording_because("the base moved");
-        let _ = self.scene.body_mut().set_base(m);
-        for s in &mut self.compare {
+        for s in self.every_scene_mut() {
             let _ = s.body_mut().set_base(m);
         }
     }

@@ -263,6 +263,11 @@ impl App {
         self.compare_micros = vec![timing::Recent::default(); self.compare.len()];
     }
 
+    /// The scene and every scene of the comparison: where an edit of the body lands.
+    fn every_scene_mut(&mut self) -> impl Iterator<Item = &mut Scene> {
+        std::iter::once(&mut self.scene).chain(self.compare.iter_mut())
+    }
+
     /// Leaves the comparison: the scene of the solver chosen before goes on where it is.
     fn end_compare(&mut self) {
         let kind = self.scene.solver_kind();

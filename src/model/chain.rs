@@ -125,9 +125,11 @@ impl Skeleton {
                 max: MAX_COORD,
             });
         }
-        let mut one = [joint];
-        check_chain(&mut one).map_err(|e| e.at_index(n))?;
-        self.joints.push(one[0]);
+        check_joint(&joint).map_err(|f| f.at_joint(n))?;
+        self.joints.push(Joint {
+            angle: kept_angle(joint.limits, joint.angle),
+            ..joint
+        });
         self.names.push(bone_name(n));
         self.parent.push(Some(n - 1));
         self.end.iter_mut().for_each(|e| *e = n + 1);
