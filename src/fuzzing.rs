@@ -153,12 +153,16 @@ pub fn targets_csv(data: &[u8]) {
         text,
     };
     if let Ok(targets) = crate::script::parse_targets(&src) {
-        assert!(!targets.is_empty());
-        for t in targets {
+        assert!(!targets.points.is_empty());
+        assert!(targets.angles.is_empty() || targets.angles.len() == targets.points.len());
+        for t in targets.points {
             assert!(
                 t.is_finite() && t.x.abs() <= 1e12 && t.y.abs() <= 1e12,
                 "{t}"
             );
+        }
+        for a in targets.angles.into_iter().flatten() {
+            assert!(a.is_finite(), "{a}");
         }
     }
 }
@@ -251,6 +255,7 @@ pub fn solvers(data: &[u8]) {
             LimitMode::Hard
         },
         population: 4 + r.byte() as usize % 61,
+        ..SolveParams::default()
     };
     let targets: Vec<DVec2> = (0..1 + r.byte() % 4)
         .map(|_| {

@@ -78,7 +78,7 @@ pub use limits::{
 pub use lsystem::{LSystem, MAX_REWRITES, MAX_SYMBOLS};
 pub use model::{
     BoneSpec, Effector, Joint, Limits, PlainBody, Skeleton, check_weight, effector_of, name_list,
-    valid_name,
+    valid_name, wrap_angle, wrap_degrees,
 };
 pub use scene::{Explained, HISTORY, Scene};
 pub use solve::{

@@ -68,10 +68,11 @@ fn step_solve(script: &Script, scenes: &mut [Scene], k: u64, fps: f64) -> Result
     for t in targets.iter().flatten() {
         check_target(script, k, *t)?;
     }
+    let angles = script.angles_at(k, fps);
     let active = script.active_at(k);
     for scene in scenes.iter_mut() {
         scene.set_active(active);
-        scene.step_all(&targets).map_err(frame_err)?;
+        scene.step_goals(&targets, &angles).map_err(frame_err)?;
     }
     Ok(())
 }

@@ -39,6 +39,11 @@ pub struct Scene {
     one: Vec<Option<DVec2>>,
     /// The effector the user moves (the window's active one), drawn so it stands out.
     active: Option<usize>,
+    /// The angle goals of the last frame, degrees, per effector (empty: none), those of the
+    /// solve to explain, and the radians of a solve.
+    angles: Vec<Option<f64>>,
+    explain_angles: Vec<Option<f64>>,
+    radians: Vec<Option<f64>>,
 }
 
 /// A scene's last solve, solved again with every iteration recorded (see
@@ -82,6 +87,7 @@ impl Scene {
                 error: 0.0,
                 converged: true,
                 errors: vec![None; n].into(),
+                angle_errors: Vec::new(),
             },
             history: VecDeque::with_capacity(HISTORY),
             before: Vec::new(),
@@ -89,6 +95,9 @@ impl Scene {
             spare: Vec::new(),
             one: Vec::new(),
             active: None,
+            angles: Vec::new(),
+            explain_angles: Vec::new(),
+            radians: Vec::new(),
         }
     }
 
@@ -100,7 +109,7 @@ impl Scene {
         one.clear();
         one.resize(self.body.effectors().len(), None);
         one[0] = Some(target);
-        let r = self.solve_frame(&one).map(|_| ());
+        let r = self.solve_frame(&one, &[]).map(|_| ());
         self.one = one;
         r.map(|()| &self.last)
     }
@@ -108,13 +117,33 @@ impl Scene {
     /// One frame toward `targets`, one per effector in [`Skeleton::effectors`] order (`None`:
     /// free), from the current pose. A bad target list is an error and changes nothing.
     pub fn step_all(&mut self, targets: &[Option<DVec2>]) -> Result<&SolveReport, Error> {
-        self.solve_frame(targets)
+        self.solve_frame(targets, &[])
     }
 
-    fn solve_frame(&mut self, targets: &[Option<DVec2>]) -> Result<&SolveReport, Error> {
+    /// [`Scene::step_all`] with angle goals: `angles` empty (none) or one per effector, the
+    /// direction its bone should take in **degrees** (as files and the window give them:
+    /// a recording replays them exactly), `None` for none; see [`Solver::solve_goals`].
+    pub fn step_goals(
+        &mut self,
+        targets: &[Option<DVec2>],
+        angles: &[Option<f64>],
+    ) -> Result<&SolveReport, Error> {
+        self.solve_frame(targets, angles)
+    }
+
+    fn solve_frame(
+        &mut self,
+        targets: &[Option<DVec2>],
+        angles: &[Option<f64>],
+    ) -> Result<&SolveReport, Error> {
         let mut before = std::mem::take(&mut self.spare);
         self.body.angles_into(&mut before);
-        let report = self.solver.solve_all(&mut self.body, targets, &self.params);
+        self.radians.clear();
+        self.radians
+            .extend(angles.iter().map(|a| a.map(f64::to_radians)));
+        let report = self
+            .solver
+            .solve_goals(&mut self.body, targets, &self.radians, &self.params);
         match report {
             // The last solve that moved is the one to explain: later ones that took no
             // iterations left the pose as it was.
@@ -122,12 +151,18 @@ impl Scene {
                 self.spare = std::mem::replace(&mut self.before, before);
                 self.explain_targets.clear();
                 self.explain_targets.extend_from_slice(targets);
+                self.explain_angles.clear();
+                self.explain_angles.extend_from_slice(&self.radians);
             }
             _ => self.spare = before,
         }
         let report = report?;
         self.targets.clear();
         self.targets.extend_from_slice(targets);
+        self.angles.clear();
+        if angles.iter().any(Option::is_some) {
+            self.angles.extend_from_slice(angles);
+        }
         self.frame += 1;
         if self.history.len() == HISTORY {
             self.history.pop_front();
@@ -157,6 +192,27 @@ impl Scene {
         self.before.clear();
     }
 
+    /// Puts back the last frame's angle goals (degrees) and their errors (radians), as
+    /// [`Scene::restore_shown`] puts back the rest; lists of another length than the
+    /// effectors (but empty), or angles that are not finite, are an error.
+    pub fn restore_angles(
+        &mut self,
+        angles: Vec<Option<f64>>,
+        errors: Vec<Option<f64>>,
+    ) -> Result<(), Error> {
+        let n = self.body.effectors().len();
+        let fits = |v: &[Option<f64>]| v.is_empty() || v.len() == n;
+        let finite = |v: &[Option<f64>]| v.iter().flatten().all(|a| a.is_finite());
+        if !(fits(&angles) && fits(&errors) && finite(&angles) && finite(&errors)) {
+            return Err(Error::Input(
+                "angle goals that do not fit the body's effectors".into(),
+            ));
+        }
+        self.angles = angles;
+        self.last.angle_errors = errors;
+        Ok(())
+    }
+
     /// The body in its current pose.
     pub fn body(&self) -> &Skeleton {
         &self.body
@@ -182,8 +238,9 @@ impl Scene {
         body.write_solved(&self.before);
         let mut solver = Solver::new(self.solver.kind());
         solver.set_recording(true);
+        let (targets, angles) = (&self.explain_targets, &self.explain_angles);
         solver
-            .solve_all(&mut body, &self.explain_targets, &self.params)
+            .solve_goals(&mut body, targets, angles, &self.params)
             .ok()?;
         Some(Explained {
             start: self.before.clone(),
@@ -264,6 +321,11 @@ impl Scene {
     /// The targets of the last frame, per effector.
     pub fn targets(&self) -> &[Option<DVec2>] {
         &self.targets
+    }
+
+    /// The angle goals of the last frame, degrees, per effector; empty when it had none.
+    pub fn angles(&self) -> &[Option<f64>] {
+        &self.angles
     }
 
     /// Index of the frame last stepped: 0 after the first step (and before any).

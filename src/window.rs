@@ -110,6 +110,9 @@ pub fn run(config: AppConfig, mut log: impl FnMut(&str)) -> Result<Option<SaveRe
                 .into_iter()
                 .filter_map(map_key)
                 .collect(),
+            wheel: window
+                .get_scroll_wheel()
+                .map_or(0.0, |(_, y)| f64::from(y.signum())),
             time: seconds(),
         };
         app.update(&input);

@@ -94,6 +94,12 @@ impl App {
     /// An edit of the bones, a joint or the pose lands in every scene of the comparison (each
     /// in its own pose), and so does a change of the parameters.
     pub fn apply(&mut self, action: Action) {
+        match action {
+            Action::ToggleAngle => return self.toggle_angle(),
+            Action::TurnAngleLeft => return self.turn_angle(-super::goals::ANGLE_STEP_DEG),
+            Action::TurnAngleRight => return self.turn_angle(super::goals::ANGLE_STEP_DEG),
+            _ => {}
+        }
         if self.step_keys(action)
             || self.edit_bones(action)
             || self.edit_joints(action)

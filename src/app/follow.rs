@@ -42,6 +42,10 @@ impl App {
     /// The keys and mouse (see the module docs of `app`).
     pub(super) fn input(&mut self, input: &Input) {
         let choose = self.chooses();
+        // The wheel turns an angle goal (away from the user: counter-clockwise on screen).
+        if input.wheel != 0.0 && input.wheel.is_finite() && self.active_angle().is_some() {
+            self.turn_angle(-input.wheel * super::goals::ANGLE_STEP_DEG);
+        }
         for &key in &input.keys {
             match key {
                 Key::Char(c @ '1'..='9') if choose => {
@@ -110,6 +114,7 @@ impl App {
     pub(super) fn solve_frame(&mut self) {
         let start = self.clock.now();
         let targets = self.target_list();
+        let angles = self.angle_list();
         // Drawn so it stands out among several; one effector (a chain's) has none to stand
         // out from.
         let active = self
@@ -120,18 +125,19 @@ impl App {
         let mut ok = true;
         if self.compare.is_empty() {
             self.scene.set_active(active);
-            ok = self.scene.step_all(&targets).is_ok();
+            ok = self.scene.step_goals(&targets, &angles).is_ok();
         } else {
             let clock = self.clock;
             for (s, t) in self.compare.iter_mut().zip(&mut self.compare_micros) {
                 let t0 = clock.now();
                 s.set_active(active);
-                ok &= s.step_all(&targets).is_ok();
+                ok &= s.step_goals(&targets, &angles).is_ok();
                 t.push((clock.now() - t0) * 1e6);
             }
         }
         if ok && let Some(r) = &mut self.recording {
             r.frames.push(targets);
+            r.angles.push(angles);
             r.active.push(active);
         }
         let micros = (self.clock.now() - start) * 1e6;

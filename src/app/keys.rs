@@ -41,6 +41,8 @@ pub struct Input {
     pub shift: bool,
     /// Keys pressed this frame (with key repeat), in order.
     pub keys: Vec<Key>,
+    /// Mouse-wheel notches this frame (positive: away from the user), 0 for none.
+    pub wheel: f64,
     /// Seconds on the shell's clock at this frame (minifb's loop, a page's
     /// `requestAnimationFrame`), for the frames-per-second figure; 0 for none. The app reads
     /// no clock itself.
@@ -55,6 +57,7 @@ impl Input {
             && self.right == other.right
             && self.shift == other.shift
             && self.keys == other.keys
+            && self.wheel == other.wheel
     }
 }
 
@@ -129,6 +132,12 @@ pub enum Action {
     StepBack,
     /// The error landscape panel on or off.
     ToggleLandscape,
+    /// The active effector's angle goal on or off.
+    ToggleAngle,
+    /// Turn the angle goal counter-clockwise on screen.
+    TurnAngleLeft,
+    /// Turn it clockwise.
+    TurnAngleRight,
     /// Quit (in step mode: leave it).
     Quit,
 }
@@ -337,6 +346,27 @@ pub const BINDINGS: &[Binding] = &[
         Action::ToggleLandscape,
         "E       error landscape: selected joint and parent",
         Some(("landscape", "landscape")),
+    ),
+    (
+        Key::Char('a'),
+        false,
+        Action::ToggleAngle,
+        "A       angle goal of the active effector on / off",
+        Some(("angle", "angle goal")),
+    ),
+    (
+        Key::Char('q'),
+        false,
+        Action::TurnAngleLeft,
+        "Q / W   turn the angle goal (or the mouse wheel)",
+        Some(("angle-left", "angle -5")),
+    ),
+    (
+        Key::Char('w'),
+        false,
+        Action::TurnAngleRight,
+        "",
+        Some(("angle-right", "angle +5")),
     ),
     (
         Key::Escape,

@@ -26,7 +26,31 @@ pub const LINK_FORMAT: u32 = 1;
 
 /// A parsed link (see the module docs).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Link(Record);
+pub struct Link(Record, Vec<Extra>);
+
+/// What a link holds beyond its [`Record`], written after it only when there is any (so a
+/// link of a scene without any is the link earlier builds wrote, and every earlier link
+/// still opens): each a variant, later ones appended at the end.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+enum Extra {
+    /// The app's angle goals by effector name, degrees.
+    AngleGoals(Vec<(String, f64)>),
+    /// Per scene (as `scenes`): the last frame's angle goals (degrees) and their errors
+    /// (radians), the angle weight and the angle tolerance (radians).
+    SceneAngles(Vec<SceneAngles>),
+}
+
+type SceneAngles = (Vec<Option<f64>>, Vec<Option<f64>>, Option<f64>, f64);
+
+fn scene_angles(s: &Scene) -> SceneAngles {
+    let p = s.params();
+    (
+        s.angles().to_vec(),
+        s.last_report().angle_errors.clone(),
+        p.angle_weight,
+        p.angle_tolerance,
+    )
+}
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct Record {
@@ -156,6 +180,7 @@ impl SceneRecord {
                 LimitMode::Hard
             },
             population: population as usize,
+            ..SolveParams::default()
         };
         params.validate()?;
         let mut body = structure.clone();
@@ -215,6 +240,7 @@ impl SceneRecord {
                 } else {
                     Errors::from(errors.clone())
                 },
+                angle_errors: Vec::new(),
             },
             &history,
             point("the target", self.target)?,
@@ -324,8 +350,14 @@ impl Link {
             .map_err(|e| bad(format!("not base64 ({e})")))?;
         let (record, rest): (Record, _) = postcard::take_from_bytes(&bytes)
             .map_err(|e| bad(format!("not a scene record ({e})")))?;
+        let mut extras = Vec::new();
         if !rest.is_empty() {
-            return Err(bad(format!("{} bytes after its record", rest.len())));
+            let (more, rest): (Vec<Extra>, _) = postcard::take_from_bytes(rest)
+                .map_err(|e| bad(format!("not a scene record after its record ({e})")))?;
+            if !rest.is_empty() {
+                return Err(bad(format!("{} bytes after its record", rest.len())));
+            }
+            extras = more;
         }
         if record.scenes.is_empty() {
             return Err(bad("it holds no scene".into()));
@@ -334,7 +366,7 @@ impl Link {
         if w == 0 || h == 0 || w > crate::MAX_SIDE || h > crate::MAX_SIDE {
             return Err(bad(format!("a canvas of {w}x{h}")));
         }
-        Ok(Link(record))
+        Ok(Link(record, extras))
     }
 
     /// The example the link's scene plays, and the frame it goes on from.
@@ -395,7 +427,23 @@ impl App {
             scenes,
             comparing: !self.compare.is_empty(),
         };
-        let bytes = postcard::to_allocvec(&record).unwrap_or_default();
+        let mut bytes = postcard::to_allocvec(&record).unwrap_or_default();
+        let mut extras = Vec::new();
+        if !self.angles.is_empty() {
+            extras.push(Extra::AngleGoals(self.angles.clone()));
+        }
+        let every = || std::iter::once(&self.scene).chain(&self.compare);
+        let plain = scene_angles(&Scene::new(
+            body.clone(),
+            SolverKind::Gradient,
+            Default::default(),
+        ));
+        if every().any(|s| scene_angles(s) != plain) {
+            extras.push(Extra::SceneAngles(every().map(scene_angles).collect()));
+        }
+        if !extras.is_empty() {
+            bytes.extend(postcard::to_allocvec(&extras).unwrap_or_default());
+        }
         format!("ik{LINK_FORMAT}.{}", URL_SAFE_NO_PAD.encode(bytes))
     }
 
@@ -444,8 +492,35 @@ impl App {
                 .collect::<Result<Vec<_>, Error>>()?;
             (targets, r.active.clone())
         };
+        let mut scenes = scenes;
+        let mut angles = Vec::new();
+        for extra in &link.1 {
+            match extra {
+                Extra::AngleGoals(a) => {
+                    if a.iter().any(|(n, d)| !names.contains(n) || !d.is_finite()) {
+                        return Err(bad("an angle goal that fits no effector".into()));
+                    }
+                    angles = a.clone();
+                }
+                Extra::SceneAngles(per) => {
+                    if per.len() != scenes.len() {
+                        return Err(bad("its angle goals do not fit its scenes".into()));
+                    }
+                    for (s, (goals, errors, weight, tolerance)) in scenes.iter_mut().zip(per) {
+                        let params = SolveParams {
+                            angle_weight: *weight,
+                            angle_tolerance: *tolerance,
+                            ..s.params()
+                        };
+                        s.set_params(params)?;
+                        s.restore_angles(goals.clone(), errors.clone())?;
+                    }
+                }
+            }
+        }
         let mut scenes = scenes.into_iter();
         self.scene = scenes.next().expect("one scene at least");
+        self.angles = angles;
         self.compare = scenes.collect();
         self.compare_micros = vec![super::timing::Recent::default(); self.compare.len()];
         self.canvas = r.canvas;

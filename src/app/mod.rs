@@ -25,6 +25,7 @@ mod bones;
 mod draw;
 mod edits;
 mod follow;
+mod goals;
 mod keys;
 mod link;
 mod panel;
@@ -127,6 +128,8 @@ pub struct App {
     /// The targets by effector name, in `effectors` order (None: free), the active effector,
     /// and the `effectors` list a skeleton's file gave.
     targets: Vec<(String, Option<DVec2>)>,
+    /// The angle goals by effector name, degrees (see `goals.rs`).
+    angles: Vec<(String, f64)>,
     active: Option<String>,
     effectors: Option<Vec<String>>,
     selected: Option<usize>,
@@ -205,6 +208,7 @@ impl App {
             renderer: Renderer::new(config.style),
             canvas: config.canvas,
             targets,
+            angles: Vec::new(),
             active,
             effectors: config.effectors,
             selected: None,

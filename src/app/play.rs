@@ -88,6 +88,12 @@ impl App {
         let (fps, k) = (p.script.canvas.fps, p.frame);
         let names = self.scene.body().effector_names();
         self.active = p.script.active_at(k).and_then(|e| names.get(e).cloned());
+        let angles = p.script.angles_at(k, fps);
+        self.angles = names
+            .iter()
+            .zip(&angles)
+            .filter_map(|(n, a)| a.map(|a| (n.clone(), a)))
+            .collect();
         self.targets = names.into_iter().zip(p.script.targets_at(k, fps)).collect();
     }
 

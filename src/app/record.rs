@@ -121,6 +121,8 @@ pub(super) struct Recording {
     style: Style,
     compare: bool,
     pub(super) frames: Vec<Vec<Option<DVec2>>>,
+    /// Per frame: the angle goals, degrees (empty: none that frame).
+    pub(super) angles: Vec<Vec<Option<f64>>>,
     /// Per frame: the active effector (a skeleton's).
     pub(super) active: Vec<Option<usize>>,
 }
@@ -147,6 +149,7 @@ impl App {
             style: self.renderer.style,
             compare: comparing,
             frames: Vec::new(),
+            angles: Vec::new(),
             active: Vec::new(),
         });
         self.say(format!("recording to {}", path.display()));
@@ -194,6 +197,7 @@ fn save_recording(r: &Recording, canvas: (u32, u32), outbox: &mut Outbox) -> Sav
         style: r.style,
         compare: r.compare,
         frames: &r.frames,
+        angles: &r.angles,
         active: &r.active,
         path: &r.path,
     }

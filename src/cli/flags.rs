@@ -257,6 +257,13 @@ pub struct SolverArgs {
     /// Limits only through the penalty, not enforced after every step.
     #[arg(long)]
     pub soft_limits: bool,
+    /// How an angle goal's error weighs against a distance, pixels per radian, times the
+    /// effector's weight (default: the effector bone's length).
+    #[arg(long, value_name = "W", allow_hyphen_values = true, value_parser = parse_f64)]
+    pub angle_weight: Option<f64>,
+    /// An angle goal is met within this many degrees (default 0.1).
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true, value_parser = parse_f64)]
+    pub angle_tolerance: Option<f64>,
 }
 
 /// `ikchain solve`.
@@ -271,8 +278,9 @@ pub struct SolveArgs {
     #[arg(long, value_name = "FILE.toml")]
     pub skeleton: Option<PathBuf>,
     /// One target, pixels: `X,Y` for a chain; `NAME=X,Y` for an effector of a skeleton
-    /// (repeatable; an effector without one is free).
-    #[arg(long, value_name = "[NAME=]X,Y", allow_hyphen_values = true, value_parser = parse_target,
+    /// (repeatable; an effector without one is free). A third number is an angle goal: the
+    /// direction of the effector's bone, degrees from +x, clockwise on screen (`X,Y,A`).
+    #[arg(long, value_name = "[NAME=]X,Y[,A]", allow_hyphen_values = true, value_parser = parse_target,
           conflicts_with = "targets", required_unless_present = "targets")]
     pub target: Vec<TargetArg>,
     /// A CSV file solved in order, each from the previous result: `x,y` lines for a chain; a
@@ -291,13 +299,15 @@ pub struct SolveArgs {
     pub force: bool,
 }
 
-/// A `--target`: a point, or an effector's name and a point.
+/// A `--target`: a point, or an effector's name and a point, and perhaps an angle goal.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TargetArg {
     /// The effector (None: the only effector of a chain).
     pub name: Option<String>,
     /// Where, pixels.
     pub point: DVec2,
+    /// The direction of the effector's bone, degrees, if given.
+    pub angle: Option<f64>,
 }
 
 fn parse_target(s: &str) -> Result<TargetArg, String> {
@@ -309,15 +319,34 @@ fn parse_target(s: &str) -> Result<TargetArg, String> {
                     "{name:?} is not an effector name ([A-Za-z_][A-Za-z0-9_-]*)"
                 ));
             }
+            let (point, angle) = parse_goal(p).map_err(|e| format!("{name}: {e}"))?;
             Ok(TargetArg {
                 name: Some(name.to_string()),
-                point: parse_point(p).map_err(|e| format!("{name}: {e}"))?,
+                point,
+                angle,
             })
         }
-        None => Ok(TargetArg {
-            name: None,
-            point: parse_point(s)?,
-        }),
+        None => {
+            let (point, angle) = parse_goal(s)?;
+            Ok(TargetArg {
+                name: None,
+                point,
+                angle,
+            })
+        }
+    }
+}
+
+/// `X,Y` or `X,Y,A`: a point and perhaps an angle, degrees.
+fn parse_goal(s: &str) -> Result<(DVec2, Option<f64>), String> {
+    let v = parse_list(s)?;
+    match v[..] {
+        [_, _] => Ok((parse_point(s)?, None)),
+        [x, y, a] => Ok((parse_point(&format!("{x},{y}"))?, Some(a))),
+        _ => Err(format!(
+            "expected X,Y or X,Y,A (two numbers, or three with an angle in degrees), got {} values",
+            v.len()
+        )),
     }
 }
 
@@ -440,6 +469,10 @@ impl SolverArgs {
                 .soft_limits
                 .then(|| Val::flag(LimitMode::Soft, "--soft-limits")),
             compare: None,
+            angle_weight: self.angle_weight.map(|v| Val::flag(v, "--angle-weight")),
+            angle_tolerance: self
+                .angle_tolerance
+                .map(|v| Val::flag(v, "--angle-tolerance")),
         }
     }
 }

@@ -5,7 +5,7 @@ use std::io::Write;
 use std::time::Instant;
 
 use anyhow::anyhow;
-use ikchain::Solver;
+use ikchain::{Solver, wrap_degrees};
 
 use super::flags::SolveArgs;
 use super::iterations::IterationFile;
@@ -18,7 +18,23 @@ pub(super) struct SolveLine<'a> {
     angles_deg: &'a [f64],
     effector: [f64; 2],
     #[serde(flatten)]
+    angle: Option<AngleLine>,
+    #[serde(flatten)]
     outcome: Outcome,
+}
+
+/// A chain's angle goal on its line: the goal, the effector bone's direction and their
+/// difference, degrees in (-180, 180].
+#[derive(serde::Serialize)]
+struct AngleLine {
+    target_angle_deg: f64,
+    effector_angle_deg: f64,
+    angle_error_deg: f64,
+}
+
+/// An angle in radians as the lines write it: degrees in (-180, 180].
+fn degrees(a: f64) -> f64 {
+    ikchain::wrap_angle(a).to_degrees()
 }
 
 /// What every line ends with: the solve's error, iterations, whether it converged, and its
@@ -54,28 +70,32 @@ struct Job {
 
 /// The frames of targets, one target per effector in [`ikchain::Skeleton::effectors`] order.
 enum Frames {
-    /// A chain's one target per frame.
-    Points(Vec<ikchain::DVec2>),
+    /// A chain's one target per frame, and its angle goals (degrees).
+    Points(ikchain::script::ChainTargets),
     /// A skeleton's targets CSV, kept compact and turned into rows one at a time.
     Rows(ikchain::script::skeleton::SkeletonTargets),
-    /// The one frame given by `--target`.
-    One(Vec<Option<ikchain::DVec2>>),
+    /// The one frame given by `--target`, and its angle goals (degrees; empty: none).
+    One(Vec<Option<ikchain::DVec2>>, Vec<Option<f64>>),
 }
 
 impl Frames {
     fn len(&self) -> usize {
         match self {
-            Frames::Points(p) => p.len(),
+            Frames::Points(p) => p.points.len(),
             Frames::Rows(r) => r.len(),
-            Frames::One(_) => 1,
+            Frames::One(..) => 1,
         }
     }
 
-    fn frame(&self, k: usize) -> Vec<Option<ikchain::DVec2>> {
+    /// Frame `k`'s targets and angle goals (degrees; empty: none).
+    fn frame(&self, k: usize) -> (Vec<Option<ikchain::DVec2>>, Vec<Option<f64>>) {
         match self {
-            Frames::Points(p) => vec![Some(p[k])],
-            Frames::Rows(r) => r.frame(k),
-            Frames::One(row) => row.clone(),
+            Frames::Points(p) => (
+                vec![Some(p.points[k])],
+                p.angles.get(k).map(|&a| vec![a]).unwrap_or_default(),
+            ),
+            Frames::Rows(r) => (r.frame(k), r.frame_angles(k)),
+            Frames::One(row, angles) => (row.clone(), angles.clone()),
         }
     }
 }
@@ -98,7 +118,7 @@ fn chain_job(args: &SolveArgs) -> Result<Job, Failure> {
     }
     let target = match &args.target[..] {
         [] => None,
-        [t] if t.name.is_none() => Some(t.point),
+        [t] if t.name.is_none() => Some(t),
         [t] => {
             return Err(input(anyhow!(
                 "--target {}=...: a chain's one effector has no name; give --target X,Y (or use --skeleton)",
@@ -113,16 +133,19 @@ fn chain_job(args: &SolveArgs) -> Result<Job, Failure> {
         }
     };
     let (body, kind, params) = settings(&args.chain, &args.solver)?;
-    let points = match (target, &args.targets) {
-        (Some(t), _) => vec![t],
-        (None, Some(path)) => ikchain::script::read_targets(path).map_err(input)?,
+    let frames = match (target, &args.targets) {
+        (Some(t), _) => Frames::One(
+            vec![Some(t.point)],
+            t.angle.map(|a| vec![Some(a)]).unwrap_or_default(),
+        ),
+        (None, Some(path)) => Frames::Points(ikchain::script::read_targets(path).map_err(input)?),
         (None, None) => return Err(input(anyhow!("give --target X,Y or --targets FILE.csv"))),
     };
     Ok(Job {
         body,
         kind,
         params,
-        frames: Frames::Points(points),
+        frames,
         named: false,
     })
 }
@@ -143,14 +166,16 @@ fn run(mut job: Job, args: &SolveArgs) -> Result<(), Failure> {
         if let Some(t) = &mut trace {
             t.solve(k)?;
         }
-        let targets = job.frames.frame(k);
+        let (targets, angles) = job.frames.frame(k);
+        let radians: Vec<Option<f64>> = angles.iter().map(|a| a.map(f64::to_radians)).collect();
         let start = Instant::now();
         let report = solver
-            .solve_all(&mut job.body, &targets, &job.params)
+            .solve_goals(&mut job.body, &targets, &radians, &job.params)
             .map_err(|e| input(anyhow!(e)))?;
         let outcome = Outcome::of(&report, start.elapsed().as_secs_f64() * 1e6);
         if job.named {
-            json_line(&mut out, &named_line(&job.body, &targets, &report, outcome))?;
+            let line = named_line(&job.body, &targets, &angles, &report, outcome);
+            json_line(&mut out, &line)?;
         } else {
             let degrees: Vec<f64> = job
                 .body
@@ -159,10 +184,20 @@ fn run(mut job: Job, args: &SolveArgs) -> Result<(), Failure> {
                 .map(|j| j.angle.to_degrees())
                 .collect();
             let (t, e) = (targets[0].unwrap_or_default(), job.body.effector());
+            let bone = job.body.effectors()[0].bone;
+            let angle = match (angles.first(), report.angle_errors.first()) {
+                (Some(&Some(goal)), Some(&Some(off))) => Some(AngleLine {
+                    target_angle_deg: wrap_degrees(goal),
+                    effector_angle_deg: self::degrees(job.body.absolute_angle(bone)),
+                    angle_error_deg: off.to_degrees(),
+                }),
+                _ => None,
+            };
             let line = SolveLine {
                 target: [t.x, t.y],
                 angles_deg: &degrees,
                 effector: [e.x, e.y],
+                angle,
                 outcome,
             };
             json_line(&mut out, &line)?;
@@ -178,6 +213,13 @@ pub(super) struct SkeletonLine {
     angles_deg: Vec<f64>,
     effectors: serde_json::Map<String, serde_json::Value>,
     errors: serde_json::Map<String, serde_json::Value>,
+    /// By effector name, for the effectors with an angle goal (absent without any).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    target_angles_deg: Option<serde_json::Map<String, serde_json::Value>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    effector_angles_deg: Option<serde_json::Map<String, serde_json::Value>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    angle_errors_deg: Option<serde_json::Map<String, serde_json::Value>>,
     #[serde(flatten)]
     outcome: Outcome,
 }
@@ -211,6 +253,7 @@ fn skeleton_job(path: &std::path::Path, args: &SolveArgs) -> Result<Job, Failure
         Some(csv) => Frames::Rows(read_skeleton_targets(csv, &sk).map_err(input)?),
         None => {
             let mut row = vec![None; sk.effectors().len()];
+            let mut angles = Vec::new();
             for t in &args.target {
                 let e = match &t.name {
                     Some(name) => sk.effector_index(name).ok_or_else(|| {
@@ -234,8 +277,12 @@ fn skeleton_job(path: &std::path::Path, args: &SolveArgs) -> Result<Job, Failure
                     )));
                 }
                 row[e] = Some(t.point);
+                if let Some(a) = t.angle {
+                    angles.resize(row.len(), None);
+                    angles[e] = Some(a);
+                }
             }
-            Frames::One(row)
+            Frames::One(row, angles)
         }
     };
     Ok(Job {
@@ -252,6 +299,7 @@ fn skeleton_job(path: &std::path::Path, args: &SolveArgs) -> Result<Job, Failure
 fn named_line(
     sk: &ikchain::Skeleton,
     targets: &[Option<ikchain::DVec2>],
+    angles: &[Option<f64>],
     report: &ikchain::SolveReport,
     outcome: Outcome,
 ) -> SkeletonLine {
@@ -259,8 +307,17 @@ fn named_line(
     let pair = |p: ikchain::DVec2| Value::from(vec![p.x, p.y]);
     let tips = sk.effector_positions();
     let (mut t_map, mut e_map, mut err_map) = (Map::new(), Map::new(), Map::new());
+    let any_angle = angles.iter().any(Option::is_some);
+    let (mut ta, mut ea, mut aerr) = (Map::new(), Map::new(), Map::new());
     for &e in sk.user_order() {
-        let name = sk.effectors()[e].name.clone();
+        let eff = &sk.effectors()[e];
+        let name = eff.name.clone();
+        if let (Some(&Some(goal)), Some(&Some(off))) = (angles.get(e), report.angle_errors.get(e)) {
+            ta.insert(name.clone(), Value::from(wrap_degrees(goal)));
+            let dir = sk.absolute_angle(eff.bone);
+            ea.insert(name.clone(), Value::from(degrees(dir)));
+            aerr.insert(name.clone(), Value::from(off.to_degrees()));
+        }
         if let Some(t) = targets[e] {
             t_map.insert(name.clone(), pair(t));
         }
@@ -279,6 +336,9 @@ fn named_line(
         angles_deg: degrees,
         effectors: e_map,
         errors: err_map,
+        target_angles_deg: any_angle.then_some(ta),
+        effector_angles_deg: any_angle.then_some(ea),
+        angle_errors_deg: any_angle.then_some(aerr),
         outcome,
     }
 }

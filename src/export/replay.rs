@@ -83,7 +83,10 @@ pub fn render_script(
         Some(p) => Some(Trace::create(
             p,
             playback.scenes()[0].body(),
-            playback.scenes().len() > 1,
+            (
+                playback.scenes().len() > 1,
+                script.paths.iter().flatten().any(|p| p.has_angles()),
+            ),
             opts.force,
         )?),
         None => None,

@@ -20,6 +20,9 @@ pub(super) struct Trace {
     compare: bool,
     /// A chain's columns (one target, one effector), not a skeleton's per-effector ones.
     chain: bool,
+    /// The script has angle goals: `target_angle` and `effector_angle` columns (a skeleton's
+    /// per effector).
+    angles: bool,
 }
 
 impl Trace {
@@ -27,7 +30,7 @@ impl Trace {
     fn open(
         path: &Path,
         header: &[String],
-        (compare, chain): (bool, bool),
+        (compare, chain, angles): (bool, bool, bool),
         force: bool,
     ) -> Result<Self, Error> {
         let (file, f) = AtomicFile::create(path, force)?;
@@ -40,6 +43,7 @@ impl Trace {
             row: Vec::new(),
             compare,
             chain,
+            angles,
         })
     }
 
@@ -49,23 +53,24 @@ impl Trace {
     pub(super) fn create(
         path: &Path,
         body: &Skeleton,
-        compare: bool,
+        (compare, angles): (bool, bool),
         force: bool,
     ) -> Result<Self, Error> {
         // One of the three places that ask whether a body is a chain: the trace format has a
         // chain's columns (unprefixed, one error) since before skeletons, and keeps them.
         let chain = body.is_chain();
         let header = if chain {
-            Self::chain_header(body.len(), compare)
+            Self::chain_header(body.len(), compare, angles)
         } else {
-            Self::skeleton_header(body, compare)
+            Self::skeleton_header(body, compare, angles)
         };
-        Self::open(path, &header, (compare, chain), force)
+        Self::open(path, &header, (compare, chain, angles), force)
     }
 
     /// A chain's trace: `frame, target_x, target_y, effector_x, effector_y, error,
-    /// iterations, converged` and every joint's angle.
-    fn chain_header(segments: usize, compare: bool) -> Vec<String> {
+    /// iterations, converged` and every joint's angle; with angle goals, then `target_angle`
+    /// (empty in a frame without one) and `effector_angle`, degrees.
+    fn chain_header(segments: usize, compare: bool, angles: bool) -> Vec<String> {
         let mut header: Vec<String> = Vec::new();
         if compare {
             header.push("solver".into());
@@ -85,13 +90,29 @@ impl Trace {
             .map(|s| s.to_string()),
         );
         header.extend((0..segments).map(|i| format!("angle_{i}")));
+        if angles {
+            header.extend(["target_angle".to_string(), "effector_angle".to_string()]);
+        }
         header
+    }
+
+    /// Effector `e`'s angle goal of the last frame (empty: none) and its bone's direction,
+    /// degrees in (-180, 180].
+    fn push_angles(&mut self, scene: &Scene, e: usize) {
+        let goal = scene.angles().get(e).copied().flatten();
+        self.row
+            .push(goal.map_or(String::new(), |a| crate::model::wrap_degrees(a).to_string()));
+        let sk = scene.body();
+        let dir = sk.absolute_angle(sk.effectors()[e].bone);
+        self.row
+            .push(crate::model::wrap_angle(dir).to_degrees().to_string());
     }
 
     /// A skeleton's trace: per effector (in `effectors` order) `NAME.target_x, NAME.target_y,
     /// NAME.effector_x, NAME.effector_y, NAME.error`, then `error` (the largest),
-    /// `iterations`, `converged` and every bone's angle in file order.
-    fn skeleton_header(skeleton: &Skeleton, compare: bool) -> Vec<String> {
+    /// `iterations`, `converged` and every bone's angle in file order; with angle goals, then
+    /// per effector `NAME.target_angle` and `NAME.effector_angle`.
+    fn skeleton_header(skeleton: &Skeleton, compare: bool, angles: bool) -> Vec<String> {
         let mut header: Vec<String> = Vec::new();
         if compare {
             header.push("solver".into());
@@ -108,6 +129,12 @@ impl Trace {
                 .map(|s| s.to_string()),
         );
         header.extend((0..skeleton.len()).map(|i| format!("angle_{i}")));
+        if angles {
+            for name in skeleton.effector_names() {
+                header.push(format!("{name}.target_angle"));
+                header.push(format!("{name}.effector_angle"));
+            }
+        }
         header
     }
 
@@ -151,6 +178,11 @@ impl Trace {
         for a in sk.angles_in_file_order() {
             self.row.push(a.to_degrees().to_string());
         }
+        if self.angles {
+            for &e in sk.user_order() {
+                self.push_angles(scene, e);
+            }
+        }
         self.csv
             .write_record(&self.row)
             .map_err(|e| Error::Encode(format!("trace {}: {e}", self.file.path().display())))
@@ -172,6 +204,9 @@ impl Trace {
         self.row.push(r.converged.to_string());
         for j in scene.body().joints() {
             self.row.push(j.angle.to_degrees().to_string());
+        }
+        if self.angles {
+            self.push_angles(scene, 0);
         }
         self.csv
             .write_record(&self.row)

@@ -24,6 +24,17 @@ pub(crate) fn shown_degrees(rad: f64) -> f64 {
         .unwrap_or(d)
 }
 
+/// An angle in radians reduced into (-pi, pi], as the solvers measure an angle goal's error.
+pub fn wrap_angle(a: f64) -> f64 {
+    wrap(a)
+}
+
+/// An angle in degrees reduced into (-180, 180], exactly (as angle goals are shown).
+pub fn wrap_degrees(d: f64) -> f64 {
+    let w = d.rem_euclid(360.0);
+    if w > 180.0 { w - 360.0 } else { w }
+}
+
 /// `a` reduced into (-pi, pi]: the remainder by one turn (exact in `f64`), moved down by a turn
 /// past a half. Always in range, even for huge `a` (where the direction is meaningless).
 #[inline]

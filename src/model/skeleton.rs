@@ -209,6 +209,21 @@ impl Skeleton {
         sum
     }
 
+    /// The absolute direction of bone `c` (canonical index), radians from +x (clockwise on
+    /// screen): the sum of the relative angles along its path, from the base, as an angle goal
+    /// measures it; 0 for no such bone.
+    pub fn absolute_angle(&self, c: usize) -> f64 {
+        let mut path = Vec::new();
+        let mut b = Some(c).filter(|&c| c < self.joints.len());
+        while let Some(k) = b {
+            path.push(k);
+            b = self.parent[k];
+        }
+        path.iter()
+            .rev()
+            .fold(0.0, |acc, &k| acc + self.joints[k].angle)
+    }
+
     /// Relative angles in canonical order, radians.
     pub fn angles(&self) -> Vec<f64> {
         self.joints.iter().map(|j| j.angle).collect()

@@ -137,7 +137,10 @@ impl Renderer {
                 let Some(t) = targets.get(e).copied().flatten() else {
                     continue;
                 };
-                self.crosshair(t, px);
+                match first.angles().get(e).copied().flatten() {
+                    Some(a) => self.angle_target(t, a, px),
+                    None => self.crosshair(t, px),
+                }
             }
             self.stroke(pixmap, effector_color(colour).color(1.0), 1.6 * px, ts);
         }

@@ -18,7 +18,7 @@ pub mod write;
 
 pub use kind::{FileKind, kind_of};
 pub use parse::{parse_script, read_script};
-pub use targets::{parse_targets, read_targets};
+pub use targets::{ChainTargets, parse_targets, read_targets};
 
 use crate::settings::SolverSettings;
 use crate::style::{Rgb, Style};
@@ -117,6 +117,9 @@ pub enum TargetPath {
         points: Vec<(f64, DVec2)>,
         /// How they are joined.
         interpolation: Interpolation,
+        /// Each key's angle goal, degrees (NaN: none), turning along the shorter arc between
+        /// two keys that have one; empty when no key has one.
+        angles: Vec<f64>,
     },
     /// A shape traced once per `duration`, `loops` times.
     Shape {
@@ -127,8 +130,9 @@ pub enum TargetPath {
         /// How many loops.
         loops: f64,
     },
-    /// One target per frame.
-    Samples(Vec<DVec2>),
+    /// One target per frame, and each frame's angle goal, degrees (NaN: none; empty when no
+    /// sample has one).
+    Samples(Vec<DVec2>, Vec<f64>),
 }
 
 /// A whole replay.
@@ -196,6 +200,22 @@ impl Script {
             .collect()
     }
 
+    /// The angle goals of frame `k` at `fps`, degrees, one per effector (`None`: none), a
+    /// path that has ended holding its last; empty when no path has an angle.
+    pub fn angles_at(&self, k: u64, fps: f64) -> Vec<Option<f64>> {
+        if !self.paths.iter().flatten().any(TargetPath::has_angles) {
+            return Vec::new();
+        }
+        self.paths
+            .iter()
+            .map(|p| {
+                let p = p.as_ref()?;
+                let last = p.frame_count_at(fps).saturating_sub(1);
+                p.angle_at(k.min(last), fps)
+            })
+            .collect()
+    }
+
     /// The active effector at frame `k`.
     pub fn active_at(&self, k: u64) -> Option<usize> {
         let i = self.active.partition_point(|(f, _)| *f <= k);
@@ -207,7 +227,7 @@ impl TargetPath {
     /// Frames of this path at `fps` (samples: one per sample).
     pub fn frame_count_at(&self, fps: f64) -> u64 {
         match self {
-            TargetPath::Samples(s) => s.len() as u64,
+            TargetPath::Samples(s, _) => s.len() as u64,
             TargetPath::Keyframes { points, .. } => {
                 let last = points.last().map_or(0.0, |p| p.0);
                 (last * fps).floor() as u64 + 1
@@ -221,10 +241,11 @@ impl TargetPath {
     /// The target of frame `k` at `fps`; `None` for a path without a single key or sample.
     pub fn target_at(&self, k: u64, fps: f64) -> Option<DVec2> {
         Some(match self {
-            TargetPath::Samples(s) => *s.get((k as usize).min(s.len().checked_sub(1)?))?,
+            TargetPath::Samples(s, _) => *s.get((k as usize).min(s.len().checked_sub(1)?))?,
             TargetPath::Keyframes {
                 points,
                 interpolation,
+                ..
             } => {
                 if points.is_empty() {
                     return None;
@@ -239,6 +260,58 @@ impl TargetPath {
             }
         })
     }
+}
+
+impl TargetPath {
+    /// Whether some key or sample has an angle goal.
+    pub fn has_angles(&self) -> bool {
+        match self {
+            TargetPath::Keyframes { angles, .. } | TargetPath::Samples(_, angles) => {
+                angles.iter().any(|a| a.is_finite())
+            }
+            TargetPath::Shape { .. } => false,
+        }
+    }
+
+    /// The angle goal of frame `k` at `fps`, degrees; `None` where there is none (between
+    /// keyframes, unless both keys have one: then it turns along the shorter arc).
+    pub fn angle_at(&self, k: u64, fps: f64) -> Option<f64> {
+        let a = match self {
+            TargetPath::Samples(s, angles) => {
+                let last = s.len().checked_sub(1)?;
+                *angles.get((k as usize).min(last))?
+            }
+            TargetPath::Keyframes { points, angles, .. } => {
+                if angles.is_empty() || points.is_empty() {
+                    return None;
+                }
+                let t = k as f64 / fps;
+                let last = points.len() - 1;
+                if t <= points[0].0 || last == 0 {
+                    angles[0]
+                } else if t >= points[last].0 {
+                    angles[last]
+                } else {
+                    let i = points.partition_point(|p| p.0 <= t) - 1;
+                    let u = (t - points[i].0) / (points[i + 1].0 - points[i].0);
+                    let (a0, a1) = (angles[i], angles[i + 1]);
+                    // On a key, its own angle (the next key may have none).
+                    if u == 0.0 {
+                        a0
+                    } else {
+                        a0 + shorter_arc(a1 - a0) * u
+                    }
+                }
+            }
+            TargetPath::Shape { .. } => return None,
+        };
+        a.is_finite().then_some(a)
+    }
+}
+
+/// A turn of `d` degrees the shorter way: into [-180, 180).
+fn shorter_arc(d: f64) -> f64 {
+    (d + 180.0).rem_euclid(360.0) - 180.0
 }
 
 fn keyframe_at(points: &[(f64, DVec2)], interp: Interpolation, t: f64) -> DVec2 {

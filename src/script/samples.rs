@@ -26,6 +26,9 @@ pub(crate) struct Found {
     pub span: Range<usize>,
     /// The pairs, in order.
     pub samples: Vec<DVec2>,
+    /// Their angle goals, degrees ([`NO_ANGLE`] for a sample without one); empty when no
+    /// sample has one.
+    pub angles: Vec<f64>,
 }
 
 /// A malformed entry, found while reading ahead: byte offset and message.
@@ -44,6 +47,15 @@ pub(crate) const FREE: f64 = f64::from_bits(0x7ff8_0000_0000_f4ee);
 /// Whether a sample is `[]`.
 pub(crate) fn is_free(p: DVec2) -> bool {
     p.x.to_bits() == FREE.to_bits()
+}
+
+/// The angle of a sample written without one (`[x, y]` among `[x, y, a]`): a NaN with its own
+/// payload, as [`FREE`].
+pub(crate) const NO_ANGLE: f64 = f64::from_bits(0x7ff8_0000_0000_a9e1);
+
+/// Whether an angle read is a NaN written in the file (not [`NO_ANGLE`]).
+pub(crate) fn given_nan(a: f64) -> bool {
+    a.is_nan() && a.to_bits() != NO_ANGLE.to_bits()
 }
 
 /// The text with every `samples` array of a `[path]` table blanked, and those arrays read.
@@ -130,10 +142,11 @@ pub(crate) fn extract(text: &str) -> Result<(Cow<'_, str>, Vec<Found>), Malforme
                 if is_samples && opens {
                     let open = lexer.next().expect("peeked");
                     match read_pairs(&source, &mut lexer)? {
-                        Ok((samples, end)) => found.push(Found {
+                        Ok((samples, angles, end)) => found.push(Found {
                             table: path_tables - 1,
                             span: open.span().start()..end,
                             samples,
+                            angles,
                         }),
                         Err(open_brackets) => {
                             // Not plain pairs: the TOML crate reads it. Skip to its end.
@@ -189,19 +202,23 @@ fn key_text(text: &str, t: Token) -> String {
     }
 }
 
-/// Reads `[x, y], [x, y], ...]` after the opening bracket. `Ok(Ok(..))`: the pairs and the
-/// byte offset just past the closing bracket; `Ok(Err(depth))`: something other than number
-/// pairs, left to the TOML crate (`depth` brackets are open where reading stopped); `Err`: a
-/// pair of the wrong size.
+/// The pairs of a `samples` array, their angles, and the byte offset just past it.
+type Pairs = (Vec<DVec2>, Vec<f64>, usize);
+
+/// Reads `[x, y], [x, y, a], ...]` after the opening bracket. `Ok(Ok(..))`: the pairs, their
+/// angles (see [`Found::angles`]) and the byte offset just past the closing bracket;
+/// `Ok(Err(depth))`: something other than number pairs, left to the TOML crate (`depth`
+/// brackets are open where reading stopped); `Err`: a pair of the wrong size.
 fn read_pairs<'i, I>(
     source: &TomlSource<'i>,
     lexer: &mut std::iter::Peekable<I>,
-) -> Result<Result<(Vec<DVec2>, usize), i32>, Malformed>
+) -> Result<Result<Pairs, i32>, Malformed>
 where
     I: Iterator<Item = Token>,
 {
     let mut out = Vec::new();
-    let mut pair: Vec<f64> = Vec::with_capacity(2);
+    let mut angles: Vec<f64> = Vec::new();
+    let mut pair: Vec<f64> = Vec::with_capacity(3);
     let mut pair_start = 0usize;
     let mut inside = false;
     let mut scratch = String::new();
@@ -218,23 +235,34 @@ where
                 if pair.is_empty() {
                     // `[]`: no target in this frame (a skeleton's free effector).
                     out.push(DVec2::splat(FREE));
+                    if !angles.is_empty() {
+                        angles.push(NO_ANGLE);
+                    }
                     continue;
                 }
-                if pair.len() != 2 {
+                if pair.len() != 2 && pair.len() != 3 {
                     return Err(Malformed {
                         at: pair_start,
                         message: format!(
-                            "sample {}: expected [x, y] (two numbers), got {} number{}",
+                            "sample {}: expected [x, y] or [x, y, angle] (two or three numbers), got {} number{}",
                             out.len(),
                             pair.len(),
                             if pair.len() == 1 { "" } else { "s" }
                         ),
                     });
                 }
+                if let Some(&a) = pair.get(2) {
+                    if angles.is_empty() {
+                        angles.resize(out.len(), NO_ANGLE);
+                    }
+                    angles.push(a);
+                } else if !angles.is_empty() {
+                    angles.push(NO_ANGLE);
+                }
                 out.push(DVec2::new(pair[0], pair[1]));
             }
             TokenKind::RightSquareBracket => {
-                return Ok(Ok((out, tok.span().end())));
+                return Ok(Ok((out, angles, tok.span().end())));
             }
             TokenKind::Atom if inside => {
                 // A float is lexed as atoms and dots (`1`, `.`, `5e3`): join what touches.
@@ -267,11 +295,11 @@ where
                     return Ok(Err(2));
                 };
                 pair.push(v);
-                if pair.len() > 2 {
+                if pair.len() > 3 {
                     return Err(Malformed {
                         at: pair_start,
                         message: format!(
-                            "sample {}: expected [x, y] (two numbers), got more",
+                            "sample {}: expected [x, y] or [x, y, angle] (two or three numbers), got more",
                             out.len()
                         ),
                     });
@@ -305,7 +333,7 @@ mod tests {
 
     #[test]
     fn wrong_pair_size_is_reported_at_the_pair() {
-        let text = "[path]\nsamples = [[1, 2], [3, 4, 5]]\n";
+        let text = "[path]\nsamples = [[1, 2], [3, 4, 5, 6]]\n";
         let e = extract(text).unwrap_err();
         assert_eq!(&text[e.at..e.at + 1], "[");
         assert!(e.message.contains("sample 1"), "{}", e.message);

@@ -103,11 +103,12 @@ mod empty_paths {
         })
         .unwrap();
         assert_eq!(s.target_at(3, 30.0), Some(DVec2::new(1.0, 2.0)));
-        s.paths[0] = Some(TargetPath::Samples(Vec::new()));
+        s.paths[0] = Some(TargetPath::Samples(Vec::new(), Vec::new()));
         assert_eq!(s.target_at(0, 30.0), None);
         s.paths[0] = Some(TargetPath::Keyframes {
             points: Vec::new(),
             interpolation: Interpolation::Linear,
+            angles: Vec::new(),
         });
         assert_eq!(s.target_at(0, 30.0), None);
     }

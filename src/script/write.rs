@@ -33,6 +33,9 @@ pub struct Recording<'a> {
     pub compare: bool,
     /// Per frame, per effector in [`crate::Skeleton::effectors`] order (a chain's: its one).
     pub frames: &'a [Vec<Option<DVec2>>],
+    /// Per frame, the angle goals in degrees in the same order (an empty list: none that
+    /// frame); may be empty.
+    pub angles: &'a [Vec<Option<f64>>],
     /// Per frame, a skeleton's active effector (in the same order); may be empty.
     pub active: &'a [Option<usize>],
     /// Where it will be saved (named in the header comment).
@@ -40,6 +43,16 @@ pub struct Recording<'a> {
 }
 
 impl Recording<'_> {
+    /// Frame `k`'s sample of effector `e` at `p`: `[x, y]`, or `[x, y, angle]` with an angle
+    /// goal that frame.
+    fn sample(&self, k: usize, e: usize, p: DVec2) -> Vec<f64> {
+        let angle = self.angles.get(k).and_then(|a| a.get(e)).copied().flatten();
+        match angle {
+            Some(a) => vec![p.x, p.y, a],
+            None => vec![p.x, p.y],
+        }
+    }
+
     /// The script's text (see [`Recording`]).
     pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
         // One of the three places that ask whether a body is a chain: a chain's recording is a
@@ -69,16 +82,17 @@ impl Recording<'_> {
                 })
                 .collect()
         });
-        let samples = self
-            .frames
-            .iter()
-            .filter_map(|f| f.first().copied().flatten());
-        let mut samples: Vec<[f64; 2]> = samples.map(|p| [p.x, p.y]).collect();
+        let mut samples: Vec<Vec<f64>> = Vec::with_capacity(self.frames.len());
+        for (k, f) in self.frames.iter().enumerate() {
+            if let Some(p) = f.first().copied().flatten() {
+                samples.push(self.sample(k, 0, p));
+            }
+        }
         if samples.is_empty() {
             // A recording stopped before its first frame still replays: one sample, the
             // effector where it stood.
             let e = self.start.effector();
-            samples.push([e.x, e.y]);
+            samples.push(vec![e.x, e.y]);
         }
         RecFile {
             canvas: RecCanvas::new(self.canvas, self.style.background, self.fps),
@@ -132,6 +146,10 @@ struct RecSolver {
     max_iterations: usize,
     limits: String,
     compare: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    angle_weight: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    angle_tolerance: Option<f64>,
 }
 
 impl RecCanvas {
@@ -158,6 +176,9 @@ impl RecSolver {
                 LimitMode::Soft => "soft".into(),
             },
             compare,
+            angle_weight: p.angle_weight,
+            angle_tolerance: (p.angle_tolerance != SolveParams::default().angle_tolerance)
+                .then(|| crate::model::shown_degrees(p.angle_tolerance)),
         }
     }
 }
@@ -183,7 +204,7 @@ struct RecStyle {
 
 #[derive(Serialize)]
 struct RecPath {
-    samples: Vec<[f64; 2]>,
+    samples: Vec<Vec<f64>>,
 }
 
 #[derive(Serialize)]
@@ -262,8 +283,9 @@ impl Recording<'_> {
                 effector: sk.effectors()[e].name.clone(),
                 samples: frames
                     .iter()
-                    .map(|f| match f.get(e).copied().flatten() {
-                        Some(p) => vec![p.x, p.y],
+                    .enumerate()
+                    .map(|(k, f)| match f.get(e).copied().flatten() {
+                        Some(p) => self.sample(k, e, p),
                         None => Vec::new(),
                     })
                     .collect(),

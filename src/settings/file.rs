@@ -73,6 +73,8 @@ pub(crate) struct RawSolver {
     population: Option<Spanned<usize>>,
     limits: Option<Spanned<String>>,
     compare: Option<Spanned<bool>>,
+    angle_weight: Option<Spanned<f64>>,
+    angle_tolerance: Option<Spanned<f64>>,
 }
 
 /// A file's text, to turn byte offsets into line and column.
@@ -187,6 +189,47 @@ fn plain_words(message: &str) -> String {
 /// arrays read the first `N` and drop the rest silently; this says how many there were.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Numbers<const N: usize>(pub [f64; N]);
+
+/// `N` numbers, or `N + 1` whose last is an angle goal in degrees (`[t, x, y]` or
+/// `[t, x, y, a]`; `[x, y]` or `[x, y, a]`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct WithAngle<const N: usize>(pub [f64; N], pub Option<f64>);
+
+impl<'de, const N: usize> Deserialize<'de> for WithAngle<N> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct NOrOneMore<const N: usize>;
+        impl<'de, const N: usize> serde::de::Visitor<'de> for NOrOneMore<N> {
+            type Value = WithAngle<N>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                write!(f, "a list of {N} numbers, or {} with an angle", N + 1)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Self::Value, A::Error> {
+                let mut out = [0.0; N];
+                let mut angle = None;
+                let mut n = 0usize;
+                while let Some(v) = seq.next_element::<f64>()? {
+                    if n < N {
+                        out[n] = v;
+                    } else if n == N {
+                        angle = Some(v);
+                    }
+                    n += 1;
+                }
+                if n != N && n != N + 1 {
+                    return Err(serde::de::Error::custom(format!(
+                        "expected a list of {N} numbers (or {} with an angle in degrees), got {n}",
+                        N + 1
+                    )));
+                }
+                Ok(WithAngle(out, angle))
+            }
+        }
+        d.deserialize_seq(NOrOneMore::<N>)
+    }
+}
 
 impl<'de, const N: usize> Deserialize<'de> for Numbers<N> {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
@@ -322,6 +365,12 @@ impl RawSolver {
                 .map(|s| spanned(src, s, &k("population"), |v| v)),
             limit_mode,
             compare: self.compare.map(|s| spanned(src, s, &k("compare"), |v| v)),
+            angle_weight: self
+                .angle_weight
+                .map(|s| spanned(src, s, &k("angle_weight"), |v| v)),
+            angle_tolerance: self
+                .angle_tolerance
+                .map(|s| spanned(src, s, &k("angle_tolerance"), |v| v)),
         })
     }
 }

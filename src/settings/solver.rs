@@ -23,6 +23,10 @@ pub struct SolverSettings {
     pub limit_mode: Option<Val<LimitMode>>,
     /// Every solver at once on the same target (the window and `render`; `solve` ignores it).
     pub compare: Option<Val<bool>>,
+    /// An angle goal's weight, pixels per radian (default: the effector bone's length).
+    pub angle_weight: Option<Val<f64>>,
+    /// An angle goal's tolerance, degrees (default 0.1).
+    pub angle_tolerance: Option<Val<f64>>,
 }
 
 impl SolverSettings {
@@ -36,6 +40,8 @@ impl SolverSettings {
         overlay(&mut self.population, top.population);
         overlay(&mut self.limit_mode, top.limit_mode);
         overlay(&mut self.compare, top.compare);
+        overlay(&mut self.angle_weight, top.angle_weight);
+        overlay(&mut self.angle_tolerance, top.angle_tolerance);
         self
     }
 
@@ -64,6 +70,12 @@ impl SolverSettings {
         if let Some(m) = &self.population {
             p.population = m.value;
         }
+        if let Some(w) = &self.angle_weight {
+            p.angle_weight = Some(w.value);
+        }
+        if let Some(t) = &self.angle_tolerance {
+            p.angle_tolerance = t.value.to_radians();
+        }
         // The checks are SolveParams' own; the message names where the value was given, and
         // the value as given (a probe of 5e-324 degrees is 0 in radians).
         p.validate().map_err(|e| match e {
@@ -84,6 +96,14 @@ impl SolverSettings {
                     .population
                     .as_ref()
                     .map(|m| (&m.origin, m.value.to_string())),
+                "angle_weight" => self
+                    .angle_weight
+                    .as_ref()
+                    .map(|w| (&w.origin, Num(w.value).to_string())),
+                "angle_tolerance" => self
+                    .angle_tolerance
+                    .as_ref()
+                    .map(|t| (&t.origin, Num(t.value).to_string())),
                 _ => self
                     .max_iterations
                     .as_ref()

@@ -126,16 +126,31 @@ impl Solver {
         targets: &[Option<DVec2>],
         params: &SolveParams,
     ) -> Result<SolveReport, Error> {
+        self.solve_goals(body, targets, &[], params)
+    }
+
+    /// [`Solver::solve_all`] with angle goals: `angles` is empty (none) or holds one entry per
+    /// effector, the absolute direction its bone should take (radians, measured as
+    /// [`Skeleton::absolute_angle`]: the sum of the relative angles along its path), `None`
+    /// for none. An angle goal needs its effector's target point, and weighs as
+    /// [`SolveParams::angle_weight`] says; the solve has converged when every distance is
+    /// within the tolerance and every angle within [`SolveParams::angle_tolerance`].
+    pub fn solve_goals(
+        &mut self,
+        body: &mut Skeleton,
+        targets: &[Option<DVec2>],
+        angles: &[Option<f64>],
+        params: &SolveParams,
+    ) -> Result<SolveReport, Error> {
         params.validate()?;
-        self.state.load(body, targets)?;
+        self.state
+            .load_goals(body, targets, angles, params.angle_weight)?;
         let mut iterations = 0;
         if self.state.any() {
             iterations = self.state.run(self.kind, body, params);
             self.settle_record(body, params);
         }
-        Ok(self
-            .state
-            .report(body, targets, iterations, params.tolerance))
+        Ok(self.state.report(body, targets, angles, iterations, params))
     }
 
     /// The O(n) gradient of the general gradient solver's `err` at the body's current pose

@@ -138,6 +138,11 @@ pub struct SolveParams {
     /// The genetic algorithm's population: poses per generation (the current pose among
     /// them), from [`MIN_POPULATION`] to [`MAX_POPULATION`].
     pub population: usize,
+    /// How an angle goal's error weighs against a distance, pixels per radian (times the
+    /// effector's weight); `None`: the effector bone's length.
+    pub angle_weight: Option<f64>,
+    /// An angle goal is met within this many radians (0.1 degrees by default).
+    pub angle_tolerance: f64,
 }
 
 impl Default for SolveParams {
@@ -149,6 +154,8 @@ impl Default for SolveParams {
             mode: GradientMode::Default,
             limits: LimitMode::Hard,
             population: DEFAULT_POPULATION,
+            angle_weight: None,
+            angle_tolerance: 0.1f64.to_radians(),
         }
     }
 }
@@ -185,6 +192,22 @@ impl SolveParams {
                 reason: format!("must be a whole number from {MIN_POPULATION} to {MAX_POPULATION}"),
             });
         }
+        if let Some(w) = self.angle_weight
+            && !(w.is_finite() && w > 0.0)
+        {
+            return Err(Error::BadParam {
+                name: "angle_weight",
+                value: w,
+                reason: "must be a finite number > 0 pixels per radian".into(),
+            });
+        }
+        if !(self.angle_tolerance.is_finite() && self.angle_tolerance > 0.0) {
+            return Err(Error::BadParam {
+                name: "angle_tolerance",
+                value: self.angle_tolerance.to_degrees(),
+                reason: "must be a finite number > 0 degrees".into(),
+            });
+        }
         if self.max_iterations > MAX_ITERATIONS {
             return Err(Error::BadParam {
                 name: "max_iterations",
@@ -211,6 +234,9 @@ pub struct SolveReport {
     /// Per effector (in [`crate::Skeleton::effectors`] order): its distance to its target,
     /// pixels, or `None` for a free effector.
     pub errors: Errors,
+    /// Per effector, the wrapped difference (in (-pi, pi]) of its bone's direction from its
+    /// angle goal, radians, `None` without one; empty when the solve had no angle goal.
+    pub angle_errors: Vec<Option<f64>>,
 }
 
 /// Each effector's error of a [`SolveReport`], as a slice (`report.errors[e]`); a chain's one

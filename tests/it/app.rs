@@ -299,7 +299,7 @@ fn every_binding_maps_to_its_action() {
     }
     // Shift with a key that has no Shift binding does the plain action.
     assert_eq!(action_for(Key::Char('l'), true), Some(Action::ToggleLimits));
-    assert_eq!(action_for(Key::Char('q'), false), None);
+    assert_eq!(action_for(Key::Char('z'), false), None);
 }
 
 #[test]
@@ -320,7 +320,7 @@ fn recording_saves_samples_and_the_start_pose() {
     let file = &app.saved()[0];
     assert_eq!(file.parent().unwrap(), d.path());
     let script = ikchain::script::read_script(file).unwrap();
-    let Some(ikchain::script::TargetPath::Samples(samples)) = script.path() else {
+    let Some(ikchain::script::TargetPath::Samples(samples, _)) = script.path() else {
         panic!("samples expected");
     };
     assert_eq!(

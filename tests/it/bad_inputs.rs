@@ -142,6 +142,31 @@ fn cases() -> Vec<Case> {
             &["--base", "X,Y"],
         ),
         case(
+            &["solve", "--target", "1,2,nan"],
+            NONE,
+            &["--target", "finite"],
+        ),
+        case(
+            &["solve", "--target", "1,2,3,4"],
+            NONE,
+            &["--target", "X,Y or X,Y,A", "got 4 values"],
+        ),
+        case(
+            &["solve", "--target", "1,2,3", "--angle-weight", "0"],
+            NONE,
+            &["--angle-weight", "angle_weight", "> 0"],
+        ),
+        case(
+            &["solve", "--target", "1,2,3", "--angle-tolerance", "0"],
+            NONE,
+            &["--angle-tolerance", "angle_tolerance", "> 0"],
+        ),
+        case(
+            &["solve", "--target", "1,2,3", "--angle-tolerance", "nan"],
+            NONE,
+            &["--angle-tolerance", "finite"],
+        ),
+        case(
             &["solve", "--base", "nan,0", "--target", "1,1"],
             NONE,
             &["--base", "finite"],

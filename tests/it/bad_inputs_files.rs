@@ -32,7 +32,10 @@ macro_rules! csv {
 pub(crate) fn file_cases() -> Vec<Case> {
     vec![
         // ---- target CSVs
-        csv!("1,2,3\n", "t.csv:1", "two fields"),
+        csv!("1,2,3,4\n", "t.csv:1", "two fields x,y or three"),
+        csv!("1,2,nan\n", "t.csv:1", "angle", "finite"),
+        csv!("1,2,3\n,,40\n", "t.csv:2", "an angle needs its x,y"),
+        csv!("x,y\n1,2,3\n", "t.csv:2", "two fields x,y (as the header)"),
         csv!("1\n", "t.csv:1", "two fields"),
         csv!("1;2\n", "t.csv:1", "two fields"),
         csv!("x,y\n1,a\n", "t.csv:2", "\"a\" is not a number"),
@@ -186,9 +189,19 @@ pub(crate) fn file_cases() -> Vec<Case> {
             "exactly one"
         ),
         script!(
-            "[path]\nsamples = [[1, 2], [1, 2, 3]]\n",
+            "[path]\nsamples = [[1, 2], [1, 2, 3, 4]]\n",
             "s.toml:2:20: path.samples",
             "sample 1"
+        ),
+        script!(
+            "[path]\nsamples = [[1, 2, nan]]\n",
+            "s.toml:2:11: path.samples",
+            "sample 0: the angle NaN must be a finite number of degrees"
+        ),
+        script!(
+            "[path]\npoints = [[0, 1, 2, inf]]\n",
+            "s.toml:2:10: path.points",
+            "key 0: the angle"
         ),
         script!(
             "[path]\nsamples = [[1]]\n",
@@ -213,7 +226,7 @@ pub(crate) fn file_cases() -> Vec<Case> {
         script!(
             "[path]\npoints = [[0, 1, 2, 3, 4]]\n",
             "s.toml:2:11: path.points",
-            "3 numbers, got 5"
+            "3 numbers (or 4 with an angle in degrees), got 5"
         ),
         script!(
             "[path]\npoints = [[0, 1, 1], [0, 2, 2]]\n",

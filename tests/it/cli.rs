@@ -163,7 +163,7 @@ fn malformed_targets_file_names_file_and_line() {
     std::fs::write(dir.path().join("t.csv"), "1,2\n3,4\n5,oops\n").unwrap();
     let out = ikchain(dir.path(), &["solve", "--targets", "t.csv"]);
     assert_bad_input(&out, &["t.csv:3", "oops"]);
-    std::fs::write(dir.path().join("u.csv"), "1,2,3\n").unwrap();
+    std::fs::write(dir.path().join("u.csv"), "1,2,3,4\n").unwrap();
     let out = ikchain(dir.path(), &["solve", "--targets", "u.csv"]);
     assert_bad_input(&out, &["u.csv:1", "two fields"]);
     std::fs::write(dir.path().join("empty.csv"), "# nothing\n").unwrap();

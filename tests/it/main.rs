@@ -4,6 +4,7 @@
 mod util;
 
 mod all_solvers;
+mod angle_goals;
 mod app;
 mod app_views;
 mod bad_inputs;

@@ -39,7 +39,8 @@ pub extern "C" fn ik_state() -> u32 {
 }
 
 /// `{"solver", "segments", "tolerance", "compare", "example", "size", "target", "base",
-/// "angles_deg", "lengths"}` in app pixels and degrees.
+/// "angles_deg", "lengths", ..., "target_angle"}` in app pixels and degrees
+/// (`target_angle`: the active effector's angle goal, or null).
 fn state_json(app: &App, example: Option<&str>) -> String {
     let num = |x: f64| {
         if x.is_finite() {
@@ -77,7 +78,8 @@ fn state_json(app: &App, example: Option<&str>) -> String {
         "{{\"solver\":\"{}\",\"segments\":{},\"tolerance\":{},\"compare\":{},\"example\":{},\"frame\":{},\
          \"size\":[{w},{h}],\"target\":[{},{}],\"base\":[{},{}],\"angles_deg\":[{}],\"lengths\":[{}],\
          \"mode\":\"{}\",\"limit_mode\":\"{}\",\"probe_deg\":{},\"max_iterations\":{},\"selected\":{},\
-         \"joint\":{},\"paused\":{},\"hud\":{},\"landscape\":{},\"recording\":{},\"stepping\":{}}}",
+         \"joint\":{},\"paused\":{},\"hud\":{},\"landscape\":{},\"recording\":{},\"stepping\":{},\
+         \"target_angle\":{}}}",
         scene.solver_kind().name(),
         body.len(),
         num(scene.params().tolerance),
@@ -107,6 +109,7 @@ fn state_json(app: &App, example: Option<&str>) -> String {
         app.recording(),
         app.stepping()
             .map_or("null".into(), |(k, n)| format!("[{k},{n}]")),
+        app.active_angle().map_or("null".into(), num),
     )
 }
 
@@ -152,6 +155,12 @@ pub extern "C" fn ik_act(i: u32) {
             p.app.apply(b.2);
         }
     })
+}
+
+/// The active effector's angle goal: on (1) at `deg` degrees, or off (0).
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_set_target_angle(on: u32, deg: f64) {
+    with_page((), |p| p.app.set_active_angle((on != 0).then_some(deg)))
 }
 
 /// The probe `g`, degrees.

@@ -48,6 +48,8 @@ struct Page {
     /// The pixels: a frame's at the output size, the scene layer's at the app's.
     rgba: Vec<u8>,
     keys: Vec<Key>,
+    /// Mouse-wheel notches since the last frame.
+    wheel: f64,
     /// Bytes the page writes in (a dropped file), and its name.
     inbox: Vec<u8>,
     inbox_name: Vec<u8>,
@@ -145,6 +147,7 @@ pub extern "C" fn ik_start(w: u32, h: u32) -> u32 {
             out: None,
             rgba: vec![0; (w * h * 4) as usize],
             keys: Vec::new(),
+            wheel: 0.0,
             inbox: Vec::new(),
             inbox_name: Vec::new(),
             text: Vec::new(),
@@ -180,6 +183,17 @@ fn key_of(code: u32) -> Option<Key> {
     })
 }
 
+/// A turn of the mouse wheel over the canvas, in notches (positive: away from the user); it
+/// reaches the app with the next frame.
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_wheel(notches: f64) {
+    with_page((), |p| {
+        if notches.is_finite() {
+            p.wheel += notches.signum();
+        }
+    })
+}
+
 /// A key pressed since the last frame (it reaches the app with the next frame).
 #[unsafe(no_mangle)]
 pub extern "C" fn ik_key(code: u32) {
@@ -210,6 +224,7 @@ pub extern "C" fn ik_frame(
             right: buttons & 2 != 0,
             shift: shift != 0,
             keys: std::mem::take(&mut p.keys),
+            wheel: std::mem::take(&mut p.wheel),
             time,
         };
         let (w, h) = p.out.unwrap_or(p.size);

@@ -127,6 +127,12 @@
     window.addEventListener("pointercancel", onPointer);
     canvas.addEventListener("pointerleave", (e) => { if (e.pointerType !== "touch") state.inside = 0; });
     canvas.addEventListener("contextmenu", (e) => e.preventDefault());
+    // The wheel turns the active effector's angle goal (A sets one).
+    canvas.addEventListener("wheel", (e) => {
+      if (e.deltaY === 0) return;
+      ik.ik_wheel(e.deltaY < 0 ? 1 : -1);
+      e.preventDefault();
+    }, { passive: false });
     window.addEventListener("keydown", (e) => {
       state.shift = e.shiftKey ? 1 : 0;
       // Typing into a field or choosing in a list is not the app's.
@@ -358,6 +364,7 @@
       maxIterations: byId("max-iterations"), jointLength: byId("joint-length"),
       jointLimits: byId("joint-limits"), jointMin: byId("joint-min"), jointMax: byId("joint-max"),
       jointStiffness: byId("joint-stiffness"), jointName: byId("joint-name"),
+      targetAngle: byId("target-angle"),
     });
     // The one table (ikchain::app::BINDINGS): each control's key and action. Controls that are
     // form fields get the key as their tooltip; the rest become buttons doing the key's action.
@@ -400,6 +407,12 @@
     controls.limitMode.addEventListener("change", () => {
       if (appState().limit_mode !== controls.limitMode.value) act("limit-mode");
     });
+    // The active effector's angle goal: a number sets it, an empty field clears it.
+    controls.targetAngle.addEventListener("change", () => {
+      const v = parseFloat(controls.targetAngle.value);
+      if (Number.isFinite(v)) ik.ik_set_target_angle(1, v);
+      else if (controls.targetAngle.value.trim() === "") ik.ik_set_target_angle(0, 0);
+    });
     number(controls.jointLength, (v) => ik.ik_set_joint_length(v));
     number(controls.jointStiffness, (v) => ik.ik_set_joint_stiffness(v));
     controls.jointLimits.addEventListener("change", () => act("joint-limits"));
@@ -424,6 +437,7 @@
       put(controls.tolerance, s.tolerance);
       put(controls.probe, s.probe_deg);
       put(controls.maxIterations, s.max_iterations);
+      put(controls.targetAngle, s.target_angle === null ? "" : s.target_angle);
       put(controls.mode, s.mode);
       put(controls.limitMode, s.limit_mode);
       controls.compare.checked = s.compare;

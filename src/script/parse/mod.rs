@@ -12,7 +12,7 @@ mod path;
 use super::*;
 use crate::error::{Error, Num};
 use crate::limits::{MAX_COORD, MAX_SIDE};
-use crate::settings::{Numbers, Origin, RawChain, RawSolver, Source};
+use crate::settings::{Numbers, Origin, RawChain, RawSolver, Source, WithAngle};
 use crate::style::{Rgb, Style};
 use path::parse_path;
 
@@ -86,7 +86,7 @@ pub(super) struct RawPath {
     /// The effector this path moves (a skeleton's; a chain's one path names none).
     effector: Option<Spanned<String>>,
     // keyframes
-    points: Option<Spanned<Vec<Numbers<3>>>>,
+    points: Option<Spanned<Vec<WithAngle<3>>>>,
     interpolation: Option<Spanned<String>>,
     // shapes
     shape: Option<Spanned<String>>,
@@ -100,7 +100,7 @@ pub(super) struct RawPath {
     duration: Option<Spanned<f64>>,
     loops: Option<Spanned<f64>>,
     // samples (read ahead compactly, see `samples.rs`; what is left here is blanked)
-    samples: Option<Spanned<Vec<Numbers<2>>>>,
+    samples: Option<Spanned<Vec<WithAngle<2>>>>,
 }
 
 impl RawPath {
@@ -132,8 +132,9 @@ impl RawPath {
 
 pub(super) struct Ctx<'a> {
     src: &'a Source<'a>,
-    /// The `[path]` table's samples, read ahead (the TOML crate saw an empty list).
-    samples: Option<Vec<DVec2>>,
+    /// The `[path]` table's samples and their angles, read ahead (the TOML crate saw an
+    /// empty list).
+    samples: Option<(Vec<DVec2>, Vec<f64>)>,
 }
 
 impl Ctx<'_> {
@@ -291,13 +292,14 @@ pub fn parse_script(src: &Source) -> Result<Script, Error> {
         });
     }
     // The samples read ahead, by the index of their [path] table.
-    let mut samples_of: Vec<Option<Vec<DVec2>>> = vec![None; paths.len()];
+    type ReadAhead = Vec<Option<(Vec<DVec2>, Vec<f64>)>>;
+    let mut samples_of: ReadAhead = vec![None; paths.len()];
     for f in found.drain(..) {
         if let Some(slot) = samples_of.get_mut(f.table) {
-            *slot = Some(f.samples);
+            *slot = Some((f.samples, f.angles));
         }
     }
-    let ctx = |k: usize, samples_of: &mut Vec<Option<Vec<DVec2>>>| Ctx {
+    let ctx = |k: usize, samples_of: &mut ReadAhead| Ctx {
         src,
         samples: samples_of.get_mut(k).and_then(Option::take),
     };
@@ -398,7 +400,7 @@ pub fn parse_script(src: &Source) -> Result<Script, Error> {
         ));
     }
     let path = parse_path(ctx(0, &mut samples_of), &paths[0])?;
-    if let TargetPath::Samples(v) = &path
+    if let TargetPath::Samples(v, _) = &path
         && let Some(k) = v.iter().position(|p| samples::is_free(*p))
     {
         return Err(Error::at(

@@ -72,7 +72,26 @@ pub(super) fn parse_path(mut cx: Ctx, p: &Spanned<RawPath>) -> Result<TargetPath
             return Err(cx.err(points, key, "needs at least one [t, x, y] key"));
         }
         let mut out = Vec::with_capacity(list.len());
-        for (i, &Numbers([t, x, y])) in list.iter().enumerate() {
+        let mut angles = Vec::new();
+        if list.iter().any(|k| k.1.is_some()) {
+            angles.reserve(list.len());
+        }
+        for (i, &WithAngle([t, x, y], a)) in list.iter().enumerate() {
+            if let Some(a) = a
+                && !a.is_finite()
+            {
+                return Err(cx.err(
+                    points,
+                    key,
+                    format!(
+                        "key {i}: the angle {} must be a finite number of degrees",
+                        Num(a)
+                    ),
+                ));
+            }
+            if angles.capacity() > 0 {
+                angles.push(a.unwrap_or(f64::NAN));
+            }
             if !(t.is_finite() && x.is_finite() && y.is_finite()) {
                 return Err(cx.err(
                     points,
@@ -131,17 +150,38 @@ pub(super) fn parse_path(mut cx: Ctx, p: &Spanned<RawPath>) -> Result<TargetPath
         return Ok(TargetPath::Keyframes {
             points: out,
             interpolation,
+            angles,
         });
     }
     if let Some(samples) = &r.samples {
-        let out = match cx.samples.take() {
+        let (out, angles) = match cx.samples.take() {
             Some(read_ahead) => read_ahead,
-            None => samples
-                .get_ref()
-                .iter()
-                .map(|&Numbers([x, y])| DVec2::new(x, y))
-                .collect(),
+            None => {
+                let list = samples.get_ref();
+                let points = list.iter().map(|&WithAngle([x, y], _)| DVec2::new(x, y));
+                let angles = if list.iter().any(|s| s.1.is_some()) {
+                    list.iter()
+                        .map(|s| s.1.unwrap_or(samples::NO_ANGLE))
+                        .collect()
+                } else {
+                    Vec::new()
+                };
+                (points.collect(), angles)
+            }
         };
+        if let Some(i) = angles
+            .iter()
+            .position(|a| a.is_infinite() || samples::given_nan(*a))
+        {
+            return Err(cx.err(
+                samples,
+                "path.samples",
+                format!(
+                    "sample {i}: the angle {} must be a finite number of degrees",
+                    Num(angles[i])
+                ),
+            ));
+        }
         if out.is_empty() {
             return Err(cx.err(samples, "path.samples", "needs at least one [x, y] sample"));
         }
@@ -171,7 +211,7 @@ pub(super) fn parse_path(mut cx: Ctx, p: &Spanned<RawPath>) -> Result<TargetPath
                 ));
             }
         }
-        return Ok(TargetPath::Samples(out));
+        return Ok(TargetPath::Samples(out, angles));
     }
     let shape_s = r.shape.as_ref().expect("checked above");
     let dur = cx.need(&r.duration, p, "duration", "a shape")?;

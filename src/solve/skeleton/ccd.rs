@@ -10,8 +10,7 @@ impl SolveState {
     pub(super) fn ccd_sweep(&mut self, sk: &Skeleton) {
         let joints = sk.joints();
         self.eff.clear();
-        self.eff
-            .extend(self.act.iter().map(|a| self.fk.tip[a.bone]));
+        self.eff.extend(self.act.iter().map(|a| a.at(&self.fk)));
         for c in (0..sk.len()).rev() {
             let (lo, hi) = self.range[c];
             if lo == hi {
@@ -20,8 +19,8 @@ impl SolveState {
             let p = self.fk.start[c];
             let (mut uv, mut uxv) = (0.0, 0.0);
             for (a, e) in self.act[lo..hi].iter().zip(&self.eff[lo..hi]) {
-                let u = *e - p;
-                let v = a.target - p;
+                let u = a.lever(*e, p);
+                let v = a.goal(p);
                 uv += a.weight * u.dot(v);
                 uxv += a.weight * u.perp_dot(v);
             }
@@ -35,9 +34,15 @@ impl SolveState {
             self.angles[c] = new;
             if d != 0.0 {
                 let (s, co) = d.sin_cos();
-                for e in &mut self.eff[lo..hi] {
-                    let r = *e - p;
-                    *e = p + DVec2::new(co * r.x - s * r.y, s * r.x + co * r.y);
+                if self.angled {
+                    for (a, e) in self.act[lo..hi].iter().zip(&mut self.eff[lo..hi]) {
+                        *e = a.turned(*e, p, (s, co));
+                    }
+                } else {
+                    for e in &mut self.eff[lo..hi] {
+                        let r = *e - p;
+                        *e = p + DVec2::new(co * r.x - s * r.y, s * r.x + co * r.y);
+                    }
                 }
             }
         }
@@ -45,9 +50,9 @@ impl SolveState {
     }
 
     pub(super) fn ccd_solve(&mut self, sk: &Skeleton, params: &SolveParams) -> usize {
-        let mut s2 = self.sq_sum(&self.fk.tip);
+        let mut s2 = self.sq_sum(&self.fk);
         let mut iterations = 0;
-        while self.worst(&self.fk.tip) > params.tolerance && iterations < params.max_iterations {
+        while self.unmet(&self.fk, params) && iterations < params.max_iterations {
             iterations += 1;
             self.mark();
             self.trial.clone_from(&self.angles);
@@ -55,7 +60,7 @@ impl SolveState {
             if self.rec.on {
                 self.sweep_angles.clone_from(&self.angles);
             }
-            let mut new = self.sq_sum(&self.fk.tip);
+            let mut new = self.sq_sum(&self.fk);
             let mut accelerated = false;
             if new.is_nan() || new >= s2 {
                 // Rounding can make a settled sweep a hair worse: keep the pose before it.
@@ -104,7 +109,7 @@ impl SolveState {
                 *o = clamp_joint(j, x + f * (*o - x));
             }
             self.trial_fk.run(sk, &out, directions);
-            let t = self.sq_sum(&self.trial_fk.tip);
+            let t = self.sq_sum(&self.trial_fk);
             if t < s2 {
                 std::mem::swap(&mut self.angles, &mut out);
                 std::mem::swap(&mut self.fk, &mut self.trial_fk);

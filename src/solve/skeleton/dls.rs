@@ -73,7 +73,7 @@ impl SolveState {
         }
         self.rhs.clear();
         for ((a, aim), &rw) in self.act.iter().zip(&self.dls.aim).zip(&self.dls.root_w) {
-            let e = rw * (*aim - self.fk.tip[a.bone]);
+            let e = rw * (*aim - a.at(&self.fk));
             self.rhs.push(e.x);
             self.rhs.push(e.y);
         }
@@ -128,7 +128,8 @@ impl SolveState {
             let wi = d.inv_w[c];
             let p = self.fk.start[c];
             for k in lo..hi {
-                let r = self.fk.tip[self.act[k].bone] - p;
+                let a = &self.act[k];
+                let r = a.lever(a.at(&self.fk), p);
                 self.jac[k] = d.root_w[k] * DVec2::new(-r.y, r.x);
             }
             for k in lo..hi {
@@ -301,9 +302,9 @@ impl SolveState {
         let mut damping = start_damping;
         let linear_only = self.prepare_dls(sk);
         let limited = joints.iter().any(|j| j.limits.is_some());
-        let mut s2 = self.sq_sum(&self.fk.tip);
+        let mut s2 = self.sq_sum(&self.fk);
         let mut iterations = 0;
-        while self.worst(&self.fk.tip) > params.tolerance && iterations < params.max_iterations {
+        while self.unmet(&self.fk, params) && iterations < params.max_iterations {
             iterations += 1;
             self.mark();
             // A straight path's first iteration also tries the fold that brings its end level
@@ -356,7 +357,7 @@ impl SolveState {
                     self.trial.extend(moved.map(|(&a, &d)| a + d));
                 }
                 self.trial_fk.run(sk, &self.trial, directions);
-                let t = self.sq_sum(&self.trial_fk.tip);
+                let t = self.sq_sum(&self.trial_fk);
                 if t < s2 {
                     used = damping;
                     self.accept_trial();
@@ -373,7 +374,7 @@ impl SolveState {
             let stuck = new.is_none_or(|new| settled(&mut s2, new, self.total_w));
             let kicked = stuck && self.kick(sk, params.tolerance, s2);
             if kicked {
-                s2 = self.sq_sum(&self.fk.tip);
+                s2 = self.sq_sum(&self.fk);
                 damping = start_damping;
             }
             self.push_trace();

@@ -22,7 +22,7 @@ impl SolveState {
     /// `err`.
     fn take_if_lower(&mut self, sk: &Skeleton, t: f64, hard: bool) -> bool {
         self.set_trial(sk, t, hard);
-        let o = self.err_of(self.sq_sum(&self.trial_fk.tip), sk.joints(), &self.trial);
+        let o = self.err_of(self.sq_sum(&self.trial_fk), sk.joints(), &self.trial);
         if o < self.obj {
             self.accept_trial();
             self.obj = o;
@@ -78,7 +78,7 @@ impl SolveState {
                 for h in [0.2, -0.2, 0.05, -0.05] {
                     self.turn_one_bone(sk, k, h);
                     self.set_trial(sk, 1.0, hard);
-                    let o = self.err_of(self.sq_sum(&self.trial_fk.tip), sk.joints(), &self.trial);
+                    let o = self.err_of(self.sq_sum(&self.trial_fk), sk.joints(), &self.trial);
                     if o < self.obj && best.is_none_or(|b| o < b.0) {
                         best = Some((o, k, h));
                     }
@@ -119,6 +119,9 @@ impl SolveState {
         let joints = sk.joints();
         for k in 0..self.act.len() {
             let a = self.act[k];
+            if a.angle {
+                continue;
+            }
             let to_t = a.target - base;
             let path = &mut self.unstick.path;
             path.clear();
@@ -144,7 +147,7 @@ impl SolveState {
                     }
                 }
                 self.trial_fk.run(sk, &self.trial, directions);
-                let o = self.err_of(self.sq_sum(&self.trial_fk.tip), joints, &self.trial);
+                let o = self.err_of(self.sq_sum(&self.trial_fk), joints, &self.trial);
                 if o < self.obj {
                     self.accept_trial();
                     self.obj = o;

@@ -22,7 +22,7 @@ impl SolveState {
 
     /// Records the iteration that led to the current pose (call only when recording).
     pub(super) fn log(&mut self, sk: &Skeleton, hard: bool, detail: Detail) {
-        let s2 = self.sq_sum(&self.fk.tip);
+        let s2 = self.sq_sum(&self.fk);
         let err = self.err_of(s2, sk.joints(), &self.angles);
         let px = self.worst(&self.fk.tip);
         self.rec

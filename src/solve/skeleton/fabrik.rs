@@ -20,7 +20,7 @@ impl SolveState {
         self.fwd.resize(2 * n, DVec2::ZERO);
         self.sums.clear();
         self.sums.resize(n, Sums::default());
-        for a in &self.act {
+        for a in self.act.iter().filter(|a| !a.angle) {
             let s = &mut self.sums[a.bone];
             s.w += a.weight;
             s.wt += a.weight * a.target;
@@ -37,7 +37,15 @@ impl SolveState {
             let old = self.fk.start[c];
             let dir = old - q;
             let len = dir.length();
-            let st = if len > 0.0 {
+            // Aristidou and Lasenby's orientation constraint: a bone with an angle goal is
+            // laid along it, its start that far back from its proposed tip.
+            let along = self.act[lo..hi]
+                .iter()
+                .take_while(|a| a.bone == c)
+                .find(|a| a.angle);
+            let st = if let Some(a) = along {
+                q - joints[c].length * a.target
+            } else if len > 0.0 {
                 q + dir * (joints[c].length / len)
             } else {
                 q - joints[c].length * DVec2::new(self.fk.abs[c].cos(), self.fk.abs[c].sin())
@@ -85,15 +93,15 @@ impl SolveState {
     }
 
     pub(super) fn fabrik(&mut self, sk: &Skeleton, params: &SolveParams) -> usize {
-        let mut s2 = self.sq_sum(&self.fk.tip);
+        let mut s2 = self.sq_sum(&self.fk);
         let mut iterations = 0;
-        while self.worst(&self.fk.tip) > params.tolerance && iterations < params.max_iterations {
+        while self.unmet(&self.fk, params) && iterations < params.max_iterations {
             iterations += 1;
             self.mark();
             self.fabrik_pass(sk);
             let mut detail = self.rec.on.then(|| self.fabrik_detail(sk));
             self.cap_pass(sk);
-            let mut new = self.sq_sum(&self.trial_fk.tip);
+            let mut new = self.sq_sum(&self.trial_fk);
             if new.is_nan() || new >= s2 {
                 // A full pass overshoots: part of the way, along the pass's change of angles.
                 new = self.fabrik_part_way(sk, s2);
@@ -109,7 +117,7 @@ impl SolveState {
                 // The centroid is no least-squares compromise: a CCD sweep instead.
                 self.trial.clone_from(&self.angles);
                 self.ccd_sweep(sk);
-                new = self.sq_sum(&self.fk.tip);
+                new = self.sq_sum(&self.fk);
                 if new.is_nan() || new >= s2 {
                     self.angles.clone_from(&self.trial);
                     self.fk.run(sk, &self.angles, directions);
@@ -161,7 +169,7 @@ impl SolveState {
                 self.trial.push(clamp_joint(j, a + f * d));
             }
             self.trial_fk.run(sk, &self.trial, directions);
-            new = self.sq_sum(&self.trial_fk.tip);
+            new = self.sq_sum(&self.trial_fk);
             if new < s2 {
                 break;
             }

@@ -89,7 +89,7 @@ impl SolveState {
     /// `err` and the RMS distance (reaches) of a pose, by forward kinematics into `fk`.
     fn fitness(&self, sk: &Skeleton, fk: &mut Kinematics, pose: &[f64]) -> (f64, f64) {
         fk.run(sk, pose, directions);
-        let s2 = self.sq_sum(&fk.tip);
+        let s2 = self.sq_sum(fk);
         (
             err(
                 (s2.max(0.0) / self.total_w).sqrt(),
@@ -157,7 +157,7 @@ impl SolveState {
         let mut stall = 0;
         // Generation 1 is the population just made; each later one is bred from the last.
         loop {
-            if self.worst(&self.fk.tip) <= params.tolerance
+            if !self.unmet(&self.fk, params)
                 || iterations >= params.max_iterations
                 || stall >= STALL
             {
@@ -265,7 +265,7 @@ impl SolveState {
         // A search that gained less than SETTLE_PX of RMS distance is not taken: the pose
         // stays where it was and the solve counts as none (nothing recorded), so with the
         // targets held still the pose stays still.
-        let s2 = self.sq_sum(&self.fk.tip);
+        let s2 = self.sq_sum(&self.fk);
         let from = d0 * self.reach;
         if iterations > 0 && from - rms(s2, self.total_w) < SETTLE_PX.max(MIN_GAIN * from) {
             self.angles.clone_from(&self.start);

@@ -20,15 +20,25 @@ impl SolveState {
         // Subtree sums, in coordinates about the base (smaller numbers, less cancellation).
         // One target's are its own on its path and zero elsewhere: no table.
         let own = |a: &Active| {
+            let w = a.weight;
+            if a.angle {
+                let (u, v) = (a.at(&self.fk), a.target);
+                return Sums {
+                    auv: w * u.dot(v),
+                    auxv: w * u.perp_dot(v),
+                    aw: w,
+                    ..Sums::default()
+                };
+            }
             let e = self.fk.tip[a.bone] - base;
             let t = a.target - base;
-            let w = a.weight;
             Sums {
                 w,
                 we: w * e,
                 wt: w * t,
                 wet: w * e.dot(t),
                 wext: w * e.perp_dot(t),
+                ..Sums::default()
             }
         };
         let one = match self.act.as_slice() {
@@ -50,11 +60,7 @@ impl SolveState {
                 }
             }
         }
-        let total: f64 = self
-            .act
-            .iter()
-            .map(|a| a.weight * (self.fk.tip[a.bone] - a.target).length_squared())
-            .sum();
+        let total = self.sq_sum(&self.fk);
         let (sn, cs) = probe.sin_cos();
         let scale = 1.0 / (self.total_w.sqrt() * self.reach);
         // The curvature pairs and the direction use the gradient times the RMS distance: the
@@ -69,7 +75,7 @@ impl SolveState {
                 Some(_) => Sums::default(),
                 None => self.sums[c],
             };
-            if s.w == 0.0 {
+            if s.w == 0.0 && s.aw == 0.0 {
                 // No target below this bone: only the penalties move with it.
                 let gi = penalty_diff(&joints[c], self.start[c], self.angles[c], probe);
                 self.grad.push(gi);
@@ -78,8 +84,8 @@ impl SolveState {
             }
             let p = self.fk.start[c] - base;
             // u = e - p, v = t - p: sum w u.v and sum w u x v from the subtree sums.
-            let uv = s.wet - p.dot(s.wt) - p.dot(s.we) + p.length_squared() * s.w;
-            let uxv = s.wext - s.we.perp_dot(p) - p.perp_dot(s.wt);
+            let uv = s.wet - p.dot(s.wt) - p.dot(s.we) + p.length_squared() * s.w + s.auv;
+            let uxv = s.wext - s.we.perp_dot(p) - p.perp_dot(s.wt) + s.auxv;
             let common = total + 2.0 * (1.0 - cs) * uv;
             let plus = (common - 2.0 * sn * uxv).max(0.0).sqrt();
             let minus = (common + 2.0 * sn * uxv).max(0.0).sqrt();
@@ -126,7 +132,7 @@ impl SolveState {
     }
 
     pub(super) fn gradient(&mut self, sk: &Skeleton, params: &SolveParams) -> usize {
-        self.obj = self.err_of(self.sq_sum(&self.fk.tip), sk.joints(), &self.angles);
+        self.obj = self.err_of(self.sq_sum(&self.fk), sk.joints(), &self.angles);
         self.small = 0;
         self.fresh = true;
         self.aim_paths(sk);
@@ -144,7 +150,7 @@ impl SolveState {
         max: usize,
     ) -> usize {
         let hard = params.limits == LimitMode::Hard;
-        while self.worst(&self.fk.tip) > params.tolerance && iterations < max {
+        while self.unmet(&self.fk, params) && iterations < max {
             iterations += 1;
             self.mark();
             let go_on = self.gradient_step(sk, params);
@@ -213,7 +219,7 @@ impl SolveState {
         self.dir
             .extend(self.grad.iter().map(|g| g.clamp(-MAX_TURN, MAX_TURN)));
         self.set_trial(sk, 1.0, hard);
-        let o = self.err_of(self.sq_sum(&self.trial_fk.tip), sk.joints(), &self.trial);
+        let o = self.err_of(self.sq_sum(&self.trial_fk), sk.joints(), &self.trial);
         if !o.is_finite() {
             return false;
         }
@@ -266,7 +272,7 @@ impl SolveState {
             let mut moved = false;
             for halving in 0..MAX_HALVINGS {
                 self.set_trial(sk, t, hard);
-                let o = self.err_of(self.sq_sum(&self.trial_fk.tip), joints, &self.trial);
+                let o = self.err_of(self.sq_sum(&self.trial_fk), joints, &self.trial);
                 if o < self.obj {
                     self.accept_trial();
                     self.obj = o;
@@ -279,8 +285,7 @@ impl SolveState {
                             std::mem::swap(&mut self.angles, &mut self.last_angles);
                             self.set_trial(sk, 2.0 * t, hard);
                             std::mem::swap(&mut self.angles, &mut self.last_angles);
-                            let o2 =
-                                self.err_of(self.sq_sum(&self.trial_fk.tip), joints, &self.trial);
+                            let o2 = self.err_of(self.sq_sum(&self.trial_fk), joints, &self.trial);
                             if o2 < self.obj {
                                 self.accept_trial();
                                 self.obj = o2;
@@ -332,6 +337,11 @@ impl SolveState {
         self.aims.clear();
         let mut beyond = false;
         for a in &self.act {
+            if a.angle {
+                // A direction is always within reach.
+                self.aims.push(a.target);
+                continue;
+            }
             let path = std::iter::successors(Some(a.bone), |&c| parents[c]);
             let reach = annulus(path.map(|c| joints[c].length));
             // Beyond by more than rounding: a target on a tip of the body is not.

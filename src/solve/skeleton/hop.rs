@@ -36,13 +36,13 @@ impl SolveState {
     ) -> usize {
         let hard = params.limits == LimitMode::Hard;
         let max = params.max_iterations;
-        if self.act.is_empty() || self.worst(&self.fk.tip) <= params.tolerance {
+        if self.act.is_empty() || !self.unmet(&self.fk, params) {
             return iterations;
         }
         // Only a pit near the targets: farther off, the pose is most often the compromise of
         // targets out of reach or pulling apart, which kicks seldom better, at the cost of the
         // whole budget every frame.
-        if rms(self.sq_sum(&self.fk.tip), self.total_w) > HOP_NEAR * self.reach {
+        if rms(self.sq_sum(&self.fk), self.total_w) > HOP_NEAR * self.reach {
             return iterations;
         }
         let mut rng = super::SplitMix64::new(HOP_SEED);
@@ -81,7 +81,7 @@ impl SolveState {
             iterations = self.descend(sk, params, iterations, max - 1);
             if self.obj < best.1 {
                 best = (self.angles.clone(), self.obj);
-                if self.worst(&self.fk.tip) <= params.tolerance {
+                if !self.unmet(&self.fk, params) {
                     return iterations;
                 }
             }
@@ -118,6 +118,6 @@ impl SolveState {
             *a = if hard { clamp_joint(j, x) } else { x };
         }
         self.fk.run(sk, &self.angles, directions);
-        self.obj = self.err_of(self.sq_sum(&self.fk.tip), sk.joints(), &self.angles);
+        self.obj = self.err_of(self.sq_sum(&self.fk), sk.joints(), &self.angles);
     }
 }

@@ -55,9 +55,9 @@ impl SolveState {
     ) -> usize {
         let joints = sk.joints();
         let n = sk.len();
-        let mut s2 = self.sq_sum(&self.fk.tip);
+        let mut s2 = self.sq_sum(&self.fk);
         let mut iterations = 0;
-        while self.worst(&self.fk.tip) > params.tolerance && iterations < params.max_iterations {
+        while self.unmet(&self.fk, params) && iterations < params.max_iterations {
             iterations += 1;
             self.mark();
             // The step, with the joints that it pushes past a limit dropped.
@@ -181,7 +181,7 @@ impl SolveState {
             self.trial.push(clamp_joint(j, a + scale * d));
         }
         self.trial_fk.run(sk, &self.trial, directions);
-        self.sq_sum(&self.trial_fk.tip)
+        self.sq_sum(&self.trial_fk)
     }
 
     /// Records the iteration (when recording) with the step's detail and the part of it
@@ -336,7 +336,7 @@ impl SolveState {
             let p = self.fk.start[c];
             for k in lo..hi {
                 let a = &self.act[k];
-                let r = self.fk.tip[a.bone] - p;
+                let r = a.lever(a.at(&self.fk), p);
                 let col = a.weight.sqrt() * sc * DVec2::new(-r.y, r.x);
                 self.jm[2 * k * n + c] = col.x;
                 self.jm[(2 * k + 1) * n + c] = col.y;
@@ -344,7 +344,7 @@ impl SolveState {
         }
         self.rhs.clear();
         for a in &self.act {
-            let e = a.weight.sqrt() * (a.target - self.fk.tip[a.bone]);
+            let e = a.weight.sqrt() * (a.target - a.at(&self.fk));
             self.rhs.push(e.x);
             self.rhs.push(e.y);
         }
@@ -355,6 +355,9 @@ impl SolveState {
         let joints = sk.joints();
         // g = W^-1 J^T e (weighted).
         self.weighted_jte(joints, |c| 1.0 + joints[c].stiffness);
+        if self.angled {
+            self.conjugate(joints);
+        }
         // v = J g: how each effector moves along g; alpha = <e, v>_w / <v, v>_w.
         self.jac.clear();
         self.jac.resize(self.act.len(), DVec2::ZERO);
@@ -366,13 +369,14 @@ impl SolveState {
             }
             let p = self.fk.start[c];
             for k in lo..hi {
-                let r = self.fk.tip[self.act[k].bone] - p;
+                let a = &self.act[k];
+                let r = a.lever(a.at(&self.fk), p);
                 self.jac[k] += g * DVec2::new(-r.y, r.x);
             }
         }
         let (mut num, mut den) = (0.0, 0.0);
         for (a, v) in self.act.iter().zip(&self.jac) {
-            num += a.weight * v.dot(a.target - self.fk.tip[a.bone]);
+            num += a.weight * v.dot(a.target - a.at(&self.fk));
             den += a.weight * v.length_squared();
         }
         let alpha = if den > 0.0 { num / den } else { 0.0 };
@@ -394,6 +398,38 @@ impl SolveState {
 }
 
 impl SolveState {
+    /// With an angle goal, the transpose's direction `g = W^-1 J^T e` (in `step`) made
+    /// conjugate to the last one (Polak and Ribiere's `beta`, in the norm weighted by `W`,
+    /// restarted at 0 when negative or when a joint was dropped at a limit): the angle rows
+    /// leave a chain fewer spare joints, and steepest descent zigzags along the narrow valley
+    /// that makes.
+    fn conjugate(&mut self, joints: &[Joint]) {
+        let n = joints.len();
+        let restart = self.cg.0.len() != n || self.free.iter().any(|f| !f);
+        let (prev_g, prev_d) = &mut self.cg;
+        let mut beta = 0.0;
+        if !restart {
+            let (mut num, mut den) = (0.0, 0.0);
+            for c in 0..n {
+                let w = 1.0 + joints[c].stiffness;
+                num += w * self.step[c] * (self.step[c] - prev_g[c]);
+                den += w * prev_g[c] * prev_g[c];
+            }
+            if den > 0.0 && num > 0.0 && (num / den).is_finite() {
+                beta = num / den;
+            }
+        }
+        prev_g.clear();
+        prev_g.extend_from_slice(&self.step);
+        if beta > 0.0 {
+            for (d, p) in self.step.iter_mut().zip(prev_d.iter()) {
+                *d += beta * p;
+            }
+        }
+        prev_d.clear();
+        prev_d.extend_from_slice(&self.step);
+    }
+
     /// The fold of a body its Jacobian cannot move toward the error, into `step`: on the path
     /// from the base to the first effector with a target, its first joint turned by `FOLD` and
     /// the joint halfway along (by length) by `-2 FOLD`, so the effector comes back along its

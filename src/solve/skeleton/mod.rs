@@ -111,15 +111,63 @@ fn nearest_reachable(base: DVec2, (inner, outer): (f64, f64), target: DVec2) -> 
     }
 }
 
-/// One effector with a target, as the solvers see it.
+/// One goal of an effector, as the solvers see it: its tip at a point, or (`angle`) its bone
+/// along a direction. An angle goal is a unit vector that turns with every joint of its path
+/// about no pivot: its lever is the bone's direction itself, its target the goal's direction,
+/// and its error `|target - direction|`, the chord between the two (`2 sin(|delta| / 2)` for
+/// a wrapped difference `delta`), weighed by `w W^2` (`W` the angle weight, px per radian): so
+/// every method takes it as it takes a point, to first order `W |delta|` pixels.
 #[derive(Debug, Clone, Copy)]
 struct Active {
     /// Its bone (canonical); the list is sorted by bone, so a subtree's effectors are a range.
     bone: usize,
     weight: f64,
+    /// The point; for an angle goal, the unit vector of its direction.
     target: DVec2,
     /// Its index in [`Skeleton::effectors`].
     eff: usize,
+    /// An angle goal: the direction of the effector's bone, `theta` radians.
+    angle: bool,
+    theta: f64,
+}
+
+impl Active {
+    /// Where the solvers see this goal's effector in a pose: its tip, or for an angle goal its
+    /// bone's direction (a unit vector).
+    #[inline]
+    fn at(&self, fk: &Kinematics) -> DVec2 {
+        if self.angle {
+            let (s, c) = fk.abs[self.bone].sin_cos();
+            DVec2::new(c, s)
+        } else {
+            fk.tip[self.bone]
+        }
+    }
+
+    /// The lever of `at` about a pivot `p` on its path: `perp` of it is how it moves per radian
+    /// the joint at `p` turns (an angle goal's direction turns about no point).
+    #[inline]
+    fn lever(&self, at: DVec2, p: DVec2) -> DVec2 {
+        if self.angle { at } else { at - p }
+    }
+
+    /// The target as seen from a pivot `p` (as [`Active::lever`]).
+    #[inline]
+    fn goal(&self, p: DVec2) -> DVec2 {
+        if self.angle {
+            self.target
+        } else {
+            self.target - p
+        }
+    }
+
+    /// `at` turned by `(sin, cos)` about the pivot `p`.
+    #[inline]
+    fn turned(&self, at: DVec2, p: DVec2, (s, c): (f64, f64)) -> DVec2 {
+        let r = self.lever(at, p);
+        let r = DVec2::new(c * r.x - s * r.y, s * r.x + c * r.y);
+        if self.angle { r } else { p + r }
+    }
 }
 
 /// What every method keeps through a solve of any body, all its targets at once: the pose,
@@ -176,6 +224,8 @@ pub(crate) struct SolveState {
     /// Several targets, one beyond its path's length (the gradient then takes no subspace
     /// step).
     split: bool,
+    /// Some goal is an angle goal.
+    angled: bool,
     /// Per joint, `1 / (1 + stiffness)`: the gradient method's step scale.
     inv_stiff: Vec<f64>,
     prev_grad: Vec<f64>,
@@ -213,6 +263,9 @@ pub(crate) struct SolveState {
     parts: Vec<f64>,
     parts_used: usize,
     ga: genetic::Population,
+    /// The Jacobian transpose's last direction before and after its conjugation (with angle
+    /// goals).
+    cg: (Vec<f64>, Vec<f64>),
     /// The report's pose and positions.
     rep_angles: Vec<f64>,
     rep_fk: Kinematics,
@@ -225,6 +278,11 @@ struct Sums {
     wt: DVec2,
     wet: f64,
     wext: f64,
+    /// The angle goals' `sum w u.v` and `sum w u x v` (about no pivot: see [`Active`]), and
+    /// their weight.
+    auv: f64,
+    auxv: f64,
+    aw: f64,
 }
 
 impl Sums {
@@ -234,6 +292,9 @@ impl Sums {
         self.wt += o.wt;
         self.wet += o.wet;
         self.wext += o.wext;
+        self.auv += o.auv;
+        self.auxv += o.auxv;
+        self.aw += o.aw;
     }
 }
 
@@ -241,7 +302,22 @@ impl SolveState {
     /// Checks `targets` (one per effector in [`Skeleton::effectors`] order, `None`: free) and
     /// loads those given, sorted by bone, a target beyond `FAR` reaches replaced by a stand-in
     /// on the ray from the base. An error changes nothing that a solve reads.
+    #[cfg(test)]
     pub(crate) fn load(&mut self, sk: &Skeleton, targets: &[Option<DVec2>]) -> Result<(), Error> {
+        self.load_goals(sk, targets, &[], None)
+    }
+
+    /// [`SolveState::load`] with angle goals: `angles` empty (none) or one per effector, the
+    /// absolute direction of its bone in radians (`None`: none), each weighed by
+    /// `angle_weight` px per radian (`None`: the effector bone's length) times the effector's
+    /// weight. An angle goal needs its effector's point target.
+    pub(crate) fn load_goals(
+        &mut self,
+        sk: &Skeleton,
+        targets: &[Option<DVec2>],
+        angles: &[Option<f64>],
+        angle_weight: Option<f64>,
+    ) -> Result<(), Error> {
         let effs = sk.effectors();
         if targets.len() != effs.len() {
             return Err(Error::CountMismatch {
@@ -249,6 +325,36 @@ impl SolveState {
                 expected: effs.len(),
                 got: targets.len(),
             });
+        }
+        if !angles.is_empty() {
+            if angles.len() != effs.len() {
+                return Err(Error::CountMismatch {
+                    what: "angle goals (one per effector, None for none)".into(),
+                    expected: effs.len(),
+                    got: angles.len(),
+                });
+            }
+            for ((a, t), e) in angles.iter().zip(targets).zip(effs) {
+                if let Some(a) = *a {
+                    if !a.is_finite() {
+                        return Err(Error::BadParam {
+                            name: "target angle",
+                            value: a,
+                            reason: format!("the angle goal of {} must be finite", e.name),
+                        });
+                    }
+                    if t.is_none() {
+                        return Err(Error::BadParam {
+                            name: "target angle",
+                            value: a.to_degrees(),
+                            reason: format!(
+                                "{} has an angle goal but no target point: an angle needs its x,y",
+                                e.name
+                            ),
+                        });
+                    }
+                }
+            }
         }
         for (t, e) in targets.iter().zip(effs) {
             // The effector's name is formatted only for a target in error.
@@ -267,10 +373,26 @@ impl SolveState {
                     weight: e.weight,
                     target,
                     eff: i,
+                    angle: false,
+                    theta: 0.0,
                 });
+                if let Some(&Some(theta)) = angles.get(i) {
+                    let w = angle_weight.unwrap_or(sk.joints()[e.bone].length);
+                    let (s, c) = theta.sin_cos();
+                    self.act.push(Active {
+                        bone: e.bone,
+                        weight: e.weight * w * w,
+                        target: DVec2::new(c, s),
+                        eff: i,
+                        angle: true,
+                        theta,
+                    });
+                }
             }
         }
+        // Stable: an effector's point goal stays before its angle goal.
         self.act.sort_by_key(|a| a.bone);
+        self.angled = self.act.iter().any(|a| a.angle);
         self.rec.iterations.clear();
         Ok(())
     }
@@ -323,12 +445,14 @@ impl SolveState {
             let hi = self.act.partition_point(|a| a.bone < ends[c]);
             self.range.push((lo, hi));
         }
-        self.total_w = self.act.iter().map(|a| a.weight).sum();
+        // The weights of the point goals (an angle goal's adds to the sum of squares only).
+        let point_w = |a: &Active| if a.angle { 0.0 } else { a.weight };
+        self.total_w = self.act.iter().map(point_w).sum();
         self.weight_prefix.clear();
         self.weight_prefix.push(0.0);
         let mut acc = 0.0;
         for a in &self.act {
-            acc += a.weight;
+            acc += point_w(a);
             self.weight_prefix.push(acc);
         }
         self.reach = sk.reach();
@@ -342,6 +466,7 @@ impl SolveState {
         self.memory.clear();
         self.steps.clear();
         self.pending = false;
+        self.cg.0.clear();
         self.rec.begin(&self.angles);
         if let Some(t) = &mut self.trace {
             t.clear();
@@ -359,11 +484,20 @@ impl SolveState {
         }
     }
 
-    /// `sum w d^2` of a pose's tips.
-    fn sq_sum(&self, tip: &[DVec2]) -> f64 {
+    /// `sum w d^2` of a pose: its tips' distances, and its angle goals' chords times their
+    /// weights (see [`Active`]).
+    fn sq_sum(&self, fk: &Kinematics) -> f64 {
+        if !self.angled {
+            let tip = &fk.tip;
+            return self
+                .act
+                .iter()
+                .map(|a| a.weight * (tip[a.bone] - a.target).length_squared())
+                .sum();
+        }
         self.act
             .iter()
-            .map(|a| a.weight * (tip[a.bone] - a.target).length_squared())
+            .map(|a| a.weight * (a.at(fk) - a.target).length_squared())
             .sum()
     }
 
@@ -371,8 +505,27 @@ impl SolveState {
     fn worst(&self, tip: &[DVec2]) -> f64 {
         self.act
             .iter()
+            .filter(|a| !a.angle)
             .map(|a| (tip[a.bone] - a.target).length())
             .fold(0.0, f64::max)
+    }
+
+    /// Largest wrapped difference of an angle goal, radians (0 without any).
+    fn worst_angle(&self, fk: &Kinematics) -> f64 {
+        if !self.angled {
+            return 0.0;
+        }
+        self.act
+            .iter()
+            .filter(|a| a.angle)
+            .map(|a| wrap(fk.abs[a.bone] - a.theta).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// Some goal of the pose is not met: a tip farther than the tolerance, or a bone's
+    /// direction farther than the angle tolerance.
+    fn unmet(&self, fk: &Kinematics, params: &SolveParams) -> bool {
+        self.worst(&fk.tip) > params.tolerance || self.worst_angle(fk) > params.angle_tolerance
     }
 
     fn err_of(&self, s2: f64, joints: &[Joint], angles: &[f64]) -> f64 {
@@ -393,9 +546,11 @@ impl SolveState {
         &mut self,
         sk: &Skeleton,
         targets: &[Option<DVec2>],
+        angles: &[Option<f64>],
         iterations: usize,
-        tolerance: f64,
+        params: &SolveParams,
     ) -> SolveReport {
+        let tolerance = params.tolerance;
         self.rep_angles.clear();
         self.rep_angles.extend(sk.joints().iter().map(|j| j.angle));
         self.rep_fk
@@ -411,11 +566,23 @@ impl SolveState {
             each.collect::<Vec<_>>().into()
         };
         let error = errors.iter().flatten().fold(0.0, |m: f64, &e| m.max(e));
+        let mut angle_errors = Vec::new();
+        if angles.iter().any(Option::is_some) {
+            let abs = &self.rep_fk.abs;
+            let of =
+                |(e, a): (&crate::model::Effector, &Option<f64>)| a.map(|a| wrap(abs[e.bone] - a));
+            angle_errors.extend(sk.effectors().iter().zip(angles).map(of));
+        }
+        let angles_met = angle_errors
+            .iter()
+            .flatten()
+            .all(|e| e.abs() <= params.angle_tolerance);
         SolveReport {
             iterations,
-            converged: errors.iter().flatten().all(|&e| e <= tolerance),
+            converged: angles_met && errors.iter().flatten().all(|&e| e <= tolerance),
             errors,
             error,
+            angle_errors,
         }
     }
 }

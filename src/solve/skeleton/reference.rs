@@ -78,10 +78,13 @@ impl SolveState {
                     weight: e.weight,
                     target: t,
                     eff: i,
+                    angle: false,
+                    theta: 0.0,
                 });
             }
         }
         self.act.sort_by_key(|a| a.bone);
+        self.angled = false;
         self.begin(sk);
         if self.act.is_empty() {
             return Ok(vec![0.0; sk.len()]);
@@ -102,7 +105,7 @@ impl SolveState {
         self.obj = if self.act.is_empty() {
             0.0
         } else {
-            self.err_of(self.sq_sum(&self.fk.tip), sk.joints(), &self.angles)
+            self.err_of(self.sq_sum(&self.fk), sk.joints(), &self.angles)
         };
         self.small = 0;
         self.aim_paths(sk);
@@ -119,7 +122,7 @@ impl SolveState {
             }
         }
         self.aim_paths(sk);
-        self.obj = self.err_of(self.sq_sum(&self.fk.tip), sk.joints(), &self.angles);
+        self.obj = self.err_of(self.sq_sum(&self.fk), sk.joints(), &self.angles);
     }
 
     /// The O(n) gradient at the prepared pose, relative to the prepared start pose.

@@ -46,7 +46,12 @@ impl SolveState {
             self.path_p.push(p0 + v[c] * self.fk.start[c]);
         }
         for a in &self.act {
-            let x = self.path_d[a.bone] * self.fk.tip[a.bone] - self.path_p[a.bone];
+            // An angle goal's direction turns with the sum along its path, about no pivot.
+            let x = if a.angle {
+                self.path_d[a.bone] * a.at(&self.fk)
+            } else {
+                self.path_d[a.bone] * self.fk.tip[a.bone] - self.path_p[a.bone]
+            };
             out.push(DVec2::new(-x.y, x.x));
         }
     }
@@ -90,7 +95,7 @@ impl SolveState {
         rhs.clear();
         rhs.resize(k, 0.0);
         for (q, act) in self.act.iter().enumerate() {
-            let e = self.aims[q] - self.fk.tip[act.bone];
+            let e = self.aims[q] - act.at(&self.fk);
             for i in 0..k {
                 let vi = vel[i * m + q];
                 rhs[i] += act.weight * vi.dot(e);
@@ -143,7 +148,7 @@ impl SolveState {
         // The linear model overshoots where the effectors swing far.
         for _ in 0..SUBSPACE_TRIES {
             self.trial_along(sk, step, f, hard);
-            let o = self.err_of(self.sq_sum(&self.trial_fk.tip), sk.joints(), &self.trial);
+            let o = self.err_of(self.sq_sum(&self.trial_fk), sk.joints(), &self.trial);
             if o < self.obj && (self.obj - o) * self.reach >= SETTLE_PX {
                 self.accept_trial();
                 self.obj = o;
@@ -182,7 +187,7 @@ impl SolveState {
         for ((a, &u), &aim) in self.act.iter().zip(&vel).zip(&self.aims) {
             // `angles - t dir` moves the effector by `-t u`.
             let v = -u;
-            num -= a.weight * (self.fk.tip[a.bone] - aim).dot(v);
+            num -= a.weight * (a.at(&self.fk) - aim).dot(v);
             den += a.weight * v.length_squared();
         }
         self.vel = vel;

@@ -22,7 +22,8 @@ impl SolveState {
             if lo < hi && self.free[c] {
                 let p = self.fk.start[c];
                 for k in lo..hi {
-                    let r = self.fk.tip[self.act[k].bone] - p;
+                    let a = &self.act[k];
+                    let r = a.lever(a.at(&self.fk), p);
                     d += term(self, k, DVec2::new(-r.y, r.x));
                 }
                 d /= div(c);
@@ -51,7 +52,7 @@ impl SolveState {
             joints,
             |g, k, col| {
                 let a = &g.act[k];
-                a.weight * col.dot(a.target - g.fk.tip[a.bone])
+                a.weight * col.dot(a.target - a.at(&g.fk))
             },
             div,
         )

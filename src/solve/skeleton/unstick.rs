@@ -73,7 +73,7 @@ impl SolveState {
     pub(super) fn blind_path(&mut self, sk: &Skeleton, tolerance: f64) -> bool {
         let parents = sk.parents();
         let joints = sk.joints();
-        for a in &self.act {
+        for a in self.act.iter().filter(|a| !a.angle) {
             let e = self.fk.tip[a.bone];
             let err = a.target - e;
             let d = err.length();
@@ -136,7 +136,7 @@ impl SolveState {
         let stuck = settled(s2, new, self.total_w);
         let kicked = stuck && self.kick(sk, tolerance, *s2);
         if kicked {
-            *s2 = self.sq_sum(&self.fk.tip);
+            *s2 = self.sq_sum(&self.fk);
         }
         self.push_trace();
         stuck && !kicked
@@ -145,13 +145,13 @@ impl SolveState {
     /// At the end of a solve: the pose before the fold if the fold left the targets farther
     /// (the last iteration's record amended).
     pub(super) fn unkick_if_worse(&mut self, sk: &Skeleton) {
-        if !self.unstick.used || self.sq_sum(&self.fk.tip) <= self.unstick.saved_s2 {
+        if !self.unstick.used || self.sq_sum(&self.fk) <= self.unstick.saved_s2 {
             return;
         }
         self.angles.clone_from(&self.unstick.saved);
         self.fk.run(sk, &self.angles, directions);
         if self.rec.on {
-            let s2 = self.sq_sum(&self.fk.tip);
+            let s2 = self.sq_sum(&self.fk);
             let err = self.err_of(s2, sk.joints(), &self.angles);
             let px = self.worst(&self.fk.tip);
             self.rec.amend_last(sk.joints(), &self.angles, err, px);
@@ -171,7 +171,7 @@ impl SolveState {
         let joints = sk.joints();
         let k = (0..self.act.len()).find(|&k| {
             let a = &self.act[k];
-            if (a.target - self.fk.tip[a.bone]).length() <= tolerance {
+            if a.angle || (a.target - self.fk.tip[a.bone]).length() <= tolerance {
                 return false;
             }
             let mut b = a.bone;
@@ -212,7 +212,7 @@ impl SolveState {
             u.fold[c] = clamp_joint(&joints[c], self.angles[c] + amplitude * b);
         }
         self.trial_fk.run(sk, &self.unstick.fold, directions);
-        Some(self.sq_sum(&self.trial_fk.tip))
+        Some(self.sq_sum(&self.trial_fk))
     }
 
     /// The pose of the last [`SolveState::level_fold`] made the current one.
