@@ -83,9 +83,14 @@ pub(super) fn panel(
             None => (
                 DIM,
                 format!(
-                    "iterations {}  error {} px",
+                    "iterations {}  error {} px{}",
                     report.iterations,
-                    short(report.error)
+                    short(report.error),
+                    // With an angle goal, its difference too.
+                    match report.angle_errors.first().copied().flatten() {
+                        Some(a) => format!("  angle {} deg", short(a.to_degrees())),
+                        None => String::new(),
+                    }
                 ),
             ),
         },

@@ -254,14 +254,15 @@ impl Renderer {
         self.pb.line_to(tx, ty + arm);
     }
 
-    /// A target with an angle goal: its ring, and an arrow through it along the direction the
-    /// effector's bone should take (`degrees`, clockwise on screen from +x).
+    /// A target with an angle goal: its ring, and an arrow from it along the direction the
+    /// effector's bone should take (`degrees`, clockwise on screen from +x), ahead of the
+    /// target where the bone, arriving along it, does not cover it.
     fn angle_target(&mut self, t: DVec2, degrees: f64, px: f32) {
         let (s, c) = degrees.to_radians().sin_cos();
         let u = DVec2::new(c, s);
         self.pb.push_circle(t.x as f32, t.y as f32, 7.0 * px);
         let px64 = f64::from(px);
-        self.arrow(t - 26.0 * px64 * u, t + 18.0 * px64 * u, 1.4 * px);
+        self.arrow(t + 7.0 * px64 * u, t + 34.0 * px64 * u, 1.4 * px);
     }
 
     fn circle(&mut self, c: DVec2, r: f32) {

@@ -190,47 +190,6 @@ fn plain_words(message: &str) -> String {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Numbers<const N: usize>(pub [f64; N]);
 
-/// `N` numbers, or `N + 1` whose last is an angle goal in degrees (`[t, x, y]` or
-/// `[t, x, y, a]`; `[x, y]` or `[x, y, a]`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct WithAngle<const N: usize>(pub [f64; N], pub Option<f64>);
-
-impl<'de, const N: usize> Deserialize<'de> for WithAngle<N> {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct NOrOneMore<const N: usize>;
-        impl<'de, const N: usize> serde::de::Visitor<'de> for NOrOneMore<N> {
-            type Value = WithAngle<N>;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                write!(f, "a list of {N} numbers, or {} with an angle", N + 1)
-            }
-            fn visit_seq<A: serde::de::SeqAccess<'de>>(
-                self,
-                mut seq: A,
-            ) -> Result<Self::Value, A::Error> {
-                let mut out = [0.0; N];
-                let mut angle = None;
-                let mut n = 0usize;
-                while let Some(v) = seq.next_element::<f64>()? {
-                    if n < N {
-                        out[n] = v;
-                    } else if n == N {
-                        angle = Some(v);
-                    }
-                    n += 1;
-                }
-                if n != N && n != N + 1 {
-                    return Err(serde::de::Error::custom(format!(
-                        "expected a list of {N} numbers (or {} with an angle in degrees), got {n}",
-                        N + 1
-                    )));
-                }
-                Ok(WithAngle(out, angle))
-            }
-        }
-        d.deserialize_seq(NOrOneMore::<N>)
-    }
-}
-
 impl<'de, const N: usize> Deserialize<'de> for Numbers<N> {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         struct Exactly<const N: usize>;

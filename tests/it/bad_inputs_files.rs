@@ -225,8 +225,8 @@ pub(crate) fn file_cases() -> Vec<Case> {
         ),
         script!(
             "[path]\npoints = [[0, 1, 2, 3, 4]]\n",
-            "s.toml:2:11: path.points",
-            "3 numbers (or 4 with an angle in degrees), got 5"
+            "s.toml:2:10: path.points",
+            "key 0: expected a list of 3 numbers (or 4 with an angle in degrees), got 5"
         ),
         script!(
             "[path]\npoints = [[0, 1, 1], [0, 2, 2]]\n",

@@ -184,6 +184,8 @@ cases! {
     watching_genetic_population => "explain-genetic",
     landscape_of_a_limited_two_joint_chain => "landscape-limits",
     watching_a_skeleton_per_effector => "explain-skeleton",
+    angle_goal_arrow_and_its_difference => "angle-goal",
+    watching_fabrik_lay_a_bone_along_an_angle_goal => "explain-fabrik-angle",
 }
 
 #[test]

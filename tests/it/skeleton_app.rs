@@ -269,7 +269,6 @@ fn an_added_tip_takes_over_its_effector_and_a_removed_one_hands_it_back() {
 /// along, replays through `ikchain render` to the same pixels, frame for frame.
 #[test]
 fn a_skeleton_recording_replays_identically() {
-    use crate::util::BIN;
     let d = tempfile::tempdir().unwrap();
     let bones = vec![
         BoneSpec::new("trunk", None, 70.0, (-90f64).to_radians()),
@@ -327,18 +326,7 @@ fn a_skeleton_recording_replays_identically() {
     );
     assert!(text.contains("effector = \"right\""), "{text}");
     assert!(text.contains("[]"), "free frames are written as []: {text}");
-    let out = d.path().join("frames");
-    let o = std::process::Command::new(BIN)
-        .args([
-            "render",
-            saved.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    crate::util::assert_same_frames(&out, &live, "skeleton recording");
+    crate::util::assert_replays_live(&saved, d.path(), &live, "skeleton recording");
 }
 
 #[test]

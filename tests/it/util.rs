@@ -115,6 +115,23 @@ pub fn listing(dir: &Path) -> Vec<String> {
 
 /// Asserts that the PNG frames in `dir` (in name order) are `live`'s RGBA buffers, byte for
 /// byte: a replay equals what the app drew.
+/// Renders the recording `saved` into PNG frames in `dir/frames` and checks them against the
+/// window's frames `live`, pixel for pixel.
+pub fn assert_replays_live(saved: &Path, dir: &Path, live: &[Vec<u8>], name: &str) {
+    let out = dir.join("frames");
+    let o = Command::new(BIN)
+        .args([
+            "render",
+            saved.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_same_frames(&out, live, name);
+}
+
 pub fn assert_same_frames(dir: &Path, live: &[Vec<u8>], name: &str) {
     let mut files: Vec<_> = std::fs::read_dir(dir)
         .unwrap()

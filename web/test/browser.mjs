@@ -290,6 +290,22 @@ try {
   await page.selectOption("#limit-mode", "soft");
   await page.waitForTimeout(150);
   check((await st()).limit_mode === "soft", "select#limit-mode soft");
+  // The angle goal: A sets it, input#target-angle moves it, W turns it, the wheel turns it,
+  // an empty field clears it.
+  s = await press("a");
+  check(s.target_angle !== null, `A: no angle goal (${s.target_angle})`);
+  s = await setField("target-angle", 30);
+  check(s.target_angle === 30, `input#target-angle 30: ${s.target_angle}`);
+  s = await press("w");
+  const shownAngle = await page.evaluate(() => document.getElementById("target-angle").value);
+  check(s.target_angle === 35 && shownAngle === "35", `W after 30: ${s.target_angle}, field ${shownAngle}`);
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.wheel(0, -100);
+  await page.waitForTimeout(250);
+  s = await st();
+  check(s.target_angle === 30, `the wheel up after 35: ${s.target_angle}`);
+  s = await setField("target-angle", "");
+  check(s.target_angle === null, `an empty input#target-angle: ${s.target_angle}`);
   s = await click("landscape");
   check(s.landscape === true, `#landscape: ${s.landscape}`);
   s = await press("e");

@@ -12,7 +12,7 @@ mod path;
 use super::*;
 use crate::error::{Error, Num};
 use crate::limits::{MAX_COORD, MAX_SIDE};
-use crate::settings::{Numbers, Origin, RawChain, RawSolver, Source, WithAngle};
+use crate::settings::{Numbers, Origin, RawChain, RawSolver, Source};
 use crate::style::{Rgb, Style};
 use path::parse_path;
 
@@ -86,7 +86,8 @@ pub(super) struct RawPath {
     /// The effector this path moves (a skeleton's; a chain's one path names none).
     effector: Option<Spanned<String>>,
     // keyframes
-    points: Option<Spanned<Vec<WithAngle<3>>>>,
+    /// `[t, x, y]` or `[t, x, y, angle]` each (counted in `path.rs`).
+    points: Option<Spanned<Vec<Vec<f64>>>>,
     interpolation: Option<Spanned<String>>,
     // shapes
     shape: Option<Spanned<String>>,
@@ -100,7 +101,7 @@ pub(super) struct RawPath {
     duration: Option<Spanned<f64>>,
     loops: Option<Spanned<f64>>,
     // samples (read ahead compactly, see `samples.rs`; what is left here is blanked)
-    samples: Option<Spanned<Vec<WithAngle<2>>>>,
+    samples: Option<Spanned<Vec<Vec<f64>>>>,
 }
 
 impl RawPath {

@@ -73,10 +73,24 @@ pub(super) fn parse_path(mut cx: Ctx, p: &Spanned<RawPath>) -> Result<TargetPath
         }
         let mut out = Vec::with_capacity(list.len());
         let mut angles = Vec::new();
-        if list.iter().any(|k| k.1.is_some()) {
+        if list.iter().any(|k| k.len() == 4) {
             angles.reserve(list.len());
         }
-        for (i, &WithAngle([t, x, y], a)) in list.iter().enumerate() {
+        for (i, key_numbers) in list.iter().enumerate() {
+            let (t, x, y, a) = match key_numbers[..] {
+                [t, x, y] => (t, x, y, None),
+                [t, x, y, a] => (t, x, y, Some(a)),
+                _ => {
+                    return Err(cx.err(
+                        points,
+                        key,
+                        format!(
+                            "key {i}: expected a list of 3 numbers (or 4 with an angle in degrees), got {}",
+                            key_numbers.len()
+                        ),
+                    ));
+                }
+            };
             if let Some(a) = a
                 && !a.is_finite()
             {
@@ -158,11 +172,20 @@ pub(super) fn parse_path(mut cx: Ctx, p: &Spanned<RawPath>) -> Result<TargetPath
             Some(read_ahead) => read_ahead,
             None => {
                 let list = samples.get_ref();
-                let points = list.iter().map(|&WithAngle([x, y], _)| DVec2::new(x, y));
-                let angles = if list.iter().any(|s| s.1.is_some()) {
-                    list.iter()
-                        .map(|s| s.1.unwrap_or(samples::NO_ANGLE))
-                        .collect()
+                if let Some(i) = list.iter().position(|s| s.len() != 2 && s.len() != 3) {
+                    return Err(cx.err(
+                        samples,
+                        "path.samples",
+                        format!(
+                            "sample {i}: expected [x, y] or [x, y, angle] (two or three numbers), got {}",
+                            list[i].len()
+                        ),
+                    ));
+                }
+                let points = list.iter().map(|s| DVec2::new(s[0], s[1]));
+                let angles = if list.iter().any(|s| s.len() == 3) {
+                    let angle = |s: &Vec<f64>| s.get(2).copied().unwrap_or(samples::NO_ANGLE);
+                    list.iter().map(angle).collect()
                 } else {
                     Vec::new()
                 };
