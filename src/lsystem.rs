@@ -193,6 +193,7 @@ impl LSystem {
                         parent: parent.map(|p| format!("F{p}")),
                         joint,
                         weight: None,
+                        pole: None,
                     });
                     parent = Some(k);
                     pending = 0.0;

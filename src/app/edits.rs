@@ -98,6 +98,8 @@ impl App {
             Action::ToggleAngle => return self.toggle_angle(),
             Action::TurnAngleLeft => return self.turn_angle(-super::goals::ANGLE_STEP_DEG),
             Action::TurnAngleRight => return self.turn_angle(super::goals::ANGLE_STEP_DEG),
+            Action::SetPole => return self.pole_at_pointer(),
+            Action::ClearPole => return self.set_active_pole(None),
             _ => {}
         }
         if self.step_keys(action)

@@ -42,6 +42,7 @@ impl App {
     /// The keys and mouse (see the module docs of `app`).
     pub(super) fn input(&mut self, input: &Input) {
         let choose = self.chooses();
+        self.pointer = input.mouse.or(self.pointer);
         // The wheel turns an angle goal (away from the user: counter-clockwise on screen).
         if input.wheel != 0.0 && input.wheel.is_finite() && self.active_angle().is_some() {
             self.turn_angle(-input.wheel * super::goals::ANGLE_STEP_DEG);

@@ -1,6 +1,7 @@
 //! Goals beyond a point: the active effector's angle goal (`A` sets or clears it, `Q`/`W` and
 //! the mouse wheel turn it), kept by effector name as the targets are, solved in every scene
-//! and kept by a recording.
+//! and kept by a recording; and its pole (`B` at the pointer, `Shift+B` off), which belongs to
+//! the body.
 
 use super::App;
 use crate::model::wrap_degrees;
@@ -81,6 +82,47 @@ impl App {
         match self.active_angle() {
             Some(d) => self.set_active_angle(Some(d + degrees)),
             None => self.say("no angle goal: A sets one on the active effector"),
+        }
+    }
+
+    /// The active effector's pole, pixels.
+    pub fn active_pole(&self) -> Option<glam::DVec2> {
+        let sk = self.scene.body();
+        let e = sk.effector_index(self.active.as_ref()?)?;
+        sk.effectors()[e].pole
+    }
+
+    /// Sets (`Some`) or clears the active effector's pole in every scene; a bad point is
+    /// refused (and said). A running recording stops (its replay would differ).
+    pub fn set_active_pole(&mut self, pole: Option<glam::DVec2>) {
+        let Some(e) = self
+            .active
+            .as_ref()
+            .and_then(|a| self.scene.body().effector_index(a))
+        else {
+            self.say("no active effector to give a pole");
+            return;
+        };
+        if let Some(p) = pole
+            && let Err(err) = crate::model::check_point("the pole", p)
+        {
+            self.say(err.to_string());
+            return;
+        }
+        self.stop_recording_because("the pole changed");
+        for s in self.every_scene_mut() {
+            let _ = s.body_mut().set_pole(e, pole);
+        }
+    }
+
+    /// `B`: the pole at the pointer (the last one inside the canvas).
+    pub(super) fn pole_at_pointer(&mut self) {
+        match self.pointer {
+            Some(m) => {
+                self.set_active_pole(Some(m));
+                self.say("pole set: the path bends toward it (Shift+B: off)");
+            }
+            None => self.say("move the pointer into the window to place the pole"),
         }
     }
 }

@@ -138,6 +138,10 @@ pub enum Action {
     TurnAngleLeft,
     /// Turn it clockwise.
     TurnAngleRight,
+    /// The active effector's pole at the pointer.
+    SetPole,
+    /// The active effector's pole off.
+    ClearPole,
     /// Quit (in step mode: leave it).
     Quit,
 }
@@ -367,6 +371,20 @@ pub const BINDINGS: &[Binding] = &[
         Action::TurnAngleRight,
         "",
         Some(("angle-right", "angle +5")),
+    ),
+    (
+        Key::Char('b'),
+        false,
+        Action::SetPole,
+        "B       pole of the active effector at the pointer (Shift: off)",
+        Some(("pole", "pole at pointer")),
+    ),
+    (
+        Key::Char('b'),
+        true,
+        Action::ClearPole,
+        "",
+        Some(("pole-off", "pole off")),
     ),
     (
         Key::Escape,

@@ -14,6 +14,7 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 use super::App;
+use super::link_extra::{self, Extra};
 use crate::Error;
 use crate::model::{BoneSpec, Joint, Limits, PlainBody, Skeleton};
 use crate::scene::{HISTORY, Scene};
@@ -27,30 +28,6 @@ pub const LINK_FORMAT: u32 = 1;
 /// A parsed link (see the module docs).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Link(Record, Vec<Extra>);
-
-/// What a link holds beyond its [`Record`], written after it only when there is any (so a
-/// link of a scene without any is the link earlier builds wrote, and every earlier link
-/// still opens): each a variant, later ones appended at the end.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-enum Extra {
-    /// The app's angle goals by effector name, degrees.
-    AngleGoals(Vec<(String, f64)>),
-    /// Per scene (as `scenes`): the last frame's angle goals (degrees) and their errors
-    /// (radians), the angle weight and the angle tolerance (radians).
-    SceneAngles(Vec<SceneAngles>),
-}
-
-type SceneAngles = (Vec<Option<f64>>, Vec<Option<f64>>, Option<f64>, f64);
-
-fn scene_angles(s: &Scene) -> SceneAngles {
-    let p = s.params();
-    (
-        s.angles().to_vec(),
-        s.last_report().angle_errors.clone(),
-        p.angle_weight,
-        p.angle_tolerance,
-    )
-}
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct Record {
@@ -428,19 +405,7 @@ impl App {
             comparing: !self.compare.is_empty(),
         };
         let mut bytes = postcard::to_allocvec(&record).unwrap_or_default();
-        let mut extras = Vec::new();
-        if !self.angles.is_empty() {
-            extras.push(Extra::AngleGoals(self.angles.clone()));
-        }
-        let every = || std::iter::once(&self.scene).chain(&self.compare);
-        let plain = scene_angles(&Scene::new(
-            body.clone(),
-            SolverKind::Gradient,
-            Default::default(),
-        ));
-        if every().any(|s| scene_angles(s) != plain) {
-            extras.push(Extra::SceneAngles(every().map(scene_angles).collect()));
-        }
+        let extras = link_extra::written(self);
         if !extras.is_empty() {
             bytes.extend(postcard::to_allocvec(&extras).unwrap_or_default());
         }
@@ -493,31 +458,7 @@ impl App {
             (targets, r.active.clone())
         };
         let mut scenes = scenes;
-        let mut angles = Vec::new();
-        for extra in &link.1 {
-            match extra {
-                Extra::AngleGoals(a) => {
-                    if a.iter().any(|(n, d)| !names.contains(n) || !d.is_finite()) {
-                        return Err(bad("an angle goal that fits no effector".into()));
-                    }
-                    angles = a.clone();
-                }
-                Extra::SceneAngles(per) => {
-                    if per.len() != scenes.len() {
-                        return Err(bad("its angle goals do not fit its scenes".into()));
-                    }
-                    for (s, (goals, errors, weight, tolerance)) in scenes.iter_mut().zip(per) {
-                        let params = SolveParams {
-                            angle_weight: *weight,
-                            angle_tolerance: *tolerance,
-                            ..s.params()
-                        };
-                        s.set_params(params)?;
-                        s.restore_angles(goals.clone(), errors.clone())?;
-                    }
-                }
-            }
-        }
+        let angles = link_extra::put(&link.1, &mut scenes, &structure)?;
         let mut scenes = scenes.into_iter();
         self.scene = scenes.next().expect("one scene at least");
         self.angles = angles;

@@ -28,6 +28,7 @@ mod follow;
 mod goals;
 mod keys;
 mod link;
+mod link_extra;
 mod panel;
 mod play;
 mod record;
@@ -130,6 +131,8 @@ pub struct App {
     targets: Vec<(String, Option<DVec2>)>,
     /// The angle goals by effector name, degrees (see `goals.rs`).
     angles: Vec<(String, f64)>,
+    /// The pointer this frame (the last inside the canvas), where `B` puts a pole.
+    pointer: Option<DVec2>,
     active: Option<String>,
     effectors: Option<Vec<String>>,
     selected: Option<usize>,
@@ -209,6 +212,7 @@ impl App {
             canvas: config.canvas,
             targets,
             angles: Vec::new(),
+            pointer: None,
             active,
             effectors: config.effectors,
             selected: None,

@@ -46,6 +46,10 @@ pub struct WindowArgs {
     /// Start in the comparison mode: every solver follows the mouse at once (X toggles it).
     #[arg(long)]
     pub compare: bool,
+    /// A pole, pixels: `X,Y` for a chain, `NAME=X,Y` for an effector of a skeleton
+    /// (repeatable): the side its path's joints bend toward (B sets it at the pointer).
+    #[arg(long, value_name = "[NAME=]X,Y", allow_hyphen_values = true, value_parser = parse_named_point)]
+    pub pole: Vec<NamedPoint>,
     /// A skeleton instead of a chain: a skeleton file, or a script or chain file with a
     /// `[skeleton]` table (`--chain FILE` with one works the same).
     #[arg(long, value_name = "FILE.toml")]
@@ -287,6 +291,11 @@ pub struct SolveArgs {
     /// header of `NAME.x,NAME.y` columns for a skeleton (an empty pair: free in that frame).
     #[arg(long, value_name = "FILE.csv")]
     pub targets: Option<PathBuf>,
+    /// A pole, pixels: `X,Y` for a chain, `NAME=X,Y` for an effector of a skeleton
+    /// (repeatable): among the poses that reach the target, one whose inner joints lie on the
+    /// pole's side of the line from the base to the target.
+    #[arg(long, value_name = "[NAME=]X,Y", allow_hyphen_values = true, value_parser = parse_named_point)]
+    pub pole: Vec<NamedPoint>,
     /// An effector's weight in the skeleton's weighted least squares (repeatable; W > 0).
     #[arg(long, value_name = "NAME=W", allow_hyphen_values = true, value_parser = parse_weight)]
     pub weight: Vec<(String, f64)>,
@@ -335,6 +344,35 @@ fn parse_target(s: &str) -> Result<TargetArg, String> {
             })
         }
     }
+}
+
+/// A `--pole`: a point, or an effector's name and a point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedPoint {
+    /// The effector (None: the only effector of a chain).
+    pub name: Option<String>,
+    /// Where, pixels.
+    pub point: DVec2,
+}
+
+fn parse_named_point(s: &str) -> Result<NamedPoint, String> {
+    let (name, p) = match s.split_once('=') {
+        Some((name, p)) => {
+            let name = name.trim();
+            if !ikchain::valid_name(name) {
+                return Err(format!(
+                    "{name:?} is not an effector name ([A-Za-z_][A-Za-z0-9_-]*)"
+                ));
+            }
+            (Some(name.to_string()), p)
+        }
+        None => (None, s),
+    };
+    let point = parse_point(p).map_err(|e| match &name {
+        Some(n) => format!("{n}: {e}"),
+        None => e,
+    })?;
+    Ok(NamedPoint { name, point })
 }
 
 /// `X,Y` or `X,Y,A`: a point and perhaps an angle, degrees.
@@ -449,6 +487,7 @@ impl ChainArgs {
             limits: self.limits.clone().map(|v| Val::flag(v, "--limits")),
             limits_rad: None,
             stiffness: self.stiffness.clone().map(|v| Val::flag(v, "--stiffness")),
+            pole: None,
         }
     }
 }

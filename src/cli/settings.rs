@@ -1,7 +1,8 @@
 //! Skeleton and solver settings from `--chain FILE` overlaid by the flags.
 
-use super::flags::{ChainArgs, SolverArgs};
+use super::flags::{ChainArgs, NamedPoint, SolverArgs};
 use super::{Failure, input};
+use anyhow::anyhow;
 use ikchain::settings::{ChainSettings, SolverSettings, read_chain_file};
 use ikchain::{Skeleton, SolveParams, SolverKind};
 
@@ -18,6 +19,40 @@ pub(super) fn merged(
         file_chain.overlaid(chain.settings()),
         file_solver.overlaid(solver.settings()),
     ))
+}
+
+/// Sets each `--pole` on `body`'s effector: by name, or a body's only one without a name. An
+/// unknown name, a pole given twice, or an unnamed one on a body of several effectors is an
+/// error naming the flag.
+pub(super) fn set_poles(body: &mut Skeleton, poles: &[NamedPoint]) -> Result<(), Failure> {
+    let mut seen = Vec::new();
+    for p in poles {
+        let e = match &p.name {
+            Some(name) => body.effector_index(name).ok_or_else(|| {
+                input(anyhow!(
+                    "--pole {name}=...: {name} is no effector (the effectors: {})",
+                    ikchain::name_list(&body.effector_names())
+                ))
+            })?,
+            None if body.effectors().len() == 1 => 0,
+            None => {
+                return Err(input(anyhow!(
+                    "--pole X,Y without a name: this skeleton has {} effectors; give --pole NAME=X,Y",
+                    body.effectors().len()
+                )));
+            }
+        };
+        if seen.contains(&e) {
+            return Err(input(anyhow!(
+                "--pole {}: given twice for one effector",
+                body.effectors()[e].name
+            )));
+        }
+        seen.push(e);
+        body.set_pole(e, Some(p.point))
+            .map_err(|err| input(anyhow!("--pole: {err}")))?;
+    }
+    Ok(())
 }
 
 /// The chain, solver kind and parameters from `--chain FILE` overlaid by the flags.

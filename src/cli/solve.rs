@@ -132,7 +132,8 @@ fn chain_job(args: &SolveArgs) -> Result<Job, Failure> {
             )));
         }
     };
-    let (body, kind, params) = settings(&args.chain, &args.solver)?;
+    let (mut body, kind, params) = settings(&args.chain, &args.solver)?;
+    super::settings::set_poles(&mut body, &args.pole)?;
     let frames = match (target, &args.targets) {
         (Some(t), _) => Frames::One(
             vec![Some(t.point)],
@@ -249,6 +250,7 @@ fn skeleton_job(path: &std::path::Path, args: &SolveArgs) -> Result<Job, Failure
         })?;
         sk.set_weight(e, *w).map_err(input)?;
     }
+    super::settings::set_poles(&mut sk, &args.pole)?;
     let frames = match &args.targets {
         Some(csv) => Frames::Rows(read_skeleton_targets(csv, &sk).map_err(input)?),
         None => {

@@ -11,19 +11,23 @@ use super::{Failure, input};
 /// The window's starting configuration: a skeleton's when `--skeleton FILE` is given or
 /// `--chain FILE` holds `[skeleton]`, else a chain's (its base defaults to the canvas centre).
 pub(super) fn app_config(args: &WindowArgs) -> Result<AppConfig, Failure> {
-    if let Some(config) = skeleton_config(args)? {
-        return Ok(config);
-    }
-    let (cs, ss) = merged(&args.chain, &args.solver)?;
-    AppConfig::from_settings(
-        cs,
-        &ss,
-        args.size.unwrap_or(DEFAULT_SIZE),
-        args.out_dir.clone().unwrap_or_else(|| ".".into()),
-        !args.no_hud,
-        args.compare,
-    )
-    .map_err(input)
+    let mut config = match skeleton_config(args)? {
+        Some(config) => config,
+        None => {
+            let (cs, ss) = merged(&args.chain, &args.solver)?;
+            AppConfig::from_settings(
+                cs,
+                &ss,
+                args.size.unwrap_or(DEFAULT_SIZE),
+                args.out_dir.clone().unwrap_or_else(|| ".".into()),
+                !args.no_hud,
+                args.compare,
+            )
+            .map_err(input)?
+        }
+    };
+    super::settings::set_poles(&mut config.body, &args.pole)?;
+    Ok(config)
 }
 
 /// The window's size without `--size`.

@@ -187,6 +187,7 @@ impl Skeleton {
                 name: bones[k].name.clone(),
                 bone: canon[k],
                 weight: bones[k].weight.unwrap_or(1.0),
+                pole: bones[k].pole,
             })
             .collect();
         let user_order = chosen

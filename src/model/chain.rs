@@ -70,6 +70,7 @@ impl Skeleton {
                 name: bone_name(n - 1),
                 bone: n - 1,
                 weight: 1.0,
+                pole: None,
             }],
             user_order: vec![0],
             effector_at,

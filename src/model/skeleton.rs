@@ -45,6 +45,10 @@ pub struct Effector {
     pub bone: usize,
     /// Its weight in `sum w_k d_k^2` (> 0).
     pub weight: f64,
+    /// Its pole, if any: among the poses that reach its target, one whose inner joints (the
+    /// joints of its path but the base's) lie on the pole's side of the line from the base to
+    /// the target; a secondary goal that never costs reach.
+    pub pole: Option<DVec2>,
 }
 
 /// A base point and a tree of bones (see the module docs).
@@ -146,6 +150,21 @@ impl Skeleton {
         Ok(())
     }
 
+    /// Sets (`Some`) or clears effector `e`'s pole (see [`Effector::pole`]). A non-finite
+    /// point or a point beyond 1e12 pixels is an error and changes nothing.
+    pub fn set_pole(&mut self, e: usize, pole: Option<DVec2>) -> Result<(), Error> {
+        let eff = self.effectors.get(e).ok_or_else(|| Error::CountMismatch {
+            what: "effector index".into(),
+            expected: self.effectors.len(),
+            got: e,
+        })?;
+        if let Some(p) = pole {
+            super::check_point(&format!("the pole of {}", eff.name), p)?;
+        }
+        self.effectors[e].pole = pole;
+        Ok(())
+    }
+
     /// Moves the base. A non-finite point is an error and leaves the skeleton unchanged.
     pub fn set_base(&mut self, base: DVec2) -> Result<(), Error> {
         check_point("base", base)?;
@@ -168,6 +187,7 @@ impl Skeleton {
             parent: None,
             joint,
             weight: None,
+            pole: None,
         };
         check_bone(c, &spec)?;
         joint.angle = kept_angle(joint.limits, joint.angle);
@@ -305,6 +325,7 @@ impl Skeleton {
                 parent: self.parent[c].map(|p| self.names[p].clone()),
                 joint: self.joints[c],
                 weight: self.effector_at[c].map(|e| self.effectors[e].weight),
+                pole: self.effector_at[c].and_then(|e| self.effectors[e].pole),
             })
             .collect()
     }

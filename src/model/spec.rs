@@ -17,6 +17,9 @@ pub struct BoneSpec {
     pub joint: Joint,
     /// The weight of this bone's tip as an effector (default 1).
     pub weight: Option<f64>,
+    /// The pole of this bone's tip as an effector: the side the joints of its path bend
+    /// toward (see [`crate::Effector::pole`]).
+    pub pole: Option<glam::DVec2>,
 }
 
 impl BoneSpec {
@@ -27,6 +30,7 @@ impl BoneSpec {
             parent: parent.map(Into::into),
             joint: Joint::new(length, angle),
             weight: None,
+            pole: None,
         }
     }
 }
@@ -52,6 +56,10 @@ pub(super) fn check_bone(k: usize, b: &BoneSpec) -> Result<(), Error> {
     check_joint(&b.joint).map_err(|f| f.at_bone(k, &b.name))?;
     if let Some(w) = b.weight {
         check_weight(&b.name, w).map_err(|m| bad(Some(k), "weight", m))?;
+    }
+    if let Some(p) = b.pole {
+        super::check_point(&format!("the pole of {}", b.name), p)
+            .map_err(|e| bad(Some(k), "pole", e.to_string()))?;
     }
     Ok(())
 }

@@ -114,8 +114,34 @@ impl Renderer {
         } else {
             first.targets()
         };
-        // Targets: a crosshair each, in its effector's colour (one stroke per colour).
+        // Poles: a diamond each, a thin line to the middle joint of its effector's path.
         let order = sk.user_order();
+        for (k, &e) in order.iter().enumerate() {
+            let Some(pole) = sk.effectors()[e].pole else {
+                continue;
+            };
+            let mut path: Vec<usize> =
+                std::iter::successors(Some(sk.effectors()[e].bone), |&c| sk.parents()[c]).collect();
+            path.reverse();
+            let (start, _) = sk.bone_positions();
+            let middle = start[path[path.len() / 2]];
+            let colour = if look.numbered {
+                super::palette::POLE
+            } else {
+                effector_color(k)
+            };
+            self.pb.move_to(pole.x as f32, pole.y as f32);
+            self.pb.line_to(middle.x as f32, middle.y as f32);
+            self.stroke(pixmap, colour.color(0.45), 1.0 * px, ts);
+            let (x, y, r) = (pole.x as f32, pole.y as f32, 6.0 * px);
+            self.pb.move_to(x, y - r);
+            self.pb.line_to(x + r, y);
+            self.pb.line_to(x, y + r);
+            self.pb.line_to(x - r, y);
+            self.pb.close();
+            self.stroke(pixmap, colour.color(1.0), 1.6 * px, ts);
+        }
+        // Targets: a crosshair each, in its effector's colour (one stroke per colour).
         let sprites = !look.numbered && sk.len() + order.len() > SPRITES_ABOVE;
         if sprites {
             for (k, &e) in order.iter().enumerate() {

@@ -168,6 +168,8 @@ struct RawBone {
     limits_rad: Option<Spanned<Numbers<2>>>,
     stiffness: Option<Spanned<f64>>,
     weight: Option<Spanned<f64>>,
+    /// The effector's pole, `[x, y]`.
+    pole: Option<Spanned<Numbers<2>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -285,6 +287,10 @@ impl RawSkeleton {
                     stiffness: b.stiffness.as_ref().map_or(0.0, |s| *s.get_ref()),
                 },
                 weight: b.weight.as_ref().map(|w| *w.get_ref()),
+                pole: b.pole.as_ref().map(|p| {
+                    let Numbers([x, y]) = *p.get_ref();
+                    DVec2::new(x, y)
+                }),
             });
         }
         let effectors = self.effectors.as_ref().map(|e| e.get_ref().clone());
@@ -303,19 +309,23 @@ impl RawSkeleton {
             }
             e => Error::at(&src.origin(span.clone(), table), e.to_string()),
         })?;
-        // A weight weighs an effector's distance: on any other bone it would be ignored.
+        // A weight weighs an effector's distance, a pole bends its path: on any other bone
+        // either would be ignored.
         for (k, b) in self.bone.iter().enumerate() {
             let b = b.get_ref();
-            if b.weight.is_some() && sk.effector_index(b.name.get_ref()).is_none() {
-                let origin = self.origin_of(src, table, &span, Some(k), "weight");
-                return Err(Error::at(
-                    &origin,
-                    format!(
-                        "bone {} is no effector, so a weight would do nothing (the effectors: {})",
-                        b.name.get_ref(),
-                        crate::model::name_list(&sk.effector_names())
-                    ),
-                ));
+            let given = [("weight", b.weight.is_some()), ("pole", b.pole.is_some())];
+            for (field, _) in given.iter().filter(|g| g.1) {
+                if sk.effector_index(b.name.get_ref()).is_none() {
+                    let origin = self.origin_of(src, table, &span, Some(k), field);
+                    return Err(Error::at(
+                        &origin,
+                        format!(
+                            "bone {} is no effector, so a {field} would do nothing (the effectors: {})",
+                            b.name.get_ref(),
+                            crate::model::name_list(&sk.effector_names())
+                        ),
+                    ));
+                }
             }
         }
         Ok(sk)
@@ -342,6 +352,7 @@ impl RawSkeleton {
                 "limits" => raw.limits.as_ref().map(|l| l.span()),
                 "stiffness" => raw.stiffness.as_ref().map(|s| s.span()),
                 "weight" => raw.weight.as_ref().map(|w| w.span()),
+                "pole" => raw.pole.as_ref().map(|p| p.span()),
                 _ => None,
             }
             .unwrap_or(b.span());

@@ -102,6 +102,7 @@ impl Recording<'_> {
                 angles_rad: joints.iter().map(|j| j.angle).collect(),
                 limits_rad,
                 stiffness: joints.iter().map(|j| j.stiffness).collect(),
+                pole: self.start.effectors()[0].pole.map(|p| [p.x, p.y]),
             },
             solver: RecSolver::new(self.kind, &self.params, self.compare),
             style: RecStyle::new(&self.style),
@@ -135,6 +136,8 @@ struct RecChain {
     #[serde(skip_serializing_if = "Option::is_none")]
     limits_rad: Option<Vec<toml::Value>>,
     stiffness: Vec<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pole: Option<[f64; 2]>,
 }
 
 #[derive(Serialize)]
@@ -239,6 +242,8 @@ struct SkRecBone {
     stiffness: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     weight: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pole: Option<[f64; 2]>,
 }
 
 #[derive(Serialize)]
@@ -265,6 +270,7 @@ impl Recording<'_> {
                 limits_rad: b.joint.limits.map(|l| [l.min, l.max]),
                 stiffness: b.joint.stiffness,
                 weight: b.weight,
+                pole: b.pole.map(|p| [p.x, p.y]),
             })
             .collect();
         // A recording stopped before its first frame still replays: one frame, every effector

@@ -27,6 +27,8 @@ pub struct ChainSettings {
     pub lengths: Option<Val<Vec<f64>>>,
     /// The base point.
     pub base: Option<Val<DVec2>>,
+    /// The effector's pole (see [`crate::Effector::pole`]).
+    pub pole: Option<Val<DVec2>>,
     /// Start angles, degrees, relative to the parent.
     pub angles: Option<Val<Vec<f64>>>,
     /// Start angles in radians, taken bit for bit (recordings write these so that a replay
@@ -66,6 +68,7 @@ impl ChainSettings {
         overlay(&mut self.length, top.length);
         overlay(&mut self.lengths, top.lengths);
         overlay(&mut self.base, top.base);
+        overlay(&mut self.pole, top.pole);
         overlay(&mut self.angles, top.angles);
         overlay(&mut self.angles_rad, top.angles_rad);
         overlay(&mut self.limits, top.limits);
@@ -219,7 +222,7 @@ impl ChainSettings {
             }
             joints.push(joint);
         }
-        Skeleton::from_joints(base, joints).map_err(|e| {
+        let mut body = Skeleton::from_joints(base, joints).map_err(|e| {
             let origin = match &e {
                 Error::BadLength { .. } => self
                     .lengths
@@ -271,6 +274,11 @@ impl ChainSettings {
                 origin: origin.cloned(),
                 message,
             }
-        })
+        })?;
+        if let Some(p) = &self.pole {
+            body.set_pole(0, Some(p.value))
+                .map_err(|e| Error::at(&p.origin, e.to_string()))?;
+        }
+        Ok(body)
     }
 }

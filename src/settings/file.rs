@@ -26,6 +26,7 @@ pub(crate) struct RawChain {
     limits: Option<Spanned<RawLimits>>,
     limits_rad: Option<Spanned<RawLimits>>,
     stiffness: Option<Spanned<OneOrMany>>,
+    pole: Option<Spanned<Numbers<2>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -272,6 +273,9 @@ impl RawChain {
                     OneOrMany::Many(v) => v,
                 })
             }),
+            pole: self
+                .pole
+                .map(|s| spanned(src, s, &k("pole"), |Numbers([x, y])| DVec2::new(x, y))),
         }
     }
 }

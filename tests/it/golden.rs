@@ -186,6 +186,7 @@ cases! {
     watching_a_skeleton_per_effector => "explain-skeleton",
     angle_goal_arrow_and_its_difference => "angle-goal",
     watching_fabrik_lay_a_bone_along_an_angle_goal => "explain-fabrik-angle",
+    a_chain_bending_toward_its_pole => "pole",
 }
 
 #[test]

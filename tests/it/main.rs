@@ -20,6 +20,7 @@ mod iterations_cli;
 mod link;
 mod methods;
 mod play;
+mod poles;
 mod properties;
 mod render_cli;
 mod replay;

@@ -40,7 +40,7 @@ pub extern "C" fn ik_state() -> u32 {
 
 /// `{"solver", "segments", "tolerance", "compare", "example", "size", "target", "base",
 /// "angles_deg", "lengths", ..., "target_angle"}` in app pixels and degrees
-/// (`target_angle`: the active effector's angle goal, or null).
+/// (`target_angle`: the active effector's angle goal, or null; `pole`: its pole, or null).
 fn state_json(app: &App, example: Option<&str>) -> String {
     let num = |x: f64| {
         if x.is_finite() {
@@ -79,7 +79,7 @@ fn state_json(app: &App, example: Option<&str>) -> String {
          \"size\":[{w},{h}],\"target\":[{},{}],\"base\":[{},{}],\"angles_deg\":[{}],\"lengths\":[{}],\
          \"mode\":\"{}\",\"limit_mode\":\"{}\",\"probe_deg\":{},\"max_iterations\":{},\"selected\":{},\
          \"joint\":{},\"paused\":{},\"hud\":{},\"landscape\":{},\"recording\":{},\"stepping\":{},\
-         \"target_angle\":{}}}",
+         \"target_angle\":{},\"pole\":{}}}",
         scene.solver_kind().name(),
         body.len(),
         num(scene.params().tolerance),
@@ -110,6 +110,8 @@ fn state_json(app: &App, example: Option<&str>) -> String {
         app.stepping()
             .map_or("null".into(), |(k, n)| format!("[{k},{n}]")),
         app.active_angle().map_or("null".into(), num),
+        app.active_pole()
+            .map_or("null".into(), |p| format!("[{},{}]", num(p.x), num(p.y))),
     )
 }
 

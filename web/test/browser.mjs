@@ -306,6 +306,12 @@ try {
   check(s.target_angle === 30, `the wheel up after 35: ${s.target_angle}`);
   s = await setField("target-angle", "");
   check(s.target_angle === null, `an empty input#target-angle: ${s.target_angle}`);
+  // B puts the active effector's pole at the pointer, the button "pole off" takes it away.
+  await page.mouse.move(box.x + box.width * 0.7, box.y + box.height * 0.8);
+  s = await press("b");
+  check(Array.isArray(s.pole) && s.pole.length === 2, `B: no pole (${JSON.stringify(s.pole)})`);
+  s = await click("pole-off");
+  check(s.pole === null, `#pole-off: ${JSON.stringify(s.pole)}`);
   s = await click("landscape");
   check(s.landscape === true, `#landscape: ${s.landscape}`);
   s = await press("e");

@@ -50,6 +50,7 @@ pub(super) use genetic::SplitMix64;
 mod gradient;
 mod hop;
 mod jacobian;
+mod pole;
 #[cfg(feature = "hooks")]
 mod reference;
 mod subspace;
@@ -421,6 +422,13 @@ impl SolveState {
             }
             SolverKind::Genetic => self.genetic(sk, params),
         };
+        // Poles, once for every method, after a solve that moved (its last record amended).
+        if iterations > 0 && self.apply_poles(sk) && self.rec.on {
+            let s2 = self.sq_sum(&self.fk);
+            let err = self.err_of(s2, sk.joints(), &self.angles);
+            let px = self.worst(&self.fk.tip);
+            self.rec.amend_last(sk.joints(), &self.angles, err, px);
+        }
         // A solve of no iteration leaves the pose as it was (writing it again could move a
         // reduced angle by a unit in the last place).
         if iterations > 0 && self.angles.iter().all(|a| a.is_finite()) {

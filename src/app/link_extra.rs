@@ -1,0 +1,113 @@
+//! What a link holds beyond its record (see `link.rs`): written after it only when there is
+//! any, so a link of a scene without any is the link earlier builds wrote, and every earlier
+//! link still opens. Each kind is a variant of [`Extra`], later ones appended at its end.
+
+use serde::{Deserialize, Serialize};
+
+use super::App;
+use crate::Error;
+use crate::model::Skeleton;
+use crate::scene::Scene;
+use crate::solve::{SolveParams, SolverKind};
+
+/// One kind of what a link holds beyond its record.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(super) enum Extra {
+    /// The app's angle goals by effector name, degrees.
+    AngleGoals(Vec<(String, f64)>),
+    /// Per scene (as the record's): the last frame's angle goals (degrees) and their errors
+    /// (radians), the angle weight and the angle tolerance (radians).
+    SceneAngles(Vec<SceneAngles>),
+    /// The body's poles by effector name.
+    Poles(Vec<(String, (f64, f64))>),
+}
+
+type SceneAngles = (Vec<Option<f64>>, Vec<Option<f64>>, Option<f64>, f64);
+
+fn scene_angles(s: &Scene) -> SceneAngles {
+    let p = s.params();
+    (
+        s.angles().to_vec(),
+        s.last_report().angle_errors.clone(),
+        p.angle_weight,
+        p.angle_tolerance,
+    )
+}
+
+fn bad(message: String) -> Error {
+    Error::Input(format!("the link is damaged: {message}"))
+}
+
+/// What `app`'s link holds beyond its record (nothing for a scene without any of it).
+pub(super) fn written(app: &App) -> Vec<Extra> {
+    let mut extras = Vec::new();
+    if !app.angles.is_empty() {
+        extras.push(Extra::AngleGoals(app.angles.clone()));
+    }
+    let body = app.scene.body();
+    let every = || std::iter::once(&app.scene).chain(&app.compare);
+    let plain = scene_angles(&Scene::new(
+        body.clone(),
+        SolverKind::Gradient,
+        Default::default(),
+    ));
+    if every().any(|s| scene_angles(s) != plain) {
+        extras.push(Extra::SceneAngles(every().map(scene_angles).collect()));
+    }
+    let poles: Vec<_> = body
+        .effectors()
+        .iter()
+        .filter_map(|e| e.pole.map(|p| (e.name.clone(), (p.x, p.y))))
+        .collect();
+    if !poles.is_empty() {
+        extras.push(Extra::Poles(poles));
+    }
+    extras
+}
+
+/// Puts `extras` into `scenes` (on `structure`'s effectors); the app's angle goals.
+pub(super) fn put(
+    extras: &[Extra],
+    scenes: &mut [Scene],
+    structure: &Skeleton,
+) -> Result<Vec<(String, f64)>, Error> {
+    let names = structure.effector_names();
+    let mut angles = Vec::new();
+    for extra in extras {
+        match extra {
+            Extra::AngleGoals(a) => {
+                if a.iter().any(|(n, d)| !names.contains(n) || !d.is_finite()) {
+                    return Err(bad("an angle goal that fits no effector".into()));
+                }
+                angles = a.clone();
+            }
+            Extra::SceneAngles(per) => {
+                if per.len() != scenes.len() {
+                    return Err(bad("its angle goals do not fit its scenes".into()));
+                }
+                for (s, (goals, errors, weight, tolerance)) in scenes.iter_mut().zip(per) {
+                    let params = SolveParams {
+                        angle_weight: *weight,
+                        angle_tolerance: *tolerance,
+                        ..s.params()
+                    };
+                    s.set_params(params)?;
+                    s.restore_angles(goals.clone(), errors.clone())?;
+                }
+            }
+            Extra::Poles(poles) => {
+                for (name, (x, y)) in poles {
+                    let p = glam::DVec2::new(*x, *y);
+                    crate::model::check_point("a pole", p)?;
+                    let e = structure
+                        .effector_index(name)
+                        .ok_or_else(|| bad(format!("a pole on {name}, which is no effector")))?;
+                    for s in scenes.iter_mut() {
+                        s.body_mut().set_pole(e, Some(p))?;
+                    }
+                }
+            }
+        }
+    }
+    Ok(angles)
+}
