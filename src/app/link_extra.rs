@@ -20,6 +20,8 @@ pub(super) enum Extra {
     SceneAngles(Vec<SceneAngles>),
     /// The body's poles by effector name.
     Poles(Vec<(String, (f64, f64))>),
+    /// Per scene (as the record's): its softness, pixels.
+    Softness(Vec<f64>),
 }
 
 type SceneAngles = (Vec<Option<f64>>, Vec<Option<f64>>, Option<f64>, f64);
@@ -61,6 +63,11 @@ pub(super) fn written(app: &App) -> Vec<Extra> {
         .collect();
     if !poles.is_empty() {
         extras.push(Extra::Poles(poles));
+    }
+    if every().any(|s| s.params().softness != 0.0) {
+        extras.push(Extra::Softness(
+            every().map(|s| s.params().softness).collect(),
+        ));
     }
     extras
 }
@@ -105,6 +112,17 @@ pub(super) fn put(
                     for s in scenes.iter_mut() {
                         s.body_mut().set_pole(e, Some(p))?;
                     }
+                }
+            }
+            Extra::Softness(per) => {
+                if per.len() != scenes.len() {
+                    return Err(bad("its softness does not fit its scenes".into()));
+                }
+                for (s, &softness) in scenes.iter_mut().zip(per) {
+                    s.set_params(SolveParams {
+                        softness,
+                        ..s.params()
+                    })?;
                 }
             }
         }

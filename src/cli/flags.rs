@@ -268,6 +268,10 @@ pub struct SolverArgs {
     /// An angle goal is met within this many degrees (default 0.1).
     #[arg(long, value_name = "DEG", allow_hyphen_values = true, value_parser = parse_f64)]
     pub angle_tolerance: Option<f64>,
+    /// Spine's soft IK: within PX of full extension the target is eased toward the base, so
+    /// the chain straightens smoothly (default 0: off).
+    #[arg(long, value_name = "PX", allow_hyphen_values = true, value_parser = parse_f64)]
+    pub softness: Option<f64>,
 }
 
 /// `ikchain solve`.
@@ -512,6 +516,7 @@ impl SolverArgs {
             angle_tolerance: self
                 .angle_tolerance
                 .map(|v| Val::flag(v, "--angle-tolerance")),
+            softness: self.softness.map(|v| Val::flag(v, "--softness")),
         }
     }
 }

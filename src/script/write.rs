@@ -153,6 +153,8 @@ struct RecSolver {
     angle_weight: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     angle_tolerance: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    softness: Option<f64>,
 }
 
 impl RecCanvas {
@@ -182,6 +184,7 @@ impl RecSolver {
             angle_weight: p.angle_weight,
             angle_tolerance: (p.angle_tolerance != SolveParams::default().angle_tolerance)
                 .then(|| crate::model::shown_degrees(p.angle_tolerance)),
+            softness: (p.softness > 0.0).then_some(p.softness),
         }
     }
 }

@@ -76,6 +76,7 @@ pub(crate) struct RawSolver {
     compare: Option<Spanned<bool>>,
     angle_weight: Option<Spanned<f64>>,
     angle_tolerance: Option<Spanned<f64>>,
+    softness: Option<Spanned<f64>>,
 }
 
 /// A file's text, to turn byte offsets into line and column.
@@ -334,6 +335,9 @@ impl RawSolver {
             angle_tolerance: self
                 .angle_tolerance
                 .map(|s| spanned(src, s, &k("angle_tolerance"), |v| v)),
+            softness: self
+                .softness
+                .map(|s| spanned(src, s, &k("softness"), |v| v)),
         })
     }
 }

@@ -27,6 +27,8 @@ pub struct SolverSettings {
     pub angle_weight: Option<Val<f64>>,
     /// An angle goal's tolerance, degrees (default 0.1).
     pub angle_tolerance: Option<Val<f64>>,
+    /// Spine's soft IK, pixels (default 0: off).
+    pub softness: Option<Val<f64>>,
 }
 
 impl SolverSettings {
@@ -42,6 +44,7 @@ impl SolverSettings {
         overlay(&mut self.compare, top.compare);
         overlay(&mut self.angle_weight, top.angle_weight);
         overlay(&mut self.angle_tolerance, top.angle_tolerance);
+        overlay(&mut self.softness, top.softness);
         self
     }
 
@@ -76,6 +79,9 @@ impl SolverSettings {
         if let Some(t) = &self.angle_tolerance {
             p.angle_tolerance = t.value.to_radians();
         }
+        if let Some(s) = &self.softness {
+            p.softness = s.value;
+        }
         // The checks are SolveParams' own; the message names where the value was given, and
         // the value as given (a probe of 5e-324 degrees is 0 in radians).
         p.validate().map_err(|e| match e {
@@ -104,6 +110,10 @@ impl SolverSettings {
                     .angle_tolerance
                     .as_ref()
                     .map(|t| (&t.origin, Num(t.value).to_string())),
+                "softness" => self
+                    .softness
+                    .as_ref()
+                    .map(|s| (&s.origin, Num(s.value).to_string())),
                 _ => self
                     .max_iterations
                     .as_ref()

@@ -143,8 +143,7 @@ impl Solver {
         params: &SolveParams,
     ) -> Result<SolveReport, Error> {
         params.validate()?;
-        self.state
-            .load_goals(body, targets, angles, params.angle_weight)?;
+        self.state.load_goals(body, targets, angles, params)?;
         let mut iterations = 0;
         if self.state.any() {
             iterations = self.state.run(self.kind, body, params);

@@ -143,6 +143,10 @@ pub struct SolveParams {
     pub angle_weight: Option<f64>,
     /// An angle goal is met within this many radians (0.1 degrees by default).
     pub angle_tolerance: f64,
+    /// Spine's soft IK, pixels (0: off): a target within this distance of full extension
+    /// (or beyond it) is eased toward the base, so a chain straightens smoothly instead of
+    /// snapping straight; the report still measures to the given target.
+    pub softness: f64,
 }
 
 impl Default for SolveParams {
@@ -156,6 +160,7 @@ impl Default for SolveParams {
             population: DEFAULT_POPULATION,
             angle_weight: None,
             angle_tolerance: 0.1f64.to_radians(),
+            softness: 0.0,
         }
     }
 }
@@ -206,6 +211,13 @@ impl SolveParams {
                 name: "angle_tolerance",
                 value: self.angle_tolerance.to_degrees(),
                 reason: "must be a finite number > 0 degrees".into(),
+            });
+        }
+        if !(self.softness.is_finite() && self.softness >= 0.0) {
+            return Err(Error::BadParam {
+                name: "softness",
+                value: self.softness,
+                reason: "must be a finite number >= 0 pixels".into(),
             });
         }
         if self.max_iterations > MAX_ITERATIONS {

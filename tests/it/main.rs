@@ -29,6 +29,7 @@ mod skeleton_app;
 mod skeleton_cli;
 mod skeleton_reach;
 mod skeleton_scripts;
+mod softness;
 mod solver;
 mod web;
 mod window;

@@ -70,11 +70,22 @@ fn solved(
     target: DVec2,
     pole: Option<DVec2>,
 ) -> (Skeleton, bool) {
+    solved_in(kind, body, target, pole, 10)
+}
+
+/// [`solved`] in at most `frames` solves.
+fn solved_in(
+    kind: SolverKind,
+    body: &Skeleton,
+    target: DVec2,
+    pole: Option<DVec2>,
+    frames: usize,
+) -> (Skeleton, bool) {
     let mut body = body.clone();
     body.set_pole(0, pole).unwrap();
     let mut s = Solver::new(kind);
     let mut converged = false;
-    for _ in 0..10 {
+    for _ in 0..frames {
         converged = s
             .solve(&mut body, target, &SolveParams::default())
             .unwrap()
@@ -132,6 +143,8 @@ proptest! {
 
     /// The same solve with a pole and without: the same distance (a mirror about the line
     /// through the base and the target keeps it), whatever the body, limits and stiffness.
+    /// (Per solve: the next one starts from another pose, and with a target out of reach,
+    /// limits or stiffness may end elsewhere.)
     #[test]
     fn a_pole_never_costs_reach(
         c in chain(),
@@ -141,8 +154,8 @@ proptest! {
     ) {
         let kind = SolverKind::ALL[k];
         let target = DVec2::new(t.0, t.1);
-        let (with, _) = solved(kind, &c, target, Some(DVec2::new(p.0, p.1)));
-        let (without, _) = solved(kind, &c, target, None);
+        let (with, _) = solved_in(kind, &c, target, Some(DVec2::new(p.0, p.1)), 1);
+        let (without, _) = solved_in(kind, &c, target, None, 1);
         let (a, b) = ((with.effector() - target).length(), (without.effector() - target).length());
         prop_assert!(with.angles().iter().all(|a| a.is_finite()));
         prop_assert!(with.joints().iter().all(|j| j.limits.is_none_or(|l| l.contains(j.angle))));

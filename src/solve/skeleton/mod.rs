@@ -112,6 +112,27 @@ fn nearest_reachable(base: DVec2, (inner, outer): (f64, f64), target: DVec2) -> 
     }
 }
 
+/// Spine's soft IK: a target `t` whose distance `d` from `base` is past `reach - softness` is
+/// eased toward the base to `reach - softness + e - e^2 / (4 softness)` for the excess
+/// `e = d - (reach - softness)` up to `2 softness` (and to `reach` beyond): a curve that leaves
+/// the straight line with its slope and meets full extension flat, so a chain straightens
+/// smoothly as its target moves out through the edge of its reach.
+pub(crate) fn soft_target(base: DVec2, reach: f64, softness: f64, t: DVec2) -> DVec2 {
+    let to_t = t - base;
+    let d = to_t.length();
+    let start = reach - softness;
+    let e = d - start;
+    if e.is_nan() || e <= 0.0 || !d.is_finite() || softness <= 0.0 {
+        return t;
+    }
+    let eased = if e >= 2.0 * softness {
+        reach
+    } else {
+        start + e - e * e / (4.0 * softness)
+    };
+    base + to_t * (eased / d)
+}
+
 /// One goal of an effector, as the solvers see it: its tip at a point, or (`angle`) its bone
 /// along a direction. An angle goal is a unit vector that turns with every joint of its path
 /// about no pivot: its lever is the bone's direction itself, its target the goal's direction,
@@ -305,20 +326,22 @@ impl SolveState {
     /// on the ray from the base. An error changes nothing that a solve reads.
     #[cfg(test)]
     pub(crate) fn load(&mut self, sk: &Skeleton, targets: &[Option<DVec2>]) -> Result<(), Error> {
-        self.load_goals(sk, targets, &[], None)
+        self.load_goals(sk, targets, &[], &SolveParams::default())
     }
 
     /// [`SolveState::load`] with angle goals: `angles` empty (none) or one per effector, the
     /// absolute direction of its bone in radians (`None`: none), each weighed by
-    /// `angle_weight` px per radian (`None`: the effector bone's length) times the effector's
-    /// weight. An angle goal needs its effector's point target.
+    /// `params.angle_weight` px per radian (`None`: the effector bone's length) times the
+    /// effector's weight. An angle goal needs its effector's point target. With
+    /// `params.softness`, each target is eased toward the base ([`soft_target`]).
     pub(crate) fn load_goals(
         &mut self,
         sk: &Skeleton,
         targets: &[Option<DVec2>],
         angles: &[Option<f64>],
-        angle_weight: Option<f64>,
+        params: &SolveParams,
     ) -> Result<(), Error> {
+        let angle_weight = params.angle_weight;
         let effs = sk.effectors();
         if targets.len() != effs.len() {
             return Err(Error::CountMismatch {
@@ -368,6 +391,11 @@ impl SolveState {
         self.act.clear();
         for (i, (t, e)) in targets.iter().zip(effs).enumerate() {
             if let Some(t) = *t {
+                let t = if params.softness > 0.0 {
+                    soft_target(sk.base(), sk.path_length(e.bone), params.softness, t)
+                } else {
+                    t
+                };
                 let target = super::stand_in(sk.base(), far, t);
                 self.act.push(Active {
                     bone: e.bone,

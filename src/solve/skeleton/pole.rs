@@ -60,16 +60,20 @@ impl SolveState {
         if mean * pole_side >= 0.0 {
             return false;
         }
-        // The reflection: the root's direction mirrored about the line's, every other
-        // relative angle negated.
-        self.trial.clone_from(&self.angles);
+        // The reflection, as a step from the pose: the root's direction mirrored about the
+        // line's, every other relative angle negated.
+        let mut step = std::mem::take(&mut self.step);
+        step.clear();
+        step.resize(self.angles.len(), 0.0);
         let phi = line.y.atan2(line.x);
         let root = path[0];
-        let old = self.angles[root];
-        self.trial[root] = old + wrap(2.0 * phi - 2.0 * old);
+        step[root] = wrap(2.0 * phi - 2.0 * self.angles[root]);
         for &c in &path[1..] {
-            self.trial[c] = -self.angles[c];
+            step[c] = -2.0 * self.angles[c];
         }
+        self.trial_along(sk, &step, 1.0, false);
+        self.step = step;
+        let path = &self.unstick.path;
         let outside = |c: &usize| {
             joints[*c]
                 .limits
@@ -78,7 +82,6 @@ impl SolveState {
         if path.iter().any(outside) {
             return false;
         }
-        self.trial_fk.run(sk, &self.trial, directions);
         let slack = 1e-9 * self.reach.max(1.0);
         let no_farther = self.act.iter().all(|g| {
             let was = (g.at(&self.fk) - g.target).length();
