@@ -6,6 +6,9 @@
 /// a chain's reach, pixels. Beyond it squares and sums could overflow.
 pub const MAX_COORD: f64 = 1e12;
 
+/// Largest stretch factor (`--stretch`): a path at most a thousand times its rest length.
+pub const MAX_STRETCH: f64 = 1000.0;
+
 /// Most segments of a chain, from flags, files and the library alike (the window's `+` stops
 /// earlier, at `app::MAX_LIVE_SEGMENTS`).
 pub const MAX_SEGMENTS: usize = 100_000;

@@ -88,6 +88,7 @@ impl Scene {
                 converged: true,
                 errors: vec![None; n].into(),
                 angle_errors: Vec::new(),
+                stretch: Vec::new(),
             },
             history: VecDeque::with_capacity(HISTORY),
             before: Vec::new(),

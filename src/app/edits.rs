@@ -127,6 +127,8 @@ impl App {
     ) {
         self.stop_recording_because("the bones changed");
         let mut edited = self.shown().body().joints()[i];
+        // A stretched bone is edited from its rest length.
+        edited.length = self.shown().body().rest_length(i);
         let mut lim = self.joint_limits_deg(i);
         f(&mut edited, &mut lim);
         // Checked with the joint: limits beyond -360..360 degrees or wider than a turn are

@@ -218,6 +218,7 @@ impl SceneRecord {
                     Errors::from(errors.clone())
                 },
                 angle_errors: Vec::new(),
+                stretch: Vec::new(),
             },
             &history,
             point("the target", self.target)?,

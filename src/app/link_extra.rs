@@ -22,6 +22,9 @@ pub(super) enum Extra {
     Poles(Vec<(String, (f64, f64))>),
     /// Per scene (as the record's): its softness, pixels.
     Softness(Vec<f64>),
+    /// Per scene (as the record's): its largest stretch, and its bones' lengths while some
+    /// are stretched (empty: none; the record holds the rest lengths).
+    Stretch(Vec<(f64, Vec<f64>)>),
 }
 
 type SceneAngles = (Vec<Option<f64>>, Vec<Option<f64>>, Option<f64>, f64);
@@ -63,6 +66,10 @@ pub(super) fn written(app: &App) -> Vec<Extra> {
         .collect();
     if !poles.is_empty() {
         extras.push(Extra::Poles(poles));
+    }
+    let stretch = |s: &Scene| (s.params().stretch, s.body().stretched_lengths());
+    if every().any(|s| stretch(s) != (1.0, Vec::new())) {
+        extras.push(Extra::Stretch(every().map(stretch).collect()));
     }
     if every().any(|s| s.params().softness != 0.0) {
         extras.push(Extra::Softness(
@@ -111,6 +118,20 @@ pub(super) fn put(
                         .ok_or_else(|| bad(format!("a pole on {name}, which is no effector")))?;
                     for s in scenes.iter_mut() {
                         s.body_mut().set_pole(e, Some(p))?;
+                    }
+                }
+            }
+            Extra::Stretch(per) => {
+                if per.len() != scenes.len() {
+                    return Err(bad("its stretch does not fit its scenes".into()));
+                }
+                for (s, (stretch, lengths)) in scenes.iter_mut().zip(per) {
+                    s.set_params(SolveParams {
+                        stretch: *stretch,
+                        ..s.params()
+                    })?;
+                    if !s.body_mut().set_stretched_lengths(lengths) {
+                        return Err(bad("stretched lengths that do not fit its bones".into()));
                     }
                 }
             }

@@ -272,6 +272,10 @@ pub struct SolverArgs {
     /// the chain straightens smoothly (default 0: off).
     #[arg(long, value_name = "PX", allow_hyphen_values = true, value_parser = parse_f64)]
     pub softness: Option<f64>,
+    /// Toward a target beyond the reach, the bones of the effector's path lengthen by one
+    /// common factor up to F (F >= 1; default 1: no stretch).
+    #[arg(long, value_name = "F", allow_hyphen_values = true, value_parser = parse_f64)]
+    pub stretch: Option<f64>,
 }
 
 /// `ikchain solve`.
@@ -517,6 +521,7 @@ impl SolverArgs {
                 .angle_tolerance
                 .map(|v| Val::flag(v, "--angle-tolerance")),
             softness: self.softness.map(|v| Val::flag(v, "--softness")),
+            stretch: self.stretch.map(|v| Val::flag(v, "--stretch")),
         }
     }
 }

@@ -19,6 +19,9 @@ pub(super) struct SolveLine<'a> {
     effector: [f64; 2],
     #[serde(flatten)]
     angle: Option<AngleLine>,
+    /// With `--stretch`: the factor the path took.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    stretch: Option<f64>,
     #[serde(flatten)]
     outcome: Outcome,
 }
@@ -199,6 +202,7 @@ fn run(mut job: Job, args: &SolveArgs) -> Result<(), Failure> {
                 angles_deg: &degrees,
                 effector: [e.x, e.y],
                 angle,
+                stretch: report.stretch.first().copied().flatten(),
                 outcome,
             };
             json_line(&mut out, &line)?;
@@ -221,6 +225,9 @@ pub(super) struct SkeletonLine {
     effector_angles_deg: Option<serde_json::Map<String, serde_json::Value>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     angle_errors_deg: Option<serde_json::Map<String, serde_json::Value>>,
+    /// With `--stretch`: by effector name, the factor each targeted path asked for.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    stretch: Option<serde_json::Map<String, serde_json::Value>>,
     #[serde(flatten)]
     outcome: Outcome,
 }
@@ -311,6 +318,7 @@ fn named_line(
     let (mut t_map, mut e_map, mut err_map) = (Map::new(), Map::new(), Map::new());
     let any_angle = angles.iter().any(Option::is_some);
     let (mut ta, mut ea, mut aerr) = (Map::new(), Map::new(), Map::new());
+    let mut stretch = Map::new();
     for &e in sk.user_order() {
         let eff = &sk.effectors()[e];
         let name = eff.name.clone();
@@ -324,6 +332,9 @@ fn named_line(
             t_map.insert(name.clone(), pair(t));
         }
         e_map.insert(name.clone(), pair(tips[e]));
+        if let Some(&Some(f)) = report.stretch.get(e) {
+            stretch.insert(name.clone(), Value::from(f));
+        }
         if let Some(d) = report.errors[e] {
             err_map.insert(name, Value::from(d));
         }
@@ -341,6 +352,7 @@ fn named_line(
         target_angles_deg: any_angle.then_some(ta),
         effector_angles_deg: any_angle.then_some(ea),
         angle_errors_deg: any_angle.then_some(aerr),
+        stretch: (!report.stretch.is_empty()).then_some(stretch),
         outcome,
     }
 }

@@ -227,6 +227,7 @@ impl Skeleton {
             reach,
             path: false,
             numbered: false,
+            rest: Vec::new(),
         }
         .with_shape())
     }

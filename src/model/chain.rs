@@ -77,6 +77,7 @@ impl Skeleton {
             reach,
             path: true,
             numbered: true,
+            rest: Vec::new(),
         })
     }
 
@@ -107,6 +108,7 @@ impl Skeleton {
     /// Appends a segment at a chain's end, which becomes the effector (validated; on error,
     /// or for a skeleton not built as a chain, nothing changes).
     pub fn push(&mut self, joint: Joint) -> Result<(), Error> {
+        self.unstretch();
         if !self.numbered {
             return Err(Error::BadSkeleton {
                 bone: None,
@@ -147,6 +149,7 @@ impl Skeleton {
         if !self.numbered || n <= 1 {
             return None;
         }
+        self.unstretch();
         let j = self.joints.pop();
         self.names.pop();
         self.parent.pop();

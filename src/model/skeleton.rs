@@ -77,6 +77,9 @@ pub struct Skeleton {
     /// Built as a chain (see [`Skeleton::from_joints`]): its bones are numbered, not named,
     /// its errors say "joint i", and it grows and shrinks at its end.
     pub(super) numbered: bool,
+    /// While a solve's stretch lengthens some bones: every bone's rest length (empty
+    /// otherwise; see [`Skeleton::set_stretch`]).
+    pub(super) rest: Vec<f64>,
 }
 
 impl Skeleton {
@@ -176,6 +179,7 @@ impl Skeleton {
     /// checked as when built; an error leaves the skeleton unchanged. A chain's errors name
     /// the joint by its index, as [`Skeleton::from_joints`] does.
     pub fn set_joint(&mut self, c: usize, mut joint: Joint) -> Result<(), Error> {
+        self.unstretch();
         if self.numbered {
             return self.set_chain_joint(c, joint);
         }
@@ -197,6 +201,79 @@ impl Skeleton {
             self.recompute_reach();
         }
         Ok(())
+    }
+
+    /// Every bone's length its rest length times its factor in `factors` (canonical order;
+    /// 1: its rest length), as a solve's stretch sets it; all 1 (or empty) puts every bone
+    /// back at its rest length, exactly. Factors are at least 1.
+    pub(crate) fn set_stretch(&mut self, factors: &[f64]) {
+        self.unstretch();
+        if factors.len() != self.joints.len() || factors.iter().all(|&f| f == 1.0) {
+            return;
+        }
+        self.rest.extend(self.joints.iter().map(|j| j.length));
+        for (j, &f) in self.joints.iter_mut().zip(factors) {
+            j.length *= f.max(1.0);
+        }
+        self.recompute_reach();
+    }
+
+    /// Every bone's length while some are stretched (empty: none is), to put back exactly with
+    /// [`Skeleton::set_stretched_lengths`].
+    pub(crate) fn stretched_lengths(&self) -> Vec<f64> {
+        if self.rest.is_empty() {
+            return Vec::new();
+        }
+        self.joints.iter().map(|j| j.length).collect()
+    }
+
+    /// Every bone at `lengths` (each at least its rest length; empty: every bone at rest).
+    /// False (nothing changed) for lengths of another count, or one not finite or below its
+    /// rest length.
+    pub(crate) fn set_stretched_lengths(&mut self, lengths: &[f64]) -> bool {
+        self.unstretch();
+        if lengths.is_empty() {
+            return true;
+        }
+        let fits = lengths.len() == self.joints.len()
+            && lengths
+                .iter()
+                .zip(&self.joints)
+                .all(|(&l, j)| l.is_finite() && l >= j.length && l <= crate::limits::MAX_COORD);
+        if !fits {
+            return false;
+        }
+        self.rest.extend(self.joints.iter().map(|j| j.length));
+        for (j, &l) in self.joints.iter_mut().zip(lengths) {
+            j.length = l;
+        }
+        self.recompute_reach();
+        true
+    }
+
+    /// Each bone's factor over its rest length (empty: no bone is stretched).
+    pub fn stretch_factors(&self) -> Vec<f64> {
+        self.rest
+            .iter()
+            .zip(&self.joints)
+            .map(|(r, j)| j.length / r)
+            .collect()
+    }
+
+    /// Bone `c`'s rest length (canonical index): its length but for a solve's stretch.
+    pub fn rest_length(&self, c: usize) -> f64 {
+        self.rest.get(c).copied().unwrap_or(self.joints[c].length)
+    }
+
+    /// Every bone back at its rest length, exactly.
+    pub(super) fn unstretch(&mut self) {
+        if self.rest.is_empty() {
+            return;
+        }
+        for (j, r) in self.joints.iter_mut().zip(self.rest.drain(..)) {
+            j.length = r;
+        }
+        self.recompute_reach();
     }
 
     pub(super) fn recompute_reach(&mut self) {
@@ -323,7 +400,10 @@ impl Skeleton {
             .map(|&c| BoneSpec {
                 name: self.names[c].clone(),
                 parent: self.parent[c].map(|p| self.names[p].clone()),
-                joint: self.joints[c],
+                joint: Joint {
+                    length: self.rest_length(c),
+                    ..self.joints[c]
+                },
                 weight: self.effector_at[c].map(|e| self.effectors[e].weight),
                 pole: self.effector_at[c].and_then(|e| self.effectors[e].pole),
             })

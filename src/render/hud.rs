@@ -67,7 +67,22 @@ pub(super) fn panel(
         (TEXT, title),
         (
             DIM,
-            format!("segments {}  reach {:.0} px", chain.len(), chain.reach()),
+            format!(
+                "segments {}  reach {:.0} px{}",
+                chain.len(),
+                chain.reach(),
+                // A stretched path's factor (the first effector's, as the solve reported it).
+                match report
+                    .stretch
+                    .first()
+                    .copied()
+                    .flatten()
+                    .filter(|&f| f > 1.0)
+                {
+                    Some(f) => format!("  stretch {}", short(f)),
+                    None => String::new(),
+                }
+            ),
         ),
         match view {
             // Step mode: the iteration shown, and the distance of the pose shown.

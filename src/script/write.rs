@@ -97,7 +97,9 @@ impl Recording<'_> {
         RecFile {
             canvas: RecCanvas::new(self.canvas, self.style.background, self.fps),
             chain: RecChain {
-                lengths: joints.iter().map(|j| j.length).collect(),
+                lengths: (0..joints.len())
+                    .map(|c| self.start.rest_length(c))
+                    .collect(),
                 base: [self.start.base().x, self.start.base().y],
                 angles_rad: joints.iter().map(|j| j.angle).collect(),
                 limits_rad,
@@ -155,6 +157,8 @@ struct RecSolver {
     angle_tolerance: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     softness: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    stretch: Option<f64>,
 }
 
 impl RecCanvas {
@@ -185,6 +189,7 @@ impl RecSolver {
             angle_tolerance: (p.angle_tolerance != SolveParams::default().angle_tolerance)
                 .then(|| crate::model::shown_degrees(p.angle_tolerance)),
             softness: (p.softness > 0.0).then_some(p.softness),
+            stretch: (p.stretch > 1.0).then_some(p.stretch),
         }
     }
 }

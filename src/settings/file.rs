@@ -77,6 +77,7 @@ pub(crate) struct RawSolver {
     angle_weight: Option<Spanned<f64>>,
     angle_tolerance: Option<Spanned<f64>>,
     softness: Option<Spanned<f64>>,
+    stretch: Option<Spanned<f64>>,
 }
 
 /// A file's text, to turn byte offsets into line and column.
@@ -338,6 +339,7 @@ impl RawSolver {
             softness: self
                 .softness
                 .map(|s| spanned(src, s, &k("softness"), |v| v)),
+            stretch: self.stretch.map(|s| spanned(src, s, &k("stretch"), |v| v)),
         })
     }
 }

@@ -29,6 +29,8 @@ pub struct SolverSettings {
     pub angle_tolerance: Option<Val<f64>>,
     /// Spine's soft IK, pixels (default 0: off).
     pub softness: Option<Val<f64>>,
+    /// The largest stretch factor (default 1: off).
+    pub stretch: Option<Val<f64>>,
 }
 
 impl SolverSettings {
@@ -45,6 +47,7 @@ impl SolverSettings {
         overlay(&mut self.angle_weight, top.angle_weight);
         overlay(&mut self.angle_tolerance, top.angle_tolerance);
         overlay(&mut self.softness, top.softness);
+        overlay(&mut self.stretch, top.stretch);
         self
     }
 
@@ -82,6 +85,9 @@ impl SolverSettings {
         if let Some(s) = &self.softness {
             p.softness = s.value;
         }
+        if let Some(s) = &self.stretch {
+            p.stretch = s.value;
+        }
         // The checks are SolveParams' own; the message names where the value was given, and
         // the value as given (a probe of 5e-324 degrees is 0 in radians).
         p.validate().map_err(|e| match e {
@@ -112,6 +118,10 @@ impl SolverSettings {
                     .map(|t| (&t.origin, Num(t.value).to_string())),
                 "softness" => self
                     .softness
+                    .as_ref()
+                    .map(|s| (&s.origin, Num(s.value).to_string())),
+                "stretch" => self
+                    .stretch
                     .as_ref()
                     .map(|s| (&s.origin, Num(s.value).to_string())),
                 _ => self

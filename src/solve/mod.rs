@@ -143,7 +143,11 @@ impl Solver {
         params: &SolveParams,
     ) -> Result<SolveReport, Error> {
         params.validate()?;
+        // Checked first, so that an error changes nothing; loaded again on the stretched body.
         self.state.load_goals(body, targets, angles, params)?;
+        if self.state.stretch(body, targets, params) {
+            self.state.load_goals(body, targets, angles, params)?;
+        }
         let mut iterations = 0;
         if self.state.any() {
             iterations = self.state.run(self.kind, body, params);

@@ -147,6 +147,9 @@ pub struct SolveParams {
     /// (or beyond it) is eased toward the base, so a chain straightens smoothly instead of
     /// snapping straight; the report still measures to the given target.
     pub softness: f64,
+    /// Stretch (at least 1; 1: off): toward a target beyond its path's reach, the path's bones
+    /// lengthen by one common factor up to this, so the effector gets there.
+    pub stretch: f64,
 }
 
 impl Default for SolveParams {
@@ -161,6 +164,7 @@ impl Default for SolveParams {
             angle_weight: None,
             angle_tolerance: 0.1f64.to_radians(),
             softness: 0.0,
+            stretch: 1.0,
         }
     }
 }
@@ -220,6 +224,17 @@ impl SolveParams {
                 reason: "must be a finite number >= 0 pixels".into(),
             });
         }
+        if !(self.stretch.is_finite() && (1.0..=crate::limits::MAX_STRETCH).contains(&self.stretch))
+        {
+            return Err(Error::BadParam {
+                name: "stretch",
+                value: self.stretch,
+                reason: format!(
+                    "must be a factor from 1 to {} (1: no stretch)",
+                    crate::error::Num(crate::limits::MAX_STRETCH)
+                ),
+            });
+        }
         if self.max_iterations > MAX_ITERATIONS {
             return Err(Error::BadParam {
                 name: "max_iterations",
@@ -249,6 +264,9 @@ pub struct SolveReport {
     /// Per effector, the wrapped difference (in (-pi, pi]) of its bone's direction from its
     /// angle goal, radians, `None` without one; empty when the solve had no angle goal.
     pub angle_errors: Vec<Option<f64>>,
+    /// With stretch on ([`SolveParams::stretch`] above 1): per effector, the factor its
+    /// path asked for (1 within its reach, `None` for a free effector); empty otherwise.
+    pub stretch: Vec<Option<f64>>,
 }
 
 /// Each effector's error of a [`SolveReport`], as a slice (`report.errors[e]`); a chain's one

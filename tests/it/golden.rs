@@ -187,6 +187,7 @@ cases! {
     angle_goal_arrow_and_its_difference => "angle-goal",
     watching_fabrik_lay_a_bone_along_an_angle_goal => "explain-fabrik-angle",
     a_chain_bending_toward_its_pole => "pole",
+    a_chain_stretched_to_a_far_target => "stretch",
 }
 
 #[test]

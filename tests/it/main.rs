@@ -31,5 +31,6 @@ mod skeleton_reach;
 mod skeleton_scripts;
 mod softness;
 mod solver;
+mod stretch;
 mod web;
 mod window;

@@ -112,6 +112,64 @@ fn nearest_reachable(base: DVec2, (inner, outer): (f64, f64), target: DVec2) -> 
     }
 }
 
+impl SolveState {
+    /// Stretch, once for every method, before the solve: each effector with a target beyond
+    /// its path's rest reach `R` (the rest lengths from the base to it) asks for the factor
+    /// `d / R` (a hair more, so the target lies inside the stretched reach), at most
+    /// `params.stretch`; every bone takes the largest factor of the paths through it (so each
+    /// path is at least as long as its own asks), the others their rest length. Stretch off
+    /// puts every bone back at its rest length. Called on targets `load` has checked. True if
+    /// some bone's length changed.
+    pub(crate) fn stretch(
+        &mut self,
+        sk: &mut Skeleton,
+        targets: &[Option<DVec2>],
+        params: &SolveParams,
+    ) -> bool {
+        self.stretched.clear();
+        let before = sk.stretch_factors();
+        if params.stretch == 1.0 {
+            if !before.is_empty() {
+                sk.set_stretch(&[]);
+                return true;
+            }
+            return false;
+        }
+        let n = sk.len();
+        let parents = sk.parents().to_vec();
+        let mut rest_path = vec![0.0f64; n];
+        for c in 0..n {
+            rest_path[c] = parents[c].map_or(0.0, |p| rest_path[p]) + sk.rest_length(c);
+        }
+        let mut factors = vec![1.0f64; n];
+        for (e, t) in sk.effectors().iter().zip(targets) {
+            let Some(t) = t else {
+                self.stretched.push(None);
+                continue;
+            };
+            let reach = rest_path[e.bone];
+            let d = super::distance(*t, sk.base());
+            // A hair more than the target asks (within the tolerance), so that it lies
+            // inside the stretched reach, not at its singular edge.
+            let margin = (0.5 * params.tolerance).min(1e-6 * d);
+            let f = if d > reach && reach > 0.0 {
+                ((d + margin) / reach).min(params.stretch)
+            } else {
+                1.0
+            };
+            self.stretched.push(Some(f));
+            let mut b = Some(e.bone);
+            while let Some(c) = b {
+                factors[c] = factors[c].max(f);
+                b = parents[c];
+            }
+        }
+        let was: Vec<f64> = sk.joints().iter().map(|j| j.length).collect();
+        sk.set_stretch(&factors);
+        sk.joints().iter().zip(&was).any(|(j, &l)| j.length != l)
+    }
+}
+
 /// Spine's soft IK: a target `t` whose distance `d` from `base` is past `reach - softness` is
 /// eased toward the base to `reach - softness + e - e^2 / (4 softness)` for the excess
 /// `e = d - (reach - softness)` up to `2 softness` (and to `reach` beyond): a curve that leaves
@@ -288,6 +346,8 @@ pub(crate) struct SolveState {
     /// The Jacobian transpose's last direction before and after its conjugation (with angle
     /// goals).
     cg: (Vec<f64>, Vec<f64>),
+    /// Per effector, the stretch factor its path asked for in this solve (empty: stretch off).
+    stretched: Vec<Option<f64>>,
     /// The report's pose and positions.
     rep_angles: Vec<f64>,
     rep_fk: Kinematics,
@@ -391,7 +451,14 @@ impl SolveState {
         self.act.clear();
         for (i, (t, e)) in targets.iter().zip(effs).enumerate() {
             if let Some(t) = *t {
-                let t = if params.softness > 0.0 {
+                // A stretched path meets its target: no softness eases it.
+                let stretched = self
+                    .stretched
+                    .get(i)
+                    .copied()
+                    .flatten()
+                    .is_some_and(|f| f > 1.0);
+                let t = if params.softness > 0.0 && !stretched {
                     soft_target(sk.base(), sk.path_length(e.bone), params.softness, t)
                 } else {
                     t
@@ -619,6 +686,7 @@ impl SolveState {
             errors,
             error,
             angle_errors,
+            stretch: self.stretched.clone(),
         }
     }
 }
