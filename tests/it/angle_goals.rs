@@ -322,6 +322,39 @@ fn targets_files_carry_angles_an_empty_cell_none() {
 }
 
 #[test]
+fn bad_angle_columns_exit_2_naming_the_line() {
+    let d = tempfile::tempdir().unwrap();
+    let y = crate::util::root().join("examples/skeletons/y.toml");
+    for (name, body, needles) in [
+        (
+            "angle.csv",
+            "left.x,left.y,foot.angle\n1,2,3\n",
+            &["angle.csv:1", "\"foot.angle\" names no effector"][..],
+        ),
+        (
+            "alone.csv",
+            "left.angle\n3\n",
+            &["alone.csv:1", "left.angle needs left.x and left.y"][..],
+        ),
+        (
+            "nan.csv",
+            "left.x,left.y,left.angle\n1,2,nan\n",
+            &["nan.csv:2", "left.angle", "finite"][..],
+        ),
+    ] {
+        std::fs::write(d.path().join(name), body).unwrap();
+        let args = [
+            "solve",
+            "--skeleton",
+            y.to_str().unwrap(),
+            "--targets",
+            name,
+        ];
+        crate::util::assert_fails(&ikchain(d.path(), &args), 2, needles);
+    }
+}
+
+#[test]
 fn keyframe_angles_turn_the_shorter_way_and_samples_keep_theirs() {
     let d = tempfile::tempdir().unwrap();
     let file = d.path().join("s.toml");
@@ -447,4 +480,38 @@ fn a_link_keeps_the_angle_goals() {
     assert_eq!(other.active_angle(), Some(goal));
     assert_eq!(other.scene().angles(), app.scene().angles());
     assert_eq!(other.link(), link);
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(crate::util::cases(60)))]
+
+    /// Any chain (limits, stiffness), any target with any angle, every method: no NaN, hard
+    /// limits hold, and the reported angle error is the wrapped difference of the pose's.
+    #[test]
+    fn angle_goals_keep_poses_finite_and_within_limits(
+        c in crate::util::chain(),
+        t in (-600.0f64..600.0, -600.0f64..600.0),
+        a in -720.0f64..720.0,
+        k in 0usize..8,
+    ) {
+        let kind = SolverKind::ALL[k];
+        let mut body = c.clone();
+        let mut s = Solver::new(kind);
+        let goal = a.to_radians();
+        let r = s
+            .solve_goals(&mut body, &[Some(DVec2::new(t.0, t.1))], &[Some(goal)], &SolveParams::default())
+            .unwrap();
+        proptest::prop_assert!(body.angles().iter().all(|a| a.is_finite()), "{}", kind.name());
+        proptest::prop_assert!(
+            body.joints().iter().all(|j| j.limits.is_none_or(|l| l.contains(j.angle))),
+            "{}", kind.name()
+        );
+        let off = r.angle_errors[0].unwrap();
+        let dir = body.absolute_angle(body.len() - 1);
+        proptest::prop_assert!(off.abs() <= std::f64::consts::PI);
+        proptest::prop_assert!(
+            ikchain::wrap_angle(dir - goal - off).abs() < 1e-9,
+            "{}: {off} vs {}", kind.name(), dir - goal
+        );
+    }
 }

@@ -408,21 +408,6 @@ fn bad_targets_exit_2_naming_the_flag_or_the_line() {
             "x,y\n1,2\n",
             &["head.csv:1", "not NAME.x, NAME.y or NAME.angle"],
         ),
-        (
-            "angle.csv",
-            "left.x,left.y,foot.angle\n1,2,3\n",
-            &["angle.csv:1", "\"foot.angle\" names no effector"],
-        ),
-        (
-            "alone.csv",
-            "left.angle\n3\n",
-            &["alone.csv:1", "left.angle needs left.x and left.y"],
-        ),
-        (
-            "nan.csv",
-            "left.x,left.y,left.angle\n1,2,nan\n",
-            &["nan.csv:2", "left.angle", "finite"],
-        ),
     ];
     for (name, body, needles) in cases {
         let f = csv(name, body);

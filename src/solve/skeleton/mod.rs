@@ -47,10 +47,12 @@ mod fabrik;
 mod genetic;
 /// The seeded random numbers of the genetic algorithm and the gradient's hops (and tests').
 pub(super) use genetic::SplitMix64;
+mod goal;
 mod gradient;
 mod hop;
 mod jacobian;
 mod pole;
+mod reach;
 #[cfg(feature = "hooks")]
 mod reference;
 mod subspace;
@@ -59,7 +61,9 @@ pub(super) mod unstick;
 
 use anderson::{Anderson, dot};
 use cholesky::cholesky_solve;
+use goal::Active;
 use gradient::settled;
+pub(crate) use reach::soft_target;
 #[cfg(feature = "hooks")]
 pub use reference::{objective_of, reference_skeleton_gradient, skeleton_objective};
 
@@ -109,144 +113,6 @@ fn nearest_reachable(base: DVec2, (inner, outer): (f64, f64), target: DVec2) -> 
         base + to_t * (inner / dist)
     } else {
         target
-    }
-}
-
-impl SolveState {
-    /// Stretch, once for every method, before the solve: each effector with a target beyond
-    /// its path's rest reach `R` (the rest lengths from the base to it) asks for the factor
-    /// `d / R` (a hair more, so the target lies inside the stretched reach), at most
-    /// `params.stretch`; every bone takes the largest factor of the paths through it (so each
-    /// path is at least as long as its own asks), the others their rest length. Stretch off
-    /// puts every bone back at its rest length. Called on targets `load` has checked. True if
-    /// some bone's length changed.
-    pub(crate) fn stretch(
-        &mut self,
-        sk: &mut Skeleton,
-        targets: &[Option<DVec2>],
-        params: &SolveParams,
-    ) -> bool {
-        self.stretched.clear();
-        let before = sk.stretch_factors();
-        if params.stretch == 1.0 {
-            if !before.is_empty() {
-                sk.set_stretch(&[]);
-                return true;
-            }
-            return false;
-        }
-        let n = sk.len();
-        let parents = sk.parents().to_vec();
-        let mut rest_path = vec![0.0f64; n];
-        for c in 0..n {
-            rest_path[c] = parents[c].map_or(0.0, |p| rest_path[p]) + sk.rest_length(c);
-        }
-        let mut factors = vec![1.0f64; n];
-        for (e, t) in sk.effectors().iter().zip(targets) {
-            let Some(t) = t else {
-                self.stretched.push(None);
-                continue;
-            };
-            let reach = rest_path[e.bone];
-            let d = super::distance(*t, sk.base());
-            // A hair more than the target asks (within the tolerance), so that it lies
-            // inside the stretched reach, not at its singular edge.
-            let margin = (0.5 * params.tolerance).min(1e-6 * d);
-            let f = if d > reach && reach > 0.0 {
-                ((d + margin) / reach).min(params.stretch)
-            } else {
-                1.0
-            };
-            self.stretched.push(Some(f));
-            let mut b = Some(e.bone);
-            while let Some(c) = b {
-                factors[c] = factors[c].max(f);
-                b = parents[c];
-            }
-        }
-        let was: Vec<f64> = sk.joints().iter().map(|j| j.length).collect();
-        sk.set_stretch(&factors);
-        sk.joints().iter().zip(&was).any(|(j, &l)| j.length != l)
-    }
-}
-
-/// Spine's soft IK: a target `t` whose distance `d` from `base` is past `reach - softness` is
-/// eased toward the base to `reach - softness + e - e^2 / (4 softness)` for the excess
-/// `e = d - (reach - softness)` up to `2 softness` (and to `reach` beyond): a curve that leaves
-/// the straight line with its slope and meets full extension flat, so a chain straightens
-/// smoothly as its target moves out through the edge of its reach.
-pub(crate) fn soft_target(base: DVec2, reach: f64, softness: f64, t: DVec2) -> DVec2 {
-    let to_t = t - base;
-    let d = to_t.length();
-    let start = reach - softness;
-    let e = d - start;
-    if e.is_nan() || e <= 0.0 || !d.is_finite() || softness <= 0.0 {
-        return t;
-    }
-    let eased = if e >= 2.0 * softness {
-        reach
-    } else {
-        start + e - e * e / (4.0 * softness)
-    };
-    base + to_t * (eased / d)
-}
-
-/// One goal of an effector, as the solvers see it: its tip at a point, or (`angle`) its bone
-/// along a direction. An angle goal is a unit vector that turns with every joint of its path
-/// about no pivot: its lever is the bone's direction itself, its target the goal's direction,
-/// and its error `|target - direction|`, the chord between the two (`2 sin(|delta| / 2)` for
-/// a wrapped difference `delta`), weighed by `w W^2` (`W` the angle weight, px per radian): so
-/// every method takes it as it takes a point, to first order `W |delta|` pixels.
-#[derive(Debug, Clone, Copy)]
-struct Active {
-    /// Its bone (canonical); the list is sorted by bone, so a subtree's effectors are a range.
-    bone: usize,
-    weight: f64,
-    /// The point; for an angle goal, the unit vector of its direction.
-    target: DVec2,
-    /// Its index in [`Skeleton::effectors`].
-    eff: usize,
-    /// An angle goal: the direction of the effector's bone, `theta` radians.
-    angle: bool,
-    theta: f64,
-}
-
-impl Active {
-    /// Where the solvers see this goal's effector in a pose: its tip, or for an angle goal its
-    /// bone's direction (a unit vector).
-    #[inline]
-    fn at(&self, fk: &Kinematics) -> DVec2 {
-        if self.angle {
-            let (s, c) = fk.abs[self.bone].sin_cos();
-            DVec2::new(c, s)
-        } else {
-            fk.tip[self.bone]
-        }
-    }
-
-    /// The lever of `at` about a pivot `p` on its path: `perp` of it is how it moves per radian
-    /// the joint at `p` turns (an angle goal's direction turns about no point).
-    #[inline]
-    fn lever(&self, at: DVec2, p: DVec2) -> DVec2 {
-        if self.angle { at } else { at - p }
-    }
-
-    /// The target as seen from a pivot `p` (as [`Active::lever`]).
-    #[inline]
-    fn goal(&self, p: DVec2) -> DVec2 {
-        if self.angle {
-            self.target
-        } else {
-            self.target - p
-        }
-    }
-
-    /// `at` turned by `(sin, cos)` about the pivot `p`.
-    #[inline]
-    fn turned(&self, at: DVec2, p: DVec2, (s, c): (f64, f64)) -> DVec2 {
-        let r = self.lever(at, p);
-        let r = DVec2::new(c * r.x - s * r.y, s * r.x + c * r.y);
-        if self.angle { r } else { p + r }
     }
 }
 

@@ -1,0 +1,84 @@
+//! What a target asks of a path's reach, once for every method, before its solve: stretch
+//! (the path's bones lengthened toward a target beyond it) and Spine's softness (a target near
+//! full extension eased toward the base).
+
+use super::*;
+
+impl SolveState {
+    /// Stretch, once for every method, before the solve: each effector with a target beyond
+    /// its path's rest reach `R` (the rest lengths from the base to it) asks for the factor
+    /// `d / R` (a hair more, so the target lies inside the stretched reach), at most
+    /// `params.stretch`; every bone takes the largest factor of the paths through it (so each
+    /// path is at least as long as its own asks), the others their rest length. Stretch off
+    /// puts every bone back at its rest length. Called on targets `load` has checked. True if
+    /// some bone's length changed.
+    pub(crate) fn stretch(
+        &mut self,
+        sk: &mut Skeleton,
+        targets: &[Option<DVec2>],
+        params: &SolveParams,
+    ) -> bool {
+        self.stretched.clear();
+        let before = sk.stretch_factors();
+        if params.stretch == 1.0 {
+            if !before.is_empty() {
+                sk.set_stretch(&[]);
+                return true;
+            }
+            return false;
+        }
+        let n = sk.len();
+        let parents = sk.parents().to_vec();
+        let mut rest_path = vec![0.0f64; n];
+        for c in 0..n {
+            rest_path[c] = parents[c].map_or(0.0, |p| rest_path[p]) + sk.rest_length(c);
+        }
+        let mut factors = vec![1.0f64; n];
+        for (e, t) in sk.effectors().iter().zip(targets) {
+            let Some(t) = t else {
+                self.stretched.push(None);
+                continue;
+            };
+            let reach = rest_path[e.bone];
+            let d = crate::solve::distance(*t, sk.base());
+            // A hair more than the target asks (within the tolerance), so that it lies
+            // inside the stretched reach, not at its singular edge.
+            let margin = (0.5 * params.tolerance).min(1e-6 * d);
+            let f = if d > reach && reach > 0.0 {
+                ((d + margin) / reach).min(params.stretch)
+            } else {
+                1.0
+            };
+            self.stretched.push(Some(f));
+            let mut b = Some(e.bone);
+            while let Some(c) = b {
+                factors[c] = factors[c].max(f);
+                b = parents[c];
+            }
+        }
+        let was: Vec<f64> = sk.joints().iter().map(|j| j.length).collect();
+        sk.set_stretch(&factors);
+        sk.joints().iter().zip(&was).any(|(j, &l)| j.length != l)
+    }
+}
+
+/// Spine's soft IK: a target `t` whose distance `d` from `base` is past `reach - softness` is
+/// eased toward the base to `reach - softness + e - e^2 / (4 softness)` for the excess
+/// `e = d - (reach - softness)` up to `2 softness` (and to `reach` beyond): a curve that leaves
+/// the straight line with its slope and meets full extension flat, so a chain straightens
+/// smoothly as its target moves out through the edge of its reach.
+pub(crate) fn soft_target(base: DVec2, reach: f64, softness: f64, t: DVec2) -> DVec2 {
+    let to_t = t - base;
+    let d = to_t.length();
+    let start = reach - softness;
+    let e = d - start;
+    if e.is_nan() || e <= 0.0 || !d.is_finite() || softness <= 0.0 {
+        return t;
+    }
+    let eased = if e >= 2.0 * softness {
+        reach
+    } else {
+        start + e - e * e / (4.0 * softness)
+    };
+    base + to_t * (eased / d)
+}
