@@ -16,10 +16,11 @@ mkdir dist.tmp
 cp static/index.html static/ikchain.js static/bench-worker.js dist.tmp/
 wasm=target/wasm32-unknown-unknown/release/ikchain_web.wasm
 # Binaryen's wasm-opt, when it is installed (Debian: apt-get install binaryen), takes about
-# 140 KB off the module (-Os: measured beside -O2 on the page's test, the same frame time, 1.4
-# against 1.5 ms at 100 segments, and 17 KB smaller; the same pixels, tests/it/web.rs checks them).
+# 150 KB off the module (-Os: measured beside -O2 on the page's test, the same frame time, 1.4
+# against 1.5 ms at 100 segments, and 17 KB smaller; --merge-similar-functions, functions that
+# differ only in constants made one, 10 KB more; the same pixels, tests/it/web.rs checks them).
 if command -v wasm-opt >/dev/null; then
-  wasm-opt -Os --enable-simd --enable-bulk-memory --enable-sign-ext \
+  wasm-opt -Os --merge-similar-functions --enable-simd --enable-bulk-memory --enable-sign-ext \
     --enable-nontrapping-float-to-int --enable-mutable-globals --enable-multivalue \
     "$wasm" -o dist.tmp/ikchain.wasm
 else

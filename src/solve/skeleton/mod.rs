@@ -455,6 +455,7 @@ impl SolveState {
 
     /// `sum w d^2` of a pose: its tips' distances, and its angle goals' chords times their
     /// weights (see [`Active`]).
+    #[inline]
     fn sq_sum(&self, fk: &Kinematics) -> f64 {
         if !self.angled {
             let tip = &fk.tip;
@@ -471,12 +472,14 @@ impl SolveState {
     }
 
     /// Largest distance of an effector with a target.
+    #[inline]
     fn worst(&self, tip: &[DVec2]) -> f64 {
-        self.act
-            .iter()
-            .filter(|a| !a.angle)
-            .map(|a| (tip[a.bone] - a.target).length())
-            .fold(0.0, f64::max)
+        let far = |a: &Active| (tip[a.bone] - a.target).length();
+        if !self.angled {
+            return self.act.iter().map(far).fold(0.0, f64::max);
+        }
+        let points = self.act.iter().filter(|a| !a.angle);
+        points.map(far).fold(0.0, f64::max)
     }
 
     /// Largest wrapped difference of an angle goal, radians (0 without any).
@@ -493,8 +496,10 @@ impl SolveState {
 
     /// Some goal of the pose is not met: a tip farther than the tolerance, or a bone's
     /// direction farther than the angle tolerance.
+    #[inline]
     fn unmet(&self, fk: &Kinematics, params: &SolveParams) -> bool {
-        self.worst(&fk.tip) > params.tolerance || self.worst_angle(fk) > params.angle_tolerance
+        let far = self.worst(&fk.tip) > params.tolerance;
+        far || (self.angled && self.worst_angle(fk) > params.angle_tolerance)
     }
 
     fn err_of(&self, s2: f64, joints: &[Joint], angles: &[f64]) -> f64 {
