@@ -202,12 +202,21 @@ impl Scene {
         errors: Vec<Option<f64>>,
     ) -> Result<(), Error> {
         let n = self.body.effectors().len();
-        let fits = |v: &[Option<f64>]| v.is_empty() || v.len() == n;
-        let finite = |v: &[Option<f64>]| v.iter().flatten().all(|a| a.is_finite());
-        if !(fits(&angles) && fits(&errors) && finite(&angles) && finite(&errors)) {
-            return Err(Error::Input(
-                "angle goals that do not fit the body's effectors".into(),
-            ));
+        for v in [&angles, &errors] {
+            if !(v.is_empty() || v.len() == n) {
+                return Err(Error::CountMismatch {
+                    what: "angle goals (one per effector, None for none)".into(),
+                    expected: n,
+                    got: v.len(),
+                });
+            }
+            if let Some(&a) = v.iter().flatten().find(|a| !a.is_finite()) {
+                return Err(Error::BadParam {
+                    name: "angle goal",
+                    value: a,
+                    reason: "must be a finite number".into(),
+                });
+            }
         }
         self.angles = angles;
         self.last.angle_errors = errors;

@@ -219,7 +219,8 @@ impl Skeleton {
     }
 
     /// Every bone's length while some are stretched (empty: none is), to put back exactly with
-    /// [`Skeleton::set_stretched_lengths`].
+    /// [`Skeleton::set_stretched_lengths`] (a link's).
+    #[cfg(feature = "app")]
     pub(crate) fn stretched_lengths(&self) -> Vec<f64> {
         if self.rest.is_empty() {
             return Vec::new();
@@ -230,6 +231,7 @@ impl Skeleton {
     /// Every bone at `lengths` (each at least its rest length; empty: every bone at rest).
     /// False (nothing changed) for lengths of another count, or one not finite or below its
     /// rest length.
+    #[cfg(feature = "app")]
     pub(crate) fn set_stretched_lengths(&mut self, lengths: &[f64]) -> bool {
         self.unstretch();
         if lengths.is_empty() {
