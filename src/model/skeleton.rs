@@ -253,13 +253,9 @@ impl Skeleton {
         true
     }
 
-    /// Each bone's factor over its rest length (empty: no bone is stretched).
-    pub fn stretch_factors(&self) -> Vec<f64> {
-        self.rest
-            .iter()
-            .zip(&self.joints)
-            .map(|(r, j)| j.length / r)
-            .collect()
+    /// Whether a solve's stretch has lengthened some bone.
+    pub fn is_stretched(&self) -> bool {
+        !self.rest.is_empty()
     }
 
     /// Bone `c`'s rest length (canonical index): its length but for a solve's stretch.

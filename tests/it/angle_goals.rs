@@ -8,22 +8,7 @@ use ikchain::{BoneSpec, Joint, Skeleton, SolveParams, Solver, SolverKind};
 /// Frames a pose goal may take, re-solved from the previous pose as in the window.
 const FRAMES: usize = 10;
 
-/// A small seeded generator (SplitMix64), so that every run draws the same cases.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn within(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+use crate::util::{Rng, json_lines};
 
 /// One case: a body in its start pose, and per effector a target point and direction.
 pub struct Case {
@@ -156,18 +141,6 @@ fn reachable_pose_goals_are_met_by_every_method() {
 
 use crate::util::ikchain;
 use ikchain::app::{App, Input, Key};
-
-fn json_lines(out: &std::process::Output) -> Vec<serde_json::Value> {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect()
-}
 
 #[test]
 fn a_chain_target_with_an_angle_is_met_and_reported_in_degrees() {

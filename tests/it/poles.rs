@@ -6,7 +6,7 @@ use ikchain::app::{Input, Key};
 use ikchain::{Joint, Skeleton, SolveParams, Solver, SolverKind};
 use proptest::prelude::*;
 
-use crate::util::{assert_fails, cases, chain, ikchain};
+use crate::util::{Rng, assert_fails, cases, chain, ikchain, json_lines};
 
 /// The signed distance of `p` from the line from `base` through `target` (positive: the side
 /// `perp_dot` calls positive).
@@ -25,19 +25,6 @@ fn mean_side(body: &Skeleton, target: DVec2) -> f64 {
         / inner.len() as f64
 }
 
-/// A small seeded generator (SplitMix64).
-struct Rng(u64);
-
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// `n` reachable targets of a chain of `lengths` based at the origin, each with a pole off the
 /// line to it on a random side, and a start pose bent to a random side.
 fn cases_for(lengths: &[f64], n: usize, seed: u64) -> Vec<(Skeleton, DVec2, DVec2)> {
@@ -45,18 +32,18 @@ fn cases_for(lengths: &[f64], n: usize, seed: u64) -> Vec<(Skeleton, DVec2, DVec
     let reach: f64 = lengths.iter().sum();
     (0..n)
         .map(|_| {
-            let bend = if rng.unit() < 0.5 { 0.6 } else { -0.6 };
+            let bend = if rng.next() < 0.5 { 0.6 } else { -0.6 };
             let joints = lengths
                 .iter()
                 .enumerate()
-                .map(|(i, &l)| Joint::new(l, if i == 0 { rng.unit() * 6.0 } else { bend }))
+                .map(|(i, &l)| Joint::new(l, if i == 0 { rng.next() * 6.0 } else { bend }))
                 .collect();
             let body = Skeleton::from_joints(DVec2::ZERO, joints).unwrap();
-            let a = rng.unit() * std::f64::consts::TAU;
-            let d = reach * (0.3 + 0.6 * rng.unit());
+            let a = rng.next() * std::f64::consts::TAU;
+            let d = reach * (0.3 + 0.6 * rng.next());
             let target = d * DVec2::new(a.cos(), a.sin());
             let u = target.normalize();
-            let off = if rng.unit() < 0.5 { 1.0 } else { -1.0 };
+            let off = if rng.next() < 0.5 { 1.0 } else { -1.0 };
             let pole = 0.5 * target + off * 150.0 * u.perp();
             (body, target, pole)
         })
@@ -167,15 +154,7 @@ proptest! {
 fn poles_from_flags_files_and_skeletons() {
     let d = tempfile::tempdir().unwrap();
     let elbow_side = |args: &[&str]| {
-        let out = ikchain(d.path(), args);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let line: serde_json::Value =
-            serde_json::from_str(String::from_utf8_lossy(&out.stdout).lines().next().unwrap())
-                .unwrap();
+        let line = json_lines(&ikchain(d.path(), args)).remove(0);
         let a = line["angles_deg"][0].as_f64().unwrap().to_radians();
         let elbow = 100.0 * DVec2::new(a.cos(), a.sin());
         side(DVec2::ZERO, DVec2::new(150.0, 50.0), elbow).signum()

@@ -4,7 +4,7 @@
 use glam::DVec2;
 use ikchain::{Joint, Skeleton, SolveParams, Solver, SolverKind};
 
-use crate::util::{assert_fails, ikchain};
+use crate::util::{assert_fails, ikchain, json_lines};
 
 /// The largest change from one frame to the next of any joint's angle but the first, radians,
 /// as the target moves radially from 0.8 to 1.1 of the reach in 300 frames (5 segments of 100,
@@ -74,48 +74,29 @@ fn softness_makes_the_straightening_three_times_gentler() {
 #[test]
 fn the_error_still_measures_to_the_given_target() {
     let d = tempfile::tempdir().unwrap();
-    let out = ikchain(
-        d.path(),
-        &[
+    let solve = |target: &str| {
+        let args = [
             "solve",
             "--segments",
             "5",
             "--length",
             "100",
             "--target",
-            "495,0",
-            "--softness",
-            "20",
-        ],
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let line: serde_json::Value =
-        serde_json::from_str(String::from_utf8_lossy(&out.stdout).trim()).unwrap();
+            target,
+        ];
+        json_lines(&ikchain(
+            d.path(),
+            &[&args[..], &["--softness", "20"]].concat(),
+        ))
+        .remove(0)
+    };
     // Eased to 480 + 15 - 15^2 / 80 = 492.19 px from the base: 2.81 px short of the target.
+    let line = solve("495,0");
     let error = line["error"].as_f64().unwrap();
     assert!((error - 2.8125).abs() < 0.1, "{line}");
     assert_eq!(line["converged"], false);
     // Far inside the reach nothing is eased.
-    let out = ikchain(
-        d.path(),
-        &[
-            "solve",
-            "--segments",
-            "5",
-            "--length",
-            "100",
-            "--target",
-            "300,0",
-            "--softness",
-            "20",
-        ],
-    );
-    let line: serde_json::Value =
-        serde_json::from_str(String::from_utf8_lossy(&out.stdout).trim()).unwrap();
+    let line = solve("300,0");
     assert_eq!(line["converged"], true, "{line}");
     for bad in ["-1", "nan"] {
         assert_fails(

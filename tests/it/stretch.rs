@@ -5,7 +5,7 @@ use glam::DVec2;
 use ikchain::app::{Input, Key};
 use ikchain::{Skeleton, SolveParams, Solver, SolverKind};
 
-use crate::util::{assert_fails, ikchain};
+use crate::util::{assert_fails, ikchain, json_lines};
 
 fn params(stretch: f64) -> SolveParams {
     SolveParams {
@@ -85,15 +85,7 @@ fn beyond_f_times_the_reach_the_path_stretches_by_f_and_points_at_it() {
 #[test]
 fn the_json_line_reports_the_factor_and_bad_factors_are_refused() {
     let d = tempfile::tempdir().unwrap();
-    let line = |args: &[&str]| -> serde_json::Value {
-        let out = ikchain(d.path(), args);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        serde_json::from_str(String::from_utf8_lossy(&out.stdout).lines().next().unwrap()).unwrap()
-    };
+    let line = |args: &[&str]| json_lines(&ikchain(d.path(), args)).remove(0);
     let l = line(&[
         "solve",
         "--length",

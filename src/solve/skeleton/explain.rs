@@ -124,7 +124,8 @@ impl SolveState {
             let p = self.rec_fk.start[c];
             let (mut centre, mut w) = (DVec2::ZERO, 0.0);
             let mut asks = Vec::with_capacity(hi - lo);
-            for k in lo..hi {
+            // The picture is of the tips' turns (an angle goal has no point to draw).
+            for k in (lo..hi).filter(|&k| !self.act[k].angle) {
                 let a = &self.act[k];
                 centre += a.weight * eff[k];
                 w += a.weight;
@@ -163,7 +164,7 @@ impl SolveState {
         let mut forward = vec![DVec2::NAN; n];
         let mut starts = vec![DVec2::NAN; n];
         let mut proposals: Vec<Vec<(Option<usize>, DVec2)>> = vec![Vec::new(); n];
-        for a in &self.act {
+        for a in self.act.iter().filter(|a| !a.angle) {
             proposals[a.bone].push((Some(a.eff), a.target));
         }
         for c in 0..n {
@@ -204,6 +205,7 @@ impl SolveState {
             .act
             .iter()
             .enumerate()
+            .filter(|(_, a)| !a.angle)
             .map(|(k, a)| {
                 let col = (0..n)
                     .map(|c| {

@@ -19,16 +19,13 @@ impl SolveState {
         params: &SolveParams,
     ) -> bool {
         self.stretched.clear();
-        let before = sk.stretch_factors();
         if params.stretch == 1.0 {
-            if !before.is_empty() {
-                sk.set_stretch(&[]);
-                return true;
-            }
-            return false;
+            let was = sk.is_stretched();
+            sk.set_stretch(&[]);
+            return was;
         }
         let n = sk.len();
-        let parents = sk.parents().to_vec();
+        let parents = sk.parents();
         let mut rest_path = vec![0.0f64; n];
         for c in 0..n {
             rest_path[c] = parents[c].map_or(0.0, |p| rest_path[p]) + sk.rest_length(c);
