@@ -37,6 +37,7 @@ fn chain() -> Skeleton {
             angle: 0.1 * i as f64,
             limits: (i % 3 == 1).then(|| Limits::from_degrees(-70.0, 70.0).unwrap()),
             stiffness: if i % 4 == 2 { 1.5 } else { 0.0 },
+            slide: None,
         })
         .collect();
     Skeleton::from_joints(DVec2::new(640.0, 360.0), joints).unwrap()

@@ -35,6 +35,29 @@ pub enum Error {
         /// The rejected upper bound, degrees.
         max: f64,
     },
+    /// A slide range with `min <= 0`, `min > max`, a bound that is not finite or beyond 1e12
+    /// pixels.
+    #[error("{}a slide range must be finite with 0 < min <= max <= {} pixels (got {}:{})", match .index { Some(i) => format!("joint {i}: "), None => String::new() }, Num(crate::limits::MAX_COORD), Num(*.min), Num(*.max))]
+    BadSlide {
+        /// Index of the joint, if known.
+        index: Option<usize>,
+        /// The rejected shortest length, pixels.
+        min: f64,
+        /// The rejected longest length, pixels.
+        max: f64,
+    },
+    /// A sliding bone's start length lies outside its slide range.
+    #[error("{}the start length {} lies outside the slide range {}:{} pixels", match .index { Some(i) => format!("joint {i}: "), None => String::new() }, Num(*.length), Num(*.min), Num(*.max))]
+    OutsideSlide {
+        /// Index of the joint, if known.
+        index: Option<usize>,
+        /// The start length, pixels.
+        length: f64,
+        /// The range's shortest length, pixels.
+        min: f64,
+        /// The range's longest length, pixels.
+        max: f64,
+    },
     /// Stiffness is negative or not finite.
     #[error("stiffness of joint {index} must be a finite number >= 0 (got {})", Num(*.value))]
     BadStiffness {
@@ -239,6 +262,19 @@ impl Error {
             Error::BadStiffness { value, .. } => Error::BadStiffness { index, value },
             Error::BadLimits { min, max, .. } => Error::BadLimits {
                 index: Some(index),
+                min,
+                max,
+            },
+            Error::BadSlide { min, max, .. } => Error::BadSlide {
+                index: Some(index),
+                min,
+                max,
+            },
+            Error::OutsideSlide {
+                length, min, max, ..
+            } => Error::OutsideSlide {
+                index: Some(index),
+                length,
                 min,
                 max,
             },

@@ -233,6 +233,7 @@ pub fn solvers(data: &[u8]) {
             angle,
             limits,
             stiffness,
+            slide: None,
         });
     }
     let base = DVec2::new(r.within(-1e4, 1e4), r.within(-1e4, 1e4));

@@ -269,6 +269,7 @@ impl Bones {
                     angle: *angle,
                     limits: limits.map(|(min, max)| Limits { min, max }),
                     stiffness: *stiffness,
+                    slide: None,
                 };
                 b.weight = *weight;
                 b

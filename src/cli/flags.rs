@@ -229,6 +229,11 @@ pub struct ChainArgs {
     /// Joint limits, degrees: MIN:MAX for all joints, or MIN1:MAX1,none,... per joint.
     #[arg(long, value_name = "MIN:MAX[,...]", allow_hyphen_values = true, value_parser = parse_limits)]
     pub limits: Option<LimitList>,
+    /// Sliding segments, pixels: MIN:MAX for all segments, or MIN1:MAX1,none,... per
+    /// segment; a sliding segment's length is solved within its range (its given length is
+    /// its start length and must lie in it).
+    #[arg(long, value_name = "MIN:MAX[,...]", allow_hyphen_values = true, value_parser = parse_limits)]
+    pub slides: Option<LimitList>,
     /// Stiffness >= 0: one for all joints, or S1,S2,... per joint.
     #[arg(long, value_name = "S[,...]", allow_hyphen_values = true, value_parser = parse_list)]
     pub stiffness: Option<::std::vec::Vec<f64>>,
@@ -475,6 +480,7 @@ impl ChainArgs {
             (self.base.is_some(), "--base"),
             (self.angles.is_some(), "--angles"),
             (self.limits.is_some(), "--limits"),
+            (self.slides.is_some(), "--slides"),
             (self.stiffness.is_some(), "--stiffness"),
             (self.chain.is_some(), "--chain"),
         ]
@@ -494,6 +500,7 @@ impl ChainArgs {
             angles_rad: None,
             limits: self.limits.clone().map(|v| Val::flag(v, "--limits")),
             limits_rad: None,
+            slides: self.slides.clone().map(|v| Val::flag(v, "--slides")),
             stiffness: self.stiffness.clone().map(|v| Val::flag(v, "--stiffness")),
             pole: None,
         }

@@ -88,6 +88,9 @@ pub fn iteration(
     m.insert("err".into(), json!(it.err));
     m.insert("error_px".into(), json!(it.error_px));
     m.insert("step_rad".into(), json!(body.order(&it.step)));
+    if !it.lengths.is_empty() {
+        m.insert("lengths".into(), json!(body.order(&it.lengths)));
+    }
     match &it.detail {
         Detail::Gradient(g) => {
             m.insert("gradient".into(), json!(body.order(&g.gradient)));
@@ -219,6 +222,10 @@ pub fn iteration(
             m.insert("population".into(), Value::Array(poses));
             m.insert("population_err".into(), json!(g.errs));
             m.insert("mutation_rad".into(), json!(g.sigma));
+        }
+        Detail::Slide(d) => {
+            m.insert("move".into(), "slide".into());
+            m.insert("length_step".into(), json!(body.order(&d.step)));
         }
     }
     Value::Object(m)

@@ -22,6 +22,9 @@ pub(super) struct SolveLine<'a> {
     /// With `--stretch`: the factor the path took.
     #[serde(skip_serializing_if = "Option::is_none")]
     stretch: Option<f64>,
+    /// When a segment slides: every segment's solved length.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lengths: Option<Vec<f64>>,
     #[serde(flatten)]
     outcome: Outcome,
 }
@@ -203,6 +206,7 @@ fn run(mut job: Job, args: &SolveArgs) -> Result<(), Failure> {
                 effector: [e.x, e.y],
                 angle,
                 stretch: report.stretch.first().copied().flatten(),
+                lengths: job.body.slides().then(|| job.body.lengths()),
                 outcome,
             };
             json_line(&mut out, &line)?;
@@ -228,6 +232,9 @@ pub(super) struct SkeletonLine {
     /// With `--stretch`: by effector name, the factor each targeted path asked for.
     #[serde(skip_serializing_if = "Option::is_none")]
     stretch: Option<serde_json::Map<String, serde_json::Value>>,
+    /// When a bone slides: every bone's solved length, in the order of `angles_deg`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lengths: Option<Vec<f64>>,
     #[serde(flatten)]
     outcome: Outcome,
 }
@@ -353,6 +360,7 @@ fn named_line(
         effector_angles_deg: any_angle.then_some(ea),
         angle_errors_deg: any_angle.then_some(aerr),
         stretch: (!report.stretch.is_empty()).then_some(stretch),
+        lengths: sk.slides().then(|| sk.lengths_in_file_order()),
         outcome,
     }
 }

@@ -204,7 +204,11 @@ impl Skeleton {
             path[c] = parent[c].map_or(0.0, |p| path[p]) + joints[c].length;
         }
         let reach = effectors.iter().map(|e| path[e.bone]).fold(0.0, f64::max);
-        if path.iter().any(|&p| p > MAX_COORD) {
+        let mut longest = vec![0.0f64; n];
+        for c in 0..n {
+            longest[c] = parent[c].map_or(0.0, |p| longest[p]) + joints[c].longest();
+        }
+        if longest.iter().any(|&p| p > MAX_COORD) {
             return Err(bad(
                 None,
                 "length",

@@ -26,16 +26,17 @@ fn check_chain(joints: &mut [Joint]) -> Result<f64, Error> {
     if joints.len() > MAX_SEGMENTS {
         return Err(Error::TooManySegments { got: joints.len() });
     }
-    let mut reach = 0.0;
+    let (mut reach, mut longest) = (0.0, 0.0);
     for (i, j) in joints.iter_mut().enumerate() {
         check_joint(j).map_err(|f| f.at_joint(i))?;
         reach += j.length;
+        longest += j.longest();
         j.angle = kept_angle(j.limits, j.angle);
     }
-    if reach > MAX_COORD {
+    if longest > MAX_COORD {
         return Err(Error::TooLarge {
             what: "the reach (the sum of the lengths)".into(),
-            value: reach,
+            value: longest,
             max: MAX_COORD,
         });
     }
@@ -121,10 +122,11 @@ impl Skeleton {
         if n >= MAX_SEGMENTS {
             return Err(Error::TooManySegments { got: n + 1 });
         }
-        if self.reach + joint.length > MAX_COORD {
+        let longest: f64 = self.joints.iter().map(Joint::longest).sum::<f64>() + joint.longest();
+        if longest > MAX_COORD {
             return Err(Error::TooLarge {
                 what: "the reach (the sum of the lengths)".into(),
-                value: self.reach + joint.length,
+                value: longest,
                 max: MAX_COORD,
             });
         }

@@ -125,6 +125,50 @@ impl Limits {
     }
 }
 
+/// The allowed range `[min, max]` of a sliding bone's length, pixels: the bone telescopes
+/// (its length a variable of every solve, besides its angle); `min == max` holds it fixed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Slide {
+    /// Shortest length, pixels (> 0).
+    pub min: f64,
+    /// Longest length, pixels (at most 1e12).
+    pub max: f64,
+}
+
+impl Slide {
+    /// A range: `0 < min <= max <= 1e12`, both finite, else an error.
+    pub fn new(min: f64, max: f64) -> Result<Self, Error> {
+        let s = Self { min, max };
+        if s.valid() {
+            Ok(s)
+        } else {
+            Err(Error::BadSlide {
+                index: None,
+                min,
+                max,
+            })
+        }
+    }
+
+    fn valid(&self) -> bool {
+        self.min.is_finite()
+            && self.max.is_finite()
+            && self.min > 0.0
+            && self.min <= self.max
+            && self.max <= MAX_COORD
+    }
+
+    /// `length` projected into the range.
+    pub fn clamp(&self, length: f64) -> f64 {
+        length.clamp(self.min, self.max)
+    }
+
+    /// Whether `length` lies within the range.
+    pub fn contains(&self, length: f64) -> bool {
+        (self.min..=self.max).contains(&length)
+    }
+}
+
 /// One bone (a chain's segment) and the joint at its start.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Joint {
@@ -134,8 +178,11 @@ pub struct Joint {
     pub angle: f64,
     /// Optional allowed range of `angle`.
     pub limits: Option<Limits>,
-    /// Stiffness >= 0: how much the joint resists rotating within one solve. 0 is free.
+    /// Stiffness >= 0: how much the joint resists rotating (and a sliding bone sliding)
+    /// within one solve. 0 is free.
     pub stiffness: f64,
+    /// The range of a sliding bone's length (`None`: a fixed length); `length` lies in it.
+    pub slide: Option<Slide>,
 }
 
 /// The angle a joint keeps: an unlimited one reduced into (-pi, pi], a limited one inside its
@@ -164,6 +211,10 @@ pub(crate) enum JointFault {
     Stiffness(f64),
     /// Limits that [`Limits::new`] refuses (radians).
     Limits(f64, f64),
+    /// A slide range that [`Slide::new`] refuses.
+    Slide(f64, f64),
+    /// A sliding bone's start length outside its range.
+    OutsideSlide(f64, Slide),
 }
 
 /// Checks a joint's length, angle, stiffness and limits, in that order.
@@ -179,6 +230,14 @@ pub(crate) fn check_joint(j: &Joint) -> Result<(), JointFault> {
         && Limits::new(l.min, l.max).is_err()
     {
         return Err(JointFault::Limits(l.min, l.max));
+    }
+    if let Some(s) = j.slide {
+        if !s.valid() {
+            return Err(JointFault::Slide(s.min, s.max));
+        }
+        if !s.contains(j.length) {
+            return Err(JointFault::OutsideSlide(j.length, s));
+        }
     }
     Ok(())
 }
@@ -224,6 +283,9 @@ impl JointFault {
                 ),
             ),
             JointFault::Limits(..) => ("limits", format!("bone {name}: {}", self.worded(None, ""))),
+            JointFault::Slide(..) | JointFault::OutsideSlide(..) => {
+                ("slide", format!("bone {name}: {}", self.worded(None, "")))
+            }
         };
         Error::BadSkeleton {
             bone: Some(k),
@@ -255,6 +317,13 @@ impl JointFault {
                 index,
                 min: min.to_degrees(),
                 max: max.to_degrees(),
+            },
+            JointFault::Slide(min, max) => Error::BadSlide { index, min, max },
+            JointFault::OutsideSlide(length, s) => Error::OutsideSlide {
+                index,
+                length,
+                min: s.min,
+                max: s.max,
             },
         }
     }
@@ -289,7 +358,13 @@ impl Joint {
             angle,
             limits: None,
             stiffness: 0.0,
+            slide: None,
         }
+    }
+
+    /// The longest this bone can get: its slide range's end, else its length.
+    pub fn longest(&self) -> f64 {
+        self.slide.map_or(self.length, |s| s.max)
     }
 }
 

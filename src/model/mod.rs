@@ -17,7 +17,7 @@ pub use build::PlainBody;
 pub(crate) use joint::shown_degrees;
 #[cfg(feature = "render")]
 pub(crate) use joint::walk;
-pub use joint::{Joint, Limits, effector_of, wrap_angle, wrap_degrees};
+pub use joint::{Joint, Limits, Slide, effector_of, wrap_angle, wrap_degrees};
 pub(crate) use joint::{check_point, wrap};
 pub use skeleton::{Effector, Skeleton};
 pub(crate) use skeleton::{Kinematics, std_directions};

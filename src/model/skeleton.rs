@@ -213,7 +213,9 @@ impl Skeleton {
         }
         self.rest.extend(self.joints.iter().map(|j| j.length));
         for (j, &f) in self.joints.iter_mut().zip(factors) {
-            j.length *= f.max(1.0);
+            if j.slide.is_none() {
+                j.length *= f.max(1.0);
+            }
         }
         self.recompute_reach();
     }
@@ -253,6 +255,54 @@ impl Skeleton {
         true
     }
 
+    /// Whether some bone slides (see [`crate::model::Slide`]).
+    pub fn slides(&self) -> bool {
+        self.joints.iter().any(|j| j.slide.is_some())
+    }
+
+    /// Every bone's length, canonical order.
+    pub fn lengths(&self) -> Vec<f64> {
+        self.joints.iter().map(|j| j.length).collect()
+    }
+
+    /// Every bone's length in the order the bones were given.
+    pub fn lengths_in_file_order(&self) -> Vec<f64> {
+        self.canon.iter().map(|&c| self.joints[c].length).collect()
+    }
+
+    /// The sliding bones at `lengths` (canonical order; the fixed bones' entries are not
+    /// read), each projected into its range, as a solve or a replay sets them. False (nothing
+    /// changed) for a list of another count or a length that is not finite.
+    pub fn set_slid_lengths(&mut self, lengths: &[f64]) -> bool {
+        if lengths.len() != self.joints.len() || lengths.iter().any(|l| !l.is_finite()) {
+            return false;
+        }
+        let mut moved = false;
+        for (j, &l) in self.joints.iter_mut().zip(lengths) {
+            if let Some(s) = j.slide {
+                let l = s.clamp(l);
+                moved |= l != j.length;
+                j.length = l;
+            }
+        }
+        if moved {
+            self.recompute_reach();
+        }
+        true
+    }
+
+    /// The longest the path from the base to bone `c`'s tip can get (its sliding bones at
+    /// their longest).
+    pub fn longest_path(&self, c: usize) -> f64 {
+        let mut sum = 0.0;
+        let mut b = Some(c).filter(|&c| c < self.joints.len());
+        while let Some(k) = b {
+            sum += self.joints[k].longest();
+            b = self.parent[k];
+        }
+        sum
+    }
+
     /// Whether a solve's stretch has lengthened some bone.
     pub fn is_stretched(&self) -> bool {
         !self.rest.is_empty()
@@ -260,16 +310,23 @@ impl Skeleton {
 
     /// Bone `c`'s rest length (canonical index): its length but for a solve's stretch.
     pub fn rest_length(&self, c: usize) -> f64 {
-        self.rest.get(c).copied().unwrap_or(self.joints[c].length)
+        let j = &self.joints[c];
+        match j.slide {
+            Some(_) => j.length,
+            None => self.rest.get(c).copied().unwrap_or(j.length),
+        }
     }
 
-    /// Every bone back at its rest length, exactly.
+    /// Every bone back at its rest length, exactly (a sliding bone, which never stretches,
+    /// keeps its length).
     pub(super) fn unstretch(&mut self) {
         if self.rest.is_empty() {
             return;
         }
         for (j, r) in self.joints.iter_mut().zip(self.rest.drain(..)) {
-            j.length = r;
+            if j.slide.is_none() {
+                j.length = r;
+            }
         }
         self.recompute_reach();
     }

@@ -253,7 +253,8 @@ impl Renderer {
             Detail::JacobianTranspose(_)
             | Detail::PseudoInverse(_)
             | Detail::Sdls(_)
-            | Detail::Genetic(_) => {}
+            | Detail::Genetic(_)
+            | Detail::Slide(_) => {}
             Detail::Dls(d) => {
                 // Each joint's column as an arrow at the effector: where a turn of that joint
                 // moves it; the longest 80 output pixels.
@@ -378,6 +379,13 @@ fn caption(view: &ExplainView) -> Vec<(Rgb, String)> {
             g.errs.first().map_or("-".into(), |e| short(*e)),
             short(g.sigma.to_degrees())
         ),
+        Detail::Slide(d) => {
+            let big = d.step.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            format!(
+                "the lengths' step: the angles held, the sliding bones' lengths by up to {} px",
+                short(big)
+            )
+        }
     };
     lines.push((DIM, own));
     lines

@@ -281,6 +281,7 @@ mod tests {
             err: 1.0,
             error_px: 5.0,
             step: vec![0.1],
+            lengths: Vec::new(),
             detail: crate::iterations::Detail::Ccd(crate::iterations::CcdDetail {
                 turns: vec![],
                 contributions: vec![],

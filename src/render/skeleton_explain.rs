@@ -141,7 +141,8 @@ impl Renderer {
             Detail::JacobianTranspose(_)
             | Detail::PseudoInverse(_)
             | Detail::Sdls(_)
-            | Detail::Genetic(_) => {}
+            | Detail::Genetic(_)
+            | Detail::Slide(_) => {}
             Detail::Dls(d) => {
                 // Each effector's columns as arrows at that effector, in its colour.
                 let cmax = d

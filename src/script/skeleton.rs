@@ -170,6 +170,8 @@ struct RawBone {
     weight: Option<Spanned<f64>>,
     /// The effector's pole, `[x, y]`.
     pole: Option<Spanned<Numbers<2>>>,
+    /// A sliding bone's length range, `[min, max]` pixels.
+    slide: Option<Spanned<Numbers<2>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -285,6 +287,10 @@ impl RawSkeleton {
                     angle,
                     limits,
                     stiffness: b.stiffness.as_ref().map_or(0.0, |s| *s.get_ref()),
+                    slide: b.slide.as_ref().map(|s| {
+                        let [min, max] = s.get_ref().0;
+                        crate::model::Slide { min, max }
+                    }),
                 },
                 weight: b.weight.as_ref().map(|w| *w.get_ref()),
                 pole: b.pole.as_ref().map(|p| {
@@ -353,6 +359,7 @@ impl RawSkeleton {
                 "stiffness" => raw.stiffness.as_ref().map(|s| s.span()),
                 "weight" => raw.weight.as_ref().map(|w| w.span()),
                 "pole" => raw.pole.as_ref().map(|p| p.span()),
+                "slide" => raw.slide.as_ref().map(|p| p.span()),
                 _ => None,
             }
             .unwrap_or(b.span());

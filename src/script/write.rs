@@ -105,6 +105,15 @@ impl Recording<'_> {
                 limits_rad,
                 stiffness: joints.iter().map(|j| j.stiffness).collect(),
                 pole: self.start.effectors()[0].pole.map(|p| [p.x, p.y]),
+                slides: joints.iter().any(|j| j.slide.is_some()).then(|| {
+                    joints
+                        .iter()
+                        .map(|j| match j.slide {
+                            Some(s) => toml::Value::Array(vec![s.min.into(), s.max.into()]),
+                            None => toml::Value::String("none".into()),
+                        })
+                        .collect()
+                }),
             },
             solver: RecSolver::new(self.kind, &self.params, self.compare),
             style: RecStyle::new(&self.style),
@@ -140,6 +149,8 @@ struct RecChain {
     stiffness: Vec<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pole: Option<[f64; 2]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    slides: Option<Vec<toml::Value>>,
 }
 
 #[derive(Serialize)]
@@ -252,6 +263,8 @@ struct SkRecBone {
     weight: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pole: Option<[f64; 2]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    slide: Option<[f64; 2]>,
 }
 
 #[derive(Serialize)]
@@ -279,6 +292,7 @@ impl Recording<'_> {
                 stiffness: b.joint.stiffness,
                 weight: b.weight,
                 pole: b.pole.map(|p| [p.x, p.y]),
+                slide: b.joint.slide.map(|s| [s.min, s.max]),
             })
             .collect();
         // A recording stopped before its first frame still replays: one frame, every effector

@@ -6,7 +6,7 @@ use glam::DVec2;
 use super::{Origin, Val, overlay};
 use crate::error::Error;
 use crate::limits::MAX_SEGMENTS;
-use crate::model::{Joint, Limits, Skeleton};
+use crate::model::{Joint, Limits, Skeleton, Slide};
 
 /// Segments in the default chain.
 pub const DEFAULT_SEGMENTS: usize = 5;
@@ -38,6 +38,9 @@ pub struct ChainSettings {
     pub limits: Option<Val<LimitList>>,
     /// Limits in radians, taken bit for bit (recordings write these, as `angles_rad`).
     pub limits_rad: Option<Val<LimitList>>,
+    /// Slide ranges in pixels: one pair for all segments, or one per segment (`None`: a
+    /// fixed length).
+    pub slides: Option<Val<LimitList>>,
     /// Stiffness: one for all, or one per joint.
     pub stiffness: Option<Val<Vec<f64>>>,
 }
@@ -73,6 +76,7 @@ impl ChainSettings {
         overlay(&mut self.angles_rad, top.angles_rad);
         overlay(&mut self.limits, top.limits);
         overlay(&mut self.limits_rad, top.limits_rad);
+        overlay(&mut self.slides, top.slides);
         overlay(&mut self.stiffness, top.stiffness);
         self
     }
@@ -165,6 +169,9 @@ impl ChainSettings {
         if let Some(s) = &self.stiffness {
             per_joint(s.value.len(), &s.origin, "stiffness values")?;
         }
+        if let Some(s) = &self.slides {
+            per_joint(s.value.len(), &s.origin, "slide ranges")?;
+        }
         Ok(count)
     }
 
@@ -220,6 +227,14 @@ impl ChainSettings {
             if let Some(s) = &self.stiffness {
                 joint.stiffness = per_joint(&s.value, i);
             }
+            if let Some(s) = &self.slides {
+                let entry = if s.value.len() == 1 {
+                    s.value[0]
+                } else {
+                    s.value[i]
+                };
+                joint.slide = entry.map(|(min, max)| Slide { min, max });
+            }
             joints.push(joint);
         }
         let mut body = Skeleton::from_joints(base, joints).map_err(|e| {
@@ -235,6 +250,9 @@ impl ChainSettings {
                     .map(|l| &l.origin)
                     .or(self.length.as_ref().map(|l| &l.origin)),
                 Error::BadStiffness { .. } => self.stiffness.as_ref().map(|s| &s.origin),
+                Error::BadSlide { .. } | Error::OutsideSlide { .. } => {
+                    self.slides.as_ref().map(|s| &s.origin)
+                }
                 Error::BadLimits { .. } => self
                     .limits
                     .as_ref()

@@ -27,6 +27,24 @@ pub(crate) struct RawChain {
     limits_rad: Option<Spanned<RawLimits>>,
     stiffness: Option<Spanned<OneOrMany>>,
     pole: Option<Spanned<Numbers<2>>>,
+    slides: Option<Spanned<RawSlides>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(
+    untagged,
+    expecting = "expected [min, max] in pixels for every segment, or a list with [min, max] or \"none\" per segment"
+)]
+enum RawSlides {
+    One(Numbers<2>),
+    Many(Vec<RawSlide>),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(untagged, expecting = "expected [min, max] in pixels or \"none\"")]
+enum RawSlide {
+    Range(Numbers<2>),
+    Free(FreeWord),
 }
 
 #[derive(Debug, Deserialize)]
@@ -247,6 +265,20 @@ fn limit_list(v: RawLimits) -> LimitList {
     }
 }
 
+/// Slide ranges as written, as a list.
+fn slide_list(v: RawSlides) -> LimitList {
+    match v {
+        RawSlides::One(Numbers([a, b])) => vec![Some((a, b))],
+        RawSlides::Many(list) => list
+            .into_iter()
+            .map(|l| match l {
+                RawSlide::Range(Numbers([a, b])) => Some((a, b)),
+                RawSlide::Free(FreeWord::None) => None,
+            })
+            .collect(),
+    }
+}
+
 impl RawChain {
     pub(crate) fn settings(self, src: &Source, table: &str) -> ChainSettings {
         let k = |f: &str| format!("{table}.{f}");
@@ -269,6 +301,9 @@ impl RawChain {
             limits_rad: self
                 .limits_rad
                 .map(|s| spanned(src, s, &k("limits_rad"), limit_list)),
+            slides: self
+                .slides
+                .map(|s| spanned(src, s, &k("slides"), slide_list)),
             stiffness: self.stiffness.map(|s| {
                 spanned(src, s, &k("stiffness"), |v| match v {
                     OneOrMany::One(x) => vec![x],

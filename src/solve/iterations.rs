@@ -29,6 +29,9 @@ pub struct Iteration {
     /// Distance from the effector to the target after this iteration, pixels (for a skeleton,
     /// the largest over the effectors with a target).
     pub error_px: f64,
+    /// The bones' lengths after this iteration (canonical order) when some bone slides;
+    /// empty when none does.
+    pub lengths: Vec<f64>,
     /// What the solver computed in this iteration.
     pub detail: Detail,
 }
@@ -52,6 +55,17 @@ pub enum Detail {
     Sdls(SvdDetail),
     /// The genetic algorithm: one generation.
     Genetic(GeneticDetail),
+    /// The sliding bones' step, which every method takes between its runs (see
+    /// `docs/solvers.md`): the angles stay, the lengths change.
+    Slide(SlideDetail),
+}
+
+/// The sliding bones' step: with the angles held, the lengths that bring the effectors
+/// nearest their targets within the slide ranges.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SlideDetail {
+    /// The change of each bone's length, pixels (canonical order; 0 for a fixed bone).
+    pub step: Vec<f64>,
 }
 
 /// How the gradient method moved in one iteration.
@@ -295,6 +309,8 @@ pub(crate) struct Recorder {
     pub(crate) prev: Vec<f64>,
     /// The pose at the start of the solve.
     pub(crate) start: Vec<f64>,
+    /// The bones' lengths while some bone slides (empty otherwise), kept in each record.
+    pub(crate) lengths: Vec<f64>,
 }
 
 impl Recorder {
@@ -327,6 +343,7 @@ impl Recorder {
             step,
             err,
             error_px,
+            lengths: self.lengths.clone(),
             detail,
         });
         if !self.hold && self.iterations.len() > KEPT {

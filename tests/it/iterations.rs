@@ -360,6 +360,7 @@ fn a_skeleton_records_per_effector_contributions() {
             Detail::Genetic(g) => {
                 assert!(g.population.iter().all(|p| p.len() == sk.len()));
             }
+            Detail::Slide(_) => panic!("{kind:?}: no bone slides, so no lengths' step"),
         }
     }
 }

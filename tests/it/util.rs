@@ -81,6 +81,7 @@ pub fn joint() -> impl Strategy<Value = Joint> {
             angle,
             limits: lim.map(|(lo, w)| Limits::new(lo, lo + w).unwrap()),
             stiffness,
+            slide: None,
         })
 }
 

@@ -55,6 +55,7 @@ mod pole;
 mod reach;
 #[cfg(feature = "hooks")]
 mod reference;
+mod slide;
 mod subspace;
 mod transpose;
 pub(super) mod unstick;
@@ -325,7 +326,7 @@ impl SolveState {
                     .flatten()
                     .is_some_and(|f| f > 1.0);
                 let t = if params.softness > 0.0 && !stretched {
-                    soft_target(sk.base(), sk.path_length(e.bone), params.softness, t)
+                    soft_target(sk.base(), sk.longest_path(e.bone), params.softness, t)
                 } else {
                     t
                 };
@@ -373,16 +374,7 @@ impl SolveState {
         params: &SolveParams,
     ) -> usize {
         self.begin(sk);
-        let iterations = match kind {
-            SolverKind::Gradient => self.gradient(sk, params),
-            SolverKind::Ccd => self.ccd_solve(sk, params),
-            SolverKind::Fabrik => self.fabrik(sk, params),
-            SolverKind::Dls => self.dls(sk, params),
-            SolverKind::JacobianTranspose | SolverKind::PseudoInverse | SolverKind::Sdls => {
-                self.jacobian(sk, params, kind)
-            }
-            SolverKind::Genetic => self.genetic(sk, params),
-        };
+        let iterations = self.run_sliding(kind, sk, params);
         // Poles, once for every method, after a solve that moved (its last record amended).
         if iterations > 0 && self.apply_poles(sk) && self.rec.on {
             let s2 = self.sq_sum(&self.fk);
@@ -399,12 +391,40 @@ impl SolveState {
         iterations
     }
 
+    /// One run of `kind` from the current pose (the iterations).
+    fn method(&mut self, kind: SolverKind, sk: &Skeleton, params: &SolveParams) -> usize {
+        match kind {
+            SolverKind::Gradient => self.gradient(sk, params),
+            SolverKind::Ccd => self.ccd_solve(sk, params),
+            SolverKind::Fabrik => self.fabrik(sk, params),
+            SolverKind::Dls => self.dls(sk, params),
+            SolverKind::JacobianTranspose | SolverKind::PseudoInverse | SolverKind::Sdls => {
+                self.jacobian(sk, params, kind)
+            }
+            SolverKind::Genetic => self.genetic(sk, params),
+        }
+    }
+
     fn begin(&mut self, sk: &Skeleton) {
-        let n = sk.len();
         self.angles.clear();
         self.angles.extend(sk.joints().iter().map(|j| j.angle));
         self.start.clear();
         self.start.extend_from_slice(&self.angles);
+        self.rec.begin(&self.angles);
+        self.rec.lengths.clear();
+        if sk.slides() && self.rec.on {
+            self.rec.lengths = sk.lengths();
+        }
+        if let Some(t) = &mut self.trace {
+            t.clear();
+        }
+        self.begin_run(sk);
+    }
+
+    /// What each run of a method starts from: the positions of the current pose at the
+    /// body's lengths, the goals' ranges and weights, and fresh accelerators.
+    fn begin_run(&mut self, sk: &Skeleton) {
+        let n = sk.len();
         self.fk.run(sk, &self.angles, directions);
         // The range of `act` (sorted by bone) inside each subtree [c, end[c]).
         let ends = sk.subtree_ends();
@@ -436,10 +456,6 @@ impl SolveState {
         self.steps.clear();
         self.pending = false;
         self.cg.0.clear();
-        self.rec.begin(&self.angles);
-        if let Some(t) = &mut self.trace {
-            t.clear();
-        }
     }
 
     /// Keeps the largest distance of the current pose as the one after another iteration

@@ -26,9 +26,18 @@ impl SolveState {
         }
         let n = sk.len();
         let parents = sk.parents();
+        // Per path: the fixed bones' rest lengths, and the sliding bones' longest (a
+        // sliding bone never stretches: it slides).
         let mut rest_path = vec![0.0f64; n];
+        let mut slide_path = vec![0.0f64; n];
         for c in 0..n {
-            rest_path[c] = parents[c].map_or(0.0, |p| rest_path[p]) + sk.rest_length(c);
+            let j = &sk.joints()[c];
+            let (fixed, slid) = match j.slide {
+                Some(s) => (0.0, s.max),
+                None => (sk.rest_length(c), 0.0),
+            };
+            rest_path[c] = parents[c].map_or(0.0, |p| rest_path[p]) + fixed;
+            slide_path[c] = parents[c].map_or(0.0, |p| slide_path[p]) + slid;
         }
         let mut factors = vec![1.0f64; n];
         for (e, t) in sk.effectors().iter().zip(targets) {
@@ -36,13 +45,13 @@ impl SolveState {
                 self.stretched.push(None);
                 continue;
             };
-            let reach = rest_path[e.bone];
+            let (reach, slid) = (rest_path[e.bone], slide_path[e.bone]);
             let d = crate::solve::distance(*t, sk.base());
             // A hair more than the target asks (within the tolerance), so that it lies
             // inside the stretched reach, not at its singular edge.
             let margin = (0.5 * params.tolerance).min(1e-6 * d);
-            let f = if d > reach && reach > 0.0 {
-                ((d + margin) / reach).min(params.stretch)
+            let f = if d > reach + slid && reach > 0.0 {
+                ((d + margin - slid) / reach).min(params.stretch)
             } else {
                 1.0
             };
