@@ -4,7 +4,7 @@
 //! screenshot, recording, quit). Every step an edit takes is a named constant.
 
 use super::{Action, App};
-use crate::model::{Joint, Limits};
+use crate::model::{Joint, Limits, Slide};
 use crate::solve::{GradientMode, LimitMode, SolverKind};
 
 /// `]`, `[`, Up, Down: a length times or divided by this.
@@ -12,6 +12,8 @@ const GROW: f64 = 1.1;
 /// Lengths stay within these, pixels.
 const MIN_LENGTH: f64 = 0.5;
 const MAX_LENGTH: f64 = 1e5;
+/// `D`: a new slide range from this much of the segment's length to this much.
+const SLIDE_RANGE: (f64, f64) = (0.5, 1.5);
 /// `L`: new limits this far each side of the joint's angle, degrees.
 const NEW_LIMIT_HALF_DEG: f64 = 45.0;
 /// `.`, `,`, Left, Right: limits widened, narrowed or shifted by this, degrees.
@@ -38,6 +40,19 @@ pub(super) fn edit_joint_by(action: Action, j: &mut Joint, lim: &mut Option<(f64
                 1.0 / GROW
             };
             j.length = (j.length * f).clamp(MIN_LENGTH, MAX_LENGTH);
+            // A sliding segment's start length stays within its range.
+            if let Some(s) = j.slide {
+                j.length = s.clamp(j.length);
+            }
+        }
+        Action::ToggleSlide => {
+            j.slide = match j.slide {
+                Some(_) => None,
+                None => Some(Slide {
+                    min: SLIDE_RANGE.0 * j.length,
+                    max: SLIDE_RANGE.1 * j.length,
+                }),
+            }
         }
         Action::ToggleLimits => {
             *lim = match lim {
@@ -193,7 +208,8 @@ impl App {
             | Action::ShiftLimitsLeft
             | Action::ShiftLimitsRight
             | Action::Stiffer
-            | Action::Softer => {
+            | Action::Softer
+            | Action::ToggleSlide => {
                 if let Some(i) = sel {
                     self.edit_joint(i, |j, lim| {
                         edit_joint_by(action, j, lim);

@@ -94,6 +94,8 @@ pub enum Action {
     Stiffer,
     /// Halve it.
     Softer,
+    /// A slide range on the selected segment (half to one and a half its length), or off.
+    ToggleSlide,
     /// Every angle back to 0 (within limits).
     ResetPose,
     /// Double the tolerance d.
@@ -235,6 +237,13 @@ pub const BINDINGS: &[Binding] = &[
         Some(("joint-stiffness", "stiffness")),
     ),
     (Key::Char('j'), false, Action::Softer, "", None),
+    (
+        Key::Char('d'),
+        false,
+        Action::ToggleSlide,
+        "D       selected segment: slide range on / off (a telescope)",
+        Some(("joint-slide", "slide")),
+    ),
     (
         Key::Char('r'),
         false,

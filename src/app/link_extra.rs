@@ -25,7 +25,13 @@ pub(super) enum Extra {
     /// Per scene (as the record's): its largest stretch, and its bones' lengths while some
     /// are stretched (empty: none; the record holds the rest lengths).
     Stretch(Vec<(f64, Vec<f64>)>),
+    /// Per scene (as the record's): each bone's slide range (canonical order; `None`: a
+    /// fixed length) and length.
+    Slides(Vec<SceneSlides>),
 }
+
+/// A scene's slide ranges and lengths (see [`Extra::Slides`]).
+type SceneSlides = (Vec<Option<(f64, f64)>>, Vec<f64>);
 
 type SceneAngles = (Vec<Option<f64>>, Vec<Option<f64>>, Option<f64>, f64);
 
@@ -66,6 +72,14 @@ pub(super) fn written(app: &App) -> Vec<Extra> {
         .collect();
     if !poles.is_empty() {
         extras.push(Extra::Poles(poles));
+    }
+    if every().any(|s| s.body().slides()) {
+        let slides = |s: &Scene| {
+            let b = s.body();
+            let ranges = b.joints().iter().map(|j| j.slide.map(|r| (r.min, r.max)));
+            (ranges.collect(), b.lengths())
+        };
+        extras.push(Extra::Slides(every().map(slides).collect()));
     }
     let stretch = |s: &Scene| (s.params().stretch, s.body().stretched_lengths());
     if every().any(|s| stretch(s) != (1.0, Vec::new())) {
@@ -118,6 +132,25 @@ pub(super) fn put(
                         .ok_or_else(|| bad(format!("a pole on {name}, which is no effector")))?;
                     for s in scenes.iter_mut() {
                         s.body_mut().set_pole(e, Some(p))?;
+                    }
+                }
+            }
+            Extra::Slides(per) => {
+                if per.len() != scenes.len() {
+                    return Err(bad("its slides do not fit its scenes".into()));
+                }
+                for (s, (ranges, lengths)) in scenes.iter_mut().zip(per) {
+                    let body = s.body_mut();
+                    if ranges.len() != body.len() || lengths.len() != body.len() {
+                        return Err(bad("slides that do not fit its bones".into()));
+                    }
+                    for (c, (range, &length)) in ranges.iter().zip(lengths).enumerate() {
+                        let joint = crate::model::Joint {
+                            length,
+                            slide: range.map(|(min, max)| crate::model::Slide { min, max }),
+                            ..body.joints()[c]
+                        };
+                        body.set_joint(c, joint)?;
                     }
                 }
             }

@@ -55,9 +55,25 @@ impl App {
         self.selected = i.filter(|&i| i < self.scene.body().len());
     }
 
-    /// Joint `i`'s length, pixels; a bad one is said, as from a file.
+    /// Joint `i`'s length, pixels (a sliding one's start length, kept within its range); a
+    /// bad one is said, as from a file.
     pub fn set_joint_length(&mut self, i: usize, px: f64) {
-        self.by_value(i, |j, _| j.length = px);
+        self.by_value(i, |j, _| {
+            j.length = match j.slide {
+                Some(s) if px.is_finite() => s.clamp(px),
+                _ => px,
+            }
+        });
+    }
+
+    /// Joint `i`'s slide range, pixels (`None`: a fixed length); a bad one is said.
+    pub fn set_joint_slide(&mut self, i: usize, range: Option<(f64, f64)>) {
+        self.by_value(i, |j, _| {
+            j.slide = range.map(|(min, max)| crate::model::Slide { min, max });
+            if let Some(s) = j.slide.filter(|s| s.min <= s.max) {
+                j.length = s.clamp(j.length);
+            }
+        });
     }
 
     /// Joint `i`'s limits in degrees (`None`: unlimited); bad ones are said.

@@ -23,6 +23,8 @@ pub(super) struct Trace {
     /// The script has angle goals: `target_angle` and `effector_angle` columns (a skeleton's
     /// per effector).
     angles: bool,
+    /// The sliding bones (in file order, a chain's by joint index): a `length_I` column each.
+    slides: Vec<usize>,
 }
 
 impl Trace {
@@ -32,10 +34,13 @@ impl Trace {
         header: &[String],
         (compare, chain, angles): (bool, bool, bool),
         force: bool,
+        slides: Vec<usize>,
     ) -> Result<Self, Error> {
         let (file, f) = AtomicFile::create(path, force)?;
         let mut csv = csv::Writer::from_writer(BufWriter::new(f));
-        csv.write_record(header)
+        let mut header = header.to_vec();
+        header.extend(slides.iter().map(|i| format!("length_{i}")));
+        csv.write_record(&header)
             .map_err(|e| Error::Encode(format!("{}: {e}", path.display())))?;
         Ok(Self {
             file,
@@ -44,6 +49,7 @@ impl Trace {
             compare,
             chain,
             angles,
+            slides,
         })
     }
 
@@ -64,7 +70,10 @@ impl Trace {
         } else {
             Self::skeleton_header(body, compare, angles)
         };
-        Self::open(path, &header, (compare, chain, angles), force)
+        let slides = (0..body.len())
+            .filter(|&k| body.joints()[body.canonical(k)].slide.is_some())
+            .collect();
+        Self::open(path, &header, (compare, chain, angles), force, slides)
     }
 
     /// A chain's trace: `frame, target_x, target_y, effector_x, effector_y, error,
@@ -183,6 +192,7 @@ impl Trace {
                 self.push_angles(scene, e);
             }
         }
+        self.push_lengths(sk);
         self.csv
             .write_record(&self.row)
             .map_err(|e| Error::Encode(format!("trace {}: {e}", self.file.path().display())))
@@ -208,9 +218,21 @@ impl Trace {
         if self.angles {
             self.push_angles(scene, 0);
         }
+        self.push_lengths(scene.body());
         self.csv
             .write_record(&self.row)
             .map_err(|e| Error::Encode(format!("trace {}: {e}", self.file.path().display())))
+    }
+
+    /// Every sliding bone's length (the `length_I` columns).
+    fn push_lengths(&mut self, sk: &Skeleton) {
+        for &k in &self.slides {
+            let l = sk
+                .joints()
+                .get(sk.canonical(k))
+                .map_or(f64::NAN, |j| j.length);
+            self.row.push(l.to_string());
+        }
     }
 
     /// Writes out the rows; the file stays under its temporary name until committed.

@@ -73,6 +73,9 @@ impl Renderer {
         }
 
         self.bones(sk, (&start, &tip), look, tint, width, ts, pixmap);
+        if tint.is_none() && sk.slides() {
+            self.telescopes(sk, (&start, &tip), (width, px), ts, pixmap);
+        }
 
         // The active effector's path to the base, over its bones.
         let active = scene
@@ -218,6 +221,47 @@ impl Renderer {
                 b += 1;
             }
         }
+    }
+
+    /// The sliding bones as telescopes: the outer sleeve (wider, darker) from the joint to the
+    /// shortest length, the inner tube beyond it to the tip, a tick across at each end of the
+    /// range and a thin line on to the longest.
+    fn telescopes(
+        &mut self,
+        sk: &Skeleton,
+        (start, tip): (&[DVec2], &[DVec2]),
+        (width, px): (f32, f32),
+        ts: tiny_skia::Transform,
+        pixmap: &mut PixmapMut,
+    ) {
+        let slides =
+            || (sk.joints().iter().enumerate()).filter_map(|(c, j)| j.slide.map(|s| (c, s)));
+        let at = |c: usize, l: f64| {
+            let u = (tip[c] - start[c]) / sk.joints()[c].length;
+            (start[c] + u * l, u.perp())
+        };
+        for (c, s) in slides() {
+            let (p, _) = at(c, s.min);
+            self.pb.move_to(start[c].x as f32, start[c].y as f32);
+            self.pb.line_to(p.x as f32, p.y as f32);
+        }
+        self.stroke(pixmap, SLEEVE.color(1.0), 1.9 * width, ts);
+        for (c, s) in slides() {
+            let (p, _) = at(c, s.max);
+            self.pb.move_to(tip[c].x as f32, tip[c].y as f32);
+            self.pb.line_to(p.x as f32, p.y as f32);
+        }
+        self.stroke(pixmap, SLEEVE.color(0.5), 1.0 * px, ts);
+        let half = (1.3 * width) as f64;
+        for (c, s) in slides() {
+            for l in [s.min, s.max] {
+                let (p, n) = at(c, l);
+                let (a, b) = (p + n * half, p - n * half);
+                self.pb.move_to(a.x as f32, a.y as f32);
+                self.pb.line_to(b.x as f32, b.y as f32);
+            }
+        }
+        self.stroke(pixmap, SLEEVE.color(0.9), 1.5 * px, ts);
     }
 
     /// Every bone into the path being built, in canonical order (a chain's as one line).

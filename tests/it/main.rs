@@ -29,6 +29,7 @@ mod skeleton_app;
 mod skeleton_cli;
 mod skeleton_reach;
 mod skeleton_scripts;
+mod slides;
 mod softness;
 mod solver;
 mod stretch;

@@ -68,8 +68,11 @@ fn state_json(app: &App, example: Option<&str>) -> String {
                 .map_or("null".to_string(), |(a, b)| {
                     format!("[{},{}]", num(a), num(b))
                 });
+            let slide = j.slide.map_or("null".to_string(), |s| {
+                format!("[{},{}]", num(s.min), num(s.max))
+            });
             format!(
-                "{{\"length\":{},\"limits\":{lim},\"stiffness\":{}}}",
+                "{{\"length\":{},\"limits\":{lim},\"stiffness\":{},\"slide\":{slide}}}",
                 num(j.length),
                 num(j.stiffness)
             )

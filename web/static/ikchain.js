@@ -364,6 +364,7 @@
       maxIterations: byId("max-iterations"), jointLength: byId("joint-length"),
       jointLimits: byId("joint-limits"), jointMin: byId("joint-min"), jointMax: byId("joint-max"),
       jointStiffness: byId("joint-stiffness"), jointName: byId("joint-name"),
+      jointSlide: byId("joint-slide"), jointSlideRange: byId("joint-slide-range"),
       targetAngle: byId("target-angle"),
     });
     // The one table (ikchain::app::BINDINGS): each control's key and action. Controls that are
@@ -416,6 +417,7 @@
     number(controls.jointLength, (v) => ik.ik_set_joint_length(v));
     number(controls.jointStiffness, (v) => ik.ik_set_joint_stiffness(v));
     controls.jointLimits.addEventListener("change", () => act("joint-limits"));
+    controls.jointSlide.addEventListener("change", () => act("joint-slide"));
     // The bound typed in wins: the other follows it where they would cross.
     const setLimits = (typed) => {
       let [a, b] = [parseFloat(controls.jointMin.value), parseFloat(controls.jointMax.value)];
@@ -443,13 +445,15 @@
       controls.compare.checked = s.compare;
       put(controls.example, s.example === null ? "" : s.example);
       const j = s.joint;
-      for (const c of [controls.jointLength, controls.jointLimits, controls.jointStiffness]) c.disabled = !j;
+      for (const c of [controls.jointLength, controls.jointLimits, controls.jointStiffness, controls.jointSlide]) c.disabled = !j;
       controls.jointMin.disabled = controls.jointMax.disabled = !(j && j.limits);
       controls.jointName.textContent = j ? "joint " + s.selected : "no joint selected (click one, or Tab)";
       if (j) {
         put(controls.jointLength, j.length);
         put(controls.jointStiffness, j.stiffness);
         controls.jointLimits.checked = !!j.limits;
+        controls.jointSlide.checked = !!j.slide;
+        controls.jointSlideRange.textContent = j.slide ? j.slide[0].toFixed(1) + " to " + j.slide[1].toFixed(1) + " px" : "";
         if (j.limits) {
           put(controls.jointMin, j.limits[0]);
           put(controls.jointMax, j.limits[1]);

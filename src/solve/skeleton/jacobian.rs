@@ -355,10 +355,11 @@ impl SolveState {
         let joints = sk.joints();
         // g = W^-1 J^T e (weighted).
         self.weighted_jte(joints, |c| 1.0 + joints[c].stiffness);
-        // With an angle goal or a stretched path (straight, at the edge of its reach) the
-        // problem is ill-conditioned: steepest descent zigzags.
+        // With an angle goal, a stretched path (straight, at the edge of its reach) or sliding
+        // bones (their targets at the edge of the reach too) the problem is ill-conditioned:
+        // steepest descent zigzags.
         let stretching = self.stretched.iter().flatten().any(|&f| f > 1.0);
-        if self.angled || stretching {
+        if self.angled || stretching || self.sliding {
             self.conjugate(joints);
         }
         // v = J g: how each effector moves along g; alpha = <e, v>_w / <v, v>_w.
@@ -401,7 +402,7 @@ impl SolveState {
 }
 
 impl SolveState {
-    /// With an angle goal or a stretched path, the transpose's direction `g = W^-1 J^T e` (in `step`) made
+    /// With an angle goal, a stretched path or sliding bones, the transpose's direction `g = W^-1 J^T e` (in `step`) made
     /// conjugate to the last one (Polak and Ribiere's `beta`, in the norm weighted by `W`,
     /// restarted at 0 when negative or when a joint was dropped at a limit): the angle rows
     /// leave a chain fewer spare joints, and steepest descent zigzags along the narrow valley

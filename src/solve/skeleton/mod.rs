@@ -173,6 +173,8 @@ pub(crate) struct SolveState {
     split: bool,
     /// Some goal is an angle goal.
     angled: bool,
+    /// Some bone slides.
+    sliding: bool,
     /// Per joint, `1 / (1 + stiffness)`: the gradient method's step scale.
     inv_stiff: Vec<f64>,
     prev_grad: Vec<f64>,
@@ -412,7 +414,8 @@ impl SolveState {
         self.start.extend_from_slice(&self.angles);
         self.rec.begin(&self.angles);
         self.rec.lengths.clear();
-        if sk.slides() && self.rec.on {
+        self.sliding = sk.slides();
+        if self.sliding && self.rec.on {
             self.rec.lengths = sk.lengths();
         }
         if let Some(t) = &mut self.trace {

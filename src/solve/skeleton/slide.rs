@@ -21,8 +21,6 @@ use crate::iterations::SlideDetail;
 /// The regularisation that keeps the step unique where the goals leave lengths free (a
 /// ridge this small gives, to about 1e-7 relative, the least-norm step).
 const EPS: f64 = 1e-9;
-/// Most runs of the method (each followed by a lengths' step) in one solve.
-const MAX_RUNS: usize = 12;
 /// The first run's most iterations; each later run may take twice as many as the one before.
 const FIRST_RUN: usize = 32;
 
@@ -47,33 +45,40 @@ impl SolveState {
             ..*params
         };
         let mut budget = FIRST_RUN;
-        let mut used = self.method(kind, sk, &run(0, budget));
-        for _ in 1..MAX_RUNS {
+        let mut ran = self.method(kind, sk, &run(0, budget));
+        let mut used = ran;
+        loop {
             self.fk.run(sk, &self.angles, directions);
             if used >= params.max_iterations || !self.unmet(&self.fk, params) {
                 break;
             }
+            // A run that its budget cut goes on even when the lengths gain nothing.
+            let cut = ran >= budget;
             let before = sk.lengths();
-            let Some((lengths, s2)) = self.slide_step(sk) else {
-                break;
-            };
-            sk.set_slid_lengths(&lengths);
-            used += 1;
-            if self.rec.on {
-                let after = sk.lengths();
-                let step = after.iter().zip(&before).map(|(a, b)| a - b).collect();
-                self.rec.lengths = after;
-                let err = self.err_of(s2, sk.joints(), &self.angles);
-                self.fk.run(sk, &self.angles, directions);
-                let px = self.worst(&self.fk.tip);
-                let detail = Detail::Slide(SlideDetail { step });
-                self.rec
-                    .push(sk.joints(), true, &self.angles, err, px, detail);
+            match self.slide_step(sk) {
+                Some((lengths, s2)) => {
+                    sk.set_slid_lengths(&lengths);
+                    used += 1;
+                    if self.rec.on {
+                        let after = sk.lengths();
+                        let step = after.iter().zip(&before).map(|(a, b)| a - b).collect();
+                        self.rec.lengths = after;
+                        let err = self.err_of(s2, sk.joints(), &self.angles);
+                        self.fk.run(sk, &self.angles, directions);
+                        let px = self.worst(&self.fk.tip);
+                        let detail = Detail::Slide(SlideDetail { step });
+                        self.rec
+                            .push(sk.joints(), true, &self.angles, err, px, detail);
+                    }
+                    self.push_trace();
+                }
+                None if cut && used < params.max_iterations => {}
+                None => break,
             }
-            self.push_trace();
             self.begin_run(sk);
             budget = budget.saturating_mul(2);
-            used += self.method(kind, sk, &run(used, budget));
+            ran = self.method(kind, sk, &run(used, budget));
+            used += ran;
         }
         used
     }
