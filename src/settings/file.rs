@@ -27,30 +27,14 @@ pub(crate) struct RawChain {
     limits_rad: Option<Spanned<RawLimits>>,
     stiffness: Option<Spanned<OneOrMany>>,
     pole: Option<Spanned<Numbers<2>>>,
-    slides: Option<Spanned<RawSlides>>,
+    /// Slide ranges, pixels: written as limits are (one type, one reader for both).
+    slides: Option<Spanned<RawLimits>>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(
     untagged,
-    expecting = "expected [min, max] in pixels for every segment, or a list with [min, max] or \"none\" per segment"
-)]
-enum RawSlides {
-    One(Numbers<2>),
-    Many(Vec<RawSlide>),
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(untagged, expecting = "expected [min, max] in pixels or \"none\"")]
-enum RawSlide {
-    Range(Numbers<2>),
-    Free(FreeWord),
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(
-    untagged,
-    expecting = "expected [min, max] in degrees for every joint, or a list with [min, max] or \"none\" per joint"
+    expecting = "expected [min, max] for every joint, or a list with [min, max] or \"none\" per joint"
 )]
 enum RawLimits {
     One(Numbers<2>),
@@ -58,7 +42,7 @@ enum RawLimits {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(untagged, expecting = "expected [min, max] in degrees or \"none\"")]
+#[serde(untagged, expecting = "expected [min, max] or \"none\"")]
 enum RawLimit {
     Range(Numbers<2>),
     Free(FreeWord),
@@ -149,18 +133,25 @@ impl Source<'_> {
     }
 
     /// Deserializes `text` (this file's text, or a copy of the same length with parts
-    /// blanked) as TOML. Every error names file:line:col and the dotted field.
+    /// blanked) as TOML. Every error names file:line:col and (with the `field-paths`
+    /// feature, which the binary has) the dotted field.
     pub(crate) fn deserialize<'de, T: Deserialize<'de>>(&self, text: &'de str) -> Result<T, Error> {
         let de = toml::de::Deserializer::parse(text).map_err(|e| self.toml_error(&e, None))?;
-        serde_path_to_error::deserialize(de).map_err(|e| {
+        #[cfg(feature = "field-paths")]
+        return serde_path_to_error::deserialize(de).map_err(|e| {
             let field = field_path(e.path());
             self.toml_error(e.inner(), (!field.is_empty()).then_some(field.as_str()))
-        })
+        });
+        // Without it (the web page: the path tracker is an eighth of its module), file:line:col
+        // alone.
+        #[cfg(not(feature = "field-paths"))]
+        T::deserialize(de).map_err(|e| self.toml_error(&e, None))
     }
 }
 
 /// The dotted field of a deserialization path (`chain.limits[2]`), leaving out the inner
 /// parts of `toml::Spanned`.
+#[cfg(feature = "field-paths")]
 fn field_path(path: &serde_path_to_error::Path) -> String {
     use serde_path_to_error::Segment;
     let mut out = String::new();
@@ -265,20 +256,6 @@ fn limit_list(v: RawLimits) -> LimitList {
     }
 }
 
-/// Slide ranges as written, as a list.
-fn slide_list(v: RawSlides) -> LimitList {
-    match v {
-        RawSlides::One(Numbers([a, b])) => vec![Some((a, b))],
-        RawSlides::Many(list) => list
-            .into_iter()
-            .map(|l| match l {
-                RawSlide::Range(Numbers([a, b])) => Some((a, b)),
-                RawSlide::Free(FreeWord::None) => None,
-            })
-            .collect(),
-    }
-}
-
 impl RawChain {
     pub(crate) fn settings(self, src: &Source, table: &str) -> ChainSettings {
         let k = |f: &str| format!("{table}.{f}");
@@ -303,7 +280,7 @@ impl RawChain {
                 .map(|s| spanned(src, s, &k("limits_rad"), limit_list)),
             slides: self
                 .slides
-                .map(|s| spanned(src, s, &k("slides"), slide_list)),
+                .map(|s| spanned(src, s, &k("slides"), limit_list)),
             stiffness: self.stiffness.map(|s| {
                 spanned(src, s, &k("stiffness"), |v| match v {
                     OneOrMany::One(x) => vec![x],
