@@ -46,7 +46,7 @@ fn script_view<'a>(
     landscape: Option<&'a Landscape>,
     shown: Option<usize>,
     style: &Style,
-) -> (ExplainView<'a>, &'a [f64]) {
+) -> (ExplainView<'a>, (&'a [f64], &'a [f64])) {
     let n = shown.unwrap_or(ex.iterations.len());
     let view = ExplainView {
         start: &ex.start,
@@ -58,7 +58,7 @@ fn script_view<'a>(
         explain: style.explain,
         landscape,
     };
-    (view, ex.pose(n))
+    (view, (ex.pose(n), ex.lengths(n)))
 }
 
 /// Steps every scene to solve `k` of `script`: each effector toward its path's target.
@@ -211,8 +211,8 @@ impl<S: Borrow<Script>> Playback<S> {
             match &self.explained {
                 // The solve of this frame took iterations: it is the one shown.
                 Some((ex, l)) if scene.last_report().iterations > 0 => {
-                    let (view, pose) = script_view(ex, l.as_ref(), shown, &style);
-                    let posed = scene.posed(pose);
+                    let (view, (pose, lengths)) = script_view(ex, l.as_ref(), shown, &style);
+                    let posed = scene.posed(pose, lengths);
                     self.renderer.render_explained(&posed, &view, canvas, pm);
                 }
                 _ => self.renderer.render_scenes(&self.scenes, canvas, pm),

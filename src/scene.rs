@@ -33,6 +33,8 @@ pub struct Scene {
     /// The pose before the last solve that took iterations, and its targets (empty once the
     /// body was edited since).
     before: Vec<f64>,
+    /// The bones' lengths before that solve when some bone slides (empty otherwise).
+    before_lengths: Vec<f64>,
     explain_targets: Vec<Option<DVec2>>,
     spare: Vec<f64>,
     /// [`Scene::step`]'s list of targets.
@@ -52,6 +54,8 @@ pub struct Scene {
 pub struct Explained {
     /// The pose before the solve.
     pub start: Vec<f64>,
+    /// The bones' lengths before the solve when some bone slides (empty otherwise).
+    pub start_lengths: Vec<f64>,
     /// Its iterations.
     pub iterations: Vec<crate::solve::Iteration>,
     /// Its target when the body has one effector (NaN for several).
@@ -66,6 +70,14 @@ impl Explained {
         match k.min(self.iterations.len()) {
             0 => &self.start,
             k => &self.iterations[k - 1].angles,
+        }
+    }
+
+    /// The bones' lengths after `k` iterations when some bone slides (empty otherwise).
+    pub fn lengths(&self, k: usize) -> &[f64] {
+        match k.min(self.iterations.len()) {
+            0 => &self.start_lengths,
+            k => &self.iterations[k - 1].lengths,
         }
     }
 }
@@ -92,6 +104,7 @@ impl Scene {
             },
             history: VecDeque::with_capacity(HISTORY),
             before: Vec::new(),
+            before_lengths: Vec::new(),
             explain_targets: Vec::new(),
             spare: Vec::new(),
             one: Vec::new(),
@@ -139,6 +152,11 @@ impl Scene {
     ) -> Result<&SolveReport, Error> {
         let mut before = std::mem::take(&mut self.spare);
         self.body.angles_into(&mut before);
+        let lengths = if self.body.slides() {
+            self.body.lengths()
+        } else {
+            Vec::new()
+        };
         self.radians.clear();
         self.radians
             .extend(angles.iter().map(|a| a.map(f64::to_radians)));
@@ -150,6 +168,7 @@ impl Scene {
             // iterations left the pose as it was.
             Ok(ref r) if r.iterations > 0 => {
                 self.spare = std::mem::replace(&mut self.before, before);
+                self.before_lengths = lengths;
                 self.explain_targets.clear();
                 self.explain_targets.extend_from_slice(targets);
                 self.explain_angles.clear();
@@ -246,6 +265,7 @@ impl Scene {
         }
         let mut body = self.body.clone();
         body.write_solved(&self.before);
+        body.set_slid_lengths(&self.before_lengths);
         let mut solver = Solver::new(self.solver.kind());
         solver.set_recording(true);
         let (targets, angles) = (&self.explain_targets, &self.explain_angles);
@@ -254,6 +274,7 @@ impl Scene {
             .ok()?;
         Some(Explained {
             start: self.before.clone(),
+            start_lengths: self.before_lengths.clone(),
             iterations: solver.iterations().to_vec(),
             target: match self.explain_targets.as_slice() {
                 [Some(t)] => *t,
@@ -285,13 +306,15 @@ impl Scene {
         crate::landscape::error_landscape(&self.body, &start, targets, joints, size)
     }
 
-    /// A copy of the scene with the body in `angles` (a pose of one of its solve's
-    /// iterations, canonical order), to draw; the history and the reports stay.
-    pub fn posed(&self, angles: &[f64]) -> Scene {
+    /// A copy of the scene with the body in `angles` and its sliding bones at `lengths` (a
+    /// pose of one of its solve's iterations, canonical order; `lengths` empty: as they are),
+    /// to draw; the history and the reports stay.
+    pub fn posed(&self, angles: &[f64], lengths: &[f64]) -> Scene {
         let mut s = self.clone();
         if angles.len() == s.body.len() && angles.iter().all(|a| a.is_finite()) {
             s.body.write_solved(angles);
         }
+        s.body.set_slid_lengths(lengths);
         s
     }
 

@@ -8,6 +8,9 @@ use crate::landscape::{Landscape, pair_for};
 use crate::render::{ExplainView, LANDSCAPE_SAMPLES};
 use crate::scene::Explained;
 
+/// A pose to draw the body in: its angles and its sliding bones' lengths (empty: as they are).
+type Posed<'a> = (&'a [f64], &'a [f64]);
+
 /// One solve being stepped through.
 pub(super) struct Stepping {
     pub(super) ex: Explained,
@@ -121,7 +124,7 @@ impl Watch {
     /// What to draw, if step mode or the landscape is on: the view of the solve (the ghosts and
     /// the solver's picture in step mode only; `selected` the joint whose probe poses are
     /// drawn) and the pose to draw the body in.
-    pub(super) fn view(&self, selected: Option<usize>) -> Option<(ExplainView<'_>, &[f64])> {
+    pub(super) fn view(&self, selected: Option<usize>) -> Option<(ExplainView<'_>, Posed<'_>)> {
         let landscape = self.landscape.as_ref().filter(|_| self.landscape_on);
         let (ex, shown, watching) = match (&self.stepping, &self.live) {
             (Some(s), _) => (&s.ex, s.shown, true),
@@ -138,7 +141,7 @@ impl Watch {
             explain: watching,
             landscape,
         };
-        Some((view, ex.pose(shown)))
+        Some((view, (ex.pose(shown), ex.lengths(shown))))
     }
 
     /// Keeps the landscape (and, outside step mode, the live explanation) for `key` (the
@@ -216,10 +219,10 @@ impl App {
             || scene.explain_last(),
             |pair| scene.landscape(pair, LANDSCAPE_SAMPLES).ok(),
         );
-        let Some((view, pose)) = self.watch.view(self.selected) else {
+        let Some((view, (pose, lengths))) = self.watch.view(self.selected) else {
             return false;
         };
-        let posed = self.scene.posed(pose);
+        let posed = self.scene.posed(pose, lengths);
         self.renderer
             .render_explained(&posed, &view, self.canvas, pixmap);
         true

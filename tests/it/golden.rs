@@ -188,6 +188,7 @@ cases! {
     watching_fabrik_lay_a_bone_along_an_angle_goal => "explain-fabrik-angle",
     a_chain_bending_toward_its_pole => "pole",
     a_chain_stretched_to_a_far_target => "stretch",
+    a_scara_arm_with_a_telescoping_last_segment => "slider",
 }
 
 #[test]
