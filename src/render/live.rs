@@ -130,10 +130,13 @@ pub fn draw_live(pixmap: &mut PixmapMut, v: &LiveView) {
             Some((a, b)) => format!("{a:.0}..{b:.0}"),
             None => "free".into(),
         };
+        let slide = j.slide.map_or(String::new(), |s| {
+            format!("  slides {:.0}..{:.0}", s.min, s.max)
+        });
         lines.push((
             HIGHLIGHT,
             format!(
-                "joint {i}: {:.1} px  {lim}  stiff {}",
+                "joint {i}: {:.1} px  {lim}  stiff {}{slide}",
                 j.length, j.stiffness
             ),
         ));

@@ -255,7 +255,12 @@ fn the_page_runs_the_app_in_headless_chromium() {
     // The page's screenshots (devicePixelRatio 1 and 2) stay for a look, and for docs/web.png.
     let shots = std::env::temp_dir().join("ikchain-web-screenshots");
     if std::fs::create_dir_all(&shots).is_ok() {
-        for name in ["page.png", "page-dpr2.png", "skeleton.png"] {
+        for name in [
+            "page.png",
+            "page-dpr2.png",
+            "skeleton.png",
+            "page-slide.png",
+        ] {
             let _ = std::fs::copy(dir.path().join(name), shots.join(name));
         }
         eprintln!("web: screenshots in {}", shots.display());

@@ -275,6 +275,15 @@ try {
   check(s.joint.limits[0] === -30 && s.joint.limits[1] === 40, `limits -30..40: ${s.joint.limits}`);
   s = await setField("joint-stiffness", 2);
   check(s.joint.stiffness === 2, `#joint-stiffness 2: ${s.joint.stiffness}`);
+  // A slide range on the selected segment (half to one and a half its length), then D off.
+  await page.locator("#joint-slide").check();
+  await page.waitForTimeout(150);
+  s = await st();
+  check(s.joint.slide !== null && s.joint.slide[0] === 75 && s.joint.slide[1] === 225,
+        `#joint-slide on: ${JSON.stringify(s.joint)}`);
+  await page.screenshot({ path: path.join(out, "page-slide.png") });
+  s = await press("d");
+  check(s.joint.slide === null, `D: the slide off again: ${JSON.stringify(s.joint)}`);
   s = await setField("probe", 1.5);
   check(s.probe_deg === 1.5, `#probe 1.5: ${s.probe_deg}`);
   s = await setField("max-iterations", 50);
