@@ -286,6 +286,15 @@ impl ChainSettings {
                         Num(value)
                     )
                 }
+                // One range for every segment names no segment.
+                Error::BadSlide { min, max, .. } if self.slides.as_ref().is_some_and(|s| s.value.len() == 1) => {
+                    Error::BadSlide { index: None, min, max }.to_string()
+                }
+                Error::OutsideSlide { length, min, max, .. }
+                    if self.slides.as_ref().is_some_and(|s| s.value.len() == 1) =>
+                {
+                    Error::OutsideSlide { index: None, length, min, max }.to_string()
+                }
                 e => e.to_string(),
             };
             Error::Setting {

@@ -312,6 +312,10 @@ fn bad_slides_exit_2_naming_the_input() {
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(says), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{err}");
+        // One range for every segment names no segment.
+        if args.len() == 2 && !args[1].contains(',') {
+            assert!(!err.contains("joint 0"), "{args:?}: {err}");
+        }
     }
     let f = d.path().join("c.toml");
     std::fs::write(
