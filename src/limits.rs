@@ -47,3 +47,6 @@ pub const MAX_INPUT_BYTES: u64 = 256 << 20;
 
 /// Most targets per set of `ikchain bench`.
 pub const MAX_BENCH_TARGETS: usize = 1_000_000;
+
+/// The largest rest weight (`--rest-weight`): beyond it every step takes the whole way anyway.
+pub const MAX_REST_WEIGHT: f64 = 1e6;

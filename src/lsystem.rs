@@ -194,6 +194,7 @@ impl LSystem {
                         joint,
                         weight: None,
                         pole: None,
+                        rest: None,
                     });
                     parent = Some(k);
                     pending = 0.0;

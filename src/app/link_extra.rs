@@ -28,6 +28,8 @@ pub(super) enum Extra {
     /// Per scene (as the record's): each bone's slide range (canonical order; `None`: a
     /// fixed length) and length.
     Slides(Vec<SceneSlides>),
+    /// Per scene (as the record's): its rest weight and its body's rest pose (canonical).
+    Rest(Vec<(f64, Vec<f64>)>),
 }
 
 /// A scene's slide ranges and lengths (see [`Extra::Slides`]).
@@ -80,6 +82,10 @@ pub(super) fn written(app: &App) -> Vec<Extra> {
             (ranges.collect(), b.lengths())
         };
         extras.push(Extra::Slides(every().map(slides).collect()));
+    }
+    if every().any(|s| s.params().rest_weight > 0.0) {
+        let rest = |s: &Scene| (s.params().rest_weight, s.body().rest_pose().to_vec());
+        extras.push(Extra::Rest(every().map(rest).collect()));
     }
     let stretch = |s: &Scene| (s.params().stretch, s.body().stretched_lengths());
     if every().any(|s| stretch(s) != (1.0, Vec::new())) {
@@ -152,6 +158,24 @@ pub(super) fn put(
                         };
                         body.set_joint(c, joint)?;
                     }
+                }
+            }
+            Extra::Rest(per) => {
+                if per.len() != scenes.len() {
+                    return Err(bad("its rest pose does not fit its scenes".into()));
+                }
+                for (s, (weight, pose)) in scenes.iter_mut().zip(per) {
+                    s.set_params(SolveParams {
+                        rest_weight: *weight,
+                        ..s.params()
+                    })?;
+                    let body = s.body_mut();
+                    if pose.len() != body.len() {
+                        return Err(bad("a rest pose that does not fit its bones".into()));
+                    }
+                    let given: Vec<f64> =
+                        (0..body.len()).map(|k| pose[body.canonical(k)]).collect();
+                    body.set_rest_pose(&given)?;
                 }
             }
             Extra::Stretch(per) => {

@@ -234,6 +234,10 @@ pub struct ChainArgs {
     /// its start length and must lie in it).
     #[arg(long, value_name = "MIN:MAX[,...]", allow_hyphen_values = true, value_parser = parse_limits)]
     pub slides: Option<LimitList>,
+    /// The rest pose that --rest-weight pulls toward, degrees, relative, in the order of
+    /// angles_deg: A1,A2,... (default: the start angles).
+    #[arg(long, value_name = "A1,A2,...", allow_hyphen_values = true, value_parser = parse_list)]
+    pub rest: Option<::std::vec::Vec<f64>>,
     /// Stiffness >= 0: one for all joints, or S1,S2,... per joint.
     #[arg(long, value_name = "S[,...]", allow_hyphen_values = true, value_parser = parse_list)]
     pub stiffness: Option<::std::vec::Vec<f64>>,
@@ -281,6 +285,10 @@ pub struct SolverArgs {
     /// common factor up to F (F >= 1; default 1: no stretch).
     #[arg(long, value_name = "F", allow_hyphen_values = true, value_parser = parse_f64)]
     pub stretch: Option<f64>,
+    /// Pull the joints toward the rest pose (--rest, or the start angles) with this weight, a
+    /// secondary goal that never costs reach (default 0: off).
+    #[arg(long, value_name = "W", allow_hyphen_values = true, value_parser = parse_f64)]
+    pub rest_weight: Option<f64>,
 }
 
 /// `ikchain solve`.
@@ -501,6 +509,8 @@ impl ChainArgs {
             limits: self.limits.clone().map(|v| Val::flag(v, "--limits")),
             limits_rad: None,
             slides: self.slides.clone().map(|v| Val::flag(v, "--slides")),
+            rest: self.rest.clone().map(|v| Val::flag(v, "--rest")),
+            rest_rad: None,
             stiffness: self.stiffness.clone().map(|v| Val::flag(v, "--stiffness")),
             pole: None,
         }
@@ -529,6 +539,7 @@ impl SolverArgs {
                 .map(|v| Val::flag(v, "--angle-tolerance")),
             softness: self.softness.map(|v| Val::flag(v, "--softness")),
             stretch: self.stretch.map(|v| Val::flag(v, "--stretch")),
+            rest_weight: self.rest_weight.map(|v| Val::flag(v, "--rest-weight")),
         }
     }
 }

@@ -55,6 +55,22 @@ pub(super) fn set_poles(body: &mut Skeleton, poles: &[NamedPoint]) -> Result<(),
     Ok(())
 }
 
+/// Sets `--rest` (degrees, in the order of `angles_deg`) as `body`'s rest pose; a list of
+/// another length or a non-finite angle is an error naming the flag.
+pub(super) fn set_rest(body: &mut Skeleton, rest: Option<&[f64]>) -> Result<(), Failure> {
+    let Some(deg) = rest else { return Ok(()) };
+    if deg.len() != body.len() {
+        return Err(input(anyhow!(
+            "--rest: {} rest angles given, but the body has {} joints; give one per joint",
+            deg.len(),
+            body.len()
+        )));
+    }
+    let rad: Vec<f64> = deg.iter().map(|d| (d % 360.0).to_radians()).collect();
+    body.set_rest_pose(&rad)
+        .map_err(|e| input(anyhow!("--rest: {e}")))
+}
+
 /// The chain, solver kind and parameters from `--chain FILE` overlaid by the flags.
 pub(super) fn settings(
     chain: &ChainArgs,

@@ -265,6 +265,7 @@ fn skeleton_job(path: &std::path::Path, args: &SolveArgs) -> Result<Job, Failure
         sk.set_weight(e, *w).map_err(input)?;
     }
     super::settings::set_poles(&mut sk, &args.pole)?;
+    super::settings::set_rest(&mut sk, args.chain.rest.as_deref())?;
     let frames = match &args.targets {
         Some(csv) => Frames::Rows(read_skeleton_targets(csv, &sk).map_err(input)?),
         None => {

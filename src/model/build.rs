@@ -134,9 +134,11 @@ impl Skeleton {
         let mut joints = Vec::with_capacity(n);
         let mut names = Vec::with_capacity(n);
         let mut parent = Vec::with_capacity(n);
+        let mut rest_pose = Vec::with_capacity(n);
         for &k in &order {
             let mut j = bones[k].joint;
             j.angle = kept_angle(j.limits, j.angle);
+            rest_pose.push(bones[k].rest.unwrap_or(j.angle));
             joints.push(j);
             names.push(bones[k].name.clone());
             parent.push(parent_file[k].map(|p| canon[p]));
@@ -232,6 +234,7 @@ impl Skeleton {
             path: false,
             numbered: false,
             rest: Vec::new(),
+            rest_pose,
         }
         .with_shape())
     }
@@ -268,8 +271,13 @@ impl Skeleton {
     /// [`Skeleton::from_joints`] builds it, any other as [`Skeleton::new`] does.
     pub fn from_plain(plain: PlainBody) -> Result<Self, Error> {
         if plain.numbered {
+            let rest: Option<Vec<f64>> = plain.bones.iter().map(|b| b.rest).collect();
             let joints = plain.bones.into_iter().map(|b| b.joint).collect();
-            Skeleton::from_joints(plain.base, joints)
+            let mut body = Skeleton::from_joints(plain.base, joints)?;
+            if let Some(r) = rest {
+                body.set_rest_pose(&r)?;
+            }
+            Ok(body)
         } else {
             Skeleton::new(plain.base, plain.bones, plain.effectors.as_deref())
         }

@@ -58,6 +58,7 @@ impl Skeleton {
         let mut joints = joints;
         let reach = check_chain(&mut joints)?;
         let n = joints.len();
+        let rest_pose = joints.iter().map(|j| j.angle).collect();
         let mut effector_at = vec![None; n];
         effector_at[n - 1] = Some(0);
         Ok(Self {
@@ -79,6 +80,7 @@ impl Skeleton {
             path: true,
             numbered: true,
             rest: Vec::new(),
+            rest_pose,
         })
     }
 
@@ -131,10 +133,9 @@ impl Skeleton {
             });
         }
         check_joint(&joint).map_err(|f| f.at_joint(n))?;
-        self.joints.push(Joint {
-            angle: kept_angle(joint.limits, joint.angle),
-            ..joint
-        });
+        let angle = kept_angle(joint.limits, joint.angle);
+        self.joints.push(Joint { angle, ..joint });
+        self.rest_pose.push(angle);
         self.names.push(bone_name(n));
         self.parent.push(Some(n - 1));
         self.end.iter_mut().for_each(|e| *e = n + 1);
@@ -153,6 +154,7 @@ impl Skeleton {
         }
         self.unstretch();
         let j = self.joints.pop();
+        self.rest_pose.pop();
         self.names.pop();
         self.parent.pop();
         self.end.truncate(n - 1);

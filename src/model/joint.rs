@@ -329,6 +329,19 @@ impl JointFault {
     }
 }
 
+/// A rest angle (radians) must be finite and within [`MAX_ANGLE_DEG`].
+pub(crate) fn check_rest(angle: f64) -> Result<(), String> {
+    if angle.is_finite() && angle.abs() <= MAX_ANGLE_DEG.to_radians() {
+        Ok(())
+    } else {
+        Err(format!(
+            "a rest angle must be a finite number of degrees, at most {} in magnitude (got {})",
+            Num(MAX_ANGLE_DEG),
+            Num(angle.to_degrees())
+        ))
+    }
+}
+
 /// Checks that `angle` (radians, of joint `index`) is finite and small enough to reduce.
 pub(crate) fn check_angle(index: usize, angle: f64) -> Result<(), Error> {
     angle_fault(angle).map_err(|f| f.at_joint(index))

@@ -80,6 +80,8 @@ pub struct Skeleton {
     /// While a solve's stretch lengthens some bones: every bone's rest length (empty
     /// otherwise; see [`Skeleton::set_stretch`]).
     pub(super) rest: Vec<f64>,
+    /// The rest pose (canonical, radians): what a rest weight pulls the joints toward.
+    pub(super) rest_pose: Vec<f64>,
 }
 
 impl Skeleton {
@@ -192,6 +194,7 @@ impl Skeleton {
             joint,
             weight: None,
             pole: None,
+            rest: None,
         };
         check_bone(c, &spec)?;
         joint.angle = kept_angle(joint.limits, joint.angle);
@@ -253,6 +256,37 @@ impl Skeleton {
         }
         self.recompute_reach();
         true
+    }
+
+    /// The rest pose, canonical order, radians: given (`rest` in a file, `--rest`), else the
+    /// angles the body was built with. A solve's rest weight pulls the joints toward it as a
+    /// secondary goal (see `SolveParams::rest_weight`).
+    pub fn rest_pose(&self) -> &[f64] {
+        &self.rest_pose
+    }
+
+    /// The rest pose in the order the bones were given, radians.
+    pub fn rest_pose_in_file_order(&self) -> Vec<f64> {
+        self.canon.iter().map(|&c| self.rest_pose[c]).collect()
+    }
+
+    /// Sets the rest pose (radians, in the order the bones were given): one finite angle per
+    /// bone, at most [`crate::MAX_ANGLE_DEG`] in magnitude, else an error that changes nothing.
+    pub fn set_rest_pose(&mut self, angles: &[f64]) -> Result<(), Error> {
+        if angles.len() != self.joints.len() {
+            return Err(Error::CountMismatch {
+                what: "rest angles (one per joint)".into(),
+                expected: self.joints.len(),
+                got: angles.len(),
+            });
+        }
+        for (k, &a) in angles.iter().enumerate() {
+            super::joint::check_rest(a).map_err(|m| bad(Some(k), "rest", m))?;
+        }
+        for (k, &a) in angles.iter().enumerate() {
+            self.rest_pose[self.canon[k]] = a;
+        }
+        Ok(())
     }
 
     /// Whether some bone slides (see [`crate::model::Slide`]).
@@ -461,6 +495,7 @@ impl Skeleton {
                 },
                 weight: self.effector_at[c].map(|e| self.effectors[e].weight),
                 pole: self.effector_at[c].and_then(|e| self.effectors[e].pole),
+                rest: Some(self.rest_pose[c]),
             })
             .collect()
     }

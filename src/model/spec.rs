@@ -20,6 +20,9 @@ pub struct BoneSpec {
     /// The pole of this bone's tip as an effector: the side the joints of its path bend
     /// toward (see [`crate::Effector::pole`]).
     pub pole: Option<glam::DVec2>,
+    /// Its rest angle, radians, relative as `joint.angle` (`None`: its start angle): what a
+    /// rest weight pulls it toward (see [`crate::Skeleton::rest_pose`]).
+    pub rest: Option<f64>,
 }
 
 impl BoneSpec {
@@ -31,6 +34,7 @@ impl BoneSpec {
             joint: Joint::new(length, angle),
             weight: None,
             pole: None,
+            rest: None,
         }
     }
 }
@@ -60,6 +64,10 @@ pub(super) fn check_bone(k: usize, b: &BoneSpec) -> Result<(), Error> {
     if let Some(p) = b.pole {
         super::check_point(&format!("the pole of {}", b.name), p)
             .map_err(|e| bad(Some(k), "pole", e.to_string()))?;
+    }
+    if let Some(r) = b.rest {
+        super::joint::check_rest(r)
+            .map_err(|m| bad(Some(k), "rest", format!("bone {}: {m}", b.name)))?;
     }
     Ok(())
 }

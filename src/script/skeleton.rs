@@ -172,6 +172,10 @@ struct RawBone {
     pole: Option<Spanned<Numbers<2>>>,
     /// A sliding bone's length range, `[min, max]` pixels.
     slide: Option<Spanned<Numbers<2>>>,
+    /// Its rest angle, degrees (relative, as `angle`).
+    rest: Option<Spanned<f64>>,
+    /// Its rest angle in exact radians (what recordings write), instead of `rest`.
+    rest_rad: Option<Spanned<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -297,6 +301,11 @@ impl RawSkeleton {
                     let Numbers([x, y]) = *p.get_ref();
                     DVec2::new(x, y)
                 }),
+                rest: match (&b.rest, &b.rest_rad) {
+                    (Some(r), _) => Some(r.get_ref().to_radians()),
+                    (None, Some(r)) => Some(*r.get_ref()),
+                    (None, None) => None,
+                },
             });
         }
         let effectors = self.effectors.as_ref().map(|e| e.get_ref().clone());
@@ -360,6 +369,11 @@ impl RawSkeleton {
                 "weight" => raw.weight.as_ref().map(|w| w.span()),
                 "pole" => raw.pole.as_ref().map(|p| p.span()),
                 "slide" => raw.slide.as_ref().map(|p| p.span()),
+                "rest" => raw
+                    .rest
+                    .as_ref()
+                    .or(raw.rest_rad.as_ref())
+                    .map(|p| p.span()),
                 _ => None,
             }
             .unwrap_or(b.span());

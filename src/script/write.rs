@@ -105,6 +105,7 @@ impl Recording<'_> {
                 limits_rad,
                 stiffness: joints.iter().map(|j| j.stiffness).collect(),
                 pole: self.start.effectors()[0].pole.map(|p| [p.x, p.y]),
+                rest_rad: (self.params.rest_weight > 0.0).then(|| self.start.rest_pose().to_vec()),
                 slides: joints.iter().any(|j| j.slide.is_some()).then(|| {
                     joints
                         .iter()
@@ -150,6 +151,8 @@ struct RecChain {
     #[serde(skip_serializing_if = "Option::is_none")]
     pole: Option<[f64; 2]>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    rest_rad: Option<Vec<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     slides: Option<Vec<toml::Value>>,
 }
 
@@ -170,6 +173,8 @@ struct RecSolver {
     softness: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     stretch: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rest_weight: Option<f64>,
 }
 
 impl RecCanvas {
@@ -201,6 +206,7 @@ impl RecSolver {
                 .then(|| crate::model::shown_degrees(p.angle_tolerance)),
             softness: (p.softness > 0.0).then_some(p.softness),
             stretch: (p.stretch > 1.0).then_some(p.stretch),
+            rest_weight: (p.rest_weight > 0.0).then_some(p.rest_weight),
         }
     }
 }
@@ -265,6 +271,8 @@ struct SkRecBone {
     pole: Option<[f64; 2]>,
     #[serde(skip_serializing_if = "Option::is_none")]
     slide: Option<[f64; 2]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rest_rad: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -293,6 +301,7 @@ impl Recording<'_> {
                 weight: b.weight,
                 pole: b.pole.map(|p| [p.x, p.y]),
                 slide: b.joint.slide.map(|s| [s.min, s.max]),
+                rest_rad: b.rest.filter(|_| self.params.rest_weight > 0.0),
             })
             .collect();
         // A recording stopped before its first frame still replays: one frame, every effector

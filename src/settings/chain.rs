@@ -41,6 +41,10 @@ pub struct ChainSettings {
     /// Slide ranges in pixels: one pair for all segments, or one per segment (`None`: a
     /// fixed length).
     pub slides: Option<Val<LimitList>>,
+    /// The rest pose, degrees, one per joint (default: the start angles).
+    pub rest: Option<Val<Vec<f64>>>,
+    /// The rest pose in radians, taken bit for bit (recordings write these).
+    pub rest_rad: Option<Val<Vec<f64>>>,
     /// Stiffness: one for all, or one per joint.
     pub stiffness: Option<Val<Vec<f64>>>,
 }
@@ -76,7 +80,15 @@ impl ChainSettings {
         overlay(&mut self.angles_rad, top.angles_rad);
         overlay(&mut self.limits, top.limits);
         overlay(&mut self.limits_rad, top.limits_rad);
+        if top.rest.is_some() {
+            self.rest_rad = None;
+        }
+        if top.rest_rad.is_some() {
+            self.rest = None;
+        }
         overlay(&mut self.slides, top.slides);
+        overlay(&mut self.rest, top.rest);
+        overlay(&mut self.rest_rad, top.rest_rad);
         overlay(&mut self.stiffness, top.stiffness);
         self
     }
@@ -305,6 +317,31 @@ impl ChainSettings {
         if let Some(p) = &self.pole {
             body.set_pole(0, Some(p.value))
                 .map_err(|e| Error::at(&p.origin, e.to_string()))?;
+        }
+        let rest =
+            (self.rest.as_ref().map(|r| (r, true))).or(self.rest_rad.as_ref().map(|r| (r, false)));
+        if let Some((r, degrees)) = rest {
+            let radians: Vec<f64> = if degrees {
+                r.value.iter().map(|d| (d % 360.0).to_radians()).collect()
+            } else {
+                r.value.clone()
+            };
+            if radians.len() != n {
+                return Err(Error::at(
+                    &r.origin,
+                    format!(
+                        "{} rest angles given, but the chain has {n} segments; give one per joint",
+                        radians.len()
+                    ),
+                ));
+            }
+            body.set_rest_pose(&radians).map_err(|e| {
+                let message = match e {
+                    Error::BadSkeleton { message, .. } => message,
+                    e => e.to_string(),
+                };
+                Error::at(&r.origin, message)
+            })?;
         }
         Ok(body)
     }

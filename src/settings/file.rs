@@ -29,6 +29,9 @@ pub(crate) struct RawChain {
     pole: Option<Spanned<Numbers<2>>>,
     /// Slide ranges, pixels: written as limits are (one type, one reader for both).
     slides: Option<Spanned<RawLimits>>,
+    /// The rest pose, degrees (relative, as `angles`), or in exact radians.
+    rest: Option<Spanned<Vec<f64>>>,
+    rest_rad: Option<Spanned<Vec<f64>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -80,6 +83,7 @@ pub(crate) struct RawSolver {
     angle_tolerance: Option<Spanned<f64>>,
     softness: Option<Spanned<f64>>,
     stretch: Option<Spanned<f64>>,
+    rest_weight: Option<Spanned<f64>>,
 }
 
 /// A file's text, to turn byte offsets into line and column.
@@ -281,6 +285,10 @@ impl RawChain {
             slides: self
                 .slides
                 .map(|s| spanned(src, s, &k("slides"), limit_list)),
+            rest: self.rest.map(|s| spanned(src, s, &k("rest"), |v| v)),
+            rest_rad: self
+                .rest_rad
+                .map(|s| spanned(src, s, &k("rest_rad"), |v| v)),
             stiffness: self.stiffness.map(|s| {
                 spanned(src, s, &k("stiffness"), |v| match v {
                     OneOrMany::One(x) => vec![x],
@@ -352,6 +360,9 @@ impl RawSolver {
                 .softness
                 .map(|s| spanned(src, s, &k("softness"), |v| v)),
             stretch: self.stretch.map(|s| spanned(src, s, &k("stretch"), |v| v)),
+            rest_weight: self
+                .rest_weight
+                .map(|s| spanned(src, s, &k("rest_weight"), |v| v)),
         })
     }
 }

@@ -31,6 +31,8 @@ pub struct SolverSettings {
     pub softness: Option<Val<f64>>,
     /// The largest stretch factor (default 1: off).
     pub stretch: Option<Val<f64>>,
+    /// The rest pose's weight (default 0: off).
+    pub rest_weight: Option<Val<f64>>,
 }
 
 impl SolverSettings {
@@ -48,6 +50,7 @@ impl SolverSettings {
         overlay(&mut self.angle_tolerance, top.angle_tolerance);
         overlay(&mut self.softness, top.softness);
         overlay(&mut self.stretch, top.stretch);
+        overlay(&mut self.rest_weight, top.rest_weight);
         self
     }
 
@@ -88,6 +91,9 @@ impl SolverSettings {
         if let Some(s) = &self.stretch {
             p.stretch = s.value;
         }
+        if let Some(w) = &self.rest_weight {
+            p.rest_weight = w.value;
+        }
         // The checks are SolveParams' own; the message names where the value was given, and
         // the value as given (a probe of 5e-324 degrees is 0 in radians).
         p.validate().map_err(|e| match e {
@@ -122,6 +128,10 @@ impl SolverSettings {
                     .map(|s| (&s.origin, Num(s.value).to_string())),
                 "stretch" => self
                     .stretch
+                    .as_ref()
+                    .map(|s| (&s.origin, Num(s.value).to_string())),
+                "rest_weight" => self
+                    .rest_weight
                     .as_ref()
                     .map(|s| (&s.origin, Num(s.value).to_string())),
                 _ => self

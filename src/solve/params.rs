@@ -150,6 +150,11 @@ pub struct SolveParams {
     /// Stretch (at least 1; 1: off): toward a target beyond its path's reach, the path's bones
     /// lengthen by one common factor up to this, so the effector gets there.
     pub stretch: f64,
+    /// The rest pose's weight (0: off; at most [`crate::limits::MAX_REST_WEIGHT`]): after a
+    /// solve that moved, the joints are pulled toward the body's rest pose
+    /// ([`crate::Skeleton::rest_pose`]) in the null space of the task, a secondary goal that
+    /// never costs reach; each step takes `W / (1 + W)` of the way.
+    pub rest_weight: f64,
 }
 
 impl Default for SolveParams {
@@ -165,6 +170,7 @@ impl Default for SolveParams {
             angle_tolerance: 0.1f64.to_radians(),
             softness: 0.0,
             stretch: 1.0,
+            rest_weight: 0.0,
         }
     }
 }
@@ -232,6 +238,18 @@ impl SolveParams {
                 reason: format!(
                     "must be a factor from 1 to {} (1: no stretch)",
                     crate::error::Num(crate::limits::MAX_STRETCH)
+                ),
+            });
+        }
+        if !(self.rest_weight.is_finite()
+            && (0.0..=crate::limits::MAX_REST_WEIGHT).contains(&self.rest_weight))
+        {
+            return Err(Error::BadParam {
+                name: "rest_weight",
+                value: self.rest_weight,
+                reason: format!(
+                    "must be a finite number from 0 to {} (0: no rest pose)",
+                    crate::error::Num(crate::limits::MAX_REST_WEIGHT)
                 ),
             });
         }

@@ -24,6 +24,7 @@ mod poles;
 mod properties;
 mod render_cli;
 mod replay;
+mod rest;
 mod skeleton;
 mod skeleton_app;
 mod skeleton_cli;

@@ -43,7 +43,7 @@ const HALVINGS: usize = 12;
 
 /// Largest `smaller side^2 x larger side` of the Jacobian that is decomposed; beyond, the
 /// transpose's step.
-const SVD_MAX_WORK: usize = 1 << 24;
+pub(super) const SVD_MAX_WORK: usize = 1 << 24;
 
 impl SolveState {
     /// Solves the loaded targets with one of the three methods (see the module docs).
@@ -322,7 +322,7 @@ impl SolveState {
     /// The stacked, weighted Jacobian `J W^-1/2` into `jm` (row-major, two rows per effector
     /// with a target, one column per bone; zero for a joint not `free`) and `sqrt w e` into
     /// `rhs`.
-    fn stacked_jacobian(&mut self, sk: &Skeleton) {
+    pub(super) fn stacked_jacobian(&mut self, sk: &Skeleton) {
         let joints = sk.joints();
         let (m, n) = (self.act.len(), sk.len());
         self.jm.clear();

@@ -55,6 +55,7 @@ mod pole;
 mod reach;
 #[cfg(feature = "hooks")]
 mod reference;
+mod rest;
 mod slide;
 mod subspace;
 mod transpose;
@@ -379,6 +380,15 @@ impl SolveState {
         let iterations = self.run_sliding(kind, sk, params);
         // Poles, once for every method, after a solve that moved (its last record amended).
         if iterations > 0 && self.apply_poles(sk) && self.rec.on {
+            let s2 = self.sq_sum(&self.fk);
+            let err = self.err_of(s2, sk.joints(), &self.angles);
+            let px = self.worst(&self.fk.tip);
+            self.rec.amend_last(sk.joints(), &self.angles, err, px);
+        }
+        // The rest pose, once for every method, after a solve that moved (its last record
+        // amended).
+        if iterations > 0 && params.rest_weight > 0.0 && self.apply_rest(sk, params) && self.rec.on
+        {
             let s2 = self.sq_sum(&self.fk);
             let err = self.err_of(s2, sk.joints(), &self.angles);
             let px = self.worst(&self.fk.tip);
