@@ -11,6 +11,7 @@ mod edit;
 mod joint;
 mod skeleton;
 mod spec;
+mod variables;
 
 pub use build::PlainBody;
 #[cfg(feature = "scripts")]
