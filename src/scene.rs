@@ -84,7 +84,11 @@ impl Explained {
 
 impl Scene {
     /// A scene at frame 0: every effector free, the target the (first) effector.
-    pub fn new(body: Skeleton, kind: SolverKind, params: SolveParams) -> Self {
+    pub fn new(mut body: Skeleton, kind: SolverKind, params: SolveParams) -> Self {
+        // A rest weight without a rest pose pulls toward the pose the scene starts in.
+        if params.rest_weight > 0.0 {
+            body.rest_from_start();
+        }
         let rest = body.effector();
         let n = body.effectors().len();
         Self {
@@ -329,6 +333,9 @@ impl Scene {
         params.validate()?;
         if params != self.params {
             self.before.clear();
+        }
+        if params.rest_weight > 0.0 {
+            self.body.rest_from_start();
         }
         self.params = params;
         Ok(())

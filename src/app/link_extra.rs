@@ -84,7 +84,11 @@ pub(super) fn written(app: &App) -> Vec<Extra> {
         extras.push(Extra::Slides(every().map(slides).collect()));
     }
     if every().any(|s| s.params().rest_weight > 0.0) {
-        let rest = |s: &Scene| (s.params().rest_weight, s.body().rest_pose().to_vec());
+        let rest = |s: &Scene| {
+            let b = s.body();
+            let pose = b.rest_pose().map_or_else(|| b.angles(), <[f64]>::to_vec);
+            (s.params().rest_weight, pose)
+        };
         extras.push(Extra::Rest(every().map(rest).collect()));
     }
     let stretch = |s: &Scene| (s.params().stretch, s.body().stretched_lengths());

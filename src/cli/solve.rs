@@ -107,10 +107,14 @@ impl Frames {
 }
 
 pub(super) fn solve(args: SolveArgs) -> Result<(), Failure> {
-    let job = match &args.skeleton {
+    let mut job = match &args.skeleton {
         Some(path) => skeleton_job(path, &args)?,
         None => chain_job(&args)?,
     };
+    // A rest weight without a rest pose pulls toward the start angles of the file or flags.
+    if job.params.rest_weight > 0.0 {
+        job.body.rest_from_start();
+    }
     run(job, &args)
 }
 

@@ -135,10 +135,12 @@ impl Skeleton {
         let mut names = Vec::with_capacity(n);
         let mut parent = Vec::with_capacity(n);
         let mut rest_pose = Vec::with_capacity(n);
+        let mut given = false;
         for &k in &order {
             let mut j = bones[k].joint;
             j.angle = kept_angle(j.limits, j.angle);
             rest_pose.push(bones[k].rest.unwrap_or(j.angle));
+            given |= bones[k].rest.is_some();
             joints.push(j);
             names.push(bones[k].name.clone());
             parent.push(parent_file[k].map(|p| canon[p]));
@@ -234,7 +236,7 @@ impl Skeleton {
             path: false,
             numbered: false,
             rest: Vec::new(),
-            rest_pose,
+            rest_pose: given.then_some(rest_pose),
         }
         .with_shape())
     }

@@ -58,7 +58,6 @@ impl Skeleton {
         let mut joints = joints;
         let reach = check_chain(&mut joints)?;
         let n = joints.len();
-        let rest_pose = joints.iter().map(|j| j.angle).collect();
         let mut effector_at = vec![None; n];
         effector_at[n - 1] = Some(0);
         Ok(Self {
@@ -80,7 +79,7 @@ impl Skeleton {
             path: true,
             numbered: true,
             rest: Vec::new(),
-            rest_pose,
+            rest_pose: None,
         })
     }
 
@@ -135,7 +134,9 @@ impl Skeleton {
         check_joint(&joint).map_err(|f| f.at_joint(n))?;
         let angle = kept_angle(joint.limits, joint.angle);
         self.joints.push(Joint { angle, ..joint });
-        self.rest_pose.push(angle);
+        if let Some(r) = &mut self.rest_pose {
+            r.push(angle);
+        }
         self.names.push(bone_name(n));
         self.parent.push(Some(n - 1));
         self.end.iter_mut().for_each(|e| *e = n + 1);
@@ -154,7 +155,9 @@ impl Skeleton {
         }
         self.unstretch();
         let j = self.joints.pop();
-        self.rest_pose.pop();
+        if let Some(r) = &mut self.rest_pose {
+            r.pop();
+        }
         self.names.pop();
         self.parent.pop();
         self.end.truncate(n - 1);

@@ -9,6 +9,7 @@ mod chain;
 #[cfg(feature = "app")]
 mod edit;
 mod joint;
+mod manipulability;
 mod skeleton;
 mod spec;
 mod variables;
@@ -20,6 +21,7 @@ pub(crate) use joint::shown_degrees;
 pub(crate) use joint::walk;
 pub use joint::{Joint, Limits, Slide, effector_of, wrap_angle, wrap_degrees};
 pub(crate) use joint::{check_point, wrap};
+pub use manipulability::Manipulability;
 pub use skeleton::{Effector, Skeleton};
 pub(crate) use skeleton::{Kinematics, std_directions};
 pub use spec::{BoneSpec, check_weight, name_list, valid_name};

@@ -80,8 +80,9 @@ pub struct Skeleton {
     /// While a solve's stretch lengthens some bones: every bone's rest length (empty
     /// otherwise; see [`Skeleton::set_stretch`]).
     pub(super) rest: Vec<f64>,
-    /// The rest pose (canonical, radians): what a rest weight pulls the joints toward.
-    pub(super) rest_pose: Vec<f64>,
+    /// The rest pose (canonical, radians), if one was given: what a rest weight pulls the
+    /// joints toward.
+    pub(super) rest_pose: Option<Vec<f64>>,
 }
 
 impl Skeleton {
@@ -336,7 +337,7 @@ impl Skeleton {
                 },
                 weight: self.effector_at[c].map(|e| self.effectors[e].weight),
                 pole: self.effector_at[c].and_then(|e| self.effectors[e].pole),
-                rest: Some(self.rest_pose[c]),
+                rest: self.rest_pose.as_ref().map(|r| r[c]),
             })
             .collect()
     }

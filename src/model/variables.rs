@@ -64,13 +64,22 @@ impl Skeleton {
     /// The rest pose, canonical order, radians: given (`rest` in a file, `--rest`), else the
     /// angles the body was built with. A solve's rest weight pulls the joints toward it as a
     /// secondary goal (see `SolveParams::rest_weight`).
-    pub fn rest_pose(&self) -> &[f64] {
-        &self.rest_pose
+    pub fn rest_pose(&self) -> Option<&[f64]> {
+        self.rest_pose.as_deref()
+    }
+
+    /// The current pose as the rest pose, unless one was given (what a rest weight without a
+    /// `rest` pulls toward: the start angles of the file or flags).
+    pub fn rest_from_start(&mut self) {
+        if self.rest_pose.is_none() {
+            self.rest_pose = Some(self.joints.iter().map(|j| j.angle).collect());
+        }
     }
 
     /// The rest pose in the order the bones were given, radians.
-    pub fn rest_pose_in_file_order(&self) -> Vec<f64> {
-        self.canon.iter().map(|&c| self.rest_pose[c]).collect()
+    pub fn rest_pose_in_file_order(&self) -> Option<Vec<f64>> {
+        let r = self.rest_pose.as_ref()?;
+        Some(self.canon.iter().map(|&c| r[c]).collect())
     }
 
     /// Sets the rest pose (radians, in the order the bones were given): one finite angle per
@@ -86,9 +95,11 @@ impl Skeleton {
         for (k, &a) in angles.iter().enumerate() {
             super::joint::check_rest(a).map_err(|m| bad(Some(k), "rest", m))?;
         }
+        let mut pose = vec![0.0; angles.len()];
         for (k, &a) in angles.iter().enumerate() {
-            self.rest_pose[self.canon[k]] = a;
+            pose[self.canon[k]] = a;
         }
+        self.rest_pose = Some(pose);
         Ok(())
     }
 

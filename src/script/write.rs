@@ -105,7 +105,10 @@ impl Recording<'_> {
                 limits_rad,
                 stiffness: joints.iter().map(|j| j.stiffness).collect(),
                 pole: self.start.effectors()[0].pole.map(|p| [p.x, p.y]),
-                rest_rad: (self.params.rest_weight > 0.0).then(|| self.start.rest_pose().to_vec()),
+                rest_rad: (self.params.rest_weight > 0.0).then(|| {
+                    let s = self.start;
+                    s.rest_pose().map_or_else(|| s.angles(), <[f64]>::to_vec)
+                }),
                 slides: joints.iter().any(|j| j.slide.is_some()).then(|| {
                     joints
                         .iter()

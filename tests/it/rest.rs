@@ -9,7 +9,7 @@ use crate::util::{Rng, ikchain, json_lines};
 
 /// The summed squared difference of `body`'s angles from its rest pose, degrees.
 fn from_rest(body: &Skeleton) -> f64 {
-    (body.angles().iter().zip(body.rest_pose()))
+    (body.angles().iter().zip(body.rest_pose().unwrap()))
         .map(|(a, r)| ikchain::wrap_angle(a - r).to_degrees().powi(2))
         .sum()
 }
@@ -23,7 +23,8 @@ fn cases(n: usize, seed: u64) -> Vec<(Skeleton, DVec2)> {
             let joints = (0..8)
                 .map(|_| Joint::new(rng.within(30.0, 90.0), rng.within(-0.8, 0.8)))
                 .collect();
-            let body = Skeleton::from_joints(DVec2::ZERO, joints).unwrap();
+            let mut body = Skeleton::from_joints(DVec2::ZERO, joints).unwrap();
+            body.rest_from_start();
             let mut moved = body.clone();
             let a: Vec<f64> = (body.angles().iter())
                 .map(|a| a + rng.within(-0.8, 0.8))
@@ -173,7 +174,7 @@ fn a_skeleton_bone_has_its_rest_angle_and_rest_applies_in_file_order() {
     )
     .unwrap();
     let (sk, _) = ikchain::script::skeleton::read_skeleton_file(&f).unwrap();
-    let rest: Vec<f64> = (sk.rest_pose_in_file_order().iter())
+    let rest: Vec<f64> = (sk.rest_pose_in_file_order().unwrap().iter())
         .map(|r| r.to_degrees())
         .collect();
     assert!(

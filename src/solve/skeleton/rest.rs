@@ -33,7 +33,9 @@ impl SolveState {
         }
         let gain = w / (1.0 + w);
         let joints = sk.joints();
-        let rest = sk.rest_pose();
+        let Some(rest) = sk.rest_pose() else {
+            return false;
+        };
         // A limited joint's angle is as it is; an unlimited one's the nearer way round.
         let off = |c: usize, a: f64| {
             let d = rest[c] - a;
