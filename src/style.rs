@@ -37,6 +37,9 @@ pub struct Style {
     pub explain: bool,
     /// The error landscape panel of the joints chosen for it.
     pub landscape: bool,
+    /// Each effector's manipulability ellipse, and its panel of `s_min`, `s_max` and the
+    /// condition number.
+    pub manipulability: bool,
 }
 
 impl Style {
@@ -57,6 +60,7 @@ impl Default for Style {
             ghosts: false,
             explain: false,
             landscape: false,
+            manipulability: false,
         }
     }
 }

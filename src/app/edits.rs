@@ -327,6 +327,10 @@ impl App {
                 s.plot = s.hud;
             }
             Action::ToggleHelp => self.help = !self.help,
+            Action::ToggleManipulability => {
+                let s = &mut self.renderer.style;
+                s.manipulability = !s.manipulability;
+            }
             Action::Record => {
                 if self.recording.is_some() {
                     match self.finish_recording() {

@@ -96,6 +96,8 @@ pub enum Action {
     Softer,
     /// A slide range on the selected segment (half to one and a half its length), or off.
     ToggleSlide,
+    /// Each effector's manipulability ellipse, with its numbers, on or off.
+    ToggleManipulability,
     /// Every angle back to 0 (within limits).
     ResetPose,
     /// Double the tolerance d.
@@ -243,6 +245,13 @@ pub const BINDINGS: &[Binding] = &[
         Action::ToggleSlide,
         "D       selected segment: slide range on / off (a telescope)",
         Some(("joint-slide", "slide")),
+    ),
+    (
+        Key::Char('y'),
+        false,
+        Action::ToggleManipulability,
+        "Y       manipulability ellipse at each effector (sigma min, max, cond)",
+        Some(("manipulability", "manipulability")),
     ),
     (
         Key::Char('r'),

@@ -21,6 +21,11 @@ impl App {
         self.renderer.style.hud
     }
 
+    /// Whether the manipulability ellipses are drawn (`Y`).
+    pub fn manipulability_shown(&self) -> bool {
+        self.renderer.style.manipulability
+    }
+
     /// The probe `g`, degrees (within the range `G` keeps).
     pub fn set_probe_deg(&mut self, deg: f64) {
         if !deg.is_finite() {

@@ -149,12 +149,14 @@ pub(super) fn panel(
     (right, bottom)
 }
 
+/// The error plot's size in output pixels (its bottom-left corner 4 px in).
+pub(super) const PLOT_SIZE: (f32, f32) = (184.0, 64.0);
+
 /// The error of the last frames, log scale from 1e-3 to 1e3 px, in the bottom-left corner;
 /// a dashed line marks the tolerance.
 pub(super) fn plot(r: &mut Renderer, scenes: &[Scene], pixmap: &mut PixmapMut) {
     let scene = &scenes[0];
-    let w = 184.0f32;
-    let h = 64.0f32;
+    let (w, h) = PLOT_SIZE;
     let x0 = 4.0f32;
     let y0 = pixmap.height() as f32 - h - 4.0;
     if y0 < 0.0 || pixmap.width() as f32 <= w + 8.0 {

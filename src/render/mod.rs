@@ -13,6 +13,7 @@ mod explain;
 mod hud;
 mod landscape_panel;
 mod live;
+mod manipulability;
 mod method_explain;
 mod overlay;
 mod palette;
@@ -191,6 +192,9 @@ impl Renderer {
             let tint = compare.then(|| solver_color(scene.solver_kind()));
             self.draw_body(scene, look, tint, frame, pixmap);
         }
+        if self.style.manipulability {
+            self.draw_manipulability(first, frame, pixmap);
+        }
         self.base_square(body.base(), px, ts, pixmap);
         self.draw_targets(first, look, view, frame, pixmap);
         self.overlay(canvas, pixmap, |r, pixmap| {
@@ -205,6 +209,9 @@ impl Renderer {
             };
             if let Some(v) = view {
                 explain::draw_overlay_panels(r, v, r.hud_box.1, pixmap);
+            }
+            if r.style.manipulability {
+                manipulability::panel(first, r.style.plot, pixmap);
             }
         });
     }

@@ -20,6 +20,8 @@ pub(super) const TARGET: Rgb = Rgb(0xff, 0x4f, 0x86);
 pub(super) const POLE: Rgb = Rgb(0xc0, 0x8c, 0xff);
 /// A sliding bone's outer sleeve and its range's marks.
 pub(super) const SLEEVE: Rgb = Rgb(0x4a, 0x6f, 0xb0);
+/// The manipulability ellipses.
+pub(super) const MANIPULABILITY: Rgb = Rgb(0x5a, 0xd8, 0xe8);
 /// Limit wedges.
 pub(super) const WEDGE: Rgb = Rgb(0x4c, 0xc9, 0x9a);
 /// The ring of a joint at a limit.

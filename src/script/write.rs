@@ -221,6 +221,7 @@ impl RecStyle {
             plot: s.plot,
             reach: s.reach,
             limits: s.limits,
+            manipulability: s.manipulability,
         }
     }
 }
@@ -231,6 +232,8 @@ struct RecStyle {
     plot: bool,
     reach: bool,
     limits: bool,
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    manipulability: bool,
 }
 
 #[derive(Serialize)]

@@ -189,6 +189,7 @@ cases! {
     a_chain_bending_toward_its_pole => "pole",
     a_chain_stretched_to_a_far_target => "stretch",
     a_scara_arm_with_a_telescoping_last_segment => "slider",
+    the_manipulability_ellipse_and_its_numbers => "manipulability",
 }
 
 #[test]

@@ -298,3 +298,48 @@ proptest::proptest! {
         proptest::prop_assert!((body.effector() - plain.effector()).length() <= 1e-8);
     }
 }
+
+// ---- the manipulability ellipse (`Y`)
+
+#[test]
+fn y_toggles_the_manipulability_ellipses_and_they_are_drawn() {
+    let d = tempfile::tempdir().unwrap();
+    let mut app = crate::app::app_in(d.path(), 3, 100.0);
+    let (w, h) = (640, 480);
+    let mut draw = |app: &mut App| {
+        let mut buf = vec![0u8; (w * h * 4) as usize];
+        let mut pm = tiny_skia::PixmapMut::from_bytes(&mut buf, w, h).unwrap();
+        app.draw_scene(&mut pm);
+        buf
+    };
+    let at = |keys| Input {
+        mouse: Some(DVec2::new(480.0, 160.0)),
+        keys,
+        ..Input::default()
+    };
+    for _ in 0..5 {
+        app.update(&at(vec![]));
+    }
+    let plain = draw(&mut app);
+    assert!(!app.manipulability_shown());
+    app.update(&at(vec![ikchain::app::Key::Char('y')]));
+    assert!(app.manipulability_shown());
+    let shown = draw(&mut app);
+    // The ellipse's colour appears (anywhere but the panels, drawn in the same frame).
+    let cyan = |b: &[u8]| {
+        b.chunks(4)
+            .filter(|p| p[0] < 0x70 && p[1] > 0xc0 && p[2] > 0xd0)
+            .count()
+    };
+    assert!(
+        cyan(&shown) > 50 && cyan(&plain) == 0,
+        "{} {}",
+        cyan(&shown),
+        cyan(&plain)
+    );
+    app.update(&at(vec![ikchain::app::Key::Char('y')]));
+    assert!(!app.manipulability_shown());
+    assert_eq!(cyan(&draw(&mut app)), 0);
+    let help = ikchain::app::help_lines(false);
+    assert!(help.iter().any(|l| l.starts_with("Y       manipulability")));
+}

@@ -260,6 +260,7 @@ fn the_page_runs_the_app_in_headless_chromium() {
             "page-dpr2.png",
             "skeleton.png",
             "page-slide.png",
+            "page-manipulability.png",
         ] {
             let _ = std::fs::copy(dir.path().join(name), shots.join(name));
         }

@@ -82,7 +82,7 @@ fn state_json(app: &App, example: Option<&str>) -> String {
          \"size\":[{w},{h}],\"target\":[{},{}],\"base\":[{},{}],\"angles_deg\":[{}],\"lengths\":[{}],\
          \"mode\":\"{}\",\"limit_mode\":\"{}\",\"probe_deg\":{},\"max_iterations\":{},\"selected\":{},\
          \"joint\":{},\"paused\":{},\"hud\":{},\"landscape\":{},\"recording\":{},\"stepping\":{},\
-         \"target_angle\":{},\"pole\":{}}}",
+         \"target_angle\":{},\"pole\":{},\"manipulability\":{}}}",
         scene.solver_kind().name(),
         body.len(),
         num(scene.params().tolerance),
@@ -115,6 +115,7 @@ fn state_json(app: &App, example: Option<&str>) -> String {
         app.active_angle().map_or("null".into(), num),
         app.active_pole()
             .map_or("null".into(), |p| format!("[{},{}]", num(p.x), num(p.y))),
+        app.manipulability_shown(),
     )
 }
 

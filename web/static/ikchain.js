@@ -365,6 +365,7 @@
       jointLimits: byId("joint-limits"), jointMin: byId("joint-min"), jointMax: byId("joint-max"),
       jointStiffness: byId("joint-stiffness"), jointName: byId("joint-name"),
       jointSlide: byId("joint-slide"), jointSlideRange: byId("joint-slide-range"),
+      manipulability: byId("manipulability"),
       targetAngle: byId("target-angle"),
     });
     // The one table (ikchain::app::BINDINGS): each control's key and action. Controls that are
@@ -418,6 +419,7 @@
     number(controls.jointStiffness, (v) => ik.ik_set_joint_stiffness(v));
     controls.jointLimits.addEventListener("change", () => act("joint-limits"));
     controls.jointSlide.addEventListener("change", () => act("joint-slide"));
+    controls.manipulability.addEventListener("change", () => act("manipulability"));
     // The bound typed in wins: the other follows it where they would cross.
     const setLimits = (typed) => {
       let [a, b] = [parseFloat(controls.jointMin.value), parseFloat(controls.jointMax.value)];
@@ -443,6 +445,7 @@
       put(controls.mode, s.mode);
       put(controls.limitMode, s.limit_mode);
       controls.compare.checked = s.compare;
+      controls.manipulability.checked = s.manipulability;
       put(controls.example, s.example === null ? "" : s.example);
       const j = s.joint;
       for (const c of [controls.jointLength, controls.jointLimits, controls.jointStiffness, controls.jointSlide]) c.disabled = !j;

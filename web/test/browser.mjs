@@ -284,6 +284,15 @@ try {
   await page.screenshot({ path: path.join(out, "page-slide.png") });
   s = await press("d");
   check(s.joint.slide === null, `D: the slide off again: ${JSON.stringify(s.joint)}`);
+  // The manipulability ellipses: the checkbox, then Y off again.
+  await page.locator("#manipulability").check();
+  await page.waitForTimeout(150);
+  s = await st();
+  check(s.manipulability === true, `input#manipulability on: ${s.manipulability}`);
+  await page.screenshot({ path: path.join(out, "page-manipulability.png") });
+  s = await press("y");
+  const shownManip = await page.evaluate(() => document.getElementById("manipulability").checked);
+  check(s.manipulability === false && !shownManip, `Y: the ellipses off again: ${s.manipulability}`);
   s = await setField("probe", 1.5);
   check(s.probe_deg === 1.5, `#probe 1.5: ${s.probe_deg}`);
   s = await setField("max-iterations", 50);

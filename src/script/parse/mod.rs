@@ -78,6 +78,7 @@ struct RawStyle {
     ghosts: Option<bool>,
     explain: Option<bool>,
     landscape: Option<bool>,
+    manipulability: Option<bool>,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -280,6 +281,7 @@ pub fn parse_script(src: &Source) -> Result<Script, Error> {
     style.ghosts = rs.ghosts.unwrap_or(style.ghosts);
     style.explain = rs.explain.unwrap_or(style.explain);
     style.landscape = rs.landscape.unwrap_or(style.landscape);
+    style.manipulability = rs.manipulability.unwrap_or(style.manipulability);
 
     let solver = raw.solver.settings(src, "solver")?;
     solver.params()?;
