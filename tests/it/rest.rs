@@ -306,7 +306,7 @@ fn y_toggles_the_manipulability_ellipses_and_they_are_drawn() {
     let d = tempfile::tempdir().unwrap();
     let mut app = crate::app::app_in(d.path(), 3, 100.0);
     let (w, h) = (640, 480);
-    let mut draw = |app: &mut App| {
+    let draw = |app: &mut App| {
         let mut buf = vec![0u8; (w * h * 4) as usize];
         let mut pm = tiny_skia::PixmapMut::from_bytes(&mut buf, w, h).unwrap();
         app.draw_scene(&mut pm);
