@@ -343,3 +343,28 @@ fn y_toggles_the_manipulability_ellipses_and_they_are_drawn() {
     let help = ikchain::app::help_lines(false);
     assert!(help.iter().any(|l| l.starts_with("Y       manipulability")));
 }
+
+#[test]
+fn recorded_iterations_end_in_the_pose_the_rest_pull_left() {
+    for &kind in SolverKind::ALL {
+        let mut body = Skeleton::straight(DVec2::ZERO, 6, 50.0).unwrap();
+        body.set_rest_pose(&[0.3, 0.3, 0.3, -0.3, -0.3, -0.3]).unwrap();
+        let mut s = Solver::new(kind);
+        s.set_recording(true);
+        let p = SolveParams {
+            rest_weight: 1.0,
+            ..SolveParams::default()
+        };
+        s.solve(&mut body, DVec2::new(150.0, 120.0), &p).unwrap();
+        let last = s.iterations().last().unwrap();
+        assert_eq!(last.angles, body.angles(), "{kind:?}");
+        // Replaying the steps from the start gives the same pose.
+        let mut a = vec![0.0; 6];
+        for it in s.iterations() {
+            it.replay(body.joints(), true, &mut a);
+        }
+        for (x, y) in a.iter().zip(body.angles()) {
+            assert!((x - y).abs() < 1e-12, "{kind:?}: {a:?} vs {:?}", body.angles());
+        }
+    }
+}
