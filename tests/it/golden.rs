@@ -190,6 +190,7 @@ cases! {
     a_chain_stretched_to_a_far_target => "stretch",
     a_scara_arm_with_a_telescoping_last_segment => "slider",
     the_manipulability_ellipse_and_its_numbers => "manipulability",
+    a_chain_pulled_toward_its_rest_pose => "rest-pose",
 }
 
 #[test]
