@@ -348,7 +348,8 @@ fn y_toggles_the_manipulability_ellipses_and_they_are_drawn() {
 fn recorded_iterations_end_in_the_pose_the_rest_pull_left() {
     for &kind in SolverKind::ALL {
         let mut body = Skeleton::straight(DVec2::ZERO, 6, 50.0).unwrap();
-        body.set_rest_pose(&[0.3, 0.3, 0.3, -0.3, -0.3, -0.3]).unwrap();
+        body.set_rest_pose(&[0.3, 0.3, 0.3, -0.3, -0.3, -0.3])
+            .unwrap();
         let mut s = Solver::new(kind);
         s.set_recording(true);
         let p = SolveParams {
@@ -364,7 +365,11 @@ fn recorded_iterations_end_in_the_pose_the_rest_pull_left() {
             it.replay(body.joints(), true, &mut a);
         }
         for (x, y) in a.iter().zip(body.angles()) {
-            assert!((x - y).abs() < 1e-12, "{kind:?}: {a:?} vs {:?}", body.angles());
+            assert!(
+                (x - y).abs() < 1e-12,
+                "{kind:?}: {a:?} vs {:?}",
+                body.angles()
+            );
         }
     }
 }

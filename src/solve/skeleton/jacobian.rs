@@ -372,6 +372,14 @@ impl SolveState {
                 continue;
             }
             let p = self.fk.start[c];
+            if !self.angled {
+                // Points only: the tip is the lever's end (the same numbers, fewer branches).
+                for k in lo..hi {
+                    let r = self.fk.tip[self.act[k].bone] - p;
+                    self.jac[k] += g * DVec2::new(-r.y, r.x);
+                }
+                continue;
+            }
             for k in lo..hi {
                 let a = &self.act[k];
                 let r = a.lever(a.at(&self.fk), p);

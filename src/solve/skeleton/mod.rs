@@ -484,7 +484,7 @@ impl SolveState {
 
     /// `sum w d^2` of a pose: its tips' distances, and its angle goals' chords times their
     /// weights (see [`Active`]).
-    #[inline]
+    #[inline(always)]
     fn sq_sum(&self, fk: &Kinematics) -> f64 {
         if !self.angled {
             let tip = &fk.tip;
@@ -501,7 +501,7 @@ impl SolveState {
     }
 
     /// Largest distance of an effector with a target.
-    #[inline]
+    #[inline(always)]
     fn worst(&self, tip: &[DVec2]) -> f64 {
         let far = |a: &Active| (tip[a.bone] - a.target).length();
         if !self.angled {
@@ -525,7 +525,7 @@ impl SolveState {
 
     /// Some goal of the pose is not met: a tip farther than the tolerance, or a bone's
     /// direction farther than the angle tolerance.
-    #[inline]
+    #[inline(always)]
     fn unmet(&self, fk: &Kinematics, params: &SolveParams) -> bool {
         let far = self.worst(&fk.tip) > params.tolerance;
         far || (self.angled && self.worst_angle(fk) > params.angle_tolerance)

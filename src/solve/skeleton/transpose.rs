@@ -48,6 +48,9 @@ impl SolveState {
     /// `step[c] = sum_k w_k (d tip_k / d theta_c) . e_k / div(c)`: the weighted `J^T e` per
     /// joint over `div`. Returns the largest `|step[c]|`.
     pub(super) fn weighted_jte(&mut self, joints: &[Joint], div: impl Fn(usize) -> f64) -> f64 {
+        if !self.angled {
+            return self.weighted_jte_points(joints, div);
+        }
         self.transpose_sum(
             joints,
             |g, k, col| {
@@ -56,6 +59,35 @@ impl SolveState {
             },
             div,
         )
+    }
+
+    /// [`SolveState::weighted_jte`] when every goal is a point: each goal's error once, not
+    /// once per joint above it (the same numbers, bit for bit).
+    fn weighted_jte_points(&mut self, joints: &[Joint], div: impl Fn(usize) -> f64) -> f64 {
+        let mut err = std::mem::take(&mut self.vel);
+        err.clear();
+        let tip = &self.fk.tip;
+        err.extend(self.act.iter().map(|a| a.target - tip[a.bone]));
+        let mut step = std::mem::take(&mut self.step);
+        step.clear();
+        let mut smax = 0.0f64;
+        for c in 0..joints.len() {
+            let (lo, hi) = self.range[c];
+            let mut d = 0.0;
+            if lo < hi && self.free[c] {
+                let p = self.fk.start[c];
+                for (a, e) in self.act[lo..hi].iter().zip(&err[lo..hi]) {
+                    let r = tip[a.bone] - p;
+                    d += a.weight * DVec2::new(-r.y, r.x).dot(*e);
+                }
+                d /= div(c);
+            }
+            smax = smax.max(d.abs());
+            step.push(d);
+        }
+        self.step = step;
+        self.vel = err;
+        smax
     }
 
     /// `step` (whose largest turn is `smax`) scaled down to at most [`MAX_TURN`] on any joint;
