@@ -484,7 +484,7 @@ impl SolveState {
 
     /// `sum w d^2` of a pose: its tips' distances, and its angle goals' chords times their
     /// weights (see [`Active`]).
-    #[inline(always)]
+    #[inline]
     fn sq_sum(&self, fk: &Kinematics) -> f64 {
         if !self.angled {
             let tip = &fk.tip;
@@ -501,7 +501,7 @@ impl SolveState {
     }
 
     /// Largest distance of an effector with a target.
-    #[inline(always)]
+    #[inline]
     fn worst(&self, tip: &[DVec2]) -> f64 {
         let far = |a: &Active| (tip[a.bone] - a.target).length();
         if !self.angled {
