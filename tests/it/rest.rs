@@ -5,7 +5,7 @@
 use glam::DVec2;
 use ikchain::{Joint, Skeleton, SolveParams, Solver, SolverKind};
 
-use crate::util::{Rng, ikchain, json_lines};
+use crate::util::{Rng, assert_fails, ikchain, json_lines};
 
 /// The summed squared difference of `body`'s angles from its rest pose, degrees.
 fn from_rest(body: &Skeleton) -> f64 {
@@ -135,21 +135,13 @@ fn bad_rest_values_exit_2_naming_the_input() {
         let mut a = vec!["--target", "100,0"];
         a.extend(args.iter().copied());
         let out = solve(&a);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains(says), "{args:?}: {err}");
-        assert!(!err.contains("panicked"), "{err}");
+        assert_fails(&out, 2, &[says]);
     }
     let d = tempfile::tempdir().unwrap();
     let f = d.path().join("c.toml");
     std::fs::write(&f, "[chain]\nsegments = 3\nrest = [1, 2]\n").unwrap();
     let out = solve(&["--chain", f.to_str().unwrap(), "--target", "100,0"]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("c.toml") && err.contains("chain.rest"),
-        "{err}"
-    );
+    assert_fails(&out, 2, &["c.toml", "chain.rest"]);
     let s = d.path().join("s.toml");
     std::fs::write(
         &s,
@@ -157,9 +149,7 @@ fn bad_rest_values_exit_2_naming_the_input() {
     )
     .unwrap();
     let out = solve(&["--skeleton", s.to_str().unwrap(), "--target", "arm=100,0"]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("bone[0].rest"), "{err}");
+    assert_fails(&out, 2, &["bone[0].rest"]);
 }
 
 #[test]

@@ -6,7 +6,7 @@
 use glam::DVec2;
 use ikchain::{BoneSpec, Joint, Skeleton, Slide, SolveParams, Solver, SolverKind};
 
-use crate::util::{Rng, ikchain, json_lines};
+use crate::util::{Rng, assert_fails, ikchain, json_lines};
 
 /// Frames a target may take, re-solved from the previous pose as in the window.
 const FRAMES: usize = 10;
@@ -308,10 +308,8 @@ fn bad_slides_exit_2_naming_the_input() {
         let mut a = vec!["--target", "100,0"];
         a.extend(args.iter().copied());
         let out = solve(&a);
+        assert_fails(&out, 2, &[says]);
         let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains(says), "{args:?}: {err}");
-        assert!(!err.contains("panicked"), "{err}");
         // One range for every segment names no segment.
         if args.len() == 2 && !args[1].contains(',') {
             assert!(!err.contains("joint 0"), "{args:?}: {err}");
@@ -324,17 +322,10 @@ fn bad_slides_exit_2_naming_the_input() {
     )
     .unwrap();
     let out = solve(&["--chain", f.to_str().unwrap(), "--target", "100,0"]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("c.toml") && err.contains("chain.slides"),
-        "{err}"
-    );
+    assert_fails(&out, 2, &["c.toml", "chain.slides"]);
     std::fs::write(&f, "[chain]\nslides = [[1, 2], \"sometimes\"]\n").unwrap();
     let out = solve(&["--chain", f.to_str().unwrap(), "--target", "100,0"]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("c.toml:2"), "{err}");
+    assert_fails(&out, 2, &["c.toml:2"]);
     let s = d.path().join("s.toml");
     std::fs::write(
         &s,
@@ -342,12 +333,7 @@ fn bad_slides_exit_2_naming_the_input() {
     )
     .unwrap();
     let out = solve(&["--skeleton", s.to_str().unwrap(), "--target", "arm=100,0"]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("bone[0].slide") && err.contains("arm"),
-        "{err}"
-    );
+    assert_fails(&out, 2, &["bone[0].slide", "arm"]);
 }
 
 #[test]

@@ -13,6 +13,21 @@ impl SolveState {
         term: impl Fn(&Self, usize, DVec2) -> f64,
         div: impl Fn(usize) -> f64,
     ) -> f64 {
+        let lever = |g: &Self, k: usize, p: DVec2| {
+            let a = &g.act[k];
+            a.lever(a.at(&g.fk), p)
+        };
+        self.transpose_sum_by(joints, lever, term, div)
+    }
+
+    /// [`SolveState::transpose_sum`] with each goal's lever about a pivot given by `lever`.
+    fn transpose_sum_by(
+        &mut self,
+        joints: &[Joint],
+        lever: impl Fn(&Self, usize, DVec2) -> DVec2,
+        term: impl Fn(&Self, usize, DVec2) -> f64,
+        div: impl Fn(usize) -> f64,
+    ) -> f64 {
         let mut step = std::mem::take(&mut self.step);
         step.clear();
         let mut smax = 0.0f64;
@@ -22,8 +37,7 @@ impl SolveState {
             if lo < hi && self.free[c] {
                 let p = self.fk.start[c];
                 for k in lo..hi {
-                    let a = &self.act[k];
-                    let r = a.lever(a.at(&self.fk), p);
+                    let r = lever(self, k, p);
                     d += term(self, k, DVec2::new(-r.y, r.x));
                 }
                 d /= div(c);
@@ -61,33 +75,21 @@ impl SolveState {
         )
     }
 
-    /// [`SolveState::weighted_jte`] when every goal is a point: each goal's error once, not
-    /// once per joint above it (the same numbers, bit for bit).
+    /// [`SolveState::weighted_jte`] when every goal is a point: each goal's error once (in
+    /// `vel`), not once per joint above it, and its tip as the lever's end (the same numbers,
+    /// bit for bit).
     fn weighted_jte_points(&mut self, joints: &[Joint], div: impl Fn(usize) -> f64) -> f64 {
         let mut err = std::mem::take(&mut self.vel);
         err.clear();
         let tip = &self.fk.tip;
         err.extend(self.act.iter().map(|a| a.target - tip[a.bone]));
-        let mut step = std::mem::take(&mut self.step);
-        step.clear();
-        let mut smax = 0.0f64;
-        for c in 0..joints.len() {
-            let (lo, hi) = self.range[c];
-            let mut d = 0.0;
-            if lo < hi && self.free[c] {
-                let p = self.fk.start[c];
-                for (a, e) in self.act[lo..hi].iter().zip(&err[lo..hi]) {
-                    let r = tip[a.bone] - p;
-                    d += a.weight * DVec2::new(-r.y, r.x).dot(*e);
-                }
-                d /= div(c);
-            }
-            smax = smax.max(d.abs());
-            step.push(d);
-        }
-        self.step = step;
         self.vel = err;
-        smax
+        self.transpose_sum_by(
+            joints,
+            |g, k, p| g.fk.tip[g.act[k].bone] - p,
+            |g, k, col| g.act[k].weight * col.dot(g.vel[k]),
+            div,
+        )
     }
 
     /// `step` (whose largest turn is `smax`) scaled down to at most [`MAX_TURN`] on any joint;
