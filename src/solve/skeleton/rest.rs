@@ -58,8 +58,8 @@ impl SolveState {
             a.theta = self.fk.abs[a.bone];
         }
         let scale: Vec<f64> = joints.iter().map(|j| (1.0 + j.stiffness).sqrt()).collect();
+        // A step not kept puts the pose back where it was: the last kept one stands.
         let saved = self.angles.clone();
-        let mut moved = false;
         for _ in 0..REST_STEPS {
             let before = far(&self.angles);
             if before < 1e-24 {
@@ -92,13 +92,8 @@ impl SolveState {
                 self.fk.run(sk, &self.angles, directions);
                 break;
             }
-            moved = true;
         }
         self.act = held;
-        if !moved {
-            self.angles.clone_from(&saved);
-            self.fk.run(sk, &self.angles, directions);
-        }
         self.angles != saved
     }
 

@@ -54,12 +54,12 @@ impl SolveState {
             }
             // A run that its budget cut goes on even when the lengths gain nothing.
             let cut = ran >= budget;
-            let before = sk.lengths();
+            let before = self.rec.on.then(|| sk.lengths());
             match self.slide_step(sk) {
                 Some((lengths, s2)) => {
                     sk.set_slid_lengths(&lengths);
                     used += 1;
-                    if self.rec.on {
+                    if let Some(before) = before {
                         let after = sk.lengths();
                         let step = after.iter().zip(&before).map(|(a, b)| a - b).collect();
                         self.rec.lengths = after;
@@ -112,10 +112,12 @@ impl SolveState {
         let mut lengths: Vec<f64> = joints.iter().map(|j| j.length).collect();
         let mut free: Vec<bool> = joints.iter().map(|j| j.slide.is_some()).collect();
         let m = 2 * points.len();
+        // The body at the step's lengths (one copy, its sliding bones set on each pass).
+        let mut held = sk.clone();
+        let mut fk = Kinematics::default();
         for _ in 0..n.min(64) + 1 {
             // The residuals at the current lengths.
-            let mut fk = Kinematics::default();
-            let held = with_lengths(sk, &lengths);
+            held.set_slid_lengths(&lengths);
             fk.run(&held, &self.angles, directions);
             let mut r = vec![0.0; m];
             for (k, &a) in points.iter().enumerate() {
@@ -183,18 +185,10 @@ impl SolveState {
                 break;
             }
         }
-        let held = with_lengths(sk, &lengths);
-        let mut fk = Kinematics::default();
+        held.set_slid_lengths(&lengths);
         fk.run(&held, &self.angles, directions);
         let after = self.sq_sum(&fk);
         let gain = before - after;
         (gain.is_finite() && gain > SETTLE_PX * SETTLE_PX * total).then_some((lengths, after))
     }
-}
-
-/// `sk` with its bones at `lengths` (every entry in its range).
-fn with_lengths(sk: &Skeleton, lengths: &[f64]) -> Skeleton {
-    let mut s = sk.clone();
-    s.set_slid_lengths(lengths);
-    s
 }
