@@ -58,6 +58,19 @@ pub enum Error {
         /// The range's longest length, pixels.
         max: f64,
     },
+    /// A pose is not free: a bone is nearer an obstacle (or, with self-collision, another
+    /// bone) than the clearance.
+    #[error("the pose is not free: {bone} {} {with}{}", if *.distance < 0.0 { format!("is {} px inside", Num(-*.distance)) } else if *.distance == 0.0 { "touches or crosses".to_string() } else { format!("is {} px from", Num(*.distance)) }, if *.clearance > 0.0 { format!(" (clearance {} px)", Num(*.clearance)) } else { String::new() })]
+    Collides {
+        /// The bone (`joint i` or `bone NAME`).
+        bone: String,
+        /// What it meets.
+        with: String,
+        /// Their distance, pixels.
+        distance: f64,
+        /// The clearance asked for, pixels.
+        clearance: f64,
+    },
     /// Stiffness is negative or not finite.
     #[error("stiffness of joint {index} must be a finite number >= 0 (got {})", Num(*.value))]
     BadStiffness {

@@ -77,8 +77,9 @@ pub use limits::{
 };
 pub use lsystem::{LSystem, MAX_REWRITES, MAX_SYMBOLS};
 pub use model::{
-    BoneSpec, Effector, Joint, Limits, Manipulability, PlainBody, Skeleton, Slide, check_weight,
-    effector_of, name_list, valid_name, wrap_angle, wrap_degrees,
+    Against, BoneSpec, Collision, Effector, Gap, Joint, Limits, Manipulability, Obstacle,
+    PlainBody, Skeleton, Slide, check_weight, effector_of, name_list, segment_gap, valid_name,
+    wrap_angle, wrap_degrees,
 };
 pub use scene::{Explained, HISTORY, Scene};
 pub use solve::{

@@ -153,6 +153,8 @@ pub struct RenderArgs {
     /// Overwrite an existing file, or write into a non-empty folder.
     #[arg(long)]
     pub force: bool,
+    #[command(flatten)]
+    pub world: WorldArgs,
 }
 
 /// A count: a whole number >= 0 (the flag's own check says whether 0 is allowed).
@@ -244,6 +246,48 @@ pub struct ChainArgs {
     /// Read chain and solver fields from a TOML file ([chain], [solver]); flags override it.
     #[arg(long, value_name = "FILE.toml")]
     pub chain: Option<PathBuf>,
+    #[command(flatten)]
+    pub world: WorldArgs,
+}
+
+/// Obstacles and self-collision (every command that solves).
+#[derive(Debug, Args, Clone, Default)]
+pub struct WorldArgs {
+    /// An obstacle no bone enters, pixels (repeatable; replaces a file's): circle:X,Y,R or
+    /// segment:X1,Y1,X2,Y2.
+    #[arg(long, value_name = "circle:X,Y,R|segment:X1,Y1,X2,Y2", allow_hyphen_values = true, value_parser = parse_obstacle)]
+    pub obstacle: Vec<ikchain::Obstacle>,
+    /// Pixels every bone keeps from every obstacle (default 0: bones may touch, never enter).
+    #[arg(long, value_name = "PX", allow_hyphen_values = true, value_parser = parse_f64)]
+    pub clearance: Option<f64>,
+    /// Keep bones that share no joint from crossing each other.
+    #[arg(long)]
+    pub self_collision: bool,
+}
+
+impl WorldArgs {
+    /// Sets the flags' obstacles (replacing the body's, when given) and self-collision (when
+    /// given) on `body`.
+    pub fn set_on(&self, body: &mut ikchain::Skeleton) {
+        if !self.obstacle.is_empty() {
+            body.set_obstacles(self.obstacle.clone());
+        }
+        if self.self_collision {
+            body.set_self_collision(true);
+        }
+    }
+
+    /// `solver` with `--clearance` over it, when given.
+    pub fn overlay(&self, solver: SolverSettings) -> SolverSettings {
+        solver.overlaid(SolverSettings {
+            clearance: self.clearance.map(|v| Val::flag(v, "--clearance")),
+            ..SolverSettings::default()
+        })
+    }
+}
+
+fn parse_obstacle(v: &str) -> Result<ikchain::Obstacle, String> {
+    ikchain::Obstacle::parse(v)
 }
 
 /// Solver flags shared by every command.
@@ -513,6 +557,12 @@ impl ChainArgs {
             rest_rad: None,
             stiffness: self.stiffness.clone().map(|v| Val::flag(v, "--stiffness")),
             pole: None,
+            obstacles: (!self.world.obstacle.is_empty())
+                .then(|| Val::flag(self.world.obstacle.clone(), "--obstacle")),
+            self_collision: self
+                .world
+                .self_collision
+                .then(|| Val::flag(true, "--self-collision")),
         }
     }
 }
@@ -540,6 +590,7 @@ impl SolverArgs {
             softness: self.softness.map(|v| Val::flag(v, "--softness")),
             stretch: self.stretch.map(|v| Val::flag(v, "--stretch")),
             rest_weight: self.rest_weight.map(|v| Val::flag(v, "--rest-weight")),
+            clearance: None,
         }
     }
 }

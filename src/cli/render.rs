@@ -6,7 +6,11 @@ use super::{Failure, export_failure, input};
 pub(super) fn render(args: RenderArgs) -> Result<(), Failure> {
     use ikchain::export::{RenderOptions, render_script};
     use std::io::IsTerminal;
-    let script = ikchain::script::read_script(&args.script).map_err(input)?;
+    let mut script = ikchain::script::read_script(&args.script).map_err(input)?;
+    args.world.set_on(&mut script.body);
+    script.solver = args.world.overlay(script.solver);
+    let params = script.solver.params().map_err(input)?;
+    script.body.check_free(params.clearance).map_err(input)?;
     // Ctrl-C and SIGTERM stop the render between frames; its temporaries are removed.
     super::stop_on_signals();
     let opts = RenderOptions {

@@ -17,7 +17,7 @@ pub(super) fn merged(
     };
     Ok((
         file_chain.overlaid(chain.settings()),
-        file_solver.overlaid(solver.settings()),
+        chain.world.overlay(file_solver.overlaid(solver.settings())),
     ))
 }
 

@@ -252,8 +252,9 @@ fn skeleton_job(path: &std::path::Path, args: &SolveArgs) -> Result<Job, Failure
         )));
     }
     let (mut sk, file_solver) = read_skeleton_file(path).map_err(input)?;
-    let ss = file_solver.overlaid(args.solver.settings());
+    let ss = (args.chain.world).overlay(file_solver.overlaid(args.solver.settings()));
     let params = ss.params().map_err(input)?;
+    args.chain.world.set_on(&mut sk);
     for (i, (name, w)) in args.weight.iter().enumerate() {
         if args.weight[..i].iter().any(|(n, _)| n == name) {
             return Err(input(anyhow!(

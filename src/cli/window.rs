@@ -28,6 +28,10 @@ pub(super) fn app_config(args: &WindowArgs) -> Result<AppConfig, Failure> {
     };
     super::settings::set_poles(&mut config.body, &args.pole)?;
     super::settings::set_rest(&mut config.body, args.chain.rest.as_deref())?;
+    config
+        .body
+        .check_free(config.params.clearance)
+        .map_err(input)?;
     Ok(config)
 }
 
@@ -79,8 +83,10 @@ fn skeleton_config(args: &WindowArgs) -> Result<Option<AppConfig>, Failure> {
         (None, Some(size)) => size,
         (None, None) => fitting(default, &skeleton),
     };
-    let ss = file_solver.overlaid(args.solver.settings());
+    let ss = (args.chain.world).overlay(file_solver.overlaid(args.solver.settings()));
     let params = ss.params().map_err(input)?;
+    let mut skeleton = skeleton;
+    args.chain.world.set_on(&mut skeleton);
     Ok(Some(AppConfig {
         effectors: skeleton.effector_list(),
         body: skeleton,

@@ -237,6 +237,8 @@ impl Skeleton {
             numbered: false,
             rest: Vec::new(),
             rest_pose: given.then_some(rest_pose),
+            obstacles: Vec::new(),
+            self_collision: false,
         }
         .with_shape())
     }

@@ -80,6 +80,8 @@ impl Skeleton {
             numbered: true,
             rest: Vec::new(),
             rest_pose: None,
+            obstacles: Vec::new(),
+            self_collision: false,
         })
     }
 

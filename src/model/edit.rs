@@ -95,7 +95,10 @@ impl Skeleton {
                 .cloned()
                 .collect::<Vec<_>>()
         });
-        Skeleton::new(self.base, specs, list.as_deref())
+        let mut body = Skeleton::new(self.base, specs, list.as_deref())?;
+        body.obstacles.clone_from(&self.obstacles);
+        body.self_collision = self.self_collision;
+        Ok(body)
     }
 }
 

@@ -83,6 +83,10 @@ pub struct Skeleton {
     /// The rest pose (canonical, radians), if one was given: what a rest weight pulls the
     /// joints toward.
     pub(super) rest_pose: Option<Vec<f64>>,
+    /// The circles and walls no bone enters (see [`crate::Obstacle`]).
+    pub(super) obstacles: Vec<super::Obstacle>,
+    /// Bones that share no joint are kept from crossing each other.
+    pub(super) self_collision: bool,
 }
 
 impl Skeleton {

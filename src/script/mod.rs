@@ -153,6 +153,9 @@ pub struct Script {
     /// The active effector (drawn so it stands out) from a frame on: `(frame, effector)`,
     /// frames increasing; none before the first.
     pub active: Vec<(u64, Option<usize>)>,
+    /// A recording's obstacles from a frame on: `(frame, the whole set)`, frames increasing;
+    /// before the first, the body's own.
+    pub obstacles: Vec<(u64, Vec<crate::model::Obstacle>)>,
     /// The file it was read from (for messages).
     pub file: std::path::PathBuf,
 }

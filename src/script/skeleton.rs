@@ -24,6 +24,8 @@ pub(crate) struct RawSkeleton {
     #[serde(default)]
     bone: Vec<Spanned<RawBone>>,
     lsystem: Option<Spanned<RawLsystem>>,
+    /// Bones that share no joint are kept from crossing each other.
+    self_collision: Option<bool>,
 }
 
 /// `[skeleton.lsystem]` as written.
@@ -184,12 +186,27 @@ struct SkeletonFile {
     skeleton: Option<Spanned<RawSkeleton>>,
     #[serde(default)]
     solver: RawSolver,
+    #[serde(default)]
+    obstacle: Vec<Spanned<crate::settings::RawObstacle>>,
 }
 
 impl RawSkeleton {
     /// The skeleton, with every error at its file:line:col and field. `default_base` is used
     /// when `base` is not given.
     pub(crate) fn build(
+        &self,
+        src: &Source,
+        table: &str,
+        span: std::ops::Range<usize>,
+        default_base: DVec2,
+    ) -> Result<Skeleton, Error> {
+        let mut body = self.build_bones(src, table, span, default_base)?;
+        body.set_self_collision(self.self_collision.unwrap_or(false));
+        Ok(body)
+    }
+
+    /// The bones of [`RawSkeleton::build`].
+    fn build_bones(
         &self,
         src: &Source,
         table: &str,
@@ -445,9 +462,11 @@ fn parse_skeleton_file_at(
             ),
         });
     };
-    let skeleton = sk
+    let mut skeleton = sk
         .get_ref()
         .build(src, "skeleton", sk.span(), default_base)?;
+    let obstacles = crate::settings::obstacle_list(src, &file.obstacle, "obstacle")?;
+    skeleton.set_obstacles(obstacles);
     Ok((skeleton, file.solver.settings(src, "solver")?))
 }
 

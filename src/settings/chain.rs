@@ -47,6 +47,10 @@ pub struct ChainSettings {
     pub rest_rad: Option<Val<Vec<f64>>>,
     /// Stiffness: one for all, or one per joint.
     pub stiffness: Option<Val<Vec<f64>>>,
+    /// The circles and walls no bone enters.
+    pub obstacles: Option<Val<Vec<crate::model::Obstacle>>>,
+    /// Bones that share no joint are kept from crossing each other.
+    pub self_collision: Option<Val<bool>>,
 }
 
 impl ChainSettings {
@@ -90,6 +94,8 @@ impl ChainSettings {
         overlay(&mut self.rest, top.rest);
         overlay(&mut self.rest_rad, top.rest_rad);
         overlay(&mut self.stiffness, top.stiffness);
+        overlay(&mut self.obstacles, top.obstacles);
+        overlay(&mut self.self_collision, top.self_collision);
         self
     }
 
@@ -343,6 +349,18 @@ impl ChainSettings {
                 Error::at(&r.origin, message)
             })?;
         }
+        self.set_world(&mut body);
         Ok(body)
+    }
+
+    /// The obstacles and self-collision these settings give, set on `body` (any body: a
+    /// skeleton file's too); those not given leave the body's as they are.
+    pub fn set_world(&self, body: &mut Skeleton) {
+        if let Some(o) = &self.obstacles {
+            body.set_obstacles(o.value.clone());
+        }
+        if let Some(s) = &self.self_collision {
+            body.set_self_collision(s.value);
+        }
     }
 }

@@ -32,6 +32,52 @@ pub(crate) struct RawChain {
     /// The rest pose, degrees (relative, as `angles`), or in exact radians.
     rest: Option<Spanned<Vec<f64>>>,
     rest_rad: Option<Spanned<Vec<f64>>>,
+    /// Bones that share no joint are kept from crossing each other.
+    self_collision: Option<Spanned<bool>>,
+}
+
+/// An `[[obstacle]]` table as written: a circle `[x, y, r]` or a wall `[x1, y1, x2, y2]`.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawObstacle {
+    circle: Option<Numbers<3>>,
+    segment: Option<Numbers<4>>,
+}
+
+/// The `[[obstacle]]` tables (under `key`, as `key[k]` in messages) as obstacles, each
+/// checked: one of `circle` and `segment`, finite, a radius > 0.
+pub(crate) fn obstacle_list(
+    src: &Source,
+    list: &[Spanned<RawObstacle>],
+    key: &str,
+) -> Result<Vec<crate::model::Obstacle>, Error> {
+    use crate::model::Obstacle;
+    let mut out = Vec::with_capacity(list.len());
+    for (k, o) in list.iter().enumerate() {
+        let origin = src.origin(o.span(), &format!("{key}[{k}]"));
+        let made = match (&o.get_ref().circle, &o.get_ref().segment) {
+            (Some(Numbers([x, y, r])), None) => Obstacle::circle(*x, *y, *r),
+            (None, Some(Numbers([x1, y1, x2, y2]))) => Obstacle::segment(*x1, *y1, *x2, *y2),
+            (Some(_), Some(_)) => Err("give circle or segment, not both".into()),
+            (None, None) => Err("give circle = [x, y, r] or segment = [x1, y1, x2, y2]".into()),
+        };
+        out.push(made.map_err(|e| Error::at(&origin, e))?);
+    }
+    Ok(out)
+}
+
+/// A file's `[[obstacle]]` tables as a setting (none given: `None`).
+pub(crate) fn obstacles_setting(
+    src: &Source,
+    list: &[Spanned<RawObstacle>],
+) -> Result<Option<Val<Vec<crate::model::Obstacle>>>, Error> {
+    let Some(first) = list.first() else {
+        return Ok(None);
+    };
+    Ok(Some(Val {
+        origin: src.origin(first.span(), "obstacle[0]"),
+        value: obstacle_list(src, list, "obstacle")?,
+    }))
 }
 
 #[derive(Debug, Deserialize)]
@@ -84,6 +130,7 @@ pub(crate) struct RawSolver {
     softness: Option<Spanned<f64>>,
     stretch: Option<Spanned<f64>>,
     rest_weight: Option<Spanned<f64>>,
+    clearance: Option<Spanned<f64>>,
 }
 
 /// A file's text, to turn byte offsets into line and column.
@@ -298,6 +345,10 @@ impl RawChain {
             pole: self
                 .pole
                 .map(|s| spanned(src, s, &k("pole"), |Numbers([x, y])| DVec2::new(x, y))),
+            self_collision: self
+                .self_collision
+                .map(|s| spanned(src, s, &k("self_collision"), |v| v)),
+            obstacles: None,
         }
     }
 }
@@ -363,6 +414,9 @@ impl RawSolver {
             rest_weight: self
                 .rest_weight
                 .map(|s| spanned(src, s, &k("rest_weight"), |v| v)),
+            clearance: self
+                .clearance
+                .map(|s| spanned(src, s, &k("clearance"), |v| v)),
         })
     }
 }
@@ -374,15 +428,16 @@ struct ChainFile {
     chain: RawChain,
     #[serde(default)]
     solver: RawSolver,
+    #[serde(default)]
+    obstacle: Vec<Spanned<RawObstacle>>,
 }
 
-/// Reads a chain file's text: `[chain]` and `[solver]` tables, nothing else.
+/// Reads a chain file's text: `[chain]`, `[solver]` and `[[obstacle]]` tables, nothing else.
 pub fn parse_chain_file(src: &Source) -> Result<(ChainSettings, SolverSettings), Error> {
     let file: ChainFile = src.deserialize(src.text)?;
-    Ok((
-        file.chain.settings(src, "chain"),
-        file.solver.settings(src, "solver")?,
-    ))
+    let mut chain = file.chain.settings(src, "chain");
+    chain.obstacles = obstacles_setting(src, &file.obstacle)?;
+    Ok((chain, file.solver.settings(src, "solver")?))
 }
 
 /// Reads and parses a chain file from disk; a missing or unreadable file names the path.

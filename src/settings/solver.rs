@@ -33,6 +33,8 @@ pub struct SolverSettings {
     pub stretch: Option<Val<f64>>,
     /// The rest pose's weight (default 0: off).
     pub rest_weight: Option<Val<f64>>,
+    /// Pixels bones keep from obstacles.
+    pub clearance: Option<Val<f64>>,
 }
 
 impl SolverSettings {
@@ -51,6 +53,7 @@ impl SolverSettings {
         overlay(&mut self.softness, top.softness);
         overlay(&mut self.stretch, top.stretch);
         overlay(&mut self.rest_weight, top.rest_weight);
+        overlay(&mut self.clearance, top.clearance);
         self
     }
 
@@ -94,6 +97,9 @@ impl SolverSettings {
         if let Some(w) = &self.rest_weight {
             p.rest_weight = w.value;
         }
+        if let Some(c) = &self.clearance {
+            p.clearance = c.value;
+        }
         // The checks are SolveParams' own; the message names where the value was given, and
         // the value as given (a probe of 5e-324 degrees is 0 in radians).
         p.validate().map_err(|e| match e {
@@ -132,6 +138,10 @@ impl SolverSettings {
                     .map(|s| (&s.origin, Num(s.value).to_string())),
                 "rest_weight" => self
                     .rest_weight
+                    .as_ref()
+                    .map(|s| (&s.origin, Num(s.value).to_string())),
+                "clearance" => self
+                    .clearance
                     .as_ref()
                     .map(|s| (&s.origin, Num(s.value).to_string())),
                 _ => self

@@ -155,6 +155,9 @@ pub struct SolveParams {
     /// ([`crate::Skeleton::rest_pose`]) in the null space of the task, a secondary goal that
     /// never costs reach; each step takes `W / (1 + W)` of the way.
     pub rest_weight: f64,
+    /// Pixels every bone keeps from every obstacle (and, with self-collision, from every bone
+    /// it shares no joint with); 0: bones may touch, never enter.
+    pub clearance: f64,
 }
 
 impl Default for SolveParams {
@@ -171,6 +174,7 @@ impl Default for SolveParams {
             softness: 0.0,
             stretch: 1.0,
             rest_weight: 0.0,
+            clearance: 0.0,
         }
     }
 }
@@ -250,6 +254,18 @@ impl SolveParams {
                 reason: format!(
                     "must be a finite number from 0 to {} (0: no rest pose)",
                     crate::error::Num(crate::limits::MAX_REST_WEIGHT)
+                ),
+            });
+        }
+        if !(self.clearance.is_finite()
+            && (0.0..=crate::limits::MAX_COORD).contains(&self.clearance))
+        {
+            return Err(Error::BadParam {
+                name: "clearance",
+                value: self.clearance,
+                reason: format!(
+                    "must be a finite number from 0 to {} pixels",
+                    crate::error::Num(crate::limits::MAX_COORD)
                 ),
             });
         }

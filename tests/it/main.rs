@@ -19,6 +19,7 @@ mod iterations;
 mod iterations_cli;
 mod link;
 mod methods;
+mod obstacles;
 mod play;
 mod poles;
 mod properties;

@@ -12,7 +12,7 @@ mod path;
 use super::*;
 use crate::error::{Error, Num};
 use crate::limits::{MAX_COORD, MAX_SIDE};
-use crate::settings::{Numbers, Origin, RawChain, RawSolver, Source};
+use crate::settings::{Numbers, Origin, RawChain, RawObstacle, RawSolver, Source, obstacle_list};
 use crate::style::{Rgb, Style};
 use path::parse_path;
 
@@ -34,6 +34,22 @@ struct RawScript<P> {
     /// A skeleton script's active effector from a frame on: `[[frame, "name"], ...]` (`""`:
     /// none), as recordings write it.
     active: Option<Spanned<Vec<(u64, String)>>>,
+    /// The circles and walls no bone enters (at frame 0, in a recording).
+    #[serde(default)]
+    obstacle: Vec<Spanned<RawObstacle>>,
+    /// A recording's obstacles from a frame on: each table's `frame` and its `obstacle`
+    /// tables, the whole set from that frame.
+    #[serde(default)]
+    obstacles_at: Vec<Spanned<RawObstaclesAt>>,
+}
+
+/// `[[obstacles_at]]` as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawObstaclesAt {
+    frame: u64,
+    #[serde(default)]
+    obstacle: Vec<Spanned<RawObstacle>>,
 }
 
 impl<P> RawScript<P> {
@@ -52,6 +68,8 @@ impl<P> RawScript<P> {
                 style: self.style,
                 path: None,
                 active: self.active,
+                obstacle: self.obstacle,
+                obstacles_at: self.obstacles_at,
             },
             list,
         )
@@ -315,9 +333,11 @@ pub fn parse_script(src: &Source) -> Result<Script, Error> {
             ));
         }
         let canvas_centre = DVec2::new(canvas.width as f64 / 2.0, canvas.height as f64 / 2.0);
-        let skeleton = sk
+        let mut skeleton = sk
             .get_ref()
             .build(src, "skeleton", sk.span(), canvas_centre)?;
+        skeleton.set_obstacles(obstacle_list(src, &raw.obstacle, "obstacle")?);
+        let obstacles = obstacle_changes(src, &raw.obstacles_at)?;
         let mut per: Vec<Option<TargetPath>> = vec![None; skeleton.effectors().len()];
         let many = paths.len() > 1;
         for (k, p) in paths.iter().enumerate() {
@@ -374,6 +394,7 @@ pub fn parse_script(src: &Source) -> Result<Script, Error> {
             style,
             paths: per,
             active,
+            obstacles,
             file: src.path.to_path_buf(),
         });
     }
@@ -389,7 +410,9 @@ pub fn parse_script(src: &Source) -> Result<Script, Error> {
         .map(|c| c.into_inner().settings(src, "chain"))
         .unwrap_or_default();
     // Build the chain now, so a bad script fails before any rendering.
-    let body = chain.build()?;
+    let mut body = chain.build()?;
+    body.set_obstacles(obstacle_list(src, &raw.obstacle, "obstacle")?);
+    let obstacles = obstacle_changes(src, &raw.obstacles_at)?;
     if paths.len() > 1 {
         return Err(Error::at(
             &src.origin(paths[1].span(), "path[1]"),
@@ -420,8 +443,30 @@ pub fn parse_script(src: &Source) -> Result<Script, Error> {
         style,
         paths: vec![Some(path)],
         active: Vec::new(),
+        obstacles,
         file: src.path.to_path_buf(),
     })
+}
+
+/// A recording's `[[obstacles_at]]`: frames increasing, each set checked.
+fn obstacle_changes(
+    src: &Source,
+    list: &[Spanned<RawObstaclesAt>],
+) -> Result<Vec<(u64, Vec<crate::model::Obstacle>)>, Error> {
+    let mut out: Vec<(u64, Vec<crate::model::Obstacle>)> = Vec::with_capacity(list.len());
+    for (k, at) in list.iter().enumerate() {
+        let key = format!("obstacles_at[{k}]");
+        let frame = at.get_ref().frame;
+        if out.last().is_some_and(|l| l.0 >= frame) {
+            return Err(Error::at(
+                &src.origin(at.span(), &key),
+                format!("frame {frame} is not after the one before: frames must increase"),
+            ));
+        }
+        let set = obstacle_list(src, &at.get_ref().obstacle, &format!("{key}.obstacle"))?;
+        out.push((frame, set));
+    }
+    Ok(out)
 }
 
 fn dimension(cx: &Ctx, s: &Spanned<i64>, key: &str) -> Result<u32, Error> {

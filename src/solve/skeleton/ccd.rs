@@ -57,6 +57,8 @@ impl SolveState {
             self.mark();
             self.trial.clone_from(&self.angles);
             self.ccd_sweep(sk);
+            self.fence
+                .keep_free(sk, &self.trial, &mut self.angles, &mut self.fk);
             if self.rec.on {
                 self.sweep_angles.clone_from(&self.angles);
             }
@@ -109,6 +111,8 @@ impl SolveState {
                 *o = clamp_joint(j, x + f * (*o - x));
             }
             self.trial_fk.run(sk, &out, directions);
+            self.fence
+                .keep_free(sk, &self.trial, &mut out, &mut self.trial_fk);
             let t = self.sq_sum(&self.trial_fk);
             if t < s2 {
                 std::mem::swap(&mut self.angles, &mut out);

@@ -357,6 +357,8 @@ impl SolveState {
                     self.trial.extend(moved.map(|(&a, &d)| a + d));
                 }
                 self.trial_fk.run(sk, &self.trial, directions);
+                self.fence
+                    .keep_free(sk, &self.angles, &mut self.trial, &mut self.trial_fk);
                 let t = self.sq_sum(&self.trial_fk);
                 if t < s2 {
                     used = damping;

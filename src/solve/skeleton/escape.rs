@@ -147,6 +147,8 @@ impl SolveState {
                     }
                 }
                 self.trial_fk.run(sk, &self.trial, directions);
+                self.fence
+                    .keep_free(sk, &self.angles, &mut self.trial, &mut self.trial_fk);
                 let o = self.err_of(self.sq_sum(&self.trial_fk), joints, &self.trial);
                 if o < self.obj {
                     self.accept_trial();

@@ -101,6 +101,8 @@ impl SolveState {
             self.fabrik_pass(sk);
             let mut detail = self.rec.on.then(|| self.fabrik_detail(sk));
             self.cap_pass(sk);
+            self.fence
+                .keep_free(sk, &self.angles, &mut self.trial, &mut self.trial_fk);
             let mut new = self.sq_sum(&self.trial_fk);
             if new.is_nan() || new >= s2 {
                 // A full pass overshoots: part of the way, along the pass's change of angles.
@@ -117,6 +119,8 @@ impl SolveState {
                 // The centroid is no least-squares compromise: a CCD sweep instead.
                 self.trial.clone_from(&self.angles);
                 self.ccd_sweep(sk);
+                self.fence
+                    .keep_free(sk, &self.trial, &mut self.angles, &mut self.fk);
                 new = self.sq_sum(&self.fk);
                 if new.is_nan() || new >= s2 {
                     self.angles.clone_from(&self.trial);
@@ -169,6 +173,8 @@ impl SolveState {
                 self.trial.push(clamp_joint(j, a + f * d));
             }
             self.trial_fk.run(sk, &self.trial, directions);
+            self.fence
+                .keep_free(sk, &self.angles, &mut self.trial, &mut self.trial_fk);
             new = self.sq_sum(&self.trial_fk);
             if new < s2 {
                 break;

@@ -89,6 +89,10 @@ impl SolveState {
     /// `err` and the RMS distance (reaches) of a pose, by forward kinematics into `fk`.
     fn fitness(&self, sk: &Skeleton, fk: &mut Kinematics, pose: &[f64]) -> (f64, f64) {
         fk.run(sk, pose, directions);
+        // Among obstacles a member that is not free is never chosen.
+        if !self.fence.free(sk, fk) {
+            return (f64::INFINITY, f64::INFINITY);
+        }
         let s2 = self.sq_sum(fk);
         (
             err(
@@ -244,6 +248,17 @@ impl SolveState {
                 ga.poses[best * n + c] = *a;
             }
             self.fk.run(sk, &self.angles, directions);
+            // Among obstacles, as far along the straight way to the best as the fence lets.
+            if self
+                .fence
+                .keep_free(sk, &self.last_pose, &mut self.angles, &mut self.fk)
+            {
+                ga.poses[best * n..(best + 1) * n].copy_from_slice(&self.angles);
+                let (e, d) = self.fitness(sk, &mut ga.fk, &self.angles);
+                (ga.errs[best], ga.dist[best]) = (e, d);
+                best_err = best_err.min(e);
+                best_dist = d;
+            }
             let worst = self.worst(&self.fk.tip);
             if let Some(t) = &mut self.trace {
                 t.push(worst);

@@ -124,6 +124,8 @@ impl SolveState {
             }
         }
         self.trial_fk.run(sk, &self.trial, directions);
+        self.fence
+            .keep_free(sk, &self.angles, &mut self.trial, &mut self.trial_fk);
     }
 
     pub(super) fn accept_trial(&mut self) {

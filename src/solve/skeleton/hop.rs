@@ -113,6 +113,19 @@ impl SolveState {
     /// (clamped when `hard`), so that the recorded step replays to it exactly (the jump's
     /// landing may differ from `trial` in the last place), with its positions and `err`.
     pub(super) fn jump(&mut self, sk: &Skeleton, hard: bool) {
+        if self.fence.on {
+            // Among obstacles, as far along the straight way to it as the fence lets.
+            for ((t, &a), j) in self.trial.iter_mut().zip(&self.angles).zip(sk.joints()) {
+                let x = a + (*t - a);
+                *t = if hard { clamp_joint(j, x) } else { x };
+            }
+            self.trial_fk.run(sk, &self.trial, directions);
+            self.fence
+                .keep_free(sk, &self.angles, &mut self.trial, &mut self.trial_fk);
+            self.accept_trial();
+            self.obj = self.err_of(self.sq_sum(&self.fk), sk.joints(), &self.angles);
+            return;
+        }
         for ((a, &t), j) in self.angles.iter_mut().zip(&self.trial).zip(sk.joints()) {
             let x = *a + (t - *a);
             *a = if hard { clamp_joint(j, x) } else { x };

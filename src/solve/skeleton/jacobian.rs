@@ -181,6 +181,8 @@ impl SolveState {
             self.trial.push(clamp_joint(j, a + scale * d));
         }
         self.trial_fk.run(sk, &self.trial, directions);
+        self.fence
+            .keep_free(sk, &self.angles, &mut self.trial, &mut self.trial_fk);
         self.sq_sum(&self.trial_fk)
     }
 

@@ -44,6 +44,7 @@ mod dls;
 mod escape;
 mod explain;
 mod fabrik;
+mod fence;
 mod genetic;
 /// The seeded random numbers of the genetic algorithm and the gradient's hops (and tests').
 pub(super) use genetic::SplitMix64;
@@ -218,6 +219,8 @@ pub(crate) struct SolveState {
     cg: (Vec<f64>, Vec<f64>),
     /// Per effector, the stretch factor its path asked for in this solve (empty: stretch off).
     stretched: Vec<Option<f64>>,
+    /// Among obstacles: what keeps every pose free (see `fence.rs`).
+    fence: fence::Fence,
     /// The report's pose and positions.
     rep_angles: Vec<f64>,
     rep_fk: Kinematics,
@@ -317,6 +320,10 @@ impl SolveState {
                 crate::model::check_point(&format!("target of {}", e.name), t)?;
             }
         }
+        // Among obstacles the start pose must be free: the fence keeps it so, never makes it.
+        if sk.has_world() {
+            sk.check_free(params.clearance)?;
+        }
         let far = super::FAR * sk.reach().max(1.0);
         self.act.clear();
         for (i, (t, e)) in targets.iter().zip(effs).enumerate() {
@@ -377,6 +384,7 @@ impl SolveState {
         params: &SolveParams,
     ) -> usize {
         self.begin(sk);
+        self.fence.begin(sk, params);
         let iterations = self.run_sliding(kind, sk, params);
         // Poles, once for every method, after a solve that moved (its last record amended).
         if iterations > 0 && self.apply_poles(sk) && self.rec.on {

@@ -86,7 +86,8 @@ impl SolveState {
             self.rest_correct(sk, &scale);
             let ok = self.angles.iter().all(|a| a.is_finite())
                 && self.rest_drift() <= DRIFT
-                && far(&self.angles) < before;
+                && far(&self.angles) < before
+                && self.rest_step_free(sk, &kept);
             if !ok {
                 self.angles = kept;
                 self.fk.run(sk, &self.angles, directions);
@@ -95,6 +96,18 @@ impl SolveState {
         }
         self.act = held;
         self.angles != saved
+    }
+
+    /// Among obstacles, whether the way from `kept` to the current pose is free (a pull that
+    /// the fence would cut is not taken).
+    fn rest_step_free(&mut self, sk: &Skeleton, kept: &[f64]) -> bool {
+        if !self.fence.on {
+            return true;
+        }
+        self.trial.clone_from(&self.angles);
+        !self
+            .fence
+            .keep_free(sk, kept, &mut self.trial, &mut self.trial_fk)
     }
 
     /// The largest distance of an effector from its aim.

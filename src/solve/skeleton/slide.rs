@@ -55,7 +55,10 @@ impl SolveState {
             // A run that its budget cut goes on even when the lengths gain nothing.
             let cut = ran >= budget;
             let before = self.rec.on.then(|| sk.lengths());
-            match self.slide_step(sk) {
+            let step = self.slide_step(sk);
+            // Among obstacles, a lengths' step that a bone would not make free is not taken.
+            let step = step.filter(|(l, _)| self.fence.lengths_free(sk, &self.angles, l));
+            match step {
                 Some((lengths, s2)) => {
                     sk.set_slid_lengths(&lengths);
                     used += 1;

@@ -106,7 +106,8 @@ impl SolveState {
     /// and remembers the pose before. False (and nothing changed) if the fold was used or no
     /// path is blind.
     pub(super) fn kick(&mut self, sk: &Skeleton, tolerance: f64, s2: f64) -> bool {
-        if self.unstick.used || !self.blind_path(sk, tolerance) {
+        // Among obstacles no fold: a jump is no motion the fence can follow.
+        if self.unstick.used || self.fence.on || !self.blind_path(sk, tolerance) {
             return false;
         }
         self.unstick.used = true;
@@ -212,6 +213,9 @@ impl SolveState {
             u.fold[c] = clamp_joint(&joints[c], self.angles[c] + amplitude * b);
         }
         self.trial_fk.run(sk, &self.unstick.fold, directions);
+        let fold = &mut self.unstick.fold;
+        self.fence
+            .keep_free(sk, &self.angles, fold, &mut self.trial_fk);
         Some(self.sq_sum(&self.trial_fk))
     }
 

@@ -1,0 +1,236 @@
+//! Obstacles: circles and walls no bone enters, and self-collision, in every method. Random
+//! chains and trees among random obstacles, every iteration's pose and the way between two
+//! (sampled finely) checked free; limits kept; no NaN; the flags, files and errors.
+
+use glam::DVec2;
+use ikchain::{BoneSpec, Joint, Limits, Obstacle, Skeleton, SolveParams, Solver, SolverKind};
+
+use crate::util::{Rng, assert_fails, ikchain};
+
+/// Sub-steps per motion between two iterations that the test samples.
+const SAMPLES: usize = 24;
+
+/// The smallest gap of `body` at `angles` (canonical) less `clearance`.
+fn margin(body: &Skeleton, angles: &[f64], clearance: f64) -> f64 {
+    let mut b = body.clone();
+    b.set_angles(angles).unwrap();
+    let (start, tip) = b.bone_positions();
+    let mut m = f64::INFINITY;
+    for o in body.obstacles() {
+        for c in 0..b.len() {
+            m = m.min(o.gap(start[c], tip[c]).distance);
+        }
+    }
+    if body.self_collision() {
+        let p = body.parents();
+        for i in 0..b.len() {
+            for j in i + 1..b.len() {
+                if p[j] == Some(i) || p[i] == p[j] {
+                    continue;
+                }
+                m = m.min(ikchain::segment_gap(start[i], tip[i], start[j], tip[j]).distance);
+            }
+        }
+    }
+    m - clearance
+}
+
+/// A random body: a chain of 3 to 8 joints, or a two-branch tree, some joints limited.
+fn body(rng: &mut Rng, tree: bool) -> Skeleton {
+    let joint = |rng: &mut Rng| {
+        let mut j = Joint::new(rng.within(30.0, 90.0), rng.within(-0.3, 0.3));
+        if rng.next() < 0.3 {
+            j.limits = Some(Limits::new(-1.5, 1.5).unwrap());
+        }
+        j
+    };
+    if !tree {
+        let n = 3 + (rng.next() * 6.0) as usize;
+        let joints = (0..n).map(|_| joint(rng)).collect();
+        return Skeleton::from_joints(DVec2::ZERO, joints).unwrap();
+    }
+    let mut bones = vec![BoneSpec::new("trunk", None, rng.within(40.0, 90.0), 0.0)];
+    for (side, sign) in [("a", 1.0), ("b", -1.0)] {
+        let mut parent = "trunk".to_string();
+        for k in 0..3 {
+            let name = format!("{side}{k}");
+            let angle = if k == 0 { sign * 0.6 } else { 0.0 };
+            bones.push(BoneSpec::new(
+                &name,
+                Some(&parent),
+                rng.within(30.0, 70.0),
+                angle,
+            ));
+            parent = name;
+        }
+    }
+    Skeleton::new(DVec2::ZERO, bones, None).unwrap()
+}
+
+/// `body` among 1 to 4 random circles and walls that leave its start pose free (with
+/// `clearance`), self-collision on half the time.
+fn among_obstacles(mut body: Skeleton, rng: &mut Rng, clearance: f64) -> Skeleton {
+    let reach = body.reach();
+    let want = 1 + (rng.next() * 4.0) as usize;
+    let mut obstacles = Vec::new();
+    for _ in 0..200 {
+        if obstacles.len() == want {
+            break;
+        }
+        let at = DVec2::new(rng.within(-reach, reach), rng.within(-reach, reach));
+        let o = if rng.next() < 0.6 {
+            Obstacle::circle(at.x, at.y, rng.within(10.0, 50.0)).unwrap()
+        } else {
+            let d = DVec2::new(rng.within(-80.0, 80.0), rng.within(-80.0, 80.0));
+            Obstacle::segment(at.x, at.y, at.x + d.x, at.y + d.y).unwrap()
+        };
+        let mut trial = obstacles.clone();
+        trial.push(o);
+        body.set_obstacles(trial.clone());
+        if body.check_free(clearance).is_ok() {
+            obstacles = trial;
+        }
+    }
+    body.set_obstacles(obstacles);
+    body.set_self_collision(rng.next() < 0.5);
+    if body.check_free(clearance).is_err() {
+        body.set_self_collision(false);
+    }
+    body
+}
+
+#[test]
+fn no_iteration_of_any_method_enters_an_obstacle_or_passes_through_one() {
+    let n = crate::util::cases(24) as usize;
+    let mut rng = Rng(0x0b57ac1e);
+    let mut failures = Vec::new();
+    let mut cut = 0usize;
+    for case in 0..n {
+        let clearance = if case % 3 == 0 { 5.0 } else { 0.0 };
+        let b = among_obstacles(body(&mut rng, case % 2 == 1), &mut rng, clearance);
+        let reach = b.reach();
+        let targets: Vec<Option<DVec2>> = (0..b.effectors().len())
+            .map(|_| {
+                Some(DVec2::new(
+                    rng.within(-reach, reach),
+                    rng.within(-reach, reach),
+                ))
+            })
+            .collect();
+        for &kind in SolverKind::ALL {
+            let params = SolveParams {
+                clearance,
+                max_iterations: 60,
+                population: 24,
+                ..SolveParams::default()
+            };
+            let mut body = b.clone();
+            let mut solver = Solver::new(kind);
+            solver.set_recording(true);
+            let report = solver.solve_all(&mut body, &targets, &params).unwrap();
+            let mut last = b.angles();
+            for (k, it) in solver.iterations().iter().enumerate() {
+                assert!(it.angles.iter().all(|a| a.is_finite()), "NaN");
+                for (j, a) in b.joints().iter().zip(&it.angles) {
+                    if let Some(l) = j.limits {
+                        assert!(*a >= l.min - 1e-12 && *a <= l.max + 1e-12, "limit left");
+                    }
+                }
+                // A limited joint turns within its limits; any other the short way round.
+                let dq: Vec<f64> = (it.angles.iter().zip(&last).zip(b.joints()))
+                    .map(|((a, l), j)| match j.limits {
+                        Some(_) => a - l,
+                        None => ikchain::wrap_angle(a - l),
+                    })
+                    .collect();
+                let worst = (1..=SAMPLES)
+                    .map(|s| {
+                        let f = s as f64 / SAMPLES as f64;
+                        let q: Vec<f64> = last.iter().zip(&dq).map(|(a, d)| a + f * d).collect();
+                        margin(&b, &q, clearance)
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                if worst < -1e-9 {
+                    failures.push(format!(
+                        "case {case} {} iteration {k}: {worst:.3e} px in",
+                        kind.name()
+                    ));
+                    break;
+                }
+                last.clone_from(&it.angles);
+            }
+            assert!(margin(&b, &body.angles(), clearance) >= -1e-9, "final pose");
+            cut += usize::from(!report.converged);
+        }
+    }
+    eprintln!("{} solves short of their targets", cut);
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn a_start_pose_that_is_not_free_is_an_error_naming_the_bone_and_the_obstacle() {
+    let mut body = Skeleton::straight(DVec2::ZERO, 4, 50.0).unwrap();
+    body.set_obstacles(vec![Obstacle::circle(120.0, 0.0, 10.0).unwrap()]);
+    for &kind in SolverKind::ALL {
+        let e = Solver::new(kind)
+            .solve(
+                &mut body.clone(),
+                DVec2::new(0.0, 150.0),
+                &SolveParams::default(),
+            )
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("joint 2") && e.contains("obstacle 1 (circle at 120,0 radius 10)"),
+            "{e}"
+        );
+    }
+}
+
+#[test]
+fn a_wall_in_the_way_is_gone_around_not_through() {
+    // A wall between the straight chain and a target above it: every method keeps to its
+    // side, and the gradient gets round it.
+    let mut body = Skeleton::straight(DVec2::ZERO, 6, 50.0).unwrap();
+    body.set_obstacles(vec![
+        Obstacle::segment(150.0, -40.0, 150.0, -200.0).unwrap(),
+    ]);
+    let target = DVec2::new(250.0, -120.0);
+    for &kind in SolverKind::ALL {
+        let mut b = body.clone();
+        let mut solver = Solver::new(kind);
+        let params = SolveParams {
+            max_iterations: 2000,
+            ..SolveParams::default()
+        };
+        for _ in 0..10 {
+            solver.solve(&mut b, target, &params).unwrap();
+        }
+        assert!(b.check_free(0.0).is_ok(), "{}", kind.name());
+        eprintln!(
+            "{:>18}: {:.2} px",
+            kind.name(),
+            (b.effector() - target).length()
+        );
+    }
+}
+
+#[test]
+fn bad_obstacles_and_clearances_exit_2_naming_the_input() {
+    let root = crate::util::root();
+    for (args, says) in [
+        (vec!["--obstacle", "circle:10,0,-5"], "--obstacle"),
+        (vec!["--obstacle", "segment:0,0,NaN,1"], "finite"),
+        (vec!["--obstacle", "blob:1,2"], "unknown obstacle"),
+        (vec!["--clearance", "-1"], "--clearance"),
+        (
+            vec!["--obstacle", "circle:150,0,20"],
+            "obstacle 1 (circle at 150,0 radius 20)",
+        ),
+    ] {
+        let mut a = vec!["solve", "--target", "100,100"];
+        a.extend_from_slice(&args);
+        let out = ikchain(&root, &a);
+        assert_fails(&out, 2, &[says]);
+    }
+}
