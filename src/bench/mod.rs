@@ -7,6 +7,7 @@
 //! (stopping before the iteration limit) with the error within the tolerance of
 //! `distance - reach`, i.e. straight and pointing at it.
 
+pub mod obstacles;
 pub mod paper;
 pub mod skeleton;
 
@@ -40,6 +41,10 @@ pub struct BenchConfig {
     pub max_iterations: usize,
     /// Keep per-iteration traces of the first this-many reachable solves (for the plot).
     pub traces: usize,
+    /// Obstacles the chain moves among (`--obstacle`; none by default).
+    pub obstacles: Vec<crate::model::Obstacle>,
+    /// Pixels the bones keep from them.
+    pub clearance: f64,
 }
 
 impl Default for BenchConfig {
@@ -54,6 +59,8 @@ impl Default for BenchConfig {
             limits: None,
             max_iterations: 10_000,
             traces: 200,
+            obstacles: Vec::new(),
+            clearance: 0.0,
         }
     }
 }
@@ -200,11 +207,14 @@ pub fn run(cfg: &BenchConfig) -> Result<BenchResult, Error> {
         limits,
         ..Joint::new(cfg.length, 0.0)
     };
-    let straight = Skeleton::from_joints(DVec2::ZERO, vec![joint; cfg.segments])?;
+    let mut straight = Skeleton::from_joints(DVec2::ZERO, vec![joint; cfg.segments])?;
+    straight.set_obstacles(cfg.obstacles.clone());
+    straight.check_free(cfg.clearance)?;
     let reach = straight.reach();
     let params = SolveParams {
         tolerance: cfg.tolerance,
         max_iterations: cfg.max_iterations,
+        clearance: cfg.clearance,
         ..SolveParams::default()
     };
     params.validate()?;

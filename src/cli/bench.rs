@@ -71,7 +71,7 @@ pub(super) fn bench(args: BenchArgs) -> Result<(), Failure> {
             p.display()
         )));
     }
-    let cfg = BenchConfig {
+    let mut cfg = BenchConfig {
         segments: args.segments,
         length: args.length,
         targets: args.targets,
@@ -81,8 +81,40 @@ pub(super) fn bench(args: BenchArgs) -> Result<(), Failure> {
         limits,
         max_iterations: args.max_iterations.unwrap_or(10_000),
         traces: if args.plot.is_some() { 200 } else { 0 },
+        ..BenchConfig::default()
     };
     check(&cfg)?;
+    if args.world.self_collision {
+        return Err(input(anyhow!(
+            "--self-collision: the bench's chain is straight and its targets need no fold over itself; give it to solve or the window"
+        )));
+    }
+    let clearance = args.world.clearance.unwrap_or(0.0);
+    if !(clearance.is_finite() && (0.0..=1e12).contains(&clearance)) {
+        return Err(input(anyhow!(
+            "--clearance: must be a finite number from 0 to 1e12 pixels (got {clearance})"
+        )));
+    }
+    if let Some(n) = args.random_obstacles {
+        if !(1..=1000).contains(&n) {
+            return Err(input(anyhow!(
+                "--random-obstacles: give 1 to 1000 circles (got {n})"
+            )));
+        }
+        use ikchain::bench::obstacles;
+        let rows = obstacles::run(&cfg, n, &args.world.obstacle, clearance)
+            .map_err(|e| input(anyhow!(e)))?;
+        return obstacles::write(
+            &rows,
+            &cfg,
+            n,
+            args.format.into(),
+            &mut std::io::stdout().lock(),
+        )
+        .map_err(stdout_error);
+    }
+    cfg.obstacles = args.world.obstacle.clone();
+    cfg.clearance = clearance;
     let result = run(&cfg).map_err(|e| input(anyhow!(e)))?;
     result
         .write(&cfg, args.format.into(), &mut std::io::stdout().lock())

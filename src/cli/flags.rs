@@ -120,6 +120,13 @@ pub struct BenchArgs {
     /// method, measured on this protocol (takes --targets, --seed and --format).
     #[arg(long, conflicts_with_all = ["plot", "limits", "skeleton", "solver"])]
     pub paper: bool,
+    /// N random circles (radius 20 to 60 px) per target, each target reached from straight
+    /// by a free random walk; per method success, iterations, time and the iterations that
+    /// entered an obstacle (see docs/solvers.md).
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = parse_count, conflicts_with_all = ["plot", "skeleton", "paper"])]
+    pub random_obstacles: Option<usize>,
+    #[command(flatten)]
+    pub world: WorldArgs,
 }
 
 /// `ikchain render`.

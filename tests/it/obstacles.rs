@@ -234,3 +234,80 @@ fn bad_obstacles_and_clearances_exit_2_naming_the_input() {
         assert_fails(&out, 2, &[says]);
     }
 }
+
+#[test]
+fn the_obstacle_bench_counts_no_entered_iteration_and_writes_its_fields() {
+    let out = ikchain(
+        &crate::util::root(),
+        &[
+            "bench",
+            "--random-obstacles",
+            "3",
+            "--targets",
+            "40",
+            "--seed",
+            "7",
+            "--format",
+            "json",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(rows.len(), SolverKind::ALL.len());
+    for r in &rows {
+        for field in [
+            "solver",
+            "success_rate",
+            "mean_iterations",
+            "median_micros",
+            "entered",
+        ] {
+            assert!(r.get(field).is_some(), "{field} missing in {r}");
+        }
+        assert_eq!(r["entered"], 0, "{r}");
+    }
+    let best = rows
+        .iter()
+        .map(|r| r["success_rate"].as_f64().unwrap())
+        .fold(0.0, f64::max);
+    assert!(best >= 0.9, "best {best}");
+    // The same seed, the same cases: the success rates again (times aside).
+    let again = ikchain(
+        &crate::util::root(),
+        &[
+            "bench",
+            "--random-obstacles",
+            "3",
+            "--targets",
+            "40",
+            "--seed",
+            "7",
+            "--format",
+            "json",
+        ],
+    );
+    let rows2: Vec<serde_json::Value> = serde_json::from_slice(&again.stdout).unwrap();
+    for (a, b) in rows.iter().zip(&rows2) {
+        assert_eq!(a["success_rate"], b["success_rate"]);
+        assert_eq!(a["mean_iterations"], b["mean_iterations"]);
+    }
+    for (args, says) in [
+        (vec!["--random-obstacles", "0"], "--random-obstacles"),
+        (
+            vec!["--random-obstacles", "3", "--clearance", "-2"],
+            "--clearance",
+        ),
+        (
+            vec!["--obstacle", "circle:300,0,10"],
+            "obstacle 1 (circle at 300,0 radius 10)",
+        ),
+    ] {
+        let mut a = vec!["bench", "--targets", "5"];
+        a.extend_from_slice(&args);
+        assert_fails(&ikchain(&crate::util::root(), &a), 2, &[says]);
+    }
+}

@@ -130,6 +130,24 @@ impl Fence {
         true
     }
 
+    /// Whether the straight motion from the pose `from` to `to` is proved free (the whole
+    /// of it; `from` free itself).
+    fn reaches(&mut self, sk: &Skeleton, from: &[f64], to: &[f64]) -> bool {
+        let joints = sk.joints();
+        self.delta.clear();
+        for ((&b, &a), j) in to.iter().zip(from).zip(joints) {
+            self.delta.push(if j.limits.is_some() {
+                b - a
+            } else {
+                wrap(b - a)
+            });
+        }
+        self.at.clear();
+        self.at.extend_from_slice(from);
+        self.fk.run(sk, from, directions);
+        self.free(sk, &self.fk.clone()) && self.advance(sk) >= 1.0
+    }
+
     /// Whether the bones of `sk` at the pose `angles` stay free while their lengths go
     /// straight to `lengths` (a tip moves at most the sum of the changes on its path).
     pub(super) fn lengths_free(&mut self, sk: &Skeleton, angles: &[f64], lengths: &[f64]) -> bool {
@@ -328,4 +346,16 @@ impl Fence {
         }
         self.delta.iter().any(|d| d.abs() > 1e-12)
     }
+}
+
+/// Whether the straight motion of `sk` from the pose `from` to `to` (canonical radians) keeps
+/// `clearance` from every obstacle all the way, proved as the fence proves it (the bench's
+/// random walks and tests).
+pub(crate) fn motion_is_free(sk: &Skeleton, from: &[f64], to: &[f64], clearance: f64) -> bool {
+    let mut fence = Fence {
+        on: sk.has_world(),
+        clearance,
+        ..Fence::default()
+    };
+    !fence.on || fence.reaches(sk, from, to)
 }

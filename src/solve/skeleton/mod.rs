@@ -64,6 +64,7 @@ pub(super) mod unstick;
 
 use anderson::{Anderson, dot};
 use cholesky::cholesky_solve;
+pub(crate) use fence::motion_is_free;
 use goal::Active;
 use gradient::settled;
 pub(crate) use reach::soft_target;

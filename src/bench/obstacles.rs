@@ -1,0 +1,274 @@
+//! `ikchain bench --random-obstacles N`: the chain of the protocol (10 joints of 90 px by
+//! default, base at the origin, straight along +x) among N random circles, every solve from
+//! the straight pose. For each target its own circles, of radius 20 to 60 px, centred within
+//! the reach and placed so that the straight pose keeps the clearance from them; the target is
+//! the tip of a pose reached from straight by a random walk of [`WALK`] small steps, each
+//! taken only if the fence proves its motion free, so a free path to the target exists.
+//!
+//! Per method: success (within the tolerance), mean iterations, median and p99 time, and the
+//! iterations that entered an obstacle, counted by the bench from each recorded iteration's
+//! pose (its own check, with the standard library's trigonometry), which must be 0. The times
+//! come from a solve without recording; the count from the same solve recorded (the two must
+//! agree in iterations, or the bench stops with an error).
+
+use std::time::Instant;
+
+use glam::DVec2;
+use serde::Serialize;
+
+use super::{BenchConfig, OutputFormat, micros3, percentile, write_rows};
+use crate::error::Error;
+use crate::model::{Joint, Limits, Obstacle, Skeleton};
+use crate::solve::{SolveParams, Solver, SolverKind, motion_is_free};
+
+/// Steps of the random walk to each target.
+pub const WALK: usize = 40;
+/// The largest turn of a joint in one step of the walk, radians.
+pub const WALK_STEP: f64 = 0.12;
+/// Smallest and largest radius of a random circle, pixels.
+pub const RADII: (f64, f64) = (20.0, 60.0);
+
+/// One line of the obstacle bench's table.
+#[derive(Debug, Clone, Serialize)]
+pub struct ObstacleRow {
+    /// Solver name.
+    pub solver: String,
+    /// Circles per target.
+    pub obstacles: usize,
+    /// Fraction of targets reached within the tolerance, 0 to 1.
+    pub success_rate: f64,
+    /// Mean iterations per solve.
+    pub mean_iterations: f64,
+    /// Median time per solve, microseconds.
+    pub median_micros: f64,
+    /// 99th percentile time per solve, microseconds.
+    pub p99_micros: f64,
+    /// Iterations whose pose entered an obstacle, over every solve (must be 0).
+    pub entered: usize,
+    /// Worst final distance, pixels.
+    pub worst_error: f64,
+}
+
+/// One case: the circles and the target.
+#[derive(Debug, Clone)]
+pub struct ObstacleCase {
+    /// The circles (and any fixed obstacles given, after them).
+    pub obstacles: Vec<Obstacle>,
+    /// The target.
+    pub target: DVec2,
+}
+
+/// SplitMix64, the bench's own seeded numbers.
+struct Rng(u64);
+
+impl Rng {
+    fn unit(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn within(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+}
+
+/// The straight chain of `cfg` with its limits.
+fn chain(cfg: &BenchConfig) -> Result<Skeleton, Error> {
+    let limits = match cfg.limits {
+        Some((a, b)) => Some(Limits::from_degrees(a, b)?),
+        None => None,
+    };
+    let joint = Joint {
+        limits,
+        ..Joint::new(cfg.length, 0.0)
+    };
+    Skeleton::from_joints(DVec2::ZERO, vec![joint; cfg.segments])
+}
+
+/// The cases of `cfg` with `count` circles each, besides `fixed` obstacles (see the module
+/// docs), from `cfg.seed`.
+pub fn cases(
+    cfg: &BenchConfig,
+    count: usize,
+    fixed: &[Obstacle],
+    clearance: f64,
+) -> Result<Vec<ObstacleCase>, Error> {
+    let mut body = chain(cfg)?;
+    let reach = body.reach();
+    let straight = body.angles();
+    body.set_obstacles(fixed.to_vec());
+    body.check_free(clearance)?;
+    let mut rng = Rng(cfg.seed ^ 0x6f62_7374_6163_6c65);
+    let mut out = Vec::with_capacity(cfg.targets);
+    for _ in 0..cfg.targets {
+        let mut obstacles = fixed.to_vec();
+        let mut tries = 0;
+        while obstacles.len() < fixed.len() + count {
+            tries += 1;
+            if tries > 10_000 {
+                return Err(Error::Input(format!(
+                    "--random-obstacles {count}: no room for {count} circles that leave the straight chain free"
+                )));
+            }
+            let (r, a) = (
+                rng.unit().sqrt() * reach,
+                rng.within(-1.0, 1.0) * std::f64::consts::PI,
+            );
+            let radius = rng.within(RADII.0, RADII.1);
+            let c = Obstacle::circle(r * a.cos(), r * a.sin(), radius).map_err(Error::Input)?;
+            obstacles.push(c);
+            body.set_obstacles(obstacles.clone());
+            if body.collision(clearance).is_some() {
+                obstacles.pop();
+            }
+        }
+        body.set_obstacles(obstacles.clone());
+        let mut pose = straight.clone();
+        let mut next = pose.clone();
+        for _ in 0..WALK {
+            for (c, (n, &p)) in next.iter_mut().zip(&pose).enumerate() {
+                let j = &body.joints()[c];
+                *n = crate::solve::clamp_joint(j, p + rng.within(-WALK_STEP, WALK_STEP));
+            }
+            if motion_is_free(&body, &pose, &next, clearance) {
+                pose.clone_from(&next);
+            }
+        }
+        let mut walked = body.clone();
+        walked.set_angles(&pose)?;
+        out.push(ObstacleCase {
+            obstacles,
+            target: walked.effector(),
+        });
+    }
+    Ok(out)
+}
+
+/// Whether the pose `angles` of `body` enters an obstacle (a gap below the clearance, less a
+/// rounding's worth).
+fn enters(body: &Skeleton, angles: &[f64], clearance: f64) -> bool {
+    let mut b = body.clone();
+    b.set_angles(angles).is_err() || b.collision(clearance - 1e-9).is_some()
+}
+
+/// Runs the obstacle bench: `count` random circles per target (see the module docs).
+pub fn run(
+    cfg: &BenchConfig,
+    count: usize,
+    fixed: &[Obstacle],
+    clearance: f64,
+) -> Result<Vec<ObstacleRow>, Error> {
+    let params = SolveParams {
+        tolerance: cfg.tolerance,
+        max_iterations: cfg.max_iterations,
+        clearance,
+        ..SolveParams::default()
+    };
+    params.validate()?;
+    let list = cases(cfg, count, fixed, clearance)?;
+    let straight = chain(cfg)?;
+    let mut rows = Vec::new();
+    for &kind in &cfg.solvers {
+        let mut solver = Solver::new(kind);
+        let mut recorded = Solver::new(kind);
+        recorded.set_recording(true);
+        let (mut ok, mut entered, mut worst) = (0usize, 0usize, 0.0f64);
+        let mut iters = Vec::with_capacity(list.len());
+        let mut micros = Vec::with_capacity(list.len());
+        for case in &list {
+            let mut body = straight.clone();
+            body.set_obstacles(case.obstacles.clone());
+            let mut timed = body.clone();
+            let start = Instant::now();
+            let r = solver.solve(&mut timed, case.target, &params)?;
+            micros.push(start.elapsed().as_secs_f64() * 1e6);
+            iters.push(r.iterations as f64);
+            ok += usize::from(r.converged);
+            worst = worst.max(r.error);
+            let mut again = body.clone();
+            let r2 = recorded.solve(&mut again, case.target, &params)?;
+            if r2.iterations != r.iterations {
+                return Err(Error::Input(format!(
+                    "{}: a recorded solve took {} iterations, the timed one {}",
+                    kind.name(),
+                    r2.iterations,
+                    r.iterations
+                )));
+            }
+            entered += (recorded.iterations().iter())
+                .filter(|it| enters(&body, &it.angles, clearance))
+                .count();
+        }
+        let mean = iters.iter().sum::<f64>() / iters.len().max(1) as f64;
+        micros.sort_by(f64::total_cmp);
+        rows.push(ObstacleRow {
+            solver: kind.name().into(),
+            obstacles: count,
+            success_rate: ok as f64 / list.len().max(1) as f64,
+            mean_iterations: mean,
+            median_micros: micros3(percentile(&micros, 0.5)),
+            p99_micros: micros3(percentile(&micros, 0.99)),
+            entered,
+            worst_error: worst,
+        });
+    }
+    Ok(rows)
+}
+
+/// Writes the rows in `format` (the table with a line saying what was run).
+pub fn write(
+    rows: &[ObstacleRow],
+    cfg: &BenchConfig,
+    count: usize,
+    format: OutputFormat,
+    out: &mut impl std::io::Write,
+) -> std::io::Result<()> {
+    if format != OutputFormat::Table {
+        return write_rows(rows, format, out);
+    }
+    writeln!(
+        out,
+        "{} joints of {} px among {count} random circles (radius {} to {} px) per target, {} targets, seed {}, tolerance {} px{}",
+        cfg.segments,
+        cfg.length,
+        RADII.0,
+        RADII.1,
+        cfg.targets,
+        cfg.seed,
+        cfg.tolerance,
+        match cfg.limits {
+            Some((a, b)) => format!(", limits {a}:{b} degrees"),
+            None => String::new(),
+        }
+    )?;
+    writeln!(
+        out,
+        "{:<w$} {:>8} {:>10} {:>11} {:>10} {:>8} {:>12}",
+        "solver",
+        "success",
+        "mean it",
+        "median us",
+        "p99 us",
+        "entered",
+        "worst px",
+        w = SolverKind::NAME_WIDTH
+    )?;
+    for r in rows {
+        writeln!(
+            out,
+            "{:<w$} {:>7.1}% {:>10.1} {:>11.2} {:>10.2} {:>8} {:>12.3e}",
+            r.solver,
+            100.0 * r.success_rate,
+            r.mean_iterations,
+            r.median_micros,
+            r.p99_micros,
+            r.entered,
+            r.worst_error,
+            w = SolverKind::NAME_WIDTH
+        )?;
+    }
+    Ok(())
+}
