@@ -15,6 +15,7 @@ mod landscape_panel;
 mod live;
 mod manipulability;
 mod method_explain;
+mod obstacles;
 mod overlay;
 mod palette;
 mod skeleton;
@@ -184,6 +185,7 @@ impl Renderer {
             self.stroke(pixmap, REACH.color(0.35), 1.0 * px, ts);
         }
         let frame = Frame { fit, ts, px };
+        self.draw_obstacles(first, frame, pixmap);
         if let Some(v) = view {
             self.draw_ghosts(body, look, v, frame, pixmap);
         }
@@ -194,6 +196,9 @@ impl Renderer {
         }
         if self.style.manipulability {
             self.draw_manipulability(first, frame, pixmap);
+        }
+        for scene in scenes {
+            self.draw_contacts(scene, frame, pixmap);
         }
         self.base_square(body.base(), px, ts, pixmap);
         self.draw_targets(first, look, view, frame, pixmap);

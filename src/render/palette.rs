@@ -22,6 +22,10 @@ pub(super) const POLE: Rgb = Rgb(0xc0, 0x8c, 0xff);
 pub(super) const SLEEVE: Rgb = Rgb(0x4a, 0x6f, 0xb0);
 /// The manipulability ellipses.
 pub(super) const MANIPULABILITY: Rgb = Rgb(0x5a, 0xd8, 0xe8);
+/// An obstacle's disc, and its clearance band (faint).
+pub(super) const OBSTACLE: Rgb = Rgb(0x4a, 0x52, 0x66);
+/// An obstacle's rim, and a wall.
+pub(super) const OBSTACLE_EDGE: Rgb = Rgb(0xb4, 0xbc, 0xd0);
 /// Limit wedges.
 pub(super) const WEDGE: Rgb = Rgb(0x4c, 0xc9, 0x9a);
 /// The ring of a joint at a limit.

@@ -191,6 +191,8 @@ cases! {
     a_scara_arm_with_a_telescoping_last_segment => "slider",
     the_manipulability_ellipse_and_its_numbers => "manipulability",
     a_chain_pulled_toward_its_rest_pose => "rest-pose",
+    a_chain_wrapping_round_a_disc_of_an_obstacle_course => "obstacle-course",
+    a_chain_looping_without_crossing_itself => "self-collision",
 }
 
 #[test]

@@ -106,8 +106,7 @@ impl SolveState {
     /// and remembers the pose before. False (and nothing changed) if the fold was used or no
     /// path is blind.
     pub(super) fn kick(&mut self, sk: &Skeleton, tolerance: f64, s2: f64) -> bool {
-        // Among obstacles no fold: a jump is no motion the fence can follow.
-        if self.unstick.used || self.fence.on || !self.blind_path(sk, tolerance) {
+        if self.unstick.used || !self.blind_path(sk, tolerance) {
             return false;
         }
         self.unstick.used = true;
@@ -120,6 +119,10 @@ impl SolveState {
             self.angles[c] = clamp_joint(&joints[c], self.angles[c] + KICK * b);
         }
         self.fk.run(sk, &self.angles, directions);
+        // Among obstacles, as far along the straight way to the fold as the fence lets.
+        let saved = &self.unstick.saved;
+        self.fence
+            .keep_free(sk, saved, &mut self.angles, &mut self.fk);
         self.anderson.reset();
         true
     }
@@ -148,6 +151,15 @@ impl SolveState {
     pub(super) fn unkick_if_worse(&mut self, sk: &Skeleton) {
         if !self.unstick.used || self.sq_sum(&self.fk) <= self.unstick.saved_s2 {
             return;
+        }
+        // Among obstacles only when the way to it from the pose before the last iteration
+        // (whose record it becomes) is free.
+        if self.fence.on {
+            self.trial.clone_from(&self.unstick.saved);
+            let back = &mut self.trial;
+            if (self.fence).keep_free(sk, &self.last_pose, back, &mut self.trial_fk) {
+                return;
+            }
         }
         self.angles.clone_from(&self.unstick.saved);
         self.fk.run(sk, &self.angles, directions);
