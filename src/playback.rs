@@ -70,7 +70,11 @@ fn step_solve(script: &Script, scenes: &mut [Scene], k: u64, fps: f64) -> Result
     }
     let angles = script.angles_at(k, fps);
     let active = script.active_at(k);
+    let obstacles = script.obstacles_at(k);
     for scene in scenes.iter_mut() {
+        if let Some(o) = obstacles.filter(|o| *o != scene.body().obstacles()) {
+            scene.body_mut().set_obstacles(o.to_vec());
+        }
         scene.set_active(active);
         scene.step_goals(&targets, &angles).map_err(frame_err)?;
     }

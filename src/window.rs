@@ -66,6 +66,7 @@ fn map_key(k: MKey) -> Option<Key> {
         MKey::Key8 | MKey::NumPad8 => Key::Char('8'),
         MKey::Key9 | MKey::NumPad9 => Key::Char('9'),
         MKey::Backspace => Key::Backspace,
+        MKey::Delete => Key::Delete,
         _ => return None,
     })
 }

@@ -108,13 +108,57 @@ impl App {
     /// Applies one action, as its key does (the step mode first: it takes the keys it uses).
     /// An edit of the bones, a joint or the pose lands in every scene of the comparison (each
     /// in its own pose), and so does a change of the parameters.
+    /// Among obstacles, an edit that would put a bone into one (a longer segment, a new one,
+    /// the pose reset) is undone, and the message says which bone met which obstacle.
     pub fn apply(&mut self, action: Action) {
+        let before = self.bodies_if_world();
+        self.apply_action(action);
+        self.undo_if_not_free(before);
+    }
+
+    /// Every scene's body, when the bodies have obstacles (an edit's undo).
+    pub(super) fn bodies_if_world(&self) -> Option<Vec<crate::model::Skeleton>> {
+        let scenes = std::iter::once(&self.scene).chain(&self.compare);
+        (self.scene.body().has_world()).then(|| scenes.map(|s| s.body().clone()).collect())
+    }
+
+    /// Puts `before` back if an edit left some scene's pose not free.
+    pub(super) fn undo_if_not_free(&mut self, before: Option<Vec<crate::model::Skeleton>>) {
+        let Some(before) = before else { return };
+        let hit = std::iter::once(&self.scene)
+            .chain(&self.compare)
+            .find_map(|s| {
+                let c = s.params().clearance;
+                s.body()
+                    .collision(c)
+                    .map(|h| s.body().collision_error(&h, c))
+            });
+        let Some(e) = hit else { return };
+        let same = before.len() == 1 + self.compare.len();
+        if same {
+            for (s, b) in self.every_scene_mut().zip(before) {
+                if s.body() != &b {
+                    *s.body_mut() = b;
+                }
+            }
+        }
+        self.say(format!("not done: {e}"));
+    }
+
+    fn apply_action(&mut self, action: Action) {
         match action {
             Action::ToggleAngle => return self.toggle_angle(),
             Action::TurnAngleLeft => return self.turn_angle(-super::goals::ANGLE_STEP_DEG),
             Action::TurnAngleRight => return self.turn_angle(super::goals::ANGLE_STEP_DEG),
             Action::SetPole => return self.pole_at_pointer(),
             Action::ClearPole => return self.set_active_pole(None),
+            Action::AddObstacle => return self.add_obstacle(),
+            Action::RemoveObstacle => {
+                if !self.remove_obstacle_at_pointer() {
+                    self.say("no obstacle under the pointer");
+                }
+                return;
+            }
             _ => {}
         }
         if self.step_keys(action)

@@ -56,6 +56,8 @@ impl App {
                         self.activate(name);
                     }
                 }
+                // Over an obstacle, Backspace removes it (as Delete does).
+                Key::Backspace if self.remove_obstacle_at_pointer() => {}
                 Key::Backspace if choose => {
                     if let Some(a) = self.active.take() {
                         self.set_target(&a, None);
@@ -72,17 +74,30 @@ impl App {
             && !self.prev_left
             && let Some(m) = input.mouse
         {
-            match self.effector_near(m).filter(|_| choose) {
-                Some(name) if input.shift => self.pin_where_it_is(&name),
-                Some(name) => {
-                    // Dragged while the button is down, pinned where it is on release.
-                    if self.active.as_deref() != Some(name.as_str()) {
-                        self.activate(name.clone());
+            if self.grab_obstacle(m) {
+                // Held: the targets stay while an obstacle is dragged.
+            } else {
+                match self.effector_near(m).filter(|_| choose) {
+                    Some(name) if input.shift => self.pin_where_it_is(&name),
+                    Some(name) => {
+                        // Dragged while the button is down, pinned where it is on release.
+                        if self.active.as_deref() != Some(name.as_str()) {
+                            self.activate(name.clone());
+                        }
+                        self.dragging = Some(name);
                     }
-                    self.dragging = Some(name);
+                    None => self.selected = self.pick(m),
                 }
-                None => self.selected = self.pick(m),
             }
+        }
+        if input.left
+            && self.grab.is_some()
+            && let Some(m) = input.mouse
+        {
+            self.drag_obstacle(m);
+        }
+        if !input.left {
+            self.grab = None;
         }
         if !input.left
             && let Some(name) = self.dragging.take()
@@ -94,6 +109,7 @@ impl App {
             self.move_base(input.mouse);
         } else if let (Some(m), Some(a)) = (input.mouse, self.active.clone())
             && !self.watch.frozen()
+            && self.grab.is_none()
         {
             self.set_target(&a, Some(m));
         }
@@ -104,10 +120,12 @@ impl App {
         let Some(m) = mouse.filter(|&m| m != self.scene.body().base()) else {
             return;
         };
+        let before = self.bodies_if_world();
         self.stop_recording_because("the base moved");
         for s in self.every_scene_mut() {
             let _ = s.body_mut().set_base(m);
         }
+        self.undo_if_not_free(before);
     }
 
     /// One solve of every scene toward the targets (timed on the shell's clock), kept by a

@@ -26,6 +26,8 @@ pub enum Key {
     F1,
     /// Backspace.
     Backspace,
+    /// Delete.
+    Delete,
 }
 
 /// What happened this frame, as plain data.
@@ -98,6 +100,10 @@ pub enum Action {
     ToggleSlide,
     /// Each effector's manipulability ellipse, with its numbers, on or off.
     ToggleManipulability,
+    /// A circle obstacle at the pointer.
+    AddObstacle,
+    /// The obstacle under the pointer removed.
+    RemoveObstacle,
     /// Every angle back to 0 (within limits).
     ResetPose,
     /// Double the tolerance d.
@@ -253,6 +259,14 @@ pub const BINDINGS: &[Binding] = &[
         "Y       manipulability ellipse at each effector (sigma min, max, cond)",
         Some(("manipulability", "manipulability")),
     ),
+    (
+        Key::Char('o'),
+        false,
+        Action::AddObstacle,
+        "O       obstacle at the pointer (drag it to move, its rim to resize; Delete removes)",
+        Some(("obstacle", "obstacle at pointer")),
+    ),
+    (Key::Delete, false, Action::RemoveObstacle, "", None),
     (
         Key::Char('r'),
         false,

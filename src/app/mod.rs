@@ -29,6 +29,7 @@ mod goals;
 mod keys;
 mod link;
 mod link_extra;
+mod obstacles;
 mod panel;
 mod play;
 mod record;
@@ -142,6 +143,8 @@ pub struct App {
     prev_left: bool,
     /// The effector a left press grabbed (a skeleton's), pinned where it is on release.
     dragging: Option<String>,
+    /// The obstacle a left press grabbed, moved or resized while the button is down.
+    grab: Option<obstacles::Grab>,
     recording: Option<Recording>,
     outbox: record::Outbox,
     message: Option<(String, u32)>,
@@ -221,6 +224,7 @@ impl App {
             quit: false,
             prev_left: false,
             dragging: None,
+            grab: None,
             recording: None,
             outbox: record::Outbox::new(config.out_dir),
             message: None,

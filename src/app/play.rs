@@ -86,6 +86,14 @@ impl App {
             return;
         }
         let (fps, k) = (p.script.canvas.fps, p.frame);
+        if let Some(o) = p.script.obstacles_at(k).map(<[_]>::to_vec)
+            && o != self.scene.body().obstacles()
+        {
+            for s in self.every_scene_mut() {
+                s.body_mut().set_obstacles(o.clone());
+            }
+        }
+        let Some(p) = &self.playing else { return };
         let names = self.scene.body().effector_names();
         self.active = p.script.active_at(k).and_then(|e| names.get(e).cloned());
         let angles = p.script.angles_at(k, fps);

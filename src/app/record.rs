@@ -125,6 +125,8 @@ pub(super) struct Recording {
     pub(super) angles: Vec<Vec<Option<f64>>>,
     /// Per frame: the active effector (a skeleton's).
     pub(super) active: Vec<Option<usize>>,
+    /// The obstacles from a frame on, when they changed during the recording.
+    pub(super) obstacles: Vec<(u64, Vec<crate::model::Obstacle>)>,
 }
 
 impl App {
@@ -151,6 +153,7 @@ impl App {
             frames: Vec::new(),
             angles: Vec::new(),
             active: Vec::new(),
+            obstacles: Vec::new(),
         });
         self.say(format!("recording to {}", path.display()));
     }
@@ -199,6 +202,7 @@ fn save_recording(r: &Recording, canvas: (u32, u32), outbox: &mut Outbox) -> Sav
         frames: &r.frames,
         angles: &r.angles,
         active: &r.active,
+        obstacles: &r.obstacles,
         path: &r.path,
     }
     .to_toml()

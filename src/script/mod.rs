@@ -219,6 +219,13 @@ impl Script {
             .collect()
     }
 
+    /// The obstacles from frame `k` on, when a recording changed them by then (`None`: the
+    /// body's own).
+    pub fn obstacles_at(&self, k: u64) -> Option<&[crate::model::Obstacle]> {
+        let i = self.obstacles.partition_point(|(f, _)| *f <= k);
+        i.checked_sub(1).map(|i| self.obstacles[i].1.as_slice())
+    }
+
     /// The active effector at frame `k`.
     pub fn active_at(&self, k: u64) -> Option<usize> {
         let i = self.active.partition_point(|(f, _)| *f <= k);

@@ -38,6 +38,9 @@ pub struct Recording<'a> {
     pub angles: &'a [Vec<Option<f64>>],
     /// Per frame, a skeleton's active effector (in the same order); may be empty.
     pub active: &'a [Option<usize>],
+    /// The obstacles from a frame on, when they changed during the recording (before the
+    /// first: the start body's); may be empty.
+    pub obstacles: &'a [(u64, Vec<crate::model::Obstacle>)],
     /// Where it will be saved (named in the header comment).
     pub path: &'a Path,
 }
@@ -118,12 +121,56 @@ impl Recording<'_> {
                         })
                         .collect()
                 }),
+                self_collision: self.start.self_collision(),
             },
             solver: RecSolver::new(self.kind, &self.params, self.compare),
             style: RecStyle::new(&self.style),
             path: RecPath { samples },
+            obstacle: rec_obstacles(self.start.obstacles()),
+            obstacles_at: self.obstacles_at(),
         }
     }
+
+    /// The changes of the obstacles, as `[[obstacles_at]]` tables.
+    fn obstacles_at(&self) -> Vec<RecObstaclesAt> {
+        (self.obstacles.iter())
+            .map(|(frame, list)| RecObstaclesAt {
+                frame: *frame,
+                obstacle: rec_obstacles(list),
+            })
+            .collect()
+    }
+}
+
+/// Obstacles as `[[obstacle]]` tables.
+fn rec_obstacles(list: &[crate::model::Obstacle]) -> Vec<RecObstacle> {
+    use crate::model::Obstacle;
+    (list.iter())
+        .map(|o| match *o {
+            Obstacle::Circle { center, radius } => RecObstacle {
+                circle: Some([center.x, center.y, radius]),
+                segment: None,
+            },
+            Obstacle::Segment { a, b } => RecObstacle {
+                circle: None,
+                segment: Some([a.x, a.y, b.x, b.y]),
+            },
+        })
+        .collect()
+}
+
+#[derive(Serialize)]
+struct RecObstacle {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    circle: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    segment: Option<[f64; 4]>,
+}
+
+#[derive(Serialize)]
+struct RecObstaclesAt {
+    frame: u64,
+    obstacle: Vec<RecObstacle>,
 }
 
 #[derive(Serialize)]
@@ -133,6 +180,10 @@ struct RecFile {
     solver: RecSolver,
     style: RecStyle,
     path: RecPath,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    obstacle: Vec<RecObstacle>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    obstacles_at: Vec<RecObstaclesAt>,
 }
 
 #[derive(Serialize)]
@@ -157,6 +208,8 @@ struct RecChain {
     rest_rad: Option<Vec<f64>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     slides: Option<Vec<toml::Value>>,
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    self_collision: bool,
 }
 
 #[derive(Serialize)]
@@ -178,6 +231,8 @@ struct RecSolver {
     stretch: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     rest_weight: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    clearance: Option<f64>,
 }
 
 impl RecCanvas {
@@ -210,6 +265,7 @@ impl RecSolver {
             softness: (p.softness > 0.0).then_some(p.softness),
             stretch: (p.stretch > 1.0).then_some(p.stretch),
             rest_weight: (p.rest_weight > 0.0).then_some(p.rest_weight),
+            clearance: (p.clearance > 0.0).then_some(p.clearance),
         }
     }
 }
@@ -252,12 +308,18 @@ struct SkRecFile {
     solver: RecSolver,
     style: RecStyle,
     path: Vec<SkRecPath>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    obstacle: Vec<RecObstacle>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    obstacles_at: Vec<RecObstaclesAt>,
 }
 
 #[derive(Serialize)]
 struct SkRecSkeleton {
     base: [f64; 2],
     effectors: Vec<String>,
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    self_collision: bool,
     bone: Vec<SkRecBone>,
 }
 
@@ -351,11 +413,14 @@ impl Recording<'_> {
             skeleton: SkRecSkeleton {
                 base: [sk.base().x, sk.base().y],
                 effectors: sk.effector_names(),
+                self_collision: sk.self_collision(),
                 bone,
             },
             solver: RecSolver::new(self.kind, &self.params, self.compare),
             style: RecStyle::new(&self.style),
             path,
+            obstacle: rec_obstacles(sk.obstacles()),
+            obstacles_at: self.obstacles_at(),
         }
     }
 }

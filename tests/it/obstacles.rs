@@ -311,3 +311,169 @@ fn the_obstacle_bench_counts_no_entered_iteration_and_writes_its_fields() {
         assert_fails(&ikchain(&crate::util::root(), &a), 2, &[says]);
     }
 }
+
+/// A press of the left button at the first point, a drag through the others, and a release
+/// at the last.
+fn drag(app: &mut ikchain::app::App, path: &[(f64, f64)]) {
+    use ikchain::app::Input;
+    let at = |&(x, y): &(f64, f64), left| Input {
+        mouse: Some(DVec2::new(x, y)),
+        left,
+        ..Input::default()
+    };
+    for p in path {
+        app.update(&at(p, true));
+    }
+    app.update(&at(path.last().unwrap(), false));
+}
+
+#[test]
+fn o_adds_a_circle_at_the_pointer_a_drag_moves_it_its_rim_resizes_it_delete_removes_it() {
+    use crate::app::{app_in, key, mouse};
+    use ikchain::app::Key;
+    let d = tempfile::tempdir().unwrap();
+    // A chain of 4 x 50 px from (320, 240) along +x; the pointer well above it.
+    let mut app = app_in(d.path(), 4, 50.0);
+    // The effector follows the pointer: the circle O drops there is pushed off it, to touch.
+    app.update(&mouse(330.0, 100.0));
+    app.update(&key(Key::Char('o')));
+    assert_eq!(app.obstacles().len(), 1, "{:?}", app.message());
+    let Obstacle::Circle { center, radius } = app.obstacles()[0] else {
+        panic!("a circle");
+    };
+    assert_eq!(radius, 30.0);
+    assert!(
+        (center - DVec2::new(330.0, 100.0)).length() <= 31.0,
+        "{center}"
+    );
+    assert!(app.scene().body().check_free(0.0).is_ok());
+    // Out of the chain's reach, it lands on the pointer itself.
+    app = app_in(d.path(), 4, 50.0);
+    app.update(&mouse(600.0, 420.0));
+    app.update(&mouse(150.0, 60.0));
+    app.update(&key(Key::Char('o')));
+    assert_eq!(
+        app.obstacles(),
+        &[Obstacle::circle(150.0, 60.0, 30.0).unwrap()][..]
+    );
+    assert_eq!(app.obstacles().len(), 1, "{:?}", app.message());
+    let before = app.scene().body().angles();
+    let held = |x: f64, y: f64| ikchain::app::Input {
+        mouse: Some(DVec2::new(x, y)),
+        left: true,
+        ..ikchain::app::Input::default()
+    };
+    app.update(&held(150.0, 60.0));
+    app.update(&held(130.0, 65.0));
+    assert_eq!(
+        app.scene().body().angles(),
+        before,
+        "the chain holds during the drag"
+    );
+    drag(&mut app, &[(130.0, 65.0), (120.0, 70.0)]);
+    let Obstacle::Circle { center, radius } = app.obstacles()[0] else {
+        panic!("a circle");
+    };
+    assert_eq!((center, radius), (DVec2::new(120.0, 70.0), 30.0));
+    // Its rim: a resize.
+    drag(&mut app, &[(150.0, 70.0), (160.0, 70.0), (165.0, 70.0)]);
+    let Obstacle::Circle { radius, .. } = app.obstacles()[0] else {
+        panic!("a circle");
+    };
+    assert!((radius - 45.0).abs() < 1e-9, "{radius}");
+    // Dragged onto the chain: it stops at contact, and the message says which bone.
+    drag(&mut app, &[(120.0, 70.0), (300.0, 200.0), (420.0, 240.0)]);
+    assert!(app.scene().body().check_free(0.0).is_ok());
+    let m = app.message().unwrap_or_default().to_string();
+    assert!(m.contains("stops at joint"), "{m}");
+    let Obstacle::Circle { center, .. } = app.obstacles()[0] else {
+        panic!("a circle");
+    };
+    assert!(
+        center != DVec2::new(120.0, 70.0),
+        "it moved as far as it could"
+    );
+    // Delete over it removes it; over nothing it says so.
+    app.update(&mouse(center.x, center.y));
+    app.update(&key(Key::Delete));
+    assert!(app.obstacles().is_empty(), "{:?}", app.message());
+    app.update(&key(Key::Delete));
+    assert!(app.message().unwrap_or_default().contains("no obstacle"));
+}
+
+#[test]
+fn an_edit_that_would_put_a_bone_into_an_obstacle_is_undone_and_said() {
+    use crate::app::{app_in, key, mouse};
+    use ikchain::app::Key;
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 3, 50.0);
+    // The chain ends at (470, 240); a circle just beyond its tip.
+    app.update(&mouse(560.0, 240.0));
+    app.update(&mouse(505.0, 240.0));
+    app.update(&key(Key::Char('o')));
+    assert_eq!(app.obstacles().len(), 1);
+    let lengths = app.scene().body().lengths();
+    // `]` makes every segment 10% longer: the tip would enter the circle.
+    app.update(&key(Key::Char(']')));
+    assert_eq!(app.scene().body().lengths(), lengths);
+    assert!(
+        app.message().unwrap_or_default().contains("not done"),
+        "{:?}",
+        app.message()
+    );
+}
+
+#[test]
+fn a_recording_keeps_every_frame_s_obstacles_and_replays_them() {
+    use crate::app::{app_in, key, mouse};
+    use ikchain::app::Key;
+    let d = tempfile::tempdir().unwrap();
+    let mut app = app_in(d.path(), 4, 50.0);
+    app.update(&mouse(200.0, 100.0));
+    app.update(&key(Key::Char('o')));
+    app.update(&key(Key::Char('c')));
+    for k in 0..5 {
+        app.update(&mouse(450.0, 200.0 + 5.0 * k as f64));
+    }
+    // A second circle, mid-recording.
+    app.update(&mouse(560.0, 420.0));
+    app.update(&key(Key::Char('o')));
+    for k in 0..5 {
+        app.update(&mouse(450.0, 230.0 - 5.0 * k as f64));
+    }
+    app.update(&key(Key::Char('c')));
+    let file = app.saved()[0].clone();
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert!(
+        text.contains("[[obstacle]]") && text.contains("[[obstacles_at]]"),
+        "{text}"
+    );
+    let script = ikchain::script::read_script(&file).unwrap();
+    assert_eq!(script.body.obstacles().len(), 1);
+    let last = script.frame_count() - 1;
+    assert_eq!(script.obstacles_at(last).map(<[_]>::len), Some(2));
+    assert_eq!(script.obstacles_at(0), None);
+    // The replay ends in the pose the window ended in, bit for bit.
+    let out = d.path().join("replay.png");
+    let r = ikchain(
+        d.path(),
+        &[
+            "render",
+            file.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--trace",
+            "t.csv",
+        ],
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let trace = std::fs::read_to_string(d.path().join("t.csv")).unwrap();
+    let row = trace.lines().last().unwrap().to_string();
+    let angles: Vec<f64> = row.split(',').skip(8).map(|v| v.parse().unwrap()).collect();
+    let window: Vec<f64> = (app.scene().body().angles().iter())
+        .map(|a| ikchain::wrap_angle(*a).to_degrees())
+        .collect();
+    for (a, b) in angles.iter().zip(&window) {
+        assert!((a - b).abs() < 1e-9, "{angles:?} vs {window:?}");
+    }
+}

@@ -55,6 +55,7 @@ fn page_code(k: Key) -> u32 {
         Key::Escape => 7,
         Key::F1 => 8,
         Key::Backspace => 9,
+        Key::Delete => 10,
         Key::Char(c) => 256 + c as u32,
     }
 }

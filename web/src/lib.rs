@@ -165,7 +165,7 @@ pub extern "C" fn ik_start(w: u32, h: u32) -> u32 {
 }
 
 /// The key with the page's code (see `static/ikchain.js`): 1 Tab, 2-5 the arrows (up, down,
-/// left, right), 6 Space, 7 Escape, 8 F1, 9 Backspace; 256 + a character's code point for a
+/// left, right), 6 Space, 7 Escape, 8 F1, 9 Backspace, 10 Delete; 256 + a character's code point for a
 /// printable key (lowercase).
 fn key_of(code: u32) -> Option<Key> {
     Some(match code {
@@ -178,6 +178,7 @@ fn key_of(code: u32) -> Option<Key> {
         7 => Key::Escape,
         8 => Key::F1,
         9 => Key::Backspace,
+        10 => Key::Delete,
         c if c >= 256 => Key::Char(char::from_u32(c - 256)?.to_ascii_lowercase()),
         _ => return None,
     })

@@ -30,7 +30,7 @@
 
   // Keys as the app knows them (see web/src/lib.rs, key_of).
   const special = { Tab: 1, ArrowUp: 2, ArrowDown: 3, ArrowLeft: 4, ArrowRight: 5, " ": 6,
-                    Escape: 7, F1: 8, Backspace: 9 };
+                    Escape: 7, F1: 8, Backspace: 9, Delete: 10 };
   const keyCode = (e) => {
     if (e.key in special) return special[e.key];
     if (e.key.length === 1) return 256 + e.key.toLowerCase().codePointAt(0);
