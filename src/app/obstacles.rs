@@ -67,7 +67,7 @@ impl App {
             body.set_self_collision(false);
             let clearance = s.params().clearance;
             body.collision(clearance)
-                .map(|hit| format!("{}", body.bone_label(hit.bone)))
+                .map(|hit| body.bone_label(hit.bone))
         })
     }
 
