@@ -266,7 +266,13 @@ pub const BINDINGS: &[Binding] = &[
         "O       obstacle at the pointer (drag it to move, its rim to resize; Delete removes)",
         Some(("obstacle", "obstacle at pointer")),
     ),
-    (Key::Delete, false, Action::RemoveObstacle, "", None),
+    (
+        Key::Delete,
+        false,
+        Action::RemoveObstacle,
+        "",
+        Some(("obstacle-remove", "remove obstacle at pointer")),
+    ),
     (
         Key::Char('r'),
         false,

@@ -30,6 +30,9 @@ pub(super) enum Extra {
     Slides(Vec<SceneSlides>),
     /// Per scene (as the record's): its rest weight and its body's rest pose (canonical).
     Rest(Vec<(f64, Vec<f64>)>),
+    /// The obstacles (a circle's `[x, y, r]`, a wall's `[x1, y1, x2, y2]`), whether bones
+    /// keep from each other, and per scene (as the record's) its clearance, pixels.
+    World(Vec<Vec<f64>>, bool, Vec<f64>),
 }
 
 /// A scene's slide ranges and lengths (see [`Extra::Slides`]).
@@ -94,6 +97,17 @@ pub(super) fn written(app: &App) -> Vec<Extra> {
     let stretch = |s: &Scene| (s.params().stretch, s.body().stretched_lengths());
     if every().any(|s| stretch(s) != (1.0, Vec::new())) {
         extras.push(Extra::Stretch(every().map(stretch).collect()));
+    }
+    if body.has_world() || every().any(|s| s.params().clearance != 0.0) {
+        use crate::model::Obstacle;
+        let list = (body.obstacles().iter())
+            .map(|o| match *o {
+                Obstacle::Circle { center, radius } => vec![center.x, center.y, radius],
+                Obstacle::Segment { a, b } => vec![a.x, a.y, b.x, b.y],
+            })
+            .collect();
+        let clearances = every().map(|s| s.params().clearance).collect();
+        extras.push(Extra::World(list, body.self_collision(), clearances));
     }
     if every().any(|s| s.params().softness != 0.0) {
         extras.push(Extra::Softness(
@@ -194,6 +208,30 @@ pub(super) fn put(
                     if !s.body_mut().set_stretched_lengths(lengths) {
                         return Err(bad("stretched lengths that do not fit its bones".into()));
                     }
+                }
+            }
+            Extra::World(list, self_collision, clearances) => {
+                use crate::model::Obstacle;
+                if clearances.len() != scenes.len() {
+                    return Err(bad("its clearances do not fit its scenes".into()));
+                }
+                let obstacles = (list.iter())
+                    .map(|v| match v[..] {
+                        [x, y, r] => Obstacle::circle(x, y, r),
+                        [x1, y1, x2, y2] => Obstacle::segment(x1, y1, x2, y2),
+                        _ => Err("an obstacle of neither 3 nor 4 numbers".into()),
+                    })
+                    .collect::<Result<Vec<_>, String>>()
+                    .map_err(bad)?;
+                for (s, &clearance) in scenes.iter_mut().zip(clearances) {
+                    s.set_params(SolveParams {
+                        clearance,
+                        ..s.params()
+                    })?;
+                    let body = s.body_mut();
+                    body.set_obstacles(obstacles.clone());
+                    body.set_self_collision(*self_collision);
+                    body.check_free(clearance)?;
                 }
             }
             Extra::Softness(per) => {

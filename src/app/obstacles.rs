@@ -153,6 +153,25 @@ impl App {
         Obstacle::circle(c.x, c.y, r).ok()
     }
 
+    /// The clearance, pixels (the page's field): refused, and said, while some bone is nearer
+    /// an obstacle than that.
+    pub fn set_clearance(&mut self, px: f64) {
+        if !(px.is_finite() && (0.0..=1e4).contains(&px)) {
+            return self.say(format!("clearance: {px} is not a number of pixels from 0 to 10000"));
+        }
+        let scenes = std::iter::once(&self.scene).chain(&self.compare);
+        let hit = scenes.into_iter().find_map(|s| {
+            let b = s.body();
+            b.collision(px).map(|h| b.collision_error(&h, px))
+        });
+        if let Some(e) = hit {
+            return self.say(format!("clearance {px} px not set: {e}"));
+        }
+        let mut p = self.scene.params();
+        p.clearance = px;
+        self.set_params_by_value(p);
+    }
+
     /// `Delete` / `Backspace`: the obstacle under the pointer removed. False if there is none.
     pub(super) fn remove_obstacle_at_pointer(&mut self) -> bool {
         let Some((k, _)) = self.pointer.and_then(|m| self.obstacle_at(m)) else {

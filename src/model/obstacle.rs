@@ -31,7 +31,8 @@ pub enum Obstacle {
 }
 
 /// The distance between a bone and an obstacle (or another bone), and the two points that
-/// have it: on the bone, and on the other. Negative inside a disc (how far in).
+/// have it: on the bone, and on the other. Negative inside a disc (how far in) and across a
+/// wall or a bone (how far the nearer end is from the other).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gap {
     /// Pixels; negative when the bone is inside a disc.
@@ -204,7 +205,8 @@ fn nearest_on(p: DVec2, q: DVec2, c: DVec2) -> DVec2 {
     p + t * d
 }
 
-/// The gap between the segments `p..q` (a bone) and `a..b`: 0 where they cross.
+/// The gap between the segments `p..q` (a bone) and `a..b`: where they cross, minus the
+/// distance of the end nearest the other (0 where one touches the other).
 #[inline]
 pub fn segment_gap(p: DVec2, q: DVec2, a: DVec2, b: DVec2) -> Gap {
     let (r, s) = (q - p, b - a);
@@ -215,9 +217,19 @@ pub fn segment_gap(p: DVec2, q: DVec2, a: DVec2, b: DVec2) -> Gap {
         let t = (a - p).perp_dot(s) / denom;
         let u = (a - p).perp_dot(r) / denom;
         if (0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u) {
+            // Crossing: how far the nearer end is from the other segment, negative (an end
+            // on the other, a touch, is 0).
             let x = p + t * r;
+            let depth = [
+                (p - nearest_on(a, b, p)).length(),
+                (q - nearest_on(a, b, q)).length(),
+                (a - nearest_on(p, q, a)).length(),
+                (b - nearest_on(p, q, b)).length(),
+            ]
+            .into_iter()
+            .fold(f64::INFINITY, f64::min);
             return Gap {
-                distance: 0.0,
+                distance: -depth,
                 on_bone: x,
                 on_other: x,
             };
@@ -429,10 +441,12 @@ mod tests {
         let inside = c.gap(DVec2::new(-5.0, 8.0), DVec2::new(5.0, 8.0));
         assert!((inside.distance + 2.0).abs() < 1e-12);
         let w = Obstacle::segment(0.0, -1.0, 0.0, 1.0).unwrap();
+        // Across the wall: as far in as the nearer end (1 px); an end on it touches.
         assert_eq!(
-            w.gap(DVec2::new(-1.0, 0.0), DVec2::new(1.0, 0.0)).distance,
-            0.0
+            w.gap(DVec2::new(-1.0, 0.0), DVec2::new(3.0, 0.0)).distance,
+            -1.0
         );
+        assert_eq!(w.gap(DVec2::ZERO, DVec2::new(1.0, 0.0)).distance, 0.0);
         // Collinear bones apart (the straight chain's) are apart.
         let line = segment_gap(
             DVec2::ZERO,
@@ -445,7 +459,7 @@ mod tests {
             "{line:?}"
         );
         let apart = w.gap(DVec2::new(2.0, 0.0), DVec2::new(5.0, 3.0));
-        assert!((apart.distance - 5f64.sqrt()).abs() < 1e-12, "{apart:?}");
+        assert!((apart.distance - 2.0).abs() < 1e-12, "{apart:?}");
     }
 
     #[test]

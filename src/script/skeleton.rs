@@ -186,8 +186,7 @@ struct SkeletonFile {
     skeleton: Option<Spanned<RawSkeleton>>,
     #[serde(default)]
     solver: RawSolver,
-    #[serde(default)]
-    obstacle: Vec<Spanned<crate::settings::RawObstacle>>,
+    obstacle: Option<toml::Value>,
 }
 
 impl RawSkeleton {
@@ -465,7 +464,10 @@ fn parse_skeleton_file_at(
     let mut skeleton = sk
         .get_ref()
         .build(src, "skeleton", sk.span(), default_base)?;
-    let obstacles = crate::settings::obstacle_list(src, &file.obstacle, "obstacle")?;
+    let line_of = |k| crate::settings::header_line(src.text, "obstacle", k);
+    let given = file.obstacle;
+    let obstacles =
+        crate::settings::obstacle_list(src, given.as_ref(), "obstacle", &line_of)?;
     skeleton.set_obstacles(obstacles);
     Ok((skeleton, file.solver.settings(src, "solver")?))
 }

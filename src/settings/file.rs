@@ -36,47 +36,95 @@ pub(crate) struct RawChain {
     self_collision: Option<Spanned<bool>>,
 }
 
-/// An `[[obstacle]]` table as written: a circle `[x, y, r]` or a wall `[x1, y1, x2, y2]`.
-#[derive(Debug, Deserialize, Clone)]
-#[serde(deny_unknown_fields)]
-pub(crate) struct RawObstacle {
-    circle: Option<Numbers<3>>,
-    segment: Option<Numbers<4>>,
-}
-
-/// The `[[obstacle]]` tables (under `key`, as `key[k]` in messages) as obstacles, each
-/// checked: one of `circle` and `segment`, finite, a radius > 0.
+/// The `[[obstacle]]` tables (`value`, under `key`, as `key[k]` in messages; `None`: none) as
+/// obstacles, each checked: a table of one of `circle = [x, y, r]` and `segment = [x1, y1,
+/// x2, y2]`, finite, a radius > 0. Read from the TOML value (the page's module stays small:
+/// no reader of their own); a message names the file, the line of the `[[key]]` table, and
+/// the field.
 pub(crate) fn obstacle_list(
     src: &Source,
-    list: &[Spanned<RawObstacle>],
+    value: Option<&toml::Value>,
     key: &str,
+    line_of: &dyn Fn(usize) -> Option<usize>,
 ) -> Result<Vec<crate::model::Obstacle>, Error> {
     use crate::model::Obstacle;
+    let Some(value) = value else {
+        return Ok(Vec::new());
+    };
+    let at = |k: Option<usize>, m: String| {
+        let line = k.and_then(line_of).map(|l| format!(":{l}")).unwrap_or_default();
+        let field = k.map_or(key.to_string(), |k| format!("{key}[{k}]"));
+        Error::Setting {
+            origin: None,
+            message: format!("{}{line}: {field}: {m}", src.path.display()),
+        }
+    };
+    let Some(list) = value.as_array() else {
+        return Err(at(None, "expected [[obstacle]] tables".into()));
+    };
     let mut out = Vec::with_capacity(list.len());
     for (k, o) in list.iter().enumerate() {
-        let origin = src.origin(o.span(), &format!("{key}[{k}]"));
-        let made = match (&o.get_ref().circle, &o.get_ref().segment) {
-            (Some(Numbers([x, y, r])), None) => Obstacle::circle(*x, *y, *r),
-            (None, Some(Numbers([x1, y1, x2, y2]))) => Obstacle::segment(*x1, *y1, *x2, *y2),
+        let Some(t) = o.as_table() else {
+            return Err(at(Some(k), "expected a table with circle or segment".into()));
+        };
+        if let Some(other) = t.keys().find(|f| *f != "circle" && *f != "segment") {
+            return Err(at(
+                Some(k),
+                format!("unknown field `{other}` (expected circle or segment)"),
+            ));
+        }
+        let numbers = |f: &str, n: usize| -> Result<Option<Vec<f64>>, Error> {
+            let Some(v) = t.get(f) else { return Ok(None) };
+            let v: Option<Vec<f64>> = v.as_array().and_then(|a| {
+                a.iter()
+                    .map(|x| x.as_float().or(x.as_integer().map(|i| i as f64)))
+                    .collect()
+            });
+            match v {
+                Some(v) if v.len() == n => Ok(Some(v)),
+                _ => Err(at(Some(k), format!("{f}: expected a list of {n} numbers"))),
+            }
+        };
+        let made = match (numbers("circle", 3)?, numbers("segment", 4)?) {
+            (Some(c), None) => Obstacle::circle(c[0], c[1], c[2]),
+            (None, Some(s)) => Obstacle::segment(s[0], s[1], s[2], s[3]),
             (Some(_), Some(_)) => Err("give circle or segment, not both".into()),
             (None, None) => Err("give circle = [x, y, r] or segment = [x1, y1, x2, y2]".into()),
         };
-        out.push(made.map_err(|e| Error::at(&origin, e))?);
+        out.push(made.map_err(|e| at(Some(k), e))?);
     }
     Ok(out)
+}
+
+/// The line (from 1) of the `k`-th `[[header]]` table in `text`, if written so.
+pub(crate) fn header_line(text: &str, header: &str, k: usize) -> Option<usize> {
+    let want = format!("[[{header}]]");
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| l.trim() == want)
+        .nth(k)
+        .map(|(i, _)| i + 1)
 }
 
 /// A file's `[[obstacle]]` tables as a setting (none given: `None`).
 pub(crate) fn obstacles_setting(
     src: &Source,
-    list: &[Spanned<RawObstacle>],
+    value: Option<&toml::Value>,
 ) -> Result<Option<Val<Vec<crate::model::Obstacle>>>, Error> {
-    let Some(first) = list.first() else {
+    let line_of = |k| header_line(src.text, "obstacle", k);
+    let list = obstacle_list(src, value, "obstacle", &line_of)?;
+    if list.is_empty() {
         return Ok(None);
-    };
+    }
+    let line = line_of(0).unwrap_or(1);
     Ok(Some(Val {
-        origin: src.origin(first.span(), "obstacle[0]"),
-        value: obstacle_list(src, list, "obstacle")?,
+        origin: Origin::File {
+            path: src.path.to_path_buf(),
+            line,
+            column: 1,
+            key: "obstacle[0]".into(),
+        },
+        value: list,
     }))
 }
 
@@ -428,15 +476,14 @@ struct ChainFile {
     chain: RawChain,
     #[serde(default)]
     solver: RawSolver,
-    #[serde(default)]
-    obstacle: Vec<Spanned<RawObstacle>>,
+    obstacle: Option<toml::Value>,
 }
 
 /// Reads a chain file's text: `[chain]`, `[solver]` and `[[obstacle]]` tables, nothing else.
 pub fn parse_chain_file(src: &Source) -> Result<(ChainSettings, SolverSettings), Error> {
     let file: ChainFile = src.deserialize(src.text)?;
     let mut chain = file.chain.settings(src, "chain");
-    chain.obstacles = obstacles_setting(src, &file.obstacle)?;
+    chain.obstacles = obstacles_setting(src, file.obstacle.as_ref())?;
     Ok((chain, file.solver.settings(src, "solver")?))
 }
 

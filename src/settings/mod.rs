@@ -13,7 +13,7 @@ mod tests;
 
 pub use crate::error::Origin;
 pub use chain::{ChainSettings, DEFAULT_LENGTH, DEFAULT_SEGMENTS, LimitList};
-pub(crate) use file::{Numbers, RawChain, RawObstacle, RawSolver, obstacle_list};
+pub(crate) use file::{Numbers, RawChain, RawSolver, header_line, obstacle_list};
 pub use file::{Source, open_input, parse_chain_file, read_chain_file, read_input};
 pub use solver::SolverSettings;
 

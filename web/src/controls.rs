@@ -40,15 +40,9 @@ pub extern "C" fn ik_state() -> u32 {
 
 /// `{"solver", "segments", "tolerance", "compare", "example", "size", "target", "base",
 /// "angles_deg", "lengths", ..., "target_angle"}` in app pixels and degrees
-/// (`target_angle`: the active effector's angle goal, or null; `pole`: its pole, or null).
+/// (`target_angle`: the active effector's angle goal, or null; `pole`: its pole, or null;
+/// `obstacles`: `[x, y, r]` per circle, `[x1, y1, x2, y2]` per wall; `clearance`: pixels).
 fn state_json(app: &App, example: Option<&str>) -> String {
-    let num = |x: f64| {
-        if x.is_finite() {
-            format!("{x}")
-        } else {
-            "null".to_string()
-        }
-    };
     let list = |v: &mut dyn Iterator<Item = f64>| v.map(num).collect::<Vec<_>>().join(",");
     let scene = app.scene();
     let body = scene.body();
@@ -82,7 +76,7 @@ fn state_json(app: &App, example: Option<&str>) -> String {
          \"size\":[{w},{h}],\"target\":[{},{}],\"base\":[{},{}],\"angles_deg\":[{}],\"lengths\":[{}],\
          \"mode\":\"{}\",\"limit_mode\":\"{}\",\"probe_deg\":{},\"max_iterations\":{},\"selected\":{},\
          \"joint\":{},\"paused\":{},\"hud\":{},\"landscape\":{},\"recording\":{},\"stepping\":{},\
-         \"target_angle\":{},\"pole\":{},\"manipulability\":{}}}",
+         \"target_angle\":{},\"pole\":{},\"manipulability\":{},\"obstacles\":[{}],\"clearance\":{}}}",
         scene.solver_kind().name(),
         body.len(),
         num(scene.params().tolerance),
@@ -116,7 +110,38 @@ fn state_json(app: &App, example: Option<&str>) -> String {
         app.active_pole()
             .map_or("null".into(), |p| format!("[{},{}]", num(p.x), num(p.y))),
         app.manipulability_shown(),
+        obstacles(app.obstacles()),
+        num(params.clearance),
     )
+}
+
+/// A number as the state writes it (null when not finite).
+fn num(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x}")
+    } else {
+        "null".to_string()
+    }
+}
+
+/// The obstacles as the state writes them: `[x, y, r]` per circle, `[x1, y1, x2, y2]` per
+/// wall.
+fn obstacles(list: &[ikchain::Obstacle]) -> String {
+    let one = |o: &ikchain::Obstacle| match *o {
+        ikchain::Obstacle::Circle { center, radius } => {
+            format!("[{},{},{}]", num(center.x), num(center.y), num(radius))
+        }
+        ikchain::Obstacle::Segment { a, b } => {
+            format!("[{},{},{},{}]", num(a.x), num(a.y), num(b.x), num(b.y))
+        }
+    };
+    list.iter().map(one).collect::<Vec<_>>().join(",")
+}
+
+/// The clearance, pixels.
+#[unsafe(no_mangle)]
+pub extern "C" fn ik_set_clearance(px: f64) {
+    with_page((), |p| p.app.set_clearance(px))
 }
 
 /// The page's controls, from the key bindings' one table (`ikchain::app::BINDINGS`), as JSON

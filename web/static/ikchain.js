@@ -366,6 +366,7 @@
       jointStiffness: byId("joint-stiffness"), jointName: byId("joint-name"),
       jointSlide: byId("joint-slide"), jointSlideRange: byId("joint-slide-range"),
       manipulability: byId("manipulability"),
+      clearance: byId("clearance"), obstacleCount: byId("obstacle-count"),
       targetAngle: byId("target-angle"),
     });
     // The one table (ikchain::app::BINDINGS): each control's key and action. Controls that are
@@ -374,7 +375,8 @@
     const table = JSON.parse(text());
     const binding = Object.fromEntries(table.map((c) => [c.id, c]));
     const act = (id) => ik.ik_act(binding[id].index);
-    const buttonGroups = { "joint-next": "joint-buttons", "joint-prev": "joint-buttons" };
+    const buttonGroups = { "joint-next": "joint-buttons", "joint-prev": "joint-buttons",
+                           "obstacle": "obstacle-buttons", "obstacle-remove": "obstacle-buttons" };
     for (const c of table) {
       const el = byId(c.id);
       if (el) {
@@ -398,6 +400,7 @@
       ik.ik_set_solver(solverNames.indexOf(controls.solver.value));
     });
     number(controls.segments, (n) => { if (n >= 1) ik.ik_set_segments(Math.round(n)); });
+    number(controls.clearance, (v) => ik.ik_set_clearance(v));
     number(controls.tolerance, (d) => ik.ik_set_tolerance(d));
     number(controls.probe, (g) => ik.ik_set_probe(g));
     number(controls.maxIterations, (n) => ik.ik_set_max_iterations(Math.max(1, Math.round(n))));
@@ -446,6 +449,11 @@
       put(controls.limitMode, s.limit_mode);
       controls.compare.checked = s.compare;
       controls.manipulability.checked = s.manipulability;
+      if (document.activeElement !== controls.clearance) controls.clearance.value = s.clearance;
+      const n = s.obstacles.length;
+      controls.obstacleCount.textContent = n === 0
+        ? "no obstacles: O adds one at the pointer, a drag moves it"
+        : n + (n === 1 ? " obstacle" : " obstacles") + ": drag to move (the rim resizes), Delete removes";
       put(controls.example, s.example === null ? "" : s.example);
       const j = s.joint;
       for (const c of [controls.jointLength, controls.jointLimits, controls.jointStiffness, controls.jointSlide]) c.disabled = !j;

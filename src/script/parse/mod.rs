@@ -12,7 +12,7 @@ mod path;
 use super::*;
 use crate::error::{Error, Num};
 use crate::limits::{MAX_COORD, MAX_SIDE};
-use crate::settings::{Numbers, Origin, RawChain, RawObstacle, RawSolver, Source, obstacle_list};
+use crate::settings::{Numbers, Origin, RawChain, RawSolver, Source, header_line, obstacle_list};
 use crate::style::{Rgb, Style};
 use path::parse_path;
 
@@ -34,22 +34,12 @@ struct RawScript<P> {
     /// A skeleton script's active effector from a frame on: `[[frame, "name"], ...]` (`""`:
     /// none), as recordings write it.
     active: Option<Spanned<Vec<(u64, String)>>>,
-    /// The circles and walls no bone enters (at frame 0, in a recording).
-    #[serde(default)]
-    obstacle: Vec<Spanned<RawObstacle>>,
-    /// A recording's obstacles from a frame on: each table's `frame` and its `obstacle`
-    /// tables, the whole set from that frame.
-    #[serde(default)]
-    obstacles_at: Vec<Spanned<RawObstaclesAt>>,
-}
-
-/// `[[obstacles_at]]` as written.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawObstaclesAt {
-    frame: u64,
-    #[serde(default)]
-    obstacle: Vec<Spanned<RawObstacle>>,
+    /// The circles and walls no bone enters (at frame 0, in a recording): `[[obstacle]]`
+    /// tables, read from the TOML value.
+    obstacle: Option<toml::Value>,
+    /// A recording's obstacles from a frame on: `[[obstacles_at]]` tables, each a `frame` and
+    /// its `[[obstacles_at.obstacle]]` tables, the whole set from that frame.
+    obstacles_at: Option<toml::Value>,
 }
 
 impl<P> RawScript<P> {
@@ -336,8 +326,8 @@ pub fn parse_script(src: &Source) -> Result<Script, Error> {
         let mut skeleton = sk
             .get_ref()
             .build(src, "skeleton", sk.span(), canvas_centre)?;
-        skeleton.set_obstacles(obstacle_list(src, &raw.obstacle, "obstacle")?);
-        let obstacles = obstacle_changes(src, &raw.obstacles_at)?;
+        skeleton.set_obstacles(script_obstacles(src, raw.obstacle.as_ref())?);
+        let obstacles = obstacle_changes(src, raw.obstacles_at.as_ref())?;
         let mut per: Vec<Option<TargetPath>> = vec![None; skeleton.effectors().len()];
         let many = paths.len() > 1;
         for (k, p) in paths.iter().enumerate() {
@@ -411,8 +401,8 @@ pub fn parse_script(src: &Source) -> Result<Script, Error> {
         .unwrap_or_default();
     // Build the chain now, so a bad script fails before any rendering.
     let mut body = chain.build()?;
-    body.set_obstacles(obstacle_list(src, &raw.obstacle, "obstacle")?);
-    let obstacles = obstacle_changes(src, &raw.obstacles_at)?;
+    body.set_obstacles(script_obstacles(src, raw.obstacle.as_ref())?);
+    let obstacles = obstacle_changes(src, raw.obstacles_at.as_ref())?;
     if paths.len() > 1 {
         return Err(Error::at(
             &src.origin(paths[1].span(), "path[1]"),
@@ -448,22 +438,56 @@ pub fn parse_script(src: &Source) -> Result<Script, Error> {
     })
 }
 
+/// A script's `[[obstacle]]` tables.
+fn script_obstacles(
+    src: &Source,
+    value: Option<&toml::Value>,
+) -> Result<Vec<crate::model::Obstacle>, Error> {
+    let line_of = |k| header_line(src.text, "obstacle", k);
+    obstacle_list(src, value, "obstacle", &line_of)
+}
+
 /// A recording's `[[obstacles_at]]`: frames increasing, each set checked.
 fn obstacle_changes(
     src: &Source,
-    list: &[Spanned<RawObstaclesAt>],
+    value: Option<&toml::Value>,
 ) -> Result<Vec<(u64, Vec<crate::model::Obstacle>)>, Error> {
+    let Some(value) = value else {
+        return Ok(Vec::new());
+    };
+    let bad = |k: usize, m: &str| {
+        let line = header_line(src.text, "obstacles_at", k)
+            .map(|l| format!(":{l}"))
+            .unwrap_or_default();
+        Error::Setting {
+            origin: None,
+            message: format!("{}{line}: obstacles_at[{k}]: {m}", src.path.display()),
+        }
+    };
+    let list = value.as_array().map(Vec::as_slice).unwrap_or_default();
+    if value.as_array().is_none() {
+        return Err(bad(0, "expected [[obstacles_at]] tables"));
+    }
     let mut out: Vec<(u64, Vec<crate::model::Obstacle>)> = Vec::with_capacity(list.len());
     for (k, at) in list.iter().enumerate() {
-        let key = format!("obstacles_at[{k}]");
-        let frame = at.get_ref().frame;
+        let table = at.as_table().ok_or_else(|| bad(k, "expected a table"))?;
+        if let Some(other) = table.keys().find(|f| *f != "frame" && *f != "obstacle") {
+            return Err(bad(k, &format!("unknown field `{other}` (expected frame and obstacle)")));
+        }
+        let frame = table
+            .get("frame")
+            .and_then(toml::Value::as_integer)
+            .and_then(|f| u64::try_from(f).ok())
+            .ok_or_else(|| bad(k, "frame: expected a whole number >= 0"))?;
         if out.last().is_some_and(|l| l.0 >= frame) {
-            return Err(Error::at(
-                &src.origin(at.span(), &key),
-                format!("frame {frame} is not after the one before: frames must increase"),
+            return Err(bad(
+                k,
+                &format!("frame {frame} is not after the one before: frames must increase"),
             ));
         }
-        let set = obstacle_list(src, &at.get_ref().obstacle, &format!("{key}.obstacle"))?;
+        let line = header_line(src.text, "obstacles_at", k);
+        let key = format!("obstacles_at[{k}].obstacle");
+        let set = obstacle_list(src, table.get("obstacle"), &key, &|_| line)?;
         out.push((frame, set));
     }
     Ok(out)

@@ -71,6 +71,7 @@ impl Fence {
     /// Replaces the proposal `to` (with its positions `to_fk`) by the free part of the motion
     /// from the free pose `from`, slid along what it met (see the module docs). False (nothing
     /// changed) when the whole motion is free.
+    #[inline(never)]
     pub(super) fn keep_free(
         &mut self,
         sk: &Skeleton,
@@ -132,6 +133,7 @@ impl Fence {
 
     /// Whether the straight motion from the pose `from` to `to` is proved free (the whole
     /// of it; `from` free itself).
+    #[inline(never)]
     fn reaches(&mut self, sk: &Skeleton, from: &[f64], to: &[f64]) -> bool {
         let joints = sk.joints();
         self.delta.clear();
@@ -150,6 +152,7 @@ impl Fence {
 
     /// Whether the bones of `sk` at the pose `angles` stay free while their lengths go
     /// straight to `lengths` (a tip moves at most the sum of the changes on its path).
+    #[inline(never)]
     pub(super) fn lengths_free(&mut self, sk: &Skeleton, angles: &[f64], lengths: &[f64]) -> bool {
         if !self.on {
             return true;
@@ -186,6 +189,7 @@ impl Fence {
 
     /// Advances `at` along `delta` as far as is proved free (see the module docs), `at`
     /// left at the last pose reached; the fraction of `delta` taken (1: all of it).
+    #[inline(never)]
     fn advance(&mut self, sk: &Skeleton) -> f64 {
         let n = sk.len();
         let parents = sk.parents();
@@ -244,6 +248,7 @@ impl Fence {
 
     /// At the positions in `fk`: the largest step along `delta` proved free, and the
     /// smallest gap less the clearance.
+    #[inline(never)]
     fn safe_step(&mut self, sk: &Skeleton) -> (f64, f64) {
         let n = sk.len();
         let c0 = self.clearance;
@@ -283,6 +288,7 @@ impl Fence {
     /// hair of the smallest): the gradient of each contact's distance in joint space, and
     /// `delta` projected onto the half-spaces that do not close them. False when nothing of
     /// `delta` is left.
+    #[inline(never)]
     fn slide_along(&mut self, sk: &Skeleton) -> bool {
         let n = sk.len();
         self.fk.run(sk, &self.at, directions);
