@@ -16,7 +16,7 @@ use crate::solve::{SolveParams, SolveReport, Solver, SolverKind};
 pub const HISTORY: usize = 240;
 
 /// Body, solver and targets, stepped one frame at a time.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Scene {
     body: Skeleton,
     params: SolveParams,
@@ -46,6 +46,36 @@ pub struct Scene {
     angles: Vec<Option<f64>>,
     explain_angles: Vec<Option<f64>>,
     radians: Vec<Option<f64>>,
+}
+
+/// Field by field as the derive would, each through one helper per type that is not inlined
+/// (see the solver's state): the same clone in less of the page's module.
+impl Clone for Scene {
+    fn clone(&self) -> Self {
+        #[inline(never)]
+        fn c<T: Clone>(x: &T) -> T {
+            x.clone()
+        }
+        Self {
+            body: c(&self.body),
+            params: self.params,
+            solver: c(&self.solver),
+            targets: c(&self.targets),
+            rest: self.rest,
+            frame: self.frame,
+            last: c(&self.last),
+            history: c(&self.history),
+            before: c(&self.before),
+            before_lengths: c(&self.before_lengths),
+            explain_targets: c(&self.explain_targets),
+            spare: c(&self.spare),
+            one: c(&self.one),
+            active: self.active,
+            angles: c(&self.angles),
+            explain_angles: c(&self.explain_angles),
+            radians: c(&self.radians),
+        }
+    }
 }
 
 /// A scene's last solve, solved again with every iteration recorded (see

@@ -157,7 +157,9 @@ impl App {
     /// an obstacle than that.
     pub fn set_clearance(&mut self, px: f64) {
         if !(px.is_finite() && (0.0..=1e4).contains(&px)) {
-            return self.say(format!("clearance: {px} is not a number of pixels from 0 to 10000"));
+            return self.say(format!(
+                "clearance: {px} is not a number of pixels from 0 to 10000"
+            ));
         }
         let scenes = std::iter::once(&self.scene).chain(&self.compare);
         let hit = scenes.into_iter().find_map(|s| {

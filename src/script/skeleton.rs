@@ -466,8 +466,7 @@ fn parse_skeleton_file_at(
         .build(src, "skeleton", sk.span(), default_base)?;
     let line_of = |k| crate::settings::header_line(src.text, "obstacle", k);
     let given = file.obstacle;
-    let obstacles =
-        crate::settings::obstacle_list(src, given.as_ref(), "obstacle", &line_of)?;
+    let obstacles = crate::settings::obstacle_list(src, given.as_ref(), "obstacle", &line_of)?;
     skeleton.set_obstacles(obstacles);
     Ok((skeleton, file.solver.settings(src, "solver")?))
 }

@@ -52,7 +52,10 @@ pub(crate) fn obstacle_list(
         return Ok(Vec::new());
     };
     let at = |k: Option<usize>, m: String| {
-        let line = k.and_then(line_of).map(|l| format!(":{l}")).unwrap_or_default();
+        let line = k
+            .and_then(line_of)
+            .map(|l| format!(":{l}"))
+            .unwrap_or_default();
         let field = k.map_or(key.to_string(), |k| format!("{key}[{k}]"));
         Error::Setting {
             origin: None,
@@ -65,7 +68,10 @@ pub(crate) fn obstacle_list(
     let mut out = Vec::with_capacity(list.len());
     for (k, o) in list.iter().enumerate() {
         let Some(t) = o.as_table() else {
-            return Err(at(Some(k), "expected a table with circle or segment".into()));
+            return Err(at(
+                Some(k),
+                "expected a table with circle or segment".into(),
+            ));
         };
         if let Some(other) = t.keys().find(|f| *f != "circle" && *f != "segment") {
             return Err(at(

@@ -472,7 +472,10 @@ fn obstacle_changes(
     for (k, at) in list.iter().enumerate() {
         let table = at.as_table().ok_or_else(|| bad(k, "expected a table"))?;
         if let Some(other) = table.keys().find(|f| *f != "frame" && *f != "obstacle") {
-            return Err(bad(k, &format!("unknown field `{other}` (expected frame and obstacle)")));
+            return Err(bad(
+                k,
+                &format!("unknown field `{other}` (expected frame and obstacle)"),
+            ));
         }
         let frame = table
             .get("frame")
