@@ -30,8 +30,11 @@ pub struct Landscape {
     pub y_range: (f64, f64),
     /// `err` per sample, row by row from the lowest y angle; within a row from the lowest x.
     pub values: Vec<f64>,
-    /// Whether each sample lies within both joints' limits.
+    /// Whether each sample lies within both joints' limits (and, among obstacles, is free).
     pub allowed: Vec<bool>,
+    /// Among obstacles (or with self-collision): whether each sample's pose collides, a bone
+    /// nearer an obstacle (or another bone) than the clearance; empty without any.
+    pub forbidden: Vec<bool>,
     /// The smallest and largest `err` of the allowed samples (of all, if none is allowed).
     pub min: f64,
     /// See `min`.
@@ -130,7 +133,12 @@ impl Slice<'_> {
         (c(self.joints[0], a), c(self.joints[1], b))
     }
 
-    fn sample(&self, joints: (usize, usize), size: usize) -> Result<Landscape, Error> {
+    fn sample(
+        &self,
+        joints: (usize, usize),
+        size: usize,
+        forbid: Option<&dyn Fn(f64, f64) -> bool>,
+    ) -> Result<Landscape, Error> {
         if !(2..=MAX_SAMPLES).contains(&size) {
             return Err(Error::BadParam {
                 name: "landscape samples",
@@ -185,6 +193,15 @@ impl Slice<'_> {
                 allowed.push(self.allowed(xs[k], b));
             }
         }
+        // Among obstacles: the poses that collide, forbidden as the limits forbid.
+        let mut forbidden = Vec::new();
+        if let Some(f) = forbid {
+            for (i, ok) in allowed.iter_mut().enumerate() {
+                let hit = f(xs[i % size], ys[i / size]);
+                forbidden.push(hit);
+                *ok &= !hit;
+            }
+        }
         let mut best = (f64::NAN, f64::NAN, f64::INFINITY);
         let (mut min, mut max) = (f64::INFINITY, f64::NEG_INFINITY);
         // Over the allowed samples; a range narrower than a cell has none, and then over all,
@@ -211,6 +228,7 @@ impl Slice<'_> {
             y_range: yr,
             values,
             allowed,
+            forbidden,
             min,
             max,
             best,
@@ -351,9 +369,32 @@ pub fn error_landscape(
     joints: (usize, usize),
     size: usize,
 ) -> Result<Landscape, Error> {
+    error_landscape_among(sk, start, targets, joints, size, 0.0)
+}
+
+/// [`error_landscape`] with the body's obstacles (and self-collision) at `clearance`: the
+/// samples whose pose collides are [`Landscape::forbidden`] (and not allowed).
+pub fn error_landscape_among(
+    sk: &Skeleton,
+    start: &[f64],
+    targets: &[Option<DVec2>],
+    joints: (usize, usize),
+    size: usize,
+    clearance: f64,
+) -> Result<Landscape, Error> {
     let s = slice(sk, start, targets, joints)?;
     let (i, j) = (joints.0.min(joints.1), joints.0.max(joints.1));
-    s.sample((i, j), size)
+    if !sk.has_world() {
+        return s.sample((i, j), size, None);
+    }
+    let fk = std::cell::RefCell::new((crate::model::Kinematics::default(), sk.angles()));
+    let collides = |a: f64, b: f64| {
+        let (fk, angles) = &mut *fk.borrow_mut();
+        (angles[i], angles[j]) = (a, b);
+        fk.run(sk, angles, crate::model::std_directions);
+        crate::model::margin(sk, fk, clearance) < 0.0
+    };
+    s.sample((i, j), size, Some(&collides))
 }
 
 /// The local minimum of the same slice from `(x, y)` (angles of the landscape's x and y

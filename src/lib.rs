@@ -69,7 +69,9 @@ pub mod iterations {
 
 pub use error::{Error, Num};
 pub use glam::DVec2;
-pub use landscape::{Landscape, MAX_SAMPLES, error_landscape, local_minimum, pair_for};
+pub use landscape::{
+    Landscape, MAX_SAMPLES, error_landscape, error_landscape_among, local_minimum, pair_for,
+};
 pub use limits::{
     DEFAULT_POPULATION, MAX_ANGLE_DEG, MAX_BENCH_TARGETS, MAX_COORD, MAX_INPUT_BYTES,
     MAX_ITERATIONS, MAX_POPULATION, MAX_SEGMENTS, MAX_SIDE, MAX_WEIGHT, MIN_POPULATION,

@@ -337,7 +337,14 @@ impl Scene {
         } else {
             &self.targets
         };
-        crate::landscape::error_landscape(&self.body, &start, targets, joints, size)
+        crate::landscape::error_landscape_among(
+            &self.body,
+            &start,
+            targets,
+            joints,
+            size,
+            self.params.clearance,
+        )
     }
 
     /// A copy of the scene with the body in `angles` and its sliding bones at `lengths` (a

@@ -117,7 +117,11 @@ pub(super) fn draw_landscape(
         pixmap,
         x0 as i32,
         (y0 + side as f32) as i32 + 21,
-        "ring: the pose  cross: lowest allowed",
+        if l.forbidden.iter().any(|f| *f) {
+            "ring: the pose  cross: best  red: collides"
+        } else {
+            "ring: the pose  cross: lowest allowed"
+        },
         DIM,
     );
     let lx = x0 + side as f32 + 8.0;
@@ -170,7 +174,14 @@ fn heatmap(l: &Landscape, side: u32) -> Option<Pixmap> {
                 1.0
             };
             let mut c = lut[(t * 255.0).round() as usize];
-            if !l.allowed[i] {
+            if l.forbidden.get(i).copied().unwrap_or(false) {
+                // Hatched red: the pose collides, where no solve among the obstacles goes.
+                c = if (x + y) % 6 < 2 {
+                    [0x20, 0x08, 0x0a]
+                } else {
+                    [0x8a, 0x2a, 0x30]
+                };
+            } else if !l.allowed[i] {
                 // Hatched grey: outside the limits, where a hard-limited solve cannot go.
                 c = if (x + y) % 6 < 2 {
                     [0x12, 0x12, 0x16]

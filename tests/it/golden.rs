@@ -193,6 +193,7 @@ cases! {
     a_chain_pulled_toward_its_rest_pose => "rest-pose",
     a_chain_wrapping_round_a_disc_of_an_obstacle_course => "obstacle-course",
     a_chain_looping_without_crossing_itself => "self-collision",
+    the_landscape_with_an_obstacle_as_a_forbidden_region => "landscape-obstacles",
 }
 
 #[test]

@@ -477,3 +477,37 @@ fn a_recording_keeps_every_frame_s_obstacles_and_replays_them() {
         assert!((a - b).abs() < 1e-9, "{angles:?} vs {window:?}");
     }
 }
+
+#[test]
+fn the_landscape_forbids_the_poses_that_collide_and_only_those() {
+    let mut body = Skeleton::straight(DVec2::ZERO, 2, 100.0).unwrap();
+    body.set_obstacles(vec![Obstacle::circle(150.0, 80.0, 30.0).unwrap()]);
+    let start = body.angles();
+    let l = ikchain::error_landscape_among(
+        &body,
+        &start,
+        &[Some(DVec2::new(0.0, 150.0))],
+        (0, 1),
+        48,
+        0.0,
+    )
+    .unwrap();
+    assert_eq!(l.forbidden.len(), 48 * 48);
+    let n = l.forbidden.iter().filter(|f| **f).count();
+    assert!(n > 0 && n < 48 * 48 / 2, "{n} forbidden");
+    for row in 0..48 {
+        for col in 0..48 {
+            let (a, b) = l.angles_at(col, row);
+            let mut pose = body.clone();
+            pose.set_angles(&[a, b]).unwrap();
+            let i = row * 48 + col;
+            assert_eq!(l.forbidden[i], pose.check_free(0.0).is_err(), "{a} {b}");
+            assert!(!(l.forbidden[i] && l.allowed[i]));
+        }
+    }
+    // Without obstacles, nothing is forbidden.
+    let plain = Skeleton::straight(DVec2::ZERO, 2, 100.0).unwrap();
+    let l = ikchain::error_landscape(&plain, &start, &[Some(DVec2::new(0.0, 150.0))], (0, 1), 48)
+        .unwrap();
+    assert!(l.forbidden.is_empty());
+}
