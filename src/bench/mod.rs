@@ -45,6 +45,8 @@ pub struct BenchConfig {
     pub obstacles: Vec<crate::model::Obstacle>,
     /// Pixels the bones keep from them.
     pub clearance: f64,
+    /// The rest pose's weight (the straight start is the rest pose; 0: off).
+    pub rest_weight: f64,
 }
 
 impl Default for BenchConfig {
@@ -61,6 +63,7 @@ impl Default for BenchConfig {
             traces: 200,
             obstacles: Vec::new(),
             clearance: 0.0,
+            rest_weight: 0.0,
         }
     }
 }
@@ -210,11 +213,15 @@ pub fn run(cfg: &BenchConfig) -> Result<BenchResult, Error> {
     let mut straight = Skeleton::from_joints(DVec2::ZERO, vec![joint; cfg.segments])?;
     straight.set_obstacles(cfg.obstacles.clone());
     straight.check_free(cfg.clearance)?;
+    if cfg.rest_weight > 0.0 {
+        straight.rest_from_start();
+    }
     let reach = straight.reach();
     let params = SolveParams {
         tolerance: cfg.tolerance,
         max_iterations: cfg.max_iterations,
         clearance: cfg.clearance,
+        rest_weight: cfg.rest_weight,
         ..SolveParams::default()
     };
     params.validate()?;

@@ -165,11 +165,15 @@ pub fn run(
         tolerance: cfg.tolerance,
         max_iterations: cfg.max_iterations,
         clearance,
+        rest_weight: cfg.rest_weight,
         ..SolveParams::default()
     };
     params.validate()?;
     let list = cases(cfg, count, fixed, clearance)?;
-    let straight = chain(cfg)?;
+    let mut straight = chain(cfg)?;
+    if cfg.rest_weight > 0.0 {
+        straight.rest_from_start();
+    }
     let mut rows = Vec::new();
     for &kind in &cfg.solvers {
         let mut solver = Solver::new(kind);

@@ -90,6 +90,15 @@ pub(super) fn bench(args: BenchArgs) -> Result<(), Failure> {
         )));
     }
     let clearance = args.world.clearance.unwrap_or(0.0);
+    let rest_weight = args.rest_weight.unwrap_or(0.0);
+    let check = ikchain::SolveParams {
+        rest_weight,
+        ..ikchain::SolveParams::default()
+    };
+    check
+        .validate()
+        .map_err(|e| input(anyhow!("--rest-weight: {e}")))?;
+    cfg.rest_weight = rest_weight;
     if !(clearance.is_finite() && (0.0..=1e12).contains(&clearance)) {
         return Err(input(anyhow!(
             "--clearance: must be a finite number from 0 to 1e12 pixels (got {clearance})"

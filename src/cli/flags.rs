@@ -125,6 +125,10 @@ pub struct BenchArgs {
     /// entered an obstacle (see docs/solvers.md).
     #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = parse_count, conflicts_with_all = ["plot", "skeleton", "paper"])]
     pub random_obstacles: Option<usize>,
+    /// Pull the joints toward the straight start pose with this weight, a secondary goal that
+    /// never costs reach (default 0: off; see docs/goals.md).
+    #[arg(long, value_name = "W", allow_hyphen_values = true, value_parser = parse_f64, conflicts_with_all = ["skeleton", "paper"])]
+    pub rest_weight: Option<f64>,
     #[command(flatten)]
     pub world: WorldArgs,
 }

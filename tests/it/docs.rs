@@ -61,6 +61,8 @@ fn the_readme_is_a_front_page() {
         "web",
         "library",
         "testing",
+        "goals",
+        "obstacles",
     ] {
         assert!(
             readme.contains(&format!("](docs/{page}.md)")),

@@ -511,3 +511,70 @@ fn the_landscape_forbids_the_poses_that_collide_and_only_those() {
         .unwrap();
     assert!(l.forbidden.is_empty());
 }
+
+#[test]
+fn chain_files_skeleton_files_and_scripts_take_obstacle_tables_and_name_a_bad_one() {
+    let d = tempfile::tempdir().unwrap();
+    let w = |name: &str, text: &str| {
+        let p = d.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    // A chain file: the wall is in the way of the start pose, so the solve says so.
+    let chain = w(
+        "chain.toml",
+        "[chain]\nsegments = 3\nlength = 50\n\n[solver]\nclearance = 2\n\n[[obstacle]]\nsegment = [120, -20, 120, 20]\n",
+    );
+    let out = ikchain(d.path(), &["solve", "--chain", &chain, "--target", "50,50"]);
+    assert_fails(
+        &out,
+        2,
+        &["joint 2", "obstacle 1 (segment 120,-20 to 120,20)"],
+    );
+    // Flags replace the file's obstacles: a free pose then solves.
+    let out = ikchain(
+        d.path(),
+        &[
+            "solve",
+            "--chain",
+            &chain,
+            "--target",
+            "50,50",
+            "--obstacle",
+            "circle:0,200,20",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // A skeleton file with a circle and self-collision.
+    let sk = w(
+        "tree.toml",
+        "[skeleton]\nself_collision = true\n\n[[skeleton.bone]]\nname = \"a\"\nlength = 60\n\n[[skeleton.bone]]\nname = \"b\"\nparent = \"a\"\nlength = 60\nangle = 170\n\n[[skeleton.bone]]\nname = \"c\"\nparent = \"b\"\nlength = 60\nangle = 170\n\n[[obstacle]]\ncircle = [0, 100, 10]\n",
+    );
+    let out = ikchain(
+        d.path(),
+        &["solve", "--skeleton", &sk, "--target", "c=50,60"],
+    );
+    assert_fails(&out, 2, &["bone a", "bone c"]);
+    // A bad table names its file, its line and its field.
+    let bad = w(
+        "bad.toml",
+        "[canvas]\nwidth = 200\nheight = 200\n\n[[obstacle]]\ncircle = [10, 10, 5]\n\n[[obstacle]]\ncircle = [50, 50, -5]\n\n[path]\npoints = [[0, 10, 10], [1, 20, 20]]\n",
+    );
+    let out = ikchain(d.path(), &["render", &bad, "-o", "x.gif"]);
+    assert_fails(
+        &out,
+        2,
+        &["bad.toml:8", "obstacle[1]", "radius must be > 0"],
+    );
+    let unknown = w(
+        "u.toml",
+        "[chain]\nsegments = 2\n\n[[obstacle]]\nsquare = [1, 2]\n",
+    );
+    let out = ikchain(d.path(), &["solve", "--chain", &unknown, "--target", "1,1"]);
+    assert_fails(&out, 2, &["u.toml:4", "unknown field `square`"]);
+    assert!(!d.path().join("x.gif").exists());
+}

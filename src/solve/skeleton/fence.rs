@@ -133,6 +133,7 @@ impl Fence {
 
     /// Whether the straight motion from the pose `from` to `to` is proved free (the whole
     /// of it; `from` free itself).
+    #[cfg(feature = "bench")]
     #[inline(never)]
     fn reaches(&mut self, sk: &Skeleton, from: &[f64], to: &[f64]) -> bool {
         let joints = sk.joints();
@@ -357,6 +358,7 @@ impl Fence {
 /// Whether the straight motion of `sk` from the pose `from` to `to` (canonical radians) keeps
 /// `clearance` from every obstacle all the way, proved as the fence proves it (the bench's
 /// random walks and tests).
+#[cfg(feature = "bench")]
 pub(crate) fn motion_is_free(sk: &Skeleton, from: &[f64], to: &[f64], clearance: f64) -> bool {
     let mut fence = Fence {
         on: sk.has_world(),

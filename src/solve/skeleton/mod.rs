@@ -64,6 +64,7 @@ pub(super) mod unstick;
 
 use anderson::{Anderson, dot};
 use cholesky::cholesky_solve;
+#[cfg(feature = "bench")]
 pub(crate) use fence::motion_is_free;
 use goal::Active;
 use gradient::settled;
