@@ -60,7 +60,7 @@ pub enum Error {
     },
     /// A pose is not free: a bone is nearer an obstacle (or, with self-collision, another
     /// bone) than the clearance.
-    #[error("the pose is not free: {bone} {} {with}{}", if *.distance < 0.0 { format!("is {} px into", Num(-*.distance)) } else if *.distance == 0.0 { "touches".to_string() } else { format!("is {} px from", Num(*.distance)) }, if *.clearance > 0.0 { format!(" (clearance {} px)", Num(*.clearance)) } else { String::new() })]
+    #[error("the pose is not free: {bone} {} {with}{}", if *.distance < 0.0 { format!("is {} px into", crate::model::short(-*.distance)) } else if *.distance == 0.0 { "touches".to_string() } else { format!("is {} px from", crate::model::short(*.distance)) }, if *.clearance > 0.0 { format!(" (clearance {} px)", Num(*.clearance)) } else { String::new() })]
     Collides {
         /// The bone (`joint i` or `bone NAME`).
         bone: String,

@@ -134,7 +134,7 @@ impl Obstacle {
 
     /// How a message names obstacle `k` (from 1, in the order given).
     pub fn describe(&self, k: usize) -> String {
-        let n = |v: f64| crate::error::Num(v).to_string();
+        let n = |v: f64| short(v);
         match *self {
             Obstacle::Circle { center, radius } => format!(
                 "obstacle {} (circle at {},{} radius {})",
@@ -191,6 +191,12 @@ impl Obstacle {
             },
         }
     }
+}
+
+/// A number as a message writes it: to a hundredth of a pixel (a point the window placed has
+/// every digit of a mouse's float).
+pub(crate) fn short(v: f64) -> String {
+    crate::error::Num((v * 100.0).round() / 100.0).to_string()
 }
 
 /// The point of the segment `p..q` nearest `c`.

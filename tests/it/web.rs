@@ -262,6 +262,7 @@ fn the_page_runs_the_app_in_headless_chromium() {
             "skeleton.png",
             "page-slide.png",
             "page-manipulability.png",
+            "page-obstacle.png",
         ] {
             let _ = std::fs::copy(dir.path().join(name), shots.join(name));
         }

@@ -293,6 +293,26 @@ try {
   s = await press("y");
   const shownManip = await page.evaluate(() => document.getElementById("manipulability").checked);
   check(s.manipulability === false && !shownManip, `Y: the ellipses off again: ${s.manipulability}`);
+  // Obstacles: button#obstacle drops a circle at the pointer's last place on the canvas (pushed
+  // off the bones), input#clearance sets the clearance, Delete over it removes it.
+  s = await setField("clearance", 3);
+  check(s.clearance === 3, `input#clearance 3: ${s.clearance}`);
+  await page.mouse.move(...client(300, 150), { steps: 2 });
+  await page.waitForTimeout(150);
+  await page.locator("#obstacle").click();
+  await page.waitForTimeout(200);
+  s = await st();
+  check(s.obstacles.length === 1 && s.obstacles[0].length === 3, `button#obstacle: ${JSON.stringify(s.obstacles)}`);
+  // A clearance the pose does not keep is refused (the circle touches the chain's clearance).
+  s = await setField("clearance", 40);
+  check(s.clearance === 3, `input#clearance 40 refused: ${s.clearance}`);
+  await page.screenshot({ path: path.join(out, "page-obstacle.png") });
+  const [ox, oy] = s.obstacles[0];
+  await page.mouse.move(...client(ox, oy), { steps: 2 });
+  await page.waitForTimeout(150);
+  s = await press("Delete");
+  check(s.obstacles.length === 0, `Delete over the obstacle: ${JSON.stringify(s.obstacles)}`);
+  s = await setField("clearance", 0);
   s = await setField("probe", 1.5);
   check(s.probe_deg === 1.5, `#probe 1.5: ${s.probe_deg}`);
   s = await setField("max-iterations", 50);
