@@ -164,3 +164,29 @@ fn bad_links_are_refused_with_what_is_wrong_and_change_nothing() {
     assert!(e.contains("example"), "{e}");
     assert_same(&scene_layer(&mut b), &before, "unchanged");
 }
+
+#[test]
+fn obstacles_their_clearance_and_self_collision_come_back_from_a_link() {
+    let mut a = default_app();
+    wander(&mut a, 30);
+    a.set_clearance(4.0);
+    a.update(&Input {
+        mouse: Some(DVec2::new(200.0, 120.0)),
+        keys: vec![Key::Char('o')],
+        ..Input::default()
+    });
+    assert_eq!(a.obstacles().len(), 1, "{:?}", a.message());
+    wander(&mut a, 20);
+    let link = a.link();
+    let mut b = default_app();
+    b.open_link(&Link::parse(&link).unwrap()).unwrap();
+    assert_eq!(b.obstacles(), a.obstacles());
+    assert_eq!(b.scene().params().clearance, 4.0);
+    assert_same(&scene_layer(&mut a), &scene_layer(&mut b), "scene layer");
+    // A link of a scene without obstacles is the link it was (no trailing extra).
+    let plain = default_app();
+    assert!(!plain.link().is_empty());
+    let mut c = default_app();
+    c.open_link(&Link::parse(&plain.link()).unwrap()).unwrap();
+    assert!(c.obstacles().is_empty());
+}
