@@ -34,6 +34,9 @@ pub const MIN_POPULATION: usize = 4;
 
 /// Largest population of the genetic algorithm (each generation evaluates every pose).
 pub const MAX_POPULATION: usize = 10_000;
+/// Most numbers the genetic algorithm's population may hold: joints x population (8e8 bytes
+/// for it and its next generation); a larger solve is refused up front, never an abort.
+pub const MAX_GENETIC_NUMBERS: u64 = 100_000_000;
 
 /// Largest weight of an effector (so weighted sums stay finite).
 pub const MAX_WEIGHT: f64 = 1e12;

@@ -143,6 +143,7 @@ impl Solver {
         params: &SolveParams,
     ) -> Result<SolveReport, Error> {
         params.validate()?;
+        check_population(self.kind, body.len(), params.population)?;
         // Checked first, so that an error changes nothing; loaded again on the stretched body.
         self.state.load_goals(body, targets, angles, params)?;
         if self.state.stretch(body, targets, params) {
@@ -281,3 +282,24 @@ pub(crate) fn keep_last_step(body: &mut Skeleton, before: &[f64]) {
 /// Settling rule shared by the position-based solvers: an iteration that brings the effector
 /// closer by less than this many pixels ends the solve.
 pub(crate) const SETTLE_PX: f64 = 1e-9;
+
+/// The genetic algorithm holds joints x population numbers (twice, with the next
+/// generation): above [`crate::limits::MAX_GENETIC_NUMBERS`] a solve is refused, naming both.
+pub(crate) fn check_population(
+    kind: SolverKind,
+    joints: usize,
+    population: usize,
+) -> Result<(), Error> {
+    let held = joints as u64 * population as u64;
+    let max = crate::limits::MAX_GENETIC_NUMBERS;
+    if kind == SolverKind::Genetic && held > max {
+        return Err(Error::BadParam {
+            name: "population",
+            value: population as f64,
+            reason: format!(
+                "times the {joints} joints is {held} numbers for the genetic algorithm to hold, above its bound of {max} (1e8): use fewer joints or a smaller population"
+            ),
+        });
+    }
+    Ok(())
+}

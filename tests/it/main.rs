@@ -15,6 +15,7 @@ mod docs;
 mod faults;
 mod fuzz_corpus;
 mod golden;
+mod hostile;
 mod iterations;
 mod iterations_cli;
 mod link;
