@@ -50,6 +50,17 @@ impl IterationFile {
         let Some(path) = &args.iterations else {
             return Ok(None);
         };
+        // A regular file only: a FIFO would block the solve until a reader came (and a
+        // device is never replaced), --force or not, as -o and --trace.
+        if let Ok(meta) = std::fs::metadata(path)
+            && !meta.is_file()
+        {
+            return Err(input(anyhow!(
+                "--iterations {}: {} (a FIFO, socket or device); give a regular file",
+                path.display(),
+                if meta.is_dir() { "is a folder" } else { "is not a regular file" }
+            )));
+        }
         // Never over an input, nor into the file standard output already writes, --force or
         // not (as `render` refuses -o equal to --trace).
         let inputs = [

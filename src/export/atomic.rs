@@ -350,6 +350,10 @@ pub(super) fn sync(path: &Path) -> Result<(), Error> {
 /// Whether `path` is the file this process's standard output goes to (`ikchain solve >
 /// out.jsonl --iterations out.jsonl` would interleave two outputs in one file).
 pub fn is_stdout(path: &Path) -> bool {
+    // Never opened unless a regular file: opening a FIFO blocks until a writer comes.
+    if !fs::metadata(path).is_ok_and(|m| m.is_file()) {
+        return false;
+    }
     match (
         same_file::Handle::stdout(),
         same_file::Handle::from_path(path),
@@ -362,7 +366,12 @@ pub fn is_stdout(path: &Path) -> bool {
 /// Whether two paths name the same file: the same file when both exist (`same-file`), else
 /// the same absolute path (the folder resolved, the file name compared as given).
 pub fn same_file(a: &Path, b: &Path) -> bool {
-    if let Ok(same) = same_file::is_same_file(a, b) {
+    // Only regular files and folders are opened to compare them: opening a FIFO blocks.
+    let openable = |p: &Path| fs::metadata(p).is_ok_and(|m| m.is_file() || m.is_dir());
+    if openable(a)
+        && openable(b)
+        && let Ok(same) = same_file::is_same_file(a, b)
+    {
         return same;
     }
     let absolute = |p: &Path| -> Option<PathBuf> {

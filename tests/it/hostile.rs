@@ -52,3 +52,55 @@ fn a_genetic_population_too_large_for_memory_is_refused_up_front_naming_both_num
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+#[cfg(unix)]
+#[test]
+fn iterations_into_a_fifo_is_refused_at_once_and_the_fifo_kept() {
+    let d = tempfile::tempdir().unwrap();
+    let fifo = d.path().join("pipe");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if !made.is_ok_and(|s| s.success()) {
+        eprintln!("skipped: no mkfifo");
+        return;
+    }
+    let sk = d.path().join("tree.toml");
+    std::fs::write(
+        &sk,
+        "[skeleton]\n[[skeleton.bone]]\nname = \"a\"\nlength = 50\n[[skeleton.bone]]\nname = \"b\"\nparent = \"a\"\nlength = 50\n",
+    )
+    .unwrap();
+    let (fifo_s, sk_s) = (fifo.to_str().unwrap(), sk.to_str().unwrap());
+    for force in [false, true] {
+        for skeleton in [false, true] {
+            let mut a = vec!["solve", "--iterations", fifo_s];
+            if skeleton {
+                a.extend(["--skeleton", sk_s, "--target", "b=60,20"]);
+            } else {
+                a.extend(["--target", "100,20"]);
+            }
+            if force {
+                a.push("--force");
+            }
+            // A child that blocked on the FIFO would hang this test: it is killed after 20 s.
+            let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_ikchain"))
+                .args(&a)
+                .current_dir(d.path())
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap();
+            let start = std::time::Instant::now();
+            while child.try_wait().unwrap().is_none() {
+                if start.elapsed().as_secs() > 20 {
+                    let _ = child.kill();
+                    panic!("{a:?} blocked on the FIFO");
+                }
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+            let out = child.wait_with_output().unwrap();
+            assert_fails(&out, 2, &["--iterations", "not a regular file"]);
+            let meta = std::fs::symlink_metadata(&fifo).unwrap();
+            assert!(!meta.is_file(), "the FIFO is kept");
+        }
+    }
+}
