@@ -31,6 +31,14 @@ pub(super) fn bench(args: BenchArgs) -> Result<(), Failure> {
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| input(anyhow!("--solver: {e}")))?
     };
+    if let Some((k, s)) = (solvers.iter().enumerate()).find(|(k, s)| solvers[..*k].contains(s)) {
+        return Err(input(anyhow!(
+            "--solver {}: {} is given twice (name each solver once; solver {} of the list)",
+            args.solver,
+            s.name(),
+            k + 1
+        )));
+    }
     if let Some(tree) = args.skeleton.map(Into::into) {
         let mut params = ikchain::SolveParams::default();
         if let Some(t) = args.tolerance {

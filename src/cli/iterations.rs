@@ -58,7 +58,11 @@ impl IterationFile {
             return Err(input(anyhow!(
                 "--iterations {}: {} (a FIFO, socket or device); give a regular file",
                 path.display(),
-                if meta.is_dir() { "is a folder" } else { "is not a regular file" }
+                if meta.is_dir() {
+                    "is a folder"
+                } else {
+                    "is not a regular file"
+                }
             )));
         }
         // Never over an input, nor into the file standard output already writes, --force or

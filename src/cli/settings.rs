@@ -81,3 +81,14 @@ pub(super) fn settings(
     let params = ss.params().map_err(input)?;
     Ok((built, ss.kind(), params))
 }
+
+/// One line on stderr when soft limits are asked of a method that has none (only the
+/// gradient's penalty can be soft; every other method keeps its limits hard).
+pub(super) fn warn_soft_limits(kind: SolverKind, params: &SolveParams) {
+    if params.limits == ikchain::LimitMode::Soft && kind != SolverKind::Gradient {
+        eprintln!(
+            "ikchain: warning: soft limits are the gradient method's alone; {} keeps the limits hard",
+            kind.name()
+        );
+    }
+}

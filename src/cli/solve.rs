@@ -163,6 +163,7 @@ fn chain_job(args: &SolveArgs) -> Result<Job, Failure> {
 
 /// Solves every frame in turn, one JSON line each.
 fn run(mut job: Job, args: &SolveArgs) -> Result<(), Failure> {
+    super::settings::warn_soft_limits(job.kind, &job.params);
     let mut solver = Solver::new(job.kind);
     super::stop_on_signals();
     let mut trace = IterationFile::create(args, &job.body, job.kind)?;
@@ -245,13 +246,28 @@ pub(super) struct SkeletonLine {
 
 /// `ikchain solve --skeleton FILE`: the skeleton of the file, its effectors' targets by name.
 fn skeleton_job(path: &std::path::Path, args: &SolveArgs) -> Result<Job, Failure> {
-    use ikchain::script::skeleton::{read_skeleton_file, read_skeleton_targets};
+    use ikchain::script::skeleton::{read_skeleton_anywhere, read_skeleton_targets};
     if let Some(flag) = args.chain.first_given() {
         return Err(input(anyhow!(
             "{flag} does not apply to --skeleton (bones, base and limits are in the skeleton file)"
         )));
     }
-    let (mut sk, file_solver) = read_skeleton_file(path).map_err(input)?;
+    // Any file that holds a skeleton: a skeleton file, or a script of one (its [canvas] and
+    // paths are not read here; a note says so).
+    let (mut sk, file_solver, _) =
+        read_skeleton_anywhere(path, ikchain::DVec2::ZERO).map_err(input)?;
+    let script = ikchain::settings::read_input(path, "skeleton file").is_ok_and(|t| {
+        matches!(
+            ikchain::script::kind_of(&t),
+            ikchain::script::FileKind::Script { .. }
+        )
+    });
+    if script {
+        eprintln!(
+            "ikchain: note: {} is a script: its [skeleton] and [solver] are solved, its [canvas] and [[path]] tables ignored",
+            path.display()
+        );
+    }
     let ss = (args.chain.world).overlay(file_solver.overlaid(args.solver.settings()));
     let params = ss.params().map_err(input)?;
     args.chain.world.set_on(&mut sk);

@@ -28,6 +28,7 @@ pub(super) fn app_config(args: &WindowArgs) -> Result<AppConfig, Failure> {
     };
     super::settings::set_poles(&mut config.body, &args.pole)?;
     super::settings::set_rest(&mut config.body, args.chain.rest.as_deref())?;
+    super::settings::warn_soft_limits(config.kind, &config.params);
     config
         .body
         .check_free(config.params.clearance)

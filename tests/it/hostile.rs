@@ -104,3 +104,84 @@ fn iterations_into_a_fifo_is_refused_at_once_and_the_fifo_kept() {
         }
     }
 }
+
+#[test]
+fn solve_reads_the_skeleton_of_a_script_and_says_it_ignores_the_rest() {
+    let out = ikchain(
+        &root(),
+        &[
+            "solve",
+            "--skeleton",
+            "examples/plant.toml",
+            "--target",
+            "F381=600,300",
+        ],
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("note") && err.contains("[canvas]"), "{err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("\"F381\""));
+    // A skeleton file gets no note.
+    let out = ikchain(
+        &root(),
+        &[
+            "solve",
+            "--skeleton",
+            "examples/skeletons/y.toml",
+            "--target",
+            "left=100,-200",
+        ],
+    );
+    assert!(out.status.success());
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn soft_limits_on_another_method_say_so_and_a_solver_named_twice_is_an_error() {
+    let out = ikchain(
+        &root(),
+        &[
+            "solve",
+            "--soft-limits",
+            "--solver",
+            "dls",
+            "--limits",
+            "-30:30",
+            "--target",
+            "100,100",
+        ],
+    );
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("warning") && err.contains("gradient") && err.contains("dls"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    let out = ikchain(
+        &root(),
+        &[
+            "solve",
+            "--soft-limits",
+            "--limits",
+            "-30:30",
+            "--target",
+            "100,100",
+        ],
+    );
+    assert!(
+        out.status.success() && out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = ikchain(
+        &root(),
+        &["bench", "--solver", "dls,ccd,dls", "--targets", "3"],
+    );
+    assert_fails(&out, 2, &["--solver", "dls is given twice"]);
+}
