@@ -453,10 +453,17 @@ pub struct SvdDetail {
 /// The genetic algorithm's iteration: one generation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GeneticDetail {
-    /// The population after the generation, each pose's angles (canonical order), best first.
+    /// The best of the population after the generation (at most
+    /// [`GeneticDetail::RECORDED`]), each pose's angles (canonical order), best first.
     pub population: Vec<Vec<f64>>,
     /// Each pose's `err`, in the same order.
     pub errs: Vec<f64>,
     /// The mutation's scale this generation, radians (before each joint's `1 + stiffness`).
     pub sigma: f64,
+}
+
+impl GeneticDetail {
+    /// Members kept in a record: the best 32, which the step mode draws (a population of
+    /// 10,000 would write 10,000 poses per generation).
+    pub const RECORDED: usize = 32;
 }

@@ -185,3 +185,51 @@ fn soft_limits_on_another_method_say_so_and_a_solver_named_twice_is_an_error() {
     );
     assert_fails(&out, 2, &["--solver", "dls is given twice"]);
 }
+
+#[test]
+fn a_genetic_solve_s_iteration_records_keep_the_best_32_members_not_the_population() {
+    let d = tempfile::tempdir().unwrap();
+    let out = ikchain(
+        d.path(),
+        &[
+            "solve",
+            "--solver",
+            "genetic",
+            "--segments",
+            "50",
+            "--population",
+            "2000",
+            "--max-iterations",
+            "5",
+            "--target",
+            "2000,1000",
+            "--iterations",
+            "it.jsonl",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(d.path().join("it.jsonl")).unwrap();
+    let mut records = 0;
+    for line in text.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        let pop = v["population"].as_array().unwrap();
+        assert_eq!(pop.len(), 32, "best 32 members, not 2000");
+        assert_eq!(v["population_err"].as_array().unwrap().len(), 32);
+        // Best first.
+        let errs: Vec<f64> = (v["population_err"].as_array().unwrap().iter())
+            .map(|e| e.as_f64().unwrap())
+            .collect();
+        assert!(errs.windows(2).all(|w| w[0] <= w[1]), "{errs:?}");
+        records += 1;
+    }
+    assert!(records >= 1);
+    assert!(
+        text.len() < 200_000 * records,
+        "{} bytes for {records} records",
+        text.len()
+    );
+}

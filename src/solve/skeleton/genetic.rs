@@ -265,12 +265,12 @@ impl SolveState {
             }
             if self.rec.on {
                 let d = Detail::Genetic(GeneticDetail {
-                    population: ga
-                        .order
-                        .iter()
+                    population: (ga.order.iter().take(GeneticDetail::RECORDED))
                         .map(|&i| ga.poses[i * n..(i + 1) * n].to_vec())
                         .collect(),
-                    errs: ga.order.iter().map(|&i| ga.errs[i]).collect(),
+                    errs: (ga.order.iter().take(GeneticDetail::RECORDED))
+                        .map(|&i| ga.errs[i])
+                        .collect(),
                     sigma,
                 });
                 self.log(sk, true, d);
