@@ -578,3 +578,13 @@ fn chain_files_skeleton_files_and_scripts_take_obstacle_tables_and_name_a_bad_on
     assert_fails(&out, 2, &["u.toml:4", "unknown field `square`"]);
     assert!(!d.path().join("x.gif").exists());
 }
+
+#[test]
+fn an_obstacle_s_flag_form_reads_back_as_the_same_obstacle() {
+    for o in [
+        Obstacle::circle(1.5, -2.25, 3.0).unwrap(),
+        Obstacle::segment(0.1, 0.2, 300.0, -4e3).unwrap(),
+    ] {
+        assert_eq!(Obstacle::parse(&o.to_flag()).unwrap(), o);
+    }
+}

@@ -51,8 +51,6 @@ pub(super) struct Fence {
     grads: Vec<Vec<f64>>,
     /// Per bone: the sum of |dq| on its path, of |dq| S_j, and the path's length to its tip.
     sums: (Vec<f64>, Vec<f64>, Vec<f64>),
-    /// Proposals cut in this solve (for the tests).
-    pub(super) cuts: usize,
 }
 
 impl Fence {
@@ -60,7 +58,6 @@ impl Fence {
     pub(super) fn begin(&mut self, sk: &Skeleton, params: &SolveParams) {
         self.on = sk.has_world();
         self.clearance = params.clearance;
-        self.cuts = 0;
     }
 
     /// Whether the positions `fk` keep the clearance.
@@ -100,7 +97,6 @@ impl Fence {
         if t >= 1.0 {
             return false;
         }
-        self.cuts += 1;
         for _ in 0..SLIDES {
             // The rest of the step from the contact pose, less its part toward what it met.
             for c in 0..n {
@@ -148,7 +144,7 @@ impl Fence {
         self.at.clear();
         self.at.extend_from_slice(from);
         self.fk.run(sk, from, directions);
-        self.free(sk, &self.fk.clone()) && self.advance(sk) >= 1.0
+        crate::model::margin(sk, &self.fk, self.clearance) >= 0.0 && self.advance(sk) >= 1.0
     }
 
     /// Whether the bones of `sk` at the pose `angles` stay free while their lengths go
