@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand};
 
 use super::enums::{FormatArg, ModeArg, SkeletonArg, SolverArg, TableArg};
+pub use super::world::WorldArgs;
 use ikchain::settings::{ChainSettings, LimitList, SolverSettings, Val};
 use ikchain::{DVec2, LimitMode};
 
@@ -261,46 +262,6 @@ pub struct ChainArgs {
     pub world: WorldArgs,
 }
 
-/// Obstacles and self-collision (every command that solves).
-#[derive(Debug, Args, Clone, Default)]
-pub struct WorldArgs {
-    /// An obstacle no bone enters, pixels (repeatable; replaces a file's): circle:X,Y,R or
-    /// segment:X1,Y1,X2,Y2.
-    #[arg(long, value_name = "circle:X,Y,R|segment:X1,Y1,X2,Y2", allow_hyphen_values = true, value_parser = parse_obstacle)]
-    pub obstacle: Vec<ikchain::Obstacle>,
-    /// Pixels every bone keeps from every obstacle (default 0: bones may touch, never enter).
-    #[arg(long, value_name = "PX", allow_hyphen_values = true, value_parser = parse_f64)]
-    pub clearance: Option<f64>,
-    /// Keep bones that share no joint from crossing each other.
-    #[arg(long)]
-    pub self_collision: bool,
-}
-
-impl WorldArgs {
-    /// Sets the flags' obstacles (replacing the body's, when given) and self-collision (when
-    /// given) on `body`.
-    pub fn set_on(&self, body: &mut ikchain::Skeleton) {
-        if !self.obstacle.is_empty() {
-            body.set_obstacles(self.obstacle.clone());
-        }
-        if self.self_collision {
-            body.set_self_collision(true);
-        }
-    }
-
-    /// `solver` with `--clearance` over it, when given.
-    pub fn overlay(&self, solver: SolverSettings) -> SolverSettings {
-        solver.overlaid(SolverSettings {
-            clearance: self.clearance.map(|v| Val::flag(v, "--clearance")),
-            ..SolverSettings::default()
-        })
-    }
-}
-
-fn parse_obstacle(v: &str) -> Result<ikchain::Obstacle, String> {
-    ikchain::Obstacle::parse(v)
-}
-
 /// Solver flags shared by every command.
 #[derive(Debug, Args, Clone)]
 pub struct SolverArgs {
@@ -477,7 +438,7 @@ fn parse_weight(s: &str) -> Result<(String, f64), String> {
     Ok((name, w))
 }
 
-fn parse_f64(s: &str) -> Result<f64, String> {
+pub(super) fn parse_f64(s: &str) -> Result<f64, String> {
     let v: f64 = s
         .trim()
         .parse()

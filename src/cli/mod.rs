@@ -10,6 +10,7 @@ mod render;
 mod settings;
 mod solve;
 mod window;
+mod world;
 
 use std::io::Write;
 

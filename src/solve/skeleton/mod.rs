@@ -46,6 +46,7 @@ mod explain;
 mod fabrik;
 mod fence;
 mod genetic;
+mod state_clone;
 /// The seeded random numbers of the genetic algorithm and the gradient's hops (and tests').
 pub(super) use genetic::SplitMix64;
 mod goal;
@@ -56,6 +57,7 @@ mod pole;
 mod reach;
 #[cfg(feature = "hooks")]
 mod reference;
+mod report;
 mod rest;
 mod slide;
 mod subspace;
@@ -226,85 +228,6 @@ pub(crate) struct SolveState {
     /// The report's pose and positions.
     rep_angles: Vec<f64>,
     rep_fk: Kinematics,
-}
-
-/// Field by field as the derive would, each through one helper per type that is not inlined:
-/// the same clone in a fraction of the code (the page's module).
-impl Clone for SolveState {
-    fn clone(&self) -> Self {
-        #[inline(never)]
-        fn c<T: Clone>(x: &T) -> T {
-            x.clone()
-        }
-        Self {
-            act: c(&self.act),
-            range: c(&self.range),
-            angles: c(&self.angles),
-            start: c(&self.start),
-            trial: c(&self.trial),
-            fk: c(&self.fk),
-            trial_fk: c(&self.trial_fk),
-            grad: c(&self.grad),
-            gscale: self.gscale,
-            vel: c(&self.vel),
-            steps: c(&self.steps),
-            dir: c(&self.dir),
-            sums: c(&self.sums),
-            path_d: c(&self.path_d),
-            path_p: c(&self.path_p),
-            eff: c(&self.eff),
-            fwd: c(&self.fwd),
-            jac: c(&self.jac),
-            dls: c(&self.dls),
-            mat: c(&self.mat),
-            rhs: c(&self.rhs),
-            step: c(&self.step),
-            free: c(&self.free),
-            anderson: c(&self.anderson),
-            unstick: c(&self.unstick),
-            weight_prefix: c(&self.weight_prefix),
-            memory: c(&self.memory),
-            alpha: c(&self.alpha),
-            spare_pair: c(&self.spare_pair),
-            spare_step: c(&self.spare_step),
-            sub_wait: self.sub_wait,
-            sub_miss: self.sub_miss,
-            fresh: self.fresh,
-            split: self.split,
-            angled: self.angled,
-            sliding: self.sliding,
-            inv_stiff: c(&self.inv_stiff),
-            prev_grad: c(&self.prev_grad),
-            last_angles: c(&self.last_angles),
-            pending: self.pending,
-            aims: c(&self.aims),
-            how: self.how,
-            step_scale: self.step_scale,
-            obj: self.obj,
-            small: self.small,
-            total_w: self.total_w,
-            reach: self.reach,
-            any_penalty: self.any_penalty,
-            any_limits: self.any_limits,
-            last_step: self.last_step,
-            rec: c(&self.rec),
-            rec_fk: c(&self.rec_fk),
-            rec_angles: c(&self.rec_angles),
-            last_pose: c(&self.last_pose),
-            sweep_angles: c(&self.sweep_angles),
-            trace: c(&self.trace),
-            jm: c(&self.jm),
-            svd: c(&self.svd),
-            parts: c(&self.parts),
-            parts_used: self.parts_used,
-            ga: c(&self.ga),
-            cg: c(&self.cg),
-            stretched: c(&self.stretched),
-            fence: c(&self.fence),
-            rep_angles: c(&self.rep_angles),
-            rep_fk: c(&self.rep_fk),
-        }
-    }
 }
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -626,56 +549,6 @@ impl SolveState {
             err(d, self.reach, joints, &self.start, angles)
         } else {
             d / self.reach
-        }
-    }
-}
-
-impl SolveState {
-    /// The report of a solve that took `iterations`: each effector's distance to its target in
-    /// the body's written pose (positions by the standard library's `sin_cos`, as the body's
-    /// own), the largest, and convergence; one effector's without an allocation.
-    pub(crate) fn report(
-        &mut self,
-        sk: &Skeleton,
-        targets: &[Option<DVec2>],
-        angles: &[Option<f64>],
-        iterations: usize,
-        params: &SolveParams,
-    ) -> SolveReport {
-        let tolerance = params.tolerance;
-        self.rep_angles.clear();
-        self.rep_angles.extend(sk.joints().iter().map(|j| j.angle));
-        self.rep_fk
-            .run(sk, &self.rep_angles, crate::model::std_directions);
-        let tips = &self.rep_fk.tip;
-        let error_of = |(e, t): (&crate::model::Effector, &Option<DVec2>)| {
-            t.map(|t| super::distance(tips[e.bone], t))
-        };
-        let each = sk.effectors().iter().zip(targets).map(error_of);
-        let errors: super::Errors = if targets.len() == 1 {
-            super::Errors::one(each.clone().next().flatten())
-        } else {
-            each.collect::<Vec<_>>().into()
-        };
-        let error = errors.iter().flatten().fold(0.0, |m: f64, &e| m.max(e));
-        let mut angle_errors = Vec::new();
-        if angles.iter().any(Option::is_some) {
-            let abs = &self.rep_fk.abs;
-            let of =
-                |(e, a): (&crate::model::Effector, &Option<f64>)| a.map(|a| wrap(abs[e.bone] - a));
-            angle_errors.extend(sk.effectors().iter().zip(angles).map(of));
-        }
-        let angles_met = angle_errors
-            .iter()
-            .flatten()
-            .all(|e| e.abs() <= params.angle_tolerance);
-        SolveReport {
-            iterations,
-            converged: angles_met && errors.iter().flatten().all(|&e| e <= tolerance),
-            errors,
-            error,
-            angle_errors,
-            stretch: self.stretched.clone(),
         }
     }
 }
