@@ -19,7 +19,7 @@ use serde::Serialize;
 use super::{BenchConfig, OutputFormat, micros3, percentile, write_rows};
 use crate::error::Error;
 use crate::model::{Joint, Limits, Obstacle, Skeleton};
-use crate::solve::{SolveParams, Solver, SolverKind, motion_is_free};
+use crate::solve::{SolveParams, Solver, SolverKind, SplitMix64, motion_is_free};
 
 /// Steps of the random walk to each target.
 pub const WALK: usize = 40;
@@ -58,21 +58,9 @@ pub struct ObstacleCase {
     pub target: DVec2,
 }
 
-/// SplitMix64, the bench's own seeded numbers.
-struct Rng(u64);
-
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn within(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
+/// A number in `[lo, hi)` from the crate's seeded generator.
+fn within(rng: &mut SplitMix64, lo: f64, hi: f64) -> f64 {
+    lo + (hi - lo) * rng.unit()
 }
 
 /// The straight chain of `cfg` with its limits.
@@ -101,7 +89,7 @@ pub fn cases(
     let straight = body.angles();
     body.set_obstacles(fixed.to_vec());
     body.check_free(clearance)?;
-    let mut rng = Rng(cfg.seed ^ 0x6f62_7374_6163_6c65);
+    let mut rng = SplitMix64::new(cfg.seed ^ 0x6f62_7374_6163_6c65);
     let mut out = Vec::with_capacity(cfg.targets);
     for _ in 0..cfg.targets {
         let mut obstacles = fixed.to_vec();
@@ -115,9 +103,9 @@ pub fn cases(
             }
             let (r, a) = (
                 rng.unit().sqrt() * reach,
-                rng.within(-1.0, 1.0) * std::f64::consts::PI,
+                within(&mut rng, -1.0, 1.0) * std::f64::consts::PI,
             );
-            let radius = rng.within(RADII.0, RADII.1);
+            let radius = within(&mut rng, RADII.0, RADII.1);
             let c = Obstacle::circle(r * a.cos(), r * a.sin(), radius).map_err(Error::Input)?;
             obstacles.push(c);
             body.set_obstacles(obstacles.clone());
@@ -131,7 +119,7 @@ pub fn cases(
         for _ in 0..WALK {
             for (c, (n, &p)) in next.iter_mut().zip(&pose).enumerate() {
                 let j = &body.joints()[c];
-                *n = crate::solve::clamp_joint(j, p + rng.within(-WALK_STEP, WALK_STEP));
+                *n = crate::solve::clamp_joint(j, p + within(&mut rng, -WALK_STEP, WALK_STEP));
             }
             if motion_is_free(&body, &pose, &next, clearance) {
                 pose.clone_from(&next);

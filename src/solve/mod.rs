@@ -252,7 +252,7 @@ pub(crate) fn clamp_joint(j: &crate::model::Joint, angle: f64) -> f64 {
 
 pub(crate) use crate::model::wrap;
 #[cfg(feature = "bench")]
-pub(crate) use skeleton::motion_is_free;
+pub(crate) use skeleton::{SplitMix64, motion_is_free};
 #[cfg(feature = "hooks")]
 pub use skeleton::{objective_of, reference_skeleton_gradient, skeleton_objective};
 pub(crate) use trig::sin_cos;

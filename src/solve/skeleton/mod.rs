@@ -48,7 +48,7 @@ mod fence;
 mod genetic;
 mod state_clone;
 /// The seeded random numbers of the genetic algorithm and the gradient's hops (and tests').
-pub(super) use genetic::SplitMix64;
+pub(crate) use genetic::SplitMix64;
 mod goal;
 mod gradient;
 mod hop;
