@@ -135,6 +135,7 @@ impl Scene {
                 errors: vec![None; n].into(),
                 angle_errors: Vec::new(),
                 stretch: Vec::new(),
+                restarts: 0,
             },
             history: VecDeque::with_capacity(HISTORY),
             before: Vec::new(),

@@ -219,6 +219,7 @@ impl SceneRecord {
                 },
                 angle_errors: Vec::new(),
                 stretch: Vec::new(),
+                restarts: 0,
             },
             &history,
             point("the target", self.target)?,

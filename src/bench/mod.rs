@@ -7,6 +7,7 @@
 //! (stopping before the iteration limit) with the error within the tolerance of
 //! `distance - reach`, i.e. straight and pointing at it.
 
+pub mod feasible;
 pub mod obstacles;
 pub mod paper;
 pub mod skeleton;
@@ -47,6 +48,8 @@ pub struct BenchConfig {
     pub clearance: f64,
     /// The rest pose's weight (the straight start is the rest pose; 0: off).
     pub rest_weight: f64,
+    /// Seeded restarts per solve (0: none).
+    pub restarts: usize,
 }
 
 impl Default for BenchConfig {
@@ -64,6 +67,7 @@ impl Default for BenchConfig {
             obstacles: Vec::new(),
             clearance: 0.0,
             rest_weight: 0.0,
+            restarts: 0,
         }
     }
 }
@@ -222,6 +226,7 @@ pub fn run(cfg: &BenchConfig) -> Result<BenchResult, Error> {
         max_iterations: cfg.max_iterations,
         clearance: cfg.clearance,
         rest_weight: cfg.rest_weight,
+        restarts: cfg.restarts,
         ..SolveParams::default()
     };
     params.validate()?;

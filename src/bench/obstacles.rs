@@ -154,6 +154,7 @@ pub fn run(
         max_iterations: cfg.max_iterations,
         clearance,
         rest_weight: cfg.rest_weight,
+        restarts: cfg.restarts,
         ..SolveParams::default()
     };
     params.validate()?;

@@ -47,6 +47,7 @@ pub(super) fn bench(args: BenchArgs) -> Result<(), Failure> {
         if let Some(m) = args.max_iterations {
             params.max_iterations = m;
         }
+        params.restarts = args.restarts.unwrap_or(0);
         params.validate().map_err(|e| match e {
             ikchain::Error::BadParam { name, .. } => {
                 input(anyhow!("--{}: {e}", name.replace('_', "-")))
@@ -70,6 +71,11 @@ pub(super) fn bench(args: BenchArgs) -> Result<(), Failure> {
             return Err(input(anyhow!("--limits: give one MIN:MAX for every joint")));
         }
     };
+    if args.feasible && args.limits.is_some() && limits.is_none() {
+        return Err(input(anyhow!(
+            "--limits none: the feasible bench draws its targets within limits; give MIN:MAX (default -60:60)"
+        )));
+    }
     if let Some(p) = &args.plot
         && p.exists()
         && !args.force
@@ -88,10 +94,30 @@ pub(super) fn bench(args: BenchArgs) -> Result<(), Failure> {
         solvers,
         limits,
         max_iterations: args.max_iterations.unwrap_or(10_000),
-        traces: if args.plot.is_some() { 200 } else { 0 },
+        traces: if args.plot.is_some() && !args.feasible {
+            200
+        } else {
+            0
+        },
         ..BenchConfig::default()
     };
     check(&cfg)?;
+    let restarts = args.restarts.unwrap_or(if args.feasible {
+        ikchain::bench::feasible::DEFAULT_RESTARTS
+    } else {
+        0
+    });
+    let asked = ikchain::SolveParams {
+        restarts,
+        ..ikchain::SolveParams::default()
+    };
+    asked
+        .validate()
+        .map_err(|e| input(anyhow!("--restarts: {e}")))?;
+    cfg.restarts = restarts;
+    if args.feasible {
+        return feasible(&args, &cfg);
+    }
     if args.world.self_collision {
         return Err(input(anyhow!(
             "--self-collision: the bench's chain is straight and its targets need no fold over itself; give it to solve or the window"
@@ -139,6 +165,46 @@ pub(super) fn bench(args: BenchArgs) -> Result<(), Failure> {
     if let Some(p) = &args.plot {
         ikchain::bench::plot(&result, cfg.tolerance, p, args.force).map_err(export_failure)?;
         eprintln!("ikchain: wrote {}", p.display());
+    }
+    Ok(())
+}
+
+/// `ikchain bench --feasible`: the table, and with `--plot` the runs without restarts too.
+fn feasible(args: &BenchArgs, cfg: &ikchain::bench::BenchConfig) -> Result<(), Failure> {
+    use ikchain::bench::feasible;
+    let budget_ms = args.budget_ms.unwrap_or(feasible::DEFAULT_BUDGET_MS);
+    if !(budget_ms.is_finite() && budget_ms > 0.0 && budget_ms <= 3.6e6) {
+        return Err(input(anyhow!(
+            "--budget-ms: must be a number of milliseconds above 0 and at most 3600000 (an hour) (got {budget_ms})"
+        )));
+    }
+    let budget = std::time::Duration::from_secs_f64(budget_ms / 1e3);
+    let mut rows = feasible::run(cfg, cfg.restarts, budget).map_err(|e| input(anyhow!(e)))?;
+    // The plot sets the rates with restarts beside those without: both runs are in the table.
+    let plain = match &args.plot {
+        Some(_) if cfg.restarts > 0 => {
+            Some(feasible::run(cfg, 0, budget).map_err(|e| input(anyhow!(e)))?)
+        }
+        Some(_) => Some(rows.clone()),
+        None => None,
+    };
+    let with = rows.clone();
+    if cfg.restarts > 0
+        && let Some(p) = &plain
+    {
+        rows.extend(p.iter().cloned());
+    }
+    feasible::write(
+        &rows,
+        cfg,
+        budget_ms,
+        args.format.into(),
+        &mut std::io::stdout().lock(),
+    )
+    .map_err(stdout_error)?;
+    if let (Some(path), Some(plain)) = (&args.plot, plain) {
+        feasible::plot(&with, &plain, cfg, budget_ms, path, args.force).map_err(export_failure)?;
+        eprintln!("ikchain: wrote {}", path.display());
     }
     Ok(())
 }

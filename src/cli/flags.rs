@@ -5,7 +5,8 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 
-use super::enums::{FormatArg, ModeArg, SkeletonArg, SolverArg, TableArg};
+pub use super::bench_args::BenchArgs;
+use super::enums::{FormatArg, ModeArg, SolverArg};
 pub use super::world::WorldArgs;
 use ikchain::settings::{ChainSettings, LimitList, SolverSettings, Val};
 use ikchain::{DVec2, LimitMode};
@@ -70,70 +71,6 @@ pub enum Command {
     Bench(BenchArgs),
 }
 
-/// `ikchain bench`.
-#[derive(Debug, Args)]
-pub struct BenchArgs {
-    /// Joints in the chain.
-    #[arg(long, default_value_t = 10, allow_hyphen_values = true, value_parser = parse_count)]
-    pub segments: usize,
-    /// Length of each, pixels.
-    #[arg(long, default_value_t = 90.0, allow_hyphen_values = true, value_parser = parse_f64)]
-    pub length: f64,
-    /// Targets per set (reachable and unreachable), at most 1000000.
-    #[arg(long, default_value_t = 1000, allow_hyphen_values = true, value_parser = parse_count)]
-    pub targets: usize,
-    /// Seed of the targets.
-    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = parse_seed)]
-    pub seed: u64,
-    /// Tolerance, pixels [default: 0.001; with --skeleton 0.1, the solve defaults].
-    #[arg(long, allow_hyphen_values = true, value_parser = parse_f64)]
-    pub tolerance: Option<f64>,
-    /// `all` or a list of names: gradient, ccd, fabrik, dls, jacobian-transpose,
-    /// pseudo-inverse, sdls, genetic (comma-separated).
-    #[arg(long, default_value = "all", value_name = "all|NAME,...")]
-    pub solver: String,
-    /// The same limits on every joint, degrees.
-    #[arg(long, value_name = "MIN:MAX", allow_hyphen_values = true, value_parser = parse_limits)]
-    pub limits: Option<LimitList>,
-    /// Iteration limit per solve [default: 10000; with --skeleton 200, the solve defaults].
-    #[arg(long, allow_hyphen_values = true, value_parser = parse_count)]
-    pub max_iterations: Option<usize>,
-    /// Output format.
-    #[arg(long, value_enum, default_value_t = TableArg::Table)]
-    pub format: TableArg,
-    /// Draw the median error against the iteration per solver (log scale) into a PNG.
-    #[arg(long, value_name = "FILE.png")]
-    pub plot: Option<PathBuf>,
-    /// Overwrite an existing plot file.
-    #[arg(long)]
-    pub force: bool,
-    /// Run the multi-effector protocol on one of its trees instead (Buss and Kim's Y and
-    /// double Y, and a 31-bone plant): its bones and targets are fixed, so it takes
-    /// --solver, --tolerance, --max-iterations and --format; see docs/solvers.md.
-    #[arg(
-        long,
-        value_enum,
-        value_name = "TREE",
-        conflicts_with_all = ["plot", "limits", "targets", "seed", "segments", "length"]
-    )]
-    pub skeleton: Option<SkeletonArg>,
-    /// The FABRIK paper's Table 1 row by row, beside the solver of ours that stands for each
-    /// method, measured on this protocol (takes --targets, --seed and --format).
-    #[arg(long, conflicts_with_all = ["plot", "limits", "skeleton", "solver"])]
-    pub paper: bool,
-    /// N random circles (radius 20 to 60 px) per target, each target reached from straight
-    /// by a free random walk; per method success, iterations, time and the iterations that
-    /// entered an obstacle (see docs/solvers.md).
-    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = parse_count, conflicts_with_all = ["plot", "skeleton", "paper"])]
-    pub random_obstacles: Option<usize>,
-    /// Pull the joints toward the straight start pose with this weight, a secondary goal that
-    /// never costs reach (default 0: off; see docs/goals.md).
-    #[arg(long, value_name = "W", allow_hyphen_values = true, value_parser = parse_f64, conflicts_with_all = ["skeleton", "paper"])]
-    pub rest_weight: Option<f64>,
-    #[command(flatten)]
-    pub world: WorldArgs,
-}
-
 /// `ikchain render`.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
@@ -170,7 +107,7 @@ pub struct RenderArgs {
 }
 
 /// A count: a whole number >= 0 (the flag's own check says whether 0 is allowed).
-fn parse_count(s: &str) -> Result<usize, String> {
+pub(super) fn parse_count(s: &str) -> Result<usize, String> {
     let t = s.trim();
     if t.starts_with('-') && t[1..].parse::<f64>().is_ok() {
         return Err(format!(
@@ -182,7 +119,7 @@ fn parse_count(s: &str) -> Result<usize, String> {
 }
 
 /// A seed: a whole number from 0 to 2^64 - 1.
-fn parse_seed(s: &str) -> Result<u64, String> {
+pub(super) fn parse_seed(s: &str) -> Result<u64, String> {
     let t = s.trim();
     t.parse::<u64>()
         .map_err(|_| format!("must be a whole number from 0 to 18446744073709551615 (got {t:?})"))
@@ -305,6 +242,10 @@ pub struct SolverArgs {
     /// secondary goal that never costs reach (default 0: off).
     #[arg(long, value_name = "W", allow_hyphen_values = true, value_parser = parse_f64)]
     pub rest_weight: Option<f64>,
+    /// Seeded restarts: a solve that ends off a target that may be reachable starts again
+    /// from a pose drawn within the limits, up to N times, and keeps the best (default 0).
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = parse_count)]
+    pub restarts: Option<usize>,
 }
 
 /// `ikchain solve`.
@@ -473,7 +414,7 @@ fn parse_point(s: &str) -> Result<DVec2, String> {
     }
 }
 
-fn parse_limits(s: &str) -> Result<LimitList, String> {
+pub(super) fn parse_limits(s: &str) -> Result<LimitList, String> {
     s.split(',')
         .enumerate()
         .map(|(i, p)| {
@@ -563,6 +504,7 @@ impl SolverArgs {
             stretch: self.stretch.map(|v| Val::flag(v, "--stretch")),
             rest_weight: self.rest_weight.map(|v| Val::flag(v, "--rest-weight")),
             clearance: None,
+            restarts: self.restarts.map(|v| Val::flag(v, "--restarts")),
         }
     }
 }

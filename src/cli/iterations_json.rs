@@ -227,6 +227,13 @@ pub fn iteration(
             m.insert("move".into(), "slide".into());
             m.insert("length_step".into(), json!(body.order(&d.step)));
         }
+        Detail::Restart(r) => {
+            m.insert(
+                "move".into(),
+                if r.back { "back" } else { "restart" }.into(),
+            );
+            m.insert("restart".into(), json!(r.restart));
+        }
     }
     Value::Object(m)
 }

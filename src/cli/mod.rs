@@ -2,6 +2,7 @@
 //! command, the `--iterations` file, and the failures that `main`'s exit policy maps.
 
 mod bench;
+mod bench_args;
 mod enums;
 mod flags;
 mod iterations;

@@ -51,15 +51,19 @@ struct Outcome {
     iterations: usize,
     converged: bool,
     micros: f64,
+    /// The restarts used, when restarts are on.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    restarts: Option<usize>,
 }
 
 impl Outcome {
-    fn of(r: &ikchain::SolveReport, micros: f64) -> Self {
+    fn of(r: &ikchain::SolveReport, micros: f64, params: &ikchain::SolveParams) -> Self {
         Self {
             error: r.error,
             iterations: r.iterations,
             converged: r.converged,
             micros: ikchain::bench::micros3(micros),
+            restarts: (params.restarts > 0).then_some(r.restarts),
         }
     }
 }
@@ -184,7 +188,7 @@ fn run(mut job: Job, args: &SolveArgs) -> Result<(), Failure> {
         let report = solver
             .solve_goals(&mut job.body, &targets, &radians, &job.params)
             .map_err(|e| input(anyhow!(e)))?;
-        let outcome = Outcome::of(&report, start.elapsed().as_secs_f64() * 1e6);
+        let outcome = Outcome::of(&report, start.elapsed().as_secs_f64() * 1e6, &job.params);
         if job.named {
             let line = named_line(&job.body, &targets, &angles, &report, outcome);
             json_line(&mut out, &line)?;

@@ -254,7 +254,8 @@ impl Renderer {
             | Detail::PseudoInverse(_)
             | Detail::Sdls(_)
             | Detail::Genetic(_)
-            | Detail::Slide(_) => {}
+            | Detail::Slide(_)
+            | Detail::Restart(_) => {}
             Detail::Dls(d) => {
                 // Each joint's column as an arrow at the effector: where a turn of that joint
                 // moves it; the longest 80 output pixels.
@@ -386,6 +387,18 @@ fn caption(view: &ExplainView) -> Vec<(Rgb, String)> {
                 short(big)
             )
         }
+        Detail::Restart(r) if r.back => format!(
+            "back to the best pose found: the end of {}",
+            if r.restart == 0 {
+                "the first run".to_string()
+            } else {
+                format!("restart {}", r.restart)
+            }
+        ),
+        Detail::Restart(r) => format!(
+            "restart {}: a new start from a pose drawn within the limits",
+            r.restart
+        ),
     };
     lines.push((DIM, own));
     lines

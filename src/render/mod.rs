@@ -7,6 +7,7 @@
 //! centred, never cropped. The HUD keeps its layout in canvas pixels (`overlay.rs`). Paths and buffers are reused from
 //! frame to frame: nothing is allocated per segment per frame.
 
+mod bars;
 mod body;
 mod convergence;
 mod explain;
@@ -22,6 +23,7 @@ mod skeleton;
 mod skeleton_explain;
 mod text;
 
+pub use bars::draw_success_bars;
 pub use convergence::draw_convergence;
 pub use explain::{ExplainView, LANDSCAPE_SAMPLES};
 pub use landscape_panel::LANDSCAPE_SIDE;

@@ -142,7 +142,8 @@ impl Renderer {
             | Detail::PseudoInverse(_)
             | Detail::Sdls(_)
             | Detail::Genetic(_)
-            | Detail::Slide(_) => {}
+            | Detail::Slide(_)
+            | Detail::Restart(_) => {}
             Detail::Dls(d) => {
                 // Each effector's columns as arrows at that effector, in its colour.
                 let cmax = d

@@ -233,6 +233,8 @@ struct RecSolver {
     rest_weight: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     clearance: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    restarts: Option<usize>,
 }
 
 impl RecCanvas {
@@ -266,6 +268,7 @@ impl RecSolver {
             stretch: (p.stretch > 1.0).then_some(p.stretch),
             rest_weight: (p.rest_weight > 0.0).then_some(p.rest_weight),
             clearance: (p.clearance > 0.0).then_some(p.clearance),
+            restarts: (p.restarts > 0).then_some(p.restarts),
         }
     }
 }

@@ -185,6 +185,7 @@ pub(crate) struct RawSolver {
     stretch: Option<Spanned<f64>>,
     rest_weight: Option<Spanned<f64>>,
     clearance: Option<Spanned<f64>>,
+    restarts: Option<Spanned<usize>>,
 }
 
 /// A file's text, to turn byte offsets into line and column.
@@ -471,6 +472,9 @@ impl RawSolver {
             clearance: self
                 .clearance
                 .map(|s| spanned(src, s, &k("clearance"), |v| v)),
+            restarts: self
+                .restarts
+                .map(|s| spanned(src, s, &k("restarts"), |v| v)),
         })
     }
 }

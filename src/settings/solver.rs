@@ -35,6 +35,8 @@ pub struct SolverSettings {
     pub rest_weight: Option<Val<f64>>,
     /// Pixels bones keep from obstacles.
     pub clearance: Option<Val<f64>>,
+    /// Seeded restarts (default 0: none).
+    pub restarts: Option<Val<usize>>,
 }
 
 impl SolverSettings {
@@ -54,6 +56,7 @@ impl SolverSettings {
         overlay(&mut self.stretch, top.stretch);
         overlay(&mut self.rest_weight, top.rest_weight);
         overlay(&mut self.clearance, top.clearance);
+        overlay(&mut self.restarts, top.restarts);
         self
     }
 
@@ -100,6 +103,9 @@ impl SolverSettings {
         if let Some(c) = &self.clearance {
             p.clearance = c.value;
         }
+        if let Some(r) = &self.restarts {
+            p.restarts = r.value;
+        }
         // The checks are SolveParams' own; the message names where the value was given, and
         // the value as given (a probe of 5e-324 degrees is 0 in radians).
         p.validate().map_err(|e| match e {
@@ -144,6 +150,10 @@ impl SolverSettings {
                     .clearance
                     .as_ref()
                     .map(|s| (&s.origin, Num(s.value).to_string())),
+                "restarts" => self
+                    .restarts
+                    .as_ref()
+                    .map(|r| (&r.origin, r.value.to_string())),
                 _ => self
                     .max_iterations
                     .as_ref()

@@ -58,6 +58,21 @@ pub enum Detail {
     /// The sliding bones' step, which every method takes between its runs (see
     /// `docs/solvers.md`): the angles stay, the lengths change.
     Slide(SlideDetail),
+    /// A seeded restart, which every method takes when a solve ends off targets that may be
+    /// reachable (see [`crate::SolveParams::restarts`]): a new start, not a motion.
+    Restart(RestartDetail),
+}
+
+/// A restart's record: the pose jumps to the one drawn within the limits (its step the whole
+/// jump), or at the end back to the best pose the runs found. A restart is a new start: its
+/// record's `err`, and the next run's, are measured from the drawn pose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RestartDetail {
+    /// The restart this record begins (1 for the first); with `back`, the run whose end the
+    /// pose returns to (0: the first run, before any restart).
+    pub restart: usize,
+    /// The return to the best pose, after the last restart ended worse.
+    pub back: bool,
 }
 
 /// The sliding bones' step: with the angles held, the lengths that bring the effectors

@@ -73,6 +73,13 @@ impl Solver {
         &self.state.rec.iterations
     }
 
+    /// No seeded restart ([`SolveParams::restarts`]) starts after `deadline` (`None`, the
+    /// default: none): a time budget, the one part of a solve that then depends on the
+    /// machine (the feasible bench's `--budget-ms`).
+    pub fn set_deadline(&mut self, deadline: Option<std::time::Instant>) {
+        self.state.deadline = deadline;
+    }
+
     /// Which solver this is.
     pub fn kind(&self) -> SolverKind {
         self.kind

@@ -158,6 +158,10 @@ pub struct SolveParams {
     /// Pixels every bone keeps from every obstacle (and, with self-collision, from every bone
     /// it shares no joint with); 0: bones may touch, never enter.
     pub clearance: f64,
+    /// Seeded restarts (0: none; at most [`crate::limits::MAX_RESTARTS`]): a solve that ends
+    /// off targets that may be reachable starts again from a pose drawn within the limits, up
+    /// to this many times, and keeps the best (see `docs/solvers.md`).
+    pub restarts: usize,
 }
 
 impl Default for SolveParams {
@@ -175,6 +179,7 @@ impl Default for SolveParams {
             stretch: 1.0,
             rest_weight: 0.0,
             clearance: 0.0,
+            restarts: 0,
         }
     }
 }
@@ -269,6 +274,16 @@ impl SolveParams {
                 ),
             });
         }
+        if self.restarts > crate::limits::MAX_RESTARTS {
+            return Err(Error::BadParam {
+                name: "restarts",
+                value: self.restarts as f64,
+                reason: format!(
+                    "must be a whole number from 0 to {}",
+                    crate::limits::MAX_RESTARTS
+                ),
+            });
+        }
         if self.max_iterations > MAX_ITERATIONS {
             return Err(Error::BadParam {
                 name: "max_iterations",
@@ -301,6 +316,9 @@ pub struct SolveReport {
     /// With stretch on ([`SolveParams::stretch`] above 1): per effector, the factor its
     /// path asked for (1 within its reach, `None` for a free effector); empty otherwise.
     pub stretch: Vec<Option<f64>>,
+    /// The restarts the solve used (0 unless [`SolveParams::restarts`] is above 0 and the
+    /// first run ended off targets that may be reachable).
+    pub restarts: usize,
 }
 
 /// Each effector's error of a [`SolveReport`], as a slice (`report.errors[e]`); a chain's one

@@ -14,20 +14,24 @@ fn kind() -> impl Strategy<Value = SolverKind> {
     prop::sample::select(SolverKind::ALL.to_vec())
 }
 
+/// Parameters with restarts in a third of the cases (each restart a recorded jump).
 fn params() -> impl Strategy<Value = SolveParams> {
-    (any::<bool>(), any::<bool>(), 1usize..300).prop_map(|(classic, soft, max)| SolveParams {
-        mode: if classic {
-            GradientMode::Classic
-        } else {
-            GradientMode::Default
-        },
-        limits: if soft {
-            LimitMode::Soft
-        } else {
-            LimitMode::Hard
-        },
-        max_iterations: max,
-        ..SolveParams::default()
+    (any::<bool>(), any::<bool>(), 1usize..300, 0usize..9).prop_map(|(classic, soft, max, r)| {
+        SolveParams {
+            restarts: if r < 3 { r + 1 } else { 0 },
+            mode: if classic {
+                GradientMode::Classic
+            } else {
+                GradientMode::Default
+            },
+            limits: if soft {
+                LimitMode::Soft
+            } else {
+                LimitMode::Hard
+            },
+            max_iterations: max,
+            ..SolveParams::default()
+        }
     })
 }
 
@@ -361,6 +365,7 @@ fn a_skeleton_records_per_effector_contributions() {
                 assert!(g.population.iter().all(|p| p.len() == sk.len()));
             }
             Detail::Slide(_) => panic!("{kind:?}: no bone slides, so no lengths' step"),
+            Detail::Restart(_) => panic!("{kind:?}: restarts are off by default"),
         }
     }
 }

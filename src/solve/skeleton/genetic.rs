@@ -107,8 +107,10 @@ impl SolveState {
     }
 
     pub(super) fn genetic(&mut self, sk: &Skeleton, params: &SolveParams) -> usize {
-        // Whether the search is taken is known only at its end.
+        // Whether the search is taken is known only at its end: its records (after any of an
+        // earlier run, before a restart) and its trace are kept until then.
         self.rec.hold = true;
+        let (recorded, traced) = (self.rec.iterations.len(), self.trace.as_ref().map(Vec::len));
         let joints = sk.joints();
         let n = sk.len();
         let size = params.population.max(4);
@@ -285,9 +287,9 @@ impl SolveState {
         if iterations > 0 && from - rms(s2, self.total_w) < SETTLE_PX.max(MIN_GAIN * from) {
             self.angles.clone_from(&self.start);
             self.fk.run(sk, &self.angles, directions);
-            self.rec.iterations.clear();
-            if let Some(t) = &mut self.trace {
-                t.clear();
+            self.rec.iterations.truncate(recorded);
+            if let (Some(t), Some(n)) = (&mut self.trace, traced) {
+                t.truncate(n);
             }
             return 0;
         }

@@ -59,6 +59,7 @@ mod reach;
 mod reference;
 mod report;
 mod rest;
+mod restart;
 mod slide;
 mod subspace;
 mod transpose;
@@ -228,6 +229,10 @@ pub(crate) struct SolveState {
     /// The report's pose and positions.
     rep_angles: Vec<f64>,
     rep_fk: Kinematics,
+    /// No restart starts after this instant (see `restart.rs`); `None`: no deadline.
+    pub(crate) deadline: Option<std::time::Instant>,
+    /// The restarts the last solve used.
+    restarts_used: usize,
 }
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -371,6 +376,7 @@ impl SolveState {
         self.act.sort_by_key(|a| a.bone);
         self.angled = self.act.iter().any(|a| a.angle);
         self.rec.iterations.clear();
+        self.restarts_used = 0;
         Ok(())
     }
 
@@ -390,6 +396,7 @@ impl SolveState {
         self.begin(sk);
         self.fence.begin(sk, params);
         let iterations = self.run_sliding(kind, sk, params);
+        let iterations = self.restart(kind, sk, params, iterations);
         // Poles, once for every method, after a solve that moved (its last record amended).
         if iterations > 0 && self.apply_poles(sk) && self.rec.on {
             let s2 = self.sq_sum(&self.fk);

@@ -48,6 +48,7 @@ impl SolveState {
             error,
             angle_errors,
             stretch: self.stretched.clone(),
+            restarts: self.restarts_used,
         }
     }
 }

@@ -78,6 +78,8 @@ impl Clone for SolveState {
             fence: c(&self.fence),
             rep_angles: c(&self.rep_angles),
             rep_fk: c(&self.rep_fk),
+            deadline: self.deadline,
+            restarts_used: self.restarts_used,
         }
     }
 }
