@@ -427,7 +427,7 @@ impl Landscape {
         let mut idx: Vec<usize> = (0..self.values.len())
             .filter(|&i| self.allowed[i] && self.values[i].is_finite())
             .collect();
-        idx.sort_by(|&a, &b| self.values[a].total_cmp(&self.values[b]));
+        crate::solve::rank_by(&mut idx, &self.values);
         idx.truncate(k);
         idx.into_iter()
             .map(|i| {

@@ -86,10 +86,11 @@ impl Svd {
                 break;
             }
         }
-        // Singular values: the columns' lengths; sort descending (stable).
-        let norms: Vec<f64> = (0..k)
+        // Singular values: the columns' lengths, negated so that the ranking puts the largest
+        // first (ties in column order).
+        let negated: Vec<f64> = (0..k)
             .map(|j| {
-                self.w[j * len..(j + 1) * len]
+                -self.w[j * len..(j + 1) * len]
                     .iter()
                     .map(|x| x * x)
                     .sum::<f64>()
@@ -98,18 +99,14 @@ impl Svd {
             .collect();
         self.order.clear();
         self.order.extend(0..k);
-        self.order.sort_by(|&x, &y| {
-            norms[y]
-                .partial_cmp(&norms[x])
-                .unwrap_or(std::cmp::Ordering::Equal)
-        });
+        super::rank_by(&mut self.order, &negated);
         self.s.clear();
         self.u.clear();
         self.v.clear();
         self.u.resize(k * rows, 0.0);
         self.v.resize(k * cols, 0.0);
         for (out, &j) in self.order.iter().enumerate() {
-            let sigma = norms[j];
+            let sigma = -negated[j];
             self.s.push(sigma);
             let inv = if sigma > 0.0 { 1.0 / sigma } else { 0.0 };
             // The normalised column of W is a singular vector of B's column space; the

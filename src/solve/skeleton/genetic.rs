@@ -230,9 +230,7 @@ impl SolveState {
             // Rank: best first, ties by index (deterministic).
             ga.order.clear();
             ga.order.extend(0..size);
-            let errs = &ga.errs;
-            ga.order
-                .sort_by(|&a, &b| errs[a].total_cmp(&errs[b]).then(a.cmp(&b)));
+            crate::solve::rank_by(&mut ga.order, &ga.errs);
             let best = ga.order[0];
             if ga.errs[best] < best_err * (1.0 - 1e-9) {
                 stall = 0;
