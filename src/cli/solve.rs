@@ -80,33 +80,61 @@ struct Job {
 
 /// The frames of targets, one target per effector in [`ikchain::Skeleton::effectors`] order.
 enum Frames {
-    /// A chain's one target per frame, and its angle goals (degrees).
-    Points(ikchain::script::ChainTargets),
-    /// A skeleton's targets CSV, kept compact and turned into rows one at a time.
-    Rows(ikchain::script::skeleton::SkeletonTargets),
-    /// The one frame given by `--target`, and its angle goals (degrees; empty: none).
-    One(Vec<Option<ikchain::DVec2>>, Vec<Option<f64>>),
+    /// A targets CSV (a skeleton's, whose effectors name its columns, or a chain's), checked
+    /// whole once and read again frame by frame as they are solved: a file at the input bound
+    /// is never all in memory.
+    File {
+        path: std::path::PathBuf,
+        skeleton: Option<Box<ikchain::Skeleton>>,
+        frames: usize,
+    },
+    /// The one frame given by `--target`.
+    One(ikchain::script::TargetFrame),
 }
 
 impl Frames {
-    fn len(&self) -> usize {
-        match self {
-            Frames::Points(p) => p.points.len(),
-            Frames::Rows(r) => r.len(),
-            Frames::One(..) => 1,
+    /// A targets file, read through once now: a bad row is an error before any solve.
+    fn file(path: &std::path::Path, body: Option<&ikchain::Skeleton>) -> Result<Self, Failure> {
+        let mut rows = ikchain::script::open_target_frames(path, body).map_err(input)?;
+        for frame in rows.by_ref() {
+            frame.map_err(input)?;
         }
+        Ok(Frames::File {
+            path: path.to_path_buf(),
+            skeleton: body.cloned().map(Box::new),
+            frames: rows.frames(),
+        })
     }
 
-    /// Frame `k`'s targets and angle goals (degrees; empty: none).
-    fn frame(&self, k: usize) -> (Vec<Option<ikchain::DVec2>>, Vec<Option<f64>>) {
-        match self {
-            Frames::Points(p) => (
-                vec![Some(p.points[k])],
-                p.angles.get(k).map(|&a| vec![a]).unwrap_or_default(),
-            ),
-            Frames::Rows(r) => (r.frame(k), r.frame_angles(k)),
-            Frames::One(row, angles) => (row.clone(), angles.clone()),
+    /// Calls `each` with every frame in turn (from 0).
+    fn each(
+        &self,
+        mut each: impl FnMut(usize, ikchain::script::TargetFrame) -> Result<(), Failure>,
+    ) -> Result<(), Failure> {
+        let (path, skeleton, frames) = match self {
+            Frames::One(f) => return each(0, f.clone()),
+            Frames::File {
+                path,
+                skeleton,
+                frames,
+            } => (path, skeleton.as_deref(), *frames),
+        };
+        let changed = || {
+            input(anyhow!(
+                "--targets {}: the file changed while it was being solved",
+                path.display()
+            ))
+        };
+        let rows = ikchain::script::open_target_frames(path, skeleton).map_err(|_| changed())?;
+        let mut k = 0;
+        for frame in rows {
+            if k == frames {
+                return Err(changed());
+            }
+            each(k, frame.map_err(|_| changed())?)?;
+            k += 1;
         }
+        if k == frames { Ok(()) } else { Err(changed()) }
     }
 }
 
@@ -149,11 +177,11 @@ fn chain_job(args: &SolveArgs) -> Result<Job, Failure> {
     let (mut body, kind, params) = settings(&args.chain, &args.solver)?;
     super::settings::set_poles(&mut body, &args.pole)?;
     let frames = match (target, &args.targets) {
-        (Some(t), _) => Frames::One(
-            vec![Some(t.point)],
-            t.angle.map(|a| vec![Some(a)]).unwrap_or_default(),
-        ),
-        (None, Some(path)) => Frames::Points(ikchain::script::read_targets(path).map_err(input)?),
+        (Some(t), _) => Frames::One(ikchain::script::TargetFrame {
+            targets: vec![Some(t.point)],
+            angles: t.angle.map(|a| vec![Some(a)]).unwrap_or_default(),
+        }),
+        (None, Some(path)) => Frames::file(path, None)?,
         (None, None) => return Err(input(anyhow!("give --target X,Y or --targets FILE.csv"))),
     };
     Ok(Job {
@@ -166,7 +194,7 @@ fn chain_job(args: &SolveArgs) -> Result<Job, Failure> {
 }
 
 /// Solves every frame in turn, one JSON line each.
-fn run(mut job: Job, args: &SolveArgs) -> Result<(), Failure> {
+fn run(job: Job, args: &SolveArgs) -> Result<(), Failure> {
     super::settings::warn_soft_limits(job.kind, &job.params);
     let mut solver = Solver::new(job.kind);
     super::stop_on_signals();
@@ -175,36 +203,38 @@ fn run(mut job: Job, args: &SolveArgs) -> Result<(), Failure> {
     solver.set_spill(trace.as_ref().map(IterationFile::spill));
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
-    for k in 0..job.frames.len() {
+    let Job {
+        mut body,
+        kind: _,
+        params,
+        frames,
+        named,
+    } = job;
+    frames.each(|k, frame| {
         if ikchain::export::interrupted() {
             return Err(Failure::Interrupted);
         }
         if let Some(t) = &mut trace {
             t.solve(k)?;
         }
-        let (targets, angles) = job.frames.frame(k);
+        let ikchain::script::TargetFrame { targets, angles } = frame;
         let radians: Vec<Option<f64>> = angles.iter().map(|a| a.map(f64::to_radians)).collect();
         let start = Instant::now();
         let report = solver
-            .solve_goals(&mut job.body, &targets, &radians, &job.params)
+            .solve_goals(&mut body, &targets, &radians, &params)
             .map_err(|e| input(anyhow!(e)))?;
-        let outcome = Outcome::of(&report, start.elapsed().as_secs_f64() * 1e6, &job.params);
-        if job.named {
-            let line = named_line(&job.body, &targets, &angles, &report, outcome);
+        let outcome = Outcome::of(&report, start.elapsed().as_secs_f64() * 1e6, &params);
+        if named {
+            let line = named_line(&body, &targets, &angles, &report, outcome);
             json_line(&mut out, &line)?;
         } else {
-            let degrees: Vec<f64> = job
-                .body
-                .joints()
-                .iter()
-                .map(|j| j.angle.to_degrees())
-                .collect();
-            let (t, e) = (targets[0].unwrap_or_default(), job.body.effector());
-            let bone = job.body.effectors()[0].bone;
+            let degrees: Vec<f64> = body.joints().iter().map(|j| j.angle.to_degrees()).collect();
+            let (t, e) = (targets[0].unwrap_or_default(), body.effector());
+            let bone = body.effectors()[0].bone;
             let angle = match (angles.first(), report.angle_errors.first()) {
                 (Some(&Some(goal)), Some(&Some(off))) => Some(AngleLine {
                     target_angle_deg: wrap_degrees(goal),
-                    effector_angle_deg: self::degrees(job.body.absolute_angle(bone)),
+                    effector_angle_deg: self::degrees(body.absolute_angle(bone)),
                     angle_error_deg: off.to_degrees(),
                 }),
                 _ => None,
@@ -215,12 +245,13 @@ fn run(mut job: Job, args: &SolveArgs) -> Result<(), Failure> {
                 effector: [e.x, e.y],
                 angle,
                 stretch: report.stretch.first().copied().flatten(),
-                lengths: job.body.slides().then(|| job.body.lengths()),
+                lengths: body.slides().then(|| body.lengths()),
                 outcome,
             };
             json_line(&mut out, &line)?;
         }
-    }
+        Ok(())
+    })?;
     out.flush().map_err(stdout_error)?;
     IterationFile::finish(trace)
 }
@@ -250,7 +281,7 @@ pub(super) struct SkeletonLine {
 
 /// `ikchain solve --skeleton FILE`: the skeleton of the file, its effectors' targets by name.
 fn skeleton_job(path: &std::path::Path, args: &SolveArgs) -> Result<Job, Failure> {
-    use ikchain::script::skeleton::{read_skeleton_anywhere, read_skeleton_targets};
+    use ikchain::script::skeleton::read_skeleton_anywhere;
     if let Some(flag) = args.chain.first_given() {
         return Err(input(anyhow!(
             "{flag} does not apply to --skeleton (bones, base and limits are in the skeleton file)"
@@ -292,7 +323,7 @@ fn skeleton_job(path: &std::path::Path, args: &SolveArgs) -> Result<Job, Failure
     super::settings::set_poles(&mut sk, &args.pole)?;
     super::settings::set_rest(&mut sk, args.chain.rest.as_deref())?;
     let frames = match &args.targets {
-        Some(csv) => Frames::Rows(read_skeleton_targets(csv, &sk).map_err(input)?),
+        Some(csv) => Frames::file(csv, Some(&sk))?,
         None => {
             let mut row = vec![None; sk.effectors().len()];
             let mut angles = Vec::new();
@@ -324,7 +355,10 @@ fn skeleton_job(path: &std::path::Path, args: &SolveArgs) -> Result<Job, Failure
                     angles[e] = Some(a);
                 }
             }
-            Frames::One(row, angles)
+            Frames::One(ikchain::script::TargetFrame {
+                targets: row,
+                angles,
+            })
         }
     };
     Ok(Job {

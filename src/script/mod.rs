@@ -18,7 +18,9 @@ pub mod write;
 
 pub use kind::{FileKind, kind_of};
 pub use parse::{parse_script, read_script};
-pub use targets::{ChainTargets, parse_targets, read_targets};
+pub use targets::{
+    ChainTargets, TargetFrame, TargetFrames, open_target_frames, parse_targets, read_targets,
+};
 
 use crate::settings::SolverSettings;
 use crate::style::{Rgb, Style};

@@ -233,3 +233,189 @@ fn a_genetic_solve_s_iteration_records_keep_the_best_32_members_not_the_populati
         text.len()
     );
 }
+
+/// The peak resident memory of a running child, kB (Linux's VmHWM), sampled until it exits.
+#[cfg(target_os = "linux")]
+fn peak_kb_until_exit(child: &mut std::process::Child) -> u64 {
+    let status = format!("/proc/{}/status", child.id());
+    let mut peak = 0;
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if let Ok(s) = std::fs::read_to_string(&status)
+            && let Some(kb) = s
+                .lines()
+                .find_map(|l| l.strip_prefix("VmHWM:"))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+        {
+            peak = peak.max(kb);
+        }
+        if start.elapsed().as_secs() > 120 {
+            let _ = child.kill();
+            panic!("still running after 120 s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    peak
+}
+
+/// A targets file is checked whole, then read again frame by frame as they are solved: its
+/// frames are never all in memory (16 bytes a frame made a file of 134 million empty rows at
+/// the 256 MiB input bound grow to 2 GB). Three million frames here, a chain's and a
+/// skeleton's: 48 MB held at once before, a few MB now.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_targets_file_s_frames_are_read_as_they_are_solved_not_held() {
+    use std::io::Write;
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(
+        d.path().join("one.toml"),
+        "[skeleton]\n[[skeleton.bone]]\nname = \"tip\"\nlength = 10\n",
+    )
+    .unwrap();
+    let rows = 3_000_000;
+    for (name, header, row) in [
+        ("skeleton.csv", "tip.x,tip.y\n", ",\n"),
+        ("chain.csv", "x,y\n", "1,1\n"),
+    ] {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(d.path().join(name)).unwrap());
+        f.write_all(header.as_bytes()).unwrap();
+        for _ in 0..rows {
+            f.write_all(row.as_bytes()).unwrap();
+        }
+        f.flush().unwrap();
+    }
+    for args in [
+        &[
+            "solve",
+            "--skeleton",
+            "one.toml",
+            "--targets",
+            "skeleton.csv",
+        ][..],
+        &["solve", "--targets", "chain.csv"][..],
+    ] {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_ikchain"))
+            .args(args)
+            .current_dir(d.path())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Count the lines as they come (a pipe that filled would stop the child).
+        let out = child.stdout.take().unwrap();
+        let counter = std::thread::spawn(move || {
+            use std::io::BufRead;
+            let mut r = std::io::BufReader::new(out);
+            let (mut n, mut last) = (0usize, String::new());
+            let mut line = String::new();
+            while r.read_line(&mut line).unwrap() > 0 {
+                n += 1;
+                std::mem::swap(&mut last, &mut line);
+                line.clear();
+            }
+            (n, last)
+        });
+        let peak = peak_kb_until_exit(&mut child);
+        let (lines, last) = counter.join().unwrap();
+        let o = child.wait_with_output().unwrap();
+        assert!(o.status.success(), "{args:?}: {}", crate::util::stderr(&o));
+        assert_eq!(lines, rows, "{args:?}: one line per frame");
+        assert!(last.contains("\"converged\":true"), "{args:?}: {last}");
+        assert!(
+            peak < 32_000,
+            "{args:?}: peak {peak} kB for {rows} frames (16 bytes a frame held would be 48 MB)"
+        );
+    }
+}
+
+/// A serial skeleton of 10,000 bones writes about 1 MB of `--iterations` trace an iteration:
+/// the trace goes into its temporary as the solve goes (memory stays small), and SIGINT or
+/// SIGTERM ends the solve within a second with no temporary left.
+#[cfg(unix)]
+#[test]
+fn a_long_trace_of_a_serial_skeleton_streams_and_a_signal_ends_it_at_once() {
+    let d = tempfile::tempdir().unwrap();
+    let mut sk = String::from("[skeleton]\nbase = [0, 0]\n");
+    for i in 0..10_000 {
+        sk += &format!("[[skeleton.bone]]\nname = \"b{i}\"\n");
+        if i > 0 {
+            sk += &format!("parent = \"b{}\"\n", i - 1);
+        }
+        sk += "length = 1\n";
+    }
+    std::fs::write(d.path().join("serial.toml"), sk).unwrap();
+    for sig in ["INT", "TERM"] {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_ikchain"))
+            .args([
+                "solve",
+                "--skeleton",
+                "serial.toml",
+                "--target",
+                "3000,3000",
+                "--mode",
+                "classic",
+                "--tolerance",
+                "0",
+                "--max-iterations",
+                "1000000",
+                "--iterations",
+                "it.jsonl",
+                "--force",
+            ])
+            .current_dir(d.path())
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Wait for 20 MB of trace in the temporary.
+        let start = std::time::Instant::now();
+        let written = || {
+            crate::util::listing(d.path())
+                .iter()
+                .filter(|f| f.starts_with(".it.jsonl.ikchain-"))
+                .filter_map(|f| std::fs::metadata(d.path().join(f)).ok())
+                .map(|m| m.len())
+                .sum::<u64>()
+        };
+        while written() < 20_000_000 {
+            assert!(
+                child.try_wait().unwrap().is_none(),
+                "SIG{sig}: the solve ended early"
+            );
+            assert!(
+                start.elapsed().as_secs() < 60,
+                "SIG{sig}: no trace written as the solve goes"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        #[cfg(target_os = "linux")]
+        {
+            let s = std::fs::read_to_string(format!("/proc/{}/status", child.id())).unwrap();
+            let rss: u64 = s
+                .lines()
+                .find_map(|l| l.strip_prefix("VmHWM:"))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+                .unwrap();
+            assert!(rss < 200_000, "SIG{sig}: {rss} kB resident");
+        }
+        let ok = std::process::Command::new("kill")
+            .args([&format!("-{sig}"), &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success();
+        assert!(ok);
+        let t = std::time::Instant::now();
+        let o = child.wait_with_output().unwrap();
+        let took = t.elapsed();
+        assert_fails(&o, 130, &["interrupted"]);
+        assert!(
+            took <= std::time::Duration::from_secs(1),
+            "SIG{sig}: {took:?} to end"
+        );
+        assert_eq!(
+            crate::util::listing(d.path()),
+            vec!["serial.toml"],
+            "SIG{sig}"
+        );
+    }
+}
