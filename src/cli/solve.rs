@@ -257,26 +257,42 @@ fn run(job: Job, args: &SolveArgs) -> Result<(), Failure> {
 }
 
 #[derive(serde::Serialize)]
-pub(super) struct SkeletonLine {
-    targets: serde_json::Map<String, serde_json::Value>,
+pub(super) struct SkeletonLine<'a> {
+    targets: ByName<'a, [f64; 2]>,
     angles_deg: Vec<f64>,
-    effectors: serde_json::Map<String, serde_json::Value>,
-    errors: serde_json::Map<String, serde_json::Value>,
+    effectors: ByName<'a, [f64; 2]>,
+    errors: ByName<'a, f64>,
     /// By effector name, for the effectors with an angle goal (absent without any).
     #[serde(skip_serializing_if = "Option::is_none")]
-    target_angles_deg: Option<serde_json::Map<String, serde_json::Value>>,
+    target_angles_deg: Option<ByName<'a, f64>>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    effector_angles_deg: Option<serde_json::Map<String, serde_json::Value>>,
+    effector_angles_deg: Option<ByName<'a, f64>>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    angle_errors_deg: Option<serde_json::Map<String, serde_json::Value>>,
+    angle_errors_deg: Option<ByName<'a, f64>>,
     /// With `--stretch`: by effector name, the factor each targeted path asked for.
     #[serde(skip_serializing_if = "Option::is_none")]
-    stretch: Option<serde_json::Map<String, serde_json::Value>>,
+    stretch: Option<ByName<'a, f64>>,
     /// When a bone slides: every bone's solved length, in the order of `angles_deg`.
     #[serde(skip_serializing_if = "Option::is_none")]
     lengths: Option<Vec<f64>>,
     #[serde(flatten)]
     outcome: Outcome,
+}
+
+/// Values by effector name, a JSON object in the order given (the names borrowed: a line
+/// per frame clones none).
+pub(super) struct ByName<'a, T>(Vec<(&'a str, T)>);
+
+impl<T> Default for ByName<'_, T> {
+    fn default() -> Self {
+        Self(Vec::new())
+    }
+}
+
+impl<T: serde::Serialize> serde::Serialize for ByName<'_, T> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_map(self.0.iter().map(|(k, v)| (k, v)))
+    }
 }
 
 /// `ikchain solve --skeleton FILE`: the skeleton of the file, its effectors' targets by name.
@@ -372,38 +388,36 @@ fn skeleton_job(path: &std::path::Path, args: &SolveArgs) -> Result<Job, Failure
 
 /// A skeleton file's line: targets, effectors and errors by name in the file's order, the
 /// angles in the file's bone order.
-fn named_line(
-    sk: &ikchain::Skeleton,
+fn named_line<'a>(
+    sk: &'a ikchain::Skeleton,
     targets: &[Option<ikchain::DVec2>],
     angles: &[Option<f64>],
     report: &ikchain::SolveReport,
     outcome: Outcome,
-) -> SkeletonLine {
-    use serde_json::{Map, Value};
-    let pair = |p: ikchain::DVec2| Value::from(vec![p.x, p.y]);
+) -> SkeletonLine<'a> {
+    let pair = |p: ikchain::DVec2| [p.x, p.y];
     let tips = sk.effector_positions();
-    let (mut t_map, mut e_map, mut err_map) = (Map::new(), Map::new(), Map::new());
+    let (mut t_map, mut e_map, mut err_map) = <(ByName<_>, ByName<_>, ByName<_>)>::default();
     let any_angle = angles.iter().any(Option::is_some);
-    let (mut ta, mut ea, mut aerr) = (Map::new(), Map::new(), Map::new());
-    let mut stretch = Map::new();
+    let (mut ta, mut ea, mut aerr) = <(ByName<_>, ByName<_>, ByName<_>)>::default();
+    let mut stretch = ByName::default();
     for &e in sk.user_order() {
         let eff = &sk.effectors()[e];
-        let name = eff.name.clone();
+        let name = eff.name.as_str();
         if let (Some(&Some(goal)), Some(&Some(off))) = (angles.get(e), report.angle_errors.get(e)) {
-            ta.insert(name.clone(), Value::from(wrap_degrees(goal)));
-            let dir = sk.absolute_angle(eff.bone);
-            ea.insert(name.clone(), Value::from(degrees(dir)));
-            aerr.insert(name.clone(), Value::from(off.to_degrees()));
+            ta.0.push((name, wrap_degrees(goal)));
+            ea.0.push((name, degrees(sk.absolute_angle(eff.bone))));
+            aerr.0.push((name, off.to_degrees()));
         }
         if let Some(t) = targets[e] {
-            t_map.insert(name.clone(), pair(t));
+            t_map.0.push((name, pair(t)));
         }
-        e_map.insert(name.clone(), pair(tips[e]));
+        e_map.0.push((name, pair(tips[e])));
         if let Some(&Some(f)) = report.stretch.get(e) {
-            stretch.insert(name.clone(), Value::from(f));
+            stretch.0.push((name, f));
         }
         if let Some(d) = report.errors[e] {
-            err_map.insert(name, Value::from(d));
+            err_map.0.push((name, d));
         }
     }
     let degrees = sk

@@ -40,12 +40,12 @@ pub fn read_targets(path: &Path) -> Result<ChainTargets, Error> {
 
 /// The one CSV dialect ikchain reads (targets files, a chain's and a skeleton's), over any
 /// reader (a file read as it goes): rows read as records (a header is told by the caller), `#`
-/// comments, cells trimmed, rows of any length.
+/// comments, rows of any length; the readers trim each cell they read (cheaper than the csv
+/// crate's trimming, which rebuilds every record).
 fn csv_reader_of<R: Read>(r: R) -> csv::Reader<R> {
     csv::ReaderBuilder::new()
         .has_headers(false)
         .comment(Some(b'#'))
-        .trim(csv::Trim::All)
         .flexible(true)
         .from_reader(r)
 }
@@ -250,11 +250,14 @@ fn chain_row(
             record.len()
         )));
     }
-    let header = record[0].eq_ignore_ascii_case("x")
-        && record[1].eq_ignore_ascii_case("y")
-        && record
-            .get(2)
-            .is_none_or(|a| a.eq_ignore_ascii_case("angle"));
+    let (x, y, a) = (
+        record[0].trim(),
+        record[1].trim(),
+        record.get(2).map(str::trim),
+    );
+    let header = x.eq_ignore_ascii_case("x")
+        && y.eq_ignore_ascii_case("y")
+        && a.is_none_or(|a| a.eq_ignore_ascii_case("angle"));
     if std::mem::take(first) && header {
         *fields = Some(record.len());
         return Ok(None);
@@ -277,10 +280,10 @@ fn chain_row(
         }
         Ok(v)
     };
-    let angle = match record.get(2) {
+    let angle = match a {
         None | Some("") => None,
         Some(a) => {
-            if record[0].is_empty() || record[1].is_empty() {
+            if x.is_empty() || y.is_empty() {
                 return Err(setting(format!(
                     "{at}: an angle needs its x,y (got angle {a:?} without a point)"
                 )));
@@ -288,7 +291,7 @@ fn chain_row(
             Some(angle_cell(a).map_err(|e| setting(format!("{at}: angle {e}")))?)
         }
     };
-    let point = DVec2::new(num(&record[0], "x")?, num(&record[1], "y")?);
+    let point = DVec2::new(num(x, "x")?, num(y, "y")?);
     Ok(Some(TargetFrame {
         targets: vec![Some(point)],
         angles: if record.len() == 3 {
@@ -401,7 +404,7 @@ fn skeleton_columns(
     let at = At(path, header.position().map_or(1, |p| p.line()));
     let mut columns = Vec::with_capacity(header.len());
     let mut seen = vec![[false; 3]; sk.effectors().len()];
-    for cell in header.iter() {
+    for cell in header.iter().map(str::trim) {
         let (name, axis) = match cell.rsplit_once('.') {
             Some((n, "x")) => (n, 0),
             Some((n, "y")) => (n, 1),
@@ -458,6 +461,7 @@ impl Columns {
         let m = self.names.len();
         let mut cells = vec![[None::<f64>; 3]; m];
         for (k, (cell, &(e, axis))) in record.iter().zip(&self.columns).enumerate() {
+            let cell = cell.trim();
             if cell.is_empty() {
                 continue;
             }
@@ -473,7 +477,7 @@ impl Columns {
             if !v.is_finite() || v.abs() > MAX_COORD {
                 return Err(setting(format!(
                     "{at}: {} must be a finite number of pixels, at most {} in magnitude (got {cell})",
-                    self.header.get(k).unwrap_or(""),
+                    self.header.get(k).unwrap_or("").trim(),
                     Num(MAX_COORD)
                 )));
             }
