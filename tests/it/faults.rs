@@ -1,7 +1,7 @@
 //! Faults that must not lose or leave files: ffmpeg that hangs or lies, a full disk, signals in
 //! the middle of a render, a file appearing under the output's name, a closed stdout.
 
-use crate::util::{BIN, assert_fails, listing, stderr};
+use crate::util::{BIN, assert_fails, listing, signal, stderr};
 use std::io::{BufRead, BufReader};
 use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
@@ -175,15 +175,6 @@ fn long_render(dir: &Path, out: &str) -> std::process::Child {
     // A few frames in.
     std::thread::sleep(Duration::from_millis(300));
     child
-}
-
-fn signal(child: &std::process::Child, sig: &str) {
-    let ok = Command::new("kill")
-        .args([&format!("-{sig}"), &child.id().to_string()])
-        .status()
-        .unwrap()
-        .success();
-    assert!(ok);
 }
 
 #[test]

@@ -234,19 +234,22 @@ fn a_genetic_solve_s_iteration_records_keep_the_best_32_members_not_the_populati
     );
 }
 
-/// The peak resident memory of a running child, kB (Linux's VmHWM), sampled until it exits.
+/// A running child's peak resident memory so far, kB (Linux's VmHWM).
+#[cfg(target_os = "linux")]
+fn peak_kb(child: &std::process::Child) -> Option<u64> {
+    let s = std::fs::read_to_string(format!("/proc/{}/status", child.id())).ok()?;
+    s.lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+}
+
+/// The peak resident memory of a running child, kB, sampled until it exits.
 #[cfg(target_os = "linux")]
 fn peak_kb_until_exit(child: &mut std::process::Child) -> u64 {
-    let status = format!("/proc/{}/status", child.id());
     let mut peak = 0;
     let start = std::time::Instant::now();
     while child.try_wait().unwrap().is_none() {
-        if let Ok(s) = std::fs::read_to_string(&status)
-            && let Some(kb) = s
-                .lines()
-                .find_map(|l| l.strip_prefix("VmHWM:"))
-                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
-        {
+        if let Some(kb) = peak_kb(child) {
             peak = peak.max(kb);
         }
         if start.elapsed().as_secs() > 120 {
@@ -390,20 +393,10 @@ fn a_long_trace_of_a_serial_skeleton_streams_and_a_signal_ends_it_at_once() {
         }
         #[cfg(target_os = "linux")]
         {
-            let s = std::fs::read_to_string(format!("/proc/{}/status", child.id())).unwrap();
-            let rss: u64 = s
-                .lines()
-                .find_map(|l| l.strip_prefix("VmHWM:"))
-                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
-                .unwrap();
+            let rss = peak_kb(&child).unwrap();
             assert!(rss < 200_000, "SIG{sig}: {rss} kB resident");
         }
-        let ok = std::process::Command::new("kill")
-            .args([&format!("-{sig}"), &child.id().to_string()])
-            .status()
-            .unwrap()
-            .success();
-        assert!(ok);
+        crate::util::signal(&child, sig);
         let t = std::time::Instant::now();
         let o = child.wait_with_output().unwrap();
         let took = t.elapsed();

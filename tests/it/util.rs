@@ -8,6 +8,17 @@ use std::process::{Command, Output};
 use ikchain::{DVec2, Joint, Limits, Skeleton};
 use proptest::prelude::*;
 
+/// Sends `sig` (a name such as `TERM`) to a child with kill(1).
+#[cfg(unix)]
+pub fn signal(child: &std::process::Child, sig: &str) {
+    let ok = Command::new("kill")
+        .args([&format!("-{sig}"), &child.id().to_string()])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "kill -{sig}");
+}
+
 /// The `ikchain` binary under test.
 pub const BIN: &str = env!("CARGO_BIN_EXE_ikchain");
 
