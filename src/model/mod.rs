@@ -24,7 +24,7 @@ pub use joint::{Joint, Limits, Slide, effector_of, wrap_angle, wrap_degrees};
 pub(crate) use joint::{check_point, wrap};
 pub use manipulability::Manipulability;
 pub use obstacle::{Against, Collision, Gap, Obstacle, segment_gap};
-pub(crate) use obstacle::{gaps_below, margin, share_joint, short};
+pub(crate) use obstacle::{TOUCH, gaps_below, margin, share_joint, short};
 pub use skeleton::{Effector, Skeleton};
 pub(crate) use skeleton::{Kinematics, std_directions};
 pub use spec::{BoneSpec, check_weight, name_list, valid_name};

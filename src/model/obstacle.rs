@@ -267,6 +267,10 @@ pub fn segment_gap(p: DVec2, q: DVec2, a: DVec2, b: DVec2) -> Gap {
 
 /// Whether bones `i < j` share a joint (one the other's parent, or both from one joint): such
 /// bones are never checked against each other.
+/// How far (pixels) a gap may fall below the clearance by rounding and still be a touch: a
+/// pose solved to contact, its angles written back, may sit that much closer.
+pub(crate) const TOUCH: f64 = 1e-10;
+
 #[inline]
 pub(crate) fn share_joint(parents: &[Option<usize>], i: usize, j: usize) -> bool {
     parents[j] == Some(i) || parents[i] == Some(j) || parents[i] == parents[j]
@@ -369,7 +373,7 @@ impl Skeleton {
     /// [`Skeleton::collision`] of the positions `fk`.
     pub(crate) fn collision_of(&self, fk: &Kinematics, clearance: f64) -> Option<Collision> {
         let mut gaps = Vec::new();
-        gaps_below(self, fk, clearance, &mut gaps);
+        gaps_below(self, fk, clearance - TOUCH, &mut gaps);
         gaps.iter()
             .min_by(|a, b| a.2.distance.total_cmp(&b.2.distance))
             .map(|&(bone, with, g)| Collision {

@@ -139,6 +139,14 @@ impl Skeleton {
         true
     }
 
+    /// Every bone at `lengths` as given (canonical order), on a copy of a body that only
+    /// proves a motion of its lengths free (the fence's): nothing checked, no rest kept.
+    pub(crate) fn set_lengths_to_check(&mut self, lengths: &[f64]) {
+        for (j, &l) in self.joints.iter_mut().zip(lengths) {
+            j.length = l;
+        }
+    }
+
     /// The longest the path from the base to bone `c`'s tip can get (its sliding bones at
     /// their longest).
     pub fn longest_path(&self, c: usize) -> f64 {

@@ -12,6 +12,7 @@ mod bad_inputs_files;
 mod bench_cli;
 mod cli;
 mod docs;
+mod edges;
 mod faults;
 mod feasible_cli;
 mod fuzz_corpus;

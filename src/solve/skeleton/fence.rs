@@ -26,8 +26,9 @@
 use glam::DVec2;
 
 use super::super::{SolveParams, clamp_joint, wrap};
+use super::contact::{Moving, Other, away, leave_step};
 use super::{Kinematics, Skeleton, directions};
-use crate::model::{Against, Gap, gaps_below, share_joint};
+use crate::model::{Against, Gap, Obstacle, TOUCH, gaps_below, share_joint};
 
 /// A gap within this many pixels of the clearance is contact: the fence stops there.
 const CONTACT: f64 = 1e-7;
@@ -35,6 +36,20 @@ const CONTACT: f64 = 1e-7;
 const ADVANCES: usize = 48;
 /// Times the rest of a cut step slides along what it met.
 const SLIDES: usize = 3;
+/// A gap within this many pixels of the clearance is a contact that a slide lifts off from.
+const LIFT_BAND: f64 = 1e-6;
+/// How much of a slid step a contact asks to point away from it (the cosine's lower bound).
+const LIFT: f64 = 0.1;
+/// A step below this fraction of the motion, from a contact, is no step: the fence stops.
+const STALL: f64 = 1e-12;
+
+/// What the motion being advanced changes: the joints' turns (`delta`) or the lengths.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+enum Motion {
+    #[default]
+    Turns,
+    Lengths,
+}
 
 /// The fence's settings and scratch (see the module docs).
 #[derive(Debug, Clone, Default)]
@@ -51,6 +66,15 @@ pub(super) struct Fence {
     grads: Vec<Vec<f64>>,
     /// Per bone: the sum of |dq| on its path, of |dq| S_j, and the path's length to its tip.
     sums: (Vec<f64>, Vec<f64>, Vec<f64>),
+    /// What `delta` (or `grow`) moves, for the steps from a contact.
+    motion: Motion,
+    /// The lengths' change of a [`Motion::Lengths`] motion, per bone.
+    grow: Vec<f64>,
+    /// Per bone at the pose checked: its start's and tip's motion (see `contact.rs`), filled
+    /// when some pair is at contact.
+    ends: Vec<[Moving; 2]>,
+    /// Per contact a slide removes: whether it is lifted off (see `slide_along`).
+    lifts: Vec<bool>,
 }
 
 impl Fence {
@@ -62,7 +86,7 @@ impl Fence {
 
     /// Whether the positions `fk` keep the clearance.
     pub(super) fn free(&self, sk: &Skeleton, fk: &Kinematics) -> bool {
-        !self.on || crate::model::margin(sk, fk, self.clearance) >= 0.0
+        !self.on || crate::model::margin(sk, fk, self.clearance) >= -TOUCH
     }
 
     /// Replaces the proposal `to` (with its positions `to_fk`) by the free part of the motion
@@ -118,7 +142,12 @@ impl Fence {
         // The motion is the straight line from `from`: the slid pose is kept as far along
         // that line as it is free (the slides' corner may cut through what they went round).
         for c in 0..n {
-            self.delta[c] = self.at[c] - from[c];
+            let d = self.at[c] - from[c];
+            self.delta[c] = if joints[c].limits.is_some() {
+                d
+            } else {
+                wrap(d)
+            };
         }
         self.at.copy_from_slice(from);
         self.advance(sk);
@@ -144,44 +173,68 @@ impl Fence {
         self.at.clear();
         self.at.extend_from_slice(from);
         self.fk.run(sk, from, directions);
-        crate::model::margin(sk, &self.fk, self.clearance) >= 0.0 && self.advance(sk) >= 1.0
+        crate::model::margin(sk, &self.fk, self.clearance) >= -TOUCH && self.advance(sk) >= 1.0
     }
 
-    /// Whether the bones of `sk` at the pose `angles` stay free while their lengths go
-    /// straight to `lengths` (a tip moves at most the sum of the changes on its path).
+    /// Whether the bones of `sk` at the pose `angles` stay free while the sliding bones'
+    /// lengths go straight to `lengths` (each within its range; the fixed bones' entries are
+    /// not read).
     #[inline(never)]
     pub(super) fn lengths_free(&mut self, sk: &Skeleton, angles: &[f64], lengths: &[f64]) -> bool {
         if !self.on {
             return true;
         }
+        let to: Vec<f64> = (sk.joints().iter().zip(lengths))
+            .map(|(j, &l)| j.slide.map_or(j.length, |s| s.clamp(l)))
+            .collect();
+        self.lengths_reach(sk, angles, &to) >= 1.0
+    }
+
+    /// How far (the fraction, 1: all of it) the bones of `sk` at the pose `angles` are proved
+    /// to stay free while every length goes straight from its length to `lengths` (a tip
+    /// moves at most the sum of the changes on its path): a stretch, its release, a slide.
+    #[inline(never)]
+    pub(super) fn lengths_reach(&mut self, sk: &Skeleton, angles: &[f64], lengths: &[f64]) -> f64 {
+        if !self.on {
+            return 1.0;
+        }
         let n = sk.len();
         let parents = sk.parents();
         let from = sk.lengths();
+        self.motion = Motion::Lengths;
+        self.grow.clear();
+        self.grow
+            .extend(lengths.iter().zip(&from).map(|(l, f)| l - f));
         self.speed.clear();
         for c in 0..n {
-            let own = (lengths[c] - from[c]).abs();
-            let v = parents[c].map_or(0.0, |p| self.speed[p]) + own;
+            let v = parents[c].map_or(0.0, |p| self.speed[p]) + self.grow[c].abs();
             self.speed.push(v);
         }
         let mut body = sk.clone();
         let mut at = from.clone();
-        let mut t = 0.0;
+        let (mut t, mut free_t) = (0.0, 0.0);
         for _ in 0..ADVANCES {
             for c in 0..n {
-                at[c] = from[c] + t * (lengths[c] - from[c]);
+                at[c] = from[c] + t * self.grow[c];
             }
-            body.set_slid_lengths(&at);
+            body.set_lengths_to_check(&at);
             self.fk.run(&body, angles, directions);
             let (dt, gap) = self.safe_step(&body);
-            if gap < 0.0 || gap <= CONTACT {
-                return false;
+            if gap < -TOUCH {
+                break;
+            }
+            free_t = t;
+            if gap <= CONTACT && dt <= STALL {
+                break;
             }
             if t + dt >= 1.0 {
-                return true;
+                free_t = 1.0;
+                break;
             }
             t += dt;
         }
-        false
+        self.motion = Motion::Turns;
+        free_t
     }
 
     /// Advances `at` along `delta` as far as is proved free (see the module docs), `at`
@@ -219,12 +272,12 @@ impl Fence {
             }
             self.fk.run(sk, &self.pose, directions);
             let (dt, gap) = self.safe_step(sk);
-            if gap < 0.0 {
+            if gap < -TOUCH {
                 // Rounding at contact: the last pose checked free stays.
                 break;
             }
             free_t = t;
-            if gap <= CONTACT {
+            if gap <= CONTACT && dt <= STALL {
                 break;
             }
             if t + dt >= 1.0 {
@@ -244,18 +297,31 @@ impl Fence {
     }
 
     /// At the positions in `fk`: the largest step along `delta` proved free, and the
-    /// smallest gap less the clearance.
+    /// smallest gap less the clearance. A pair at contact (a gap within [`CONTACT`] of the
+    /// clearance) takes the step that leaving it proves (see `contact.rs`), if longer.
     #[inline(never)]
     fn safe_step(&mut self, sk: &Skeleton) -> (f64, f64) {
         let n = sk.len();
         let c0 = self.clearance;
         let (mut dt, mut gap) = (f64::INFINITY, f64::INFINITY);
+        self.ends.clear();
         for o in sk.obstacles() {
             for c in 0..n {
-                let m = o.gap(self.fk.start[c], self.fk.tip[c]).distance - c0;
+                let g = o.gap(self.fk.start[c], self.fk.tip[c]);
+                let m = g.distance - c0;
                 gap = gap.min(m);
                 if self.speed[c] > 0.0 {
-                    dt = dt.min(m / self.speed[c]);
+                    let mut step = m / self.speed[c];
+                    if m <= CONTACT {
+                        self.fill_ends(sk);
+                        let other = match *o {
+                            Obstacle::Circle { center, radius } => Other::Disc(center, radius),
+                            Obstacle::Segment { a, b } => Other::Wall(a, b),
+                        };
+                        let leave = leave_step(self.ends[c], other, g.on_bone, g.on_other, c0);
+                        step = step.max(leave);
+                    }
+                    dt = dt.min(step);
                 }
             }
         }
@@ -273,12 +339,71 @@ impl Fence {
                     gap = gap.min(m);
                     let v = self.speed[i] + self.speed[j];
                     if v > 0.0 {
-                        dt = dt.min(m / v);
+                        let mut step = m / v;
+                        if m <= CONTACT {
+                            self.fill_ends(sk);
+                            let other = Other::Bone(self.ends[j]);
+                            let leave = leave_step(self.ends[i], other, g.on_bone, g.on_other, c0);
+                            step = step.max(leave);
+                        }
+                        dt = dt.min(step);
                     }
                 }
             }
         }
         (dt.max(0.0), gap)
+    }
+
+    /// Every bone's ends' motion at the pose in `fk` (once per pose): their velocities along
+    /// the motion and the bounds on their accelerations (see `contact.rs`).
+    fn fill_ends(&mut self, sk: &Skeleton) {
+        if !self.ends.is_empty() {
+            return;
+        }
+        let n = sk.len();
+        let parents = sk.parents();
+        let joints = sk.joints();
+        let fk = &self.fk;
+        let perp = |v: DVec2| DVec2::new(-v.y, v.x);
+        // Per bone, turns: the sums of dq_j and of dq_j p_j on its path (a point's velocity is
+        // perp(W x - Q)); lengths: its tip's velocity.
+        let mut turn: Vec<(f64, DVec2)> = Vec::with_capacity(n);
+        for c in 0..n {
+            let (start, tip) = (fk.start[c], fk.tip[c]);
+            let ends = match self.motion {
+                Motion::Turns => {
+                    let (pw, pq) = parents[c].map_or((0.0, DVec2::ZERO), |p| turn[p]);
+                    let (w, q) = (pw + self.delta[c], pq + self.delta[c] * start);
+                    turn.push((w, q));
+                    let (a, b, tip_len) = &self.sums;
+                    let to_start = tip_len[c] - joints[c].length;
+                    let sigma0 = (a[c] * to_start - b[c]).max(0.0);
+                    [
+                        Moving {
+                            at: start,
+                            velocity: perp(w * start - q),
+                            accel: a[c] * sigma0,
+                        },
+                        Moving {
+                            at: tip,
+                            velocity: perp(w * tip - q),
+                            accel: a[c] * self.speed[c],
+                        },
+                    ]
+                }
+                Motion::Lengths => {
+                    let from = parents[c].map_or(DVec2::ZERO, |p| self.ends[p][1].velocity);
+                    let dir = DVec2::from_angle(fk.abs[c]);
+                    let still = |at, velocity| Moving {
+                        at,
+                        velocity,
+                        accel: 0.0,
+                    };
+                    [still(start, from), still(tip, from + self.grow[c] * dir)]
+                }
+            };
+            self.ends.push(ends);
+        }
     }
 
     /// Removes from `delta` its part toward each contact of the pose `at` (a gap within a
@@ -298,6 +423,7 @@ impl Fence {
         let limit = nearest + (0.5 * nearest).max(1e-6);
         let parents = sk.parents();
         let mut k = 0;
+        self.lifts.clear();
         for &(bone, with, g) in &self.gaps {
             if g.distance > limit {
                 continue;
@@ -308,12 +434,24 @@ impl Fence {
             let grad = &mut self.grads[k];
             grad.clear();
             grad.resize(n, 0.0);
-            let away = g.on_bone - g.on_other;
-            let len = away.length();
-            if len == 0.0 {
+            let (p, q) = (self.fk.start[bone], self.fk.tip[bone]);
+            let other = match with {
+                Against::Obstacle(o) => match sk.obstacles()[o] {
+                    Obstacle::Circle { center, radius } => Other::Disc(center, radius),
+                    Obstacle::Segment { a, b } => Other::Wall(a, b),
+                },
+                Against::Bone(j) => {
+                    Other::Bone([self.fk.start[j], self.fk.tip[j]].map(|at| Moving {
+                        at,
+                        ..Moving::default()
+                    }))
+                }
+            };
+            let u = away([p, q], other, g.on_bone, g.on_other);
+            if u == DVec2::ZERO {
                 continue;
             }
-            let u = away / len;
+            self.lifts.push(g.distance - self.clearance <= LIFT_BAND);
             // d|x - y| / dq_j = u . perp(x - p_j) over the joints of x's path (and minus, for
             // the other bone's point y).
             let mut add = |mut c: Option<usize>, x: DVec2, sign: f64| {
@@ -329,14 +467,18 @@ impl Fence {
             }
             k += 1;
         }
-        // Cyclic projections onto {g . d >= 0}.
+        // Cyclic projections onto {g . d >= 0}; a contact (within `LIFT_BAND`) asks a little
+        // more, `g . d >= LIFT |g| |d|`: a step along its tangent alone would touch it all the
+        // way, which no bound proves free, and the lift leaves it.
+        let size = self.delta.iter().map(|d| d * d).sum::<f64>().sqrt();
         for _ in 0..8 {
             let mut any = false;
-            for grad in &self.grads[..k] {
+            for (grad, &lift) in self.grads[..k].iter().zip(&self.lifts) {
                 let gd: f64 = grad.iter().zip(&self.delta).map(|(g, d)| g * d).sum();
                 let gg: f64 = grad.iter().map(|g| g * g).sum();
-                if gd < 0.0 && gg > 0.0 {
-                    let f = gd / gg;
+                let want = if lift { LIFT * gg.sqrt() * size } else { 0.0 };
+                if gd < want && gg > 0.0 {
+                    let f = (gd - want) / gg;
                     for (d, g) in self.delta.iter_mut().zip(grad) {
                         *d -= f * g;
                     }

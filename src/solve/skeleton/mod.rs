@@ -40,6 +40,7 @@
 mod anderson;
 mod ccd;
 mod cholesky;
+mod contact;
 mod dls;
 mod escape;
 mod explain;

@@ -1,0 +1,239 @@
+//! Leaving contact, proved: how far a motion may go from a pose where a bone touches
+//! something (a gap within a hair of the clearance), where the fence's speed bound alone
+//! proves no step at all.
+//!
+//! **A separating line.** The bone and what it touches (a disc, a wall, another bone) are
+//! convex, so some unit normal `n` has every point of the bone on one side of a line and the
+//! other on the other: `n . x >= support(n) + clearance` for every point `x` of the bone, the
+//! support being the largest `n . y` over the other (`n . c + r` for a disc, the larger end
+//! for a wall or a bone). Beyond that line no point is nearer than the clearance.
+//!
+//! **Each point's motion, to second order.** Along the straight motion in joint space a point
+//! `x(t)` of the bone has the velocity `v = sum_j dq_j perp(x - p_j)` over the joints of its
+//! path, and an acceleration at most `A sigma`, `A` the sum of `|dq_j|` on the path and
+//! `sigma` the point's speed bound (the fence's). So
+//! `n . x(t) >= n . x + t n . v - t^2 A sigma / 2`. The bound is affine along the bone (its
+//! position, velocity and speed bound are), so its least value is at an end: checking the two
+//! ends (and the other bone's two ends, moving the other way) checks every point.
+//!
+//! **The step** is the largest `t` for which every end's quadratic stays at or above the line,
+//! maximised over a few candidate normals (the nearest points' direction, each segment's
+//! perpendicular and direction): each candidate is a proof, so the best is too. A motion along
+//! the outward normal gets a step; one that presses in gets none, as before.
+
+use glam::DVec2;
+
+use crate::model::TOUCH;
+
+/// A point of a bone (or of the other) along the motion: its position, its velocity, and the
+/// bound on its acceleration (pixels per unit of the motion, squared).
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Moving {
+    pub(super) at: DVec2,
+    pub(super) velocity: DVec2,
+    pub(super) accel: f64,
+}
+
+/// What a bone touches: a disc (`center`, `radius`), a fixed segment, or a moving bone's ends.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Other {
+    Disc(DVec2, f64),
+    Wall(DVec2, DVec2),
+    Bone([Moving; 2]),
+}
+
+/// The largest fraction of the motion proved to keep `clearance` between the bone with the
+/// ends `bone` and `other`, from a pose where their nearest points are `on_bone` and
+/// `on_other` (0: none; infinite: the whole of any motion).
+pub(super) fn leave_step(
+    bone: [Moving; 2],
+    other: Other,
+    on_bone: DVec2,
+    on_other: DVec2,
+    clearance: f64,
+) -> f64 {
+    let mut best = 0.0f64;
+    for n in candidates(&bone, other, on_bone, on_other)
+        .into_iter()
+        .flatten()
+    {
+        for n in [n, -n] {
+            best = best.max(step_along(n, &bone, other, clearance));
+        }
+    }
+    best
+}
+
+/// The unit normal along which the bone from `bone[0]` to `bone[1]` and `other` part fastest
+/// from the nearest points `on_bone` and `on_other`: their direction, or where they touch
+/// (the same point) the candidate normal that separates the two most.
+pub(super) fn away(bone: [DVec2; 2], other: Other, on_bone: DVec2, on_other: DVec2) -> DVec2 {
+    if let Some(u) = (on_bone - on_other).try_normalize() {
+        return u;
+    }
+    let still = |at| Moving {
+        at,
+        ..Moving::default()
+    };
+    let ends = bone.map(still);
+    let mut best = (f64::NEG_INFINITY, DVec2::ZERO);
+    for n in candidates(&ends, other, on_bone, on_other)
+        .into_iter()
+        .flatten()
+    {
+        for n in [n, -n] {
+            let sep = separation(n, &ends, other);
+            if sep > best.0 {
+                best = (sep, n);
+            }
+        }
+    }
+    best.1
+}
+
+/// The least of `n . (x - y)` over the ends `x` of the bone and `y` of the other (a disc's
+/// nearest point along `-n`): how far the line of normal `n` keeps them apart.
+fn separation(n: DVec2, bone: &[Moving; 2], other: Other) -> f64 {
+    let ends = other_ends(n, other);
+    let mut sep = f64::INFINITY;
+    for e in bone {
+        for f in &ends {
+            sep = sep.min(n.dot(e.at - f.at));
+        }
+    }
+    sep
+}
+
+/// The normals tried: the nearest points' direction, each segment's perpendicular and
+/// direction (a disc's radius through the contact).
+fn candidates(
+    bone: &[Moving; 2],
+    other: Other,
+    on_bone: DVec2,
+    on_other: DVec2,
+) -> [Option<DVec2>; 5] {
+    let along = bone[1].at - bone[0].at;
+    let mut c: [Option<DVec2>; 5] = [None; 5];
+    c[0] = (on_bone - on_other).try_normalize();
+    c[1] = along.perp().try_normalize();
+    c[2] = along.try_normalize();
+    match other {
+        Other::Disc(center, _) => c[3] = (on_bone - center).try_normalize(),
+        Other::Wall(a, b) => {
+            c[3] = (b - a).perp().try_normalize();
+            c[4] = (b - a).try_normalize();
+        }
+        Other::Bone(ends) => {
+            c[3] = (ends[1].at - ends[0].at).perp().try_normalize();
+            c[4] = (ends[1].at - ends[0].at).try_normalize();
+        }
+    }
+    c
+}
+
+/// The other's points that bound it along `-n`: a disc's nearest point twice, a wall's or a
+/// bone's ends.
+fn other_ends(n: DVec2, other: Other) -> [Moving; 2] {
+    let still = |at| Moving {
+        at,
+        ..Moving::default()
+    };
+    match other {
+        Other::Disc(c, r) => [still(c + r * n), still(c + r * n)],
+        Other::Wall(a, b) => [still(a), still(b)],
+        Other::Bone(ends) => ends,
+    }
+}
+
+/// The step that the separating normal `n` proves (0 when it does not separate).
+fn step_along(n: DVec2, bone: &[Moving; 2], other: Other, clearance: f64) -> f64 {
+    let ends = other_ends(n, other);
+    let mut t = f64::INFINITY;
+    for e in bone {
+        for f in &ends {
+            let h = n.dot(e.at - f.at) - clearance;
+            let w = n.dot(e.velocity - f.velocity);
+            t = t.min(root(h, w, e.accel + f.accel));
+            if t == 0.0 {
+                return 0.0;
+            }
+        }
+    }
+    t
+}
+
+/// The least `t >= 0` where `h + w t - a t^2 / 2` falls below zero (infinite if never; 0 if
+/// it starts below).
+fn root(h: f64, w: f64, a: f64) -> f64 {
+    if h < -TOUCH {
+        return 0.0;
+    }
+    let h = h.max(0.0);
+    if a <= 0.0 {
+        return if w >= 0.0 { f64::INFINITY } else { h / -w };
+    }
+    (w + (w * w + 2.0 * a * h).sqrt()) / a
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(at: DVec2, velocity: DVec2, accel: f64) -> Moving {
+        Moving {
+            at,
+            velocity,
+            accel,
+        }
+    }
+
+    #[test]
+    fn a_bone_touching_a_disc_may_leave_it_but_not_press_in() {
+        // The bone from (200, 0) to (300, 0) touches the disc at (250, 30) radius 30 from
+        // below; moving down (away) is free for a while, moving up is not.
+        let disc = Other::Disc(DVec2::new(250.0, 30.0), 30.0);
+        let (on_bone, on_other) = (DVec2::new(250.0, 0.0), DVec2::new(250.0, 0.0));
+        let down = [
+            point(DVec2::new(200.0, 0.0), DVec2::new(0.0, -10.0), 1.0),
+            point(DVec2::new(300.0, 0.0), DVec2::new(0.0, -10.0), 1.0),
+        ];
+        let t = leave_step(down, disc, on_bone, on_other, 0.0);
+        assert!((t - 20.0).abs() < 1e-9, "{t}");
+        let up = down.map(|m| Moving {
+            velocity: -m.velocity,
+            ..m
+        });
+        assert_eq!(leave_step(up, disc, on_bone, on_other, 0.0), 0.0);
+    }
+
+    #[test]
+    fn a_bone_turning_about_a_point_it_touches_is_free() {
+        // The bone from the origin (a fixed joint) touches a wall of zero length there; a turn
+        // about the origin moves its tip across its own direction, never toward the point.
+        let wall = Other::Wall(DVec2::ZERO, DVec2::ZERO);
+        let bone = [
+            point(DVec2::ZERO, DVec2::ZERO, 0.0),
+            point(DVec2::new(100.0, 0.0), DVec2::new(0.0, 10.0), 1.0),
+        ];
+        let t = leave_step(bone, wall, DVec2::ZERO, DVec2::ZERO, 0.0);
+        assert!(t > 10.0, "{t}");
+    }
+
+    #[test]
+    fn two_bones_parting_are_free_and_closing_are_not() {
+        let other = |v: f64| {
+            Other::Bone([
+                point(DVec2::new(0.0, 10.0), DVec2::new(0.0, v), 0.5),
+                point(DVec2::new(100.0, 10.0), DVec2::new(0.0, v), 0.5),
+            ])
+        };
+        let bone = [
+            point(DVec2::new(0.0, 0.0), DVec2::new(0.0, -1.0), 0.5),
+            point(DVec2::new(100.0, 0.0), DVec2::new(0.0, -1.0), 0.5),
+        ];
+        let (a, b) = (DVec2::new(50.0, 0.0), DVec2::new(50.0, 10.0));
+        // 10 px apart, a clearance of 10: touching at the clearance.
+        assert!(leave_step(bone, other(1.0), a, b, 10.0) > 1.0);
+        assert_eq!(leave_step(bone, other(-3.0), a, b, 10.0), 0.0);
+    }
+}

@@ -1,0 +1,154 @@
+//! The world's edge cases, each a regression test named for what broke: a pose that touches
+//! an obstacle moves again, a stretch and its release keep out of obstacles, angles of any
+//! size are reduced once, exactly, and messages name the input that is wrong.
+
+use crate::util::{assert_fails, ikchain, json_lines};
+
+const METHODS: [&str; 8] = [
+    "gradient",
+    "ccd",
+    "fabrik",
+    "dls",
+    "jacobian-transpose",
+    "pseudo-inverse",
+    "sdls",
+    "genetic",
+];
+
+/// The JSON lines of `ikchain solve ARGS` (which must succeed).
+fn solve(dir: &std::path::Path, args: &[&str]) -> Vec<serde_json::Value> {
+    let mut all = vec!["solve"];
+    all.extend_from_slice(args);
+    let out = ikchain(dir, &all);
+    assert!(
+        out.status.success(),
+        "{all:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    json_lines(&out)
+}
+
+fn error(line: &serde_json::Value) -> f64 {
+    line["error"].as_f64().unwrap()
+}
+
+#[test]
+fn a_start_pose_touching_an_obstacle_moves_in_every_method() {
+    // The straight chain (0 to 500 px along x) touches each of these at clearance 0: a disc
+    // tangent to bone 3, a wall of zero length at the base, a wall through the base. The
+    // target, 192 px away on the free side, starts 370 px off.
+    let d = tempfile::tempdir().unwrap();
+    for obstacle in [
+        "circle:250,30,30",
+        "segment:0,0,0,0",
+        "segment:-1e12,-1e12,1e12,1e12",
+    ] {
+        for m in METHODS {
+            let args = [
+                "--solver",
+                m,
+                "--obstacle",
+                obstacle,
+                "--target",
+                "150,-120",
+            ];
+            let e = error(&solve(d.path(), &args)[0]);
+            assert!(
+                e < 300.0,
+                "{m} with {obstacle}: {e} px (the start is 370 px off)"
+            );
+        }
+    }
+    // Where nothing else is in the way, the methods that reach it untouched reach it touching.
+    for m in METHODS {
+        let args = ["--solver", m, "--obstacle", "segment:0,0,0,0"];
+        let e = error(&solve(d.path(), &[&args[..], &["--target", "150,-120"]].concat())[0]);
+        assert!(e < 0.1, "{m}: {e} px with a point wall at the base");
+    }
+    for m in ["ccd", "fabrik", "dls"] {
+        let args = [
+            "--solver",
+            m,
+            "--obstacle",
+            "circle:250,30,30",
+            "--target",
+            "150,-120",
+        ];
+        let e = error(&solve(d.path(), &args)[0]);
+        assert!(e < 0.1, "{m}: {e} px from a disc it touches");
+    }
+}
+
+#[test]
+fn a_chain_left_on_a_rim_follows_the_next_targets_away_from_it() {
+    // Row 1 (the disc's centre) leaves the chain on its rim; rows 2 and 3 are free and
+    // within reach.
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(d.path().join("t.csv"), "x,y\n300,150\n300,-200\n100,-300\n").unwrap();
+    for m in METHODS {
+        let args = [
+            "--solver",
+            m,
+            "--obstacle",
+            "circle:300,150,40",
+            "--targets",
+            "t.csv",
+        ];
+        let lines = solve(d.path(), &args);
+        assert_eq!(lines.len(), 3, "{m}");
+        if m == "ccd" {
+            // CCD turns each joint the short way round, here through the disc: it leaves
+            // the rim but stops in front of the disc (docs/obstacles.md).
+            continue;
+        }
+        for (k, l) in lines.iter().enumerate().skip(1) {
+            assert!(error(l) < 0.1, "{m} row {}: {} px", k + 1, error(l));
+        }
+    }
+}
+
+#[test]
+fn a_scripted_target_leaving_a_disc_is_followed_frame_by_frame() {
+    // A 5 x 60 chain, the target at the disc's centre, then moving away: the effector
+    // stood still in 30 of 31 frames. It now slides round the rim while that brings it
+    // nearer (FABRIK 16 frames still, DLS 7); it stops where every free move would take it
+    // farther (the chain wrapped over the disc would have to swing back over it).
+    let d = tempfile::tempdir().unwrap();
+    for (m, most) in [("fabrik", 20), ("dls", 12)] {
+        let script = format!(
+            "[canvas]\nwidth = 640\nheight = 480\nfps = 30\n[chain]\nsegments = 5\n\
+             length = 60\nbase = [320, 240]\n[[obstacle]]\ncircle = [350, 330, 40]\n\
+             [solver]\nsolver = \"{m}\"\n[path]\npoints = [[0, 350, 330], [1, 150, 420]]\n"
+        );
+        std::fs::write(d.path().join("s.toml"), script).unwrap();
+        let out = ikchain(
+            d.path(),
+            &["render", "s.toml", "-o", "s.gif", "--trace", "t.csv"],
+        );
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let trace = std::fs::read_to_string(d.path().join("t.csv")).unwrap();
+        let rows: Vec<Vec<String>> = (trace.lines().skip(1))
+            .map(|l| l.split(',').map(str::to_string).collect())
+            .collect();
+        assert_eq!(rows.len(), 31);
+        let still = rows.windows(2).filter(|w| w[0][3..5] == w[1][3..5]).count();
+        assert!(
+            still <= most,
+            "{m}: the effector stood still in {still} of 30 frames"
+        );
+    }
+}
+
+#[test]
+fn bad_values_still_exit_2() {
+    let d = tempfile::tempdir().unwrap();
+    let o = ikchain(
+        d.path(),
+        &["solve", "--obstacle", "circle:10,0,20", "--target", "1,1"],
+    );
+    assert_fails(&o, 2, &["not free", "joint 0", "obstacle 1"]);
+}
