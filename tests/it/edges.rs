@@ -123,7 +123,9 @@ fn a_scripted_target_leaving_a_disc_is_followed_frame_by_frame() {
         std::fs::write(d.path().join("s.toml"), script).unwrap();
         let out = ikchain(
             d.path(),
-            &["render", "s.toml", "-o", "s.gif", "--trace", "t.csv"],
+            &[
+                "render", "s.toml", "-o", "s.gif", "--trace", "t.csv", "--force",
+            ],
         );
         assert!(
             out.status.success(),
