@@ -154,3 +154,54 @@ fn bad_values_still_exit_2() {
     );
     assert_fails(&o, 2, &["not free", "joint 0", "obstacle 1"]);
 }
+
+#[test]
+fn a_stretch_and_its_release_keep_out_of_obstacles() {
+    // The straight start (0 to 300 px) is free; stretching toward 1000,0 would push the tip
+    // 20 px into the disc. The stretch stops at its rim.
+    let d = tempfile::tempdir().unwrap();
+    for m in ["dls", "fabrik"] {
+        let args = [
+            "--solver",
+            m,
+            "--segments",
+            "3",
+            "--obstacle",
+            "circle:450,0,20",
+            "--stretch",
+            "2",
+            "--target",
+            "1000,0",
+        ];
+        let line = &solve(d.path(), &args)[0];
+        let tip = line["effector"][0].as_f64().unwrap();
+        assert!(
+            (429.0..=430.0 + 1e-6).contains(&tip),
+            "{m}: the tip at {tip}"
+        );
+        assert!(line["stretch"].as_f64().unwrap() > 1.4, "{m}: {line}");
+    }
+    // A path out of reach and back, stretching and releasing by turns, among a disc, a wall
+    // and (with self-collision) the chain's own bones: every row is solved from a free pose
+    // (a pose that is not free would end the file with exit 2).
+    std::fs::write(
+        d.path().join("t.csv"),
+        "x,y\n1000,0\n200,250\n1000,100\n150,-60\n600,350\n",
+    )
+    .unwrap();
+    for m in METHODS {
+        for world in [
+            &["--obstacle", "circle:450,0,20"][..],
+            &["--obstacle", "circle:250,120,30"],
+            &["--obstacle", "segment:100,60,400,60"],
+            &["--self-collision", "--segments", "6", "--length", "50"],
+        ] {
+            let mut args = vec!["--solver", m, "--stretch", "2", "--targets", "t.csv"];
+            if !world.contains(&"--segments") {
+                args.extend(["--segments", "3"]);
+            }
+            args.extend_from_slice(world);
+            assert_eq!(solve(d.path(), &args).len(), 5, "{m} {world:?}");
+        }
+    }
+}

@@ -21,7 +21,8 @@ impl SolveState {
         self.stretched.clear();
         if params.stretch == 1.0 {
             let was = sk.is_stretched();
-            sk.set_stretch(&[]);
+            let rest = vec![1.0; sk.len()];
+            self.set_stretch_free(sk, &rest, params);
             return was;
         }
         let n = sk.len();
@@ -63,8 +64,52 @@ impl SolveState {
             }
         }
         let was: Vec<f64> = sk.joints().iter().map(|j| j.length).collect();
-        sk.set_stretch(&factors);
+        if self.set_stretch_free(sk, &factors, params) < 1.0 {
+            // Part of the way: each effector's factor is its own bone's.
+            for (e, f) in sk.effectors().iter().zip(&mut self.stretched) {
+                if let Some(f) = f {
+                    *f = sk.joints()[e.bone].length / sk.rest_length(e.bone);
+                }
+            }
+        }
         sk.joints().iter().zip(&was).any(|(j, &l)| j.length != l)
+    }
+
+    /// Every bone at its rest length times its factor in `factors` (1: at rest), the change
+    /// of lengths fenced as a turn is: among obstacles each length goes straight from what it
+    /// is toward that as far as every bone stays free (a stretch that would push a bone into
+    /// an obstacle, or a release that would pull one in, stops at contact). The fraction of
+    /// the way taken (1: all of it).
+    fn set_stretch_free(
+        &mut self,
+        sk: &mut Skeleton,
+        factors: &[f64],
+        params: &SolveParams,
+    ) -> f64 {
+        self.fence.begin(sk, params);
+        if !self.fence.on {
+            sk.set_stretch(factors);
+            return 1.0;
+        }
+        let n = sk.len();
+        let from = sk.lengths();
+        let to: Vec<f64> = (0..n)
+            .map(|c| match sk.joints()[c].slide {
+                Some(_) => from[c],
+                None => sk.rest_length(c) * factors[c].max(1.0),
+            })
+            .collect();
+        let angles = sk.angles();
+        let t = self.fence.lengths_reach(sk, &angles, &to);
+        if t >= 1.0 {
+            sk.set_stretch(factors);
+            return 1.0;
+        }
+        let part: Vec<f64> = (0..n)
+            .map(|c| (from[c] + t * (to[c] - from[c])) / sk.rest_length(c))
+            .collect();
+        sk.set_stretch(&part);
+        t
     }
 }
 
