@@ -358,7 +358,11 @@ fn parse_goal(s: &str) -> Result<(DVec2, Option<f64>), String> {
     let v = parse_list(s)?;
     match v[..] {
         [_, _] => Ok((parse_point(s)?, None)),
-        [x, y, a] => Ok((parse_point(&format!("{x},{y}"))?, Some(a))),
+        // Reduced once, exactly, where it is read: any finite number of degrees.
+        [x, y, a] => Ok((
+            parse_point(&format!("{x},{y}"))?,
+            Some(ikchain::wrap_degrees(a)),
+        )),
         _ => Err(format!(
             "expected X,Y or X,Y,A (two numbers, or three with an angle in degrees), got {} values",
             v.len()

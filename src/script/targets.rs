@@ -302,13 +302,13 @@ fn chain_row(
     }))
 }
 
-/// An angle cell, degrees: a finite number.
+/// An angle cell, degrees: a finite number, reduced exactly into (-180, 180].
 fn angle_cell(s: &str) -> Result<f64, String> {
     let v: f64 = s.parse().map_err(|_| format!("{s:?} is not a number"))?;
     if !v.is_finite() {
         return Err(format!("{s:?} is not a finite number of degrees"));
     }
-    Ok(v)
+    Ok(crate::model::wrap_degrees(v))
 }
 
 /// Reads a skeleton targets CSV (see [`parse_skeleton_targets`]).

@@ -205,3 +205,84 @@ fn a_stretch_and_its_release_keep_out_of_obstacles() {
         }
     }
 }
+
+/// The JSON line of a solve with everything but the time.
+fn timeless(mut v: serde_json::Value) -> serde_json::Value {
+    v.as_object_mut().unwrap().remove("micros");
+    v
+}
+
+#[test]
+fn an_angle_goal_of_any_size_is_its_remainder_by_360() {
+    let d = tempfile::tempdir().unwrap();
+    // 1e300 and 1.797e308 are multiples of 360 plus 0 and 40 exactly (the remainder of an
+    // f64 by 360 is exact); 1e15 and 1e17 plus 280.
+    for (huge, same) in [
+        ("1e300", "0"),
+        ("1.797e308", "40"),
+        ("1e17", "-80"),
+        ("1e15", "280"),
+    ] {
+        for m in ["gradient", "fabrik", "dls", "sdls"] {
+            let at = |a: &str| {
+                let t = format!("150,120,{a}");
+                timeless(solve(d.path(), &["--solver", m, "--target", &t]).remove(0))
+            };
+            let (big, small) = (at(huge), at(same));
+            assert_eq!(big, small, "{m}: {huge} against {same}");
+            assert_eq!(big["converged"], true, "{m} {huge}: {big}");
+            let (goal, got, err) = (
+                big["target_angle_deg"].as_f64().unwrap(),
+                big["effector_angle_deg"].as_f64().unwrap(),
+                big["angle_error_deg"].as_f64().unwrap(),
+            );
+            let diff = (got - goal + 180.0).rem_euclid(360.0) - 180.0;
+            assert!((diff - err).abs() < 1e-9, "{m} {huge}: {goal} {got} {err}");
+        }
+    }
+    // A CSV row, and a skeleton's named target.
+    std::fs::write(d.path().join("big.csv"), "x,y,angle\n150,120,1e300\n").unwrap();
+    std::fs::write(d.path().join("zero.csv"), "x,y,angle\n150,120,0\n").unwrap();
+    let rows = |f: &str| timeless(solve(d.path(), &["--solver", "dls", "--targets", f]).remove(0));
+    assert_eq!(rows("big.csv"), rows("zero.csv"));
+    let sk = crate::util::root().join("examples/skeletons/y.toml");
+    let sk = sk.to_str().unwrap();
+    let named = |a: &str| {
+        let t = format!("left=-80,-150,{a}");
+        let out = ikchain(d.path(), &["solve", "--skeleton", sk, "--target", &t]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        timeless(json_lines(&out).remove(0))
+    };
+    assert_eq!(named("1e300"), named("0"));
+}
+
+#[test]
+fn keyframe_angles_of_any_size_are_reduced_before_they_are_interpolated() {
+    let d = tempfile::tempdir().unwrap();
+    let trace = |a: &str| {
+        let script = format!(
+            "[canvas]\nwidth = 320\nheight = 240\nfps = 10\n[chain]\nsegments = 4\n\
+             length = 40\nbase = [160, 120]\n[path]\npoints = [[0, 80, 40, {a}], [1, 120, 60, {a}]]\n"
+        );
+        std::fs::write(d.path().join("k.toml"), script).unwrap();
+        let out = ikchain(
+            d.path(),
+            &[
+                "render", "k.toml", "-o", "k.gif", "--trace", "k.csv", "--force",
+            ],
+        );
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        std::fs::read_to_string(d.path().join("k.csv")).unwrap()
+    };
+    let (big, zero) = (trace("1e300"), trace("0"));
+    assert_eq!(big.lines().count(), 12);
+    assert_eq!(big, zero);
+}

@@ -103,8 +103,10 @@ pub(super) fn parse_path(mut cx: Ctx, p: &Spanned<RawPath>) -> Result<TargetPath
                     ),
                 ));
             }
+            // Reduced once, exactly, where it is read; between keys the angle turns the
+            // shorter arc from one reduced angle to the next.
             if angles.capacity() > 0 {
-                angles.push(a.unwrap_or(f64::NAN));
+                angles.push(a.map_or(f64::NAN, crate::model::wrap_degrees));
             }
             if !(t.is_finite() && x.is_finite() && y.is_finite()) {
                 return Err(cx.err(
@@ -205,6 +207,16 @@ pub(super) fn parse_path(mut cx: Ctx, p: &Spanned<RawPath>) -> Result<TargetPath
                 ),
             ));
         }
+        // Reduced once, exactly, where they are read (a sample without one keeps its mark).
+        let angles: Vec<f64> = (angles.into_iter())
+            .map(|a| {
+                if a.is_finite() {
+                    crate::model::wrap_degrees(a)
+                } else {
+                    a
+                }
+            })
+            .collect();
         if out.is_empty() {
             return Err(cx.err(samples, "path.samples", "needs at least one [x, y] sample"));
         }
