@@ -54,5 +54,9 @@ pub const MAX_BENCH_TARGETS: usize = 1_000_000;
 /// The largest rest weight (`--rest-weight`): beyond it every step takes the whole way anyway.
 pub const MAX_REST_WEIGHT: f64 = 1e6;
 
+/// The largest angle weight (`--angle-weight`), pixels per radian: beyond it a point goal's
+/// error is lost in the rounding of the angle's, and no method reaches both.
+pub const MAX_ANGLE_WEIGHT: f64 = 1e6;
+
 /// Most seeded restarts of one solve (`--restarts`): each may take the whole iteration limit.
 pub const MAX_RESTARTS: usize = 10_000;

@@ -27,6 +27,22 @@ pub const WALK: usize = 40;
 pub const WALK_STEP: f64 = 0.12;
 /// Smallest and largest radius of a random circle, pixels.
 pub const RADII: (f64, f64) = (20.0, 60.0);
+/// Draws per target asked for, at most: a draw whose walk cannot move is drawn again.
+pub const DRAWS: usize = 4;
+/// Fewest targets the bench measures (or as many as asked, if fewer).
+pub const MIN_TARGETS: usize = 10;
+
+/// What the obstacle bench measured: a row per method, and how many targets it drew in how
+/// many draws.
+#[derive(Debug, Clone)]
+pub struct ObstacleRun {
+    /// One row per method.
+    pub rows: Vec<ObstacleRow>,
+    /// Targets drawn (each one a walk could reach).
+    pub targets: usize,
+    /// Draws it took.
+    pub draws: usize,
+}
 
 /// One line of the obstacle bench's table.
 #[derive(Debug, Clone, Serialize)]
@@ -77,13 +93,15 @@ fn chain(cfg: &BenchConfig) -> Result<Skeleton, Error> {
 }
 
 /// The cases of `cfg` with `count` circles each, besides `fixed` obstacles (see the module
-/// docs), from `cfg.seed`.
+/// docs), from `cfg.seed`, and the draws it took: a draw whose walk could not move the
+/// effector past the tolerance is drawn again. Fewer than [`MIN_TARGETS`] (or than asked,
+/// if fewer were) is an error naming `--random-obstacles`.
 pub fn cases(
     cfg: &BenchConfig,
     count: usize,
     fixed: &[Obstacle],
     clearance: f64,
-) -> Result<Vec<ObstacleCase>, Error> {
+) -> Result<(Vec<ObstacleCase>, usize), Error> {
     let mut body = chain(cfg)?;
     let reach = body.reach();
     let straight = body.angles();
@@ -91,7 +109,12 @@ pub fn cases(
     body.check_free(clearance)?;
     let mut rng = SplitMix64::new(cfg.seed ^ 0x6f62_7374_6163_6c65);
     let mut out = Vec::with_capacity(cfg.targets);
-    for _ in 0..cfg.targets {
+    let start = body.effector();
+    let mut draws = 0;
+    // A draw whose walk cannot move (circles all round the chain) is no target: it would be
+    // met in 0 iterations. Drawn again, up to DRAWS times the targets asked for.
+    while out.len() < cfg.targets && draws < DRAWS * cfg.targets {
+        draws += 1;
         let mut obstacles = fixed.to_vec();
         let mut tries = 0;
         while obstacles.len() < fixed.len() + count {
@@ -127,12 +150,19 @@ pub fn cases(
         }
         let mut walked = body.clone();
         walked.set_angles(&pose)?;
-        out.push(ObstacleCase {
-            obstacles,
-            target: walked.effector(),
-        });
+        let target = walked.effector();
+        if (target - start).length() > cfg.tolerance {
+            out.push(ObstacleCase { obstacles, target });
+        }
     }
-    Ok(out)
+    let enough = MIN_TARGETS.min(cfg.targets);
+    if out.len() < enough {
+        return Err(Error::Input(format!(
+            "--random-obstacles {count}: the random walk toward a target moved the chain in {} of {draws} draws, too few to measure (at least {enough}); give fewer circles",
+            out.len()
+        )));
+    }
+    Ok((out, draws))
 }
 
 /// Whether the pose `angles` of `body` enters an obstacle (a gap below the clearance, less a
@@ -148,7 +178,7 @@ pub fn run(
     count: usize,
     fixed: &[Obstacle],
     clearance: f64,
-) -> Result<Vec<ObstacleRow>, Error> {
+) -> Result<ObstacleRun, Error> {
     let params = SolveParams {
         tolerance: cfg.tolerance,
         max_iterations: cfg.max_iterations,
@@ -158,7 +188,7 @@ pub fn run(
         ..SolveParams::default()
     };
     params.validate()?;
-    let list = cases(cfg, count, fixed, clearance)?;
+    let (list, draws) = cases(cfg, count, fixed, clearance)?;
     let mut straight = chain(cfg)?;
     if cfg.rest_weight > 0.0 {
         straight.rest_from_start();
@@ -208,28 +238,41 @@ pub fn run(
             worst_error: worst,
         });
     }
-    Ok(rows)
+    Ok(ObstacleRun {
+        rows,
+        targets: list.len(),
+        draws,
+    })
 }
 
 /// Writes the rows in `format` (the table with a line saying what was run).
 pub fn write(
-    rows: &[ObstacleRow],
+    run: &ObstacleRun,
     cfg: &BenchConfig,
     count: usize,
     format: OutputFormat,
     out: &mut impl std::io::Write,
 ) -> std::io::Result<()> {
+    let rows = &run.rows;
     if format != OutputFormat::Table {
         return write_rows(rows, format, out);
     }
+    // Every target asked for, or how many a walk could reach in how many draws.
+    let targets = if run.targets == cfg.targets && run.draws == cfg.targets {
+        format!("{} targets", cfg.targets)
+    } else {
+        format!(
+            "{} of {} targets drawn in {} draws (the random walk of the others could not move)",
+            run.targets, cfg.targets, run.draws
+        )
+    };
     writeln!(
         out,
-        "{} joints of {} px among {count} random circles (radius {} to {} px) per target, {} targets, seed {}, tolerance {} px{}",
+        "{} joints of {} px among {count} random circles (radius {} to {} px) per target, {targets}, seed {}, tolerance {} px{}",
         cfg.segments,
         cfg.length,
         RADII.0,
         RADII.1,
-        cfg.targets,
         cfg.seed,
         cfg.tolerance,
         match cfg.limits {

@@ -145,10 +145,16 @@ pub(super) fn bench(args: BenchArgs) -> Result<(), Failure> {
             )));
         }
         use ikchain::bench::obstacles;
-        let rows = obstacles::run(&cfg, n, &args.world.obstacle, clearance)
+        let run = obstacles::run(&cfg, n, &args.world.obstacle, clearance)
             .map_err(|e| input(anyhow!(e)))?;
+        if !matches!(args.format, super::enums::TableArg::Table) && run.targets < cfg.targets {
+            eprintln!(
+                "ikchain: note: --random-obstacles {n}: {} of {} targets drawn in {} draws (the random walk of the others could not move)",
+                run.targets, cfg.targets, run.draws
+            );
+        }
         return obstacles::write(
-            &rows,
+            &run,
             &cfg,
             n,
             args.format.into(),

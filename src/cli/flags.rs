@@ -224,14 +224,15 @@ pub struct SolverArgs {
     #[arg(long)]
     pub soft_limits: bool,
     /// How an angle goal's error weighs against a distance, pixels per radian, times the
-    /// effector's weight (default: the effector bone's length).
+    /// effector's weight (default: the effector bone's length; above 0, at most 1e6).
     #[arg(long, value_name = "W", allow_hyphen_values = true, value_parser = parse_f64)]
     pub angle_weight: Option<f64>,
     /// An angle goal is met within this many degrees (default 0.1).
     #[arg(long, value_name = "DEG", allow_hyphen_values = true, value_parser = parse_f64)]
     pub angle_tolerance: Option<f64>,
     /// Spine's soft IK: within PX of full extension the target is eased toward the base, so
-    /// the chain straightens smoothly (default 0: off).
+    /// the chain straightens smoothly (default 0: off; a softness beyond a path's reach acts
+    /// as that reach).
     #[arg(long, value_name = "PX", allow_hyphen_values = true, value_parser = parse_f64)]
     pub softness: Option<f64>,
     /// Toward a target beyond the reach, the bones of the effector's path lengthen by one

@@ -34,11 +34,7 @@ fn check_chain(joints: &mut [Joint]) -> Result<f64, Error> {
         j.angle = kept_angle(j.limits, j.angle);
     }
     if longest > MAX_COORD {
-        return Err(Error::TooLarge {
-            what: "the reach (the sum of the lengths)".into(),
-            value: longest,
-            max: MAX_COORD,
-        });
+        return Err(reach_too_large(reach, longest));
     }
     Ok(reach)
 }
@@ -127,11 +123,8 @@ impl Skeleton {
         }
         let longest: f64 = self.joints.iter().map(Joint::longest).sum::<f64>() + joint.longest();
         if longest > MAX_COORD {
-            return Err(Error::TooLarge {
-                what: "the reach (the sum of the lengths)".into(),
-                value: longest,
-                max: MAX_COORD,
-            });
+            let reach = self.joints.iter().map(|j| j.length).sum::<f64>() + joint.length;
+            return Err(reach_too_large(reach, longest));
         }
         check_joint(&joint).map_err(|f| f.at_joint(n))?;
         let angle = kept_angle(joint.limits, joint.angle);
@@ -219,6 +212,25 @@ impl Skeleton {
         out.extend(self.joints.iter().map(|j| j.angle));
     }
 }
+
+/// The error of a chain whose reach is too large: its lengths' sum (`reach`), or, where only
+/// the sliding segments at their longest make it so, the longest reach (the slides' fault).
+fn reach_too_large(reach: f64, longest: f64) -> Error {
+    let (what, value) = if reach <= MAX_COORD {
+        (SLID_REACH, longest)
+    } else {
+        ("the reach (the sum of the lengths)", reach)
+    };
+    Error::TooLarge {
+        what: what.into(),
+        value,
+        max: MAX_COORD,
+    }
+}
+
+/// How [`reach_too_large`] names a reach that only the sliding segments make too large.
+pub(crate) const SLID_REACH: &str =
+    "the longest reach (the sum of the lengths, sliding segments at their longest)";
 
 #[cfg(test)]
 mod tests {

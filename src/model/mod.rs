@@ -6,6 +6,7 @@
 
 mod build;
 mod chain;
+pub(crate) use chain::SLID_REACH;
 #[cfg(feature = "app")]
 mod edit;
 mod joint;
@@ -13,6 +14,7 @@ mod manipulability;
 mod obstacle;
 mod skeleton;
 mod spec;
+mod sweep;
 mod variables;
 
 pub use build::PlainBody;
@@ -24,7 +26,8 @@ pub use joint::{Joint, Limits, Slide, effector_of, wrap_angle, wrap_degrees};
 pub(crate) use joint::{check_point, wrap};
 pub use manipulability::Manipulability;
 pub use obstacle::{Against, Collision, Gap, Obstacle, segment_gap};
-pub(crate) use obstacle::{TOUCH, gaps_below, margin, share_joint, short};
+pub(crate) use obstacle::{TOUCH, gaps_below, margin, nearest_gaps, share_joint, short};
 pub use skeleton::{Effector, Skeleton};
 pub(crate) use skeleton::{Kinematics, std_directions};
 pub use spec::{BoneSpec, check_weight, name_list, valid_name};
+pub(crate) use sweep::{BROAD, Sweep};

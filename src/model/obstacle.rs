@@ -271,6 +271,25 @@ pub fn segment_gap(p: DVec2, q: DVec2, a: DVec2, b: DVec2) -> Gap {
 /// pose solved to contact, its angles written back, may sit that much closer.
 pub(crate) const TOUCH: f64 = 1e-10;
 
+impl Skeleton {
+    /// The lowest bone whose joint turns both bones `i` and `j` (an ancestor of both, or one
+    /// of them; `None`: they share no joint above them): every turn at or above it moves the
+    /// two together, rigidly, and changes no distance between them.
+    #[inline]
+    pub(crate) fn common_ancestor(&self, i: usize, j: usize) -> Option<usize> {
+        let (lo, hi) = (i.min(j), i.max(j));
+        let mut a = Some(lo);
+        // Canonical order is depth first: bone `a`'s subtree is `a..end[a]`.
+        while let Some(c) = a {
+            if hi < self.end[c] {
+                return Some(c);
+            }
+            a = self.parent[c];
+        }
+        None
+    }
+}
+
 #[inline]
 pub(crate) fn share_joint(parents: &[Option<usize>], i: usize, j: usize) -> bool {
     parents[j] == Some(i) || parents[i] == Some(j) || parents[i] == parents[j]
@@ -295,19 +314,16 @@ pub(crate) fn gaps_below(
         }
     }
     if sk.self_collision() {
-        let parents = sk.parents();
-        for i in 0..n {
-            for j in i + 1..n {
-                if share_joint(parents, i, j) {
-                    continue;
-                }
-                let g = segment_gap(fk.start[i], fk.tip[i], fk.start[j], fk.tip[j]);
-                if g.distance < limit {
-                    out.push((i, Against::Bone(j), g));
-                }
-            }
-        }
+        super::sweep::self_gaps_below(sk, fk, limit, |i, j, g| out.push((i, Against::Bone(j), g)));
     }
+}
+
+/// The gaps of the pose `fk` nearest to touching: every gap within half the smallest of
+/// them (and a micron) of it, into `out` (as [`gaps_below`] orders them).
+pub(crate) fn nearest_gaps(sk: &Skeleton, fk: &Kinematics, out: &mut Vec<(usize, Against, Gap)>) {
+    let nearest = margin(sk, fk, 0.0);
+    let limit = nearest + (0.5 * nearest).max(1e-6);
+    gaps_below(sk, fk, limit.next_up(), out);
 }
 
 /// The smallest gap of the pose `fk` less the clearance (infinite with nothing to meet).
@@ -320,15 +336,7 @@ pub(crate) fn margin(sk: &Skeleton, fk: &Kinematics, clearance: f64) -> f64 {
         }
     }
     if sk.self_collision() {
-        let parents = sk.parents();
-        for i in 0..n {
-            for j in i + 1..n {
-                if !share_joint(parents, i, j) {
-                    let g = segment_gap(fk.start[i], fk.tip[i], fk.start[j], fk.tip[j]);
-                    m = m.min(g.distance);
-                }
-            }
-        }
+        m = m.min(super::sweep::nearest_self(sk, fk));
     }
     m - clearance
 }

@@ -270,16 +270,16 @@ impl RawSkeleton {
                 }
                 (Some(a), _) => {
                     let deg = *a.get_ref();
-                    if !deg.is_finite() || deg.abs() > MAX_ANGLE_DEG {
+                    if !deg.is_finite() {
                         return Err(Error::at(
                             &src.origin(a.span(), &key("angle")),
                             format!(
-                                "angle must be a finite number of degrees, at most 1e9 in magnitude (got {})",
+                                "angle must be a finite number of degrees (got {})",
                                 Num(deg)
                             ),
                         ));
                     }
-                    // Reduced exactly in degrees first, as a chain's angles are.
+                    // Reduced exactly in degrees first, as a chain's angles are: any size.
                     (deg % 360.0).to_radians()
                 }
                 (None, None) => 0.0,
@@ -318,7 +318,9 @@ impl RawSkeleton {
                     DVec2::new(x, y)
                 }),
                 rest: match (&b.rest, &b.rest_rad) {
-                    (Some(r), _) => Some(r.get_ref().to_radians()),
+                    // Degrees of any size, reduced exactly first (a non-finite one is
+                    // left for the model's check to name).
+                    (Some(r), _) => Some(reduced_radians(*r.get_ref())),
                     (None, Some(r)) => Some(*r.get_ref()),
                     (None, None) => None,
                 },
@@ -478,3 +480,13 @@ pub fn read_skeleton_file(path: &Path) -> Result<(Skeleton, SolverSettings), Err
 }
 
 pub use super::targets::{SkeletonTargets, parse_skeleton_targets, read_skeleton_targets};
+
+/// Degrees in radians, reduced exactly by 360 first (any finite size; a non-finite value
+/// stays so, for the check that names it).
+fn reduced_radians(deg: f64) -> f64 {
+    if deg.is_finite() {
+        (deg % 360.0).to_radians()
+    } else {
+        deg
+    }
+}

@@ -262,6 +262,9 @@ impl ChainSettings {
                     .as_ref()
                     .map(|l| &l.origin)
                     .or(self.length.as_ref().map(|l| &l.origin)),
+                Error::TooLarge { what, .. } if what == crate::model::SLID_REACH => {
+                    self.slides.as_ref().map(|s| &s.origin)
+                }
                 Error::TooLarge { what, .. } if what.starts_with("the reach") => self
                     .lengths
                     .as_ref()

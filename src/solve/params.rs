@@ -217,12 +217,15 @@ impl SolveParams {
             });
         }
         if let Some(w) = self.angle_weight
-            && !(w.is_finite() && w > 0.0)
+            && !(w.is_finite() && w > 0.0 && w <= crate::limits::MAX_ANGLE_WEIGHT)
         {
             return Err(Error::BadParam {
                 name: "angle_weight",
                 value: w,
-                reason: "must be a finite number > 0 pixels per radian".into(),
+                reason: format!(
+                    "must be a finite number > 0 and at most {} pixels per radian",
+                    crate::error::Num(crate::limits::MAX_ANGLE_WEIGHT)
+                ),
             });
         }
         if !(self.angle_tolerance.is_finite() && self.angle_tolerance > 0.0) {

@@ -286,3 +286,63 @@ fn keyframe_angles_of_any_size_are_reduced_before_they_are_interpolated() {
     assert_eq!(big.lines().count(), 12);
     assert_eq!(big, zero);
 }
+
+#[test]
+fn a_long_chain_with_self_collision_never_crosses_itself() {
+    // Past 48 bones self-collision's pairs come from the broad phase (model/sweep.rs) and the
+    // fence's relative speeds: chains of 48 to 90 curled bones, random targets, every method,
+    // every recorded iteration's pose and the way to it (sampled) checked by the test's own
+    // distances over every pair.
+    use ikchain::{DVec2, Joint, Skeleton, SolveParams, Solver, SolverKind};
+    let mut rng = crate::util::Rng(0x5e1f);
+    let cases = crate::util::cases(4) as usize;
+    let mut failures = Vec::new();
+    for case in 0..cases {
+        let n = 48 + (rng.next() * 43.0) as usize;
+        let length = rng.within(4.0, 12.0);
+        let curl = rng.within(2.0, 6.0) / n as f64;
+        let joints = (0..n).map(|_| Joint::new(length, curl)).collect();
+        let mut body = Skeleton::from_joints(DVec2::ZERO, joints).unwrap();
+        body.set_self_collision(true);
+        let clearance = if case % 2 == 0 { 0.0 } else { 0.5 };
+        if body.check_free(clearance).is_err() {
+            continue;
+        }
+        let reach = body.reach();
+        let target = DVec2::new(rng.within(-reach, reach), rng.within(-reach, reach)) * 0.7;
+        for &kind in SolverKind::ALL {
+            let params = SolveParams {
+                clearance,
+                max_iterations: 30,
+                population: 16,
+                ..SolveParams::default()
+            };
+            let mut b = body.clone();
+            let mut solver = Solver::new(kind);
+            solver.set_recording(true);
+            solver.solve(&mut b, target, &params).unwrap();
+            let mut last = body.angles();
+            for (k, it) in solver.iterations().iter().enumerate() {
+                let dq: Vec<f64> = (it.angles.iter().zip(&last))
+                    .map(|(a, l)| ikchain::wrap_angle(a - l))
+                    .collect();
+                let worst = (1..=8)
+                    .map(|s| {
+                        let f = s as f64 / 8.0;
+                        let q: Vec<f64> = last.iter().zip(&dq).map(|(a, d)| a + f * d).collect();
+                        crate::obstacles::margin(&body, &q, clearance)
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                if worst < -1e-9 {
+                    failures.push(format!(
+                        "case {case} ({n} bones) {} iteration {k}: {worst:.3e} px",
+                        kind.name()
+                    ));
+                    break;
+                }
+                last.clone_from(&it.angles);
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}

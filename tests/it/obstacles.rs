@@ -11,7 +11,7 @@ use crate::util::{Rng, assert_fails, ikchain};
 const SAMPLES: usize = 24;
 
 /// The smallest gap of `body` at `angles` (canonical) less `clearance`.
-fn margin(body: &Skeleton, angles: &[f64], clearance: f64) -> f64 {
+pub(crate) fn margin(body: &Skeleton, angles: &[f64], clearance: f64) -> f64 {
     let mut b = body.clone();
     b.set_angles(angles).unwrap();
     let (start, tip) = b.bone_positions();

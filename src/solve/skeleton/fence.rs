@@ -28,7 +28,7 @@ use glam::DVec2;
 use super::super::{SolveParams, clamp_joint, wrap};
 use super::contact::{Moving, Other, away, leave_step};
 use super::{Kinematics, Skeleton, directions};
-use crate::model::{Against, Gap, Obstacle, TOUCH, gaps_below, share_joint};
+use crate::model::{Against, BROAD, Gap, Obstacle, Sweep, TOUCH, nearest_gaps, share_joint};
 
 /// A gap within this many pixels of the clearance is contact: the fence stops there.
 const CONTACT: f64 = 1e-7;
@@ -40,6 +40,8 @@ const SLIDES: usize = 3;
 const LIFT_BAND: f64 = 1e-6;
 /// How much of a slid step a contact asks to point away from it (the cosine's lower bound).
 const LIFT: f64 = 0.1;
+/// Most contacts one slide goes along (the nearest).
+const MOST_CONTACTS: usize = 16;
 /// A step below this fraction of the motion, from a contact, is no step: the fence stops.
 const STALL: f64 = 1e-12;
 
@@ -75,6 +77,10 @@ pub(super) struct Fence {
     ends: Vec<[Moving; 2]>,
     /// Per contact a slide removes: whether it is lifted off (see `slide_along`).
     lifts: Vec<bool>,
+    /// The broad phase of self-collision's pairs.
+    sweep: Sweep,
+    /// The pose the first slide of a cut step reached (empty: none cut short).
+    first_leg: Vec<f64>,
 }
 
 impl Fence {
@@ -121,7 +127,8 @@ impl Fence {
         if t >= 1.0 {
             return false;
         }
-        for _ in 0..SLIDES {
+        self.first_leg.clear();
+        for leg in 0..SLIDES {
             // The rest of the step from the contact pose, less its part toward what it met.
             for c in 0..n {
                 self.delta[c] *= 1.0 - t;
@@ -135,25 +142,47 @@ impl Fence {
                 self.delta[c] = a - self.at[c];
             }
             t = self.advance(sk);
+            if leg == 0 && t < 1.0 {
+                self.first_leg.extend_from_slice(&self.at);
+            }
             if t >= 1.0 {
                 break;
             }
         }
         // The motion is the straight line from `from`: the slid pose is kept as far along
-        // that line as it is free (the slides' corner may cut through what they went round).
-        for c in 0..n {
-            let d = self.at[c] - from[c];
-            self.delta[c] = if joints[c].limits.is_some() {
-                d
-            } else {
-                wrap(d)
-            };
+        // that line as it is free (the slides' corners may cut through what they went round).
+        // Where that is cut short, the end of the first slide (which starts at, or next to,
+        // `from`) is tried too, and the farther of the two kept.
+        self.pose.clone_from(&self.at);
+        let reach = self.straight_from(sk, from);
+        if reach < 1.0 && !self.first_leg.is_empty() {
+            let far = std::mem::take(&mut self.at);
+            let moved = |q: &[f64]| -> f64 { q.iter().zip(from).map(|(a, b)| (a - b).abs()).sum() };
+            let far_moved = moved(&far);
+            self.pose.clone_from(&self.first_leg);
+            self.straight_from(sk, from);
+            if moved(&self.at) <= far_moved {
+                self.at = far;
+            }
         }
-        self.at.copy_from_slice(from);
-        self.advance(sk);
         to.copy_from_slice(&self.at);
         to_fk.run(sk, to, directions);
         true
+    }
+
+    /// `at` set as far along the straight motion from `from` to `pose` as is proved free;
+    /// the fraction reached (1: all of it).
+    fn straight_from(&mut self, sk: &Skeleton, from: &[f64]) -> f64 {
+        let joints = sk.joints();
+        self.delta.clear();
+        for ((&b, &a), j) in self.pose.iter().zip(from).zip(joints) {
+            let d = b - a;
+            self.delta
+                .push(if j.limits.is_some() { d } else { wrap(d) });
+        }
+        self.at.clear();
+        self.at.extend_from_slice(from);
+        self.advance(sk)
     }
 
     /// Whether the straight motion from the pose `from` to `to` is proved free (the whole
@@ -219,7 +248,7 @@ impl Fence {
             }
             body.set_lengths_to_check(&at);
             self.fk.run(&body, angles, directions);
-            let (dt, gap) = self.safe_step(&body);
+            let (dt, gap) = self.safe_step(&body, 1.0 - t + 1e-9);
             if gap < -TOUCH {
                 break;
             }
@@ -271,7 +300,7 @@ impl Fence {
                 self.pose[c] = self.at[c] + t * self.delta[c];
             }
             self.fk.run(sk, &self.pose, directions);
-            let (dt, gap) = self.safe_step(sk);
+            let (dt, gap) = self.safe_step(sk, 1.0 - t + 1e-9);
             if gap < -TOUCH {
                 // Rounding at contact: the last pose checked free stays.
                 break;
@@ -297,10 +326,11 @@ impl Fence {
     }
 
     /// At the positions in `fk`: the largest step along `delta` proved free, and the
-    /// smallest gap less the clearance. A pair at contact (a gap within [`CONTACT`] of the
+    /// smallest gap less the clearance, exact where they fall within `horizon` (the rest of
+    /// the motion) and below a contact; beyond, they may be any larger value. A pair at contact (a gap within [`CONTACT`] of the
     /// clearance) takes the step that leaving it proves (see `contact.rs`), if longer.
     #[inline(never)]
-    fn safe_step(&mut self, sk: &Skeleton) -> (f64, f64) {
+    fn safe_step(&mut self, sk: &Skeleton, horizon: f64) -> (f64, f64) {
         let n = sk.len();
         let c0 = self.clearance;
         let (mut dt, mut gap) = (f64::INFINITY, f64::INFINITY);
@@ -326,32 +356,71 @@ impl Fence {
             }
         }
         if sk.self_collision() {
-            let parents = sk.parents();
-            for i in 0..n {
-                for j in i + 1..n {
-                    if share_joint(parents, i, j) {
-                        continue;
-                    }
-                    let fk = &self.fk;
-                    let g =
-                        crate::model::segment_gap(fk.start[i], fk.tip[i], fk.start[j], fk.tip[j]);
-                    let m = g.distance - c0;
-                    gap = gap.min(m);
-                    let v = self.speed[i] + self.speed[j];
-                    if v > 0.0 {
-                        let mut step = m / v;
-                        if m <= CONTACT {
-                            self.fill_ends(sk);
-                            let other = Other::Bone(self.ends[j]);
-                            let leave = leave_step(self.ends[i], other, g.on_bone, g.on_other, c0);
-                            step = step.max(leave);
+            let mut pairs = std::mem::take(&mut self.sweep.pairs);
+            if n < BROAD {
+                pairs.clear();
+                let parents = sk.parents();
+                for i in 0..n {
+                    for j in i + 1..n {
+                        if !share_joint(parents, i, j) {
+                            pairs.push((i, j));
                         }
-                        dt = dt.min(step);
                     }
                 }
+            } else {
+                // Only the pairs that could meet within `reach` of the motion or are within
+                // a contact of the clearance now (see `model/sweep.rs`); `reach` is the rest
+                // of the motion, or less where the fastest bone would sweep past twice the
+                // longest bone (its neighbours' gaps cut the step sooner anyway), and the
+                // step found is at most `reach`.
+                self.sweep.pairs = pairs;
+                let fastest = self.speed.iter().copied().fold(0.0, f64::max);
+                let longest = sk.joints().iter().map(|j| j.length).fold(0.0, f64::max);
+                let reach = horizon.min(2.0 * longest / fastest.max(f64::MIN_POSITIVE));
+                dt = dt.min(reach);
+                let speed = &self.speed;
+                let h = 0.5 * (c0 + CONTACT);
+                self.sweep
+                    .near(sk, &self.fk, |c| speed[c] * reach + h, false);
+                pairs = std::mem::take(&mut self.sweep.pairs);
             }
+            for &(i, j) in &pairs {
+                let fk = &self.fk;
+                let g = crate::model::segment_gap(fk.start[i], fk.tip[i], fk.start[j], fk.tip[j]);
+                let m = g.distance - c0;
+                gap = gap.min(m);
+                let v = self.relative_speed(sk, i, j);
+                if v > 0.0 {
+                    let mut step = m / v;
+                    if m <= CONTACT {
+                        self.fill_ends(sk);
+                        let other = Other::Bone(self.ends[j]);
+                        let leave = leave_step(self.ends[i], other, g.on_bone, g.on_other, c0);
+                        step = step.max(leave);
+                    }
+                    dt = dt.min(step);
+                }
+            }
+            self.sweep.pairs = pairs;
         }
         (dt.max(0.0), gap)
+    }
+
+    /// How fast bones `i` and `j` may close on each other along the motion: the turns of
+    /// the joints at or above their common ancestor move the two rigidly together, so only
+    /// the joints below it count, each bone's `sum |dq_k| (P - S_k)` over its own part of the
+    /// path (see the module docs). With the lengths changing, the sum of their speeds.
+    #[inline]
+    fn relative_speed(&self, sk: &Skeleton, i: usize, j: usize) -> f64 {
+        if self.motion == Motion::Lengths {
+            return self.speed[i] + self.speed[j];
+        }
+        let Some(c) = sk.common_ancestor(i, j) else {
+            return self.speed[i] + self.speed[j];
+        };
+        let (a, b, tip_len) = &self.sums;
+        let own = |k: usize| ((a[k] - a[c]) * tip_len[k] - (b[k] - b[c])).max(0.0);
+        own(i) + own(j)
     }
 
     /// Every bone's ends' motion at the pose in `fk` (once per pose): their velocities along
@@ -414,7 +483,19 @@ impl Fence {
     fn slide_along(&mut self, sk: &Skeleton) -> bool {
         let n = sk.len();
         self.fk.run(sk, &self.at, directions);
-        gaps_below(sk, &self.fk, f64::INFINITY, &mut self.gaps);
+        nearest_gaps(sk, &self.fk, &mut self.gaps);
+        if self.gaps.len() > MOST_CONTACTS {
+            // The nearest few, in the order found (a long body folded on itself touches
+            // itself in hundreds of places at once).
+            let mut by: Vec<(f64, usize)> = (self.gaps.iter().enumerate())
+                .map(|(k, g)| (g.2.distance, k))
+                .collect();
+            by.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            let mut keep: Vec<usize> = by[..MOST_CONTACTS].iter().map(|p| p.1).collect();
+            keep.sort_unstable();
+            let kept: Vec<_> = keep.iter().map(|&k| self.gaps[k]).collect();
+            self.gaps = kept;
+        }
         let nearest = self
             .gaps
             .iter()

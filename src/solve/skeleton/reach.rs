@@ -117,8 +117,12 @@ impl SolveState {
 /// eased toward the base to `reach - softness + e - e^2 / (4 softness)` for the excess
 /// `e = d - (reach - softness)` up to `2 softness` (and to `reach` beyond): a curve that leaves
 /// the straight line with its slope and meets full extension flat, so a chain straightens
-/// smoothly as its target moves out through the edge of its reach.
+/// smoothly as its target moves out through the edge of its reach. A softness beyond the
+/// reach acts as the reach (the easing starts at the base), so an eased target never passes
+/// through the base.
 pub(crate) fn soft_target(base: DVec2, reach: f64, softness: f64, t: DVec2) -> DVec2 {
+    // A softness beyond the reach eases from the base: as the reach itself.
+    let softness = softness.min(reach);
     let to_t = t - base;
     let d = to_t.length();
     let start = reach - softness;
