@@ -346,3 +346,151 @@ fn a_long_chain_with_self_collision_never_crosses_itself() {
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+#[test]
+fn a_reach_too_long_by_its_slides_names_the_slides() {
+    let d = tempfile::tempdir().unwrap();
+    for extra in [&[][..], &["--length", "100"]] {
+        let mut args = vec!["solve", "--slides", "1:1e12", "--target", "200,100"];
+        args.extend_from_slice(extra);
+        let o = ikchain(d.path(), &args);
+        assert_fails(
+            &o,
+            2,
+            &["--slides:", "sliding segments at their longest", "5e12"],
+        );
+        assert!(!crate::util::stderr(&o).contains("--length"), "{extra:?}");
+    }
+    // In a file, at the slides' own line.
+    std::fs::write(
+        d.path().join("c.toml"),
+        "[chain]\nsegments = 5\nlength = 90\nslides = [[1, 1e12]]\n",
+    )
+    .unwrap();
+    let o = ikchain(
+        d.path(),
+        &["solve", "--chain", "c.toml", "--target", "200,100"],
+    );
+    assert_fails(&o, 2, &["c.toml:4:", "chain.slides"]);
+    // A reach too long by its lengths still names them.
+    let o = ikchain(
+        d.path(),
+        &["solve", "--length", "3e11", "--target", "200,100"],
+    );
+    assert_fails(&o, 2, &["--length:", "the reach (the sum of the lengths)"]);
+}
+
+#[test]
+fn an_angle_weight_past_its_bound_exits_2_and_help_says_the_bound() {
+    let d = tempfile::tempdir().unwrap();
+    let o = ikchain(
+        d.path(),
+        &["solve", "--angle-weight", "1e300", "--target", "150,120,45"],
+    );
+    assert_fails(&o, 2, &["--angle-weight", "at most 1000000"]);
+    let e = error(
+        &solve(
+            d.path(),
+            &["--angle-weight", "1e6", "--target", "150,120,45"],
+        )[0],
+    );
+    assert!(e < 0.1, "{e}");
+    let help = ikchain(d.path(), &["solve", "--help"]);
+    assert!(crate::util::text(&help.stdout).contains("at most 1e6"));
+}
+
+#[test]
+fn a_softness_past_the_reach_acts_as_the_reach() {
+    // The default 5 x 100: a reach of 500. A target 141 px away was eased through the base
+    // to 641 px away.
+    let d = tempfile::tempdir().unwrap();
+    let at =
+        |s: &str| timeless(solve(d.path(), &["--softness", s, "--target", "100,100"]).remove(0));
+    let (huge, reach) = (at("1e6"), at("500"));
+    assert_eq!(huge, reach);
+    let e = error(&huge);
+    assert!(e < 20.0, "eased {e} px from a target 141 px away");
+}
+
+#[test]
+fn rest_angles_in_degrees_of_any_size_are_reduced_in_flags_chain_files_and_skeletons() {
+    let d = tempfile::tempdir().unwrap();
+    let line = |args: &[&str]| {
+        let mut all = vec!["--rest-weight", "1", "--target", "200,100"];
+        all.extend_from_slice(args);
+        timeless(solve(d.path(), &all).remove(0))
+    };
+    assert_eq!(
+        line(&["--rest", "1e300,0,0,0,0"]),
+        line(&["--rest", "0,0,0,0,0"])
+    );
+    let bone = |rest: &str| {
+        let f = format!(
+            "[skeleton]\nbase = [0, 0]\n[[skeleton.bone]]\nname = \"a\"\nlength = 100\n\
+             [[skeleton.bone]]\nname = \"b\"\nparent = \"a\"\nlength = 100\nrest = {rest}\n"
+        );
+        std::fs::write(d.path().join("s.toml"), f).unwrap();
+        let o = ikchain(
+            d.path(),
+            &[
+                "solve",
+                "--skeleton",
+                "s.toml",
+                "--rest-weight",
+                "1",
+                "--target",
+                "b=120,80",
+            ],
+        );
+        assert!(o.status.success(), "{}", crate::util::stderr(&o));
+        timeless(json_lines(&o).remove(0))
+    };
+    assert_eq!(bone("1e300"), bone("0"));
+    // Radians keep their bound: a rest_rad past 1e9 degrees' worth exits 2.
+    std::fs::write(
+        d.path().join("r.toml"),
+        "[chain]\nsegments = 2\nrest_rad = [1e300, 0]\n",
+    )
+    .unwrap();
+    let o = ikchain(
+        d.path(),
+        &["solve", "--chain", "r.toml", "--target", "100,50"],
+    );
+    assert_fails(&o, 2, &["r.toml:3:", "rest"]);
+}
+
+#[test]
+fn the_obstacle_bench_says_what_it_drew_and_refuses_to_measure_nothing() {
+    let d = tempfile::tempdir().unwrap();
+    // 1000 circles leave the walk toward a target no room to move: it measured 100% in 0
+    // iterations. Now it draws again, and with too few targets exits 2.
+    let args = [
+        "bench",
+        "--random-obstacles",
+        "1000",
+        "--targets",
+        "5",
+        "--solver",
+        "fabrik",
+    ];
+    let o = ikchain(d.path(), &args);
+    assert_fails(
+        &o,
+        2,
+        &["--random-obstacles 1000", "too few to measure", "draws"],
+    );
+    // 3 circles: every draw's walk moves; the table says so by saying nothing more.
+    let args = [
+        "bench",
+        "--random-obstacles",
+        "3",
+        "--targets",
+        "20",
+        "--solver",
+        "fabrik",
+    ];
+    let o = ikchain(d.path(), &args);
+    assert!(o.status.success(), "{}", crate::util::stderr(&o));
+    let table = crate::util::text(&o.stdout);
+    assert!(table.contains(", 20 targets,"), "{table}");
+}
