@@ -145,9 +145,11 @@ fn bad_rest_values_exit_2_naming_the_input() {
     let s = d.path().join("s.toml");
     std::fs::write(
         &s,
-        "[skeleton]\n[[skeleton.bone]]\nname = \"arm\"\nlength = 100\nrest = 1e12\n",
+        "[skeleton]\n[[skeleton.bone]]\nname = \"arm\"\nlength = 100\nrest_rad = 1e12\n",
     )
     .unwrap();
+    // Radians past the equivalent of 1e9 degrees (degrees of any size are reduced exactly:
+    // tests/it/edges.rs).
     let out = solve(&["--skeleton", s.to_str().unwrap(), "--target", "arm=100,0"]);
     assert_fails(&out, 2, &["bone[0].rest"]);
 }
