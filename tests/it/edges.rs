@@ -109,39 +109,42 @@ fn a_chain_left_on_a_rim_follows_the_next_targets_away_from_it() {
 
 #[test]
 fn a_scripted_target_leaving_a_disc_is_followed_frame_by_frame() {
-    // A 5 x 60 chain, the target at the disc's centre, then moving away: the effector
-    // stood still in 30 of 31 frames. It now slides round the rim while that brings it
-    // nearer (FABRIK 16 frames still, DLS 7); it stops where every free move would take it
-    // farther (the chain wrapped over the disc would have to swing back over it).
+    // A 5 x 60 chain, the target at the disc's centre, then moving away in 30 frames: the
+    // effector stood still in all 30 (every method, every direction), 70 to 340 px off at
+    // the end. The gradient and FABRIK now follow it out to within a pixel.
     let d = tempfile::tempdir().unwrap();
-    for (m, most) in [("fabrik", 20), ("dls", 12)] {
-        let script = format!(
-            "[canvas]\nwidth = 640\nheight = 480\nfps = 30\n[chain]\nsegments = 5\n\
-             length = 60\nbase = [320, 240]\n[[obstacle]]\ncircle = [350, 330, 40]\n\
-             [solver]\nsolver = \"{m}\"\n[path]\npoints = [[0, 350, 330], [1, 150, 420]]\n"
-        );
-        std::fs::write(d.path().join("s.toml"), script).unwrap();
-        let out = ikchain(
-            d.path(),
-            &[
-                "render", "s.toml", "-o", "s.gif", "--trace", "t.csv", "--force",
-            ],
-        );
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let trace = std::fs::read_to_string(d.path().join("t.csv")).unwrap();
-        let rows: Vec<Vec<String>> = (trace.lines().skip(1))
-            .map(|l| l.split(',').map(str::to_string).collect())
-            .collect();
-        assert_eq!(rows.len(), 31);
-        let still = rows.windows(2).filter(|w| w[0][3..5] == w[1][3..5]).count();
-        assert!(
-            still <= most,
-            "{m}: the effector stood still in {still} of 30 frames"
-        );
+    for to in ["250, 200", "450, 250", "420, 420"] {
+        for m in ["gradient", "fabrik"] {
+            let script = format!(
+                "[canvas]\nwidth = 640\nheight = 480\nfps = 30\n[chain]\nsegments = 5\n\
+                 length = 60\nbase = [320, 240]\n[[obstacle]]\ncircle = [350, 330, 40]\n\
+                 [solver]\nsolver = \"{m}\"\n[path]\npoints = [[0, 350, 330], [1, {to}]]\n"
+            );
+            std::fs::write(d.path().join("s.toml"), script).unwrap();
+            let out = ikchain(
+                d.path(),
+                &[
+                    "render", "s.toml", "-o", "s.gif", "--trace", "t.csv", "--force",
+                ],
+            );
+            assert!(
+                out.status.success(),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            let trace = std::fs::read_to_string(d.path().join("t.csv")).unwrap();
+            let rows: Vec<Vec<String>> = (trace.lines().skip(1))
+                .map(|l| l.split(',').map(str::to_string).collect())
+                .collect();
+            assert_eq!(rows.len(), 31);
+            let still = rows.windows(2).filter(|w| w[0][3..5] == w[1][3..5]).count();
+            let last: f64 = rows[30][5].parse().unwrap();
+            assert!(
+                still <= 20,
+                "{m} to {to}: the effector stood still in {still} of 30 frames"
+            );
+            assert!(last < 1.0, "{m} to {to}: {last} px off at the end");
+        }
     }
 }
 

@@ -36,8 +36,11 @@ const CONTACT: f64 = 1e-7;
 const ADVANCES: usize = 48;
 /// Times the rest of a cut step slides along what it met.
 const SLIDES: usize = 3;
+/// A gap within this many pixels of the clearance is near: the speed bound's steps shrink
+/// with the gap there, so the step that the motion's second order proves is taken if longer.
+const NEAR: f64 = 1.0;
 /// A gap within this many pixels of the clearance is a contact that a slide lifts off from.
-const LIFT_BAND: f64 = 1e-6;
+const LIFT_BAND: f64 = 1e-3;
 /// How much of a slid step a contact asks to point away from it (the cosine's lower bound).
 const LIFT: f64 = 0.1;
 /// Most contacts one slide goes along (the nearest).
@@ -342,7 +345,7 @@ impl Fence {
                 gap = gap.min(m);
                 if self.speed[c] > 0.0 {
                     let mut step = m / self.speed[c];
-                    if m <= CONTACT {
+                    if m <= NEAR {
                         self.fill_ends(sk);
                         let other = match *o {
                             Obstacle::Circle { center, radius } => Other::Disc(center, radius),
@@ -392,7 +395,7 @@ impl Fence {
                 let v = self.relative_speed(sk, i, j);
                 if v > 0.0 {
                     let mut step = m / v;
-                    if m <= CONTACT {
+                    if m <= NEAR {
                         self.fill_ends(sk);
                         let other = Other::Bone(self.ends[j]);
                         let leave = leave_step(self.ends[i], other, g.on_bone, g.on_other, c0);
