@@ -65,9 +65,17 @@ pub(super) fn leave_step(
 }
 
 /// The unit normal along which the bone from `bone[0]` to `bone[1]` and `other` part fastest
-/// from the nearest points `on_bone` and `on_other`: their direction, or where they touch
-/// (the same point) the candidate normal that separates the two most.
+/// from the nearest points `on_bone` and `on_other`: a disc's radius through the bone's
+/// point, else their direction, or where they touch (the same point) the candidate normal
+/// that separates the two most.
 pub(super) fn away(bone: [DVec2; 2], other: Other, on_bone: DVec2, on_other: DVec2) -> DVec2 {
+    // A disc's outward normal is its radius through the nearest point, whichever side of the
+    // rim rounding put that point (the nearest points' difference turns round inside it).
+    if let Other::Disc(c, _) = other
+        && let Some(u) = (on_bone - c).try_normalize()
+    {
+        return u;
+    }
     if let Some(u) = (on_bone - on_other).try_normalize() {
         return u;
     }
@@ -217,6 +225,15 @@ mod tests {
         ];
         let t = leave_step(bone, wall, DVec2::ZERO, DVec2::ZERO, 0.0);
         assert!(t > 10.0, "{t}");
+    }
+
+    #[test]
+    fn a_disc_s_normal_points_out_even_when_rounding_puts_the_bone_a_hair_inside() {
+        let disc = Other::Disc(DVec2::new(0.0, 50.0), 50.0);
+        let bone = [DVec2::new(-10.0, 1e-13), DVec2::new(10.0, 1e-13)];
+        // The nearest point of the bone 1e-13 inside the rim, the rim's point just below it.
+        let u = away(bone, disc, DVec2::new(0.0, 1e-13), DVec2::ZERO);
+        assert!((u - DVec2::new(0.0, -1.0)).length() < 1e-12, "{u}");
     }
 
     #[test]
