@@ -23,7 +23,7 @@
 
 use glam::DVec2;
 
-use crate::model::TOUCH;
+use crate::model::{Obstacle, TOUCH, segment_gap};
 
 /// A point of a bone (or of the other) along the motion: its position, its velocity, and the
 /// bound on its acceleration (pixels per unit of the motion, squared).
@@ -32,6 +32,21 @@ pub(super) struct Moving {
     pub(super) at: DVec2,
     pub(super) velocity: DVec2,
     pub(super) accel: f64,
+    /// The bound on its speed all along the motion (the fence's).
+    pub(super) speed: f64,
+}
+
+impl Moving {
+    /// The point `s` of the way from `self` to `to` along a bone: position, velocity and both
+    /// bounds are affine along a bone, so this is that point's own.
+    fn toward(&self, to: &Moving, s: f64) -> Moving {
+        Moving {
+            at: self.at.lerp(to.at, s),
+            velocity: self.velocity.lerp(to.velocity, s),
+            accel: self.accel + s * (to.accel - self.accel),
+            speed: self.speed + s * (to.speed - self.speed),
+        }
+    }
 }
 
 /// What a bone touches: a disc (`center`, `radius`), a fixed segment, or a moving bone's ends.
@@ -46,6 +61,73 @@ pub(super) enum Other {
 /// ends `bone` and `other`, from a pose where their nearest points are `on_bone` and
 /// `on_other` (0: none; infinite: the whole of any motion).
 pub(super) fn leave_step(
+    bone: [Moving; 2],
+    other: Other,
+    on_bone: DVec2,
+    on_other: DVec2,
+    clearance: f64,
+) -> f64 {
+    let whole = separated_step(bone, other, on_bone, on_other, clearance);
+    // A bone along a disc's tangent lies on the separating line end to end, though only its
+    // point of contact is near: then its part round the contact and the parts either side
+    // are proved apart (each by its own nearest points' line, or the speed bound on its own
+    // gap), and the least of their steps holds for the whole bone.
+    let along = bone[1].at - bone[0].at;
+    let l2 = along.length_squared();
+    if l2 == 0.0 {
+        return whole;
+    }
+    let at = ((on_bone - bone[0].at).dot(along) / l2).clamp(0.0, 1.0);
+    let cuts = [0.0, (at - PART).max(0.0), (at + PART).min(1.0), 1.0];
+    let mut parts = f64::INFINITY;
+    for w in cuts.windows(2) {
+        if w[1] <= w[0] {
+            continue;
+        }
+        let piece = [
+            bone[0].toward(&bone[1], w[0]),
+            bone[0].toward(&bone[1], w[1]),
+        ];
+        parts = parts.min(piece_step(piece, other, clearance));
+        if parts <= whole {
+            return whole;
+        }
+    }
+    whole.max(parts)
+}
+
+/// The fraction of a bone on either side of its point of contact that [`leave_step`] proves
+/// apart as one part.
+const PART: f64 = 0.1;
+
+/// The step that proves the part `piece` of a bone and `other` apart: by the lines of its
+/// own nearest points, or by its gap over the fastest its points and the other's move.
+fn piece_step(piece: [Moving; 2], other: Other, clearance: f64) -> f64 {
+    let (p, q) = (piece[0].at, piece[1].at);
+    let (g, other_speed) = match other {
+        Other::Disc(center, radius) => (Obstacle::Circle { center, radius }.gap(p, q), 0.0),
+        Other::Wall(a, b) => (segment_gap(p, q, a, b), 0.0),
+        Other::Bone(e) => (
+            segment_gap(p, q, e[0].at, e[1].at),
+            e[0].speed.max(e[1].speed),
+        ),
+    };
+    let m = g.distance - clearance;
+    let speed = piece[0].speed.max(piece[1].speed) + other_speed;
+    let by_speed = if speed > 0.0 {
+        m.max(0.0) / speed
+    } else if m >= -TOUCH {
+        f64::INFINITY
+    } else {
+        0.0
+    };
+    by_speed.max(separated_step(
+        piece, other, g.on_bone, g.on_other, clearance,
+    ))
+}
+
+/// The step the best of the candidate separating lines proves for the bone `bone`.
+fn separated_step(
     bone: [Moving; 2],
     other: Other,
     on_bone: DVec2,
@@ -192,6 +274,7 @@ mod tests {
             at,
             velocity,
             accel,
+            speed: 2.0 * velocity.length(),
         }
     }
 
@@ -206,12 +289,45 @@ mod tests {
             point(DVec2::new(300.0, 0.0), DVec2::new(0.0, -10.0), 1.0),
         ];
         let t = leave_step(down, disc, on_bone, on_other, 0.0);
-        assert!((t - 20.0).abs() < 1e-9, "{t}");
+        assert!(t >= 20.0 - 1e-9, "{t}");
         let up = down.map(|m| Moving {
             velocity: -m.velocity,
             ..m
         });
         assert_eq!(leave_step(up, disc, on_bone, on_other, 0.0), 0.0);
+    }
+
+    #[test]
+    fn a_bone_along_a_tangent_may_turn_off_the_disc_about_a_point_away_from_the_contact() {
+        // The bone from (0, -95) to (0, 5) touches the disc at (50, 0) radius 50 at (0, 0)
+        // and turns about (0, -62): its start moves toward the disc's side of the tangent,
+        // its tip and the contact away. The tangent alone proves nothing; its parts do.
+        let disc = Other::Disc(DVec2::new(50.0, 0.0), 50.0);
+        let pivot = DVec2::new(0.0, -62.0);
+        let turn = |at: DVec2| {
+            let r = at - pivot;
+            point(at, DVec2::new(-r.y, r.x), 1.2 * r.length())
+        };
+        let bone = [turn(DVec2::new(0.0, -95.0)), turn(DVec2::new(0.0, 5.0))];
+        let (on_bone, on_other) = (DVec2::ZERO, DVec2::ZERO);
+        let whole = separated_step(bone, disc, on_bone, on_other, 0.0);
+        assert_eq!(whole, 0.0);
+        let t = leave_step(bone, disc, on_bone, on_other, 0.0);
+        assert!(t > 1e-3, "{t}");
+        // Sound: sampled along the bound's own worst case, every point stays out. The motion
+        // is a rotation about the pivot by t (angle units of the velocities above).
+        for k in 0..=100 {
+            let a = t * k as f64 / 100.0;
+            let (s, c) = a.sin_cos();
+            for j in 0..=50 {
+                let x = bone[0].at.lerp(bone[1].at, j as f64 / 50.0) - pivot;
+                let y = pivot + DVec2::new(c * x.x - s * x.y, s * x.x + c * x.y);
+                assert!(
+                    (y - DVec2::new(50.0, 0.0)).length() >= 50.0 - 1e-9,
+                    "{a} {y}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -455,23 +455,30 @@ impl Fence {
                             at: start,
                             velocity: perp(w * start - q),
                             accel: a[c] * sigma0,
+                            speed: sigma0,
                         },
                         Moving {
                             at: tip,
                             velocity: perp(w * tip - q),
                             accel: a[c] * self.speed[c],
+                            speed: self.speed[c],
                         },
                     ]
                 }
                 Motion::Lengths => {
                     let from = parents[c].map_or(DVec2::ZERO, |p| self.ends[p][1].velocity);
+                    let below = parents[c].map_or(0.0, |p| self.speed[p]);
                     let dir = DVec2::from_angle(fk.abs[c]);
-                    let still = |at, velocity| Moving {
+                    let straight = |at, velocity, speed| Moving {
                         at,
                         velocity,
                         accel: 0.0,
+                        speed,
                     };
-                    [still(start, from), still(tip, from + self.grow[c] * dir)]
+                    [
+                        straight(start, from, below),
+                        straight(tip, from + self.grow[c] * dir, self.speed[c]),
+                    ]
                 }
             };
             self.ends.push(ends);
