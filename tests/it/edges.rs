@@ -65,18 +65,24 @@ fn a_start_pose_touching_an_obstacle_moves_in_every_method() {
         let e = error(&solve(d.path(), &[&args[..], &["--target", "150,-120"]].concat())[0]);
         assert!(e < 0.1, "{m}: {e} px with a point wall at the base");
     }
-    for m in ["ccd", "fabrik", "dls"] {
-        let args = [
-            "--solver",
-            m,
-            "--obstacle",
-            "circle:250,30,30",
-            "--target",
-            "150,-120",
-        ];
-        let e = error(&solve(d.path(), &args)[0]);
-        assert!(e < 0.1, "{m}: {e} px from a disc it touches");
-    }
+    // Beside the disc all but the pseudo-inverse and SDLS (24 px, in front of the disc), and
+    // beside a wall through the base all but DLS (see docs/obstacles.md, far ends).
+    let reach = |obstacle: &str, but: &[&str]| {
+        for m in METHODS.iter().filter(|m| !but.contains(m)) {
+            let args = [
+                "--solver",
+                m,
+                "--obstacle",
+                obstacle,
+                "--target",
+                "150,-120",
+            ];
+            let e = error(&solve(d.path(), &args)[0]);
+            assert!(e < 0.1, "{m}: {e} px beside {obstacle} it touches");
+        }
+    };
+    reach("circle:250,30,30", &["pseudo-inverse", "sdls"]);
+    reach("segment:-1e12,-1e12,1e12,1e12", &["dls"]);
 }
 
 #[test]
@@ -96,11 +102,6 @@ fn a_chain_left_on_a_rim_follows_the_next_targets_away_from_it() {
         ];
         let lines = solve(d.path(), &args);
         assert_eq!(lines.len(), 3, "{m}");
-        if m == "ccd" {
-            // CCD turns each joint the short way round, here through the disc: it leaves
-            // the rim but stops in front of the disc (docs/obstacles.md).
-            continue;
-        }
         for (k, l) in lines.iter().enumerate().skip(1) {
             assert!(error(l) < 0.1, "{m} row {}: {} px", k + 1, error(l));
         }
