@@ -467,7 +467,11 @@ impl Landscape {
                 }
             }
         }
-        out.sort_by(|a, b| a.2.total_cmp(&b.2));
+        // Lowest first, ties in the order found (through the crate's one sort).
+        let values: Vec<f64> = out.iter().map(|o| o.2).collect();
+        let mut order: Vec<usize> = (0..out.len()).collect();
+        crate::solve::rank_by(&mut order, &values);
+        let mut out: Vec<(f64, f64, f64)> = order.iter().map(|&k| out[k]).collect();
         if out.is_empty() && self.best.2.is_finite() {
             // No allowed sample (a range narrower than a cell): the projected best.
             out.push(self.best);

@@ -80,8 +80,8 @@ pub use limits::{
 pub use lsystem::{LSystem, MAX_REWRITES, MAX_SYMBOLS};
 pub use model::{
     Against, BoneSpec, Collision, Effector, Gap, Joint, Limits, Manipulability, Obstacle,
-    PlainBody, Skeleton, Slide, check_weight, effector_of, name_list, segment_gap, valid_name,
-    wrap_angle, wrap_degrees,
+    PlainBody, Skeleton, Slide, check_weight, effector_of, name_list, rank_by, segment_gap,
+    valid_name, wrap_angle, wrap_degrees,
 };
 pub use scene::{Explained, HISTORY, Scene};
 pub use solve::{

@@ -88,9 +88,9 @@ impl Skeleton {
             }
         }
         let by_bone_name = |a: &usize, b: &usize| bones[*a].name.cmp(&bones[*b].name);
-        roots.sort_by(by_bone_name);
+        super::sort_indices(&mut roots, &by_bone_name);
         for c in &mut children {
-            c.sort_by(by_bone_name);
+            super::sort_indices(c, &by_bone_name);
         }
         // Depth first, iteratively (a 100,000-bone chain must not overflow the stack).
         let mut order = Vec::with_capacity(n);
@@ -184,7 +184,7 @@ impl Skeleton {
             None => (0..n).filter(|&k| children[k].is_empty()).collect(),
         };
         let mut sorted = chosen.clone();
-        sorted.sort_by(by_bone_name);
+        super::sort_indices(&mut sorted, &by_bone_name);
         let effectors: Vec<Effector> = sorted
             .iter()
             .map(|&k| Effector {

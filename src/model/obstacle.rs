@@ -314,7 +314,9 @@ pub(crate) fn gaps_below(
         }
     }
     if sk.self_collision() {
-        super::sweep::self_gaps_below(sk, fk, limit, |i, j, g| out.push((i, Against::Bone(j), g)));
+        super::sweep::self_gaps_below(sk, fk, limit, &mut |i, j, g| {
+            out.push((i, Against::Bone(j), g))
+        });
     }
 }
 

@@ -18,8 +18,15 @@ pub(crate) const BROAD: usize = 48;
 /// Reusable scratch of the sweep.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Sweep {
-    /// Per bone: its grown box's left, right, bottom and top, and the bone.
-    boxes: Vec<([f64; 4], usize)>,
+    /// Per bone: its grown box's left, right, bottom and top.
+    boxes: Vec<[f64; 4]>,
+    /// The bones by their boxes' left edges (kept from the last sweep: the next pose of a
+    /// motion barely changes it).
+    order: Vec<usize>,
+    /// The left edges, and the pairs' keys for sorting them.
+    keys: Vec<f64>,
+    /// Scratch for sorting the pairs.
+    rank: Vec<usize>,
     /// The pairs found, `(i, j)` with `i < j`.
     pub(crate) pairs: Vec<(usize, usize)>,
 }
@@ -32,49 +39,56 @@ impl Sweep {
         &mut self,
         sk: &Skeleton,
         fk: &Kinematics,
-        grow: impl Fn(usize) -> f64,
+        grow: &dyn Fn(usize) -> f64,
         sorted: bool,
     ) {
         let n = sk.len();
-        let boxed = |c: usize| {
+        self.boxes.clear();
+        for c in 0..n {
             let (p, q) = (fk.start[c], fk.tip[c]);
             let g = grow(c);
-            [
+            self.boxes.push([
                 p.x.min(q.x) - g,
                 p.x.max(q.x) + g,
                 p.y.min(q.y) - g,
                 p.y.max(q.y) + g,
-            ]
-        };
-        // The bones in the order of the last sweep (a motion's next pose barely changes it,
-        // and the stable sort runs through a nearly sorted list in about linear time).
-        if self.boxes.len() == n && self.boxes.iter().all(|b| b.1 < n) {
-            for (b, c) in &mut self.boxes {
-                *b = boxed(*c);
-            }
-        } else {
-            self.boxes.clear();
-            self.boxes.extend((0..n).map(|c| (boxed(c), c)));
+            ]);
         }
-        self.boxes.sort_by(|a, b| a.0[0].total_cmp(&b.0[0]));
+        if self.order.len() != n {
+            self.order.clear();
+            self.order.extend(0..n);
+        }
+        self.keys.clear();
+        self.keys.extend(self.boxes.iter().map(|b| b[0]));
+        super::rank_by(&mut self.order, &self.keys);
         self.pairs.clear();
         let parents = sk.parents();
-        for (k, (a, i)) in self.boxes.iter().enumerate() {
-            for (b, j) in &self.boxes[k + 1..] {
+        for (k, &i) in self.order.iter().enumerate() {
+            let a = &self.boxes[i];
+            for &j in &self.order[k + 1..] {
+                let b = &self.boxes[j];
                 if b[0] > a[1] {
                     break;
                 }
                 if b[2] > a[3] || a[2] > b[3] {
                     continue;
                 }
-                let (i, j) = if i < j { (*i, *j) } else { (*j, *i) };
+                let (i, j) = if i < j { (i, j) } else { (j, i) };
                 if !share_joint(parents, i, j) {
                     self.pairs.push((i, j));
                 }
             }
         }
         if sorted {
-            self.pairs.sort_unstable();
+            // By `i n + j` (exact in a double for any body's size): the loop's order.
+            self.keys.clear();
+            self.keys
+                .extend(self.pairs.iter().map(|&(i, j)| (i * n + j) as f64));
+            self.rank.clear();
+            self.rank.extend(0..self.pairs.len());
+            super::rank_by(&mut self.rank, &self.keys);
+            let sorted: Vec<(usize, usize)> = self.rank.iter().map(|&k| self.pairs[k]).collect();
+            self.pairs = sorted;
         }
     }
 }
@@ -85,7 +99,7 @@ pub(crate) fn self_gaps_below(
     sk: &Skeleton,
     fk: &Kinematics,
     limit: f64,
-    mut each: impl FnMut(usize, usize, Gap),
+    each: &mut dyn FnMut(usize, usize, Gap),
 ) {
     let n = sk.len();
     let gap = |i: usize, j: usize| segment_gap(fk.start[i], fk.tip[i], fk.start[j], fk.tip[j]);
@@ -106,7 +120,7 @@ pub(crate) fn self_gaps_below(
     }
     let mut sweep = Sweep::default();
     // A pair whose boxes are more than `limit` apart is farther than `limit`.
-    sweep.near(sk, fk, |_| 0.5 * limit.max(0.0), true);
+    sweep.near(sk, fk, &|_| 0.5 * limit.max(0.0), true);
     for &(i, j) in &sweep.pairs {
         let g = gap(i, j);
         if g.distance < limit {
@@ -122,7 +136,9 @@ pub(crate) fn nearest_self(sk: &Skeleton, fk: &Kinematics) -> f64 {
     let n = sk.len();
     let mut best = f64::INFINITY;
     if n < BROAD {
-        self_gaps_below(sk, fk, f64::INFINITY, |_, _, g| best = best.min(g.distance));
+        self_gaps_below(sk, fk, f64::INFINITY, &mut |_, _, g| {
+            best = best.min(g.distance)
+        });
         return best;
     }
     // Start at the shortest bone's length: bones of a folded body are about that near.
@@ -134,7 +150,7 @@ pub(crate) fn nearest_self(sk: &Skeleton, fk: &Kinematics) -> f64 {
     let mut within = shortest.max(1e-3);
     let span = sk.joints().iter().map(|j| j.length).sum::<f64>() * 2.0 + 1.0;
     loop {
-        self_gaps_below(sk, fk, within, |_, _, g| best = best.min(g.distance));
+        self_gaps_below(sk, fk, within, &mut |_, _, g| best = best.min(g.distance));
         if best < within || within > span {
             break;
         }

@@ -242,12 +242,7 @@ pub(crate) fn stand_in(base: DVec2, far: f64, target: DVec2) -> DVec2 {
     }
 }
 
-/// Sorts `idx` by `values[i]`, lowest first (`f64::total_cmp`), ties by index: every ranking
-/// of the crate through one sort (one copy of the sort's code in the page's module).
-#[inline(never)]
-pub(crate) fn rank_by(idx: &mut [usize], values: &[f64]) {
-    idx.sort_by(|&a, &b| values[a].total_cmp(&values[b]).then(a.cmp(&b)));
-}
+pub(crate) use crate::model::rank_by;
 
 /// Distance without overflow for far-apart points.
 pub(crate) fn distance(a: DVec2, b: DVec2) -> f64 {

@@ -4,16 +4,10 @@
 
 use crate::util::{assert_fails, ikchain, json_lines};
 
-const METHODS: [&str; 8] = [
-    "gradient",
-    "ccd",
-    "fabrik",
-    "dls",
-    "jacobian-transpose",
-    "pseudo-inverse",
-    "sdls",
-    "genetic",
-];
+/// Every method's name, as `--solver` takes it.
+fn methods() -> Vec<&'static str> {
+    ikchain::SolverKind::ALL.iter().map(|k| k.name()).collect()
+}
 
 /// The JSON lines of `ikchain solve ARGS` (which must succeed).
 fn solve(dir: &std::path::Path, args: &[&str]) -> Vec<serde_json::Value> {
@@ -26,6 +20,21 @@ fn solve(dir: &std::path::Path, args: &[&str]) -> Vec<serde_json::Value> {
         String::from_utf8_lossy(&out.stderr)
     );
     json_lines(&out)
+}
+
+/// The `--trace` CSV of `ikchain render` of the script `script` (which must succeed).
+fn render_trace(dir: &std::path::Path, script: &str) -> String {
+    std::fs::write(dir.join("s.toml"), script).unwrap();
+    let args = [
+        "render", "s.toml", "-o", "s.gif", "--trace", "t.csv", "--force",
+    ];
+    let out = ikchain(dir, &args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::read_to_string(dir.join("t.csv")).unwrap()
 }
 
 fn error(line: &serde_json::Value) -> f64 {
@@ -43,7 +52,7 @@ fn a_start_pose_touching_an_obstacle_moves_in_every_method() {
         "segment:0,0,0,0",
         "segment:-1e12,-1e12,1e12,1e12",
     ] {
-        for m in METHODS {
+        for m in methods() {
             let args = [
                 "--solver",
                 m,
@@ -60,7 +69,7 @@ fn a_start_pose_touching_an_obstacle_moves_in_every_method() {
         }
     }
     // Where nothing else is in the way, the methods that reach it untouched reach it touching.
-    for m in METHODS {
+    for m in methods() {
         let args = ["--solver", m, "--obstacle", "segment:0,0,0,0"];
         let e = error(&solve(d.path(), &[&args[..], &["--target", "150,-120"]].concat())[0]);
         assert!(e < 0.1, "{m}: {e} px with a point wall at the base");
@@ -68,7 +77,7 @@ fn a_start_pose_touching_an_obstacle_moves_in_every_method() {
     // Beside the disc all but the pseudo-inverse and SDLS (24 px, in front of the disc), and
     // beside a wall through the base all but DLS (see docs/obstacles.md, far ends).
     let reach = |obstacle: &str, but: &[&str]| {
-        for m in METHODS.iter().filter(|m| !but.contains(m)) {
+        for m in methods().into_iter().filter(|m| !but.contains(m)) {
             let args = [
                 "--solver",
                 m,
@@ -91,7 +100,7 @@ fn a_chain_left_on_a_rim_follows_the_next_targets_away_from_it() {
     // within reach.
     let d = tempfile::tempdir().unwrap();
     std::fs::write(d.path().join("t.csv"), "x,y\n300,150\n300,-200\n100,-300\n").unwrap();
-    for m in METHODS {
+    for m in methods() {
         let args = [
             "--solver",
             m,
@@ -123,19 +132,7 @@ fn a_scripted_target_leaving_a_disc_is_followed_frame_by_frame() {
                  length = 60\nbase = [320, 240]\n[[obstacle]]\ncircle = [350, 330, 40]\n\
                  [solver]\nsolver = \"{m}\"\n[path]\npoints = [[0, 350, 330], [1, {to}]]\n"
             );
-            std::fs::write(d.path().join("s.toml"), script).unwrap();
-            let out = ikchain(
-                d.path(),
-                &[
-                    "render", "s.toml", "-o", "s.gif", "--trace", "t.csv", "--force",
-                ],
-            );
-            assert!(
-                out.status.success(),
-                "{}",
-                String::from_utf8_lossy(&out.stderr)
-            );
-            let trace = std::fs::read_to_string(d.path().join("t.csv")).unwrap();
+            let trace = render_trace(d.path(), &script);
             let rows: Vec<Vec<String>> = (trace.lines().skip(1))
                 .map(|l| l.split(',').map(str::to_string).collect())
                 .collect();
@@ -195,7 +192,7 @@ fn a_stretch_and_its_release_keep_out_of_obstacles() {
         "x,y\n1000,0\n200,250\n1000,100\n150,-60\n600,350\n",
     )
     .unwrap();
-    for m in METHODS {
+    for m in methods() {
         for world in [
             &["--obstacle", "circle:450,0,20"][..],
             &["--obstacle", "circle:250,120,30"],
@@ -274,19 +271,7 @@ fn keyframe_angles_of_any_size_are_reduced_before_they_are_interpolated() {
             "[canvas]\nwidth = 320\nheight = 240\nfps = 10\n[chain]\nsegments = 4\n\
              length = 40\nbase = [160, 120]\n[path]\npoints = [[0, 80, 40, {a}], [1, 120, 60, {a}]]\n"
         );
-        std::fs::write(d.path().join("k.toml"), script).unwrap();
-        let out = ikchain(
-            d.path(),
-            &[
-                "render", "k.toml", "-o", "k.gif", "--trace", "k.csv", "--force",
-            ],
-        );
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        std::fs::read_to_string(d.path().join("k.csv")).unwrap()
+        render_trace(d.path(), &script)
     };
     let (big, zero) = (trace("1e300"), trace("0"));
     assert_eq!(big.lines().count(), 12);

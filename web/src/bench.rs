@@ -62,14 +62,12 @@ fn bench_solver(i: u32, count: u32) -> Option<String> {
             reps *= 4;
         }
     }
-    micros.sort_by(f64::total_cmp);
-    let median = micros.get(micros.len() / 2).copied().unwrap_or(0.0);
+    let median = middle(&micros).unwrap_or(0.0);
     let longest = traces.iter().map(Vec::len).max().unwrap_or(0);
     let trace: Vec<String> = (0..longest)
         .map(|k| {
-            let mut col: Vec<f64> = traces.iter().map(|t| t[k.min(t.len() - 1)]).collect();
-            col.sort_by(f64::total_cmp);
-            format!("{}", col[col.len() / 2])
+            let col: Vec<f64> = traces.iter().map(|t| t[k.min(t.len() - 1)]).collect();
+            format!("{}", middle(&col).unwrap_or(0.0))
         })
         .collect();
     let n = targets.len().max(1) as f64;
@@ -108,8 +106,10 @@ pub extern "C" fn ik_bench_plot(w: u32, h: u32) -> usize {
             return 0;
         }
         p.plot_rgba = vec![0; (w * h * 4) as usize];
-        let mut traces = p.bench_traces.clone();
-        traces.sort_by_key(|(k, _)| SolverKind::ALL.iter().position(|a| a == k));
+        // In the solvers' order.
+        let traces: Vec<(SolverKind, Vec<f64>)> = (SolverKind::ALL.iter())
+            .filter_map(|k| p.bench_traces.iter().find(|(t, _)| t == k).cloned())
+            .collect();
         let longest = traces.iter().map(|(_, t)| t.len()).max().unwrap_or(1);
         match ikchain::render::PixmapMut::from_bytes(&mut p.plot_rgba, w, h) {
             Some(mut pm) => {
@@ -119,4 +119,12 @@ pub extern "C" fn ik_bench_plot(w: u32, h: u32) -> usize {
             None => 0,
         }
     })
+}
+
+/// The middle value of `v` (the upper of the two middles for an even count), ranked by the
+/// library's one sort; `None` for none.
+fn middle(v: &[f64]) -> Option<f64> {
+    let mut idx: Vec<usize> = (0..v.len()).collect();
+    ikchain::rank_by(&mut idx, v);
+    idx.get(v.len() / 2).map(|&k| v[k])
 }

@@ -25,7 +25,7 @@
 
 use glam::DVec2;
 
-use super::super::{SolveParams, clamp_joint, wrap};
+use super::super::{SolveParams, clamp_joint, rank_by, wrap};
 use super::contact::{Moving, Other, away, leave_step};
 use super::{Kinematics, Skeleton, directions};
 use crate::model::{Against, BROAD, Gap, Obstacle, Sweep, TOUCH, nearest_gaps, share_joint};
@@ -384,7 +384,7 @@ impl Fence {
                 let speed = &self.speed;
                 let h = 0.5 * (c0 + CONTACT);
                 self.sweep
-                    .near(sk, &self.fk, |c| speed[c] * reach + h, false);
+                    .near(sk, &self.fk, &|c| speed[c] * reach + h, false);
                 pairs = std::mem::take(&mut self.sweep.pairs);
             }
             for &(i, j) in &pairs {
@@ -497,13 +497,14 @@ impl Fence {
         if self.gaps.len() > MOST_CONTACTS {
             // The nearest few, in the order found (a long body folded on itself touches
             // itself in hundreds of places at once).
-            let mut by: Vec<(f64, usize)> = (self.gaps.iter().enumerate())
-                .map(|(k, g)| (g.2.distance, k))
-                .collect();
-            by.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            let mut keep: Vec<usize> = by[..MOST_CONTACTS].iter().map(|p| p.1).collect();
-            keep.sort_unstable();
-            let kept: Vec<_> = keep.iter().map(|&k| self.gaps[k]).collect();
+            let dist: Vec<f64> = self.gaps.iter().map(|g| g.2.distance).collect();
+            let mut keep: Vec<usize> = (0..dist.len()).collect();
+            rank_by(&mut keep, &dist);
+            keep.truncate(MOST_CONTACTS);
+            let at: Vec<f64> = keep.iter().map(|&k| k as f64).collect();
+            let mut by: Vec<usize> = (0..keep.len()).collect();
+            rank_by(&mut by, &at);
+            let kept: Vec<_> = by.iter().map(|&k| self.gaps[keep[k]]).collect();
             self.gaps = kept;
         }
         let nearest = self

@@ -373,8 +373,11 @@ impl SolveState {
                 }
             }
         }
-        // Stable: an effector's point goal stays before its angle goal.
-        self.act.sort_by_key(|a| a.bone);
+        // Stable (ties by index): an effector's point goal stays before its angle goal.
+        let bones: Vec<f64> = self.act.iter().map(|a| a.bone as f64).collect();
+        let mut order: Vec<usize> = (0..bones.len()).collect();
+        super::rank_by(&mut order, &bones);
+        self.act = order.iter().map(|&k| self.act[k]).collect();
         self.angled = self.act.iter().any(|a| a.angle);
         self.rec.iterations.clear();
         self.restarts_used = 0;
