@@ -113,20 +113,10 @@ impl Fence {
             return false;
         }
         let n = sk.len();
-        self.delta.clear();
-        // A limited joint turns within its limits; any other the short way round.
         let joints = sk.joints();
-        let turn = |((&b, &a), j): ((&f64, &f64), &crate::model::Joint)| {
-            if j.limits.is_some() {
-                b - a
-            } else {
-                wrap(b - a)
-            }
-        };
-        self.delta.extend(to.iter().zip(from).zip(joints).map(turn));
-        self.at.clear();
-        self.at.extend_from_slice(from);
-        let mut t = self.advance(sk);
+        self.pose.clear();
+        self.pose.extend_from_slice(to);
+        let mut t = self.straight_from(sk, from);
         if t >= 1.0 {
             return false;
         }
@@ -173,8 +163,9 @@ impl Fence {
         true
     }
 
-    /// `at` set as far along the straight motion from `from` to `pose` as is proved free;
-    /// the fraction reached (1: all of it).
+    /// `at` set as far along the straight motion from `from` to `pose` as is proved free
+    /// (a limited joint turning within its limits, any other the short way round); the
+    /// fraction reached (1: all of it).
     fn straight_from(&mut self, sk: &Skeleton, from: &[f64]) -> f64 {
         let joints = sk.joints();
         self.delta.clear();
@@ -193,19 +184,13 @@ impl Fence {
     #[cfg(feature = "bench")]
     #[inline(never)]
     fn reaches(&mut self, sk: &Skeleton, from: &[f64], to: &[f64]) -> bool {
-        let joints = sk.joints();
-        self.delta.clear();
-        for ((&b, &a), j) in to.iter().zip(from).zip(joints) {
-            self.delta.push(if j.limits.is_some() {
-                b - a
-            } else {
-                wrap(b - a)
-            });
-        }
-        self.at.clear();
-        self.at.extend_from_slice(from);
         self.fk.run(sk, from, directions);
-        crate::model::margin(sk, &self.fk, self.clearance) >= -TOUCH && self.advance(sk) >= 1.0
+        if crate::model::margin(sk, &self.fk, self.clearance) < -TOUCH {
+            return false;
+        }
+        self.pose.clear();
+        self.pose.extend_from_slice(to);
+        self.straight_from(sk, from) >= 1.0
     }
 
     /// Whether the bones of `sk` at the pose `angles` stay free while the sliding bones'
