@@ -82,6 +82,8 @@ pub(super) struct Fence {
     lifts: Vec<bool>,
     /// The broad phase of self-collision's pairs.
     sweep: Sweep,
+    /// The smallest gap (less the clearance) where the last advance stopped.
+    stop_gap: f64,
     /// The pose the first slide of a cut step reached (empty: none cut short).
     first_leg: Vec<f64>,
 }
@@ -119,6 +121,13 @@ impl Fence {
         let mut t = self.straight_from(sk, from);
         if t >= 1.0 {
             return false;
+        }
+        if self.stop_gap > NEAR {
+            // Cut short by the count of advances, nowhere near anything: nothing to slide
+            // along, and the part proved is the motion's own.
+            to.copy_from_slice(&self.at);
+            to_fk.run(sk, to, directions);
+            return true;
         }
         self.first_leg.clear();
         for leg in 0..SLIDES {
@@ -289,6 +298,7 @@ impl Fence {
             }
             self.fk.run(sk, &self.pose, directions);
             let (dt, gap) = self.safe_step(sk, 1.0 - t + 1e-9);
+            self.stop_gap = gap;
             if gap < -TOUCH {
                 // Rounding at contact: the last pose checked free stays.
                 break;
