@@ -6,6 +6,7 @@
 
 mod build;
 mod chain;
+#[cfg(feature = "scripts")]
 pub(crate) use chain::SLID_REACH;
 #[cfg(feature = "app")]
 mod edit;
@@ -25,8 +26,10 @@ pub(crate) use joint::walk;
 pub use joint::{Joint, Limits, Slide, effector_of, wrap_angle, wrap_degrees};
 pub(crate) use joint::{check_point, wrap};
 pub use manipulability::Manipulability;
+#[cfg(feature = "render")]
+pub(crate) use obstacle::gaps_below;
 pub use obstacle::{Against, Collision, Gap, Obstacle, segment_gap};
-pub(crate) use obstacle::{TOUCH, gaps_below, margin, nearest_gaps, share_joint, short};
+pub(crate) use obstacle::{TOUCH, margin, nearest_gaps, share_joint, short};
 pub use skeleton::{Effector, Skeleton};
 
 /// Sorts `idx` by `values[i]`, lowest first (`f64::total_cmp`), ties by index: every ranking
